@@ -1,0 +1,328 @@
+"""Scene configuration: the YAML schema, its defaults, units and validation.
+
+This module owns the one source of truth for every scene key: its type, unit, default
+and one-line meaning (``docs/config.md`` is generated from it), loading a YAML file,
+applying dotted ``--set KEY=VALUE`` overrides typed by the schema, and turning every
+validation failure into a :class:`ConfigError` that names the key.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+
+class ConfigError(ValueError):
+    """A scene that cannot be run; the message names the offending key."""
+
+
+def _field(default: Any, unit: str, doc: str, **kw: Any) -> Any:
+    return Field(default, description=doc, json_schema_extra={"unit": unit}, **kw)
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+
+
+class Geometry(_Section):
+    """The embryo body of revolution (3D) or its cross-section ring (2D)."""
+
+    dimension: Literal[2, 3] = _field(3, "-", "3 for the embryo shell, 2 for the plane-strain cross-section ring")
+    symmetry: Literal["full", "half", "quarter"] = _field(
+        "half", "-", "body simulated: full, half (left-right mirror x=0) or quarter (also the mid-transverse plane z=0; 3D only)")
+    length: float = _field(500.0, "um", "anterior-posterior length of the embryo (apical surface)", gt=0)
+    diameter: float = _field(180.0, "um", "diameter of the widest cross-section (apical surface)", gt=0)
+    thickness: float = _field(32.0, "um", "thickness of the epithelium (apical to basal)", gt=0)
+    profile: Literal["superellipse", "ellipsoid"] = _field(
+        "superellipse", "-", "meridian outline: (r/R)^2 + |z/a|^n = 1 with n = profile_exponent (superellipse) or n = 2 (ellipsoid)")
+    profile_exponent: float = _field(
+        4.0, "-", "exponent n of the superellipse outline; larger n gives blunter poles (n = 2 is the ellipsoid)", ge=2.0, le=12.0)
+    mesoderm_half_angle: float = _field(
+        40.0, "deg", "angular half-width of the ventral mesoderm strip about the ventral midline", gt=0, lt=180)
+    cap_length: float = _field(
+        75.0, "um", "axial length of each passive pole cap (anterior, posterior), measured from the pole", gt=0)
+    border_width: float = _field(
+        0.0, "um", "width of the smooth transition between regions; 0 gives sharp per-cell borders as in the paper", ge=0)
+
+    @model_validator(mode="after")
+    def _check(self) -> "Geometry":
+        radius = self.diameter / 2
+        if self.thickness >= radius:
+            raise ValueError(f"geometry.thickness: must be smaller than the radius {radius:g} um, got {self.thickness:g}")
+        if self.dimension == 2 and self.symmetry == "quarter":
+            raise ValueError("geometry.symmetry: quarter needs the AP axis; a 2D ring is full or half")
+        if self.dimension == 3 and self.length <= self.diameter:
+            raise ValueError("geometry.length: must exceed geometry.diameter (a prolate embryo)")
+        if self.dimension == 3 and 2 * self.cap_length >= self.length:
+            raise ValueError("geometry.cap_length: the two caps must leave a trunk (2 cap_length < length)")
+        return self
+
+
+class Mesh(_Section):
+    """Discretisation of the body."""
+
+    degree: Literal[1, 2] = _field(1, "-", "polynomial degree of the displacement and of the geometry (Q1 or Q2 hexahedra/quadrilaterals)")
+    layers: int = _field(1, "-", "element layers through the thickness (1 as in the paper; more need geometry.border_width > 0)", ge=1, le=8)
+    size: float = _field(12.0, "um", "target in-surface element edge length", gt=0)
+    quadrature_degree: int | None = _field(
+        None, "-", "quadrature degree of the volume forms; null = 2 * degree (2-point Gauss through the thickness for Q1)", ge=1, le=10)
+    cache_dir: str = _field("meshes/cache", "-", "folder of generated meshes, reused for the same geometry and mesh parameters")
+
+
+class Material(_Section):
+    """Neo-Hookean epithelium."""
+
+    E: float = _field(1000.0, "Pa", "Young's modulus", gt=0)
+    nu: float = _field(0.3, "-", "Poisson's ratio, in [0, 0.5)", ge=0, lt=0.5)
+
+
+class Active(_Section):
+    """Imposed active cell shape changes and their pseudo-time schedule."""
+
+    alpha: float = _field(4.0, "-", "ratio omega_ac / omega_el; 0 = no apical constriction, inf = no elongation", ge=0)
+    rate_ac: float = _field(0.6, "1/tau", "d omega_ac / d tau (ignored when alpha = 0)", ge=0)
+    rate_el: float | None = _field(
+        None, "1/tau", "d omega_el / d tau; null = rate_ac / alpha (required when alpha = 0)", ge=0)
+    wedge: Literal["paper", "exponential"] = _field(
+        "paper", "-", "apical constriction profile w(xi): paper = 1 + omega_ac xi, exponential = exp(omega_ac xi) omega_ac / sinh(omega_ac)")
+    ectoderm: bool = _field(True, "-", "ectodermal pushing: apico-basal shortening of the ectoderm with omega_el")
+
+    @field_validator("alpha", mode="before")
+    @classmethod
+    def _alpha_inf(cls, v: Any) -> Any:
+        if isinstance(v, str) and v.strip().lower() in ("inf", "infinity", "+inf"):
+            return math.inf
+        return v
+
+    @model_validator(mode="after")
+    def _check(self) -> "Active":
+        if self.alpha == 0 and self.rate_el is None:
+            raise ValueError("active.rate_el: alpha = 0 means no apical constriction; give rate_el explicitly")
+        if self.rate_el is not None and 0 < self.alpha < math.inf and self.rate_ac > 0:
+            if not math.isclose(self.rate_ac / self.rate_el, self.alpha, rel_tol=1e-9):
+                raise ValueError(
+                    f"active.rate_el: {self.rate_el:g} contradicts alpha = {self.alpha:g} and rate_ac = {self.rate_ac:g}; "
+                    "give two of alpha, rate_ac, rate_el")
+        return self
+
+    @property
+    def rates(self) -> tuple[float, float]:
+        """(rate_ac, rate_el) resolved from alpha: the schedule is omega = rate * tau."""
+        if self.alpha == 0:
+            return 0.0, float(self.rate_el)
+        if math.isinf(self.alpha):
+            return self.rate_ac, 0.0
+        return self.rate_ac, self.rate_ac / self.alpha if self.rate_el is None else self.rate_el
+
+
+class Yolk(_Section):
+    """The constant-volume yolk enclosed by the basal surface."""
+
+    enabled: bool = _field(True, "-", "constrain the volume enclosed by the basal surface")
+    method: Literal["penalty", "lagrange"] = _field(
+        "lagrange", "-", "penalty as in the paper, or lagrange: one global pressure unknown, exact volume")
+    penalty: float = _field(1.0e3, "-", "penalty factor; p = penalty * E / V0 (dimensionless, so results do not depend on E)", gt=0)
+    volume_fraction: float = _field(0.0, "-", "the paper's f: target volume (1 + f) V0", gt=-0.5, lt=0.5)
+
+
+class Vitelline(_Section):
+    """The rigid vitelline membrane (sliding contact of the apical surface)."""
+
+    enabled: bool = _field(False, "-", "apical surface in sliding contact with the rigid vitelline membrane (not yet implemented)")
+
+
+class Load(_Section):
+    """Pseudo-time stepping."""
+
+    tau_end: float = _field(1.9, "tau", "final pseudo-time", gt=0)
+    steps: int = _field(19, "-", "number of equal load steps to tau_end", ge=1)
+    min_step: float = _field(1.0e-3, "tau", "smallest step a failing step may be cut to before the run stops", gt=0)
+    max_cuts: int = _field(12, "-", "most successive step cuts before the run stops", ge=0)
+
+
+def _default_petsc_options() -> dict[str, Any]:
+    return {
+        "snes_type": "newtonls",
+        "snes_linesearch_type": "bt",
+        "snes_rtol": 1.0e-9,
+        "snes_atol": 1.0e-9,
+        "snes_stol": 0.0,
+        "snes_max_it": 25,
+        "ksp_type": "preonly",
+        "pc_type": "lu",
+        "pc_factor_mat_solver_type": "mumps",
+        "mat_mumps_icntl_20": 0,
+    }
+
+
+class Solver(_Section):
+    """Newton solver (PETSc SNES) and the linear solver of the displacement block."""
+
+    petsc_options: dict[str, Any] = _field(
+        None, "-", "PETSc options for SNES (snes_*) and for the displacement block's KSP/PC (ksp_*, pc_*, mat_*); merged over the defaults")
+
+    @field_validator("petsc_options", mode="before")
+    @classmethod
+    def _merge(cls, v: Any) -> dict[str, Any]:
+        opts = _default_petsc_options()
+        if v is not None:
+            if not isinstance(v, dict):
+                raise ValueError("must be a mapping of PETSc option names to values")
+            opts.update(v)
+        return opts
+
+
+class Output(_Section):
+    """Where and what to write."""
+
+    dir: str = _field("results/run", "-", "output folder (solution.xdmf, observables.csv, run.json)")
+    xdmf: bool = _field(True, "-", "write the XDMF time series")
+    every: int = _field(1, "-", "write the XDMF fields every n-th converged step (the last step is always written)", ge=1)
+    cross_section_z: float = _field(
+        233.0, "um", "position of the observed cross-section, as reference distance from the posterior pole", ge=0)
+    yolk_sections: list[float] = _field(
+        [100.0, 140.0, 180.0, 220.0, 250.0], "um",
+        "material sections (reference distance from the posterior pole) whose yolk area and position are recorded")
+
+
+class Scene(_Section):
+    """A complete scene: every section with its defaults."""
+
+    name: str = _field("scene", "-", "label of the scene, copied into run.json")
+    geometry: Geometry = Field(default_factory=Geometry)
+    mesh: Mesh = Field(default_factory=Mesh)
+    material: Material = Field(default_factory=Material)
+    active: Active = Field(default_factory=Active)
+    yolk: Yolk = Field(default_factory=Yolk)
+    vitelline: Vitelline = Field(default_factory=Vitelline)
+    load: Load = Field(default_factory=Load)
+    solver: Solver = Field(default_factory=lambda: Solver(petsc_options=None))
+    output: Output = Field(default_factory=Output)
+
+    @model_validator(mode="after")
+    def _check(self) -> "Scene":
+        if self.vitelline.enabled:
+            raise ValueError("vitelline.enabled: the vitelline membrane is not implemented yet (issue 3)")
+        if self.mesh.layers > 1 and self.geometry.border_width == 0:
+            raise ValueError(
+                "mesh.layers: more than one layer with sharp borders creases the basal surface at the "
+                "mesoderm-ectoderm border; set geometry.border_width > 0 (see docs/model.md)")
+        if self.geometry.dimension == 3:
+            g = self.geometry
+            for key, values in (("output.cross_section_z", [self.output.cross_section_z]),
+                                ("output.yolk_sections", self.output.yolk_sections)):
+                for s in values:
+                    if not g.cap_length < s < g.length - g.cap_length:
+                        raise ValueError(f"{key}: {s:g} um is not in the trunk ({g.cap_length:g} to {g.length - g.cap_length:g} um)")
+        if self.load.min_step > self.load.tau_end / self.load.steps:
+            raise ValueError("load.min_step: must not exceed the nominal step tau_end / steps")
+        return self
+
+    def to_dict(self) -> dict[str, Any]:
+        d = self.model_dump(mode="json")
+        d["active"]["alpha"] = "inf" if math.isinf(self.active.alpha) else self.active.alpha
+        return d
+
+
+def _format_error(err: ValidationError) -> str:
+    e = err.errors()[0]
+    loc = ".".join(str(p) for p in e["loc"] if p not in ("__root__",))
+    msg = e["msg"]
+    if msg.startswith("Value error, "):
+        msg = msg[len("Value error, "):]
+        # model validators name the key themselves
+        if ":" in msg.split(" ")[0] or not loc:
+            return msg
+    if e["type"] == "extra_forbidden":
+        return f"{loc}: unknown key"
+    return f"{loc}: {msg} (got {e.get('input')!r})" if "input" in e and not isinstance(e["input"], dict) else f"{loc}: {msg}"
+
+
+def parse_scene(data: dict[str, Any]) -> Scene:
+    """Validate a nested mapping into a :class:`Scene`; raise :class:`ConfigError`."""
+    if not isinstance(data, dict):
+        raise ConfigError("the scene must be a mapping of sections")
+    try:
+        return Scene.model_validate(data)
+    except ValidationError as err:
+        raise ConfigError(_format_error(err)) from None
+
+
+def _schema_section(path: list[str]) -> type[BaseModel] | None:
+    model: type[BaseModel] = Scene
+    for part in path:
+        field = model.model_fields.get(part)
+        if field is None:
+            return None
+        ann = field.annotation
+        if isinstance(ann, type) and issubclass(ann, BaseModel):
+            model = ann
+        else:
+            return None
+    return model
+
+
+def apply_override(data: dict[str, Any], assignment: str) -> None:
+    """Apply one ``KEY=VALUE`` override in place; VALUE is parsed as YAML and typed by the schema."""
+    if "=" not in assignment:
+        raise ConfigError(f"--set {assignment!r}: expected KEY=VALUE, e.g. --set active.alpha=6")
+    key, raw = assignment.split("=", 1)
+    parts = key.strip().split(".")
+    free_form = len(parts) == 3 and parts[:2] == ["solver", "petsc_options"]
+    section = _schema_section(parts[:-1])
+    if not free_form and (section is None or parts[-1] not in section.model_fields):
+        raise ConfigError(f"{key}: unknown key")
+    try:
+        value = yaml.safe_load(raw) if raw.strip() else None
+    except yaml.YAMLError:
+        value = raw
+    node = data
+    for p in parts[:-1]:
+        node = node.setdefault(p, {})
+        if not isinstance(node, dict):
+            raise ConfigError(f"{key}: {p} is not a section")
+    node[parts[-1]] = value
+
+
+def load_scene(path: str | Path | None, overrides: list[str] | tuple[str, ...] = ()) -> Scene:
+    """Read a YAML scene (or the defaults when ``path`` is None) and apply overrides."""
+    data: dict[str, Any] = {}
+    if path is not None:
+        p = Path(path)
+        if not p.is_file():
+            raise ConfigError(f"config file not found: {p}")
+        try:
+            data = yaml.safe_load(p.read_text()) or {}
+        except yaml.YAMLError as err:
+            raise ConfigError(f"{p}: not valid YAML: {err}") from None
+        if not isinstance(data, dict):
+            raise ConfigError(f"{p}: a scene is a mapping of sections")
+        data.setdefault("name", p.stem)
+    for assignment in overrides:
+        apply_override(data, assignment)
+    return parse_scene(data)
+
+
+def schema_markdown() -> str:
+    """The scene reference as Markdown, generated from the schema (docs/config.md)."""
+    lines = ["# Scene reference", "",
+             "Generated by `python -m vfurrow_fenicsx schema-doc` from `vfurrow_fenicsx/config.py`; do not edit by hand.", ""]
+    for name, field in Scene.model_fields.items():
+        ann = field.annotation
+        if not (isinstance(ann, type) and issubclass(ann, BaseModel)):
+            continue
+        lines += [f"## `{name}`", "", (ann.__doc__ or "").strip(), "",
+                  "| key | default | unit | meaning |", "|---|---|---|---|"]
+        defaults = (ann(petsc_options=None) if ann is Solver else ann()).model_dump(mode="json")
+        for key, f in ann.model_fields.items():
+            unit = (f.json_schema_extra or {}).get("unit", "-")
+            default = defaults[key]
+            if isinstance(default, dict):
+                default = ", ".join(f"{k}={v}" for k, v in default.items())
+            lines.append(f"| `{name}.{key}` | `{default}` | {unit} | {f.description} |")
+        lines.append("")
+    return "\n".join(lines)

@@ -1,0 +1,97 @@
+"""Output: what a run leaves in its folder, written as the run goes.
+
+Owns ``solution.xdmf`` (+ ``.h5``: displacement, regions, omega_ac, omega_el, von Mises and
+circumferential Cauchy stress, det Fe; one time per written step, time = tau),
+``observables.csv`` (one row per converged step, flushed at once) and ``run.json`` (status,
+scene, versions, sizes, timings, SNES histories; rewritten after every step, so a run that
+dies leaves a truthful record). Files other than the XDMF are written by rank 0; dolfinx
+writes the XDMF collectively.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import platform
+import sys
+from pathlib import Path
+from typing import Any
+
+from dolfinx import io
+
+
+def versions() -> dict[str, str]:
+    import dolfinx
+    from mpi4py import MPI
+    from petsc4py import PETSc
+
+    from . import __version__
+
+    return {
+        "vfurrow_fenicsx": __version__,
+        "dolfinx": dolfinx.__version__,
+        "petsc": ".".join(map(str, PETSc.Sys.getVersion())),
+        "mpi": MPI.Get_library_version().strip().splitlines()[0],
+        "python": sys.version.split()[0],
+        "platform": platform.platform(),
+    }
+
+
+def _clean(value: Any) -> Any:
+    if isinstance(value, float) and not math.isfinite(value):
+        return None if math.isnan(value) else ("inf" if value > 0 else "-inf")
+    if isinstance(value, dict):
+        return {k: _clean(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_clean(v) for v in value]
+    return value
+
+
+class RunWriter:
+    """The output folder of one run."""
+
+    def __init__(self, folder: Path, comm, mesh=None, fields: list | None = None, write_xdmf: bool = True):
+        self.folder, self.comm = Path(folder), comm
+        if comm.rank == 0:
+            self.folder.mkdir(parents=True, exist_ok=True)
+        comm.barrier()
+        self.fields = fields or []
+        self.xdmf = None
+        if write_xdmf and mesh is not None:
+            self.xdmf = io.XDMFFile(comm, str(self.folder / "solution.xdmf"), "w")
+            self.xdmf.write_mesh(mesh)
+        self._csv = None
+        self._columns: list[str] | None = None
+        self.record: dict[str, Any] = {}
+
+    def write_fields(self, tau: float) -> None:
+        if self.xdmf is None:
+            return
+        for f in self.fields:
+            self.xdmf.write_function(f, tau)
+
+    def write_row(self, row: dict[str, float]) -> None:
+        if self.comm.rank != 0:
+            return
+        if self._csv is None:
+            self._columns = list(row)
+            self._csv = open(self.folder / "observables.csv", "w", newline="")
+            self._writer = csv.DictWriter(self._csv, fieldnames=self._columns)
+            self._writer.writeheader()
+        self._writer.writerow({k: (f"{v:.12g}" if isinstance(v, float) else v) for k, v in row.items()})
+        self._csv.flush()
+
+    def write_record(self) -> None:
+        if self.comm.rank == 0:
+            tmp = self.folder / "run.json.tmp"
+            tmp.write_text(json.dumps(_clean(self.record), indent=2))
+            tmp.replace(self.folder / "run.json")
+
+    def close(self) -> None:
+        if self.xdmf is not None:
+            self.xdmf.close()
+            self.xdmf = None
+        if self._csv is not None:
+            self._csv.close()
+            self._csv = None

@@ -1,0 +1,283 @@
+"""Simulation: a scene assembled into forms, solved step by step, and recorded.
+
+Owns the assembly of the model from a :class:`~vfurrow_fenicsx.config.Scene` (body,
+active strain, material, yolk, boundary conditions, SNES problem), the per-step hooks
+(the det Fa limit check before a step, observables and output after it), and
+:func:`run`, the one entry point used by the command line and by Python callers alike.
+Nothing here is global: every object hangs off one :class:`Simulation`.
+
+The energy is divided by E (``material.E`` only scales stresses and reactions), so the
+Newton tolerances are in um^2 and the deformed shape is independent of E by
+construction, as the paper observes (section 3.3).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import traceback
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+import basix
+import numpy as np
+import ufl
+from dolfinx import fem, mesh as dmesh
+from mpi4py import MPI
+
+from . import observables as obs
+from .active import ActiveStrain, ActiveStrainLimitError, Schedule
+from .config import Scene
+from .geometry import APICAL, BASAL, SYMMETRY_X, SYMMETRY_Z, Body, load_body
+from .material import NeoHookean
+from .output import RunWriter, versions
+from .solver import EquilibriumProblem, LoadStepper, SolverDivergedError, StepRecord
+from .yolk import YolkConstraint
+
+
+def rank0_printer(comm) -> Callable[[str], None]:
+    return (lambda msg: print(msg, flush=True)) if comm.rank == 0 else (lambda msg: None)
+
+
+class Simulation:
+    """The model of one scene on one communicator."""
+
+    def __init__(self, scene: Scene, comm: MPI.Comm = MPI.COMM_WORLD, log: Callable[[str], None] | None = None):
+        self.scene, self.comm = scene, comm
+        self.log = log or rank0_printer(comm)
+        geo, msh = scene.geometry, scene.mesh
+        t0 = time.perf_counter()
+        self.body: Body = load_body(geo, msh, comm)
+        mesh = self.body.mesh
+        self.mesh = mesh
+        d = geo.dimension
+        deg = msh.degree
+        qdeg = msh.quadrature_degree or 2 * deg
+        self.quadrature_degree = qdeg
+        self.V = fem.functionspace(mesh, ("Lagrange", deg, (d,)))
+        self.u = fem.Function(self.V, name="displacement")
+        v, du = ufl.TestFunction(self.V), ufl.TrialFunction(self.V)
+        dx = ufl.Measure("dx", domain=mesh, metadata={"quadrature_degree": qdeg})
+        self.ds = ufl.Measure("ds", domain=mesh, subdomain_data=self.body.facet_tags)
+
+        self.schedule = Schedule(*scene.active.rates)
+        self.active = ActiveStrain(mesh, self.body.xi, self.body.normal, self.body.chi_meso,
+                                   self.body.chi_ecto, scene.active.wedge, scene.active.ectoderm)
+        E, nu = scene.material.E, scene.material.nu
+        mu, lmbda = NeoHookean.lame(E, nu)
+        # energy / E: the Lame constants enter divided by E (see the module docstring)
+        self.material = NeoHookean(fem.Constant(mesh, mu / E), fem.Constant(mesh, lmbda / E))
+        I = ufl.Identity(d)
+        F = I + ufl.grad(self.u)
+        self.Fe = F * self.active.tensor(inverse=True)
+        energy = self.active.det() * self.material.strain_energy(self.Fe) * dx
+        residual = ufl.derivative(energy, self.u, v)
+
+        self.yolk: YolkConstraint | None = None
+        constraints = []
+        if scene.yolk.enabled:
+            y = scene.yolk
+            self.yolk = YolkConstraint(self.u, self.ds(BASAL), E, geo.thickness, y.method, y.penalty,
+                                       y.volume_fraction, 2 * deg + 1)
+            residual = residual + self.yolk.residual_term()
+            constraints.append(self.yolk)
+        jacobian = ufl.derivative(residual, self.u, du)
+        bcs, pin_dofs = self._boundary_conditions()
+        self.problem = EquilibriumProblem(self.u, residual, jacobian, bcs, constraints,
+                                          scene.solver.petsc_options)
+        self.problem.set_pins(pin_dofs)
+
+        # derived quantities at quadrature points and for output
+        self.det_F = ufl.det(F)
+        self.det_Fe = ufl.det(self.Fe)
+        self.det_Fa = self.active.det()
+        self._qpoints = basix.make_quadrature(mesh.basix_cell(), qdeg)[0]
+        self._expr_cache: dict[int, fem.Expression] = {}
+        self.apical = obs.SurfaceProbe(self.u, self.body.facet_tags, APICAL)
+        self.basal = obs.SurfaceProbe(self.u, self.body.facet_tags, BASAL)
+        self._cache: dict[str, object] = {}
+        self.last_record: StepRecord | None = None
+        self.setup_time = time.perf_counter() - t0
+
+    # ------------------------------------------------------------------ set-up pieces
+    def _boundary_conditions(self):
+        """Symmetry planes (normal displacement 0) and the minimal pin (geometry.rigid_pins)."""
+        mesh, V = self.mesh, self.V
+        tdim = mesh.topology.dim
+        fdim = tdim - 1
+        mesh.topology.create_connectivity(fdim, tdim)
+        mesh.topology.create_connectivity(0, tdim)
+        bcs, pin_dofs = [], []
+        for tag, comp in ((SYMMETRY_X, 0), (SYMMETRY_Z, 2)):
+            facets = self.body.facet_tags.find(tag)
+            if self.comm.allreduce(len(facets)) == 0:
+                continue
+            dofs = fem.locate_dofs_topological(V.sub(comp), fdim, facets)
+            bcs.append(fem.dirichletbc(0.0, dofs, V.sub(comp)))
+        size = self.scene.mesh.size
+        bs = V.dofmap.index_map_bs
+        for point, comps in self.body.pins:
+            p = np.array(point[: mesh.geometry.dim])
+            vertices = dmesh.locate_entities(
+                mesh, 0, lambda x, p=p: np.linalg.norm(x[: len(p)].T - p, axis=1) < 1e-6 * size)
+            if self.comm.allreduce(len(vertices)) == 0:
+                raise RuntimeError(f"pin point {point} is not a mesh vertex")
+            for comp in comps:
+                dofs = fem.locate_dofs_topological(V.sub(comp), 0, vertices)
+                bcs.append(fem.dirichletbc(0.0, dofs, V.sub(comp)))
+                owned = dofs[dofs < V.dofmap.index_map.size_local * bs]
+                pin_dofs.extend(owned.tolist())
+        return bcs, np.array(pin_dofs, dtype=np.int32)
+
+    def output_fields(self) -> list[fem.Function]:
+        """DG0 fields written with the displacement (evaluated at cell midpoints)."""
+        mesh, d = self.mesh, self.mesh.geometry.dim
+        D0 = fem.functionspace(mesh, ("DG", 0))
+        E = self.scene.material.E
+        sigma = E * self.material.cauchy_stress(self.Fe)
+        szz = E * self.material.cauchy_zz(self.Fe)
+        s3 = sigma if d == 3 else ufl.as_matrix([[sigma[0, 0], sigma[0, 1], 0], [sigma[1, 0], sigma[1, 1], 0], [0, 0, szz]])
+        dev = s3 - ufl.tr(s3) / 3 * ufl.Identity(3)
+        x = ufl.SpatialCoordinate(mesh) + self.u
+        r = ufl.sqrt(x[0] ** 2 + x[1] ** 2 + 1e-12)
+        e_t = ufl.as_vector([-x[1] / r, x[0] / r] + ([0.0] if d == 3 else []))
+        w_ac, w_el = self.active.omega_fields()
+        exprs = {
+            "omega_ac": w_ac, "omega_el": w_el,
+            "von_mises": ufl.sqrt(1.5 * ufl.inner(dev, dev)),
+            "sigma_circumferential": ufl.dot(e_t, sigma * e_t),
+            "det_Fe": self.det_Fe,
+        }
+        mid = D0.element.interpolation_points
+        self._dg_fields = []
+        region = fem.Function(D0, name="region")
+        for tag in np.unique(self.body.cell_tags.values):
+            region.x.array[D0.dofmap.list[self.body.cell_tags.find(tag), 0]] = tag
+        region.x.scatter_forward()
+        for name, e in exprs.items():
+            f = fem.Function(D0, name=name)
+            self._dg_fields.append((f, fem.Expression(e, mid)))
+        return [self.u, region] + [f for f, _ in self._dg_fields]
+
+    def update_output_fields(self) -> None:
+        for f, expr in self._dg_fields:
+            f.interpolate(expr)
+
+    # ------------------------------------------------------------------ evaluation
+    def quadrature_min(self, expr) -> float:
+        key = id(expr)
+        if key not in self._expr_cache:
+            self._expr_cache[key] = fem.Expression(expr, self._qpoints)
+        n = self.mesh.topology.index_map(self.mesh.topology.dim).size_local
+        values = self._expr_cache[key].eval(self.mesh, np.arange(n, dtype=np.int32))
+        return self.comm.allreduce(float(values.min()) if values.size else math.inf, op=MPI.MIN)
+
+    def cached(self, key: str, fn):
+        if key not in self._cache:
+            self._cache[key] = fn(self)
+        return self._cache[key]
+
+    def apply_tau(self, tau: float) -> None:
+        self.active.set_tau(self.schedule, tau)
+
+    def check_active_limit(self, tau: float) -> None:
+        """det Fa > 0 at every quadrature point, before the step is tried."""
+        self.apply_tau(tau)
+        m = self.quadrature_min(self.det_Fa)
+        if m <= 0:
+            w_ac, w_el = self.schedule.omegas(tau)
+            raise ActiveStrainLimitError(
+                f"det Fa = {m:.3g} <= 0 at tau = {tau:.4g} (omega_ac = {w_ac:.4g}, omega_el = {w_el:.4g}): "
+                f"the '{self.scene.active.wedge}' wedge 1 + omega_ac xi turns negative at a quadrature point. "
+                "This is the model's limit for this wedge, mesh.layers and quadrature, not a solver failure; "
+                "use active.wedge: exponential, or end the run earlier (load.tau_end).")
+
+    def observe(self, tau: float, step: int) -> dict[str, float]:
+        self._cache = {}
+        row = {"step": step, "tau": tau}
+        row.update(obs.evaluate(self))
+        return row
+
+    @property
+    def dofs(self) -> int:
+        return self.V.dofmap.index_map.size_global * self.V.dofmap.index_map_bs + self.problem.n_extra
+
+
+@dataclass
+class RunResult:
+    status: str
+    reason: str
+    folder: Path
+    rows: list[dict[str, float]]
+    record: dict
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "completed"
+
+
+def run(scene: Scene, output_dir: str | Path | None = None, comm: MPI.Comm = MPI.COMM_WORLD,
+        log: Callable[[str], None] | None = None) -> RunResult:
+    """Run a scene to load.tau_end; results go to ``output_dir`` (default ``output.dir``).
+
+    Returns a :class:`RunResult` with status ``completed`` or ``failed`` (and the reason);
+    a failed run keeps everything up to its last converged step.
+    """
+    log = log or rank0_printer(comm)
+    folder = Path(output_dir or scene.output.dir)
+    t_start = time.perf_counter()
+    sim = Simulation(scene, comm, log)
+    fields = sim.output_fields() if scene.output.xdmf else []
+    writer = RunWriter(folder, comm, sim.mesh, fields, scene.output.xdmf)
+    record = writer.record
+    record.update(status="running", reason="", scene=scene.to_dict(), versions=versions(),
+                  mpi_size=comm.size, dofs=sim.dofs, cells=sim.mesh.topology.index_map(sim.mesh.topology.dim).size_global,
+                  setup_time=sim.setup_time, steps=[], failed_attempts=[])
+    rows: list[dict[str, float]] = []
+    log(f"{scene.name}: {scene.geometry.dimension}D {scene.geometry.symmetry} body, Q{scene.mesh.degree}, "
+        f"{sim.dofs} dofs on {comm.size} rank(s); yolk {'off' if not sim.yolk else scene.yolk.method}; "
+        f"tau 0 -> {scene.load.tau_end:g} in {scene.load.steps} steps -> {folder}")
+
+    def on_step(tau: float, rec: StepRecord) -> None:
+        sim.last_record = rec
+        step = len(rows) + 1
+        row = sim.observe(tau, step)
+        rows.append(row)
+        writer.write_row(row)
+        last = abs(tau - scene.load.tau_end) < 1e-12
+        if scene.output.xdmf and (step % scene.output.every == 0 or last):
+            sim.update_output_fields()
+            writer.write_fields(tau)
+        record["steps"].append({"step": step, "tau": tau, "iterations": rec.iterations, "wall": rec.wall,
+                                "linear_solves": rec.linear_solves, "residuals": rec.residuals})
+        writer.write_record()
+        dv = row["yolk_volume_error"]
+        log(f"  step {step:3d}  tau {tau:7.4f}  newton {rec.iterations:2d}  |R| {rec.residuals[-1] if rec.residuals else 0:9.2e}"
+            f"  dV/V {dv:9.2e}  h {row['h']:6.2f}  {rec.wall:6.2f} s")
+
+    def on_attempt(tau: float, rec: StepRecord) -> None:
+        if not rec.converged:
+            record["failed_attempts"].append({"tau": tau, "reason": rec.reason, "residuals": rec.residuals})
+            log(f"  step to tau {tau:.4f} failed (SNES reason {rec.reason}, {rec.iterations} its); cutting the step")
+
+    stepper = LoadStepper(sim.problem, scene.load.tau_end, scene.load.steps, scene.load.min_step,
+                          scene.load.max_cuts, sim.apply_tau, sim.check_active_limit, on_step, on_attempt)
+    status, reason = "completed", ""
+    try:
+        stepper.run()
+    except (SolverDivergedError, ActiveStrainLimitError) as err:
+        status, reason = "failed", str(err)
+        log(f"run failed: {reason}")
+    except BaseException as err:
+        status, reason = "failed", f"{type(err).__name__}: {err}"
+        record["traceback"] = traceback.format_exc()
+        raise
+    finally:
+        record.update(status=status, reason=reason, wall_time=time.perf_counter() - t_start,
+                      converged_steps=len(rows), tau_reached=rows[-1]["tau"] if rows else 0.0)
+        writer.write_record()
+        writer.close()
+        sim.problem.destroy()
+    log(f"{status} in {record['wall_time']:.1f} s: {folder}")
+    return RunResult(status, reason, folder, rows, record)

@@ -1,0 +1,325 @@
+"""Solver: PETSc SNES for the equilibrium of one load step, and the load stepping.
+
+Owns the Newton system. The unknowns are the displacement dofs followed by the global
+unknowns of the constraints (the yolk pressure; none without yolk), owned by rank 0. The
+Newton matrix is bordered,
+
+    [ K    B ] [du]     K = dR/du (assembled by dolfinx), B = dR/dlambda (assembled vectors),
+    [ B^T  D ] [dl]     D = dc/dlambda (the penalty's compliance, 0 for an exact constraint),
+
+and is solved exactly by block elimination with one factorisation of K and one extra
+back-solve per constraint (``BorderedSchurPC``). The user's ``ksp_*``/``pc_*``/``mat_*``
+options configure the solve with K; ``snes_*`` options configure Newton. The SNES's own
+KSP is a fixed ``preonly`` wrapper around that elimination (prefix ``<prefix>bordered_``).
+
+Also owns the load stepping with step cutting (``LoadStepper``) and the per-step solver
+state that can be saved and restored (``SolverState``).
+"""
+
+from __future__ import annotations
+
+import itertools
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable, Sequence
+
+import numpy as np
+from dolfinx import fem
+from dolfinx.fem import petsc as fem_petsc
+from petsc4py import PETSc
+
+_ids = itertools.count()
+
+
+class SolverDivergedError(RuntimeError):
+    """A load step failed even at the smallest allowed step."""
+
+
+@dataclass
+class StepRecord:
+    """What one converged (or failed) SNES solve did."""
+
+    converged: bool
+    reason: int
+    iterations: int
+    residuals: list[float]
+    linear_solves: int
+    wall: float
+
+
+class BorderedOperator:
+    """MATPYTHON context: y = [K x_u + B x_l ; B^T x_u + D x_l]."""
+
+    def __init__(self, problem: "EquilibriumProblem"):
+        self.p = problem
+
+    def mult(self, mat, x, y):
+        p = self.p
+        p._split(x, p._xu, p._xl)
+        p.K.mult(p._xu, p._yu)
+        yl = np.zeros(p.n_extra)
+        for i, b in enumerate(p.borders):
+            p._yu.axpy(p._xl[i], b)
+            yl[i] = b.dot(p._xu) + p.diagonals[i] * p._xl[i]
+        p._join(p._yu, yl, y)
+
+
+class BorderedSchurPC:
+    """PCPYTHON context: exact block elimination of the bordered system."""
+
+    def __init__(self, problem: "EquilibriumProblem"):
+        self.p = problem
+
+    def setUp(self, pc):
+        pass
+
+    def apply(self, pc, r, y):
+        p = self.p
+        p._split(r, p._xu, p._xl)
+        p.ksp.solve(p._xu, p._yu)  # z0 = K^-1 r_u
+        p.linear_solves += 1
+        m = p.n_extra
+        if m == 0:
+            p._join(p._yu, np.zeros(0), y)
+            return
+        # Schur complement S = D - B^T K^-1 B (m x m), with K^-1 B cached per Jacobian
+        if p._kinv_b is None:
+            p._kinv_b = []
+            for b in p.borders:
+                z = b.duplicate()
+                p.ksp.solve(b, z)
+                p.linear_solves += 1
+                p._kinv_b.append(z)
+            S = np.diag(p.diagonals).astype(float)
+            for i, bi in enumerate(p.borders):
+                for j, zj in enumerate(p._kinv_b):
+                    S[i, j] -= bi.dot(zj)
+            p._schur = S
+        rhs = np.array([p._xl[i] - b.dot(p._yu) for i, b in enumerate(p.borders)])
+        dl = np.linalg.solve(p._schur, rhs)
+        for i, z in enumerate(p._kinv_b):
+            p._yu.axpy(-dl[i], z)
+        p._join(p._yu, dl, y)
+
+
+class EquilibriumProblem:
+    """Newton for R(u, lambda) = 0 with global constraints c_i(u, lambda_i) = 0.
+
+    ``residual`` is the UFL residual of the displacement block (constraint terms included,
+    each written with its constraint's ``multiplier`` Constant). Each constraint gives
+    ``border_form`` (dR/dlambda_i as a vector form), ``value(lambda_i)`` and ``diagonal()``;
+    its row dc/du is the border transposed (the system is symmetric).
+    """
+
+    def __init__(self, u: fem.Function, residual, jacobian, bcs: Sequence[fem.DirichletBC],
+                 constraints: Sequence[Any], petsc_options: dict[str, Any],
+                 form_compiler_options: dict | None = None, prefix: str | None = None):
+        self.u, self.bcs, self.constraints = u, list(bcs), list(constraints)
+        V = u.function_space
+        self.comm = V.mesh.comm
+        opts = {"form_compiler_options": form_compiler_options or {}}
+        self.F_form = fem.form(residual, **opts)
+        self.J_form = fem.form(jacobian, **opts)
+        self.border_forms = [c.border_form for c in self.constraints]
+        self.n_extra = len(self.constraints)
+        imap = V.dofmap.index_map
+        self.n_owned = imap.size_local * V.dofmap.index_map_bs
+        self.n_global = imap.size_global * V.dofmap.index_map_bs
+        rank0 = self.comm.rank == 0
+        n_local = self.n_owned + (self.n_extra if rank0 else 0)
+        self.x = PETSc.Vec().createMPI((n_local, self.n_global + self.n_extra), comm=self.comm)
+        self.F = self.x.duplicate()
+        self.K = fem_petsc.create_matrix(self.J_form)
+        self.b_u = fem_petsc.create_vector(V)
+        self.borders = [fem_petsc.create_vector(V) for _ in self.constraints]
+        self.diagonals = np.zeros(self.n_extra)
+        self._xu, self._yu = self.b_u.duplicate(), self.b_u.duplicate()
+        self._xl = np.zeros(self.n_extra)
+        self._kinv_b, self._schur = None, None
+        self.linear_solves = 0
+        self.pin_residual: np.ndarray | None = None
+        self._pin_dofs = np.zeros(0, dtype=np.int32)
+
+        self.prefix = prefix or f"vf{next(_ids)}_"
+        self._set_options(petsc_options)
+        # the linear solve with K: the user's ksp_/pc_/mat_ options
+        self.ksp = PETSc.KSP().create(self.comm)
+        self.ksp.setOptionsPrefix(self.prefix)
+        self.ksp.setOperators(self.K)
+        self.ksp.setFromOptions()
+        # Newton on the bordered system
+        self.J = PETSc.Mat().createPython(((n_local, self.n_global + self.n_extra),) * 2,
+                                          BorderedOperator(self), comm=self.comm)
+        self.J.setUp()
+        self.snes = PETSc.SNES().create(self.comm)
+        self.snes.setOptionsPrefix(self.prefix)
+        self.snes.setFunction(self._residual, self.F)
+        self.snes.setJacobian(self._jacobian, self.J, self.J)
+        outer = self.snes.getKSP()
+        outer.setOptionsPrefix(self.prefix + "bordered_")
+        outer.setType("preonly")
+        outer.getPC().setType("python")
+        outer.getPC().setPythonContext(BorderedSchurPC(self))
+        self.snes.setFromOptions()
+        self._history: list[float] = []
+        self.snes.setMonitor(lambda snes, it, norm: self._history.append(float(norm)))
+
+    def _set_options(self, petsc_options: dict[str, Any]) -> None:
+        opts = PETSc.Options()
+        for key, value in petsc_options.items():
+            if isinstance(value, bool):
+                value = "true" if value else "false"
+            opts[self.prefix + key] = value
+
+    def set_pins(self, dofs: np.ndarray) -> None:
+        """Displacement dofs (blocked, local) whose unconstrained residual is the pin reaction."""
+        self._pin_dofs = np.asarray(dofs, dtype=np.int32)
+
+    # ------------------------------------------------------------------ vector layout
+    def _split(self, x, xu, xl) -> None:
+        a = x.getArray(readonly=True)
+        xu.getArray()[:] = a[: self.n_owned]
+        extra = a[self.n_owned:] if self.comm.rank == 0 else None
+        xl[:] = self.comm.bcast(extra, root=0) if self.n_extra else []
+
+    def _join(self, yu, yl, y) -> None:
+        a = y.getArray()
+        a[: self.n_owned] = yu.getArray(readonly=True)
+        if self.comm.rank == 0 and self.n_extra:
+            a[self.n_owned:] = yl
+
+    def _to_fields(self, x) -> None:
+        a = x.getArray(readonly=True)
+        self.u.x.array[: self.n_owned] = a[: self.n_owned]
+        self.u.x.scatter_forward()
+        extra = self.comm.bcast(a[self.n_owned:] if self.comm.rank == 0 else None, root=0)
+        for c, value in zip(self.constraints, extra):
+            c.multiplier.value = value
+
+    def _from_fields(self, x) -> None:
+        lam = np.array([float(c.multiplier.value) for c in self.constraints])
+        self._join(self.u.x.petsc_vec, lam, x)
+
+    # ------------------------------------------------------------------ SNES callbacks
+    def _residual(self, snes, x, F) -> None:
+        self._to_fields(x)
+        b = self.b_u
+        with b.localForm() as loc:
+            loc.set(0.0)
+        fem_petsc.assemble_vector(b, self.F_form)
+        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        if len(self._pin_dofs):
+            self.pin_residual = b.getArray(readonly=True)[self._pin_dofs].copy()
+        fem_petsc.set_bc(b, self.bcs, x0=self.u.x.petsc_vec, alpha=-1.0)
+        values = np.array([c.value(float(c.multiplier.value)) for c in self.constraints])
+        self._join(b, values, F)
+
+    def _jacobian(self, snes, x, J, P) -> None:
+        self._to_fields(x)
+        self.K.zeroEntries()
+        fem_petsc.assemble_matrix(self.K, self.J_form, bcs=self.bcs)
+        self.K.assemble()
+        for vec, form, c, i in zip(self.borders, self.border_forms, self.constraints, itertools.count()):
+            with vec.localForm() as loc:
+                loc.set(0.0)
+            fem_petsc.assemble_vector(vec, form)
+            vec.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+            fem_petsc.set_bc(vec, self.bcs, alpha=0.0)
+            self.diagonals[i] = c.diagonal()
+        self._kinv_b = None
+        self.ksp.setOperators(self.K)
+        self.ksp.setUp()
+
+    # ------------------------------------------------------------------ one solve
+    def solve(self) -> StepRecord:
+        """Newton from the current fields; on return the fields hold the last iterate."""
+        self._history = []
+        self.linear_solves = 0
+        self._from_fields(self.x)
+        t0 = time.perf_counter()
+        try:
+            self.snes.solve(None, self.x)
+            reason = self.snes.getConvergedReason()
+        except PETSc.Error:
+            reason = -100  # a failure inside a callback (e.g. a NaN in assembly)
+        wall = time.perf_counter() - t0
+        self._to_fields(self.x)
+        return StepRecord(reason > 0, int(reason), int(self.snes.getIterationNumber()),
+                          list(self._history), self.linear_solves, wall)
+
+    def destroy(self) -> None:
+        for obj in (self.snes, self.ksp, self.J, self.K, self.x, self.F, self.b_u, self._xu, self._yu, *self.borders):
+            obj.destroy()
+        opts = PETSc.Options()
+        for key in list(opts.getAll()):
+            if key.startswith(self.prefix):
+                opts.delValue(key)
+
+
+@dataclass
+class SolverState:
+    """Everything a load step changes: restoring it undoes the step."""
+
+    tau: float
+    u: np.ndarray
+    multipliers: list[float]
+
+    @classmethod
+    def save(cls, problem: EquilibriumProblem, tau: float) -> "SolverState":
+        return cls(tau, problem.u.x.array.copy(), [float(c.multiplier.value) for c in problem.constraints])
+
+    def restore(self, problem: EquilibriumProblem) -> None:
+        problem.u.x.array[:] = self.u
+        for c, value in zip(problem.constraints, self.multipliers):
+            c.multiplier.value = value
+
+
+@dataclass
+class LoadStepper:
+    """Steps tau from 0 to tau_end; cuts a failing step in half and retries.
+
+    ``apply_tau(tau)`` sets the load, ``check(tau)`` may raise before a solve (the model's
+    limits), ``on_step(tau, record)`` is called after each converged step. After a cut
+    the step grows back by 1.5 per success, up to the nominal size.
+    """
+
+    problem: EquilibriumProblem
+    tau_end: float
+    steps: int
+    min_step: float
+    max_cuts: int
+    apply_tau: Callable[[float], None]
+    check: Callable[[float], None] = lambda tau: None
+    on_step: Callable[[float, StepRecord], None] = lambda tau, rec: None
+    on_attempt: Callable[[float, StepRecord], None] = lambda tau, rec: None
+    failures: list[tuple[float, StepRecord]] = field(default_factory=list)
+
+    def run(self, tau0: float = 0.0) -> float:
+        nominal = self.tau_end / self.steps
+        tau, dtau, cuts = tau0, nominal, 0
+        while tau < self.tau_end - 1e-12 * self.tau_end:
+            target = min(tau + dtau, self.tau_end)
+            if self.tau_end - target < 1e-9 * nominal:
+                target = self.tau_end
+            self.check(target)
+            state = SolverState.save(self.problem, tau)
+            self.apply_tau(target)
+            record = self.problem.solve()
+            self.on_attempt(target, record)
+            if record.converged:
+                tau, cuts = target, 0
+                self.on_step(tau, record)
+                dtau = min(nominal, 1.5 * dtau)
+                continue
+            self.failures.append((target, record))
+            state.restore(self.problem)
+            self.apply_tau(tau)
+            cuts += 1
+            dtau = 0.5 * (target - tau)
+            if dtau < self.min_step or cuts > self.max_cuts:
+                raise SolverDivergedError(
+                    f"Newton failed at tau = {target:.6g} (SNES reason {record.reason}, "
+                    f"{record.iterations} iterations, residual {record.residuals[-1] if record.residuals else float('nan'):.3e}) "
+                    f"after {cuts} step cuts; the next step {dtau:.3g} would be below load.min_step = {self.min_step:g} "
+                    f"or beyond load.max_cuts = {self.max_cuts}. Results up to tau = {tau:.6g} are kept.")
+        return tau

@@ -577,6 +577,23 @@ def rigid_pins(geo: GeometryConfig) -> list[tuple[tuple[float, float, float], tu
     return [(ant, (1,))]
 
 
+def _read_msh(path: Path, comm, gdim: int):
+    """dolfinx.io.gmsh.read_from_msh without Gmsh's terminal chatter."""
+    import dolfinx.io.gmsh
+    import gmsh
+
+    if comm.rank == 0:
+        if not gmsh.isInitialized():
+            gmsh.initialize(interruptible=False)
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.model.add("read")
+        gmsh.merge(str(path))
+        data = dolfinx.io.gmsh.model_to_mesh(gmsh.model, comm, 0, gdim=gdim)
+        gmsh.model.remove()
+        return data
+    return dolfinx.io.gmsh.model_to_mesh(None, comm, 0, gdim=gdim)
+
+
 def load_body(geo: GeometryConfig, msh: MeshConfig, comm) -> Body:
     """Build (or reuse) the scene's mesh and the model's geometric fields on ``comm``."""
     import dolfinx
@@ -586,7 +603,7 @@ def load_body(geo: GeometryConfig, msh: MeshConfig, comm) -> Body:
     from .active import smoothstep
 
     path = cached_msh(geo, msh, comm)
-    data = dolfinx.io.gmsh.read_from_msh(path, comm, 0, gdim=geo.dimension)
+    data = _read_msh(path, comm, geo.dimension)
     mesh, cell_tags, facet_tags = data.mesh, data.cell_tags, data.facet_tags
     d = geo.dimension
     deg = mesh.geometry.cmap.degree

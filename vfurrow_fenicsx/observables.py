@@ -88,9 +88,14 @@ def furrow_shape(theta: np.ndarray, x: np.ndarray) -> dict[str, float]:
     mid = np.argmin(np.abs(theta))
     right, left = theta > 1e-9, theta < -1e-9
     y_mid = x[mid, 1]
-    lip_r = np.flatnonzero(right)[np.argmin(x[right, 1])]
+    # y rounded so that a flat bottom picks the same lip on any number of ranks:
+    # ties go to the point nearest the midline
+    y = np.round(x[:, 1], 8)
+    idx_r = np.flatnonzero(right)
+    lip_r = idx_r[np.argmin(y[idx_r])]
     if np.any(left):
-        lip_l = np.flatnonzero(left)[np.argmin(x[left, 1])]
+        idx_l = np.flatnonzero(left)[::-1]
+        lip_l = idx_l[np.argmin(y[idx_l])]
         lip_pair = (x[lip_r, :2], x[lip_l, :2])
     else:  # half body: the left flank is the mirror image
         lip_pair = (x[lip_r, :2], x[lip_r, :2] * np.array([-1.0, 1.0]))

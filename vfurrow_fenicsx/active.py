@@ -42,28 +42,28 @@ def wedge_normalisation(omega_ac: float) -> float:
     return 1.0 if abs(omega_ac) < 1e-8 else omega_ac / math.sinh(omega_ac)
 
 
+def circumferential_frame(mesh, normal):
+    """(e_t, e_n): e_t about the z axis (the ring's centre in 2D), e_n the normal made orthogonal to it."""
+    X = ufl.SpatialCoordinate(mesh)
+    tiny = 1e-12  # the frame is only used where the caps' weight is not 1 (away from the axis)
+    r = ufl.sqrt(X[0] ** 2 + X[1] ** 2 + tiny)
+    e_t = ufl.as_vector([-X[1] / r, X[0] / r] + ([0.0] if mesh.geometry.dim == 3 else []))
+    n = normal - ufl.dot(normal, e_t) * e_t
+    return e_t, n / ufl.sqrt(ufl.dot(n, n) + tiny)
+
+
 class ActiveStrain:
     """Fa as a UFL expression of the frame, xi, the region weights and two Constants."""
 
-    def __init__(self, mesh, xi, normal, chi_meso, chi_ecto, wedge: str, ectoderm: bool):
+    def __init__(self, mesh, xi, e_t, e_n, chi_meso, chi_ecto, wedge: str, ectoderm: bool):
         self.mesh = mesh
         self.wedge = wedge
         self.omega_ac = fem.Constant(mesh, 0.0)
         self.omega_el = fem.Constant(mesh, 0.0)
         self.wedge_norm = fem.Constant(mesh, 1.0)
         self.ectoderm_on = fem.Constant(mesh, 1.0 if ectoderm else 0.0)
-        self.xi, self.chi_meso, self.chi_ecto = xi, chi_meso, chi_ecto
-        X = ufl.SpatialCoordinate(mesh)
-        d = mesh.geometry.dim
-        tiny = 1e-12  # the frame is only used where the caps' weight is not 1 (away from the axis)
-        if d == 3:
-            r = ufl.sqrt(X[0] ** 2 + X[1] ** 2 + tiny)
-            self.e_t = ufl.as_vector([-X[1] / r, X[0] / r, 0.0])
-        else:
-            r = ufl.sqrt(X[0] ** 2 + X[1] ** 2 + tiny)
-            self.e_t = ufl.as_vector([-X[1] / r, X[0] / r])
-        n = normal - ufl.dot(normal, self.e_t) * self.e_t
-        self.e_n = n / ufl.sqrt(ufl.dot(n, n) + tiny)
+        self.xi, self.e_t, self.e_n = xi, e_t, e_n
+        self.chi_meso, self.chi_ecto = chi_meso, chi_ecto
 
     def set_tau(self, schedule: Schedule, tau: float) -> None:
         w_ac, w_el = schedule.omegas(tau)

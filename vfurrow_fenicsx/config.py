@@ -280,6 +280,11 @@ def apply_override(data: dict[str, Any], assignment: str) -> None:
         value = yaml.safe_load(raw) if raw.strip() else None
     except yaml.YAMLError:
         value = raw
+    if isinstance(value, str):  # YAML 1.1 reads 1e-6 as a string
+        try:
+            value = float(value) if value.strip().lower() not in ("inf", "nan") else value
+        except ValueError:
+            pass
     node = data
     for p in parts[:-1]:
         node = node.setdefault(p, {})

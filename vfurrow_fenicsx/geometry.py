@@ -606,7 +606,7 @@ def load_body(geo: GeometryConfig, msh: MeshConfig, comm) -> Body:
     data = _read_msh(path, comm, geo.dimension)
     mesh, cell_tags, facet_tags = data.mesh, data.cell_tags, data.facet_tags
     d = geo.dimension
-    deg = mesh.geometry.cmap.degree
+    deg = mesh.geometry.cmaps[0].degree
     Q = fem.functionspace(mesh, ("Lagrange", deg))
     Qv = fem.functionspace(mesh, ("Lagrange", deg, (d,)))
     xi, normal = fem.Function(Q, name="xi"), fem.Function(Qv, name="e_n")

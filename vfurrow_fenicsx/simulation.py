@@ -27,7 +27,7 @@ from dolfinx import fem, mesh as dmesh
 from mpi4py import MPI
 
 from . import observables as obs
-from .active import ActiveStrain, ActiveStrainLimitError, Schedule
+from .active import ActiveStrain, ActiveStrainLimitError, Schedule, circumferential_frame
 from .config import Scene
 from .geometry import APICAL, BASAL, SYMMETRY_X, SYMMETRY_Z, Body, load_body
 from .material import NeoHookean
@@ -62,7 +62,8 @@ class Simulation:
         self.ds = ufl.Measure("ds", domain=mesh, subdomain_data=self.body.facet_tags)
 
         self.schedule = Schedule(*scene.active.rates)
-        self.active = ActiveStrain(mesh, self.body.xi, self.body.normal, self.body.chi_meso,
+        e_t, e_n = circumferential_frame(mesh, self.body.normal)
+        self.active = ActiveStrain(mesh, self.body.xi, e_t, e_n, self.body.chi_meso,
                                    self.body.chi_ecto, scene.active.wedge, scene.active.ectoderm)
         E, nu = scene.material.E, scene.material.nu
         mu, lmbda = NeoHookean.lame(E, nu)

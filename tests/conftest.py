@@ -1,0 +1,20 @@
+"""Shared helpers: coarse scenes that run in seconds."""
+
+from __future__ import annotations
+
+import pytest
+
+import vfurrow_fenicsx  # noqa: F401 - imports dolfinx_solver ahead of dolfinx
+from vfurrow_fenicsx.config import load_scene
+
+COARSE_3D = ["geometry.dimension=3", "mesh.size=30", "load.tau_end=0.4", "load.steps=2"]
+COARSE_2D = ["geometry.dimension=2", "mesh.size=12", "load.tau_end=0.6", "load.steps=3"]
+
+
+def scene(base: list[str], *overrides: str):
+    return load_scene(None, [*base, *overrides])
+
+
+@pytest.fixture
+def quiet():
+    return lambda msg: None

@@ -1,0 +1,86 @@
+"""Scene validation: every bad input names its key, exits with status 2, no traceback."""
+
+import math
+
+import pytest
+
+from vfurrow_fenicsx.cli import main
+from vfurrow_fenicsx.config import ConfigError, load_scene, schema_markdown
+
+
+@pytest.mark.parametrize("override, message", [
+    ("geometry.lenght=400", "geometry.lenght: unknown key"),
+    ("nosuch.key=1", "nosuch.key: unknown key"),
+    ("mesh.degree=three", "mesh.degree"),
+    ("geometry.length=-5", "geometry.length"),
+    ("geometry.diameter=0", "geometry.diameter"),
+    ("geometry.thickness=95", "geometry.thickness: must be smaller than the radius"),
+    ("material.nu=0.5", "material.nu"),
+    ("material.nu=-0.1", "material.nu"),
+    ("active.alpha=-1", "active.alpha"),
+    ("load.tau_end=0", "load.tau_end"),
+    ("active.wedge=cubic", "active.wedge"),
+])
+def test_bad_values_name_the_key(override, message):
+    with pytest.raises(ConfigError) as err:
+        load_scene(None, [override])
+    assert message in str(err.value)
+
+
+def test_set_without_equals():
+    with pytest.raises(ConfigError, match="expected KEY=VALUE"):
+        load_scene(None, ["active.alpha"])
+
+
+def test_missing_file():
+    with pytest.raises(ConfigError, match="config file not found"):
+        load_scene("no/such/scene.yaml")
+
+
+def test_cli_exit_status_and_message(capsys, tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("geometry:\n  thickness: 200\n")
+    for argv in (["check", str(bad)], ["check", "no/such.yaml"], ["run", str(bad)],
+                 ["check", "configs/smoke.yaml", "--set", "active.alpha"],
+                 ["check", "configs/smoke.yaml", "--set", "load.steps=many"]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("error: ") and "Traceback" not in err and err.count("\n") == 1
+
+
+def test_overrides_are_typed_by_the_schema():
+    s = load_scene("configs/smoke.yaml", ["active.alpha=6", "mesh.degree=2", "solver.petsc_options.snes_rtol=1e-6"])
+    assert s.active.alpha == 6.0 and s.mesh.degree == 2
+    assert s.solver.petsc_options["snes_rtol"] == 1e-6
+    assert s.solver.petsc_options["pc_type"] == "lu"  # defaults kept under an override
+
+
+def test_alpha_resolution():
+    assert load_scene(None, ["active.alpha=4"]).active.rates == pytest.approx((0.6, 0.15))
+    assert load_scene(None, ["active.alpha=inf"]).active.rates == (0.6, 0.0)
+    assert math.isinf(load_scene(None, ["active.alpha=inf"]).active.alpha)
+    assert load_scene(None, ["active.alpha=0", "active.rate_el=0.2"]).active.rates == (0.0, 0.2)
+    with pytest.raises(ConfigError, match="active.rate_el"):
+        load_scene(None, ["active.alpha=0"])
+    with pytest.raises(ConfigError, match="contradicts"):
+        load_scene(None, ["active.alpha=4", "active.rate_el=0.3"])
+
+
+def test_scene_builds_only_what_it_asks_for():
+    with pytest.raises(ConfigError, match="geometry.symmetry"):
+        load_scene(None, ["geometry.dimension=2", "geometry.symmetry=quarter"])
+    with pytest.raises(ConfigError, match="border_width"):
+        load_scene(None, ["mesh.layers=2"])
+
+
+def test_schema_doc_lists_every_key():
+    doc = schema_markdown()
+    for key in ("geometry.border_width", "active.alpha", "yolk.penalty", "solver.petsc_options", "output.dir"):
+        assert f"`{key}`" in doc
+
+
+def test_shipped_configs_validate():
+    import pathlib
+
+    for path in sorted(pathlib.Path("configs").glob("*.yaml")):
+        load_scene(path)

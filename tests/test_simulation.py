@@ -1,0 +1,150 @@
+"""End-to-end behaviour of runs: convergence, invariants, failures and what they leave."""
+
+import json
+import re
+
+import numpy as np
+import pytest
+from mpi4py import MPI
+
+from conftest import COARSE_2D, COARSE_3D, scene
+from vfurrow_fenicsx.cli import main
+from vfurrow_fenicsx.simulation import Simulation, run
+
+
+def _final_shape(sc, quiet):
+    sim = Simulation(sc, MPI.COMM_SELF, quiet)
+    from vfurrow_fenicsx.solver import LoadStepper
+
+    LoadStepper(sim.problem, sc.load.tau_end, sc.load.steps, sc.load.min_step, sc.load.max_cuts,
+                sim.apply_tau, sim.check_active_limit).run()
+    X = sim.V.tabulate_dof_coordinates()[:, : sim.mesh.geometry.dim]
+    x = X + sim.u.x.array.reshape(X.shape)
+    sim.problem.destroy()
+    return x
+
+
+@pytest.mark.parametrize("base", [COARSE_2D, COARSE_3D])
+def test_shape_does_not_depend_on_E(base, quiet):
+    extra = ["geometry.symmetry=quarter"] if base is COARSE_3D else []
+    soft = _final_shape(scene(base, *extra, "material.E=1e3", "yolk.method=penalty"), quiet)
+    stiff = _final_shape(scene(base, *extra, "material.E=1e6", "yolk.method=penalty"), quiet)
+    assert np.max(np.abs(soft - stiff)) / np.max(np.abs(soft)) < 1e-6
+
+
+def _orders(residuals, floor):
+    r = [v for v in residuals if v > floor]
+    return [np.log(r[k + 1] / r[k]) / np.log(r[k] / r[k - 1]) for k in range(1, len(r) - 1)]
+
+
+@pytest.mark.parametrize("method", ["lagrange", "penalty"])
+def test_newton_converges_quadratically_with_the_yolk(method, tmp_path, quiet):
+    sc = scene(COARSE_3D, "geometry.symmetry=quarter", f"yolk.method={method}", "load.steps=1",
+               "solver.petsc_options.snes_linesearch_type=basic",
+               "solver.petsc_options.snes_rtol=1e-14", "solver.petsc_options.snes_atol=1e-11")
+    res = run(sc, tmp_path, MPI.COMM_WORLD, quiet)
+    assert res.ok
+    residuals = res.record["steps"][0]["residuals"]
+    assert residuals[-1] < 1e-9 * residuals[0]
+    orders = _orders(residuals, 1e-8)
+    assert max(orders[-2:]) > 1.8, (residuals, orders)
+
+
+def test_half_and_full_bodies_agree(tmp_path, quiet):
+    for base in (COARSE_2D, COARSE_3D):
+        rows = {}
+        for sym in ("full", "half"):
+            rows[sym] = run(scene(base, f"geometry.symmetry={sym}"), tmp_path / sym, MPI.COMM_WORLD, quiet).rows[-1]
+        for key in ("h", "g", "yolk_volume", "yolk_pressure", "min_det_F", "min_det_Fe", "omega_ac"):
+            scale = 2.0 if key == "yolk_volume" else 1.0
+            assert rows["full"][key] == pytest.approx(scale * rows["half"][key], rel=1e-7, abs=1e-9), key
+
+
+def test_quarter_and_half_bodies_agree(tmp_path, quiet):
+    half = run(scene(COARSE_3D, "geometry.symmetry=half"), tmp_path / "h", MPI.COMM_WORLD, quiet).rows[-1]
+    quarter = run(scene(COARSE_3D, "geometry.symmetry=quarter"), tmp_path / "q", MPI.COMM_WORLD, quiet).rows[-1]
+    for key in ("h", "g", "yolk_pressure", "ap_length", "min_det_F"):
+        assert quarter[key] == pytest.approx(half[key], rel=1e-7, abs=1e-9), key
+    assert 2 * quarter["yolk_volume"] == pytest.approx(half["yolk_volume"], rel=1e-10)
+
+
+def test_pin_reactions_stay_at_round_off(tmp_path, quiet):
+    for sym in ("full", "half"):
+        res = run(scene(COARSE_3D, f"geometry.symmetry={sym}"), tmp_path / sym, MPI.COMM_WORLD, quiet)
+        # reactions in pN against yolk-pressure forces of order p_y * element area ~ 1e2 pN
+        assert max(r["pin_reaction"] for r in res.rows) < 1e-6
+
+
+def test_outputs_are_written_as_the_run_goes(tmp_path, quiet):
+    res = run(scene(COARSE_2D), tmp_path, MPI.COMM_WORLD, quiet)
+    assert res.ok
+    record = json.loads((tmp_path / "run.json").read_text())
+    assert record["status"] == "completed" and record["converged_steps"] == 3
+    assert all(len(s["residuals"]) == s["iterations"] + 1 for s in record["steps"])
+    for key in ("scene", "versions", "dofs", "mpi_size", "wall_time", "setup_time"):
+        assert key in record
+    header = (tmp_path / "observables.csv").read_text().splitlines()
+    assert len(header) == 4
+    for col in ("step", "tau", "omega_ac", "omega_el", "yolk_volume", "yolk_volume_target", "yolk_volume_error",
+                "yolk_pressure", "newton_iterations", "min_det_F"):
+        assert col in header[0].split(",")
+    xdmf = (tmp_path / "solution.xdmf").read_text()
+    times = sorted({float(t) for t in re.findall(r'<Time Value="([^"]+)"', xdmf)})
+    assert times == pytest.approx([0.2, 0.4, 0.6])
+    for name in ("displacement", "region", "omega_ac", "omega_el", "von_mises", "sigma_circumferential", "det_Fe"):
+        assert f'Name="{name}"' in xdmf
+
+
+def test_paper_wedge_stops_at_its_limit(tmp_path, capsys):
+    # one Q1 layer, 2-point Gauss: 1 - omega_ac / sqrt(3) < 0 once omega_ac > 1.732
+    argv = ["run", "configs/smoke.yaml", "--output", str(tmp_path), "--set", "active.rate_ac=1.0",
+            "--set", "load.tau_end=2.0", "--set", "load.steps=4"]
+    assert main(argv) == 1
+    err = capsys.readouterr().err
+    assert "det Fa" in err and "model's limit" in err and "tau = 2" in err
+    record = json.loads((tmp_path / "run.json").read_text())
+    assert record["status"] == "failed" and "det Fa" in record["reason"]
+    assert record["converged_steps"] == 3  # tau = 0.5, 1.0, 1.5 kept
+    assert len((tmp_path / "observables.csv").read_text().splitlines()) == 4
+
+
+def test_exponential_wedge_has_no_such_limit(tmp_path, quiet):
+    res = run(scene(COARSE_2D, "active.wedge=exponential", "active.rate_ac=1.0", "load.tau_end=2.0", "load.steps=4"),
+              tmp_path, MPI.COMM_WORLD, quiet)
+    assert res.ok and res.rows[-1]["omega_ac"] == pytest.approx(2.0)
+
+
+def test_failed_newton_is_cut_then_stops_cleanly(tmp_path, quiet):
+    sc = scene(COARSE_2D, "solver.petsc_options.snes_max_it=1", "load.max_cuts=2")
+    res = run(sc, tmp_path, MPI.COMM_WORLD, quiet)
+    assert res.status == "failed" and "Newton failed" in res.reason and "after 3 step cuts" in res.reason
+    record = json.loads((tmp_path / "run.json").read_text())
+    assert record["status"] == "failed" and len(record["failed_attempts"]) == 3
+
+
+def test_step_cut_recovers(tmp_path, quiet):
+    # four Newton iterations are enough for a small step but not for the whole load at once
+    sc = scene(COARSE_2D, "load.steps=1", "load.tau_end=1.2", "solver.petsc_options.snes_max_it=4")
+    res = run(sc, tmp_path, MPI.COMM_WORLD, quiet)
+    assert res.ok and res.record["failed_attempts"] and res.rows[-1]["tau"] == pytest.approx(1.2)
+
+
+@pytest.mark.parametrize("overrides", [
+    ["active.alpha=0", "active.rate_el=0.15"],
+    ["active.alpha=inf"],
+    ["active.ectoderm=false"],
+    ["yolk.enabled=false"],
+    ["geometry.border_width=10", "mesh.layers=2"],
+    ["mesh.degree=2"],
+])
+def test_scene_variants_run(overrides, tmp_path, quiet):
+    res = run(scene(COARSE_2D, *overrides), tmp_path, MPI.COMM_WORLD, quiet)
+    assert res.ok
+    last = res.rows[-1]
+    if "active.alpha=0" in overrides:
+        assert last["omega_ac"] == 0 and last["omega_el"] > 0
+    if "active.alpha=inf" in overrides:
+        assert last["omega_el"] == 0 and last["omega_ac"] > 0
+    if "yolk.enabled=false" in overrides:
+        assert np.isnan(last["yolk_volume"])
+    assert last["min_det_F"] > 0

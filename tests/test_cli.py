@@ -1,0 +1,30 @@
+"""The command line's other verbs."""
+
+import re
+
+from vfurrow_fenicsx.cli import main
+
+
+def test_version(capsys):
+    assert main(["version"]) == 0
+    out = capsys.readouterr().out
+    for name in ("vfurrow_fenicsx", "dolfinx", "petsc", "mpi", "python"):
+        assert re.search(rf"^{name}: \S", out, re.M)
+
+
+def test_check_prints_the_resolved_scene(capsys):
+    assert main(["check", "configs/smoke.yaml", "--set", "active.alpha=inf"]) == 0
+    out = capsys.readouterr().out
+    assert "alpha: inf" in out and "petsc_options:" in out and "border_width: 0.0" in out
+
+
+def test_mesh_writes_tagged_xdmf(tmp_path, capsys):
+    assert main(["mesh", "configs/smoke.yaml", "--output", str(tmp_path)]) == 0
+    xdmf = (tmp_path / "mesh.xdmf").read_text()
+    assert 'Name="regions"' in xdmf and 'Name="surfaces"' in xdmf
+    assert not (tmp_path / "solution.xdmf").exists()
+
+
+def test_run_writes_results(tmp_path):
+    assert main(["run", "configs/smoke.yaml", "--output", str(tmp_path)]) == 0
+    assert (tmp_path / "observables.csv").exists() and (tmp_path / "run.json").exists()

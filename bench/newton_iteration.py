@@ -151,11 +151,9 @@ for r in range(args.repeats + 1):  # round 0 is a warm-up (first touch, MUMPS an
         times.clear()
 
 # max over ranks, repeat by repeat: an iteration is as slow as its slowest rank
-T = {}
-for k, vals in times.items():
-    a = np.array(vals)
+T = {k: np.array(vals) for k, vals in times.items()}
+for a in T.values():
     comm.Allreduce(MPI.IN_PLACE, a, op=MPI.MAX)
-    T[k] = a
 # the factor is timed by PETSc inside the wall time of _jacobian: the rest is assembly
 T["ours jacobian"] = T["ours jacobian+factor"] - T["ours factor"]
 ours_asm, plain_asm = T["ours residual"] + T["ours jacobian"], T["plain residual"] + T["plain jacobian"]
@@ -188,12 +186,16 @@ if comm.rank == 0:
     print(f"\n  total ratio, per repeat: median {statistics.median(paired):.2f} "
           f"(min {paired.min():.2f}, max {paired.max():.2f}); target <= 1.25")
     print("\nbreakdown of ours (ms):")
-    for name, key in (("one back-solve with K", "diag back-solve"), ("J.mult (MATPYTHON)", "diag J.mult"),
+    T["diag yolk term"] = T["diag K only"] - T["diag K bulk"]
+    for name, key in (("one back-solve with K (again)", "diag back-solve"), ("J.mult (MATPYTHON)", "diag J.mult"),
                       ("K.mult", "diag K.mult"), ("border vector B", "diag border"), ("yolk volume", "diag volume"),
-                      ("K matrix alone (with yolk)", "diag K only"), ("K bulk (no yolk term)", "diag K bulk")):
+                      ("K matrix alone (with yolk)", "diag K only"), ("K bulk (active strain only)", "diag K bulk"),
+                      ("yolk Hessian term (difference)", "diag yolk term")):
         if key in T:
-            print(f"  {name:28s}{med(T[key]):10.2f}")
+            print(f"  {name:30s}{med(T[key]):8.2f}")
 
 for obj in (ksp_plain, K_plain, b_plain, dx_plain, K_bulk, border_tmp, z_tmp, y_tmp, dx_ours):
     obj.destroy()
-p.destroy()
+p.destroy()  # also clears its own options; then ours
+for key in [k for k in opts.getAll() if k.startswith("plain_")]:
+    opts.delValue(key)

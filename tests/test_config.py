@@ -84,3 +84,9 @@ def test_shipped_configs_validate():
 
     for path in sorted(pathlib.Path("configs").glob("*.yaml")):
         load_scene(path)
+
+
+def test_docs_config_is_generated_from_the_schema():
+    import pathlib
+
+    assert pathlib.Path("docs/config.md").read_text() == schema_markdown(), "run 'make docs'"

@@ -70,7 +70,7 @@ def main(argv: list[str] | None = None) -> int:
             _print0(f"{k}: {v}")
         return 0
     if args.command == "schema-doc":
-        print(schema_markdown())
+        sys.stdout.write(schema_markdown())
         return 0
     try:
         scene = load_scene(args.config, args.overrides)

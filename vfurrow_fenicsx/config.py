@@ -328,6 +328,7 @@ def schema_markdown() -> str:
             default = defaults[key]
             if isinstance(default, dict):
                 default = ", ".join(f"{k}={v}" for k, v in default.items())
-            lines.append(f"| `{name}.{key}` | `{default}` | {unit} | {f.description} |")
+            meaning = (f.description or "").replace("|", "\\|")
+            lines.append(f"| `{name}.{key}` | `{default}` | {unit} | {meaning} |")
         lines.append("")
-    return "\n".join(lines)
+    return "\n".join(lines) + "\n"

@@ -64,6 +64,16 @@ def test_alpha_resolution():
         load_scene(None, ["active.alpha=0"])
     with pytest.raises(ConfigError, match="contradicts"):
         load_scene(None, ["active.alpha=4", "active.rate_el=0.3"])
+    with pytest.raises(ConfigError, match="contradicts"):
+        load_scene(None, ["active.alpha=inf", "active.rate_el=0.3"])
+    with pytest.raises(ConfigError, match="active.rate_ac: must be positive"):
+        load_scene(None, ["active.alpha=4", "active.rate_ac=0"])
+    assert load_scene(None, ["active.alpha=4", "active.rate_el=0.15"]).active.rates == pytest.approx((0.6, 0.15))
+
+
+def test_the_exact_elimination_takes_no_options():
+    with pytest.raises(ConfigError, match="bordered_"):
+        load_scene(None, ["solver.petsc_options.bordered_ksp_type=gmres"])
 
 
 def test_scene_builds_only_what_it_asks_for():

@@ -66,6 +66,14 @@ def test_quarter_and_half_bodies_agree(tmp_path, quiet):
     for key in ("h", "g", "yolk_pressure", "ap_length", "min_det_F"):
         assert quarter[key] == pytest.approx(half[key], rel=1e-7, abs=1e-9), key
     assert 2 * quarter["yolk_volume"] == pytest.approx(half["yolk_volume"], rel=1e-10)
+    # yolk sections: the quarter's are mirrored from the anterior half; the bodies are held at
+    # different points (pole vs mid-plane), so compare areas and distances between sections
+    for s in (100, 140, 180, 220):
+        assert quarter[f"yolk_area_{s}"] == pytest.approx(half[f"yolk_area_{s}"], rel=1e-7)
+    for a, b in ((100, 140), (180, 250)):
+        dq = quarter[f"section_z_{b}"] - quarter[f"section_z_{a}"]
+        dh = half[f"section_z_{b}"] - half[f"section_z_{a}"]
+        assert dq == pytest.approx(dh, rel=1e-7)
 
 
 def test_pin_reactions_stay_at_round_off(tmp_path, quiet):
@@ -93,6 +101,15 @@ def test_outputs_are_written_as_the_run_goes(tmp_path, quiet):
     assert times == pytest.approx([0.2, 0.4, 0.6])
     for name in ("displacement", "region", "omega_ac", "omega_el", "von_mises", "sigma_circumferential", "det_Fe"):
         assert f'Name="{name}"' in xdmf
+    # an independent XDMF reader (meshio) sees the mesh and every step
+    import meshio
+
+    with meshio.xdmf.TimeSeriesReader(str(tmp_path / "solution.xdmf")) as reader:
+        points, cells = reader.read_points_cells()
+        steps = [reader.read_data(k) for k in range(reader.num_steps)]
+    assert len(points) > 0 and len(steps) >= 3
+    t, point_data, cell_data = steps[-1]
+    assert t == pytest.approx(0.6) and point_data["displacement"].shape[0] == len(points)
 
 
 def test_paper_wedge_stops_at_its_limit(tmp_path, capsys):
@@ -127,6 +144,12 @@ def test_step_cut_recovers(tmp_path, quiet):
     sc = scene(COARSE_2D, "load.steps=1", "load.tau_end=1.2", "solver.petsc_options.snes_max_it=4")
     res = run(sc, tmp_path, MPI.COMM_WORLD, quiet)
     assert res.ok and res.record["failed_attempts"] and res.rows[-1]["tau"] == pytest.approx(1.2)
+
+
+def test_cut_steps_return_to_the_nominal_grid(tmp_path, quiet):
+    sc = scene(COARSE_2D, "load.steps=2", "load.tau_end=1.6", "solver.petsc_options.snes_max_it=4")
+    taus = [r["tau"] for r in run(sc, tmp_path, MPI.COMM_WORLD, quiet).rows]
+    assert any(abs(t - 0.8) < 1e-12 for t in taus) and taus[-1] == pytest.approx(1.6) and len(taus) > 2
 
 
 @pytest.mark.parametrize("overrides", [

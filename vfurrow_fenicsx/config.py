@@ -100,13 +100,18 @@ class Active(_Section):
 
     @model_validator(mode="after")
     def _check(self) -> "Active":
-        if self.alpha == 0 and self.rate_el is None:
-            raise ValueError("active.rate_el: alpha = 0 means no apical constriction; give rate_el explicitly")
-        if self.rate_el is not None and 0 < self.alpha < math.inf and self.rate_ac > 0:
-            if not math.isclose(self.rate_ac / self.rate_el, self.alpha, rel_tol=1e-9):
+        if self.alpha == 0:
+            if self.rate_el is None:
+                raise ValueError("active.rate_el: alpha = 0 means no apical constriction; give rate_el explicitly")
+            return self
+        if self.rate_ac <= 0:
+            raise ValueError(f"active.rate_ac: must be positive when alpha = {self.alpha:g} (alpha = 0 switches the wedge off)")
+        if self.rate_el is not None:
+            derived = 0.0 if math.isinf(self.alpha) else self.rate_ac / self.alpha
+            if not math.isclose(self.rate_el, derived, rel_tol=1e-9, abs_tol=1e-15):
                 raise ValueError(
-                    f"active.rate_el: {self.rate_el:g} contradicts alpha = {self.alpha:g} and rate_ac = {self.rate_ac:g}; "
-                    "give two of alpha, rate_ac, rate_el")
+                    f"active.rate_el: {self.rate_el:g} contradicts alpha = {self.alpha:g} and rate_ac = {self.rate_ac:g} "
+                    f"(which give {derived:g}); leave rate_el null to derive it, or change alpha")
         return self
 
     @property
@@ -116,7 +121,7 @@ class Active(_Section):
             return 0.0, float(self.rate_el)
         if math.isinf(self.alpha):
             return self.rate_ac, 0.0
-        return self.rate_ac, self.rate_ac / self.alpha if self.rate_el is None else self.rate_el
+        return self.rate_ac, self.rate_ac / self.alpha
 
 
 class Yolk(_Section):
@@ -172,7 +177,10 @@ class Solver(_Section):
         if v is not None:
             if not isinstance(v, dict):
                 raise ValueError("must be a mapping of PETSc option names to values")
-            opts.update(v)
+            for key in v:
+                if str(key).startswith("bordered_"):
+                    raise ValueError(f"{key}: the bordered_ solver is the exact elimination and takes no options")
+            opts.update({str(k).lstrip("-"): val for k, val in v.items()})
         return opts
 
 

@@ -69,7 +69,8 @@ class SurfaceProbe:
             return theta[order], x[order]
         z = np.round(X[:, 2] + half_length, 6)
         lines = np.unique(z)
-        if s_ref < lines.min():  # a quarter body holds the anterior half: use the mirror section
+        mirrored = s_ref < lines.min()
+        if mirrored:  # a quarter body holds the anterior half: use the mirror section
             s_ref = 2 * half_length - s_ref
         i = int(np.clip(np.searchsorted(lines, s_ref), 1, len(lines) - 1))
         lo, hi = lines[i - 1], lines[i]
@@ -80,6 +81,8 @@ class SurfaceProbe:
         if len(common) < 3:
             raise ValueError(f"no material section at {s_ref} um from the posterior pole (cap or outside the body)")
         xs = (1 - w) * x[sel_lo][i_lo] + w * x[sel_hi][i_hi]
+        if mirrored:
+            xs[:, 2] *= -1
         return common, xs
 
 

@@ -19,6 +19,7 @@ state that can be saved and restored (``SolverState``).
 from __future__ import annotations
 
 import itertools
+import math
 import time
 from dataclasses import dataclass, field
 from typing import Any, Callable, Sequence
@@ -298,7 +299,12 @@ class LoadStepper:
         nominal = self.tau_end / self.steps
         tau, dtau, cuts = tau0, nominal, 0
         while tau < self.tau_end - 1e-12 * self.tau_end:
-            target = min(tau + dtau, self.tau_end)
+            # never step over a point of the nominal grid: after cuts the run still
+            # records tau = k tau_end / steps, the values scenes are compared at
+            next_grid = (math.floor(tau / nominal + 1e-9) + 1) * nominal
+            target = min(tau + dtau, next_grid, self.tau_end)
+            if abs(target - next_grid) < 1e-9 * nominal:
+                target = next_grid
             if self.tau_end - target < 1e-9 * nominal:
                 target = self.tau_end
             self.check(target)

@@ -32,7 +32,7 @@ class YolkConstraint:
         N = ufl.FacetNormal(mesh)
         F = ufl.Identity(d) + ufl.grad(u)
         ds = ds_basal(metadata={"quadrature_degree": quadrature_degree})
-        self.volume_ufl = -(1.0 / d) * ufl.dot(X + u, ufl.det(F) * ufl.inv(F).T * N) * ds
+        self.volume_ufl = -(1.0 / d) * ufl.dot(X + u, ufl.cofac(F) * N) * ds  # cofac(F) = J F^-T (Nanson)
         self.volume_form = fem.form(self.volume_ufl)
         self.V0 = self.volume()  # u is zero when the constraint is built: the reference volume
         self.target = (1 + volume_fraction) * self.V0

@@ -101,15 +101,18 @@ def test_outputs_are_written_as_the_run_goes(tmp_path, quiet):
     assert times == pytest.approx([0.2, 0.4, 0.6])
     for name in ("displacement", "region", "omega_ac", "omega_el", "von_mises", "sigma_circumferential", "det_Fe"):
         assert f'Name="{name}"' in xdmf
-    # an independent XDMF reader (meshio) sees the mesh and every step
-    import meshio
+    # every HDF5 reference of the XDMF resolves to a dataset of the declared shape
+    import xml.etree.ElementTree as ET
 
-    with meshio.xdmf.TimeSeriesReader(str(tmp_path / "solution.xdmf")) as reader:
-        points, cells = reader.read_points_cells()
-        steps = [reader.read_data(k) for k in range(reader.num_steps)]
-    assert len(points) > 0 and len(steps) >= 3
-    t, point_data, cell_data = steps[-1]
-    assert t == pytest.approx(0.6) and point_data["displacement"].shape[0] == len(points)
+    import h5py
+
+    items = [e for e in ET.parse(tmp_path / "solution.xdmf").iter("DataItem") if e.get("Format") == "HDF"]
+    assert len(items) > 7 * 3
+    with h5py.File(tmp_path / "solution.h5", "r") as h5:
+        for item in items:
+            path = item.text.strip().split(":", 1)[1]
+            dims = tuple(int(v) for v in item.get("Dimensions").split())
+            assert h5[path].shape == dims, path
 
 
 def test_paper_wedge_stops_at_its_limit(tmp_path, capsys):

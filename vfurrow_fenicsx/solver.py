@@ -29,6 +29,8 @@ from dolfinx import fem
 from dolfinx.fem import petsc as fem_petsc
 from petsc4py import PETSc
 
+from .contact import IdentityReduction
+
 _ids = itertools.count()
 
 
@@ -57,9 +59,9 @@ class BorderedOperator:
     def mult(self, mat, x, y):
         p = self.p
         p._split(x, p._xu, p._xl)
-        p.K.mult(p._xu, p._yu)
+        p.Kr.mult(p._xu, p._yu)
         yl = np.zeros(p.n_extra)
-        for i, b in enumerate(p.borders):
+        for i, b in enumerate(p.borders_r):
             p._yu.axpy(p._xl[i], b)
             yl[i] = b.dot(p._xu) + p.diagonals[i] * p._xl[i]
         p._join(p._yu, yl, y)
@@ -86,17 +88,17 @@ class BorderedSchurPC:
         # Schur complement S = D - B^T K^-1 B (m x m), with K^-1 B cached per Jacobian
         if p._kinv_b is None:
             p._kinv_b = []
-            for b in p.borders:
+            for b in p.borders_r:
                 z = b.duplicate()
                 p.ksp.solve(b, z)
                 p.linear_solves += 1
                 p._kinv_b.append(z)
             S = np.diag(p.diagonals).astype(float)
-            for i, bi in enumerate(p.borders):
+            for i, bi in enumerate(p.borders_r):
                 for j, zj in enumerate(p._kinv_b):
                     S[i, j] -= bi.dot(zj)
             p._schur = S
-        rhs = np.array([p._xl[i] - b.dot(p._yu) for i, b in enumerate(p.borders)])
+        rhs = np.array([p._xl[i] - b.dot(p._yu) for i, b in enumerate(p.borders_r)])
         dl = np.linalg.solve(p._schur, rhs)
         for i, z in enumerate(p._kinv_b):
             p._yu.axpy(-dl[i], z)
@@ -114,8 +116,10 @@ class EquilibriumProblem:
 
     def __init__(self, u: fem.Function, residual, jacobian, bcs: Sequence[fem.DirichletBC],
                  constraints: Sequence[Any], petsc_options: dict[str, Any],
-                 form_compiler_options: dict | None = None, prefix: str | None = None):
+                 form_compiler_options: dict | None = None, prefix: str | None = None,
+                 reduction: Any = None):
         self.u, self.bcs, self.constraints = u, list(bcs), list(constraints)
+        self.reduction = reduction or IdentityReduction()
         V = u.function_space
         self.comm = V.mesh.comm
         opts = {"form_compiler_options": form_compiler_options or {}}
@@ -133,6 +137,8 @@ class EquilibriumProblem:
         self.K = fem_petsc.create_matrix(self.J_form)
         self.b_u = fem_petsc.create_vector(V)
         self.borders = [fem_petsc.create_vector(V) for _ in self.constraints]
+        self.Kr, self.borders_r = self.K, self.borders  # the reduced system (the same without contact)
+        self._residual_state: np.ndarray | None = None
         self.diagonals = np.zeros(self.n_extra)
         self._xu, self._yu = self.b_u.duplicate(), self.b_u.duplicate()
         self._xl = np.zeros(self.n_extra)
@@ -156,6 +162,7 @@ class EquilibriumProblem:
         self.snes.setOptionsPrefix(self.prefix)
         self.snes.setFunction(self._residual, self.F)
         self.snes.setJacobian(self._jacobian, self.J, self.J)
+        self.snes.setUpdate(self._update)
         outer = self.snes.getKSP()
         outer.setOptionsPrefix(self.prefix + "bordered_")
         outer.setType("preonly")
@@ -191,19 +198,22 @@ class EquilibriumProblem:
 
     def _to_fields(self, x) -> None:
         a = x.getArray(readonly=True)
-        self.u.x.array[: self.n_owned] = a[: self.n_owned]
-        self.u.x.scatter_forward()
+        self.reduction.to_u(a[: self.n_owned], self.u, self.n_owned)
         extra = self.comm.bcast(a[self.n_owned:] if self.comm.rank == 0 else None, root=0)
         for c, value in zip(self.constraints, extra):
             c.multiplier.value = value
 
     def _from_fields(self, x) -> None:
         lam = np.array([float(c.multiplier.value) for c in self.constraints])
-        self._join(self.u.x.petsc_vec, lam, x)
+        q = self.reduction.from_u(self.u, self.n_owned)
+        a = x.getArray()
+        a[: self.n_owned] = q
+        if self.comm.rank == 0 and self.n_extra:
+            a[self.n_owned:] = lam
 
     # ------------------------------------------------------------------ SNES callbacks
-    def _residual(self, snes, x, F) -> None:
-        self._to_fields(x)
+    def _assemble_residual(self) -> None:
+        """R(u) into b_u (bcs applied), at the current fields."""
         b = self.b_u
         with b.localForm() as loc:
             loc.set(0.0)
@@ -212,11 +222,33 @@ class EquilibriumProblem:
         if len(self._pin_dofs):
             self.pin_residual = b.getArray(readonly=True)[self._pin_dofs].copy()
         fem_petsc.set_bc(b, self.bcs, x0=self.u.x.petsc_vec, alpha=-1.0)
+        self._residual_state = self.u.x.array.copy()
+
+    def _residual(self, snes, x, F) -> None:
+        self._to_fields(x)
+        self._assemble_residual()
+        q = x.getArray(readonly=True)[: self.n_owned]
+        reduced = self.reduction.reduce_residual(self.b_u.getArray(readonly=True), q)
         values = np.array([c.value(float(c.multiplier.value)) for c in self.constraints])
-        self._join(b, values, F)
+        a = F.getArray()
+        a[: self.n_owned] = reduced
+        if self.comm.rank == 0 and self.n_extra:
+            a[self.n_owned:] = values
+
+    def _update(self, snes, step) -> None:
+        """Before each Newton iteration: move the reduction's frames to the current iterate."""
+        if isinstance(self.reduction, IdentityReduction):
+            return
+        x = snes.getSolution()
+        self._to_fields(x)
+        a = x.getArray()
+        self.reduction.rebase(self.u, a[: self.n_owned])
 
     def _jacobian(self, snes, x, J, P) -> None:
         self._to_fields(x)
+        if self._residual_state is None or not np.array_equal(self._residual_state, self.u.x.array):
+            self._assemble_residual()
+            self.reduction.reduce_residual(self.b_u.getArray(readonly=True), x.getArray(readonly=True)[: self.n_owned])
         self.K.zeroEntries()
         fem_petsc.assemble_matrix(self.K, self.J_form, bcs=self.bcs)
         self.K.assemble()
@@ -227,8 +259,10 @@ class EquilibriumProblem:
             vec.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
             fem_petsc.set_bc(vec, self.bcs, alpha=0.0)
             self.diagonals[i] = c.diagonal()
+        self.Kr = self.reduction.reduce_matrix(self.K)
+        self.borders_r = [self.reduction.reduce_vector(b) for b in self.borders]
         self._kinv_b = None
-        self.ksp.setOperators(self.K)
+        self.ksp.setOperators(self.Kr)
         self.ksp.setUp()
 
     # ------------------------------------------------------------------ one solve

@@ -1,0 +1,300 @@
+"""Contact: apical nodes held on rigid surfaces by the null-space (master-slave) method.
+
+Owns the contact state of every apical displacement node (P2 midside nodes included):
+free, or held on one obstacle (the vitelline membrane, or a mirror plane where the
+furrow's flanks meet); the bilateral / unilateral split; the per-step active-set sweeps;
+and the reduction of the Newton system that replaces a held node's three displacement
+components by its two surface parameters.
+
+The reduction works in rotated nodal frames. A held node has the frame
+Q = [t_1, t_2, n] (tangents and normal of its obstacle at its current position); its
+normal component is locked, so its position is x = S(q) = P(base + q_i t_i), the
+closest-point projection onto the surface of a tangential move. Every other node keeps
+Q = I. Then, with T = blockdiag(Q),
+
+    R' = T^T R,    K' = T^T K T + sum_held (R_node . n) h_ij (the free-free block),
+
+h_ij = n . d2S/dq_i dq_j being the obstacle's curvature in the frame: the term that
+keeps Newton quadratic on a curved membrane. Locked rows and columns are identity rows.
+The Newton unknowns are increments from a base that is moved to the current iterate at
+every Jacobian, so T is always evaluated where it is exact.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from dolfinx import fem
+from petsc4py import PETSc
+
+
+class ActiveSetError(RuntimeError):
+    """The unilateral active set did not settle within vitelline.max_sweeps."""
+
+
+@dataclass
+class SweepReport:
+    released: int
+    caught: int
+
+    @property
+    def changes(self) -> int:
+        return self.released + self.caught
+
+
+class IdentityReduction:
+    """No contact: the Newton unknowns are the displacement dofs themselves."""
+
+    def to_u(self, q: np.ndarray, u: fem.Function, n_owned: int) -> None:
+        u.x.array[:n_owned] = q
+        u.x.scatter_forward()
+
+    def from_u(self, u: fem.Function, n_owned: int) -> np.ndarray:
+        return u.x.array[:n_owned].copy()
+
+    def rebase(self, u, q) -> None:
+        pass
+
+    def reduce_residual(self, b: np.ndarray, q: np.ndarray) -> np.ndarray:
+        return b
+
+    def reduce_matrix(self, K):
+        return K
+
+    def reduce_vector(self, vec):
+        return vec
+
+
+class ContactConstraints:
+    """The apical nodes, their obstacles and contact state, and the null-space reduction."""
+
+    FREE = -1
+
+    def __init__(self, V: fem.FunctionSpace, apical_nodes: np.ndarray, obstacles: list,
+                 bilateral: np.ndarray, locked_axes: np.ndarray, tolerance: float, max_sweeps: int):
+        self.V = V
+        self.comm = V.mesh.comm
+        self.bs = V.dofmap.index_map_bs
+        imap = V.dofmap.index_map
+        self.n_owned = imap.size_local * self.bs
+        self.nodes = apical_nodes                     # owned local node indices
+        self.X = V.tabulate_dof_coordinates()[apical_nodes][:, : self.bs]
+        self.obstacles = obstacles                    # [membrane or None, mirror planes ...]
+        self.bilateral = bilateral                    # held on the membrane for good
+        self.locked_axes = locked_axes                # (N, bs) Dirichlet components of each node
+        self.tolerance, self.max_sweeps = tolerance, max_sweeps
+        self.status = np.full(len(apical_nodes), self.FREE)
+        self.reaction = np.zeros(len(apical_nodes))
+        self.gap = np.zeros(len(apical_nodes))
+        self.changes_in_step = 0
+        self._base = None
+        self._frames = None
+        self._curv = None
+        self._normal = None
+        n_local = imap.size_local
+        start = imap.local_range[0]
+        self._rows = ((start + np.arange(n_local))[:, None] * self.bs + np.arange(self.bs)).astype(PETSc.IntType)
+        self.T = PETSc.Mat().createAIJ(((self.n_owned, None), (self.n_owned, None)), bsize=self.bs,
+                                       nnz=(self.bs, 0), comm=self.comm)
+        self.T.setUp()
+        self._Kp = None
+
+    # ---------------------------------------------------------------- contact state
+    def hold_all_on(self, k: int, u: fem.Function) -> None:
+        """Hold every apical node on obstacle k and move it onto the surface."""
+        self.status[:] = k
+        self._project_held(u)
+
+    def _positions(self, u: fem.Function) -> np.ndarray:
+        return self.X + u.x.array.reshape(-1, self.bs)[self.nodes]
+
+    def _project_held(self, u: fem.Function) -> None:
+        x = self._positions(u)
+        arr = u.x.array.reshape(-1, self.bs)
+        for k, obstacle in enumerate(self.obstacles):
+            sel = self.status == k
+            if obstacle is None or not np.any(sel):
+                continue
+            foot = obstacle.project(x[sel]).foot
+            keep = self.locked_axes[sel]
+            # components held by a Dirichlet condition stay where they are
+            foot = np.where(keep, x[sel], foot)
+            arr[self.nodes[sel]] = foot - self.X[sel]
+        u.x.scatter_forward()
+
+    def counts(self) -> tuple[int, int]:
+        held = self.comm.allreduce(int(np.sum(self.status != self.FREE)))
+        return held, self.comm.allreduce(len(self.status)) - held
+
+    def max_penetration(self, u: fem.Function) -> float:
+        x = self._positions(u)
+        worst = 0.0
+        for obstacle in self.obstacles:
+            if obstacle is not None and len(x):
+                worst = max(worst, float(np.max(obstacle.project(x).gap)))
+        return self.comm.allreduce(worst, op=_mpi_max())
+
+    def update_active_set(self, u: fem.Function, residual: np.ndarray) -> SweepReport:
+        """Release unilateral nodes the membrane would have to pull; catch nodes that crossed."""
+        x = self._positions(u)
+        R = residual.reshape(-1, self.bs)[self.nodes]
+        released = caught = 0
+        self.gap[:] = -np.inf
+        best = np.full(len(x), -np.inf)
+        target = np.full(len(x), self.FREE)
+        for k, obstacle in enumerate(self.obstacles):
+            if obstacle is None or not len(x):
+                continue
+            proj = obstacle.project(x)
+            held_here = self.status == k
+            self.reaction[held_here] = -np.einsum("ij,ij->i", R[held_here], proj.normal[held_here])
+            self.gap = np.maximum(self.gap, proj.gap)
+            better = proj.gap > best
+            best[better], target[better] = proj.gap[better], k
+        # release: a held unilateral node whose reaction would pull (p = -R . n < 0)
+        release = (self.status != self.FREE) & ~((self.status == 0) & self.bilateral) & (self.reaction < 0)
+        # catch: a free node that crossed an obstacle by more than the tolerance
+        catch = (self.status == self.FREE) & (best > self.tolerance)
+        self.status[release] = self.FREE
+        self.reaction[release] = 0.0
+        self.status[catch] = target[catch]
+        released, caught = int(release.sum()), int(catch.sum())
+        if caught:
+            self._project_held(u)
+        else:
+            u.x.scatter_forward()
+        report = SweepReport(self.comm.allreduce(released), self.comm.allreduce(caught))
+        self.changes_in_step += report.changes
+        return report
+
+    # ---------------------------------------------------------------- reduction
+    def _frame_data(self, x: np.ndarray):
+        """Per held node: Q (bs x bs, columns t..., n), lock mask, curvature block, normal."""
+        N, d = len(x), self.bs
+        Q = np.tile(np.eye(d), (N, 1, 1))
+        lock = self.locked_axes.copy()
+        curv = np.zeros((N, d, d))
+        normal = np.zeros((N, d))
+        for k, obstacle in enumerate(self.obstacles):
+            sel = np.flatnonzero(self.status == k)
+            if obstacle is None or not len(sel):
+                continue
+            proj = obstacle.project(x[sel])
+            n = proj.normal
+            bc = self.locked_axes[sel]
+            for j, i in enumerate(sel):
+                cons = [np.eye(d)[a] for a in range(d) if bc[j, a]] + [n[j]]
+                C = np.array(cons)
+                # tangents: the complement of the constraint normals, from the obstacle's frame
+                tang = []
+                for t in proj.frame[j]:
+                    v = t - C.T @ np.linalg.lstsq(C.T, t, rcond=None)[0]
+                    for w in tang:
+                        v = v - (v @ w) * w
+                    if np.linalg.norm(v) > 1e-8:
+                        tang.append(v / np.linalg.norm(v))
+                cols = tang + cons
+                Q[i] = np.array(cols).T
+                lock[i] = [False] * len(tang) + [True] * len(cons)
+                # curvature in the tangents actually kept
+                H = proj.curvature[j]
+                Tf = proj.frame[j]
+                for a, ta in enumerate(tang):
+                    for b, tb in enumerate(tang):
+                        ca, cb = Tf @ ta, Tf @ tb
+                        curv[i, a, b] = ca @ H @ cb
+                normal[i] = n[j]
+        return Q, lock, curv, normal
+
+    def rebase(self, u: fem.Function, q: np.ndarray) -> None:
+        self._base = u.x.array[: self.n_owned].copy()
+        q[:] = 0.0
+        x = self._positions(u)
+        Q, lock, curv, normal = self._frame_data(x)
+        self._frames, self._lock, self._curv, self._normal = Q, lock, curv, normal
+        # T: identity blocks except at the apical nodes
+        n_nodes = self.n_owned // self.bs
+        blocks = np.tile(np.eye(self.bs), (n_nodes, 1, 1))
+        blocks[self.nodes] = Q
+        self.T.zeroEntries()
+        start = self.V.dofmap.index_map.local_range[0]
+        idx = (start + np.arange(n_nodes)).astype(PETSc.IntType)
+        for i in range(n_nodes):
+            self.T.setValuesBlocked([idx[i]], [idx[i]], blocks[i].ravel())
+        self.T.assemble()
+        locked_local = (self.nodes[:, None] * self.bs + np.arange(self.bs))[lock]
+        self._locked_rows = self._rows.reshape(-1)[locked_local]
+
+    def to_u(self, q: np.ndarray, u: fem.Function, n_owned: int) -> None:
+        base = self._base
+        arr = base + self._apply_T(q)
+        u.x.array[:n_owned] = arr
+        # held nodes: project the tangential move back onto the obstacle
+        held = self.status != self.FREE
+        if np.any(held):
+            x = self.X + arr.reshape(-1, self.bs)[self.nodes]
+            for k, obstacle in enumerate(self.obstacles):
+                sel = self.status == k
+                if obstacle is None or not np.any(sel):
+                    continue
+                foot = obstacle.project(x[sel]).foot
+                foot = np.where(self.locked_axes[sel], x[sel], foot)
+                u.x.array.reshape(-1, self.bs)[self.nodes[sel]] = foot - self.X[sel]
+        u.x.scatter_forward()
+
+    def from_u(self, u: fem.Function, n_owned: int) -> np.ndarray:
+        self._base = u.x.array[:n_owned].copy()
+        if self._frames is None:
+            self.rebase(u, np.zeros(n_owned))
+        return np.zeros(n_owned)
+
+    def _apply_T(self, q: np.ndarray) -> np.ndarray:
+        out = q.copy().reshape(-1, self.bs)
+        qa = out[self.nodes]
+        out[self.nodes] = np.einsum("nij,nj->ni", self._frames, qa)
+        return out.ravel()
+
+    def reduce_residual(self, b: np.ndarray, q: np.ndarray) -> np.ndarray:
+        out = b.copy().reshape(-1, self.bs)
+        x_res = np.einsum("nji,nj->ni", self._frames, out[self.nodes])
+        qn = q.reshape(-1, self.bs)[self.nodes]
+        x_res[self._lock] = qn[self._lock]
+        out[self.nodes] = x_res
+        self.last_residual = b
+        return out.ravel()
+
+    def reduce_matrix(self, K):
+        if self._Kp is None:
+            self._Kp = K.ptap(self.T)
+        else:
+            K.ptap(self.T, result=self._Kp)
+        Kp = self._Kp
+        # curvature term on the free-free blocks of held nodes: (R . n) h_ij
+        R = self.last_residual.reshape(-1, self.bs)[self.nodes]
+        rn = np.einsum("ij,ij->i", R, self._normal)
+        held = np.flatnonzero(np.abs(rn) > 0)
+        for i in held:
+            rows = self._rows[self.nodes[i]]
+            Kp.setValues(rows, rows, (rn[i] * self._curv[i]).ravel(), addv=PETSc.InsertMode.ADD_VALUES)
+        Kp.assemble()
+        Kp.zeroRowsColumns(self._locked_rows, diag=1.0)
+        return Kp
+
+    def reduce_vector(self, vec):
+        out = vec.duplicate()
+        self.T.multTranspose(vec, out)
+        arr = out.getArray()
+        locked_local = (self.nodes[:, None] * self.bs + np.arange(self.bs))[self._lock]
+        arr[locked_local] = 0.0
+        return out
+
+    def destroy(self) -> None:
+        self.T.destroy()
+        if self._Kp is not None:
+            self._Kp.destroy()
+
+
+def _mpi_max():
+    from mpi4py import MPI
+    return MPI.MAX

@@ -135,9 +135,22 @@ class Yolk(_Section):
 
 
 class Vitelline(_Section):
-    """The rigid vitelline membrane (sliding contact of the apical surface)."""
+    """The rigid vitelline membrane (sliding contact of the apical surface) and furrow closure."""
 
-    enabled: bool = _field(False, "-", "apical surface in sliding contact with the rigid vitelline membrane (not yet implemented)")
+    enabled: bool = _field(False, "-", "apical surface in sliding contact with the rigid vitelline membrane")
+    surface: Literal["bspline", "faceted"] = _field(
+        "bspline", "-", "membrane geometry: cubic B-spline meridian (smooth) or the polyline through the apical profile nodes")
+    method: Literal["nullspace", "penalty"] = _field(
+        "nullspace", "-", "contact enforcement: null-space (exact, held nodes slide on the surface) or one-sided penalty")
+    penalty: float = _field(100.0, "-", "penalty factor: stiffness per node = penalty * E * thickness", gt=0)
+    unilateral_half_angle: float = _field(
+        70.0, "deg", "apical nodes within this angle of the ventral midline (and in the caps) may detach; the rest is held (bilateral)",
+        ge=0, le=180)
+    unilateral_caps: bool = _field(True, "-", "the pole caps may detach from the membrane")
+    closure: bool = _field(
+        True, "-", "furrow closure: in half and quarter bodies the apical surface may touch but not cross the mirror plane")
+    tolerance: float = _field(0.01, "um", "penetration that catches a free node (and the reported contact tolerance)", gt=0)
+    max_sweeps: int = _field(12, "-", "most active-set sweeps (solve, release, catch) per load step", ge=1)
 
 
 class Load(_Section):
@@ -213,8 +226,6 @@ class Scene(_Section):
 
     @model_validator(mode="after")
     def _check(self) -> "Scene":
-        if self.vitelline.enabled:
-            raise ValueError("vitelline.enabled: the vitelline membrane is not implemented yet (issue 3)")
         if self.mesh.layers > 1 and self.geometry.border_width == 0:
             raise ValueError(
                 "mesh.layers: more than one layer with sharp borders creases the basal surface at the "

@@ -65,6 +65,12 @@ class IdentityReduction:
     def reduce_vector(self, vec):
         return vec
 
+    def save_state(self):
+        return None
+
+    def restore_state(self, state) -> None:
+        pass
+
 
 class ContactConstraints:
     """The apical nodes, their obstacles and contact state, and the null-space reduction."""
@@ -88,6 +94,7 @@ class ContactConstraints:
         self.reaction = np.zeros(len(apical_nodes))
         self.gap = np.zeros(len(apical_nodes))
         self.changes_in_step = 0
+        self.active = False
         self._base = None
         self._frames = None
         self._curv = None
@@ -170,7 +177,8 @@ class ContactConstraints:
 
     # ---------------------------------------------------------------- reduction
     def _frame_data(self, x: np.ndarray):
-        """Per held node: Q (bs x bs, columns t..., n), lock mask, curvature block, normal."""
+        """Per apical node: Q (columns: kept tangents, then constraint normals), lock mask,
+        curvature of the kept tangents, obstacle normal; identity for free nodes."""
         N, d = len(x), self.bs
         Q = np.tile(np.eye(d), (N, 1, 1))
         lock = self.locked_axes.copy()
@@ -181,38 +189,45 @@ class ContactConstraints:
             if obstacle is None or not len(sel):
                 continue
             proj = obstacle.project(x[sel])
-            n = proj.normal
-            bc = self.locked_axes[sel]
-            for j, i in enumerate(sel):
-                cons = [np.eye(d)[a] for a in range(d) if bc[j, a]] + [n[j]]
-                C = np.array(cons)
-                # tangents: the complement of the constraint normals, from the obstacle's frame
-                tang = []
-                for t in proj.frame[j]:
-                    v = t - C.T @ np.linalg.lstsq(C.T, t, rcond=None)[0]
-                    for w in tang:
-                        v = v - (v @ w) * w
-                    if np.linalg.norm(v) > 1e-8:
-                        tang.append(v / np.linalg.norm(v))
-                cols = tang + cons
-                Q[i] = np.array(cols).T
-                lock[i] = [False] * len(tang) + [True] * len(cons)
-                # curvature in the tangents actually kept
-                H = proj.curvature[j]
-                Tf = proj.frame[j]
-                for a, ta in enumerate(tang):
-                    for b, tb in enumerate(tang):
-                        ca, cb = Tf @ ta, Tf @ tb
-                        curv[i, a, b] = ca @ H @ cb
-                normal[i] = n[j]
+            n, bc = proj.normal, self.locked_axes[sel]
+            # candidate tangents: the obstacle's frame without the Dirichlet-held axes
+            # (mirror planes and the surface of revolution meet at right angles)
+            cand = np.where(bc[:, None, :], 0.0, proj.frame)
+            cand -= np.einsum("nmi,ni->nm", cand, n)[:, :, None] * n[:, None, :]
+            tangents, count = np.zeros((len(sel), d - 1, d)), np.zeros(len(sel), int)
+            for m in range(cand.shape[1]):
+                v = cand[:, m].copy()
+                for j in range(m):
+                    v -= np.einsum("ni,ni->n", v, tangents[:, j])[:, None] * tangents[:, j]
+                norm = np.linalg.norm(v, axis=1)
+                keep = norm > 1e-8
+                slot = count[keep]
+                tangents[np.flatnonzero(keep), slot] = v[keep] / norm[keep, None]
+                count[keep] += 1
+            # columns: tangents, then the held axes, then the normal
+            pattern = np.concatenate([count[:, None], bc], axis=1)
+            for key in np.unique(pattern, axis=0):
+                g = np.flatnonzero(np.all(pattern == key, axis=1))
+                group, axes = int(key[0]), np.flatnonzero(key[1:])
+                cols = [tangents[g, a] for a in range(group)] + \
+                    [np.broadcast_to(np.eye(d)[a], (len(g), d)) for a in axes] + [n[g]]
+                Q[sel[g]] = np.stack(cols[:d], axis=-1)
+                lock[sel[g]] = np.arange(d) >= group
+            coords = np.einsum("nai,nbi->nab", tangents, proj.frame)  # kept tangents in the frame
+            H = np.einsum("nab,nbc,ndc->nad", coords, proj.curvature, coords)
+            curv[sel, : d - 1, : d - 1] = H
+            normal[sel] = n
         return Q, lock, curv, normal
 
     def rebase(self, u: fem.Function, q: np.ndarray) -> None:
         self._base = u.x.array[: self.n_owned].copy()
         q[:] = 0.0
+        # with no node held anywhere the reduction is the identity: skip T and PtAP
+        self.active = self.comm.allreduce(bool(np.any(self.status != self.FREE)), op=_mpi_lor())
         x = self._positions(u)
         Q, lock, curv, normal = self._frame_data(x)
         self._frames, self._lock, self._curv, self._normal = Q, lock, curv, normal
+        self._frames_now = Q
         # T: identity blocks except at the apical nodes
         n_nodes = self.n_owned // self.bs
         blocks = np.tile(np.eye(self.bs), (n_nodes, 1, 1))
@@ -227,6 +242,10 @@ class ContactConstraints:
         self._locked_rows = self._rows.reshape(-1)[locked_local]
 
     def to_u(self, q: np.ndarray, u: fem.Function, n_owned: int) -> None:
+        if not self.active:
+            u.x.array[:n_owned] = self._base + q
+            u.x.scatter_forward()
+            return
         base = self._base
         arr = base + self._apply_T(q)
         u.x.array[:n_owned] = arr
@@ -242,12 +261,13 @@ class ContactConstraints:
                 foot = np.where(self.locked_axes[sel], x[sel], foot)
                 u.x.array.reshape(-1, self.bs)[self.nodes[sel]] = foot - self.X[sel]
         u.x.scatter_forward()
+        # the residual is reduced with the frames at the current point (see the module doc)
+        self._frames_now = self._frame_data(self._positions(u))[0]
 
     def from_u(self, u: fem.Function, n_owned: int) -> np.ndarray:
-        self._base = u.x.array[:n_owned].copy()
-        if self._frames is None:
-            self.rebase(u, np.zeros(n_owned))
-        return np.zeros(n_owned)
+        q = np.zeros(n_owned)
+        self.rebase(u, q)  # the contact state may have changed since the last solve
+        return q
 
     def _apply_T(self, q: np.ndarray) -> np.ndarray:
         out = q.copy().reshape(-1, self.bs)
@@ -256,8 +276,11 @@ class ContactConstraints:
         return out.ravel()
 
     def reduce_residual(self, b: np.ndarray, q: np.ndarray) -> np.ndarray:
+        self.last_residual = b
+        if not self.active:
+            return b
         out = b.copy().reshape(-1, self.bs)
-        x_res = np.einsum("nji,nj->ni", self._frames, out[self.nodes])
+        x_res = np.einsum("nji,nj->ni", self._frames_now, out[self.nodes])
         qn = q.reshape(-1, self.bs)[self.nodes]
         x_res[self._lock] = qn[self._lock]
         out[self.nodes] = x_res
@@ -265,6 +288,8 @@ class ContactConstraints:
         return out.ravel()
 
     def reduce_matrix(self, K):
+        if not self.active:
+            return K
         if self._Kp is None:
             self._Kp = K.ptap(self.T)
         else:
@@ -282,12 +307,21 @@ class ContactConstraints:
         return Kp
 
     def reduce_vector(self, vec):
+        if not self.active:
+            return vec
         out = vec.duplicate()
         self.T.multTranspose(vec, out)
         arr = out.getArray()
         locked_local = (self.nodes[:, None] * self.bs + np.arange(self.bs))[self._lock]
         arr[locked_local] = 0.0
         return out
+
+    def save_state(self):
+        return self.status.copy()
+
+    def restore_state(self, state) -> None:
+        self.status[:] = state
+        self._frames = None
 
     def destroy(self) -> None:
         self.T.destroy()
@@ -298,3 +332,8 @@ class ContactConstraints:
 def _mpi_max():
     from mpi4py import MPI
     return MPI.MAX
+
+
+def _mpi_lor():
+    from mpi4py import MPI
+    return MPI.LOR

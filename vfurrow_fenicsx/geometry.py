@@ -534,7 +534,6 @@ class Body:
     normal: object      # outward shell normal (apical foot point)
     chi_meso: object    # region weights: per-cell indicators or smooth fields
     chi_ecto: object
-    pins: list          # (point, components): the minimal pin against rigid-body modes
 
 
 def foot_points(geo: GeometryConfig, x: np.ndarray):
@@ -555,16 +554,21 @@ def foot_points(geo: GeometryConfig, x: np.ndarray):
     return xi, normal, theta, r_foot, z_foot
 
 
-def rigid_pins(geo: GeometryConfig) -> list[tuple[tuple[float, float, float], tuple[int, ...]]]:
+def rigid_pins(geo: GeometryConfig, membrane: bool = False) -> list[tuple[tuple[float, float, float], tuple[int, ...]]]:
     """The documented minimal pin: apical points and the displacement components held.
 
     With self-equilibrated loads (active strain, yolk pressure) its reactions vanish up to
     round-off. 3D full: posterior pole (all), anterior pole (x, y), dorsal midline at z = 0
     (x). Half: the plane x = 0 holds x; posterior pole (y, z), anterior pole (y). Quarter:
     the planes hold x and z; anterior pole (y). 2D full: dorsal point (x, y), ventral point
-    (x); 2D half: the line x = 0 holds x; dorsal point (y).
+    (x); 2D half: the line x = 0 holds x; dorsal point (y). With the membrane only the
+    rotation about z is left: the dorsal point's x in a full body, nothing otherwise.
     """
     R, a = geo.diameter / 2, geo.length / 2
+    if membrane:
+        # the membrane (a surface of revolution, or the 2D circle) leaves only the rotation
+        # about z; a mirror plane removes it, a full body holds the dorsal midline point in x
+        return [((0.0, R, 0.0), (0,))] if geo.symmetry == "full" else []
     if geo.dimension == 2:
         if geo.symmetry == "full":
             return [((0.0, R, 0.0), (0, 1)), ((0.0, -R, 0.0), (0,))]
@@ -637,4 +641,4 @@ def load_body(geo: GeometryConfig, msh: MeshConfig, comm) -> Body:
             chi = fem.Function(Q)
             chi.interpolate(lambda x, k=k: weights(x)[k])
             chis.append(chi)
-    return Body(mesh, cell_tags, facet_tags, xi, normal, chis[0], chis[1], rigid_pins(geo))
+    return Body(mesh, cell_tags, facet_tags, xi, normal, chis[0], chis[1])

@@ -86,8 +86,14 @@ class SurfaceProbe:
         return common, xs
 
 
-def furrow_shape(theta: np.ndarray, x: np.ndarray) -> dict[str, float]:
-    """h, g, h/g and closure of an apical section curve ordered by theta."""
+def furrow_shape(theta: np.ndarray, x: np.ndarray, membrane=None, tolerance: float = 0.0) -> dict[str, float]:
+    """h, g, h/g and closure of an apical section curve ordered by theta.
+
+    Without a membrane h is measured from the lips; with one, h is the midline's distance
+    below the membrane and g spans the two points where the surface leaves it.
+    """
+    if membrane is not None:
+        return _furrow_on_membrane(theta, x, membrane, tolerance)
     mid = np.argmin(np.abs(theta))
     right, left = theta > 1e-9, theta < -1e-9
     y_mid = x[mid, 1]
@@ -110,6 +116,28 @@ def furrow_shape(theta: np.ndarray, x: np.ndarray) -> dict[str, float]:
     if np.any(left):
         flank_l = left & (theta >= theta[lip_l])
         closed |= bool(np.any(x[flank_l, 0] > 0))
+    return {"h": h, "g": g, "h_over_g": h / g if g > 0 else 0.0, "furrow_closed": float(closed)}
+
+
+def _furrow_on_membrane(theta, x, membrane, tolerance) -> dict[str, float]:
+    d = membrane.dim
+    gap = membrane.project(x[:, :d]).gap
+    mid = int(np.argmin(np.abs(theta)))
+    h = max(0.0, -gap[mid])
+    on = gap > -max(tolerance, 1e-9) * 10
+    right = np.flatnonzero((theta > 1e-9) & on)
+    left = np.flatnonzero((theta < -1e-9) & on)
+    if h <= 10 * tolerance or not len(right):
+        return {"h": h, "g": 0.0, "h_over_g": 0.0, "furrow_closed": 0.0}
+    lip_r = right[np.argmin(theta[right])]
+    lip_l = left[np.argmax(theta[left])] if len(left) else None
+    p_r = x[lip_r, :2]
+    p_l = x[lip_l, :2] if lip_l is not None else p_r * np.array([-1.0, 1.0])
+    g = float(np.linalg.norm(p_r - p_l))
+    flank = (theta > 1e-9) & (theta < theta[lip_r])
+    closed = bool(np.any(x[flank, 0] <= 1e-9))
+    if lip_l is not None:
+        closed |= bool(np.any(x[(theta < -1e-9) & (theta > theta[lip_l]), 0] >= -1e-9))
     return {"h": h, "g": g, "h_over_g": h / g if g > 0 else 0.0, "furrow_closed": float(closed)}
 
 
@@ -186,10 +214,34 @@ def _ap_length(sim):
     return 2 * z.max() if sim.scene.geometry.symmetry == "quarter" else z.max() - z.min()
 
 
+@observable("contact_held")
+def _held(sim):
+    return sim.contact.counts()[0] if sim.contact else 0
+
+
+@observable("contact_free")
+def _free(sim):
+    return sim.contact.counts()[1] if sim.contact else 0
+
+
+@observable("active_set_changes")
+def _changes(sim):
+    return sim.contact.changes_in_step if sim.contact else 0
+
+
+@observable("max_penetration")
+def _penetration(sim):
+    return sim.contact.max_penetration(sim.u) if sim.contact else float("nan")
+
+
 def _section_observables(sim) -> dict[str, float]:
     geo = sim.scene.geometry
     theta, x = sim.apical.section(sim.scene.output.cross_section_z, geo.length / 2, geo.dimension)
-    return furrow_shape(theta, x)
+    shape = furrow_shape(theta, x, sim.membrane, sim.scene.vitelline.tolerance)
+    if sim.contact is not None and len(sim.contact.obstacles) > 1:  # flanks held on the mirror plane
+        on_plane = sim.comm.allreduce(int(np.sum(sim.contact.status == 1)))
+        shape["furrow_closed"] = float(shape["furrow_closed"] or on_plane > 0)
+    return shape
 
 
 for _name in ("h", "g", "h_over_g", "furrow_closed"):

@@ -29,10 +29,12 @@ from mpi4py import MPI
 from . import observables as obs
 from .active import ActiveStrain, ActiveStrainLimitError, Schedule, circumferential_frame
 from .config import Scene
-from .geometry import APICAL, BASAL, SYMMETRY_X, SYMMETRY_Z, Body, load_body
+from .geometry import APICAL, BASAL, SYMMETRY_X, SYMMETRY_Z, Body, load_body, rigid_pins
 from .material import NeoHookean
 from .output import RunWriter, versions
-from .solver import EquilibriumProblem, LoadStepper, SolverDivergedError, StepRecord
+from .contact import ContactConstraints
+from .solver import ACTIVE_SET_UNSETTLED, EquilibriumProblem, LoadStepper, SolverDivergedError, StepRecord
+from .vitelline import MirrorPlane, membrane_for
 from .yolk import YolkConstraint
 
 
@@ -85,8 +87,9 @@ class Simulation:
             constraints.append(self.yolk)
         jacobian = ufl.derivative(residual, self.u, du)
         bcs, pin_dofs = self._boundary_conditions()
+        self.contact = self._contact(bcs)
         self.problem = EquilibriumProblem(self.u, residual, jacobian, bcs, constraints,
-                                          scene.solver.petsc_options)
+                                          scene.solver.petsc_options, reduction=self.contact)
         self.problem.set_pins(pin_dofs)
 
         # derived quantities at quadrature points and for output
@@ -118,7 +121,7 @@ class Simulation:
             bcs.append(fem.dirichletbc(0.0, dofs, V.sub(comp)))
         size = self.scene.mesh.size
         bs = V.dofmap.index_map_bs
-        for point, comps in self.body.pins:
+        for point, comps in rigid_pins(self.scene.geometry, self.scene.vitelline.enabled):
             p = np.array(point[: mesh.geometry.dim])
             vertices = dmesh.locate_entities(
                 mesh, 0, lambda x, p=p: np.linalg.norm(x[: len(p)].T - p, axis=1) < 1e-6 * size)
@@ -130,6 +133,54 @@ class Simulation:
                 owned = dofs[dofs < V.dofmap.index_map.size_local * bs]
                 pin_dofs.extend(owned.tolist())
         return bcs, np.array(pin_dofs, dtype=np.int32)
+
+    def _contact(self, bcs) -> ContactConstraints | None:
+        """The apical contact constraints the scene asks for: membrane, furrow closure, or none."""
+        scene, geo, vit = self.scene, self.scene.geometry, self.scene.vitelline
+        closure = vit.closure and geo.symmetry != "full"
+        self.membrane = None
+        if not (vit.enabled or closure):
+            return None
+        V, mesh = self.V, self.mesh
+        d, bs = geo.dimension, self.V.dofmap.index_map_bs
+        nodes = fem.locate_dofs_topological(V, mesh.topology.dim - 1, self.body.facet_tags.find(APICAL))
+        nodes = nodes[nodes < V.dofmap.index_map.size_local]
+        X = V.tabulate_dof_coordinates()[nodes]
+        membrane = self.membrane = None
+        if vit.enabled:
+            all_apical = np.concatenate(self.comm.allgather(X))
+            membrane = self.membrane = membrane_for(scene, all_apical)
+        obstacles = [membrane] + ([MirrorPlane(0, d)] if closure else [])
+        theta = np.degrees(np.abs(np.arctan2(X[:, 0], -X[:, 1])))
+        in_cap = np.abs(X[:, 2]) > geo.length / 2 - geo.cap_length if d == 3 else np.zeros(len(X), bool)
+        unilateral = (theta < vit.unilateral_half_angle) | (in_cap & vit.unilateral_caps)
+        locked = np.zeros(len(V.tabulate_dof_coordinates()) * bs, bool)
+        for bc in bcs:
+            dofs = bc.dof_indices()[0]
+            locked[dofs] = True
+        locked = locked.reshape(-1, bs)[nodes]
+        contact = ContactConstraints(V, nodes, obstacles, ~unilateral, locked, vit.tolerance, vit.max_sweeps)
+        if membrane is not None:
+            contact.hold_all_on(0, self.u)
+        return contact
+
+    def solve_step(self) -> StepRecord:
+        """One load step: Newton, then (with contact) active-set sweeps until the set settles."""
+        if self.contact is None:
+            return self.problem.solve()
+        self.contact.changes_in_step = 0
+        total = None
+        for _ in range(self.scene.vitelline.max_sweeps):
+            rec = self.problem.solve()
+            total = rec if total is None else StepRecord(
+                rec.converged, rec.reason, total.iterations + rec.iterations, total.residuals + rec.residuals,
+                total.linear_solves + rec.linear_solves, total.wall + rec.wall)
+            if not rec.converged:
+                return total
+            report = self.contact.update_active_set(self.u, self.problem.b_u.getArray(readonly=True))
+            if report.changes == 0:
+                return total
+        return StepRecord(False, ACTIVE_SET_UNSETTLED, total.iterations, total.residuals, total.linear_solves, total.wall)
 
     def output_fields(self) -> list[fem.Function]:
         """DG0 fields written with the displacement (evaluated at cell midpoints)."""
@@ -263,7 +314,7 @@ def run(scene: Scene, output_dir: str | Path | None = None, comm: MPI.Comm = MPI
             log(f"  step to tau {tau:.4f} failed (SNES reason {rec.reason}, {rec.iterations} its); cutting the step")
 
     stepper = LoadStepper(sim.problem, scene.load.tau_end, scene.load.steps, scene.load.min_step,
-                          scene.load.max_cuts, sim.apply_tau, sim.check_active_limit, on_step, on_attempt)
+                          scene.load.max_cuts, sim.apply_tau, sim.check_active_limit, sim.solve_step, on_step, on_attempt)
     status, reason = "completed", ""
     try:
         stepper.run()
@@ -280,5 +331,7 @@ def run(scene: Scene, output_dir: str | Path | None = None, comm: MPI.Comm = MPI
         writer.write_record()
         writer.close()
         sim.problem.destroy()
+        if sim.contact is not None:
+            sim.contact.destroy()
     log(f"{status} in {record['wall_time']:.1f} s: {folder}")
     return RunResult(status, reason, folder, rows, record)

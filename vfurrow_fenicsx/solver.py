@@ -34,6 +34,9 @@ from .contact import IdentityReduction
 _ids = itertools.count()
 
 
+ACTIVE_SET_UNSETTLED = -200  # StepRecord.reason of a step whose contact sweeps did not settle
+
+
 class SolverDivergedError(RuntimeError):
     """A load step failed even at the smallest allowed step."""
 
@@ -298,15 +301,18 @@ class SolverState:
     tau: float
     u: np.ndarray
     multipliers: list[float]
+    reduction: Any = None  # e.g. the contact active set
 
     @classmethod
     def save(cls, problem: EquilibriumProblem, tau: float) -> "SolverState":
-        return cls(tau, problem.u.x.array.copy(), [float(c.multiplier.value) for c in problem.constraints])
+        return cls(tau, problem.u.x.array.copy(), [float(c.multiplier.value) for c in problem.constraints],
+                   problem.reduction.save_state())
 
     def restore(self, problem: EquilibriumProblem) -> None:
         problem.u.x.array[:] = self.u
         for c, value in zip(problem.constraints, self.multipliers):
             c.multiplier.value = value
+        problem.reduction.restore_state(self.reduction)
 
 
 @dataclass
@@ -325,6 +331,7 @@ class LoadStepper:
     max_cuts: int
     apply_tau: Callable[[float], None]
     check: Callable[[float], None] = lambda tau: None
+    solve: Callable[[], StepRecord] | None = None
     on_step: Callable[[float, StepRecord], None] = lambda tau, rec: None
     on_attempt: Callable[[float, StepRecord], None] = lambda tau, rec: None
     failures: list[tuple[float, StepRecord]] = field(default_factory=list)
@@ -344,7 +351,7 @@ class LoadStepper:
             self.check(target)
             state = SolverState.save(self.problem, tau)
             self.apply_tau(target)
-            record = self.problem.solve()
+            record = (self.solve or self.problem.solve)()
             self.on_attempt(target, record)
             if record.converged:
                 tau, cuts = target, 0
@@ -357,8 +364,10 @@ class LoadStepper:
             cuts += 1
             dtau = 0.5 * (target - tau)
             if dtau < self.min_step or cuts > self.max_cuts:
+                what = ("the contact active set did not settle" if record.reason == ACTIVE_SET_UNSETTLED
+                        else f"Newton failed (SNES reason {record.reason})")
                 raise SolverDivergedError(
-                    f"Newton failed at tau = {target:.6g} (SNES reason {record.reason}, "
+                    f"{what} at tau = {target:.6g} ("
                     f"{record.iterations} iterations, residual {record.residuals[-1] if record.residuals else float('nan'):.3e}) "
                     f"after {cuts} step cuts; the next step {dtau:.3g} would be below load.min_step = {self.min_step:g} "
                     f"or beyond load.max_cuts = {self.max_cuts}. Results up to tau = {tau:.6g} are kept.")

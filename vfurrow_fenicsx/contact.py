@@ -134,13 +134,19 @@ class ContactConstraints:
         held = self.comm.allreduce(int(np.sum(self.status != self.FREE)))
         return held, self.comm.allreduce(len(self.status)) - held
 
-    def max_penetration(self, u: fem.Function) -> float:
+    def gaps(self, u: fem.Function) -> np.ndarray:
+        """Per apical node: the largest signed gap over the obstacles (> 0: crossed)."""
         x = self._positions(u)
-        worst = 0.0
+        gap = np.full(len(x), -np.inf)
         for obstacle in self.obstacles:
             if obstacle is not None and len(x):
-                worst = max(worst, float(np.max(obstacle.project(x).gap)))
-        return self.comm.allreduce(worst, op=_mpi_max())
+                gap = np.maximum(gap, obstacle.project(x).gap)
+        return gap
+
+    def max_penetration(self, u: fem.Function) -> float:
+        gap = self.gaps(u)
+        worst = float(np.max(gap)) if len(gap) else -np.inf
+        return max(0.0, self.comm.allreduce(worst, op=_mpi_max()))
 
     def update_active_set(self, u: fem.Function, residual: np.ndarray) -> SweepReport:
         """Release unilateral nodes the membrane would have to pull; catch nodes that crossed."""

@@ -210,11 +210,26 @@ class Simulation:
         for name, e in exprs.items():
             f = fem.Function(D0, name=name)
             self._dg_fields.append((f, fem.Expression(e, mid)))
-        return [self.u, region] + [f for f, _ in self._dg_fields]
+        self._contact_fields = []
+        if self.contact is not None:
+            Q = fem.functionspace(mesh, ("Lagrange", self.scene.mesh.degree))
+            self._contact_fields = [fem.Function(Q, name=n) for n in ("contact_status", "contact_gap", "contact_reaction")]
+        return [self.u, region] + [f for f, _ in self._dg_fields] + self._contact_fields
 
     def update_output_fields(self) -> None:
         for f, expr in self._dg_fields:
             f.interpolate(expr)
+        if self._contact_fields:
+            # status: -1 not apical, 0 free, 1 held on the membrane, 2 on the mirror plane;
+            # gap (um, > 0 outside); normal reaction of the obstacle on the node (pN, >= 0)
+            c = self.contact
+            status, gap, reaction = self._contact_fields
+            gap_now = c.gaps(self.u)
+            values = (c.status + 1.0, gap_now, np.where(c.status >= 0, c.reaction * self.scene.material.E, 0.0))
+            for f, v, empty in zip(self._contact_fields, values, (-1.0, np.nan, 0.0)):
+                f.x.array[:] = empty
+                f.x.array[c.nodes] = v
+                f.x.scatter_forward()
 
     # ------------------------------------------------------------------ evaluation
     def quadrature_min(self, expr) -> float:

@@ -1,0 +1,22 @@
+# The paper's reference scene (figures 5 and 7): alpha = 4, 3D half body, yolk and vitelline
+# membrane on, ectodermal pushing on, tau to 1.9.
+geometry:
+  dimension: 3
+  symmetry: half
+active:
+  alpha: 4
+  rate_ac: 0.6
+  ectoderm: true
+yolk:
+  enabled: true
+  method: lagrange
+  volume_fraction: 0.0
+vitelline:
+  enabled: true
+  surface: bspline
+  method: nullspace
+load:
+  tau_end: 1.9
+  steps: 19
+output:
+  dir: results/alpha4

@@ -3,7 +3,7 @@
 # then pyenv's interpreters (found via `pyenv root`, no home folder hard-coded).
 VENV    ?= .venv
 VPY     := $(VENV)/bin/python
-CONFIG  ?= configs/alpha4_no_vitelline.yaml
+CONFIG  ?= configs/alpha4.yaml
 NP      ?= 2
 
 .PHONY: install test test-serial test-mpi run docs clean

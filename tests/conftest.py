@@ -18,3 +18,14 @@ def scene(base: list[str], *overrides: str):
 @pytest.fixture
 def quiet():
     return lambda msg: None
+
+
+def pytest_configure(config):
+    """Under mpirun every rank is its own pytest: give each its own temporary root."""
+    import tempfile
+    from pathlib import Path
+
+    from mpi4py import MPI
+
+    if MPI.COMM_WORLD.size > 1 and not config.option.basetemp:
+        config.option.basetemp = str(Path(tempfile.gettempdir()) / f"pytest-vfurrow-rank{MPI.COMM_WORLD.rank}")

@@ -27,6 +27,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 from dolfinx import fem
 from dolfinx.fem import petsc as fem_petsc
+from mpi4py import MPI
 from petsc4py import PETSc
 
 from .contact import IdentityReduction
@@ -249,7 +250,8 @@ class EquilibriumProblem:
 
     def _jacobian(self, snes, x, J, P) -> None:
         self._to_fields(x)
-        if self._residual_state is None or not np.array_equal(self._residual_state, self.u.x.array):
+        stale = self._residual_state is None or not np.array_equal(self._residual_state, self.u.x.array)
+        if self.comm.allreduce(stale, op=MPI.LOR):  # the curvature term needs R at this point
             self._assemble_residual()
             self.reduction.reduce_residual(self.b_u.getArray(readonly=True), x.getArray(readonly=True)[: self.n_owned])
         self.K.zeroEntries()

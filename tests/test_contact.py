@@ -1,0 +1,124 @@
+"""Sliding contact with the vitelline membrane and furrow closure on the mirror plane."""
+
+import numpy as np
+import pytest
+from mpi4py import MPI
+
+from conftest import COARSE_2D, COARSE_3D, scene
+from vfurrow_fenicsx.simulation import Simulation, run
+
+MEMBRANE = ["vitelline.enabled=true"]
+
+
+def test_no_node_crosses_the_membrane(tmp_path, quiet):
+    sc = scene(COARSE_3D, *MEMBRANE, "geometry.symmetry=quarter", "load.tau_end=0.9", "load.steps=3")
+    res = run(sc, tmp_path, MPI.COMM_WORLD, quiet)
+    assert res.ok
+    for row in res.rows:
+        assert row["max_penetration"] <= sc.vitelline.tolerance
+        assert row["contact_held"] > 0 and row["contact_free"] > 0  # the ventral side detached
+    assert res.rows[0]["active_set_changes"] > 0
+    assert res.rows[-1]["h"] > 1.0  # the furrow is measured from the membrane
+
+
+def _settled(sc, tau, quiet):
+    sim = Simulation(sc, MPI.COMM_SELF, quiet)
+    sim.apply_tau(tau)
+    assert sim.solve_step().converged
+    return sim
+
+
+def test_newton_is_quadratic_on_the_bspline_membrane(quiet):
+    sc = scene(COARSE_3D, *MEMBRANE, "geometry.symmetry=quarter", "solver.petsc_options.snes_linesearch_type=basic",
+               "solver.petsc_options.snes_rtol=1e-14", "solver.petsc_options.snes_atol=1e-11")
+    sim = _settled(sc, 0.3, quiet)
+    sim.apply_tau(0.33)  # a new step with the settled active set
+    rec = sim.problem.solve()
+    assert rec.converged
+    r = [v for v in rec.residuals if v > 1e-8]
+    orders = [np.log(r[k + 1] / r[k]) / np.log(r[k] / r[k - 1]) for k in range(1, len(r) - 1)]
+    assert max(orders[-2:]) >= 1.8, (rec.residuals, orders)
+    sim.problem.destroy()
+
+
+@pytest.mark.parametrize("base, extra", [(COARSE_3D, ["geometry.symmetry=quarter"]), (COARSE_2D, [])])
+def test_reduced_jacobian_matches_finite_differences(base, extra, quiet):
+    """At a converged contact state the reduced Jacobian, curvature term included, is the
+    derivative of the reduced residual."""
+    sim = _settled(scene(base, *MEMBRANE, *extra), 0.4, quiet)
+    p = sim.problem
+    x = p.x
+    p._from_fields(x)
+    p._update(p.snes, 0)
+    p._residual(None, x, p.F)
+    p._jacobian(None, x, p.J, p.J)
+    assert sim.contact.active
+    rng = np.random.default_rng(0)
+    dx = x.duplicate()
+    a = rng.normal(size=x.getLocalSize())
+    c = sim.contact
+    a[(c.nodes[:, None] * c.bs + np.arange(c.bs))[c._lock]] = 0.0
+    for bc in p.bcs:
+        dofs = bc.dof_indices()[0]
+        a[dofs[dofs < p.n_owned]] = 0.0
+    dx.setArray(a)
+    Jdx = x.duplicate()
+    p.J.mult(dx, Jdx)
+    eps = 1e-5
+    plus, minus = x.copy(), x.copy()
+    plus.axpy(eps, dx)
+    minus.axpy(-eps, dx)
+    Fp, Fm = x.duplicate(), x.duplicate()
+    p._residual(None, plus, Fp)
+    p._residual(None, minus, Fm)
+    fd = (Fp.getArray() - Fm.getArray()) / (2 * eps)
+    assert np.max(np.abs(fd - Jdx.getArray())) < 1e-6 * np.max(np.abs(Jdx.getArray()))
+    # without the curvature term the match is lost: the term is really there
+    held = np.flatnonzero(c.status == 0)
+    assert np.max(np.abs(c._curv[held])) > 0
+    p.destroy()
+
+
+@pytest.mark.mpi
+def test_half_and_full_bodies_agree_with_the_membrane(tmp_path_factory, quiet):
+    world = MPI.COMM_WORLD
+    rows = {}
+    for sym in ("full", "half"):
+        folder = world.bcast(str(tmp_path_factory.mktemp(sym)) if world.rank == 0 else None)
+        rows[sym] = run(scene(COARSE_3D, *MEMBRANE, f"geometry.symmetry={sym}"), folder, world, quiet).rows[-1]
+    for key in ("h", "g", "yolk_pressure", "min_det_F", "max_penetration"):
+        assert rows["full"][key] == pytest.approx(rows["half"][key], rel=1e-6, abs=1e-8), key
+
+
+@pytest.mark.mpi
+def test_ranks_agree_with_the_membrane(tmp_path_factory, quiet):
+    world = MPI.COMM_WORLD
+    sc = scene(COARSE_3D, *MEMBRANE, "geometry.symmetry=half")
+    folder = world.bcast(str(tmp_path_factory.mktemp("w")) if world.rank == 0 else None)
+    par = run(sc, folder, world, quiet).rows
+    ser = run(sc, tmp_path_factory.mktemp(f"s{world.rank}"), MPI.COMM_SELF, quiet).rows
+    for p, s in zip(par, ser):
+        for key in ("h", "g", "yolk_pressure", "contact_held", "contact_free", "active_set_changes", "newton_iterations"):
+            assert p[key] == pytest.approx(s[key], rel=1e-7, abs=1e-9), key
+
+
+def test_unsettled_active_set_fails_clearly(tmp_path, quiet):
+    sc = scene(COARSE_3D, *MEMBRANE, "geometry.symmetry=quarter", "vitelline.max_sweeps=1", "load.max_cuts=1")
+    res = run(sc, tmp_path, MPI.COMM_WORLD, quiet)
+    assert res.status == "failed" and "active set did not settle" in res.reason
+
+
+def test_furrow_closes_on_the_mirror_plane(tmp_path, quiet):
+    # a strong wedge on the 2D half ring closes the furrow: the flanks meet at x = 0
+    sc = scene(COARSE_2D, "active.rate_ac=1.0", "load.tau_end=1.6", "load.steps=8")
+    res = run(sc, tmp_path, MPI.COMM_WORLD, quiet)
+    assert res.ok
+    last = res.rows[-1]
+    assert last["furrow_closed"] == 1.0 and last["contact_held"] > 0
+    assert last["max_penetration"] <= sc.vitelline.tolerance
+
+
+def test_faceted_membrane_runs(tmp_path, quiet):
+    sc = scene(COARSE_2D, *MEMBRANE, "vitelline.surface=faceted")
+    res = run(sc, tmp_path, MPI.COMM_WORLD, quiet)
+    assert res.ok and max(r["max_penetration"] for r in res.rows) <= sc.vitelline.tolerance

@@ -88,8 +88,13 @@ def main(argv: list[str] | None = None) -> int:
         _print0(f"mesh written to {path}")
         return 0
     from .simulation import run
+    from .solver import SolverOptionsError
 
-    result = run(scene, folder)
+    try:
+        result = run(scene, folder)
+    except SolverOptionsError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
     if not result.ok:
         print(f"error: {result.reason}", file=sys.stderr)
         return 1

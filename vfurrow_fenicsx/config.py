@@ -165,7 +165,7 @@ class Load(_Section):
 def _default_petsc_options() -> dict[str, Any]:
     return {
         "snes_type": "newtonls",
-        "snes_linesearch_type": "bt",
+        "snes_linesearch_type": "basic",
         "snes_rtol": 1.0e-9,
         "snes_atol": 1.0e-9,
         "snes_stol": 0.0,

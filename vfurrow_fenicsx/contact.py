@@ -71,6 +71,12 @@ class IdentityReduction:
     def restore_state(self, state) -> None:
         pass
 
+    def add_residual(self, u, b: np.ndarray) -> None:
+        pass
+
+    def add_jacobian(self, u, K) -> None:
+        pass
+
 
 class ContactConstraints:
     """The apical nodes, their obstacles and contact state, and the null-space reduction."""
@@ -238,11 +244,12 @@ class ContactConstraints:
         n_nodes = self.n_owned // self.bs
         blocks = np.tile(np.eye(self.bs), (n_nodes, 1, 1))
         blocks[self.nodes] = Q
+        # block-diagonal rows in CSR: row (node, a) holds Q[node][a, :] in the node's columns
+        d = self.bs
+        cols = np.repeat(self._rows, d, axis=0).reshape(n_nodes, d, d)
+        indptr = np.arange(0, n_nodes * d * d + 1, d, dtype=PETSc.IntType)
         self.T.zeroEntries()
-        start = self.V.dofmap.index_map.local_range[0]
-        idx = (start + np.arange(n_nodes)).astype(PETSc.IntType)
-        for i in range(n_nodes):
-            self.T.setValuesBlocked([idx[i]], [idx[i]], blocks[i].ravel())
+        self.T.setValuesCSR(indptr, cols.reshape(-1).astype(PETSc.IntType), blocks.reshape(-1))
         self.T.assemble()
         locked_local = (self.nodes[:, None] * self.bs + np.arange(self.bs))[lock]
         self._locked_rows = self._rows.reshape(-1)[locked_local]
@@ -322,6 +329,12 @@ class ContactConstraints:
         arr[locked_local] = 0.0
         return out
 
+    def add_residual(self, u, b: np.ndarray) -> None:
+        pass
+
+    def add_jacobian(self, u, K) -> None:
+        pass
+
     def save_state(self):
         return self.status.copy()
 
@@ -343,3 +356,82 @@ def _mpi_max():
 def _mpi_lor():
     from mpi4py import MPI
     return MPI.LOR
+
+
+class PenaltyContact(ContactConstraints):
+    """The penalty alternative: a spring k on the closest-point gap of every apical node,
+    one-sided (only where a node has crossed) except on the bilateral membrane region.
+    The Newton unknowns stay the displacements; the nodal terms are
+
+        R_node += k g n,   K_node += k (n n^T - g sum_ab h_ab t_a t_b),
+
+    the gradient and Hessian of k/2 g^2 (dn/dx = -h_ab t_a t_b on the surface)."""
+
+    def __init__(self, *args, stiffness: float, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.stiffness = stiffness
+        self._prev = self.status.copy()
+
+    def _active_terms(self, u):
+        x = self._positions(u)
+        best = np.full(len(x), -np.inf)
+        data = [None] * len(x)
+        status = np.full(len(x), self.FREE)
+        for k, obstacle in enumerate(self.obstacles):
+            if obstacle is None or not len(x):
+                continue
+            proj = obstacle.project(x)
+            on = (proj.gap > 0) | ((k == 0) & self.bilateral)
+            take = on & (proj.gap > best)
+            best[take] = proj.gap[take]
+            status[take] = k
+            for i in np.flatnonzero(take):
+                data[i] = (proj.gap[i], proj.normal[i], proj.frame[i], proj.curvature[i])
+        self.status = status
+        return data
+
+    def add_residual(self, u, b: np.ndarray) -> None:
+        arr = b.reshape(-1, self.bs)
+        free = ~self.locked_axes
+        self.reaction[:] = 0.0
+        for i, item in enumerate(self._active_terms(u)):
+            if item is None:
+                continue
+            g, n, _, _ = item
+            arr[self.nodes[i]] += self.stiffness * g * n * free[i]
+            self.reaction[i] = -self.stiffness * g  # the obstacle pushes back along -n
+        self.reaction[:] *= -1.0
+
+    def add_jacobian(self, u, K) -> None:
+        free = (~self.locked_axes).astype(float)
+        for i, item in enumerate(self._active_terms(u)):
+            if item is None:
+                continue
+            g, n, frame, curv = item
+            block = self.stiffness * (np.outer(n, n) - g * frame.T @ curv @ frame)
+            block *= np.outer(free[i], free[i])
+            rows = self._rows[self.nodes[i]]
+            K.setValues(rows, rows, block.ravel(), addv=PETSc.InsertMode.ADD_VALUES)
+        K.assemble()
+
+    def rebase(self, u, q) -> None:
+        self.active = False
+
+    def from_u(self, u, n_owned: int) -> np.ndarray:
+        self.active = False
+        return u.x.array[:n_owned].copy()
+
+    def to_u(self, q, u, n_owned: int) -> None:
+        u.x.array[:n_owned] = q
+        u.x.scatter_forward()
+
+    def hold_all_on(self, k: int, u) -> None:
+        self.status[:] = self.FREE
+
+    def update_active_set(self, u, residual) -> SweepReport:
+        """The penalty's set follows the gaps inside Newton; count its changes over the step."""
+        self._active_terms(u)
+        changed = int(np.sum(self.status != self._prev))
+        self._prev = self.status.copy()
+        self.changes_in_step = self.comm.allreduce(changed)
+        return SweepReport(0, 0)

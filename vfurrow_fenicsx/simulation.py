@@ -32,7 +32,7 @@ from .config import Scene
 from .geometry import APICAL, BASAL, SYMMETRY_X, SYMMETRY_Z, Body, load_body, rigid_pins
 from .material import NeoHookean
 from .output import RunWriter, versions
-from .contact import ContactConstraints
+from .contact import ContactConstraints, PenaltyContact
 from .solver import ACTIVE_SET_UNSETTLED, EquilibriumProblem, LoadStepper, SolverDivergedError, StepRecord
 from .vitelline import MirrorPlane, membrane_for
 from .yolk import YolkConstraint
@@ -159,7 +159,12 @@ class Simulation:
             dofs = bc.dof_indices()[0]
             locked[dofs] = True
         locked = locked.reshape(-1, bs)[nodes]
-        contact = ContactConstraints(V, nodes, obstacles, ~unilateral, locked, vit.tolerance, vit.max_sweeps)
+        args = (V, nodes, obstacles, ~unilateral, locked, vit.tolerance, vit.max_sweeps)
+        if vit.method == "penalty":
+            # a spring per node of penalty * E * thickness, in the energy's units (divided by E)
+            contact = PenaltyContact(*args, stiffness=vit.penalty * geo.thickness)
+        else:
+            contact = ContactConstraints(*args)
         if membrane is not None:
             contact.hold_all_on(0, self.u)
         return contact

@@ -38,6 +38,10 @@ _ids = itertools.count()
 ACTIVE_SET_UNSETTLED = -200  # StepRecord.reason of a step whose contact sweeps did not settle
 
 
+class SolverOptionsError(ValueError):
+    """PETSc refused the scene's solver options."""
+
+
 class SolverDivergedError(RuntimeError):
     """A load step failed even at the smallest allowed step."""
 
@@ -157,7 +161,10 @@ class EquilibriumProblem:
         self.ksp = PETSc.KSP().create(self.comm)
         self.ksp.setOptionsPrefix(self.prefix)
         self.ksp.setOperators(self.K)
-        self.ksp.setFromOptions()
+        try:
+            self.ksp.setFromOptions()
+        except PETSc.Error as err:
+            raise SolverOptionsError(f"solver.petsc_options: PETSc rejected the linear solver options ({err})") from None
         # Newton on the bordered system
         self.J = PETSc.Mat().createPython(((n_local, self.n_global + self.n_extra),) * 2,
                                           BorderedOperator(self), comm=self.comm)
@@ -172,15 +179,18 @@ class EquilibriumProblem:
         outer.setType("preonly")
         outer.getPC().setType("python")
         outer.getPC().setPythonContext(BorderedSchurPC(self))
-        self.snes.setFromOptions()
+        try:
+            self.snes.setFromOptions()
+        except PETSc.Error as err:
+            raise SolverOptionsError(f"solver.petsc_options: PETSc rejected the Newton options ({err})") from None
         self._history: list[float] = []
         self.snes.setMonitor(lambda snes, it, norm: self._history.append(float(norm)))
 
     def _set_options(self, petsc_options: dict[str, Any]) -> None:
         opts = PETSc.Options()
         for key, value in petsc_options.items():
-            if isinstance(value, bool):
-                value = "true" if value else "false"
+            if isinstance(value, bool):  # a bare flag: PETSc reads viewers (monitors) from the value
+                value = "" if value else "false"
             opts[self.prefix + key] = value
 
     def set_pins(self, dofs: np.ndarray) -> None:
@@ -223,6 +233,7 @@ class EquilibriumProblem:
             loc.set(0.0)
         fem_petsc.assemble_vector(b, self.F_form)
         b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        self.reduction.add_residual(self.u, b.getArray())
         if len(self._pin_dofs):
             self.pin_residual = b.getArray(readonly=True)[self._pin_dofs].copy()
         fem_petsc.set_bc(b, self.bcs, x0=self.u.x.petsc_vec, alpha=-1.0)
@@ -257,6 +268,7 @@ class EquilibriumProblem:
         self.K.zeroEntries()
         fem_petsc.assemble_matrix(self.K, self.J_form, bcs=self.bcs)
         self.K.assemble()
+        self.reduction.add_jacobian(self.u, self.K)
         for vec, form, c, i in zip(self.borders, self.border_forms, self.constraints, itertools.count()):
             with vec.localForm() as loc:
                 loc.set(0.0)

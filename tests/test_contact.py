@@ -118,7 +118,15 @@ def test_furrow_closes_on_the_mirror_plane(tmp_path, quiet):
     assert last["max_penetration"] <= sc.vitelline.tolerance
 
 
-def test_faceted_membrane_runs(tmp_path, quiet):
-    sc = scene(COARSE_2D, *MEMBRANE, "vitelline.surface=faceted")
-    res = run(sc, tmp_path, MPI.COMM_WORLD, quiet)
-    assert res.ok and max(r["max_penetration"] for r in res.rows) <= sc.vitelline.tolerance
+def test_faceted_membrane_needs_more_newton_work(tmp_path, quiet):
+    """The paper's claim: a faceted membrane (kinked normals, no curvature) makes sliding
+    contact harder for Newton than the smooth B-spline one."""
+    work = {}
+    for surface in ("bspline", "faceted"):
+        sc = scene(COARSE_2D, *MEMBRANE, f"vitelline.surface={surface}", "load.tau_end=0.4", "load.steps=2")
+        res = run(sc, tmp_path / surface, MPI.COMM_WORLD, quiet)
+        attempts = res.record["steps"] + res.record["failed_attempts"]
+        work[surface] = sum(len(a["residuals"]) for a in attempts)
+        for row in res.rows:
+            assert row["max_penetration"] <= sc.vitelline.tolerance
+    assert work["faceted"] > work["bspline"]

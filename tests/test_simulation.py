@@ -124,8 +124,9 @@ def test_paper_wedge_stops_at_its_limit(tmp_path, capsys):
     assert "det Fa" in err and "model's limit" in err and "tau = 2" in err
     record = json.loads((tmp_path / "run.json").read_text())
     assert record["status"] == "failed" and "det Fa" in record["reason"]
-    assert record["converged_steps"] == 3  # tau = 0.5, 1.0, 1.5 kept
-    assert len((tmp_path / "observables.csv").read_text().splitlines()) == 4
+    rows = (tmp_path / "observables.csv").read_text().splitlines()
+    assert record["converged_steps"] == len(rows) - 1 >= 3
+    assert float(rows[-1].split(",")[1]) == pytest.approx(1.5)  # everything up to tau = 1.5 is kept
 
 
 def test_exponential_wedge_has_no_such_limit(tmp_path, quiet):

@@ -130,3 +130,16 @@ def test_faceted_membrane_needs_more_newton_work(tmp_path, quiet):
         for row in res.rows:
             assert row["max_penetration"] <= sc.vitelline.tolerance
     assert work["faceted"] > work["bspline"]
+
+
+def test_penalty_tends_to_the_nullspace_solution(tmp_path, quiet):
+    exact = run(scene(COARSE_2D, *MEMBRANE), tmp_path / "ns", MPI.COMM_WORLD, quiet).rows[-1]
+    pens, diffs = [], []
+    for factor in (10.0, 1000.0):
+        res = run(scene(COARSE_2D, *MEMBRANE, "vitelline.method=penalty", f"vitelline.penalty={factor}"),
+                  tmp_path / f"p{factor}", MPI.COMM_WORLD, quiet)
+        assert res.ok
+        pens.append(max(r["max_penetration"] for r in res.rows))
+        diffs.append(abs(res.rows[-1]["h"] - exact["h"]))
+    assert pens[0] > 20 * pens[1] > 0 and diffs[1] < diffs[0]
+    assert exact["max_penetration"] <= 1e-9  # the null-space method has none

@@ -371,51 +371,61 @@ class PenaltyContact(ContactConstraints):
         super().__init__(*args, **kwargs)
         self.stiffness = stiffness
         self._prev = self.status.copy()
+        self._P = None
 
     def _active_terms(self, u):
+        """Per apical node: penalty gap, normal, frame, curvature of its obstacle (or g = 0)."""
         x = self._positions(u)
-        best = np.full(len(x), -np.inf)
-        data = [None] * len(x)
-        status = np.full(len(x), self.FREE)
+        N, d = len(x), self.bs
+        best = np.full(N, -np.inf)
+        gap, normal = np.zeros(N), np.zeros((N, d))
+        frame, curv = np.zeros((N, d - 1, d)), np.zeros((N, d - 1, d - 1))
+        status = np.full(N, self.FREE)
         for k, obstacle in enumerate(self.obstacles):
-            if obstacle is None or not len(x):
+            if obstacle is None or not N:
                 continue
-            proj = obstacle.project(x)
-            on = (proj.gap > 0) | ((k == 0) & self.bilateral)
-            take = on & (proj.gap > best)
-            best[take] = proj.gap[take]
-            status[take] = k
-            for i in np.flatnonzero(take):
-                data[i] = (proj.gap[i], proj.normal[i], proj.frame[i], proj.curvature[i])
+            p = obstacle.project(x)
+            on = (p.gap > 0) | ((k == 0) & self.bilateral)
+            take = on & (p.gap > best)
+            best[take], status[take] = p.gap[take], k
+            gap[take], normal[take], frame[take], curv[take] = p.gap[take], p.normal[take], p.frame[take], p.curvature[take]
         self.status = status
-        return data
+        # components held by Dirichlet conditions take no penalty force
+        normal *= ~self.locked_axes
+        return gap, normal, frame, curv
 
     def add_residual(self, u, b: np.ndarray) -> None:
+        gap, normal, _, _ = self._active_terms(u)
         arr = b.reshape(-1, self.bs)
-        free = ~self.locked_axes
-        self.reaction[:] = 0.0
-        for i, item in enumerate(self._active_terms(u)):
-            if item is None:
-                continue
-            g, n, _, _ = item
-            arr[self.nodes[i]] += self.stiffness * g * n * free[i]
-            self.reaction[i] = -self.stiffness * g  # the obstacle pushes back along -n
-        self.reaction[:] *= -1.0
+        arr[self.nodes] += self.stiffness * gap[:, None] * normal
+        self.reaction[:] = self.stiffness * gap  # the obstacle's push on the node, along -n
 
     def add_jacobian(self, u, K) -> None:
+        gap, normal, frame, curv = self._active_terms(u)
         free = (~self.locked_axes).astype(float)
-        for i, item in enumerate(self._active_terms(u)):
-            if item is None:
-                continue
-            g, n, frame, curv = item
-            block = self.stiffness * (np.outer(n, n) - g * frame.T @ curv @ frame)
-            block *= np.outer(free[i], free[i])
-            rows = self._rows[self.nodes[i]]
-            K.setValues(rows, rows, block.ravel(), addv=PETSc.InsertMode.ADD_VALUES)
-        K.assemble()
+        blocks = self.stiffness * (np.einsum("ni,nj->nij", normal, normal)
+                                   - gap[:, None, None] * np.einsum("nai,nab,nbj->nij", frame, curv, frame))
+        blocks *= np.einsum("ni,nj->nij", free, free)
+        if self._P is None:
+            self._P = self.T.duplicate()
+        n_nodes = self.n_owned // self.bs
+        full = np.zeros((n_nodes, self.bs, self.bs))
+        full[self.nodes] = blocks
+        d = self.bs
+        cols = np.repeat(self._rows, d, axis=0).reshape(n_nodes, d, d)
+        indptr = np.arange(0, n_nodes * d * d + 1, d, dtype=PETSc.IntType)
+        self._P.zeroEntries()
+        self._P.setValuesCSR(indptr, cols.reshape(-1).astype(PETSc.IntType), full.reshape(-1))
+        self._P.assemble()
+        K.axpy(1.0, self._P, structure=PETSc.Mat.Structure.SUBSET_NONZERO_PATTERN)
 
     def rebase(self, u, q) -> None:
         self.active = False
+
+    def destroy(self) -> None:
+        super().destroy()
+        if self._P is not None:
+            self._P.destroy()
 
     def from_u(self, u, n_owned: int) -> np.ndarray:
         self.active = False

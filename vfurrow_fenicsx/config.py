@@ -170,6 +170,7 @@ def _default_petsc_options() -> dict[str, Any]:
         "snes_atol": 1.0e-9,
         "snes_stol": 0.0,
         "snes_max_it": 25,
+        "snes_divergence_tolerance": 1.0e12,  # kinks (contact, penalties) may raise |R| transiently
         "ksp_type": "preonly",
         "pc_type": "lu",
         "pc_factor_mat_solver_type": "mumps",

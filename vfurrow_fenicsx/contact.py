@@ -28,6 +28,8 @@ import numpy as np
 from dolfinx import fem
 from petsc4py import PETSc
 
+from .solver import ACTIVE_SET_UNSETTLED, StepRecord
+
 
 class ActiveSetError(RuntimeError):
     """The unilateral active set did not settle within vitelline.max_sweeps."""
@@ -41,41 +43,6 @@ class SweepReport:
     @property
     def changes(self) -> int:
         return self.released + self.caught
-
-
-class IdentityReduction:
-    """No contact: the Newton unknowns are the displacement dofs themselves."""
-
-    def to_u(self, q: np.ndarray, u: fem.Function, n_owned: int) -> None:
-        u.x.array[:n_owned] = q
-        u.x.scatter_forward()
-
-    def from_u(self, u: fem.Function, n_owned: int) -> np.ndarray:
-        return u.x.array[:n_owned].copy()
-
-    def rebase(self, u, q) -> None:
-        pass
-
-    def reduce_residual(self, b: np.ndarray, q: np.ndarray) -> np.ndarray:
-        return b
-
-    def reduce_matrix(self, K):
-        return K
-
-    def reduce_vector(self, vec):
-        return vec
-
-    def save_state(self):
-        return None
-
-    def restore_state(self, state) -> None:
-        pass
-
-    def add_residual(self, u, b: np.ndarray) -> None:
-        pass
-
-    def add_jacobian(self, u, K) -> None:
-        pass
 
 
 class ContactConstraints:
@@ -123,16 +90,15 @@ class ContactConstraints:
         return self.X + u.x.array.reshape(-1, self.bs)[self.nodes]
 
     def _project_held(self, u: fem.Function) -> None:
+        """Move every held node onto its obstacle (the closest point); scatter the ghosts."""
         x = self._positions(u)
         arr = u.x.array.reshape(-1, self.bs)
         for k, obstacle in enumerate(self.obstacles):
             sel = self.status == k
             if obstacle is None or not np.any(sel):
                 continue
-            foot = obstacle.project(x[sel]).foot
-            keep = self.locked_axes[sel]
             # components held by a Dirichlet condition stay where they are
-            foot = np.where(keep, x[sel], foot)
+            foot = np.where(self.locked_axes[sel], x[sel], obstacle.project(x[sel]).foot)
             arr[self.nodes[sel]] = foot - self.X[sel]
         u.x.scatter_forward()
 
@@ -186,6 +152,21 @@ class ContactConstraints:
         report = SweepReport(self.comm.allreduce(released), self.comm.allreduce(caught))
         self.changes_in_step += report.changes
         return report
+
+    def solve_step(self, problem) -> StepRecord:
+        """One load step: Newton, then release/catch sweeps until the active set settles."""
+        self.changes_in_step = 0
+        total = None
+        for _ in range(self.max_sweeps):
+            rec = problem.solve()
+            total = rec if total is None else StepRecord(
+                rec.converged, rec.reason, total.iterations + rec.iterations, total.residuals + rec.residuals,
+                total.linear_solves + rec.linear_solves, total.wall + rec.wall)
+            if not rec.converged:
+                return total
+            if self.update_active_set(problem.u, problem.b_u.getArray(readonly=True)).changes == 0:
+                return total
+        return StepRecord(False, ACTIVE_SET_UNSETTLED, total.iterations, total.residuals, total.linear_solves, total.wall)
 
     # ---------------------------------------------------------------- reduction
     def _frame_data(self, x: np.ndarray):
@@ -244,36 +225,27 @@ class ContactConstraints:
         n_nodes = self.n_owned // self.bs
         blocks = np.tile(np.eye(self.bs), (n_nodes, 1, 1))
         blocks[self.nodes] = Q
-        # block-diagonal rows in CSR: row (node, a) holds Q[node][a, :] in the node's columns
-        d = self.bs
-        cols = np.repeat(self._rows, d, axis=0).reshape(n_nodes, d, d)
-        indptr = np.arange(0, n_nodes * d * d + 1, d, dtype=PETSc.IntType)
-        self.T.zeroEntries()
-        self.T.setValuesCSR(indptr, cols.reshape(-1).astype(PETSc.IntType), blocks.reshape(-1))
-        self.T.assemble()
+        self._set_block_diagonal(self.T, blocks)
         locked_local = (self.nodes[:, None] * self.bs + np.arange(self.bs))[lock]
         self._locked_rows = self._rows.reshape(-1)[locked_local]
+
+    def _set_block_diagonal(self, mat, blocks: np.ndarray) -> None:
+        """Fill a matrix of T's pattern with one (bs x bs) block per owned node, in CSR."""
+        n_nodes, d = len(blocks), self.bs
+        cols = np.repeat(self._rows, d, axis=0).reshape(n_nodes, d, d)
+        indptr = np.arange(0, n_nodes * d * d + 1, d, dtype=PETSc.IntType)
+        mat.zeroEntries()
+        mat.setValuesCSR(indptr, cols.reshape(-1).astype(PETSc.IntType), blocks.reshape(-1))
+        mat.assemble()
 
     def to_u(self, q: np.ndarray, u: fem.Function, n_owned: int) -> None:
         if not self.active:
             u.x.array[:n_owned] = self._base + q
             u.x.scatter_forward()
             return
-        base = self._base
-        arr = base + self._apply_T(q)
-        u.x.array[:n_owned] = arr
-        # held nodes: project the tangential move back onto the obstacle
-        held = self.status != self.FREE
-        if np.any(held):
-            x = self.X + arr.reshape(-1, self.bs)[self.nodes]
-            for k, obstacle in enumerate(self.obstacles):
-                sel = self.status == k
-                if obstacle is None or not np.any(sel):
-                    continue
-                foot = obstacle.project(x[sel]).foot
-                foot = np.where(self.locked_axes[sel], x[sel], foot)
-                u.x.array.reshape(-1, self.bs)[self.nodes[sel]] = foot - self.X[sel]
-        u.x.scatter_forward()
+        # a tangential move, projected back onto the obstacle: x = S(q) = P(base + q_i t_i)
+        u.x.array[:n_owned] = self._base + self._apply_T(q)
+        self._project_held(u)
         # the residual is reduced with the frames at the current point (see the module doc)
         self._frames_now = self._frame_data(self._positions(u))[0]
 
@@ -408,15 +380,9 @@ class PenaltyContact(ContactConstraints):
         blocks *= np.einsum("ni,nj->nij", free, free)
         if self._P is None:
             self._P = self.T.duplicate()
-        n_nodes = self.n_owned // self.bs
-        full = np.zeros((n_nodes, self.bs, self.bs))
+        full = np.zeros((self.n_owned // self.bs, self.bs, self.bs))
         full[self.nodes] = blocks
-        d = self.bs
-        cols = np.repeat(self._rows, d, axis=0).reshape(n_nodes, d, d)
-        indptr = np.arange(0, n_nodes * d * d + 1, d, dtype=PETSc.IntType)
-        self._P.zeroEntries()
-        self._P.setValuesCSR(indptr, cols.reshape(-1).astype(PETSc.IntType), full.reshape(-1))
-        self._P.assemble()
+        self._set_block_diagonal(self._P, full)
         K.axpy(1.0, self._P, structure=PETSc.Mat.Structure.SUBSET_NONZERO_PATTERN)
 
     def rebase(self, u, q) -> None:

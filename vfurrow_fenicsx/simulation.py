@@ -33,7 +33,7 @@ from .geometry import APICAL, BASAL, SYMMETRY_X, SYMMETRY_Z, Body, load_body, ri
 from .material import NeoHookean
 from .output import RunWriter, versions
 from .contact import ContactConstraints, PenaltyContact
-from .solver import ACTIVE_SET_UNSETTLED, EquilibriumProblem, LoadStepper, SolverDivergedError, StepRecord
+from .solver import EquilibriumProblem, LoadStepper, SolverDivergedError, StepRecord
 from .vitelline import MirrorPlane, membrane_for
 from .yolk import YolkConstraint
 
@@ -170,22 +170,8 @@ class Simulation:
         return contact
 
     def solve_step(self) -> StepRecord:
-        """One load step: Newton, then (with contact) active-set sweeps until the set settles."""
-        if self.contact is None:
-            return self.problem.solve()
-        self.contact.changes_in_step = 0
-        total = None
-        for _ in range(self.scene.vitelline.max_sweeps):
-            rec = self.problem.solve()
-            total = rec if total is None else StepRecord(
-                rec.converged, rec.reason, total.iterations + rec.iterations, total.residuals + rec.residuals,
-                total.linear_solves + rec.linear_solves, total.wall + rec.wall)
-            if not rec.converged:
-                return total
-            report = self.contact.update_active_set(self.u, self.problem.b_u.getArray(readonly=True))
-            if report.changes == 0:
-                return total
-        return StepRecord(False, ACTIVE_SET_UNSETTLED, total.iterations, total.residuals, total.linear_solves, total.wall)
+        """One load step (with contact: Newton and the active-set sweeps)."""
+        return self.problem.solve() if self.contact is None else self.contact.solve_step(self.problem)
 
     def output_fields(self) -> list[fem.Function]:
         """DG0 fields written with the displacement (evaluated at cell midpoints)."""

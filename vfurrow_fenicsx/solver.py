@@ -12,6 +12,11 @@ back-solve per constraint (``BorderedSchurPC``). The user's ``ksp_*``/``pc_*``/`
 options configure the solve with K; ``snes_*`` options configure Newton. The SNES's own
 KSP is a fixed ``preonly`` wrapper around that elimination (prefix ``<prefix>bordered_``).
 
+The unknowns of the displacement block pass through a *reduction* (``IdentityReduction``
+without contact; ``contact.ContactConstraints`` replaces held nodes' components by surface
+parameters): K and R are reduced before the solve, and ``_update`` lets the reduction move
+its frames to the current iterate before every Newton iteration.
+
 Also owns the load stepping with step cutting (``LoadStepper``) and the per-step solver
 state that can be saved and restored (``SolverState``).
 """
@@ -30,7 +35,6 @@ from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from .contact import IdentityReduction
 
 _ids = itertools.count()
 
@@ -56,6 +60,41 @@ class StepRecord:
     residuals: list[float]
     linear_solves: int
     wall: float
+
+
+class IdentityReduction:
+    """No contact: the Newton unknowns are the displacement dofs themselves."""
+
+    def to_u(self, q: np.ndarray, u: fem.Function, n_owned: int) -> None:
+        u.x.array[:n_owned] = q
+        u.x.scatter_forward()
+
+    def from_u(self, u: fem.Function, n_owned: int) -> np.ndarray:
+        return u.x.array[:n_owned].copy()
+
+    def rebase(self, u, q) -> None:
+        pass
+
+    def reduce_residual(self, b: np.ndarray, q: np.ndarray) -> np.ndarray:
+        return b
+
+    def reduce_matrix(self, K):
+        return K
+
+    def reduce_vector(self, vec):
+        return vec
+
+    def save_state(self):
+        return None
+
+    def restore_state(self, state) -> None:
+        pass
+
+    def add_residual(self, u, b: np.ndarray) -> None:
+        pass
+
+    def add_jacobian(self, u, K) -> None:
+        pass
 
 
 class BorderedOperator:

@@ -88,6 +88,8 @@ def test_half_and_full_bodies_agree_with_the_membrane(tmp_path_factory, quiet):
         rows[sym] = run(scene(COARSE_3D, *MEMBRANE, f"geometry.symmetry={sym}"), folder, world, quiet).rows[-1]
     for key in ("h", "g", "yolk_pressure", "min_det_F", "max_penetration"):
         assert rows["full"][key] == pytest.approx(rows["half"][key], rel=1e-6, abs=1e-8), key
+    # the membrane leaves the rotation about z; the full body's one pin carries no load
+    assert rows["full"]["pin_reaction"] < 1e-6
 
 
 @pytest.mark.mpi

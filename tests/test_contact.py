@@ -85,8 +85,11 @@ def test_half_and_full_bodies_agree_with_the_membrane(tmp_path_factory, quiet):
     rows = {}
     for sym in ("full", "half"):
         folder = world.bcast(str(tmp_path_factory.mktemp(sym)) if world.rank == 0 else None)
-        rows[sym] = run(scene(COARSE_3D, *MEMBRANE, f"geometry.symmetry={sym}"), folder, world, quiet).rows[-1]
-    for key in ("h", "g", "yolk_pressure", "min_det_F", "max_penetration"):
+        sc = scene(COARSE_3D, *MEMBRANE, f"geometry.symmetry={sym}", "load.tau_end=1.2", "load.steps=4")
+        rows[sym] = run(sc, folder, world, quiet).rows[-1]
+    assert rows["half"]["h"] > 5 and rows["half"]["g"] > 50  # a furrow to measure
+    assert rows["full"]["contact_reaction_total"] == pytest.approx(2 * rows["half"]["contact_reaction_total"], rel=1e-6)
+    for key in ("h", "g", "h_over_g", "yolk_pressure", "min_det_F", "max_penetration"):
         assert rows["full"][key] == pytest.approx(rows["half"][key], rel=1e-6, abs=1e-8), key
     # the membrane leaves the rotation about z; the full body's one pin carries no load
     assert rows["full"]["pin_reaction"] < 1e-6

@@ -54,8 +54,10 @@ def test_half_and_full_bodies_agree(tmp_path, quiet):
     for base in (COARSE_2D, COARSE_3D):
         rows = {}
         for sym in ("full", "half"):
-            rows[sym] = run(scene(base, f"geometry.symmetry={sym}"), tmp_path / sym, MPI.COMM_WORLD, quiet).rows[-1]
-        for key in ("h", "g", "yolk_volume", "yolk_pressure", "min_det_F", "min_det_Fe", "omega_ac"):
+            sc = scene(base, f"geometry.symmetry={sym}", "load.tau_end=1.2", "load.steps=4")
+            rows[sym] = run(sc, tmp_path / sym, MPI.COMM_WORLD, quiet).rows[-1]
+        assert rows["half"]["h"] > 1 and rows["half"]["g"] > 10  # a furrow to measure
+        for key in ("h", "g", "h_over_g", "yolk_volume", "yolk_pressure", "min_det_F", "min_det_Fe", "omega_ac"):
             scale = 2.0 if key == "yolk_volume" else 1.0
             assert rows["full"][key] == pytest.approx(scale * rows["half"][key], rel=1e-7, abs=1e-9), key
 

@@ -63,6 +63,7 @@ class SurfaceProbe:
         """(theta, current xyz) of the material line at reference distance s_ref from the posterior pole."""
         X = self.X
         theta = np.round(np.arctan2(X[:, 0], -X[:, 1]), 9)
+        theta[theta <= -np.pi + 1e-9] = np.pi  # the dorsal line (x = -0.0 gives -pi)
         x = X + self.displacement()
         if dimension == 2:
             order = np.argsort(theta)
@@ -111,11 +112,12 @@ def furrow_shape(theta: np.ndarray, x: np.ndarray, membrane=None, tolerance: flo
     y_lip = min(lip_pair[0][1], lip_pair[1][1])
     h = max(0.0, y_mid - y_lip)
     g = float(np.linalg.norm(lip_pair[0] - lip_pair[1])) if h > 0 else 0.0
+    # closed: a flank point reached the mirror plane (held there by closure contact) or crossed it
     flank_r = right & (theta <= theta[lip_r])
-    closed = bool(np.any(x[flank_r, 0] < 0))
+    closed = bool(np.any(x[flank_r, 0] <= 1e-9))
     if np.any(left):
         flank_l = left & (theta >= theta[lip_l])
-        closed |= bool(np.any(x[flank_l, 0] > 0))
+        closed |= bool(np.any(x[flank_l, 0] >= -1e-9))
     return {"h": h, "g": g, "h_over_g": h / g if g > 0 else 0.0, "furrow_closed": float(closed)}
 
 
@@ -229,6 +231,14 @@ def _changes(sim):
     return sim.contact.changes_in_step if sim.contact else 0
 
 
+@observable("contact_reaction_total")
+def _reaction_total(sim):
+    """Sum of the obstacles' normal reactions on the held apical nodes (pN)."""
+    if not sim.contact:
+        return 0.0
+    return sim.comm.allreduce(float(np.sum(sim.contact.reaction[sim.contact.status >= 0]))) * sim.scene.material.E
+
+
 @observable("max_penetration")
 def _penetration(sim):
     return sim.contact.max_penetration(sim.u) if sim.contact else float("nan")
@@ -237,11 +247,7 @@ def _penetration(sim):
 def _section_observables(sim) -> dict[str, float]:
     geo = sim.scene.geometry
     theta, x = sim.apical.section(sim.scene.output.cross_section_z, geo.length / 2, geo.dimension)
-    shape = furrow_shape(theta, x, sim.membrane, sim.scene.vitelline.tolerance)
-    if sim.contact is not None and len(sim.contact.obstacles) > 1:  # flanks held on the mirror plane
-        on_plane = sim.comm.allreduce(int(np.sum(sim.contact.status == 1)))
-        shape["furrow_closed"] = float(shape["furrow_closed"] or on_plane > 0)
-    return shape
+    return furrow_shape(theta, x, sim.membrane, sim.scene.vitelline.tolerance)
 
 
 for _name in ("h", "g", "h_over_g", "furrow_closed"):

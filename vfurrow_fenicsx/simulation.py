@@ -121,7 +121,13 @@ class Simulation:
             bcs.append(fem.dirichletbc(0.0, dofs, V.sub(comp)))
         size = self.scene.mesh.size
         bs = V.dofmap.index_map_bs
-        for point, comps in rigid_pins(self.scene.geometry, self.scene.vitelline.enabled):
+        vit = self.scene.vitelline
+        # a surface of revolution leaves the rotation about z; the 2D polygon does not
+        revolution = vit.enabled and not (self.scene.geometry.dimension == 2 and vit.surface == "faceted")
+        pins = rigid_pins(self.scene.geometry, membrane=vit.enabled)
+        if vit.enabled and not revolution:
+            pins = []
+        for point, comps in pins:
             p = np.array(point[: mesh.geometry.dim])
             vertices = dmesh.locate_entities(
                 mesh, 0, lambda x, p=p: np.linalg.norm(x[: len(p)].T - p, axis=1) < 1e-6 * size)
@@ -212,7 +218,8 @@ class Simulation:
             f.interpolate(expr)
         if self._contact_fields:
             # status: -1 not apical, 0 free, 1 held on the membrane, 2 on the mirror plane;
-            # gap (um, > 0 outside); normal reaction of the obstacle on the node (pN, >= 0)
+            # gap (um, > 0 outside); normal reaction of the obstacle on the node (pN; > 0
+            # pushes, < 0 would pull: only bilateral nodes and penalty springs carry that)
             c = self.contact
             status, gap, reaction = self._contact_fields
             gap_now = c.gaps(self.u)

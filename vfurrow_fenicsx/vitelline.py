@@ -219,7 +219,9 @@ def membrane_for(scene, apical_nodes: np.ndarray):
     if geo.dimension == 2:
         if kind == "bspline":
             return Circle(geo.diameter / 2)
-        return Polygon(apical_nodes[:, :2])
+        # a half ring's nodes are mirrored, so that the polygon does not close along x = 0
+        pts = np.vstack([apical_nodes[:, :2], apical_nodes[:, :2] * np.array([-1.0, 1.0])])
+        return Polygon(np.unique(np.round(pts, 9), axis=0))
     outline = outline_for(geo)
     if kind == "bspline":
         return SurfaceOfRevolution(MeridianCurve(apical_profile_points(outline)))

@@ -47,7 +47,7 @@ quiet = lambda msg: None  # noqa: E731 - the runs' own step log would drown the 
 base = args.overrides + (["load.tau_end=0.6", "load.steps=6"] if args.quick else [])
 gmax = lambda v: comm.allreduce(v, op=MPI.MAX)  # noqa: E731 - a run is as slow as its slowest rank
 if 2 in parts:
-    PETSc.Log.begin()  # only to read the PCSetUp event: the LU factorisation hides inside _jacobian
+    PETSc.Log.begin()  # to read PCSetUp and MatPtAPNumeric: the LU and the PtAP hide inside _jacobian
 
 cpu = next((ln.split(":", 1)[1].strip() for ln in open("/proc/cpuinfo") if ln.startswith("model name")), "?")
 say(f"contact  {datetime.datetime.now().isoformat(timespec='seconds')}  {platform.node()}")
@@ -65,10 +65,11 @@ def scene_run(label, extra):
     rows, rec = res.rows, res.record
     its = [s["iterations"] for s in rec["steps"]] or [0]
     return dict(label=label, status=res.status, reason=res.reason, steps=len(rows),
-                tau=rows[-1]["tau"] if rows else 0.0, its=sum(its),
+                tau=rows[-1]["tau"] if rows else 0.0, its=sum(its), med=statistics.median(its), max=max(its),
                 # each SNES solve logs its+1 norms: the surplus counts the active-set sweeps
-                solves=sum(len(s["residuals"]) - s["iterations"] for s in rec["steps"]), med=statistics.median(its), max=max(its),
-                cuts=len(rec["failed_attempts"]), failed=rec["failed_attempts"], changes=int(sum(r["active_set_changes"] for r in rows)),
+                solves=sum(len(s["residuals"]) - s["iterations"] for s in rec["steps"]),
+                cuts=len(rec["failed_attempts"]), failed=rec["failed_attempts"],
+                changes=int(sum(r["active_set_changes"] for r in rows)),
                 pen=max((r["max_penetration"] for r in rows), default=float("nan")),
                 h=rows[-1]["h"] if rows else float("nan"), g=rows[-1]["g"] if rows else float("nan"),
                 wall=gmax(rec["wall_time"]), setup=gmax(rec["setup_time"]),

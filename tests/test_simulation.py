@@ -140,7 +140,7 @@ def test_exponential_wedge_has_no_such_limit(tmp_path, quiet):
 def test_failed_newton_is_cut_then_stops_cleanly(tmp_path, quiet):
     sc = scene(COARSE_2D, "solver.petsc_options.snes_max_it=1", "load.max_cuts=2")
     res = run(sc, tmp_path, MPI.COMM_WORLD, quiet)
-    assert res.status == "failed" and "Newton failed" in res.reason and "after 3 step cuts" in res.reason
+    assert res.status == "failed" and "Newton failed" in res.reason and "after 3 successive step cuts" in res.reason
     record = json.loads((tmp_path / "run.json").read_text())
     assert record["status"] == "failed" and len(record["failed_attempts"]) == 3
 

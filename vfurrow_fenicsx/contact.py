@@ -294,7 +294,10 @@ class ContactConstraints:
     def reduce_vector(self, vec):
         if not self.active:
             return vec
-        out = vec.duplicate()
+        if not hasattr(self, "_reduced") or id(vec) not in self._reduced:
+            self._reduced = getattr(self, "_reduced", {})
+            self._reduced[id(vec)] = vec.duplicate()
+        out = self._reduced[id(vec)]
         self.T.multTranspose(vec, out)
         arr = out.getArray()
         locked_local = (self.nodes[:, None] * self.bs + np.arange(self.bs))[self._lock]
@@ -316,6 +319,8 @@ class ContactConstraints:
 
     def destroy(self) -> None:
         self.T.destroy()
+        for vec in getattr(self, "_reduced", {}).values():
+            vec.destroy()
         if self._Kp is not None:
             self._Kp.destroy()
 
@@ -357,7 +362,9 @@ class PenaltyContact(ContactConstraints):
             if obstacle is None or not N:
                 continue
             p = obstacle.project(x)
-            on = (p.gap > 0) | ((k == 0) & self.bilateral)
+            # a node within round-off of the surface is off: the count then does not
+            # depend on the rank count (the force there is ~ k 1e-9 either way)
+            on = (p.gap > 1e-9) | ((k == 0) & self.bilateral)
             take = on & (p.gap > best)
             best[take], status[take] = p.gap[take], k
             gap[take], normal[take], frame[take], curv[take] = p.gap[take], p.normal[take], p.frame[take], p.curvature[take]

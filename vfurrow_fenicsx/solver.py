@@ -186,6 +186,7 @@ class EquilibriumProblem:
         self.borders = [fem_petsc.create_vector(V) for _ in self.constraints]
         self.Kr, self.borders_r = self.K, self.borders  # the reduced system (the same without contact)
         self._residual_state: np.ndarray | None = None
+        self._fields_x: np.ndarray | None = None
         self.diagonals = np.zeros(self.n_extra)
         self._xu, self._yu = self.b_u.duplicate(), self.b_u.duplicate()
         self._xl = np.zeros(self.n_extra)
@@ -251,6 +252,12 @@ class EquilibriumProblem:
 
     def _to_fields(self, x) -> None:
         a = x.getArray(readonly=True)
+        # SNES asks for the same point several times per iteration (residual, update,
+        # Jacobian); the reduction's projections and frames are not free, so skip repeats
+        same = self._fields_x is not None and np.array_equal(self._fields_x, a)
+        if self.comm.allreduce(same, op=MPI.LAND):
+            return
+        self._fields_x = a.copy()
         self.reduction.to_u(a[: self.n_owned], self.u, self.n_owned)
         extra = self.comm.bcast(a[self.n_owned:] if self.comm.rank == 0 else None, root=0)
         for c, value in zip(self.constraints, extra):
@@ -263,6 +270,7 @@ class EquilibriumProblem:
         a[: self.n_owned] = q
         if self.comm.rank == 0 and self.n_extra:
             a[self.n_owned:] = lam
+        self._fields_x = a.copy()
 
     # ------------------------------------------------------------------ SNES callbacks
     def _assemble_residual(self) -> None:
@@ -297,6 +305,7 @@ class EquilibriumProblem:
         self._to_fields(x)
         a = x.getArray()
         self.reduction.rebase(self.u, a[: self.n_owned])
+        self._fields_x = a.copy()  # the same fields, now at q = 0 from the new base
 
     def _jacobian(self, snes, x, J, P) -> None:
         self._to_fields(x)
@@ -413,6 +422,7 @@ class LoadStepper:
                 continue
             self.failures.append((target, record))
             state.restore(self.problem)
+            self.problem._fields_x = None
             self.apply_tau(tau)
             cuts += 1
             dtau = 0.5 * (target - tau)
@@ -422,6 +432,6 @@ class LoadStepper:
                 raise SolverDivergedError(
                     f"{what} at tau = {target:.6g} ("
                     f"{record.iterations} iterations, residual {record.residuals[-1] if record.residuals else float('nan'):.3e}) "
-                    f"after {cuts} step cuts; the next step {dtau:.3g} would be below load.min_step = {self.min_step:g} "
+                    f"after {cuts} successive step cuts ({len(self.failures)} failed attempts in the run); the next step {dtau:.3g} would be below load.min_step = {self.min_step:g} "
                     f"or beyond load.max_cuts = {self.max_cuts}. Results up to tau = {tau:.6g} are kept.")
         return tau

@@ -28,3 +28,14 @@ def test_mesh_writes_tagged_xdmf(tmp_path, capsys):
 def test_run_writes_results(tmp_path):
     assert main(["run", "configs/smoke.yaml", "--output", str(tmp_path)]) == 0
     assert (tmp_path / "observables.csv").exists() and (tmp_path / "run.json").exists()
+
+
+def test_refuses_an_old_dolfinx(monkeypatch):
+    import dolfinx
+    import pytest
+
+    import vfurrow_fenicsx
+
+    monkeypatch.setattr(dolfinx, "__version__", "0.5.2")
+    with pytest.raises(vfurrow_fenicsx.DolfinxVersionError, match="needs dolfinx >= 0.10, found 0.5.2"):
+        vfurrow_fenicsx._check_dolfinx()

@@ -1,4 +1,4 @@
-"""Command line: ``python -m vfurrow_fenicsx {run,mesh,check,version,schema-doc}``.
+"""Command line: ``python -m vfurrow_fenicsx {run,mesh,check,plot,version,schema-doc}``.
 
 Owns argument parsing and exit codes: 0 success, 1 a run that failed (solver or model
 limit; its results up to the last converged step are kept), 2 bad input (one message
@@ -30,6 +30,9 @@ def _parser() -> argparse.ArgumentParser:
                        help="override a scene key (dotted, e.g. active.alpha=6); repeatable")
         if name != "check":
             s.add_argument("--output", help="output folder (default: output.dir of the scene)")
+    s = sub.add_parser("plot", help="draw PNG figures of a results folder")
+    s.add_argument("results", help="output folder of a run")
+    s.add_argument("--output", metavar="FILE_PREFIX", help="path prefix of the PNGs (default: RESULTS/plots/)")
     sub.add_parser("version", help="print versions")
     sub.add_parser("schema-doc", help="print the scene reference (docs/config.md)")
     return p
@@ -61,8 +64,26 @@ def _write_mesh(scene, folder: Path) -> Path:
     return path
 
 
+def _plot(results: str, output: str | None) -> int:
+    from .plots import PlotError, plot_run
+
+    try:
+        paths = plot_run(results, output, log=_print0)
+    except PlotError as err:  # raised alike on every rank; said once
+        from mpi4py import MPI
+
+        if MPI.COMM_WORLD.rank == 0:
+            print(f"error: {err}", file=sys.stderr)
+        return 2
+    for path in paths:
+        _print0(f"wrote {path}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
+    if args.command == "plot":
+        return _plot(args.results, args.output)
     if args.command == "version":
         from .output import versions
 

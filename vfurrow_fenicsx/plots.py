@@ -1,0 +1,452 @@
+"""Plots: PNG figures of a run, drawn from its output folder alone.
+
+Owns reading a results folder back without dolfinx (``observables.csv``, ``run.json``,
+``solution.xdmf`` + ``.h5`` through h5py) and the figures made from it:
+
+- ``observables.png``: furrow depth h, span g and h/g; yolk volume error and pressure;
+  Newton iterations and active-set changes per step; min det F and min det Fe; apical
+  nodes held and free. All against tau; a panel whose columns are missing or all NaN
+  (or, for contact, all zero) is left out.
+- ``residuals.png``: the SNES residual history of every step (and failed attempt) from
+  ``run.json`` on a log scale.
+- ``section.png``: the deformed cross-section at ``output.cross_section_z`` (the 2D ring)
+  at up to four written times, a half body mirrored, with the membrane trace (the apical
+  reference nodes of the section) when ``vitelline.enabled``.
+- ``yolk_sections.png`` (3D): the yolk area at each material section and the distances
+  between neighbouring sections against tau (the paper's figure 10).
+
+``plot_run(folder)`` writes the figures the folder has data for and returns their paths;
+``python -m vfurrow_fenicsx plot`` calls it. Matplotlib's Agg canvas is used directly
+(no pyplot state); under MPI only rank 0 draws. A missing folder or ``observables.csv``
+raises :class:`PlotError`.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import re
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+from matplotlib import colormaps
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.cm import ScalarMappable
+from matplotlib.colors import Normalize
+from matplotlib.figure import Figure
+from matplotlib.ticker import FuncFormatter, MaxNLocator
+
+TAU_LABEL = "pseudo-time tau (-)"
+DPI = 150
+PLAIN = FuncFormatter(lambda v, _: f"{v:.4g}")  # tick labels without an offset text
+
+
+class PlotError(ValueError):
+    """The results folder cannot be plotted (missing, or without observables)."""
+
+
+class _Skip(Exception):
+    """One figure has no data in this folder; the others are still drawn."""
+
+
+# --------------------------------------------------------------------------- reading
+def read_observables(folder: Path) -> dict[str, np.ndarray]:
+    """observables.csv as column name -> float array (one entry per converged step)."""
+    path = folder / "observables.csv"
+    if not path.is_file():
+        raise PlotError(f"no observables.csv in {folder} (not a results folder, or no step converged)")
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        raise PlotError(f"{path} has no rows (no step converged)")
+    return {name: np.array([_number(r[name]) for r in rows]) for name in rows[0]}
+
+
+def _number(text: str | None) -> float:
+    try:
+        return float(text)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def read_record(folder: Path) -> dict:
+    """run.json, or {} when the folder has none."""
+    path = folder / "run.json"
+    return json.loads(path.read_text()) if path.is_file() else {}
+
+
+@dataclass
+class Solution:
+    """Reference nodes, cells and the written times of solution.xdmf (+ .h5)."""
+
+    h5: Path
+    X: np.ndarray                       # (nodes, 3) reference coordinates, um
+    cells: np.ndarray                   # (cells, nodes per cell) node indices
+    fields: dict[str, list[tuple[float, str]]]  # name -> [(time, h5 dataset)]
+
+    def times(self, name: str = "displacement") -> list[float]:
+        return [t for t, _ in self.fields.get(name, [])]
+
+    def values(self, name: str, i: int) -> np.ndarray:
+        """Nodal values of field ``name`` at its i-th written time (vectors padded to 3)."""
+        import h5py
+
+        with h5py.File(self.h5, "r") as f:
+            data = np.asarray(f[self.fields[name][i][1]][()], dtype=float)
+        return _pad3(data) if data.shape[1] > 1 else data[:, 0]
+
+
+def _pad3(a: np.ndarray) -> np.ndarray:
+    return np.hstack([a, np.zeros((len(a), 3 - a.shape[1]))]) if a.shape[1] < 3 else a
+
+
+def _dataset(item: ET.Element) -> str:
+    return item.text.strip().split(":", 1)[1]
+
+
+def read_solution(folder: Path) -> Solution:
+    """Parse solution.xdmf for the mesh and the time series, to read them from the .h5."""
+    import h5py
+
+    path = folder / "solution.xdmf"
+    if not path.is_file():
+        raise _Skip("no solution.xdmf (output.xdmf off?)")
+    try:
+        domain = ET.parse(path).getroot().find("Domain")
+    except ET.ParseError as err:
+        raise _Skip(f"solution.xdmf unreadable ({err}; is the run still writing it?)") from err
+    mesh = next(g for g in domain.iter("Grid") if g.find("Geometry") is not None)
+    fields: dict[str, list[tuple[float, str]]] = {}
+    for series in domain.findall("Grid[@CollectionType='Temporal']"):
+        for grid in series.findall("Grid"):
+            item = grid.find("Attribute/DataItem")
+            fields.setdefault(series.get("Name"), []).append((float(grid.find("Time").get("Value")), _dataset(item)))
+    h5 = folder / mesh.find("Geometry/DataItem").text.strip().split(":", 1)[0]
+    try:
+        with h5py.File(h5, "r") as f:
+            X = _pad3(np.asarray(f[_dataset(mesh.find("Geometry/DataItem"))][()], dtype=float))
+            cells = np.asarray(f[_dataset(mesh.find("Topology/DataItem"))][()], dtype=np.int64)
+    except OSError as err:
+        raise _Skip(f"{h5.name} unreadable ({err})") from err
+    return Solution(h5, X, cells, fields)
+
+
+# --------------------------------------------------------------------------- helpers
+def _finite(obs: dict[str, np.ndarray], name: str) -> bool:
+    return name in obs and bool(np.isfinite(obs[name]).any())
+
+
+def _has_contact(obs: dict[str, np.ndarray]) -> bool:
+    nodes = [obs[c] for c in ("contact_held", "contact_free") if _finite(obs, c)]
+    return bool(nodes) and bool(np.nansum(np.abs(nodes)) > 0)
+
+
+def _title(record: dict) -> str:
+    scene = record.get("scene", {})
+    geo = scene.get("geometry", {})
+    where = f"{geo.get('dimension', '?')}D {geo.get('symmetry', '')} body" if geo else ""
+    parts = [scene.get("name", ""), where, record.get("status", "")]
+    return ", ".join(p for p in parts if p)
+
+
+def _save(fig: Figure, path: Path) -> Path:
+    FigureCanvasAgg(fig)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=DPI)
+    return path
+
+
+# --------------------------------------------------------------------------- observables
+# Each panel: (title, left-axis series, left label, right-axis series, right label);
+# a series is (column, legend label, matplotlib format).
+PANELS = [
+    ("Furrow at the observed section",
+     [("h", "depth h", "o-"), ("g", "span g", "s-")], "length (um)",
+     [("h_over_g", "h/g", "^--")], "h/g (-)"),
+    ("Yolk",
+     [("yolk_volume_error", "volume error (V - V0)/V0", "o-")], "relative volume error (-)",
+     [("yolk_pressure", "yolk pressure", "s--")], "yolk pressure (Pa)"),
+    ("Solver",
+     [("newton_iterations", "Newton iterations", "o-")], "Newton iterations per step",
+     [("active_set_changes", "active-set changes", "s--")], "active-set changes per step"),
+    ("Element quality",
+     [("min_det_F", "min det F", "o-"), ("min_det_Fe", "min det Fe", "s-")], "determinant (-)",
+     [], ""),
+    ("Contact",
+     [("contact_held", "held on an obstacle", "o-"), ("contact_free", "free", "s-")], "apical nodes",
+     [], ""),
+]
+CONTACT_COLUMNS = {"active_set_changes", "contact_held", "contact_free"}
+COUNTS = {"newton_iterations", *CONTACT_COLUMNS}  # integer axes
+
+
+def _present(obs: dict[str, np.ndarray], series: list) -> list:
+    contact = _has_contact(obs)
+    return [s for s in series if _finite(obs, s[0]) and (contact or s[0] not in CONTACT_COLUMNS)]
+
+
+def _draw_panel(ax, obs, left, left_label, right, right_label) -> None:
+    tau = obs["tau"]
+    if not left:
+        left, left_label, right, right_label = right, right_label, [], ""
+    lines = [ax.plot(tau, obs[c], fmt, label=lab)[0] for c, lab, fmt in left]
+    ax.set_ylabel(left_label)
+    if right:
+        twin = ax.twinx()
+        lines += [twin.plot(tau, obs[c], fmt, color=f"C{len(lines) + k}", label=lab)[0]
+                  for k, (c, lab, fmt) in enumerate(right)]
+        twin.set_ylabel(right_label)
+        twin.yaxis.set_major_formatter(PLAIN)
+    ax.yaxis.set_major_formatter(PLAIN)
+    if all(c in COUNTS for c, _, _ in left):
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+    ax.legend(lines, [ln.get_label() for ln in lines], loc="lower right", bbox_to_anchor=(1, 1), ncols=len(lines),
+              fontsize="small", frameon=False, borderaxespad=0.2)
+    ax.grid(alpha=0.3)
+
+
+def plot_observables(obs: dict[str, np.ndarray], record: dict, path: Path) -> Path:
+    """Stacked panels of the per-step observables against tau."""
+    panels = [(t, _present(obs, lft), ll, _present(obs, rgt), rl) for t, lft, ll, rgt, rl in PANELS]
+    panels = [p for p in panels if p[1] or p[3]]
+    if not panels:
+        raise _Skip("no observable columns with data")
+    fig = Figure(figsize=(9, 2.4 * len(panels) + 0.8), layout="constrained")
+    axes = fig.subplots(len(panels), 1, sharex=True, squeeze=False)[:, 0]
+    for ax, (title, left, left_label, right, right_label) in zip(axes, panels):
+        _draw_panel(ax, obs, left, left_label, right, right_label)
+        ax.set_title(title, fontsize="medium", loc="left")
+    _mark_closure(axes[0], obs)
+    axes[-1].set_xlabel(TAU_LABEL)
+    fig.suptitle(f"Observables per converged step ({_title(record)})" if record else "Observables per converged step")
+    return _save(fig, path)
+
+
+def _mark_closure(ax, obs) -> None:
+    if _finite(obs, "furrow_closed") and np.nanmax(obs["furrow_closed"]) > 0:
+        tau = obs["tau"][np.argmax(obs["furrow_closed"] > 0)]
+        ax.axvline(tau, color="k", ls=":", lw=1)
+        ax.annotate("furrow closed", (tau, 1), xycoords=("data", "axes fraction"),
+                    xytext=(3, -12), textcoords="offset points", fontsize="small")
+
+
+# --------------------------------------------------------------------------- residuals
+def _history(values: list) -> np.ndarray:
+    r = np.array([_number(v) for v in values], dtype=float)
+    return np.where(r > 0, r, np.nan)
+
+
+def plot_residuals(record: dict, path: Path) -> Path:
+    """SNES residual norms of every step against the iteration index within the step."""
+    steps = [s for s in record.get("steps", []) if s.get("residuals")]
+    if not steps:
+        raise _Skip("no residual histories in run.json" if record else "no run.json")
+    fig = Figure(figsize=(8, 5), layout="constrained")
+    ax = fig.subplots()
+    colours = ScalarMappable(Normalize(0.0, max(s["tau"] for s in steps)), "viridis")
+    for s in steps:
+        r = _history(s["residuals"])
+        ax.plot(np.arange(len(r)), r, ".-", lw=1, ms=4, color=colours.to_rgba(s["tau"]))
+    for k, a in enumerate(record.get("failed_attempts", [])):
+        r = _history(a.get("residuals") or [])
+        ax.plot(np.arange(len(r)), r, "x--", lw=0.8, color="0.55",
+                label="failed attempt (step cut)" if k == 0 else None)
+    atol = record.get("scene", {}).get("solver", {}).get("petsc_options", {}).get("snes_atol")
+    if atol:
+        ax.axhline(float(atol), color="r", ls=":", lw=1, label=f"snes_atol = {float(atol):g}")
+    ax.set_yscale("log")
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ax.set_xlabel("iteration index within the step (active-set sweeps follow on; each restarts Newton)")
+    ax.set_ylabel("SNES residual norm |R|")
+    ax.grid(alpha=0.3, which="both")
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(loc="upper right", fontsize="small")
+    fig.colorbar(colours, ax=ax, label="tau of the step")
+    total = sum(int(s.get("iterations", 0)) for s in steps)
+    fig.suptitle(f"Newton residual histories: {len(steps)} steps, {total} iterations ({_title(record)})")
+    return _save(fig, path)
+
+
+# --------------------------------------------------------------------------- section
+def _section_z(X: np.ndarray, scene: dict) -> float:
+    """Reference z of the observed section; a quarter body shows its mirror image."""
+    z = float(scene["output"]["cross_section_z"]) - float(scene["geometry"]["length"]) / 2
+    return -z if z < X[:, 2].min() else z
+
+
+def section_nodes(X: np.ndarray, cells: np.ndarray, z: float) -> np.ndarray:
+    """Nodes whose reference z lies within half an element (z extent of the cells cut) of z."""
+    zc = X[cells, 2]
+    cut = (zc.min(axis=1) <= z) & (zc.max(axis=1) >= z)
+    if not cut.any():
+        raise _Skip(f"no element at the section z = {z:g} um")
+    half = 0.5 * float(np.median(np.ptp(zc[cut], axis=1)))
+    return np.flatnonzero(np.abs(X[:, 2] - z) <= half)
+
+
+def _surface_lines(X: np.ndarray, nodes: np.ndarray, z: float, depth: float) -> tuple[np.ndarray, np.ndarray]:
+    """The section's apical (outermost) and basal (innermost) node lines, each the z line nearest z."""
+    r = np.hypot(X[nodes, 0], X[nodes, 1])
+
+    def nearest_line(sel: np.ndarray) -> np.ndarray:
+        zl = np.round(X[sel, 2], 6)
+        return sel[zl == zl[np.argmin(np.abs(zl - z))]]
+
+    return nearest_line(nodes[r >= r.max() - depth]), nearest_line(nodes[r <= r.min() + depth])
+
+
+def _closed_curve(x: np.ndarray, theta: np.ndarray, mirror: bool) -> np.ndarray:
+    """(x, y) of a section line ordered by reference angle, mirrored (x -> -x) and closed."""
+    if mirror:
+        x, theta = np.vstack([x, x * [-1, 1, 1]]), np.concatenate([theta, -theta])
+    pts = x[np.argsort(theta, kind="stable"), :2]
+    return np.vstack([pts, pts[:1]])
+
+
+def _written_indices(n: int) -> list[int]:
+    """First, about 1/3, 2/3 and last of n written times (fewer when n < 4)."""
+    return sorted({round(k * (n - 1) / 3) for k in range(4)}) if n else []
+
+
+def plot_section(sol: Solution, scene: dict, path: Path) -> Path:
+    """Deformed cross-section (2D: the ring) at up to four written times."""
+    geo = scene["geometry"]
+    times = sol.times()
+    if not times:
+        raise _Skip("no displacement in solution.xdmf")
+    X = sol.X
+    if int(geo["dimension"]) == 2:
+        z, nodes = 0.0, np.arange(len(X))
+    else:
+        z = _section_z(X, scene)
+        nodes = section_nodes(X, sol.cells, z)
+    depth = 0.5 * float(geo["thickness"]) / int(scene.get("mesh", {}).get("layers", 1))
+    lines = _surface_lines(X, nodes, z, depth)
+    theta = np.arctan2(X[:, 0], -X[:, 1])
+    mirror = geo["symmetry"] != "full"
+    fig = Figure(figsize=(7.5, 7.5), layout="constrained")
+    ax = fig.subplots()
+    _scatter(ax, X[nodes], mirror, color="0.75", size=10, label="reference (tau = 0)")
+    picks = _written_indices(len(times))
+    for i, colour in zip(picks, colormaps["viridis"](np.linspace(0.0, 0.85, len(picks)))):
+        x = X + sol.values("displacement", i)
+        _scatter(ax, x[nodes], mirror, color=colour, size=14, label=f"tau = {times[i]:.3g}")
+        for line in lines:
+            curve = _closed_curve(x[line], theta[line], mirror)
+            ax.plot(curve[:, 0], curve[:, 1], "-", color=colour, lw=0.8)
+    if scene.get("vitelline", {}).get("enabled"):
+        trace = _closed_curve(X[lines[0]], theta[lines[0]], mirror)
+        ax.plot(trace[:, 0], trace[:, 1], "k--", lw=1.2, label="membrane (apical nodes at tau = 0)")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (um)")
+    ax.set_ylabel("y (um), ventral midline at -y")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.08), ncols=3, fontsize="small")
+    fig.suptitle(_section_title(scene, z, mirror))
+    return _save(fig, path)
+
+
+def _section_title(scene: dict, z: float, mirror: bool) -> str:
+    if int(scene["geometry"]["dimension"]) == 2:
+        where, which = "2D cross-section ring", "all nodes"
+    else:
+        where = f"Section {float(scene['output']['cross_section_z']):g} um from the posterior pole (z = {z:.4g} um)"
+        which = "the nodes within half an element of the section"
+    half = "half body mirrored at x = 0" if mirror else "full body"
+    return f"{where}, {half}\n{scene.get('name', '')}: deformed positions of {which}"
+
+
+def _scatter(ax, x: np.ndarray, mirror: bool, color, size: float, label: str) -> None:
+    if mirror:
+        x = np.vstack([x, x * [-1, 1, 1]])
+    ax.scatter(x[:, 0], x[:, 1], s=size, color=color, label=label, zorder=3, edgecolors="none")
+
+
+# --------------------------------------------------------------------------- yolk sections
+def _yolk_section_columns(obs: dict[str, np.ndarray]) -> list[str]:
+    """Suffixes s of the yolk_area_<s> / section_z_<s> column pairs, by increasing s."""
+    found = [m.group(1) for c in obs if (m := re.fullmatch(r"yolk_area_(.+)", c)) and f"section_z_{m.group(1)}" in obs]
+    return sorted(found, key=float)
+
+
+def plot_yolk_sections(obs: dict[str, np.ndarray], record: dict, path: Path) -> Path:
+    """Yolk area at each material section and distances between neighbouring sections (fig. 10)."""
+    sections = _yolk_section_columns(obs)
+    if not sections:
+        raise _Skip("no yolk_area_<s> columns (2D, or no output.yolk_sections)")
+    tau = obs["tau"]
+    fig = Figure(figsize=(12, 4.8), layout="constrained")
+    area_ax, dist_ax = fig.subplots(1, 2, sharex=True)
+    for s in sections:
+        area_ax.plot(tau, obs[f"yolk_area_{s}"], "o-", label=f"s = {s} um")
+    for lo, hi in zip(sections, sections[1:]):
+        gap = obs[f"section_z_{hi}"] - obs[f"section_z_{lo}"]
+        dist_ax.plot(np.r_[0.0, tau], np.r_[float(hi) - float(lo), gap], "o-", label=f"{lo} to {hi} um")
+    area_ax.set_ylabel("yolk area in the section (um^2)")
+    area_ax.set_title("Yolk area at material sections (s: reference distance from the posterior pole)",
+                      fontsize="medium")
+    dist_ax.set_ylabel("axial distance between sections (um)")
+    dist_ax.set_title("Distance between neighbouring sections (tau = 0: reference)", fontsize="medium")
+    for ax in (area_ax, dist_ax):
+        ax.set_xlabel(TAU_LABEL)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize="small")
+    fig.suptitle(f"Yolk along the body, paper figure 10 ({_title(record)})" if record else "Yolk along the body")
+    return _save(fig, path)
+
+
+# --------------------------------------------------------------------------- the run
+def _targets(folder: Path, output: str | Path | None) -> Callable[[str], Path]:
+    """File name -> path: ``output`` is a folder (existing, or ending in '/') or a file prefix."""
+    if output is None:
+        return lambda name: folder / "plots" / name
+    text = str(output)
+    if text.endswith("/") or Path(text).is_dir():
+        return lambda name: Path(text) / name
+    prefix = Path(text)
+    return lambda name: prefix.parent / f"{prefix.name}{name}"
+
+
+def plot_run(folder: str | Path, output: str | Path | None = None,
+             log: Callable[[str], None] = lambda msg: None, comm=None) -> list[Path]:
+    """Draw every figure the results ``folder`` has data for; returns the PNG paths.
+
+    ``output`` is a file prefix (default ``folder/plots/``). Checks the folder on every
+    rank (so all raise :class:`PlotError` alike); only rank 0 draws, other ranks return [].
+    """
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise PlotError(f"results folder {folder} does not exist")
+    obs = read_observables(folder)
+    if comm is None:
+        from mpi4py import MPI
+
+        comm = MPI.COMM_WORLD
+    if comm.rank != 0:
+        return []
+    record = read_record(folder)
+    scene = record.get("scene", {})
+    target = _targets(folder, output)
+    figures = {
+        "observables.png": lambda p: plot_observables(obs, record, p),
+        "residuals.png": lambda p: plot_residuals(record, p),
+        "section.png": lambda p: plot_section(read_solution(folder), _require_scene(scene), p),
+        "yolk_sections.png": lambda p: plot_yolk_sections(obs, record, p),
+    }
+    written = []
+    for name, draw in figures.items():
+        try:
+            written.append(draw(target(name)))
+        except _Skip as why:
+            log(f"{name} skipped: {why}")
+    return written
+
+
+def _require_scene(scene: dict) -> dict:
+    if not scene:
+        raise _Skip("no scene in run.json")
+    return scene

@@ -72,10 +72,14 @@ def test_reduced_jacobian_matches_finite_differences(base, extra, quiet):
     p._residual(None, plus, Fp)
     p._residual(None, minus, Fm)
     fd = (Fp.getArray() - Fm.getArray()) / (2 * eps)
-    assert np.max(np.abs(fd - Jdx.getArray())) < 1e-6 * np.max(np.abs(Jdx.getArray()))
+    scale = np.max(np.abs(Jdx.getArray()))
+    assert np.max(np.abs(fd - Jdx.getArray())) < 1e-6 * scale
     # without the curvature term the match is lost: the term is really there
-    held = np.flatnonzero(c.status == 0)
-    assert np.max(np.abs(c._curv[held])) > 0
+    p._residual(None, x, p.F)
+    c._curv[:] = 0.0
+    p._jacobian(None, x, p.J, p.J)
+    p.J.mult(dx, Jdx)
+    assert np.max(np.abs(fd - Jdx.getArray())) > 1e-5 * scale
     p.destroy()
 
 
@@ -86,7 +90,9 @@ def test_half_and_full_bodies_agree_with_the_membrane(tmp_path_factory, quiet):
     for sym in ("full", "half"):
         folder = world.bcast(str(tmp_path_factory.mktemp(sym)) if world.rank == 0 else None)
         sc = scene(COARSE_3D, *MEMBRANE, f"geometry.symmetry={sym}", "load.tau_end=1.2", "load.steps=4")
-        rows[sym] = run(sc, folder, world, quiet).rows[-1]
+        res = run(sc, folder, world, quiet)
+        assert res.ok
+        rows[sym] = res.rows[-1]
     assert rows["half"]["h"] > 5 and rows["half"]["g"] > 50  # a furrow to measure
     assert rows["full"]["contact_reaction_total"] == pytest.approx(2 * rows["half"]["contact_reaction_total"], rel=1e-6)
     for key in ("h", "g", "h_over_g", "yolk_pressure", "min_det_F", "max_penetration"):
@@ -100,8 +106,10 @@ def test_ranks_agree_with_the_membrane(tmp_path_factory, quiet):
     world = MPI.COMM_WORLD
     sc = scene(COARSE_3D, *MEMBRANE, "geometry.symmetry=half")
     folder = world.bcast(str(tmp_path_factory.mktemp("w")) if world.rank == 0 else None)
-    par = run(sc, folder, world, quiet).rows
-    ser = run(sc, tmp_path_factory.mktemp(f"s{world.rank}"), MPI.COMM_SELF, quiet).rows
+    par_run, ser_run = run(sc, folder, world, quiet), run(sc, tmp_path_factory.mktemp(f"s{world.rank}"), MPI.COMM_SELF, quiet)
+    assert par_run.ok and ser_run.ok
+    par, ser = par_run.rows, ser_run.rows
+    assert len(par) == len(ser)
     for p, s in zip(par, ser):
         for key in ("h", "g", "yolk_pressure", "contact_held", "contact_free", "active_set_changes", "newton_iterations"):
             assert p[key] == pytest.approx(s[key], rel=1e-7, abs=1e-9), key

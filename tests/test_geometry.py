@@ -35,7 +35,7 @@ def test_tags_jacobians_and_fields(base, sym, degree):
     detJ = fem.Expression(ufl.JacobianDeterminant(mesh), fem.functionspace(mesh, ("DG", 2)).element.interpolation_points)
     n = mesh.topology.index_map(mesh.topology.dim).size_local
     assert detJ.eval(mesh, np.arange(n, dtype=np.int32)).min() > 0
-    # shell volume: the annulus (2D) or close to the body of revolution (3D)
+    # shell volume of the 2D ring: the annulus
     fraction = {"full": 1, "half": 0.5, "quarter": 0.25}[sym]
     vol = _integral(mesh, 1.0, ufl.dx(domain=mesh, metadata={"quadrature_degree": 4}))
     if d == 2:

@@ -13,6 +13,8 @@ KEYS = ("yolk_volume", "yolk_volume_error", "yolk_pressure", "min_det_F", "min_d
 @pytest.mark.mpi
 @pytest.mark.parametrize("base, sym", [(COARSE_3D, "half"), (COARSE_3D, "full"), (COARSE_2D, "half")])
 def test_ranks_agree(base, sym, tmp_path_factory):
+    if MPI.COMM_WORLD.size == 1:
+        pytest.skip("compares a parallel run with serial ones: run under mpirun -n 2")
     sc = scene(base, f"geometry.symmetry={sym}")
     quiet = lambda msg: None  # noqa: E731
     world = MPI.COMM_WORLD

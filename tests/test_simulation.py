@@ -20,16 +20,19 @@ def _final_shape(sc, quiet):
                 sim.apply_tau, sim.check_active_limit).run()
     X = sim.V.tabulate_dof_coordinates()[:, : sim.mesh.geometry.dim]
     x = X + sim.u.x.array.reshape(X.shape)
+    pressure = sim.yolk.pressure(float(sim.yolk.multiplier.value))
     sim.problem.destroy()
-    return x
+    return x, pressure
 
 
 @pytest.mark.parametrize("base", [COARSE_2D, COARSE_3D])
 def test_shape_does_not_depend_on_E(base, quiet):
     extra = ["geometry.symmetry=quarter"] if base is COARSE_3D else []
-    soft = _final_shape(scene(base, *extra, "material.E=1e3", "yolk.method=penalty"), quiet)
-    stiff = _final_shape(scene(base, *extra, "material.E=1e6", "yolk.method=penalty"), quiet)
+    soft, p_soft = _final_shape(scene(base, *extra, "material.E=1e3", "yolk.method=penalty"), quiet)
+    stiff, p_stiff = _final_shape(scene(base, *extra, "material.E=1e6", "yolk.method=penalty"), quiet)
     assert np.max(np.abs(soft - stiff)) / np.max(np.abs(soft)) < 1e-6
+    # the same shape carries stresses and a yolk pressure proportional to E
+    assert p_stiff == pytest.approx(1000 * p_soft, rel=1e-6) and abs(p_soft) > 1e-3
 
 
 def _orders(residuals, floor):
@@ -140,7 +143,7 @@ def test_exponential_wedge_has_no_such_limit(tmp_path, quiet):
 def test_failed_newton_is_cut_then_stops_cleanly(tmp_path, quiet):
     sc = scene(COARSE_2D, "solver.petsc_options.snes_max_it=1", "load.max_cuts=2")
     res = run(sc, tmp_path, MPI.COMM_WORLD, quiet)
-    assert res.status == "failed" and "Newton failed" in res.reason and "after 3 successive step cuts" in res.reason
+    assert res.status == "failed" and "Newton failed" in res.reason and "after 3 successive failed attempts" in res.reason
     record = json.loads((tmp_path / "run.json").read_text())
     assert record["status"] == "failed" and len(record["failed_attempts"]) == 3
 

@@ -96,27 +96,34 @@ def main(argv: list[str] | None = None) -> int:
     try:
         scene = load_scene(args.config, args.overrides)
     except ConfigError as err:
-        print(f"error: {err}", file=sys.stderr)
+        _error(err)
         return 2
     if args.command == "check":
         import yaml
 
         _print0(yaml.safe_dump(scene.to_dict(), sort_keys=False))
         return 0
-    folder = Path(args.output or scene.output.dir)
-    if args.command == "mesh":
-        path = _write_mesh(scene, folder)
-        _print0(f"mesh written to {path}")
-        return 0
+    from .geometry import MeshGenerationError
     from .simulation import run
     from .solver import SolverOptionsError
 
+    folder = Path(args.output or scene.output.dir)
     try:
+        if args.command == "mesh":
+            _print0(f"mesh written to {_write_mesh(scene, folder)}")
+            return 0
         result = run(scene, folder)
-    except SolverOptionsError as err:
-        print(f"error: {err}", file=sys.stderr)
+    except (SolverOptionsError, MeshGenerationError) as err:  # the scene's input, not a failed run
+        _error(err)
         return 2
     if not result.ok:
-        print(f"error: {result.reason}", file=sys.stderr)
+        _error(result.reason)
         return 1
     return 0
+
+
+def _error(message) -> None:
+    from mpi4py import MPI
+
+    if MPI.COMM_WORLD.rank == 0:
+        print(f"error: {message}", file=sys.stderr, flush=True)

@@ -181,8 +181,10 @@ def _default_petsc_options() -> dict[str, Any]:
 class Solver(_Section):
     """Newton solver (PETSc SNES) and the linear solver of the displacement block."""
 
-    petsc_options: dict[str, Any] = _field(
-        None, "-", "PETSc options for SNES (snes_*) and for the displacement block's KSP/PC (ksp_*, pc_*, mat_*); merged over the defaults")
+    petsc_options: dict[str, Any] = Field(
+        default_factory=_default_petsc_options, validate_default=True, json_schema_extra={"unit": "-"},
+        description="PETSc options for SNES (snes_*) and for the displacement block's KSP/PC (ksp_*, pc_*, mat_*); "
+                    "merged over the defaults")
 
     @field_validator("petsc_options", mode="before")
     @classmethod
@@ -191,10 +193,11 @@ class Solver(_Section):
         if v is not None:
             if not isinstance(v, dict):
                 raise ValueError("must be a mapping of PETSc option names to values")
+            v = {str(k).lstrip("-"): val for k, val in v.items()}
             for key in v:
-                if str(key).startswith("bordered_"):
-                    raise ValueError(f"{key}: the bordered_ solver is the exact elimination and takes no options")
-            opts.update({str(k).lstrip("-"): val for k, val in v.items()})
+                if key.startswith("bordered_"):
+                    raise ValueError(f"solver.petsc_options.{key}: the bordered_ solver is the exact elimination and takes no options")
+            opts.update(v)
         return opts
 
 
@@ -222,7 +225,7 @@ class Scene(_Section):
     yolk: Yolk = Field(default_factory=Yolk)
     vitelline: Vitelline = Field(default_factory=Vitelline)
     load: Load = Field(default_factory=Load)
-    solver: Solver = Field(default_factory=lambda: Solver(petsc_options=None))
+    solver: Solver = Field(default_factory=Solver)
     output: Output = Field(default_factory=Output)
 
     @model_validator(mode="after")
@@ -300,17 +303,30 @@ def apply_override(data: dict[str, Any], assignment: str) -> None:
         value = yaml.safe_load(raw) if raw.strip() else None
     except yaml.YAMLError:
         value = raw
-    if isinstance(value, str):  # YAML 1.1 reads 1e-6 as a string
+    numeric = free_form or (section is not None and _is_numeric(section.model_fields[parts[-1]].annotation))
+    if numeric and isinstance(value, str):  # YAML 1.1 reads 1e-6 as a string
         try:
             value = float(value) if value.strip().lower() not in ("inf", "nan") else value
         except ValueError:
             pass
+    elif not numeric and isinstance(value, (int, float)) and not isinstance(value, bool):
+        value = raw.strip()  # a string key given digits: keep them as written
     node = data
     for p in parts[:-1]:
         node = node.setdefault(p, {})
         if not isinstance(node, dict):
             raise ConfigError(f"{key}: {p} is not a section")
     node[parts[-1]] = value
+
+
+def _is_numeric(annotation) -> bool:
+    """Whether a schema field takes numbers (float, int, or an optional one)."""
+    import typing
+
+    args = typing.get_args(annotation) or (annotation,)
+    if typing.get_origin(annotation) is Literal:
+        return all(isinstance(a, (int, float)) and not isinstance(a, bool) for a in args)
+    return any(a in (int, float) for a in args)
 
 
 def load_scene(path: str | Path | None, overrides: list[str] | tuple[str, ...] = ()) -> Scene:
@@ -342,7 +358,7 @@ def schema_markdown() -> str:
             continue
         lines += [f"## `{name}`", "", (ann.__doc__ or "").strip(), "",
                   "| key | default | unit | meaning |", "|---|---|---|---|"]
-        defaults = (ann(petsc_options=None) if ann is Solver else ann()).model_dump(mode="json")
+        defaults = ann().model_dump(mode="json")
         for key, f in ann.model_fields.items():
             unit = (f.json_schema_extra or {}).get("unit", "-")
             default = defaults[key]

@@ -31,10 +31,6 @@ from petsc4py import PETSc
 from .solver import ACTIVE_SET_UNSETTLED, StepRecord
 
 
-class ActiveSetError(RuntimeError):
-    """The unilateral active set did not settle within vitelline.max_sweeps."""
-
-
 @dataclass
 class SweepReport:
     released: int
@@ -52,7 +48,6 @@ class ContactConstraints:
 
     def __init__(self, V: fem.FunctionSpace, apical_nodes: np.ndarray, obstacles: list,
                  bilateral: np.ndarray, locked_axes: np.ndarray, tolerance: float, max_sweeps: int):
-        self.V = V
         self.comm = V.mesh.comm
         self.bs = V.dofmap.index_map_bs
         imap = V.dofmap.index_map
@@ -65,7 +60,6 @@ class ContactConstraints:
         self.tolerance, self.max_sweeps = tolerance, max_sweeps
         self.status = np.full(len(apical_nodes), self.FREE)
         self.reaction = np.zeros(len(apical_nodes))
-        self.gap = np.zeros(len(apical_nodes))
         self.changes_in_step = 0
         self.active = False
         self._base = None
@@ -79,6 +73,7 @@ class ContactConstraints:
                                        nnz=(self.bs, 0), comm=self.comm)
         self.T.setUp()
         self._Kp = None
+        self._C = None
 
     # ---------------------------------------------------------------- contact state
     def hold_all_on(self, k: int, u: fem.Function) -> None:
@@ -124,8 +119,6 @@ class ContactConstraints:
         """Release unilateral nodes the membrane would have to pull; catch nodes that crossed."""
         x = self._positions(u)
         R = residual.reshape(-1, self.bs)[self.nodes]
-        released = caught = 0
-        self.gap[:] = -np.inf
         best = np.full(len(x), -np.inf)
         target = np.full(len(x), self.FREE)
         for k, obstacle in enumerate(self.obstacles):
@@ -134,7 +127,6 @@ class ContactConstraints:
             proj = obstacle.project(x)
             held_here = self.status == k
             self.reaction[held_here] = -np.einsum("ij,ij->i", R[held_here], proj.normal[held_here])
-            self.gap = np.maximum(self.gap, proj.gap)
             better = proj.gap > best
             best[better], target[better] = proj.gap[better], k
         # release: a held unilateral node whose reaction would pull (p = -R . n < 0)
@@ -144,12 +136,9 @@ class ContactConstraints:
         self.status[release] = self.FREE
         self.reaction[release] = 0.0
         self.status[catch] = target[catch]
-        released, caught = int(release.sum()), int(catch.sum())
-        if caught:
+        report = SweepReport(self.comm.allreduce(int(release.sum())), self.comm.allreduce(int(catch.sum())))
+        if report.caught:  # a global decision: _project_held scatters the ghosts (collective)
             self._project_held(u)
-        else:
-            u.x.scatter_forward()
-        report = SweepReport(self.comm.allreduce(released), self.comm.allreduce(caught))
         self.changes_in_step += report.changes
         return report
 
@@ -283,21 +272,18 @@ class ContactConstraints:
         # curvature term on the free-free blocks of held nodes: (R . n) h_ij
         R = self.last_residual.reshape(-1, self.bs)[self.nodes]
         rn = np.einsum("ij,ij->i", R, self._normal)
-        held = np.flatnonzero(np.abs(rn) > 0)
-        for i in held:
-            rows = self._rows[self.nodes[i]]
-            Kp.setValues(rows, rows, (rn[i] * self._curv[i]).ravel(), addv=PETSc.InsertMode.ADD_VALUES)
-        Kp.assemble()
+        blocks = np.zeros((self.n_owned // self.bs, self.bs, self.bs))
+        blocks[self.nodes] = rn[:, None, None] * self._curv
+        if self._C is None:
+            self._C = self.T.duplicate()
+        self._set_block_diagonal(self._C, blocks)
+        Kp.axpy(1.0, self._C, structure=PETSc.Mat.Structure.SUBSET_NONZERO_PATTERN)
         Kp.zeroRowsColumns(self._locked_rows, diag=1.0)
         return Kp
 
-    def reduce_vector(self, vec):
+    def reduce_vector(self, vec, out):
         if not self.active:
             return vec
-        if not hasattr(self, "_reduced") or id(vec) not in self._reduced:
-            self._reduced = getattr(self, "_reduced", {})
-            self._reduced[id(vec)] = vec.duplicate()
-        out = self._reduced[id(vec)]
         self.T.multTranspose(vec, out)
         arr = out.getArray()
         locked_local = (self.nodes[:, None] * self.bs + np.arange(self.bs))[self._lock]
@@ -319,8 +305,8 @@ class ContactConstraints:
 
     def destroy(self) -> None:
         self.T.destroy()
-        for vec in getattr(self, "_reduced", {}).values():
-            vec.destroy()
+        if self._C is not None:
+            self._C.destroy()
         if self._Kp is not None:
             self._Kp.destroy()
 

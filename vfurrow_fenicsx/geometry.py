@@ -515,7 +515,7 @@ def cached_msh(geo: GeometryConfig, msh: MeshConfig, comm) -> Path:
             write_msh(arrays, Path(tmp))
             os.replace(tmp, path)
         except Exception as exc:  # noqa: BLE001 - re-raised collectively below
-            error = f"{type(exc).__name__}: {exc}"
+            error = str(exc) if isinstance(exc, MeshGenerationError) else f"{type(exc).__name__}: {exc}"
     error = comm.bcast(error, root=0)
     if error:
         raise MeshGenerationError(error)
@@ -554,7 +554,7 @@ def foot_points(geo: GeometryConfig, x: np.ndarray):
     return xi, normal, theta, r_foot, z_foot
 
 
-def rigid_pins(geo: GeometryConfig, membrane: bool = False) -> list[tuple[tuple[float, float, float], tuple[int, ...]]]:
+def rigid_pins(geo: GeometryConfig, membrane: str | None = None) -> list[tuple[tuple[float, float, float], tuple[int, ...]]]:
     """The documented minimal pin: apical points and the displacement components held.
 
     With self-equilibrated loads (active strain, yolk pressure) its reactions vanish up to
@@ -562,13 +562,16 @@ def rigid_pins(geo: GeometryConfig, membrane: bool = False) -> list[tuple[tuple[
     (x). Half: the plane x = 0 holds x; posterior pole (y, z), anterior pole (y). Quarter:
     the planes hold x and z; anterior pole (y). 2D full: dorsal point (x, y), ventral point
     (x); 2D half: the line x = 0 holds x; dorsal point (y). With the membrane only the
-    rotation about z is left: the dorsal point's x in a full body, nothing otherwise.
+    rotation about z is left: the dorsal point's x in a full body, nothing otherwise; the 2D
+    faceted membrane (a polygon, not a circle) leaves no mode at all. ``membrane`` is the
+    membrane's ``vitelline.surface`` (None without one).
     """
     R, a = geo.diameter / 2, geo.length / 2
     if membrane:
-        # the membrane (a surface of revolution, or the 2D circle) leaves only the rotation
-        # about z; a mirror plane removes it, a full body holds the dorsal midline point in x
-        return [((0.0, R, 0.0), (0,))] if geo.symmetry == "full" else []
+        # a surface of revolution (or the 2D circle) leaves only the rotation about z; a
+        # mirror plane removes it, a full body holds the dorsal midline point in x
+        revolution = not (geo.dimension == 2 and membrane == "faceted")
+        return [((0.0, R, 0.0), (0,))] if geo.symmetry == "full" and revolution else []
     if geo.dimension == 2:
         if geo.symmetry == "full":
             return [((0.0, R, 0.0), (0, 1)), ((0.0, -R, 0.0), (0,))]

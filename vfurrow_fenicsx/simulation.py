@@ -29,7 +29,7 @@ from mpi4py import MPI
 from . import observables as obs
 from .active import ActiveStrain, ActiveStrainLimitError, Schedule, circumferential_frame
 from .config import Scene
-from .geometry import APICAL, BASAL, SYMMETRY_X, SYMMETRY_Z, Body, load_body, rigid_pins
+from .geometry import APICAL, BASAL, SYMMETRY_X, SYMMETRY_Z, Body, MeshGenerationError, load_body, rigid_pins
 from .material import NeoHookean
 from .output import RunWriter, versions
 from .contact import ContactConstraints, PenaltyContact
@@ -122,17 +122,12 @@ class Simulation:
         size = self.scene.mesh.size
         bs = V.dofmap.index_map_bs
         vit = self.scene.vitelline
-        # a surface of revolution leaves the rotation about z; the 2D polygon does not
-        revolution = vit.enabled and not (self.scene.geometry.dimension == 2 and vit.surface == "faceted")
-        pins = rigid_pins(self.scene.geometry, membrane=vit.enabled)
-        if vit.enabled and not revolution:
-            pins = []
-        for point, comps in pins:
+        for point, comps in rigid_pins(self.scene.geometry, vit.surface if vit.enabled else None):
             p = np.array(point[: mesh.geometry.dim])
             vertices = dmesh.locate_entities(
                 mesh, 0, lambda x, p=p: np.linalg.norm(x[: len(p)].T - p, axis=1) < 1e-6 * size)
             if self.comm.allreduce(len(vertices)) == 0:
-                raise RuntimeError(f"pin point {point} is not a mesh vertex")
+                raise MeshGenerationError(f"pin point {point} is not a mesh vertex")
             for comp in comps:
                 dofs = fem.locate_dofs_topological(V.sub(comp), 0, vertices)
                 bcs.append(fem.dirichletbc(0.0, dofs, V.sub(comp)))

@@ -81,7 +81,7 @@ class IdentityReduction:
     def reduce_matrix(self, K):
         return K
 
-    def reduce_vector(self, vec):
+    def reduce_vector(self, vec, out):
         return vec
 
     def save_state(self):
@@ -185,6 +185,7 @@ class EquilibriumProblem:
         self.b_u = fem_petsc.create_vector(V)
         self.borders = [fem_petsc.create_vector(V) for _ in self.constraints]
         self.Kr, self.borders_r = self.K, self.borders  # the reduced system (the same without contact)
+        self._borders_store = [b.duplicate() for b in self.borders]
         self._residual_state: np.ndarray | None = None
         self._fields_x: np.ndarray | None = None
         self.diagonals = np.zeros(self.n_extra)
@@ -299,8 +300,8 @@ class EquilibriumProblem:
 
     def _update(self, snes, step) -> None:
         """Before each Newton iteration: move the reduction's frames to the current iterate."""
-        if isinstance(self.reduction, IdentityReduction):
-            return
+        if isinstance(self.reduction, IdentityReduction) or step == 0:
+            return  # step 0: solve() has just rebased at this very point
         x = snes.getSolution()
         self._to_fields(x)
         a = x.getArray()
@@ -325,7 +326,7 @@ class EquilibriumProblem:
             fem_petsc.set_bc(vec, self.bcs, alpha=0.0)
             self.diagonals[i] = c.diagonal()
         self.Kr = self.reduction.reduce_matrix(self.K)
-        self.borders_r = [self.reduction.reduce_vector(b) for b in self.borders]
+        self.borders_r = [self.reduction.reduce_vector(b, out) for b, out in zip(self.borders, self._borders_store)]
         self._kinv_b = None
         self.ksp.setOperators(self.Kr)
         self.ksp.setUp()
@@ -348,7 +349,8 @@ class EquilibriumProblem:
                           list(self._history), self.linear_solves, wall)
 
     def destroy(self) -> None:
-        for obj in (self.snes, self.ksp, self.J, self.K, self.x, self.F, self.b_u, self._xu, self._yu, *self.borders):
+        for obj in (self.snes, self.ksp, self.J, self.K, self.x, self.F, self.b_u, self._xu, self._yu,
+                    *self.borders, *self._borders_store):
             obj.destroy()
         opts = PETSc.Options()
         for key in list(opts.getAll()):
@@ -422,7 +424,6 @@ class LoadStepper:
                 continue
             self.failures.append((target, record))
             state.restore(self.problem)
-            self.problem._fields_x = None
             self.apply_tau(tau)
             cuts += 1
             dtau = 0.5 * (target - tau)
@@ -432,6 +433,6 @@ class LoadStepper:
                 raise SolverDivergedError(
                     f"{what} at tau = {target:.6g} ("
                     f"{record.iterations} iterations, residual {record.residuals[-1] if record.residuals else float('nan'):.3e}) "
-                    f"after {cuts} successive step cuts ({len(self.failures)} failed attempts in the run); the next step {dtau:.3g} would be below load.min_step = {self.min_step:g} "
+                    f"after {cuts} successive failed attempts ({len(self.failures)} in the run); the next step {dtau:.3g} would be below load.min_step = {self.min_step:g} "
                     f"or beyond load.max_cuts = {self.max_cuts}. Results up to tau = {tau:.6g} are kept.")
         return tau

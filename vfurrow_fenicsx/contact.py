@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from dolfinx import fem
+from mpi4py import MPI
 from petsc4py import PETSc
 
 from .solver import ACTIVE_SET_UNSETTLED, StepRecord
@@ -113,7 +114,7 @@ class ContactConstraints:
     def max_penetration(self, u: fem.Function) -> float:
         gap = self.gaps(u)
         worst = float(np.max(gap)) if len(gap) else -np.inf
-        return max(0.0, self.comm.allreduce(worst, op=_mpi_max()))
+        return max(0.0, self.comm.allreduce(worst, op=MPI.MAX))
 
     def update_active_set(self, u: fem.Function, residual: np.ndarray) -> SweepReport:
         """Release unilateral nodes the membrane would have to pull; catch nodes that crossed."""
@@ -205,7 +206,7 @@ class ContactConstraints:
         self._base = u.x.array[: self.n_owned].copy()
         q[:] = 0.0
         # with no node held anywhere the reduction is the identity: skip T and PtAP
-        self.active = self.comm.allreduce(bool(np.any(self.status != self.FREE)), op=_mpi_lor())
+        self.active = self.comm.allreduce(bool(np.any(self.status != self.FREE)), op=MPI.LOR)
         x = self._positions(u)
         Q, lock, curv, normal = self._frame_data(x)
         self._frames, self._lock, self._curv, self._normal = Q, lock, curv, normal
@@ -310,15 +311,6 @@ class ContactConstraints:
         if self._Kp is not None:
             self._Kp.destroy()
 
-
-def _mpi_max():
-    from mpi4py import MPI
-    return MPI.MAX
-
-
-def _mpi_lor():
-    from mpi4py import MPI
-    return MPI.LOR
 
 
 class PenaltyContact(ContactConstraints):

@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 from dolfinx import fem
+from mpi4py import MPI
 
 if TYPE_CHECKING:
     from .simulation import Simulation
@@ -205,7 +206,7 @@ def _min_det_fe(sim):
 def _pin_reaction(sim):
     r = sim.problem.pin_residual
     local = float(np.max(np.abs(r))) if r is not None and len(r) else 0.0
-    return sim.comm.allreduce(local, op=_max_op()) * sim.scene.material.E
+    return sim.comm.allreduce(local, op=MPI.MAX) * sim.scene.material.E
 
 
 @observable("ap_length")
@@ -252,11 +253,6 @@ def _section_observables(sim) -> dict[str, float]:
 
 for _name in ("h", "g", "h_over_g", "furrow_closed"):
     observable(_name)(lambda sim, _name=_name: sim.cached("section", _section_observables)[_name])
-
-
-def _max_op():
-    from mpi4py import MPI
-    return MPI.MAX
 
 
 def yolk_sections(sim) -> dict[str, float]:

@@ -56,7 +56,6 @@ class Simulation:
         d = geo.dimension
         deg = msh.degree
         qdeg = msh.quadrature_degree or 2 * deg
-        self.quadrature_degree = qdeg
         self.V = fem.functionspace(mesh, ("Lagrange", deg, (d,)))
         self.u = fem.Function(self.V, name="displacement")
         v, du = ufl.TestFunction(self.V), ufl.TrialFunction(self.V)

@@ -115,12 +115,13 @@ class SurfaceOfRevolution:
         return Projection(foot, normal, gap, np.stack([e_theta, e_m], axis=1), curv)
 
 
-class FacetedRevolution(SurfaceOfRevolution):
+class FacetedRevolution:
     """The surface of revolution of a polyline meridian: cones, no curvature, kinked normals."""
+
+    dim = 3
 
     def __init__(self, points: np.ndarray):
         self.points = points
-        self.curve = None
 
     def project(self, x: np.ndarray) -> Projection:
         rho = np.hypot(x[:, 0], x[:, 1])
@@ -128,7 +129,7 @@ class FacetedRevolution(SurfaceOfRevolution):
         p = np.stack([rho, x[:, 2]], axis=-1)
         a, b = self.points[:-1], self.points[1:]
         ab = b - a
-        # closest segment for each point (vectorised over segments, in chunks)
+        # closest segment for each point (a loop over the few hundred segments, vectorised over points)
         best_d, best_c, best_m = np.full(len(p), np.inf), np.zeros_like(p), np.zeros_like(p)
         for k in range(len(a)):
             w = np.clip(((p - a[k]) @ ab[k]) / (ab[k] @ ab[k]), 0.0, 1.0)

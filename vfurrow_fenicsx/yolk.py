@@ -22,8 +22,6 @@ from dolfinx import fem
 class YolkConstraint:
     """One global unknown (the yolk pressure) and its constraint row."""
 
-    name = "yolk_pressure"
-
     def __init__(self, u, ds_basal, E: float, thickness: float, method: str, penalty: float,
                  volume_fraction: float, quadrature_degree: int):
         mesh = u.function_space.mesh
@@ -37,7 +35,6 @@ class YolkConstraint:
         self.V0 = self.volume()  # u is zero when the constraint is built: the reference volume
         self.target = (1 + volume_fraction) * self.V0
         self.E, self.scale = E, 1.0 / thickness
-        self.method = method
         # 1/p in the scaled Lagrangian (energy divided by E): p / E = penalty / V0
         self.compliance = 0.0 if method == "lagrange" else self.V0 / penalty
         self.multiplier = fem.Constant(mesh, 0.0)  # pi, scaled yolk pressure

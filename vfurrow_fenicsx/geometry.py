@@ -42,6 +42,11 @@ FACET_REGIONS = {"apical": APICAL, "basal": BASAL, "symmetry_x": SYMMETRY_X, "sy
 _GMSH_TYPE = {(3, 1): 5, (3, 2): 12, (2, 1): 3, (2, 2): 10, (1, 1): 1, (1, 2): 8}
 
 
+def ventral_angle(x, y):
+    """theta, the angle about z from the ventral midline (-y) towards +x, in (-pi, pi]."""
+    return np.arctan2(x, -y)
+
+
 class MeshGenerationError(RuntimeError):
     """The requested mesh cannot be built (for example an inverted element)."""
 
@@ -224,7 +229,7 @@ def _surface_blocks_3d(geo: GeometryConfig, msh: MeshConfig, outline: Outline):
 
     for name, chart in (("ring", ring), ("square", square)):
         s = np.linalg.norm(chart, axis=-1)
-        th = np.arctan2(chart[..., 0], -chart[..., 1])
+        th = ventral_angle(chart[..., 0], chart[..., 1])
         phi = outline.phi_at_arclength(s)
         if name == "ring":
             phi[:, -1] = phi_p  # the ring's outer nodes are the trunk's first node line
@@ -391,7 +396,7 @@ def build_shell_3d(geo: GeometryConfig, msh: MeshConfig) -> ShellArrays:
         xyz, _, cells, (I, J, K) = _extrude_block(pts, normals, geo, msh)
         if name == "trunk":
             centre = pts[I * 2 + 1, J * 2 + 1] if deg == 2 else 0.5 * (pts[I, J] + pts[I + 1, J + 1])
-            th = np.arctan2(centre[:, 0], -centre[:, 1])
+            th = ventral_angle(centre[:, 0], centre[:, 1])
             tags = np.where(np.abs(th) < h, MESODERM, ECTODERM)
         else:
             tags = np.full(len(cells), POSTERIOR if name == "posterior" else ANTERIOR)
@@ -539,7 +544,7 @@ class Body:
 def foot_points(geo: GeometryConfig, x: np.ndarray):
     """(xi, normal, theta, foot r, foot z) of reference points x (shape (3, N))."""
     r = np.hypot(x[0], x[1])
-    theta = np.arctan2(x[0], -x[1])
+    theta = ventral_angle(x[0], x[1])
     e_r = np.stack([x[0], x[1]]) / np.maximum(r, 1e-300)
     if geo.dimension == 2:
         R = geo.diameter / 2

@@ -24,6 +24,8 @@ import numpy as np
 from dolfinx import fem
 from mpi4py import MPI
 
+from .geometry import ventral_angle
+
 if TYPE_CHECKING:
     from .simulation import Simulation
 
@@ -63,7 +65,7 @@ class SurfaceProbe:
     def section(self, s_ref: float, half_length: float, dimension: int):
         """(theta, current xyz) of the material line at reference distance s_ref from the posterior pole."""
         X = self.X
-        theta = np.round(np.arctan2(X[:, 0], -X[:, 1]), 9)
+        theta = np.round(ventral_angle(X[:, 0], X[:, 1]), 9)
         theta[theta <= -np.pi + 1e-9] = np.pi  # the dorsal line (x = -0.0 gives -pi)
         x = X + self.displacement()
         if dimension == 2:

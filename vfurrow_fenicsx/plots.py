@@ -40,6 +40,8 @@ from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 from matplotlib.ticker import FuncFormatter, MaxNLocator
 
+from .geometry import ventral_angle
+
 TAU_LABEL = "pseudo-time tau (-)"
 DPI = 150
 PLAIN = FuncFormatter(lambda v, _: f"{v:.4g}")  # tick labels without an offset text
@@ -326,7 +328,7 @@ def plot_section(sol: Solution, scene: dict, path: Path) -> Path:
         nodes = section_nodes(X, sol.cells, z)
     depth = 0.5 * float(geo["thickness"]) / int(scene.get("mesh", {}).get("layers", 1))
     lines = _surface_lines(X, nodes, z, depth)
-    theta = np.arctan2(X[:, 0], -X[:, 1])
+    theta = ventral_angle(X[:, 0], X[:, 1])
     mirror = geo["symmetry"] != "full"
     fig = Figure(figsize=(7.5, 7.5), layout="constrained")
     ax = fig.subplots()

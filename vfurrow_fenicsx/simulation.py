@@ -29,7 +29,8 @@ from mpi4py import MPI
 from . import observables as obs
 from .active import ActiveStrain, ActiveStrainLimitError, Schedule, circumferential_frame
 from .config import Scene
-from .geometry import APICAL, BASAL, SYMMETRY_X, SYMMETRY_Z, Body, MeshGenerationError, load_body, rigid_pins
+from .geometry import (APICAL, BASAL, SYMMETRY_X, SYMMETRY_Z, Body, MeshGenerationError, load_body, rigid_pins,
+                       ventral_angle)
 from .material import NeoHookean
 from .output import RunWriter, versions
 from .contact import ContactConstraints, PenaltyContact
@@ -151,7 +152,7 @@ class Simulation:
             all_apical = np.concatenate(self.comm.allgather(X))
             membrane = self.membrane = membrane_for(scene, all_apical)
         obstacles = [membrane] + ([MirrorPlane(0, d)] if closure else [])
-        theta = np.degrees(np.abs(np.arctan2(X[:, 0], -X[:, 1])))
+        theta = np.degrees(np.abs(ventral_angle(X[:, 0], X[:, 1])))
         in_cap = np.abs(X[:, 2]) > geo.length / 2 - geo.cap_length if d == 3 else np.zeros(len(X), bool)
         unilateral = (theta < vit.unilateral_half_angle) | (in_cap & vit.unilateral_caps)
         locked = np.zeros(len(V.tabulate_dof_coordinates()) * bs, bool)

@@ -26,6 +26,8 @@ import numpy as np
 from scipy.interpolate import make_interp_spline
 from scipy.spatial import cKDTree
 
+from .geometry import ventral_angle
+
 
 @dataclass
 class Projection:
@@ -93,7 +95,7 @@ class SurfaceOfRevolution:
 
     def project(self, x: np.ndarray) -> Projection:
         rho = np.hypot(x[:, 0], x[:, 1])
-        theta = np.arctan2(x[:, 0], -x[:, 1])
+        theta = ventral_angle(x[:, 0], x[:, 1])
         p = np.stack([rho, x[:, 2]], axis=-1)
         t = self.curve.closest(p)
         c, c1, c2 = self.curve.spline(t), self.curve.d1(t), self.curve.d2(t)
@@ -125,7 +127,7 @@ class FacetedRevolution:
 
     def project(self, x: np.ndarray) -> Projection:
         rho = np.hypot(x[:, 0], x[:, 1])
-        theta = np.arctan2(x[:, 0], -x[:, 1])
+        theta = ventral_angle(x[:, 0], x[:, 1])
         p = np.stack([rho, x[:, 2]], axis=-1)
         a, b = self.points[:-1], self.points[1:]
         ab = b - a
@@ -170,7 +172,7 @@ class Polygon:
     dim = 2
 
     def __init__(self, points: np.ndarray):
-        order = np.argsort(np.arctan2(points[:, 0], -points[:, 1]))
+        order = np.argsort(ventral_angle(points[:, 0], points[:, 1]))
         self.points = np.vstack([points[order], points[order][:1]])
 
     def project(self, x: np.ndarray) -> Projection:
@@ -228,7 +230,7 @@ def membrane_for(scene, apical_nodes: np.ndarray):
         return SurfaceOfRevolution(MeridianCurve(apical_profile_points(outline)))
     # the profile nodes: apical nodes on one meridian, both mirror halves folded onto r >= 0
     rz = np.stack([np.hypot(apical_nodes[:, 0], apical_nodes[:, 1]), apical_nodes[:, 2]], axis=-1)
-    theta = np.arctan2(apical_nodes[:, 0], -apical_nodes[:, 1])
+    theta = ventral_angle(apical_nodes[:, 0], apical_nodes[:, 1])
     meridian = rz[np.abs(np.abs(theta) - np.pi) < 1e-6]  # the dorsal node line (exists in every body)
     meridian = np.vstack([meridian, meridian * np.array([1.0, -1.0])])  # a quarter body holds z >= 0 only
     meridian = np.unique(np.round(meridian, 9), axis=0)

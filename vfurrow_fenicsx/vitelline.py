@@ -38,6 +38,37 @@ class Projection:
     curvature: np.ndarray  # (N, d - 1, d - 1)
 
 
+def _revolve(x: np.ndarray, foot_rz: np.ndarray, tangent_rz: np.ndarray, curvature: np.ndarray) -> Projection:
+    """A meridian-plane projection (foot, unit tangent running posterior -> anterior) of the
+    points x, turned into the 3D projection onto the surface of revolution (exact in theta)."""
+    rho = np.hypot(x[:, 0], x[:, 1])
+    theta = ventral_angle(x[:, 0], x[:, 1])
+    m = tangent_rz
+    n_rz = np.stack([m[:, 1], -m[:, 0]], axis=-1)  # outward for a curve running posterior -> anterior
+    gap = np.einsum("ij,ij->i", np.stack([rho, x[:, 2]], axis=-1) - foot_rz, n_rz)
+    s, co = np.sin(theta), np.cos(theta)
+
+    def revolved(v_rz):
+        return np.stack([v_rz[:, 0] * s, -v_rz[:, 0] * co, v_rz[:, 1]], axis=-1)
+
+    e_theta = np.stack([co, s, 0 * s], axis=-1)
+    return Projection(revolved(foot_rz), revolved(n_rz), gap, np.stack([e_theta, revolved(m)], axis=1), curvature)
+
+
+def _closest_on_segments(p: np.ndarray, a: np.ndarray, b: np.ndarray):
+    """Closest points of p on the segments a[k]-b[k], and the unit tangents there
+    (a loop over the few hundred segments, vectorised over the points)."""
+    best_d, foot, tangent = np.full(len(p), np.inf), np.zeros_like(p), np.zeros_like(p)
+    for k in range(len(a)):
+        ab = b[k] - a[k]
+        w = np.clip(((p - a[k]) @ ab) / (ab @ ab), 0.0, 1.0)
+        c = a[k] + w[:, None] * ab
+        d = np.linalg.norm(p - c, axis=1)
+        better = d < best_d
+        best_d[better], foot[better], tangent[better] = d[better], c[better], ab / np.linalg.norm(ab)
+    return foot, tangent
+
+
 class MeridianCurve:
     """A curve C(t) = (r(t), z(t)), t in [0, 1], from the posterior (r = 0) to the anterior pole."""
 
@@ -94,27 +125,20 @@ class SurfaceOfRevolution:
         return S, S_t, S_th
 
     def project(self, x: np.ndarray) -> Projection:
-        rho = np.hypot(x[:, 0], x[:, 1])
-        theta = ventral_angle(x[:, 0], x[:, 1])
-        p = np.stack([rho, x[:, 2]], axis=-1)
+        p = np.stack([np.hypot(x[:, 0], x[:, 1]), x[:, 2]], axis=-1)
         t = self.curve.closest(p)
         c, c1, c2 = self.curve.spline(t), self.curve.d1(t), self.curve.d2(t)
         speed = np.linalg.norm(c1, axis=1)
         m = c1 / speed[:, None]
-        n_rz = np.stack([m[:, 1], -m[:, 0]], axis=-1)  # outward for a curve running posterior -> anterior
-        gap = np.einsum("ij,ij->i", p - c, n_rz)
-        s, co = np.sin(theta), np.cos(theta)
-        foot = np.stack([c[:, 0] * s, -c[:, 0] * co, c[:, 1]], axis=-1)
-        normal = np.stack([n_rz[:, 0] * s, -n_rz[:, 0] * co, n_rz[:, 1]], axis=-1)
-        e_theta = np.stack([co, s, 0 * s], axis=-1)
-        e_m = np.stack([m[:, 0] * s, -m[:, 0] * co, m[:, 1]], axis=-1)
+        n_rz = np.stack([m[:, 1], -m[:, 0]], axis=-1)
+        # principal curvatures: meridional, and circumferential (-n_r / r; umbilic at a pole)
         h_mm = np.einsum("ij,ij->i", n_rz, c2) / speed**2
         r = c[:, 0]
         small = r < 1e-6 * self.curve.length
         h_tt = np.where(small, h_mm, -n_rz[:, 0] / np.where(small, 1.0, r))
         curv = np.zeros((len(x), 2, 2))
         curv[:, 0, 0], curv[:, 1, 1] = h_tt, h_mm
-        return Projection(foot, normal, gap, np.stack([e_theta, e_m], axis=1), curv)
+        return _revolve(x, c, m, curv)
 
 
 class FacetedRevolution:
@@ -126,29 +150,9 @@ class FacetedRevolution:
         self.points = points
 
     def project(self, x: np.ndarray) -> Projection:
-        rho = np.hypot(x[:, 0], x[:, 1])
-        theta = ventral_angle(x[:, 0], x[:, 1])
-        p = np.stack([rho, x[:, 2]], axis=-1)
-        a, b = self.points[:-1], self.points[1:]
-        ab = b - a
-        # closest segment for each point (a loop over the few hundred segments, vectorised over points)
-        best_d, best_c, best_m = np.full(len(p), np.inf), np.zeros_like(p), np.zeros_like(p)
-        for k in range(len(a)):
-            w = np.clip(((p - a[k]) @ ab[k]) / (ab[k] @ ab[k]), 0.0, 1.0)
-            c = a[k] + w[:, None] * ab[k]
-            d = np.linalg.norm(p - c, axis=1)
-            better = d < best_d
-            best_d[better], best_c[better] = d[better], c[better]
-            best_m[better] = ab[k] / np.linalg.norm(ab[k])
-        m = best_m
-        n_rz = np.stack([m[:, 1], -m[:, 0]], axis=-1)
-        gap = np.einsum("ij,ij->i", p - best_c, n_rz)
-        s, co = np.sin(theta), np.cos(theta)
-        foot = np.stack([best_c[:, 0] * s, -best_c[:, 0] * co, best_c[:, 1]], axis=-1)
-        normal = np.stack([n_rz[:, 0] * s, -n_rz[:, 0] * co, n_rz[:, 1]], axis=-1)
-        e_theta = np.stack([co, s, 0 * s], axis=-1)
-        e_m = np.stack([m[:, 0] * s, -m[:, 0] * co, m[:, 1]], axis=-1)
-        return Projection(foot, normal, gap, np.stack([e_theta, e_m], axis=1), np.zeros((len(x), 2, 2)))
+        p = np.stack([np.hypot(x[:, 0], x[:, 1]), x[:, 2]], axis=-1)
+        foot, tangent = _closest_on_segments(p, self.points[:-1], self.points[1:])
+        return _revolve(x, foot, tangent, np.zeros((len(x), 2, 2)))
 
 
 class Circle:
@@ -176,18 +180,10 @@ class Polygon:
         self.points = np.vstack([points[order], points[order][:1]])
 
     def project(self, x: np.ndarray) -> Projection:
-        a, b = self.points[:-1], self.points[1:]
-        best_d, best_c, best_m = np.full(len(x), np.inf), np.zeros_like(x), np.zeros_like(x)
-        for k in range(len(a)):
-            ab = b[k] - a[k]
-            w = np.clip(((x - a[k]) @ ab) / (ab @ ab), 0.0, 1.0)
-            c = a[k] + w[:, None] * ab
-            d = np.linalg.norm(x - c, axis=1)
-            better = d < best_d
-            best_d[better], best_c[better], best_m[better] = d[better], c[better], ab / np.linalg.norm(ab)
-        n = np.stack([best_m[:, 1], -best_m[:, 0]], axis=-1)  # outward for a counter-clockwise polygon
-        gap = np.einsum("ij,ij->i", x - best_c, n)
-        return Projection(best_c, n, gap, best_m[:, None, :], np.zeros((len(x), 1, 1)))
+        foot, m = _closest_on_segments(x, self.points[:-1], self.points[1:])
+        n = np.stack([m[:, 1], -m[:, 0]], axis=-1)  # outward for a counter-clockwise polygon
+        gap = np.einsum("ij,ij->i", x - foot, n)
+        return Projection(foot, n, gap, m[:, None, :], np.zeros((len(x), 1, 1)))
 
 
 class MirrorPlane:

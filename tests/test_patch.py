@@ -31,8 +31,10 @@ def _pins(V, d):
 
 
 @pytest.mark.mpi
-@pytest.mark.parametrize("d, wedge", [(3, "paper"), (2, "paper"), (3, "exponential")])
-def test_uniform_active_strain_is_stress_free(d, wedge):
+@pytest.mark.parametrize("d, wedge, region", [(3, "paper", "mesoderm"), (2, "paper", "mesoderm"),
+                                              (3, "exponential", "mesoderm"), (3, "paper", "ectoderm"),
+                                              (2, "paper", "cap")])
+def test_uniform_active_strain_is_stress_free(d, wedge, region):
     comm = MPI.COMM_WORLD
     if d == 3:
         mesh = dmesh.create_unit_cube(comm, 3, 3, 3, dmesh.CellType.hexahedron)
@@ -43,7 +45,8 @@ def test_uniform_active_strain_is_stress_free(d, wedge):
     e_t = ufl.as_vector([1.0, 0.0, 0.0][:d])
     e_n = ufl.as_vector([0.0, 1.0, 0.0][:d])
     one = fem.Constant(mesh, 1.0)
-    active = ActiveStrain(mesh, fem.Constant(mesh, 0.3), e_t, e_n, one, 0 * one, wedge, True)
+    chi_meso, chi_ecto = {"mesoderm": (one, 0 * one), "ectoderm": (0 * one, one), "cap": (0 * one, 0 * one)}[region]
+    active = ActiveStrain(mesh, fem.Constant(mesh, 0.3), e_t, e_n, chi_meso, chi_ecto, wedge, True)
     active.set_tau(Schedule(0.6, 0.15), 1.0)  # omega_ac = 0.6, omega_el = 0.15
     mat = NeoHookean(*NeoHookean.lame(1.0, 0.3))
     F = ufl.Identity(d) + ufl.grad(u)
@@ -56,7 +59,9 @@ def test_uniform_active_strain_is_stress_free(d, wedge):
     assert record.converged
 
     w = 1 + 0.6 * 0.3 if wedge == "paper" else np.exp(0.6 * 0.3) * 0.6 / np.sinh(0.6)
-    stretch = np.array([w / 1.15, 1.15, 1.0][:d])
+    stretch = np.array({"mesoderm": [w / 1.15, 1.15, 1.0],      # wedge and apico-basal elongation
+                        "ectoderm": [1.15, 1 / 1.15, 1.0],      # apico-basal shortening
+                        "cap": [1.0, 1.0, 1.0]}[region][:d])
     X = V.tabulate_dof_coordinates()[:, :d]
     exact = (stretch - 1) * X
     assert np.max(np.abs(u.x.array.reshape(-1, d) - exact)) < 1e-10

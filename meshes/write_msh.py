@@ -3,7 +3,7 @@
     .venv/bin/python meshes/write_msh.py configs/alpha4_no_vitelline.yaml [--set mesh.size=8] [-o shell.msh]
 
 The mesh is the one a run uses: the structured shell (3D, O-grid pole caps) or ring (2D)
-of ``vfurrow_fenicsx.geometry``, with physical groups mesoderm, ectoderm, anterior,
+of ``vfurrow_fenicsx.meshing``, with physical groups mesoderm, ectoderm, anterior,
 posterior (cells) and apical, basal, symmetry_x, symmetry_z (facets). Runs keep their
 meshes in meshes/cache/ (keyed by the geometry and mesh parameters).
 """
@@ -12,7 +12,7 @@ import argparse
 from pathlib import Path
 
 from vfurrow_fenicsx.config import load_scene
-from vfurrow_fenicsx.geometry import build_arrays, write_msh
+from vfurrow_fenicsx.meshing import build_arrays, write_msh
 
 if __name__ == "__main__":
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])

@@ -8,6 +8,7 @@ from mpi4py import MPI
 
 from conftest import COARSE_2D, COARSE_3D, scene
 from vfurrow_fenicsx import geometry as geo_mod
+from vfurrow_fenicsx import meshing
 from vfurrow_fenicsx.geometry import (ANTERIOR, APICAL, BASAL, ECTODERM, MESODERM, POSTERIOR, SYMMETRY_X,
                                       SYMMETRY_Z, Outline, load_body)
 
@@ -57,13 +58,13 @@ def test_tags_jacobians_and_fields(base, sym, degree):
 def test_mesh_is_cached(tmp_path, monkeypatch):
     monkeypatch.setenv("VFURROW_MESH_CACHE", str(tmp_path))
     sc = scene(COARSE_3D)
-    p1 = geo_mod.cached_msh(sc.geometry, sc.mesh, MPI.COMM_SELF)
+    p1 = meshing.cached_msh(sc.geometry, sc.mesh, MPI.COMM_SELF)
     stamp = p1.stat().st_mtime_ns
-    p2 = geo_mod.cached_msh(sc.geometry, sc.mesh, MPI.COMM_SELF)
+    p2 = meshing.cached_msh(sc.geometry, sc.mesh, MPI.COMM_SELF)
     assert p1 == p2 and p2.stat().st_mtime_ns == stamp
     # parameters that do not change the mesh reuse it; those that do, do not
-    assert geo_mod.mesh_key(scene(COARSE_3D, "geometry.border_width=5").geometry, sc.mesh) == geo_mod.mesh_key(sc.geometry, sc.mesh)
-    assert geo_mod.mesh_key(scene(COARSE_3D, "geometry.thickness=30").geometry, sc.mesh) != geo_mod.mesh_key(sc.geometry, sc.mesh)
+    assert meshing.mesh_key(scene(COARSE_3D, "geometry.border_width=5").geometry, sc.mesh) == meshing.mesh_key(sc.geometry, sc.mesh)
+    assert meshing.mesh_key(scene(COARSE_3D, "geometry.thickness=30").geometry, sc.mesh) != meshing.mesh_key(sc.geometry, sc.mesh)
 
 
 def test_outline_projection():
@@ -84,7 +85,7 @@ def test_pins_match_mesh_vertices_for_each_symmetry():
     for base in (COARSE_3D, COARSE_2D):
         for sym in ("full", "half") + (("quarter",) if base is COARSE_3D else ()):
             sc = scene(base, f"geometry.symmetry={sym}")
-            arrays = geo_mod.build_arrays(sc.geometry, sc.mesh)
+            arrays = meshing.build_arrays(sc.geometry, sc.mesh)
             pins = geo_mod.rigid_pins(sc.geometry)
             held = sum(len(c) for _, c in pins) + {"full": 0, "half": 2 if base is COARSE_2D else 3, "quarter": 5}[sym]
             assert held == (6 if base is COARSE_3D else 3)  # exactly the rigid-body modes

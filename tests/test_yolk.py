@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-from dolfinx import fem
 from dolfinx.mesh import entities_to_geometry
 from mpi4py import MPI
 

@@ -298,10 +298,10 @@ class ContactConstraints:
         pass
 
     def save_state(self):
-        return self.status.copy()
+        return self.status.copy(), self.reaction.copy()
 
     def restore_state(self, state) -> None:
-        self.status[:] = state
+        self.status[:], self.reaction[:] = state
         self._frames = None
 
     def destroy(self) -> None:

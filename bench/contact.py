@@ -144,8 +144,11 @@ if 2 in parts:
         at the new iterate), the update (rebase), the Jacobian (+PtAP, LU), the solve. In this
         order _jacobian re-assembles R if the rebase moved u by round-off, as in a real step."""
         p = c["p"]
+        # a real iteration's residual is at a new iterate: forget the cached fields so that the
+        # reduction projects and builds frames as it would there (x itself is unchanged)
+        p._fields_x = None
         clock(c, "residual", lambda: p._residual(None, p.x, p.F))
-        clock(c, "update", lambda: p._update(p.snes, 0))
+        clock(c, "update", lambda: p._update(p.snes, 1))  # step 0 is skipped: solve() rebases there
         s0, m0 = pc_setup.getPerfInfo()["time"], ptap.getPerfInfo()["time"]
         clock(c, "jacobian", lambda: p._jacobian(None, p.x, p.J, p.J))
         times[f"{c['tag']} factor"].append(pc_setup.getPerfInfo()["time"] - s0)

@@ -54,7 +54,8 @@ u0 = fem.Function(V)
 # a 1% stretch, not u = 0: the plain residual must be nonzero so the solve does real work
 u0.interpolate(lambda x: 0.01 * x[:d])
 v, du = ufl.TestFunction(V), ufl.TrialFunction(V)
-dxq = ufl.Measure("dx", domain=sim.mesh, metadata={"quadrature_degree": sim.quadrature_degree})
+qdeg = scene.mesh.quadrature_degree or 2 * scene.mesh.degree  # as Simulation chooses it
+dxq = ufl.Measure("dx", domain=sim.mesh, metadata={"quadrature_degree": qdeg})
 psi = sim.material.strain_energy(ufl.Identity(d) + ufl.grad(u0))
 res_plain = ufl.derivative(psi * dxq, u0, v)
 F_plain, J_plain = fem.form(res_plain), fem.form(ufl.derivative(res_plain, u0, du))
@@ -168,7 +169,7 @@ if comm.rank == 0:
     print(f"newton_iteration  {datetime.datetime.now().isoformat(timespec='seconds')}  {platform.node()}")
     print(f"machine: nproc {os.cpu_count()}, CPU {cpu}, MPI size {comm.size}, load {open('/proc/loadavg').read().split()[:3]}")
     print(f"dolfinx {dolfinx.__version__}, PETSc {'.'.join(map(str, PETSc.Sys.getVersion()))}")
-    print(f"scene {scene.name}: {d}D {scene.geometry.symmetry}, Q{scene.mesh.degree}, quadrature {sim.quadrature_degree}, "
+    print(f"scene {scene.name}: {d}D {scene.geometry.symmetry}, Q{scene.mesh.degree}, quadrature {qdeg}, "
           f"{cells} cells; tau {args.tau:g}; yolk {scene.yolk.method if scene.yolk.enabled else 'off'}")
     print(f"dofs: ours {sim.dofs} ({n_u} displacement + {p.n_extra} multiplier), plain {n_u}")
     print(f"medians of {args.repeats} interleaved repeats (max over ranks), ms:\n")

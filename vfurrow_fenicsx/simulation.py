@@ -87,6 +87,8 @@ class Simulation:
             constraints.append(self.yolk)
         jacobian = ufl.derivative(residual, self.u, du)
         bcs, pin_dofs = self._boundary_conditions()
+        self.apical = obs.SurfaceProbe(self.u, self.body.facet_tags, APICAL)
+        self.basal = obs.SurfaceProbe(self.u, self.body.facet_tags, BASAL)
         self.contact = self._contact(bcs)
         self.problem = EquilibriumProblem(self.u, residual, jacobian, bcs, constraints,
                                           scene.solver.petsc_options, reduction=self.contact)
@@ -98,8 +100,6 @@ class Simulation:
         self.det_Fa = self.active.det()
         self._qpoints = basix.make_quadrature(mesh.basix_cell(), qdeg)[0]
         self._expr_cache: dict[int, fem.Expression] = {}
-        self.apical = obs.SurfaceProbe(self.u, self.body.facet_tags, APICAL)
-        self.basal = obs.SurfaceProbe(self.u, self.body.facet_tags, BASAL)
         self._cache: dict[str, object] = {}
         self.last_record: StepRecord | None = None
         self.setup_time = time.perf_counter() - t0
@@ -142,20 +142,18 @@ class Simulation:
         self.membrane = None
         if not (vit.enabled or closure):
             return None
-        V, mesh = self.V, self.mesh
-        d, bs = geo.dimension, self.V.dofmap.index_map_bs
-        nodes = fem.locate_dofs_topological(V, mesh.topology.dim - 1, self.body.facet_tags.find(APICAL))
-        nodes = nodes[nodes < V.dofmap.index_map.size_local]
+        V = self.V
+        d, bs = geo.dimension, V.dofmap.index_map_bs
+        nodes = self.apical.nodes  # owned apical displacement nodes
         X = V.tabulate_dof_coordinates()[nodes]
-        membrane = self.membrane = None
+        membrane = None
         if vit.enabled:
-            all_apical = np.concatenate(self.comm.allgather(X))
-            membrane = self.membrane = membrane_for(scene, all_apical)
+            membrane = self.membrane = membrane_for(scene, self.apical.X)
         obstacles = [membrane] + ([MirrorPlane(0, d)] if closure else [])
         theta = np.degrees(np.abs(ventral_angle(X[:, 0], X[:, 1])))
         in_cap = np.abs(X[:, 2]) > geo.length / 2 - geo.cap_length if d == 3 else np.zeros(len(X), bool)
         unilateral = (theta < vit.unilateral_half_angle) | (in_cap & vit.unilateral_caps)
-        locked = np.zeros(len(V.tabulate_dof_coordinates()) * bs, bool)
+        locked = np.zeros(len(self.u.x.array), bool)
         for bc in bcs:
             dofs = bc.dof_indices()[0]
             locked[dofs] = True

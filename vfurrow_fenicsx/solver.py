@@ -111,7 +111,7 @@ class BorderedOperator:
         for i, b in enumerate(p.borders_r):
             p._yu.axpy(p._xl[i], b)
             yl[i] = b.dot(p._xu) + p.diagonals[i] * p._xl[i]
-        p._join(p._yu, yl, y)
+        p._join(p._yu.getArray(readonly=True), yl, y)
 
 
 class BorderedSchurPC:
@@ -130,16 +130,14 @@ class BorderedSchurPC:
         p.linear_solves += 1
         m = p.n_extra
         if m == 0:
-            p._join(p._yu, np.zeros(0), y)
+            p._join(p._yu.getArray(readonly=True), (), y)
             return
         # Schur complement S = D - B^T K^-1 B (m x m), with K^-1 B cached per Jacobian
-        if p._kinv_b is None:
-            p._kinv_b = []
-            for b in p.borders_r:
-                z = b.duplicate()
+        if not p._kinv_b_ready:
+            for b, z in zip(p.borders_r, p._kinv_b):
                 p.ksp.solve(b, z)
                 p.linear_solves += 1
-                p._kinv_b.append(z)
+            p._kinv_b_ready = True
             S = np.diag(p.diagonals).astype(float)
             for i, bi in enumerate(p.borders_r):
                 for j, zj in enumerate(p._kinv_b):
@@ -149,7 +147,7 @@ class BorderedSchurPC:
         dl = np.linalg.solve(p._schur, rhs)
         for i, z in enumerate(p._kinv_b):
             p._yu.axpy(-dl[i], z)
-        p._join(p._yu, dl, y)
+        p._join(p._yu.getArray(readonly=True), dl, y)
 
 
 class EquilibriumProblem:
@@ -162,16 +160,13 @@ class EquilibriumProblem:
     """
 
     def __init__(self, u: fem.Function, residual, jacobian, bcs: Sequence[fem.DirichletBC],
-                 constraints: Sequence[Any], petsc_options: dict[str, Any],
-                 form_compiler_options: dict | None = None, prefix: str | None = None,
-                 reduction: Any = None):
+                 constraints: Sequence[Any], petsc_options: dict[str, Any], reduction: Any = None):
         self.u, self.bcs, self.constraints = u, list(bcs), list(constraints)
         self.reduction = reduction or IdentityReduction()
         V = u.function_space
         self.comm = V.mesh.comm
-        opts = {"form_compiler_options": form_compiler_options or {}}
-        self.F_form = fem.form(residual, **opts)
-        self.J_form = fem.form(jacobian, **opts)
+        self.F_form = fem.form(residual)
+        self.J_form = fem.form(jacobian)
         self.border_forms = [c.border_form for c in self.constraints]
         self.n_extra = len(self.constraints)
         imap = V.dofmap.index_map
@@ -191,12 +186,13 @@ class EquilibriumProblem:
         self.diagonals = np.zeros(self.n_extra)
         self._xu, self._yu = self.b_u.duplicate(), self.b_u.duplicate()
         self._xl = np.zeros(self.n_extra)
-        self._kinv_b, self._schur = None, None
+        self._kinv_b = [b.duplicate() for b in self.borders]  # K^-1 B, once per Jacobian
+        self._kinv_b_ready, self._schur = False, None
         self.linear_solves = 0
         self.pin_residual: np.ndarray | None = None
         self._pin_dofs = np.zeros(0, dtype=np.int32)
 
-        self.prefix = prefix or f"vf{next(_ids)}_"
+        self.prefix = f"vf{next(_ids)}_"
         self._set_options(petsc_options)
         # the linear solve with K: the user's ksp_/pc_/mat_ options
         self.ksp = PETSc.KSP().create(self.comm)
@@ -245,11 +241,12 @@ class EquilibriumProblem:
         extra = a[self.n_owned:] if self.comm.rank == 0 else None
         xl[:] = self.comm.bcast(extra, root=0) if self.n_extra else []
 
-    def _join(self, yu, yl, y) -> None:
+    def _join(self, u_values, extra, y) -> None:
+        """Write the displacement block and (on rank 0) the global unknowns into y."""
         a = y.getArray()
-        a[: self.n_owned] = yu.getArray(readonly=True)
+        a[: self.n_owned] = u_values
         if self.comm.rank == 0 and self.n_extra:
-            a[self.n_owned:] = yl
+            a[self.n_owned:] = extra
 
     def _to_fields(self, x) -> None:
         a = x.getArray(readonly=True)
@@ -265,13 +262,9 @@ class EquilibriumProblem:
             c.multiplier.value = value
 
     def _from_fields(self, x) -> None:
-        lam = np.array([float(c.multiplier.value) for c in self.constraints])
-        q = self.reduction.from_u(self.u, self.n_owned)
-        a = x.getArray()
-        a[: self.n_owned] = q
-        if self.comm.rank == 0 and self.n_extra:
-            a[self.n_owned:] = lam
-        self._fields_x = a.copy()
+        lam = [float(c.multiplier.value) for c in self.constraints]
+        self._join(self.reduction.from_u(self.u, self.n_owned), lam, x)
+        self._fields_x = x.getArray(readonly=True).copy()
 
     # ------------------------------------------------------------------ SNES callbacks
     def _assemble_residual(self) -> None:
@@ -292,11 +285,7 @@ class EquilibriumProblem:
         self._assemble_residual()
         q = x.getArray(readonly=True)[: self.n_owned]
         reduced = self.reduction.reduce_residual(self.b_u.getArray(readonly=True), q)
-        values = np.array([c.value(float(c.multiplier.value)) for c in self.constraints])
-        a = F.getArray()
-        a[: self.n_owned] = reduced
-        if self.comm.rank == 0 and self.n_extra:
-            a[self.n_owned:] = values
+        self._join(reduced, [c.value(float(c.multiplier.value)) for c in self.constraints], F)
 
     def _update(self, snes, step) -> None:
         """Before each Newton iteration: move the reduction's frames to the current iterate."""
@@ -327,7 +316,7 @@ class EquilibriumProblem:
             self.diagonals[i] = c.diagonal()
         self.Kr = self.reduction.reduce_matrix(self.K)
         self.borders_r = [self.reduction.reduce_vector(b, out) for b, out in zip(self.borders, self._borders_store)]
-        self._kinv_b = None
+        self._kinv_b_ready = False
         self.ksp.setOperators(self.Kr)
         self.ksp.setUp()
 
@@ -350,7 +339,7 @@ class EquilibriumProblem:
 
     def destroy(self) -> None:
         for obj in (self.snes, self.ksp, self.J, self.K, self.x, self.F, self.b_u, self._xu, self._yu,
-                    *self.borders, *self._borders_store):
+                    *self.borders, *self._borders_store, *self._kinv_b):
             obj.destroy()
         opts = PETSc.Options()
         for key in list(opts.getAll()):

@@ -203,7 +203,8 @@ def test_summary_columns_and_closure_tau(tmp_path):
             (folder / "observables.csv").write_text(columns + rows)
     names, rows = summary_rows(study, out)
     assert names == ["case", "folder", "active.alpha", "solver.petsc_options.snes_max_it", "load.max_cuts", "status",
-                     "reason", "wall_time", "newton_iterations", "closure_tau", "tau_reached", "tau", "h", "furrow_closed"]
+                     "reason", "wall_time", "newton_iterations", "closure_tau", "tau_reached", "dofs", "mpi_size",
+                     "peak_memory_mb", "peak_memory_total_mb", "tau", "h", "furrow_closed"]
     first, failed, missing, running = rows
     assert first["folder"] == "cases/000_active.alpha=2" and first["active.alpha"] == "2" and "load.max_cuts" not in first
     assert (first["status"], first["wall_time"], first["newton_iterations"]) == ("completed", "1.5", "9")

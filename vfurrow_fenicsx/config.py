@@ -77,10 +77,26 @@ class Mesh(_Section):
                 "region border separates different active strains: a mesoderm, or in 3D the caps with ectodermal pushing)",
         ge=1, le=8)
     size: float = _field(12.0, "um", "target in-surface element edge length", gt=0)
+    size_circumferential: float | None = _field(
+        None, "um", "edge length around the body (the ventral angle theta, where the furrow varies fast); null = mesh.size",
+        gt=0)
+    size_axial: float | None = _field(
+        None, "um", "edge length along the meridian (anterior-posterior, and radially in the pole caps; 3D only); null = "
+        "mesh.size", gt=0)
     quadrature_degree: int | None = _field(
         None, "-", "quadrature degree of the volume forms; null = 2 * degree (2-point Gauss through the thickness for "
             "Q1)", ge=1, le=10)
     cache_dir: str = _field("meshes/cache", "-", "folder of generated meshes, reused for the same geometry and mesh parameters")
+
+    @property
+    def circumferential(self) -> float:
+        """The edge length around the body."""
+        return self.size if self.size_circumferential is None else self.size_circumferential
+
+    @property
+    def axial(self) -> float:
+        """The edge length along the meridian."""
+        return self.size if self.size_axial is None else self.size_axial
 
 
 class Material(_Section):

@@ -111,13 +111,13 @@ def _surface_blocks_3d(geo: GeometryConfig, msh: MeshConfig, outline: Outline):
     """Structured quad blocks of the apical surface: (points (na, nb, 3), tag grid or None)."""
     deg = msh.degree
     R, a = geo.diameter / 2, geo.length / 2
-    n_theta = max(8, 8 * int(round(2 * np.pi * R / msh.size / 8)))
+    n_theta = max(8, 8 * int(round(2 * np.pi * R / msh.circumferential / 8)))
     theta, n_meso = _theta_nodes(geo, n_theta)
     theta_r = _refine(theta, deg)
     phi_p = outline.phi_at_z(-a + geo.cap_length)
     phi_a = np.pi - phi_p
     s_p, s_a = outline.arclength(np.array([phi_p, phi_a]))
-    n_s = max(2, 2 * int(round((s_a - s_p) / msh.size / 2)))
+    n_s = max(2, 2 * int(round((s_a - s_p) / msh.axial / 2)))
     s_trunk = np.linspace(s_p, s_a, n_s + 1)
     phi_trunk = outline.phi_at_arclength(s_trunk)
     phi_trunk[0], phi_trunk[-1] = phi_p, phi_a
@@ -144,7 +144,7 @@ def _surface_blocks_3d(geo: GeometryConfig, msh: MeshConfig, outline: Outline):
     sy = np.select([p < c, p < 3 * c, p < 5 * c, p < 7 * c], [-c, -c + (p - c), c, c - (p - 5 * c)], default=-c)
     square_edge = np.stack([sx, sy], axis=-1)
     circle = s_cap * np.stack([np.sin(theta_r), -np.cos(theta_r)], axis=-1)
-    n_ring = max(1, int(round((s_cap - 1.2 * c) / msh.size)))
+    n_ring = max(1, int(round((s_cap - 1.2 * c) / msh.axial)))
     lam = np.linspace(0.0, 1.0, n_ring * deg + 1)
     ring = (1 - lam)[None, :, None] * square_edge[:, None, :] + lam[None, :, None] * circle[:, None, :]
     g = np.linspace(-c, c, m * deg + 1)
@@ -359,7 +359,7 @@ def build_shell_3d(geo: GeometryConfig, msh: MeshConfig) -> ShellArrays:
 def build_ring_2d(geo: GeometryConfig, msh: MeshConfig) -> ShellArrays:
     deg, L = msh.degree, msh.layers
     R = geo.diameter / 2
-    n_theta = max(8, 8 * int(round(2 * np.pi * R / msh.size / 8)))
+    n_theta = max(8, 8 * int(round(2 * np.pi * R / msh.circumferential / 8)))
     theta, _ = _theta_nodes(geo, n_theta)
     theta_r = _refine(theta, deg)
     radii = R - np.linspace(0.0, geo.thickness, L * deg + 1)
@@ -442,6 +442,9 @@ def mesh_key(geo: GeometryConfig, msh: MeshConfig) -> str:
     m = msh.model_dump()
     m.pop("quadrature_degree")
     m.pop("cache_dir", None)
+    for key in ("size_circumferential", "size_axial"):
+        if m[key] is None:  # the sizes default to mesh.size: same mesh, same key as before they existed
+            m.pop(key)
     blob = json.dumps({"g": g, "m": m, "v": 2}, sort_keys=True)  # v2: with the structure file
     return hashlib.sha1(blob.encode()).hexdigest()[:16]
 

@@ -25,6 +25,7 @@ import datetime
 import json
 import logging
 import math
+import resource
 import time
 import traceback
 from dataclasses import dataclass
@@ -180,6 +181,7 @@ class Runner:
             writer.write_fields(tau)
         record["steps"].append({"step": step, "tau": tau, "iterations": rec.iterations, "wall": rec.wall,
                                 "linear_solves": rec.linear_solves, "residuals": rec.residuals})
+        record.update(peak_memory(sim.comm))
         writer.write_record()
         ckpt.save(self.folder, sim, self.stepper, rows, len(record["failed_attempts"]), self.elapsed())
         session = time.perf_counter() - self.t_start
@@ -223,6 +225,15 @@ class Runner:
                 self.sim.destroy()
         logger.info("%s in %.1f s: %s", status, record["wall_time"], self.folder)
         return RunResult(status, reason, self.folder, rows, record)
+
+
+def peak_memory(comm) -> dict[str, float]:
+    """The peak resident memory so far (MiB): the largest rank's and the sum over the ranks.
+
+    Collective; taken after every converged step, so a run's record has it even when the run
+    stops on one rank's exception (a reduction in the ``finally`` could hang)."""
+    local = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # KiB on Linux
+    return {"peak_memory_mb": comm.allreduce(local, op=MPI.MAX), "peak_memory_total_mb": comm.allreduce(local, op=MPI.SUM)}
 
 
 # --------------------------------------------------------------------------- resuming

@@ -203,6 +203,31 @@ class BorderedSchurPC:
         p._join(p._yu.getArray(readonly=True), dl, y)
 
 
+def rigid_body_modes(V: fem.FunctionSpace) -> list[PETSc.Vec]:
+    """The translations and rotations of the body as vectors of V's owned dofs (3 in 2D, 6 in 3D)."""
+    bs = V.dofmap.index_map_bs
+    n = V.dofmap.index_map.size_local
+    x = V.tabulate_dof_coordinates()[:n, :bs]
+    fields = [np.eye(bs)[c][None, :].repeat(n, axis=0) for c in range(bs)]
+    if bs == 2:
+        fields.append(np.stack([-x[:, 1], x[:, 0]], axis=1))
+    else:
+        zero = np.zeros(n)
+        fields += [np.stack([-x[:, 1], x[:, 0], zero], axis=1), np.stack([x[:, 2], zero, -x[:, 0]], axis=1),
+                   np.stack([zero, -x[:, 2], x[:, 1]], axis=1)]
+    return orthonormalized([PETSc.Vec().createWithArray(np.ascontiguousarray(f.reshape(-1)), bsize=bs, comm=V.mesh.comm)
+                            for f in fields])
+
+
+def orthonormalized(vectors: list[PETSc.Vec]) -> list[PETSc.Vec]:
+    """Modified Gram-Schmidt in place (PETSc's null spaces want orthonormal vectors)."""
+    for i, v in enumerate(vectors):
+        for w in vectors[:i]:
+            v.axpy(-w.dot(v), w)
+        v.normalize()
+    return vectors
+
+
 class EquilibriumProblem:
     """Newton for R(u, lambda) = 0 with global constraints c_i(u, lambda_i) = 0.
 
@@ -264,6 +289,10 @@ class EquilibriumProblem:
             self.ksp.setFromOptions()
         except PETSc.Error as err:
             raise SolverOptionsError(f"solver.petsc_options: PETSc rejected the linear solver options ({err})") from None
+        # smoothed aggregation needs the rigid body modes to coarsen elasticity well
+        self._rigid_modes = rigid_body_modes(self.u.function_space) if self.ksp.getPC().getType() == "gamg" else []
+        self._reduced_modes = [z.duplicate() for z in self._rigid_modes]
+        self._near_nullspace = None
         # Newton on the bordered system
         self.J = PETSc.Mat().createPython(((n_local, self.n_global + self.n_extra),) * 2,
                                           BorderedOperator(self), comm=self.comm)
@@ -385,9 +414,24 @@ class EquilibriumProblem:
             self.diagonals[i] = c.diagonal()
         self.Kr = self.reduction.reduce_matrix(self.K)
         self.borders_r = [self.reduction.reduce_vector(b, out) for b, out in zip(self.borders, self._borders_store)]
+        if self._rigid_modes:
+            self._set_near_nullspace()
         self._kinv_b_ready = False
         self.ksp.setOperators(self.Kr)
         self.ksp.setUp()
+
+    def _set_near_nullspace(self) -> None:
+        """The rigid body modes of the reduced system (the held nodes' frames) on Kr, for GAMG."""
+        modes = [self.reduction.reduce_vector(z, out) for z, out in zip(self._rigid_modes, self._reduced_modes)]
+        if self._near_nullspace is not None and modes[0] is self._rigid_modes[0]:
+            return  # no reduction: the modes on K do not change
+        modes = orthonormalized([z.copy() for z in modes])
+        if self._near_nullspace is not None:
+            self._near_nullspace.destroy()
+        self._near_nullspace = PETSc.NullSpace().create(vectors=modes, comm=self.comm)
+        for z in modes:
+            z.destroy()
+        self.Kr.setNearNullSpace(self._near_nullspace)
 
     # ------------------------------------------------------------------ one solve
     def solve(self) -> StepRecord:
@@ -414,8 +458,8 @@ class EquilibriumProblem:
     def destroy(self) -> None:
         """Free the PETSc objects and remove this problem's options (safe to call twice,
         and on a problem whose construction failed half-way)."""
-        names = ("snes", "ksp", "J", "K", "x", "F", "b_u", "_xu", "_yu")
-        lists = ("borders", "_borders_store", "_kinv_b")
+        names = ("snes", "ksp", "J", "K", "x", "F", "b_u", "_xu", "_yu", "_near_nullspace")
+        lists = ("borders", "_borders_store", "_kinv_b", "_rigid_modes", "_reduced_modes")
         for obj in [getattr(self, n, None) for n in names] + [o for n in lists for o in getattr(self, n, [])]:
             if obj is not None:
                 obj.destroy()

@@ -102,3 +102,22 @@ def test_pins_match_mesh_vertices_for_each_symmetry():
             assert held == (6 if base is COARSE_3D else 3)  # exactly the rigid-body modes
             for point, _ in pins:
                 assert np.min(np.linalg.norm(arrays.nodes - np.array(point), axis=1)) < 1e-9
+
+
+@pytest.mark.parametrize("base", [COARSE_2D, COARSE_3D], ids=["2d", "3d"])
+def test_circumferential_and_axial_sizes_refine_their_own_direction(base):
+    def lines(*overrides):
+        sc = scene(base, *overrides)
+        arrays = (meshing.build_shell_3d if sc.geometry.dimension == 3 else meshing.build_ring_2d)(sc.geometry, sc.mesh)
+        s = arrays.structure
+        axial = s[:, 1][s[:, 1] != meshing.NOT_TRUNK] if sc.geometry.dimension == 3 else np.zeros(1)
+        return int(s[:, 0].max()), int(axial.max()), meshing.mesh_key(sc.geometry, sc.mesh)
+
+    size = scene(base).mesh.size
+    circ, axial, key = lines()
+    assert lines(f"mesh.size_circumferential={size}", f"mesh.size_axial={size}")[2] == key  # = mesh.size: the same mesh
+    c2, a2, _ = lines(f"mesh.size_circumferential={size / 2}")
+    assert c2 > 1.5 * circ and a2 == axial  # (counts are rounded to multiples of 8 round the body)
+    if base is COARSE_3D:
+        c3, a3, _ = lines(f"mesh.size_axial={size / 2}")
+        assert c3 == circ and a3 > 1.5 * axial

@@ -443,7 +443,7 @@ def mesh_key(geo: GeometryConfig, msh: MeshConfig) -> str:
     m.pop("quadrature_degree")
     m.pop("cache_dir", None)
     for key in ("size_circumferential", "size_axial"):
-        if m[key] is None:  # the sizes default to mesh.size: same mesh, same key as before they existed
+        if m[key] is None or m[key] == m["size"]:  # the same mesh has the key it had before these keys existed
             m.pop(key)
     blob = json.dumps({"g": g, "m": m, "v": 2}, sort_keys=True)  # v2: with the structure file
     return hashlib.sha1(blob.encode()).hexdigest()[:16]

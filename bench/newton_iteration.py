@@ -175,8 +175,8 @@ if comm.rank == 0:
           f"{cells} cells; tau {args.tau:g}; yolk {scene.yolk.method if scene.yolk.enabled else 'off'}")
     print(f"dofs: ours {sim.dofs} ({n_u} displacement + {p.n_extra} multiplier), plain {n_u}")
     print(f"medians of {args.repeats} interleaved repeats (max over ranks), ms:\n")
-    rows = [("residual vector", T["ours residual"], T["plain residual"]),
-            ("Jacobian matrix (+border)", T["ours jacobian"], T["plain jacobian"]),
+    rows = [("residual vector (+border)", T["ours residual"], T["plain residual"]),
+            ("Jacobian matrix", T["ours jacobian"], T["plain jacobian"]),
             ("assembly", ours_asm, plain_asm),
             ("LU factorisation", T["ours factor"], T["plain factor"]),
             ("back-solve(s)", T["ours bordered solve"], T["plain back-solve"]),
@@ -190,12 +190,14 @@ if comm.rank == 0:
           f"(min {paired.min():.2f}, max {paired.max():.2f}); target <= 1.25")
     print("\nbreakdown of ours (ms):")
     T["diag yolk term"] = T["diag K only"] - T["diag K bulk"]
-    for name, key in (("one back-solve with K (again)", "diag back-solve"), ("J.mult (MATPYTHON)", "diag J.mult"),
-                      ("K.mult", "diag K.mult"), ("border vector B", "diag border"), ("yolk volume", "diag volume"),
+    for name, key in (("one back-solve with K (again)", "diag back-solve"),
+                      ("J.mult (MATPYTHON)", "diag J.mult"),
+                      ("K.mult", "diag K.mult"), ("border vector B (in the residual)", "diag border"),
+                      ("yolk volume", "diag volume"),
                       ("K matrix alone (with yolk)", "diag K only"), ("K bulk (active strain only)", "diag K bulk"),
                       ("yolk Hessian term (difference)", "diag yolk term")):
         if key in T:
-            print(f"  {name:30s}{med(T[key]):8.2f}")
+            print(f"  {name:34s}{med(T[key]):8.2f}")
 
 for obj in (ksp_plain, K_plain, b_plain, dx_plain, K_bulk, border_tmp, z_tmp, y_tmp, dx_ours):
     obj.destroy()

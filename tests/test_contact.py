@@ -110,8 +110,11 @@ def test_ranks_agree_with_the_membrane(tmp_path_factory):
     par, ser = par_run.rows, ser_run.rows
     assert len(par) == len(ser)
     for p, s in zip(par, ser):
-        for key in ("h", "g", "yolk_pressure", "contact_held", "contact_free", "active_set_changes", "newton_iterations"):
+        for key in ("h", "g", "yolk_pressure", "contact_held", "contact_free", "active_set_changes"):
             assert p[key] == pytest.approx(s[key], rel=1e-7, abs=1e-9), key
+        # the last residual of a step can land within round-off of snes_rtol |R0|, where the
+        # ranks' summation order decides whether one more iteration is taken
+        assert abs(p["newton_iterations"] - s["newton_iterations"]) <= 1
 
 
 def test_unsettled_active_set_fails_clearly(tmp_path):

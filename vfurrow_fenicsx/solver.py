@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 import numpy as np
+import ufl
 from dolfinx import fem
 from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
@@ -234,7 +235,10 @@ class EquilibriumProblem:
     ``residual`` is the UFL residual of the displacement block (constraint terms included,
     each written with its constraint's ``multiplier`` Constant). Each constraint gives
     ``border_form`` (dR/dlambda_i as a vector form), ``value(lambda_i)`` and ``diagonal()``;
-    its row dc/du is the border transposed (the system is symmetric).
+    its row dc/du is the border transposed (the system is symmetric). A constraint's term
+    must be linear in its multiplier, R = R|_(lambda=0) + sum_i lambda_i B_i: the residual
+    is assembled that way, so the borders B_i come with it and the Jacobian at the same
+    point reuses them (one pass over the yolk's facets per Newton point, not two).
     """
 
     def __init__(self, u: fem.Function, residual, jacobian, bcs: Sequence[fem.DirichletBC],
@@ -243,7 +247,9 @@ class EquilibriumProblem:
         self.reduction = reduction or IdentityReduction()
         V = u.function_space
         self.comm = V.mesh.comm
-        self.F_form = fem.form(residual)
+        # the constraint terms leave the residual form (replaced by their zero multipliers,
+        # UFL drops the integrals) and come back as sum_i lambda_i B_i in _assemble_residual
+        self.F_form = fem.form(ufl.replace(residual, {c.multiplier: 0.0 for c in self.constraints}))
         self.J_form = fem.form(jacobian)
         self.border_forms = [c.border_form for c in self.constraints]
         self.n_extra = len(self.constraints)
@@ -363,12 +369,16 @@ class EquilibriumProblem:
 
     # ------------------------------------------------------------------ SNES callbacks
     def _assemble_residual(self) -> None:
-        """R(u) into b_u (bcs applied), at the current fields."""
+        """R(u) into b_u (bcs applied) and the borders B_i (bc rows zero), at the current fields."""
         b = self.b_u
-        with b.localForm() as loc:
-            loc.set(0.0)
-        fem_petsc.assemble_vector(b, self.F_form)
-        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        for vec, form in zip([b, *self.borders], [self.F_form, *self.border_forms]):
+            with vec.localForm() as loc:
+                loc.set(0.0)
+            fem_petsc.assemble_vector(vec, form)
+            vec.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        for vec, c in zip(self.borders, self.constraints):
+            b.axpy(float(c.multiplier.value), vec)  # the constraint terms: R = R|_(lambda=0) + sum lambda_i B_i
+            fem_petsc.set_bc(vec, self.bcs, alpha=0.0)
         self.reduction.add_residual(self.u, b.getArray())
         if len(self._pin_dofs):
             self.pin_residual = b.getArray(readonly=True)[self._pin_dofs].copy()
@@ -398,20 +408,14 @@ class EquilibriumProblem:
     def _jacobian(self, snes, x, J, P) -> None:
         self._to_fields(x)
         stale = self._residual_state is None or not np.array_equal(self._residual_state, self.u.x.array)
-        if self.comm.allreduce(stale, op=MPI.LOR):  # the curvature term needs R at this point
+        if self.comm.allreduce(stale, op=MPI.LOR):  # the curvature term and the borders need R at this point
             self._assemble_residual()
             self.reduction.reduce_residual(self.b_u.getArray(readonly=True), x.getArray(readonly=True)[: self.n_owned])
         self.K.zeroEntries()
         fem_petsc.assemble_matrix(self.K, self.J_form, bcs=self.bcs)
         self.K.assemble()
         self.reduction.add_jacobian(self.u, self.K)
-        for vec, form, c, i in zip(self.borders, self.border_forms, self.constraints, itertools.count()):
-            with vec.localForm() as loc:
-                loc.set(0.0)
-            fem_petsc.assemble_vector(vec, form)
-            vec.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-            fem_petsc.set_bc(vec, self.bcs, alpha=0.0)
-            self.diagonals[i] = c.diagonal()
+        self.diagonals[:] = [c.diagonal() for c in self.constraints]  # the borders came with R
         self.Kr = self.reduction.reduce_matrix(self.K)
         self.borders_r = [self.reduction.reduce_vector(b, out) for b, out in zip(self.borders, self._borders_store)]
         if self._rigid_modes:

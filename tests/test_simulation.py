@@ -177,3 +177,21 @@ def test_scene_variants_run(overrides, tmp_path):
     if "yolk.enabled=false" in overrides:
         assert np.isnan(last["yolk_volume"])
     assert last["min_det_F"] > 0
+
+
+def test_peak_memory_is_the_runs_own(tmp_path):
+    """A study runs cases one after another in one process: each records its own peak."""
+    import numpy as np
+
+    from vfurrow_fenicsx.runner import peak_memory, reset_peak_memory
+
+    reset_peak_memory()
+    before = peak_memory(MPI.COMM_WORLD)["peak_memory_mb"]
+    ballast = np.ones(300 * 2**20 // 8)  # 300 MiB, touched
+    assert peak_memory(MPI.COMM_WORLD)["peak_memory_mb"] > before + 250
+    del ballast
+    result = run(scene(COARSE_2D), tmp_path / "run", MPI.COMM_WORLD)
+    record = json.loads((tmp_path / "run" / "run.json").read_text())
+    assert 0 < record["peak_memory_mb"] < before + 200  # the ballast before the run is not its peak
+    assert record["peak_memory_total_mb"] >= record["peak_memory_mb"]
+    assert result.ok

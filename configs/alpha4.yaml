@@ -1,5 +1,6 @@
 # The paper's reference scene (figures 5 and 7): alpha = 4, 3D half body, yolk and vitelline
-# membrane on, ectodermal pushing on, tau to 1.9.
+# membrane on, ectodermal pushing on, tau to 1.9. The discretisation (mesh sizes, load steps,
+# contact method) is left to the defaults, or to `preset:` (docs/accuracy.md).
 geometry:
   dimension: 3
   symmetry: half
@@ -13,9 +14,7 @@ yolk:
 vitelline:
   enabled: true
   surface: bspline
-  method: nullspace
 load:
   tau_end: 1.9
-  steps: 19
 output:
   dir: results/alpha4

@@ -16,6 +16,5 @@ vitelline:
   enabled: true
 load:
   tau_end: 1.9
-  steps: 19
 output:
   dir: results/cross_section_2d

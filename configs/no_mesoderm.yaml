@@ -15,9 +15,7 @@ yolk:
 vitelline:
   enabled: true
   surface: bspline
-  method: nullspace
 load:
   tau_end: 1.9
-  steps: 19
 output:
   dir: results/no_mesoderm

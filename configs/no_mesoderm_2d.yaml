@@ -15,6 +15,5 @@ vitelline:
   enabled: false
 load:
   tau_end: 1.9
-  steps: 19
 output:
   dir: results/no_mesoderm_2d

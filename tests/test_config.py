@@ -114,3 +114,33 @@ def test_rate_sum_is_split_by_alpha(alpha, rates):
 def test_rate_sum_refuses_a_contradicting_rate():
     with pytest.raises(ConfigError, match="active.rate_ac: 0.5 contradicts rate_sum = 0.75"):
         load_scene(None, ["active.rate_sum=0.75", "active.rate_ac=0.5"])
+
+
+def _get(sc, dotted):
+    obj = sc
+    for part in dotted.split("."):
+        obj = obj[part] if isinstance(obj, dict) else getattr(obj, part)
+    return obj
+
+
+def test_presets_set_their_keys_and_the_scenes_own_keys_win(tmp_path):
+    from vfurrow_fenicsx.config import PRESETS, _flat
+
+    assert set(PRESETS) == {"fast", "default", "accurate"}
+    for name, by_dimension in PRESETS.items():
+        for dimension in (2, 3):
+            assert by_dimension[dimension], (name, dimension)
+            sc = parse_scene({"preset": name, "geometry": {"dimension": dimension}})
+            assert sc.preset == name
+            for dotted, value in _flat(by_dimension[dimension]).items():
+                assert _get(sc, dotted) == value, (name, dimension, dotted)
+    # a key of the scene, of its base scene or of --set wins over the preset's
+    base = tmp_path / "base.yaml"
+    base.write_text("mesh:\n  size: 7.5\n")
+    child = tmp_path / "child.yaml"
+    child.write_text("base: base.yaml\npreset: fast\nload:\n  steps: 7\n")
+    sc = load_scene(child, ["mesh.degree=1"])
+    assert sc.mesh.size == 7.5 and sc.load.steps == 7 and sc.mesh.degree == 1
+    assert load_scene(None, ["preset=accurate"]).preset == "accurate"
+    with pytest.raises(ConfigError, match="preset: unknown preset 'quick'; choose from fast, default, accurate"):
+        parse_scene({"preset": "quick"})

@@ -1,7 +1,8 @@
 """Scene configuration: the YAML schema, its defaults, units and validation.
 
 This module owns the one source of truth for every scene key: its type, unit, default
-and one-line meaning (``docs/config.md`` is generated from it), loading a YAML file (with
+and one-line meaning (``docs/config.md`` is generated from it), the named presets (measured
+discretisation choices that a scene's own keys override), loading a YAML file (with
 its ``base:`` scenes: a file may name another, relative to itself, and override keys of
 it; nested sections merge), applying dotted ``--set KEY=VALUE`` overrides typed by the
 schema, and turning every validation failure into a :class:`ConfigError` that names the key.

@@ -102,22 +102,22 @@ class Case:
     def completed(self) -> bool:
         return self.row.get("status") == "completed"
 
+    def scene_mesh(self, key: str, default: float = math.nan) -> float:
+        """A ``mesh`` key of the case's resolved scene (run.json)."""
+        value = self.record.get("scene", {}).get("mesh", {}).get(key)
+        return float(value) if value is not None else default
+
     @property
     def size(self) -> float:
-        v = self.number("mesh.size")
-        return v if math.isfinite(v) else float(self.record.get("scene", {}).get("mesh", {}).get("size", "nan"))
-
-    def scene_mesh(self, key: str) -> float:
-        value = self.record.get("scene", {}).get("mesh", {}).get(key)
-        return float(value) if value is not None else math.nan
+        return self.scene_mesh("size")
 
     @property
     def layers(self) -> int:
-        return int(self.record.get("scene", {}).get("mesh", {}).get("layers", 1))
+        return int(self.scene_mesh("layers", 1))
 
     @property
     def degree(self) -> int:
-        return int(self.record.get("scene", {}).get("mesh", {}).get("degree", 1))
+        return int(self.scene_mesh("degree", 1))
 
     def apical_curve(self) -> np.ndarray | None:
         """The final apical section, closed round (a half or quarter body mirrored), in the section plane."""
@@ -153,7 +153,7 @@ def richardson(sizes: np.ndarray, values: np.ndarray) -> tuple[float, float, flo
     s, f = sizes[k][::-1], values[k][::-1]  # coarse to fine
     spread = float(np.ptp(f))
     d1, d2 = f[0] - f[1], f[1] - f[2]
-    if len(f) < 3 or d1 * d2 <= 0 or abs(d2) < 1e-14:
+    if d1 * d2 <= 0 or abs(d2) < 1e-14:
         return float(f[-1]), math.nan, spread
     ratio = d1 / d2
 

@@ -429,7 +429,7 @@ class EquilibriumProblem:
         modes = [self.reduction.reduce_vector(z, out) for z, out in zip(self._rigid_modes, self._reduced_modes)]
         if self._near_nullspace is not None and modes[0] is self._rigid_modes[0]:
             return  # no reduction: the modes on K do not change
-        modes = orthonormalized([z.copy() for z in modes])
+        modes = orthonormalized([z.copy() for z in modes])  # copies: a null space locks its vectors read-only
         if self._near_nullspace is not None:
             self._near_nullspace.destroy()
         self._near_nullspace = PETSc.NullSpace().create(vectors=modes, comm=self.comm)

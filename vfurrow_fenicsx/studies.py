@@ -49,8 +49,8 @@ STUDY_KEYS = ("name", "base", "scene", "set", "sweep", "ranks")
 SWEEP_KINDS = ("product", "zip", "cases")
 RESERVED = ("name", "output.dir")  # set by the study for every case
 SUMMARY_HEAD = ("case", "folder")
-SUMMARY_RUN = ("status", "reason", "wall_time", "newton_iterations", "closure_tau", "tau_reached", "dofs", "mpi_size",
-               "peak_memory_mb", "peak_memory_total_mb")
+RECORD_COLUMNS = ("dofs", "mpi_size", "peak_memory_mb", "peak_memory_total_mb")  # copied from run.json as they are
+SUMMARY_RUN = ("status", "reason", "wall_time", "newton_iterations", "closure_tau", "tau_reached", *RECORD_COLUMNS)
 
 
 # --------------------------------------------------------------------------- the study file
@@ -341,7 +341,7 @@ def summary_rows(study: Study, out: Path) -> tuple[list[str], list[dict[str, str
                        reason=" ".join(str(record.get("reason") or "").split()),
                        wall_time=_number(record.get("wall_time")),
                        newton_iterations=str(sum(int(s.get("iterations", 0)) for s in record.get("steps", []))))
-            row.update({k: _number(record.get(k)) for k in ("dofs", "mpi_size", "peak_memory_mb", "peak_memory_total_mb")})
+            row.update({k: _number(record.get(k)) for k in RECORD_COLUMNS})
         closed = [r["tau"] for r in observed if _is_one(r.get("furrow_closed"))]
         row["closure_tau"] = closed[0] if closed else ""
         if record is not None and record.get("tau_reached") is not None:

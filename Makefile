@@ -11,7 +11,7 @@ UV_VERSION  ?= 0.13.15
 # dolfinx-solver-real wheel needs manylinux_2_34; this machine's Debian 12 has 2.36).
 LOCK_TARGET := --python-version 3.12 --python-platform x86_64-manylinux_2_36
 
-.PHONY: install lock lint test test-serial test-mpi run docs clean
+.PHONY: install lock lint test test-fast test-serial test-mpi run docs clean
 
 install: $(VENV)/.installed
 
@@ -37,12 +37,16 @@ lock:
 	sed -i '2a # For CPython 3.12 on Linux x86_64 (glibc >= 2.36) only; `make install` installs exactly this.' requirements.lock
 
 lint:
-	$(VPY) -m ruff check vfurrow_fenicsx tests bench meshes
+	$(VPY) -m ruff check vfurrow_fenicsx tests bench meshes demos
 
 test: lint test-serial test-mpi
 
 test-serial:
 	$(VPY) -m pytest -q tests
+
+# the inner loop: everything but the full runs (marked slow), serially
+test-fast:
+	$(VPY) -m pytest -q -m "not slow" tests
 
 test-mpi:
 	$(VENV)/bin/mpirun -n 2 $(VPY) -m pytest -q -m mpi tests -p no:cacheprovider

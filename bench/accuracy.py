@@ -42,8 +42,8 @@ import numpy as np
 from scipy.optimize import brentq
 from scipy.spatial import cKDTree
 
-from vfurrow_fenicsx.plots import PlotError, read_record, read_solution
-from vfurrow_fenicsx.sections import SectionError, closed_order
+from vfurrow_fenicsx.model.sections import SectionError, closed_order
+from vfurrow_fenicsx.results import ResultsError, read_record, read_solution
 
 ROOT = Path(__file__).resolve().parent.parent
 STUDIES = ("3d", "2d", "3d_circumferential", "3d_presets", "3d_thickness", "2d_thickness", "presets_3d", "presets_2d")
@@ -126,7 +126,7 @@ class Case:
             scene = self.record["scene"]
             times = sol.times()
             sec = sol.section(scene, "apical", len(times) - 1)
-        except (PlotError, SectionError, KeyError, OSError, ValueError):
+        except (ResultsError, SectionError, KeyError, OSError, ValueError):
             return None
         closed = closed_order(sec, mirror=scene["geometry"]["symmetry"] != "full")
         return closed.x[:, :2]

@@ -31,7 +31,8 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from vfurrow_fenicsx.config import load_scene
-from vfurrow_fenicsx.simulation import Simulation, run
+from vfurrow_fenicsx.model.simulation import Simulation
+from vfurrow_fenicsx.runs.runner import run
 
 ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 ap.add_argument("--config", default="configs/alpha4.yaml")
@@ -131,7 +132,7 @@ if 2 in parts:
         sim.apply_tau(args.tau)
         rec = sim.solve_step()
         calls = {k: acc[k + " n"] for k in ("_frame_data", "_assemble_residual")}  # in the real SNES order
-        p._from_fields(p.x)  # x as the increment from the final u (after the last sweep's catches)
+        p.read_fields(p.x)  # x as the increment from the final u (after the last sweep's catches)
         p.snes.getKSP().setOperators(p.J, p.J)  # snes.solve() does this; we bypass it
         return dict(tag=tag, sim=sim, p=p, rec=rec, acc=acc, calls=calls, dx=p.x.duplicate())
 
@@ -152,11 +153,11 @@ if 2 in parts:
         p = c["p"]
         # a real iteration's residual is at a new iterate: forget the cached fields so that the
         # reduction projects and builds frames as it would there (x itself is unchanged)
-        p._fields_x = None
-        clock(c, "residual", lambda: p._residual(None, p.x, p.F))
-        clock(c, "update", lambda: p._update(p.snes, 1))  # step 0 is skipped: solve() rebases there
+        p.forget_point()
+        clock(c, "residual", lambda: p.snes_residual(None, p.x, p.F))
+        clock(c, "update", lambda: p.snes_update(p.snes, 1))  # step 0 is skipped: solve() rebases there
         s0, m0 = pc_setup.getPerfInfo()["time"], ptap.getPerfInfo()["time"]
-        clock(c, "jacobian", lambda: p._jacobian(None, p.x, p.J, p.J))
+        clock(c, "jacobian", lambda: p.snes_jacobian(None, p.x, p.J, p.J))
         times[f"{c['tag']} factor"].append(pc_setup.getPerfInfo()["time"] - s0)
         times[f"{c['tag']} ptap"].append(ptap.getPerfInfo()["time"] - m0)
         clock(c, "solve", lambda: p.snes.getKSP().solve(p.F, c["dx"]))

@@ -31,7 +31,7 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from vfurrow_fenicsx.config import load_scene
-from vfurrow_fenicsx.simulation import Simulation
+from vfurrow_fenicsx.model.simulation import Simulation
 
 args = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 args.add_argument("--config", default="configs/alpha4_no_vitelline.yaml")
@@ -46,7 +46,7 @@ scene = load_scene(args.config, args.overrides)
 sim = Simulation(scene, comm)
 p, V, d = sim.problem, sim.V, sim.mesh.geometry.dim
 sim.apply_tau(args.tau)
-p._from_fields(p.x)  # linearise at u = 0, pressure 0: the first iteration of a step to tau
+p.read_fields(p.x)  # linearise at u = 0, pressure 0: the first iteration of a step to tau
 outer = p.snes.getKSP()
 outer.setOperators(p.J, p.J)  # SNES does this inside snes.solve(); we bypass snes.solve()
 dx_ours = p.x.duplicate()
@@ -120,9 +120,9 @@ def clock(name, fn):
 
 
 def ours():
-    clock("ours residual", lambda: p._residual(p.snes, p.x, p.F))
+    clock("ours residual", lambda: p.snes_residual(p.snes, p.x, p.F))
     s0 = pc_setup.getPerfInfo()["time"]
-    clock("ours jacobian+factor", lambda: p._jacobian(p.snes, p.x, p.J, p.J))
+    clock("ours jacobian+factor", lambda: p.snes_jacobian(p.snes, p.x, p.J, p.J))
     times.setdefault("ours factor", []).append(pc_setup.getPerfInfo()["time"] - s0)
     # the bordered elimination: back-solve of r, K^-1 B (once per Jacobian), 1x1 Schur
     clock("ours bordered solve", lambda: outer.solve(p.F, dx_ours))

@@ -23,10 +23,10 @@ from pathlib import Path
 import numpy as np
 
 from vfurrow_fenicsx.config import parse_scene
-from vfurrow_fenicsx.observables import furrow_shape
-from vfurrow_fenicsx.plots import read_record, read_solution
-from vfurrow_fenicsx.sections import enclosed_area, material_section
-from vfurrow_fenicsx.vitelline import membrane_for
+from vfurrow_fenicsx.model.furrow import furrow_shape
+from vfurrow_fenicsx.model.sections import enclosed_area, material_section
+from vfurrow_fenicsx.model.vitelline import membrane_for
+from vfurrow_fenicsx.results import read_record, read_solution
 
 
 def main() -> int:

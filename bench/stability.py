@@ -32,7 +32,7 @@ import sys
 import time
 from pathlib import Path
 
-from vfurrow_fenicsx.studies import load_study
+from vfurrow_fenicsx.study.file import load_study
 
 ROOT = Path(__file__).resolve().parent.parent
 COLUMNS = ("setting", "status", "reason", "tau", "steps", "cuts", "newton", "h", "min det F", "max abs dV/V", "max pen",

@@ -12,7 +12,7 @@ import argparse
 from pathlib import Path
 
 from vfurrow_fenicsx.config import load_scene
-from vfurrow_fenicsx.meshing import build_arrays, write_msh
+from vfurrow_fenicsx.model.meshing import build_arrays, write_msh
 
 if __name__ == "__main__":
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])

@@ -1,9 +1,17 @@
 """vfurrow_fenicsx: a FEniCSx model of ventral furrow invagination in the Drosophila embryo.
 
+The library (``api``) is reachable from the package itself: ``vfurrow_fenicsx.load_scene``,
+``run``, ``resume``, ``read_run``, ``load_study`` and ``run_study`` (imported on first use).
+
 Importing the package imports ``dolfinx_solver`` (when present) ahead of dolfinx, as the
-PyPI wheel requires, and refuses a dolfinx older than ``MIN_DOLFINX`` with a clear message.
-``MIN_DOLFINX`` is the one statement of the version the code is written and tested for;
-pyproject.toml's ``dolfinx-solver-real`` range starts there too (a test checks the two agree).
+PyPI wheel requires, and refuses a dolfinx older than ``MIN_DOLFINX`` with a clear message
+(:func:`check_dolfinx`). ``MIN_DOLFINX`` is the one statement of the version the code is
+written and tested for; pyproject.toml's ``dolfinx-solver-real`` range starts there too (a
+test checks the two agree).
+
+The layout (README.md, "Layout"): ``config`` -> ``solver`` -> ``model`` -> ``runs`` ->
+``results`` -> ``study`` / ``post`` -> ``api`` -> ``cli``; a module imports only from the
+layers before its own.
 """
 
 from __future__ import annotations
@@ -12,19 +20,25 @@ __version__ = "0.1.0"
 
 MIN_DOLFINX = (0, 11)
 
+API = ("load_scene", "run", "resume", "read_run", "load_study", "run_study", "RunResult", "RunFolder", "StudyResult",
+       "Scene", "Study", "ConfigError")
+
 
 class DolfinxVersionError(ImportError):
     """The installed dolfinx is too old for this package."""
 
 
-def _check_dolfinx() -> str:
-    try:
-        import dolfinx_solver  # noqa: F401 - orders MPI ahead of the compiled bindings
-    except ImportError:
-        pass
-    import dolfinx
+def check_dolfinx(version: str | None = None) -> str:
+    """The installed dolfinx's version (or ``version``, to check a given one); raises
+    :class:`DolfinxVersionError` when it is older than ``MIN_DOLFINX``."""
+    if version is None:
+        try:
+            import dolfinx_solver  # noqa: F401 - orders MPI ahead of the compiled bindings
+        except ImportError:
+            pass
+        import dolfinx
 
-    version = dolfinx.__version__
+        version = dolfinx.__version__
     parts = tuple(int(p) for p in version.split(".")[:2] if p.isdigit())
     if parts < MIN_DOLFINX:
         raise DolfinxVersionError(
@@ -33,4 +47,12 @@ def _check_dolfinx() -> str:
     return version
 
 
-DOLFINX_VERSION = _check_dolfinx()
+DOLFINX_VERSION = check_dolfinx()
+
+
+def __getattr__(name: str):
+    if name in API:
+        from . import api
+
+        return getattr(api, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

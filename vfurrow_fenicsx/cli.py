@@ -1,19 +1,15 @@
 """Command line: ``python -m vfurrow_fenicsx {run,mesh,check,study,plot,report,version,schema-doc}``.
 
 ``run --resume DIR [--set load.KEY=VALUE ...]`` goes on with an interrupted or failed run
-(``runner.resume``); any other key is bad input.
+(``api.resume``); any other key is bad input.
 
-Owns argument parsing, the console logging and exit codes: 0 success, 1 a run that failed
-(solver or model limit, or an internal error; its results up to the last converged step
-are kept), 2 bad input (one message naming the key, never a traceback). Works the same
-under ``mpirun -n N``: every rank computes the same messages and only rank 0 shows them.
-
-Logging: the package's modules log to ``vfurrow_fenicsx.*``; ``setup_logging`` gives that
-logger one console handler pair with a rank-0 filter: progress on stdout, warnings and
-errors on stderr as ``error: ...`` lines. ``-v`` adds per-Newton-iteration detail, ``-q``
-keeps only warnings and errors. Records marked ``file_only`` (tracebacks) go to the run's
-``run.log`` and never to the console. A study shows one line per case on the console
-(``-q`` none, ``-v`` everything); each case's run.log keeps its full log at any verbosity.
+Owns argument parsing and exit codes: 0 success, 1 a run that failed (solver or model
+limit, or an internal error; its results up to the last converged step are kept), 2 bad
+input (one message naming the key, never a traceback; ``runs.runner.INPUT_ERRORS``). Every
+command is a call of the library (``api``) or of ``post``; the console logging is ``logs``'.
+Works the same under ``mpirun -n N``: every rank computes the same messages and only rank 0
+shows them. A study shows one line per case on the console (``-q`` none, ``-v`` everything);
+each case's run.log keeps its full log at any verbosity.
 """
 
 from __future__ import annotations
@@ -23,7 +19,8 @@ import logging
 import sys
 from pathlib import Path
 
-from .config import ConfigError, load_scene, schema_markdown
+from .config import ConfigError, schema_markdown
+from .logs import setup_logging
 
 
 class _Parser(argparse.ArgumentParser):
@@ -32,72 +29,6 @@ class _Parser(argparse.ArgumentParser):
 
 
 logger = logging.getLogger("vfurrow_fenicsx")
-
-
-class _RankZeroConsole(logging.Filter):
-    """Rank 0 speaks for all (they log the same); tracebacks stay in run.log."""
-
-    def __init__(self, rank: int, below: int | None = None, only: str | None = None):
-        super().__init__()
-        self.rank, self.below, self.only = rank, below, only
-
-    def filter(self, record: logging.LogRecord) -> bool:
-        if self.rank != 0 or getattr(record, "file_only", False):
-            return False
-        if self.only is not None and not record.name.startswith(self.only):
-            return False
-        return self.below is None or record.levelno < self.below
-
-
-class _Console(logging.StreamHandler):
-    """A handler on whatever sys.stdout or sys.stderr is when it writes (callers and tests
-    swap the streams; a handler bound to an old one writes to a closed file)."""
-
-    def __init__(self, name: str):
-        self._stream_name = name
-        super().__init__()
-
-    @property
-    def stream(self):
-        return getattr(sys, self._stream_name)
-
-    @stream.setter
-    def stream(self, value) -> None:  # StreamHandler sets it; the current stream is always used
-        pass
-
-
-class _LevelPrefix(logging.Formatter):
-    def format(self, record: logging.LogRecord) -> str:
-        return f"{record.levelname.lower()}: {record.getMessage()}"
-
-
-def setup_logging(verbosity: int = 0, progress_from: str | None = None) -> None:
-    """Console logging of the package: -1 quiet (warnings and errors), 0 progress, 1 Newton detail.
-
-    With ``progress_from`` (a logger name) the log is kept at INFO even when quiet (for the
-    runs' run.log) and the console's progress shows only that logger's messages (none when
-    quiet, everything at verbosity 1).
-    """
-    from mpi4py import MPI
-
-    rank = MPI.COMM_WORLD.rank
-    for handler in [h for h in logger.handlers if getattr(h, "vfurrow_console", False)]:
-        logger.removeHandler(handler)
-    progress = _Console("stdout")
-    only = progress_from if progress_from and verbosity == 0 else None
-    progress.addFilter(_RankZeroConsole(rank, below=logging.WARNING, only=only))
-    if progress_from and verbosity < 0:
-        progress.setLevel(logging.WARNING)  # and below WARNING: nothing
-    problems = _Console("stderr")
-    problems.setLevel(logging.WARNING)
-    problems.addFilter(_RankZeroConsole(rank))
-    problems.setFormatter(_LevelPrefix())
-    for handler in (progress, problems):
-        handler.vfurrow_console = True
-        logger.addHandler(handler)
-    quiet = logging.INFO if progress_from else logging.WARNING
-    logger.setLevel(quiet if verbosity < 0 else logging.DEBUG if verbosity > 0 else logging.INFO)
-    logger.propagate = False
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -122,7 +53,7 @@ def _parser() -> argparse.ArgumentParser:
         if name != "check":
             s.add_argument("--output", help="output folder (default: output.dir of the scene)")
         if name == "mesh":
-            from .export import FORMATS, FormatsAction
+            from .model.export import FORMATS, FormatsAction
 
             s.add_argument("--format", dest="formats", action=FormatsAction, default=["xdmf"], metavar="LIST",
                            help=f"comma-separated, from {', '.join(FORMATS)} (default xdmf: mesh.xdmf via dolfinx)")
@@ -147,31 +78,13 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
-def _write_mesh(scene, folder: Path) -> Path:
-    from dolfinx import io
-    from mpi4py import MPI
-
-    from .geometry import load_body
-
-    body = load_body(scene.geometry, scene.mesh, MPI.COMM_WORLD)
-    folder.mkdir(parents=True, exist_ok=True)
-    path = folder / "mesh.xdmf"
-    body.mesh.topology.create_connectivity(body.mesh.topology.dim - 1, body.mesh.topology.dim)
-    with io.XDMFFile(MPI.COMM_WORLD, str(path), "w") as f:
-        f.write_mesh(body.mesh)
-        body.cell_tags.name = "regions"
-        body.facet_tags.name = "surfaces"
-        f.write_meshtags(body.cell_tags, body.mesh.geometry)
-        f.write_meshtags(body.facet_tags, body.mesh.geometry)
-    return path
-
-
 def _plot(results: str, output: str | None) -> int:
-    from .plots import PlotError, plot_run
+    from .post.plots import plot_run
+    from .results import ResultsError
 
     try:
         paths = plot_run(results, output)
-    except PlotError as err:  # raised alike on every rank; said once
+    except ResultsError as err:  # raised alike on every rank; said once
         logger.error("%s", err)
         return 2
     for path in paths:
@@ -180,7 +93,7 @@ def _plot(results: str, output: str | None) -> int:
 
 
 def _report(folders: list[str], output: str | None, case: str | None) -> int:
-    from .report import ReportError, write_report
+    from .post.report import ReportError, write_report
 
     try:
         paths = write_report(folders, output, case)
@@ -194,7 +107,7 @@ def _report(folders: list[str], output: str | None, case: str | None) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    setup_logging(args.verbosity, "vfurrow_fenicsx.studies" if args.command == "study" else None)
+    setup_logging(args.verbosity, "vfurrow_fenicsx.study" if args.command == "study" else None)
     if args.command == "study":
         return _study(args)
     if args.command == "plot":
@@ -202,7 +115,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "report":
         return _report(args.folders, args.output, args.case)
     if args.command == "version":
-        from .output import versions
+        from .runs.output import versions
 
         _stdout("".join(f"{k}: {v}\n" for k, v in versions().items()))
         return 0
@@ -217,8 +130,10 @@ def main(argv: list[str] | None = None) -> int:
             _error("run --resume: the run goes on in DIR; --output does not apply")
             return 2
         return _resume(args.resume, args.overrides)
+    from . import api
+
     try:
-        scene = load_scene(args.config, args.overrides)
+        scene = api.load_scene(args.config, args.overrides)
     except ConfigError as err:
         _error(err)
         return 2
@@ -227,34 +142,27 @@ def main(argv: list[str] | None = None) -> int:
 
         _stdout(yaml.safe_dump(scene.to_dict(), sort_keys=False))
         return 0
-    from .simulation import run
-
     folder = Path(args.output or scene.output.dir)
     if args.command == "mesh":
         return _exit_status(lambda: _mesh(scene, folder, args.formats))
-    return _exit_status(lambda: run(scene, folder))
+    return _exit_status(lambda: api.run(scene, folder))
 
 
 def _mesh(scene, folder: Path, formats: list[str]) -> None:
-    if "xdmf" in formats:
-        logger.info("mesh written to %s", _write_mesh(scene, folder))
-    others = [f for f in formats if f != "xdmf"]
-    if others:
-        from .export import export_mesh
+    from .model.export import write_mesh
 
-        for path in export_mesh(scene, folder, others):
-            logger.info("mesh written to %s", path)
+    for path in write_mesh(scene, folder, formats):
+        logger.info("mesh written to %s", path)
 
 
 def _exit_status(call) -> int:
     """0, or 2 for input the mesher or PETSc refuses (ResumeError is a ConfigError), or 1 for a
     run that failed; ``call`` returns a RunResult, or None for a command without one."""
-    from .geometry import MeshGenerationError
-    from .solver import SolverOptionsError
+    from .runs.runner import INPUT_ERRORS
 
     try:
         result = call()
-    except (ConfigError, SolverOptionsError, MeshGenerationError) as err:  # the input, not a failed run
+    except INPUT_ERRORS as err:  # the input, not a failed run
         _error(err)
         return 2
     if result is not None and not result.ok:
@@ -264,20 +172,20 @@ def _exit_status(call) -> int:
 
 
 def _resume(folder: str, overrides: list[str]) -> int:
-    from .runner import resume
+    from . import api
 
-    return _exit_status(lambda: resume(folder, overrides))
+    return _exit_status(lambda: api.resume(folder, overrides))
 
 
 def _study(args) -> int:
-    from .studies import load_study, run_study
+    from . import api
 
     try:
-        study = load_study(args.study)
+        study = api.load_study(args.study)
         if args.list:
             _stdout("".join(f"{c.id}\t{' '.join(c.assignments)}".rstrip() + "\n" for c in study.cases))
             return 0
-        return run_study(study, Path(args.output or f"results/{study.name}"), args.jobs, args.resume, args.case)
+        return api.run_study(study, args.output, args.jobs, args.resume, args.case).status
     except ConfigError as err:
         _error(err)
         return 2

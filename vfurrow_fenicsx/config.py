@@ -310,6 +310,17 @@ class Scene(_Section):
     solver: Solver = Field(default_factory=Solver)
     output: Output = Field(default_factory=Output)
 
+    @property
+    def has_closure(self) -> bool:
+        """Whether the furrow's flanks close against the mirror plane (``vitelline.closure`` in a
+        half or quarter body; a full body has no mirror plane)."""
+        return self.vitelline.closure and self.geometry.symmetry != "full"
+
+    @property
+    def has_contact(self) -> bool:
+        """Whether apical nodes are held on an obstacle: the membrane, or the mirror plane of closure."""
+        return self.vitelline.enabled or self.has_closure
+
     @model_validator(mode="after")
     def _check(self) -> Scene:
         if self.mesh.layers > 1 and self.geometry.border_width == 0:

@@ -1,0 +1,131 @@
+"""Material sections from the mesh's own structure: exact on the undeformed body, the same in
+every body and on any rank count, and the same numbers from the run and from its files."""
+
+import csv
+
+import numpy as np
+import pytest
+from dolfinx import fem
+from mpi4py import MPI
+from scipy.optimize import brentq
+
+from conftest import COARSE_3D, scene
+from vfurrow_fenicsx.model.body import load_body
+from vfurrow_fenicsx.model.geometry import outline_for, ventral_angle
+from vfurrow_fenicsx.model.probes import SurfaceProbe
+from vfurrow_fenicsx.model.sections import SectionError, enclosed_area, material_section
+from vfurrow_fenicsx.results import read_solution
+from vfurrow_fenicsx.runs.runner import run
+
+
+def _basal_radius(geo, z: float) -> float:
+    """Radius of the reference basal surface at axial position z, from the outline alone."""
+    outline = outline_for(geo)
+
+    def point(phi):
+        p = outline.point(np.array([phi]))[0]
+        return p - geo.thickness * outline.normal(p[None, :])[0]
+
+    phi = brentq(lambda f: point(f)[1] - z, 0.3, np.pi - 0.3, xtol=1e-15)
+    return float(point(phi)[0])
+
+
+def _probe(sc, comm=MPI.COMM_WORLD):
+    body = load_body(sc.geometry, sc.mesh, comm)
+    V = fem.functionspace(body.mesh, ("Lagrange", sc.mesh.degree, (3,)))
+    return SurfaceProbe(fem.Function(V), body, "basal")
+
+
+def _circumferential_lines(sc) -> int:
+    R, size = sc.geometry.diameter / 2, sc.mesh.size
+    n = max(8, 8 * int(round(2 * np.pi * R / size / 8))) * sc.mesh.degree
+    return n if sc.geometry.symmetry == "full" else n // 2 + 1
+
+
+BODIES = [(30, 1, "full"), (30, 1, "half"), (30, 1, "quarter"), (12, 1, "half"),
+          (30, 2, "full"), (30, 2, "half"), (30, 2, "quarter")]
+
+
+@pytest.mark.mpi
+@pytest.mark.parametrize("size,degree,symmetry", BODIES)
+@pytest.mark.slow
+def test_undeformed_yolk_sections_are_the_basal_polygons(size, degree, symmetry):
+    sc = scene(COARSE_3D, f"mesh.size={size}", f"mesh.degree={degree}", f"geometry.symmetry={symmetry}")
+    geo = sc.geometry
+    a = geo.length / 2
+    probe = _probe(sc)
+    half = symmetry != "full"
+    # one section exactly on a basal node line (the trunk line nearest z = 20 um), the rest between
+    trunk = probe.structure[:, 1] >= 0
+    z_lines = np.unique(probe.X[trunk, 2])
+    on_line = float(z_lines[np.argmin(np.abs(z_lines - 20.0))]) + a
+    for s in [*sc.output.yolk_sections, on_line]:
+        sec = probe.section(s, a, 3)
+        # every circumferential line, in order, none dropped
+        assert len(sec.circ) == _circumferential_lines(sc), s
+        assert np.all(np.diff(sec.circ) == 1)
+        # the material line at s: reference z = s - a (mirrored to the anterior half in a quarter body)
+        z = s - a
+        assert np.allclose(np.abs(sec.X[:, 2]), abs(z), atol=1e-9 * a), s
+        r = np.hypot(sec.X[:, 0], sec.X[:, 1])
+        theta = np.unwrap(ventral_angle(sec.X[:, 0], sec.X[:, 1]))
+        if s == on_line:
+            # on a node line the vertices lie on the basal surface; the area is that polygon's
+            r_exact = _basal_radius(geo, abs(z))
+            assert np.allclose(r, r_exact, rtol=1e-9), s
+            closing = [] if half else [2 * np.pi + theta[0] - theta[-1]]
+            expected = 0.5 * r_exact**2 * np.sum(np.sin(np.r_[np.diff(theta), closing]))
+            assert enclosed_area(sec, half) == pytest.approx(expected * (2 if half else 1), rel=1e-12)
+        else:
+            # between lines: all on one circle (a surface of revolution); in Q1 the chord between
+            # the two surface lines around it, in Q2 a curve closer to the surface
+            assert np.ptp(r) < 1e-9 * r.mean()
+            lo, hi = z_lines[z_lines <= abs(z)].max(), z_lines[z_lines >= abs(z)].min()
+            r_lo, r_hi = _basal_radius(geo, lo), _basal_radius(geo, hi)
+            chord = r_lo + (abs(z) - lo) / (hi - lo) * (r_hi - r_lo)
+            if degree == 1:
+                assert r.mean() == pytest.approx(chord, rel=1e-9), s
+            else:  # measured: 2.4e-4 at mesh size 30
+                assert r.mean() == pytest.approx(_basal_radius(geo, abs(z)), rel=5e-4), s
+
+
+@pytest.mark.slow
+def test_full_half_and_quarter_sections_agree():
+    areas = {}
+    for symmetry in ("full", "half", "quarter"):
+        sc = scene(COARSE_3D, f"geometry.symmetry={symmetry}", "mesh.degree=2")
+        probe = _probe(sc, MPI.COMM_SELF)
+        areas[symmetry] = [enclosed_area(probe.section(s, sc.geometry.length / 2, 3), symmetry != "full")
+                           for s in sc.output.yolk_sections]
+    assert np.allclose(areas["half"], areas["full"], rtol=1e-12)
+    assert np.allclose(areas["quarter"], areas["full"], rtol=1e-12)
+
+
+def test_sections_outside_the_trunk_are_refused():
+    sc = scene(COARSE_3D)
+    probe = _probe(sc, MPI.COMM_SELF)
+    with pytest.raises(SectionError, match="no material section at 20 um"):
+        probe.section(20.0, sc.geometry.length / 2, 3)
+
+
+@pytest.mark.mpi
+@pytest.mark.slow
+def test_observables_agree_with_sections_recomputed_from_the_files(shared_path):
+    """What observables.csv says equals what solution.h5 and solution_structure.npy give, at every step."""
+    folder = shared_path / "run"
+    sc = scene(COARSE_3D, "vitelline.enabled=true", "load.tau_end=0.6", "load.steps=3")
+    result = run(sc, folder, MPI.COMM_WORLD)
+    assert result.ok
+    if MPI.COMM_WORLD.rank != 0:
+        return
+    sol = read_solution(folder)
+    with open(folder / "observables.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert sol.times() == pytest.approx([float(r["tau"]) for r in rows])
+    a = sc.geometry.length / 2
+    for i, row in enumerate(rows):
+        x = sol.X + sol.values("displacement", i)
+        for s in sc.output.yolk_sections:
+            sec = material_section(sol.X, x, sol.structure, "basal", s, a, 3, sc.mesh.degree)
+            assert enclosed_area(sec, True) == pytest.approx(float(row[f"yolk_area_{s:g}"]), rel=1e-9)
+            assert np.mean(sec.x[:, 2]) + a == pytest.approx(float(row[f"section_z_{s:g}"]), rel=1e-9)

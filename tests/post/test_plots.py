@@ -1,0 +1,72 @@
+"""The plot command: figures of a real (2D smoke) run, the CLI and its errors."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from matplotlib.image import imread
+from mpi4py import MPI
+
+from vfurrow_fenicsx.cli import main
+from vfurrow_fenicsx.config import load_scene
+from vfurrow_fenicsx.post.plots import plot_run, plot_yolk_sections, written_indices
+from vfurrow_fenicsx.results import ResultsError
+from vfurrow_fenicsx.runs.runner import run
+
+FIGURES_2D = {"observables.png", "residuals.png", "section.png"}
+
+
+@pytest.fixture(scope="module")
+def results(tmp_path_factory) -> Path:
+    folder = tmp_path_factory.mktemp("smoke")
+    scene = load_scene("configs/smoke.yaml", ["vitelline.enabled=true"])
+    assert run(scene, folder, MPI.COMM_WORLD).ok
+    return folder
+
+
+def assert_png(path: Path) -> None:
+    assert path.is_file() and path.stat().st_size > 10_000, path
+    image = imread(path)
+    assert image.ndim == 3 and image.shape[2] in (3, 4)
+    assert 300 <= image.shape[0] <= 5000 and 300 <= image.shape[1] <= 5000
+
+
+@pytest.mark.slow
+def test_plot_run_writes_the_2d_figures(results):
+    paths = plot_run(results)
+    assert {p.name for p in paths} == FIGURES_2D  # no yolk_sections.png in 2D
+    assert all(p.parent == results / "plots" for p in paths)
+    for path in paths:
+        assert_png(path)
+
+
+@pytest.mark.slow
+def test_cli_plot_with_a_file_prefix(results, tmp_path, capsys):
+    assert main(["plot", str(results), "--output", str(tmp_path / "smoke_")]) == 0
+    for name in FIGURES_2D:
+        assert_png(tmp_path / f"smoke_{name}")
+    assert "wrote" in capsys.readouterr().out
+
+
+@pytest.mark.slow
+def test_yolk_sections_figure(tmp_path):
+    tau = np.array([0.5, 1.0, 1.5])
+    obs = {"tau": tau, "yolk_area_100": 8000 + 100 * tau, "section_z_100": 100 - tau,
+           "yolk_area_140": 9800 + 0 * tau, "section_z_140": 140 + 0 * tau}
+    assert_png(plot_yolk_sections(obs, {}, tmp_path / "yolk_sections.png"))
+
+
+@pytest.mark.parametrize("make", [lambda p: p / "missing", lambda p: p])
+def test_bad_folder_exits_2_with_one_line(tmp_path, capsys, make):
+    assert main(["plot", str(make(tmp_path))]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and err.count("\n") == 1
+    with pytest.raises(ResultsError):
+        plot_run(make(tmp_path))
+
+
+def test_written_times_first_thirds_last():
+    assert written_indices(0) == []
+    assert written_indices(1) == [0]
+    assert written_indices(3) == [0, 1, 2]
+    assert written_indices(19) == [0, 6, 12, 18]

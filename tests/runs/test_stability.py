@@ -1,0 +1,160 @@
+"""The fast classes of the stability matrix (configs/studies/stability_2d.yaml, docs/stability.md)
+on the 2D ring of configs/cross_section_2d.yaml: every case converges (step cuts allowed) or
+stops cleanly (status failed, a one-line reason, exit status 1, every converged step kept and
+passing the checks); none ends with a wrong answer and a zero exit."""
+
+import csv
+import json
+import math
+
+import pytest
+from mpi4py import MPI
+
+from vfurrow_fenicsx.cli import main
+from vfurrow_fenicsx.config import load_scene
+from vfurrow_fenicsx.runs import checks
+from vfurrow_fenicsx.runs.runner import run
+
+BASE = "configs/cross_section_2d.yaml"
+
+
+def _run(folder, *overrides, xdmf=False):
+    sc = load_scene(BASE, [*overrides, f"output.xdmf={'true' if xdmf else 'false'}"])
+    res = run(sc, folder, MPI.COMM_WORLD)
+    _assert_clean(res, sc, folder)
+    return res
+
+
+def _assert_clean(res, sc, folder):
+    """Completed to tau_end, or failed with a one-line reason; the files agree with the rows,
+    and every kept row passes every check."""
+    record = json.loads((folder / "run.json").read_text())
+    assert res.status in ("completed", "failed") and record["status"] == res.status
+    if res.ok:
+        assert record["tau_reached"] == pytest.approx(sc.load.tau_end)
+    else:
+        assert res.reason and "\n" not in res.reason and not res.reason.startswith("internal error")
+    assert record["converged_steps"] == len(res.rows) == len(record["steps"])
+    if res.rows:
+        with (folder / "observables.csv").open() as f:
+            assert [float(r["tau"]) for r in csv.DictReader(f)] == pytest.approx([r["tau"] for r in res.rows])
+    for row in res.rows:
+        assert [c.name for c in checks.evaluate(sc, row) if not c.ok] == []
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    return _run(tmp_path_factory.mktemp("ref")).rows[-1]
+
+
+@pytest.mark.parametrize("alpha", ["0", "20", "inf"])
+@pytest.mark.slow
+def test_alpha_extremes_converge_to_shallower_furrows(tmp_path, reference, alpha):
+    extra = ["active.rate_el=0.15"] if alpha == "0" else []
+    res = _run(tmp_path, f"active.alpha={alpha}", *extra)
+    assert res.ok
+    assert 5 < res.rows[-1]["h"] < reference["h"]  # alpha = 4 is the deepest of the three
+
+
+@pytest.mark.slow
+def test_the_whole_tau_range_in_one_load_step(tmp_path, reference):
+    res = _run(tmp_path, "load.steps=1")
+    assert res.ok and res.record["failed_attempts"]  # it gets there by cutting the step
+    assert res.rows[-1]["h"] == pytest.approx(reference["h"], rel=1e-5)  # and to the 19-step answer
+
+
+@pytest.mark.parametrize("E", [1.0, 1.0e6])
+@pytest.mark.slow
+def test_young_modulus_extremes_give_the_same_shape(tmp_path, reference, E):
+    res = _run(tmp_path, f"material.E={E}")
+    assert res.ok
+    final = res.rows[-1]
+    assert final["h"] == pytest.approx(reference["h"], rel=1e-8)
+    assert final["g"] == pytest.approx(reference["g"], rel=1e-8)
+    assert final["yolk_pressure"] == pytest.approx(reference["yolk_pressure"] * E / 1000.0, rel=1e-6)
+
+
+@pytest.mark.slow
+def test_nu_0499_converges_or_stops_cleanly(tmp_path):
+    res = _run(tmp_path, "material.nu=0.499")
+    assert res.record["failed_attempts"]  # near incompressibility costs step cuts either way
+    if not res.ok:
+        assert res.reason.startswith(("Newton failed", "the contact active set did not settle"))
+        assert res.rows and res.rows[-1]["tau"] > 1.0
+
+
+@pytest.mark.slow
+def test_locking_shows_as_a_q1_q2_gap_that_grows_with_nu(tmp_path):
+    """One Q1 layer against one Q2 layer at tau = 1: within 2 % at nu = 0.3, over 20 % at 0.45."""
+    h = {}
+    for nu in ("0.3", "0.45"):
+        for degree in ("1", "2"):
+            res = _run(tmp_path / f"{nu}_{degree}", f"material.nu={nu}", f"mesh.degree={degree}", "load.tau_end=1.0",
+                       "load.steps=10")
+            assert res.ok
+            h[nu, degree] = res.rows[-1]["h"]
+    assert abs(h["0.3", "1"] / h["0.3", "2"] - 1) < 0.02
+    assert h["0.45", "1"] / h["0.45", "2"] - 1 > 0.2
+
+
+@pytest.mark.parametrize("factor", ["1.0e+8", "1.0e+4"])
+@pytest.mark.slow
+def test_a_stiff_yolk_penalty_is_the_exact_multiplier(tmp_path, reference, factor):
+    res = _run(tmp_path, "yolk.method=penalty", f"yolk.penalty={factor}")
+    assert res.ok
+    assert abs(res.rows[-1]["yolk_volume_error"]) < 1e-5
+    assert res.rows[-1]["h"] == pytest.approx(reference["h"], rel=1e-4)
+
+
+@pytest.mark.parametrize("section, check", [("yolk", "yolk_volume_error"), ("vitelline", "max_penetration")])
+def test_a_weak_penalty_stops_at_its_check_not_with_a_wrong_answer(tmp_path, section, check):
+    # before the checks these completed: yolk volume -24 % and h 62.7 um (for 39.4), or the
+    # ring 2.2 um inside the membrane
+    res = _run(tmp_path, f"{section}.method=penalty", f"{section}.penalty=1.0e-2")
+    assert not res.ok and res.reason.startswith(f"check {check} failed at tau = 0.1 (step 1)")
+
+
+@pytest.mark.slow
+def test_a_stiff_membrane_penalty_converges_or_stops_cleanly(tmp_path):
+    res = _run(tmp_path, "vitelline.method=penalty", "vitelline.penalty=1.0e+8")
+    if not res.ok:  # as of docs/stability.md: Newton cycles between two active sets at the first step
+        assert res.reason.startswith("Newton failed")
+
+
+@pytest.mark.slow
+def test_yolk_fraction_extremes(tmp_path, reference):
+    h = {}
+    for f in ("-0.1", "0.1"):
+        res = _run(tmp_path / f, f"yolk.volume_fraction={f}")
+        assert res.ok
+        final = res.rows[-1]
+        assert final["yolk_volume_target"] == pytest.approx((1 + float(f)) * reference["yolk_volume_target"], rel=1e-12)
+        assert abs(final["yolk_volume_error"]) < 1e-9
+        h[f] = final["h"]
+    assert h["-0.1"] > reference["h"] > h["0.1"]  # a smaller yolk lets the furrow go deeper
+
+
+@pytest.mark.slow
+def test_the_coarsest_usable_mesh(tmp_path, reference):
+    res = _run(tmp_path, "mesh.size=20")
+    assert res.ok and res.rows[-1]["h"] == pytest.approx(reference["h"], rel=0.02)
+
+
+@pytest.mark.slow
+def test_the_paper_wedge_beyond_its_limit_stops_cleanly(tmp_path, capsys):
+    """tau to 3.5: the paper wedge's det Fa turns negative at tau = 2.9 (one Q1 layer): exit 1,
+    the 28 converged steps kept, readable by ``plot``."""
+    out = tmp_path / "run"
+    capsys.readouterr()
+    code = main(["run", BASE, "--set", "load.tau_end=3.5", "--set", "load.steps=35", "--output", str(out), "-q"])
+    assert code == 1
+    if MPI.COMM_WORLD.rank == 0:
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith("error: det Fa = ") and "at tau = 2.9" in err[0]
+    record = json.loads((out / "run.json").read_text())
+    assert record["status"] == "failed" and record["converged_steps"] == 28
+    assert record["tau_reached"] == pytest.approx(2.8)
+    assert main(["plot", str(out), "--output", str(tmp_path / "plot_")]) == 0
+    # the exponential wedge has no such limit
+    res = _run(tmp_path / "exp", "active.wedge=exponential", "load.tau_end=3.5", "load.steps=35")
+    assert res.ok and res.rows[-1]["min_det_F"] > 0 and not math.isnan(res.rows[-1]["h"])

@@ -1,0 +1,96 @@
+"""The library: what the command line does, in a few Python calls.
+
+Owns the public Python API, which the command line (``cli``) itself uses::
+
+    import vfurrow_fenicsx as vf
+
+    scene = vf.load_scene("configs/smoke.yaml", ["active.alpha=6"], preset="fast")
+    scene = vf.load_scene({"geometry": {"dimension": 2}, "active": {"alpha": 4}})  # a mapping
+    result = vf.run(scene, "results/a6")            # RunResult: status, reason, rows, record
+    result = vf.resume("results/a6", ["load.tau_end=2.2"])
+    folder = vf.read_run("results/a6")              # RunFolder: observables, record, sections
+    folder.observables["h_over_g"], folder.closure_tau, folder.section("apical")
+    study = vf.run_study("configs/studies/alpha_2d.yaml", "results/alpha_2d")
+    study.ok, study.summary()[0]["h_over_g"], study.runs()
+
+Every function raises :class:`ConfigError` (or another of ``INPUT_ERRORS``) for input that
+cannot be run, and returns a failed result, never raises, for a run that fails. Under MPI,
+call them on every rank (``mpirun -n N python script.py``).
+"""
+
+from __future__ import annotations
+
+import copy
+import csv
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .config import ConfigError, Scene, apply_override, parse_scene, read_scene_data
+from .results import ResultsError, RunFolder, read_run
+from .runs.runner import INPUT_ERRORS, ResumeError, RunResult, resume, run
+from .study.file import Study, load_study
+from .study.folder import SUMMARY, case_folder
+from .study.runner import run_study as _run_study_cases
+
+__all__ = ["ConfigError", "INPUT_ERRORS", "ResultsError", "ResumeError", "RunFolder", "RunResult", "Scene", "Study",
+           "StudyResult", "load_scene", "load_study", "read_run", "resume", "run", "run_study"]
+
+
+def load_scene(source: str | Path | dict[str, Any] | None = None, overrides: list[str] | tuple[str, ...] = (),
+               preset: str | None = None) -> Scene:
+    """A validated scene from a YAML file (its ``base:`` scenes merged), a mapping of sections,
+    or the defaults (None), with ``--set``-style overrides and a preset (``fast``, ``default``,
+    ``accurate``; keys the scene sets itself win over the preset's). :class:`ConfigError`
+    names the offending key."""
+    if source is None:
+        data: dict[str, Any] = {}
+    elif isinstance(source, dict):
+        data = copy.deepcopy(source)
+    else:
+        data = read_scene_data(source)
+    if preset is not None:
+        apply_override(data, f"preset={preset}")
+    for assignment in overrides:
+        apply_override(data, assignment)
+    return parse_scene(data)
+
+
+@dataclass
+class StudyResult:
+    """A study's outcome: its exit status (0 when every case completed), the study and its folder."""
+
+    status: int
+    study: Study
+    folder: Path
+
+    @property
+    def ok(self) -> bool:
+        return self.status == 0
+
+    def summary(self) -> list[dict[str, str]]:
+        """summary.csv: one row per case (text, as written; numbers through ``results.number``)."""
+        with open(self.folder / SUMMARY, newline="") as f:
+            return list(csv.DictReader(f))
+
+    def runs(self) -> dict[str, RunFolder]:
+        """Each case's run folder read back, by case id (cases that wrote nothing are left out)."""
+        out = {}
+        for case in self.study.cases:
+            try:
+                out[case.id] = read_run(case_folder(self.folder, case))
+            except ResultsError:
+                continue
+        return out
+
+
+def run_study(study: str | Path | Study, output: str | Path | None = None, jobs: int | None = None,
+              resume: bool = False, case: str | int | None = None) -> StudyResult:
+    """Run a study file (or a loaded :class:`Study`) into ``output`` (default
+    ``results/<study name>``): every case, or only ``case`` (index or id); ``jobs`` cases side
+    by side as processes; ``resume`` skips completed cases and goes on with interrupted ones."""
+    if not isinstance(study, Study):
+        study = load_study(study)
+    folder = Path(output or f"results/{study.name}")
+    status = _run_study_cases(study, folder, jobs, resume, None if case is None else str(case))
+    return StudyResult(status, study, folder)

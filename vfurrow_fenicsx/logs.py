@@ -1,0 +1,82 @@
+"""Console logging: rank 0 speaks for all, progress on stdout, problems on stderr.
+
+Owns the console handlers of the package's logger (``vfurrow_fenicsx``; every module logs
+to ``vfurrow_fenicsx.*``): one handler pair with a rank-0 filter, progress on stdout,
+warnings and errors on stderr as ``error: ...`` lines. ``-v`` adds per-Newton-iteration
+detail, ``-q`` keeps only warnings and errors. Records marked ``file_only`` (tracebacks) go to
+the run's ``runs.log`` and never to the console. The command line sets it up; a Python user
+may call :func:`setup_logging` too.
+"""
+
+from __future__ import annotations
+
+import logging
+import sys
+
+logger = logging.getLogger("vfurrow_fenicsx")
+
+
+class _RankZeroConsole(logging.Filter):
+    """Rank 0 speaks for all (they log the same); tracebacks stay in run.log."""
+
+    def __init__(self, rank: int, below: int | None = None, only: str | None = None):
+        super().__init__()
+        self.rank, self.below, self.only = rank, below, only
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        if self.rank != 0 or getattr(record, "file_only", False):
+            return False
+        if self.only is not None and not record.name.startswith(self.only):
+            return False
+        return self.below is None or record.levelno < self.below
+
+
+class _Console(logging.StreamHandler):
+    """A handler on whatever sys.stdout or sys.stderr is when it writes (callers and tests
+    swap the streams; a handler bound to an old one writes to a closed file)."""
+
+    def __init__(self, name: str):
+        self._stream_name = name
+        super().__init__()
+
+    @property
+    def stream(self):
+        return getattr(sys, self._stream_name)
+
+    @stream.setter
+    def stream(self, value) -> None:  # StreamHandler sets it; the current stream is always used
+        pass
+
+
+class _LevelPrefix(logging.Formatter):
+    def format(self, record: logging.LogRecord) -> str:
+        return f"{record.levelname.lower()}: {record.getMessage()}"
+
+
+def setup_logging(verbosity: int = 0, progress_from: str | None = None) -> None:
+    """Console logging of the package: -1 quiet (warnings and errors), 0 progress, 1 Newton detail.
+
+    With ``progress_from`` (a logger name) the log is kept at INFO even when quiet (for the
+    runs' run.log) and the console's progress shows only that logger's messages (none when
+    quiet, everything at verbosity 1).
+    """
+    from mpi4py import MPI
+
+    rank = MPI.COMM_WORLD.rank
+    for handler in [h for h in logger.handlers if getattr(h, "vfurrow_console", False)]:
+        logger.removeHandler(handler)
+    progress = _Console("stdout")
+    only = progress_from if progress_from and verbosity == 0 else None
+    progress.addFilter(_RankZeroConsole(rank, below=logging.WARNING, only=only))
+    if progress_from and verbosity < 0:
+        progress.setLevel(logging.WARNING)  # and below WARNING: nothing
+    problems = _Console("stderr")
+    problems.setLevel(logging.WARNING)
+    problems.addFilter(_RankZeroConsole(rank))
+    problems.setFormatter(_LevelPrefix())
+    for handler in (progress, problems):
+        handler.vfurrow_console = True
+        logger.addHandler(handler)
+    quiet = logging.INFO if progress_from else logging.WARNING
+    logger.setLevel(quiet if verbosity < 0 else logging.DEBUG if verbosity > 0 else logging.INFO)
+    logger.propagate = False

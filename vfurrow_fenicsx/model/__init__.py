@@ -1,0 +1,23 @@
+"""The model: the embryo's body, its physics and one load step of a scene.
+
+Owns, one module each:
+
+- ``geometry``: the outline, the region and surface tags, foot points (xi, the shell
+  normal), the smooth border, the minimal pin (numpy and scipy only);
+- ``sections``: a material section from the mesh's node-line indices (numpy only);
+- ``meshing``: the structured shell and ring with every node's node-line indices, the cache;
+- ``body``: ``Body`` and ``load_body``, the dolfinx mesh with xi, e_n and the region weights;
+- ``active``: the local frame, the wedge, Fa per region, the tau schedule;
+- ``material``: the Neo-Hookean energy and stresses, the ``Material`` Protocol;
+- ``yolk``: the yolk volume and its penalty or exact constraint (a ``solver`` Constraint);
+- ``vitelline``: the rigid obstacles behind the ``Obstacle`` Protocol;
+- ``contact``: the apical contact state and the null-space reduction (a ``solver`` Reduction);
+- ``probes``: a surface's nodes gathered on every rank, and its sections;
+- ``furrow``: h, g, closure and the cavity of a section (numpy only);
+- ``export``: the tagged mesh for other tools (XDMF, VTU, Gmsh, Abaqus);
+- ``simulation``: ``Simulation``, a scene's forms and fields and one load step of it.
+
+Imports: ``config`` and ``solver`` of this package; never ``runs``, ``results``, ``study``,
+``post`` or the command line. The geometry, the sections and the furrow shape import no
+dolfinx, so the figures can use them on results alone.
+"""

@@ -1,0 +1,94 @@
+"""Body: the reference body on a communicator, with the fields the model reads from it.
+
+Owns :class:`Body` (the dolfinx mesh built by ``meshing`` with its region and surface tags,
+the through-thickness coordinate ``xi`` (-1 apical, +1 basal), the outward shell normal
+``e_n``, the region weights of the mesoderm and the ectoderm, and every node's structured
+indices) and :func:`load_body`, which builds or reuses the scene's mesh and these fields.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from dolfinx import fem
+
+from ..config import Geometry as GeometryConfig
+from ..config import Mesh as MeshConfig
+from .geometry import ECTODERM, MESODERM, foot_points, smoothstep
+from .meshing import cached_msh, read_msh, read_structure
+
+
+@dataclass
+class Body:
+    """The reference body on a communicator, with the fields the model reads from it."""
+
+    mesh: object
+    cell_tags: object
+    facet_tags: object
+    xi: object          # through-thickness coordinate, -1 apical .. +1 basal
+    normal: object      # outward shell normal (apical foot point)
+    chi_meso: object    # region weights: per-cell indicators or smooth fields
+    chi_ecto: object
+    structure: np.ndarray  # (geometry nodes, 3) meshing.STRUCTURE indices, owned and ghost
+
+    def _geometry_nodes(self, V, what: str) -> np.ndarray:
+        """The geometry node of every node (block) of V, a Lagrange space of the geometry's degree."""
+        geometry = self.mesh.geometry
+        if V.element.basix_element.degree != geometry.cmaps[0].degree:
+            raise ValueError(f"{what}: the space's degree differs from the geometry's")
+        imap = V.dofmap.index_map
+        node = np.empty(imap.size_local + imap.num_ghosts, dtype=np.int64)
+        node[V.dofmap.list.ravel()] = geometry.dofmaps[0].ravel()
+        return node
+
+    def node_structure(self, V) -> np.ndarray:
+        """``structure`` per node (block) of V, a Lagrange space of the geometry's degree."""
+        return self.structure[self._geometry_nodes(V, "node structure")]
+
+    def node_inputs(self, V) -> np.ndarray:
+        """The mesh file's index of every node (block) of V (``input_global_indices``): the
+        same node has the same index whatever the rank count (checkpoints key nodes by it)."""
+        inputs = np.asarray(self.mesh.geometry.input_global_indices, dtype=np.int64)
+        return inputs[self._geometry_nodes(V, "node inputs")]
+
+
+def load_body(geo: GeometryConfig, msh: MeshConfig, comm) -> Body:
+    """Build (or reuse) the scene's mesh and the model's geometric fields on ``comm``."""
+    path = cached_msh(geo, msh, comm)
+    data = read_msh(path, comm, geo.dimension)
+    mesh, cell_tags, facet_tags = data.mesh, data.cell_tags, data.facet_tags
+    d = geo.dimension
+    deg = mesh.geometry.cmaps[0].degree
+    Q = fem.functionspace(mesh, ("Lagrange", deg))
+    Qv = fem.functionspace(mesh, ("Lagrange", deg, (d,)))
+    xi, normal = fem.Function(Q, name="xi"), fem.Function(Qv, name="e_n")
+    xi.interpolate(lambda x: foot_points(geo, x)[0])
+    normal.interpolate(lambda x: foot_points(geo, x)[1][:d])
+    if geo.border_width == 0:
+        D0 = fem.functionspace(mesh, ("DG", 0))
+        chis = []
+        for tag in (MESODERM, ECTODERM):
+            chi = fem.Function(D0)
+            cells = cell_tags.find(tag)
+            chi.x.array[D0.dofmap.list[cells, 0]] = 1.0
+            chi.x.scatter_forward()
+            chis.append(chi)
+    else:
+        b = geo.border_width
+        h = np.radians(geo.mesoderm_half_angle)
+        z_cap = geo.length / 2 - geo.cap_length
+
+        def weights(x):
+            _, _, theta, r_foot, z_foot = foot_points(geo, x)
+            trunk = smoothstep(z_cap - np.abs(z_foot), b) if d == 3 else np.ones_like(theta)
+            # h = 0: no mesoderm (the step would still give 1/2 on the midline)
+            meso = smoothstep((h - np.abs(theta)) * r_foot, b) if h > 0 else np.zeros_like(theta)
+            return trunk * meso, trunk * (1 - meso)
+
+        chis = []
+        for k in range(2):
+            chi = fem.Function(Q)
+            chi.interpolate(lambda x, k=k: weights(x)[k])
+            chis.append(chi)
+    return Body(mesh, cell_tags, facet_tags, xi, normal, chis[0], chis[1], read_structure(path, data.mesh))

@@ -1,0 +1,214 @@
+"""Furrow shape: h, g, h/g, closure and the cavity area of an apical section (numpy only).
+
+Owns the definitions (docs/model.md, section 10): the section curve is the deformed apical
+material line at the observed cross-section (``sections.material_section``); h, g and the
+lips come from the continuous section, not from its nodes.
+
+- With the membrane: h = -gap(midline); the lips are where the gap along the section
+  crosses the detachment threshold (a parabola through three section points' gaps).
+- Without it: the lips are the lowest points of the curve either side of the midline (the
+  vertex of a parabola through the lowest point and its neighbours), h = y(midline) -
+  y(lips). g is the distance between the two lips.
+- furrow_closed: the two apical flanks meet, i.e. a flank point reaches the mirror plane;
+  cavity_area: the area the closed flanks enclose with the mirror plane.
+
+The membrane is any :class:`~.vitelline.Obstacle` (its ``project`` gives the gaps).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .sections import Section
+
+
+def furrow_shape(section: Section, membrane=None, tolerance: float = 0.0) -> dict[str, float]:
+    """h, g, h/g, closure and the cavity area of an apical section (docs/model.md, section 10).
+
+    Without a membrane h is measured from the lips, the lowest points of the continuous
+    curve either side of the midline; with one, h is the midline's distance below the
+    membrane and g spans the two points where the continuous section leaves it.
+    """
+    sides = _sides(section)
+    if membrane is not None:
+        return _furrow_on_membrane(section, sides, membrane, tolerance)
+    x = section.x
+    y_mid = x[sides[0][0], 1]
+    nodes = [_lowest_node(x, side) for side in sides]
+    closed = _closed(x, sides, [n + 1 for n in nodes])
+    cavity = _cavity_area(x, sides, [n + 1 for n in nodes])
+    if y_mid - min(x[side[n], 1] for side, n in zip(sides, nodes)) <= 0:  # no furrow: the midline is lowest
+        return _shape(0.0, 0.0, closed, cavity)
+    lips = [_lowest_point(section, side, n) for side, n in zip(sides, nodes)]
+    return _shape(max(0.0, y_mid - min(p[1] for p in lips)), _span(lips), closed, cavity)
+
+
+def _shape(h: float, g: float, closed: bool, cavity: float) -> dict[str, float]:
+    return {"h": h, "g": g, "h_over_g": h / g if g > 0 else 0.0, "furrow_closed": float(closed),
+            "cavity_area": cavity}
+
+
+def _sides(section: Section) -> list[np.ndarray]:
+    """The section's point indices from the midline point M outwards, one array per side.
+
+    The right side (circumferential index > 0) first, then, in a full body, the left one
+    (index < 0); both start at M. A half body has the right side only (the left is its mirror).
+    """
+    circ = section.circ
+    mid = np.flatnonzero(circ == 0)[:1]
+    right = np.flatnonzero(circ > 0)
+    left = np.flatnonzero(circ < 0)
+    sides = [np.r_[mid, right[np.argsort(circ[right], kind="stable")]]]
+    if len(left):
+        sides.append(np.r_[mid, left[np.argsort(-circ[left], kind="stable")]])
+    return sides
+
+
+def _arclength(points: np.ndarray) -> np.ndarray:
+    return np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
+
+
+def _span(points: list[np.ndarray]) -> float:
+    """|p_r - p_l| in the x-y plane; with one side only, the left point is the right one's mirror."""
+    p_r = points[0][:2]
+    p_l = points[1][:2] if len(points) > 1 else p_r * np.array([-1.0, 1.0])
+    return float(np.linalg.norm(p_r - p_l))
+
+
+def _mirror(x: np.ndarray, k: int) -> np.ndarray:
+    """x-y positions with the k-th side (0 right, 1 left) folded onto x >= 0."""
+    return x[:, :2] * (np.array([1.0, 1.0]) if k == 0 else np.array([-1.0, 1.0]))
+
+
+# ----------------------------------------------------------------- without the membrane
+def _lowest_node(x: np.ndarray, side: np.ndarray) -> int:
+    """Position in ``side`` (>= 1) of the side's lowest point; ties go to the one nearest M.
+
+    y is rounded so that a flat bottom picks the same node on any number of ranks.
+    """
+    return 1 + int(np.argmin(np.round(x[side[1:], 1], 8)))
+
+
+def _lowest_point(section: Section, side: np.ndarray, n: int) -> np.ndarray:
+    """The lowest point of the continuous curve near the lowest node ``side[n]``.
+
+    The parabola through the node and its two neighbours, in the reference arclength s of
+    the section, gives y(s); its vertex (kept between the neighbours) is the lip, placed on
+    the same parabola in x too. At the end of a side the node itself is the lip.
+    """
+    if n + 1 >= len(side):
+        return section.x[side[n], :2]
+    idx = side[n - 1:n + 2]
+    s = _arclength(section.X[idx])
+    y = section.x[idx, 1]
+    d01 = (y[1] - y[0]) / (s[1] - s[0])
+    d012 = ((y[2] - y[1]) / (s[2] - s[1]) - d01) / (s[2] - s[0])
+    t = s[1] if d012 <= 0 else float(np.clip(0.5 * (s[0] + s[1]) - d01 / (2 * d012), s[0], s[2]))
+    return _lagrange3(s, t) @ section.x[idx, :2]
+
+
+def _lagrange3(s: np.ndarray, t: float) -> np.ndarray:
+    """The quadratic Lagrange basis on the three nodes s, at t."""
+    return np.array([(t - s[1]) * (t - s[2]) / ((s[0] - s[1]) * (s[0] - s[2])),
+                     (t - s[0]) * (t - s[2]) / ((s[1] - s[0]) * (s[1] - s[2])),
+                     (t - s[0]) * (t - s[1]) / ((s[2] - s[0]) * (s[2] - s[1]))])
+
+
+# ----------------------------------------------------------------- with the membrane
+DETACHED = 10.0
+"""A section point is on the membrane while its gap > -DETACHED * ``vitelline.tolerance``."""
+
+
+def _furrow_on_membrane(section: Section, sides, membrane, tolerance) -> dict[str, float]:
+    x = section.x
+    gap = membrane.project(x[:, :membrane.dim]).gap
+    threshold = -DETACHED * max(tolerance, 1e-9)
+    h = max(0.0, -gap[sides[0][0]])
+    firsts = [_first_on(gap[side], threshold) for side in sides]
+    if h <= DETACHED * tolerance or firsts[0] is None:
+        return _shape(h, 0.0, False, 0.0)
+    sides = [side for side, j in zip(sides, firsts) if j is not None]  # a left side never on: mirror the right
+    firsts = [j for j in firsts if j is not None]
+    lips = [_detachment(section, side, gap[side], j, threshold) for side, j in zip(sides, firsts)]
+    return _shape(h, _span(lips), _closed(x, sides, firsts), _cavity_area(x, sides, firsts))
+
+
+def _first_on(gap: np.ndarray, threshold: float) -> int | None:
+    """Position (>= 1) of the first point of a side on the membrane, None if there is none."""
+    on = np.flatnonzero(gap[1:] > threshold)
+    return int(on[0]) + 1 if len(on) else None
+
+
+def _detachment(section: Section, side: np.ndarray, gap: np.ndarray, j: int, threshold: float) -> np.ndarray:
+    """Where the continuous section leaves the membrane: the gap crosses ``threshold``.
+
+    Between the last off-membrane point i = j - 1 and the first on-membrane point j, on the
+    straight segment between them, at the crossing of the parabola through the gaps of
+    points i - 1, i and j, in the reference arclength of the section (linear in the gaps of
+    i and j when i is the midline point). Near the contact edge the gap grows like a power
+    of the distance (about 1.5 to 2) while j, held on the membrane, has gap 0: a straight
+    line through i and j puts the lip next to j and keeps the nodes' steps (docs/model.md,
+    section 10, has the numbers).
+    """
+    i = j - 1
+    f_i, f_j = gap[i] - threshold, gap[j] - threshold  # f_i <= 0 < f_j
+    if i == 0:
+        u = -f_i / (f_j - f_i)
+    else:
+        s = _arclength(section.X[side[i - 1:j + 1]])
+        u = _root_in_unit_interval((s[0] - s[1]) / (s[2] - s[1]), gap[i - 1] - threshold, f_i, f_j)
+    p_i, p_j = section.x[side[i], :2], section.x[side[j], :2]
+    return p_i + u * (p_j - p_i)
+
+
+def _root_in_unit_interval(u_k: float, f_k: float, f_0: float, f_1: float) -> float:
+    """The zero in [0, 1] of the parabola through (u_k, f_k), (0, f_0), (1, f_1), f_0 <= 0 < f_1, u_k < 0."""
+    a = (f_k - f_0 - (f_1 - f_0) * u_k) / (u_k * (u_k - 1.0))
+    b, c = f_1 - f_0 - a, f_0
+    if abs(a) <= 1e-12 * (abs(b) + abs(c)):
+        return -c / b
+    q = -0.5 * (b + math.copysign(math.sqrt(max(b * b - 4.0 * a * c, 0.0)), b))
+    roots = [r for r in ((q / a, c / q) if q != 0.0 else (q / a,)) if -1e-12 <= r <= 1.0 + 1e-12]
+    # p(0) <= 0 < p(1): one zero in [0, 1] (roots is never empty but for round-off)
+    return float(np.clip(min(roots), 0.0, 1.0)) if roots else -c / (f_1 - f_0)
+
+
+# ----------------------------------------------------------------- closure and the cavity
+TOUCH = 1e-9
+"""um: a flank point at x <= TOUCH (mirrored for a left flank) has reached the mirror plane."""
+
+
+def _closed(x: np.ndarray, sides, ends) -> bool:
+    """A flank point (side positions 1 .. end - 1) reached the plane x = 0."""
+    return any(bool(np.any(_mirror(x, k)[side[1:end], 0] <= TOUCH)) for k, (side, end) in enumerate(zip(sides, ends)))
+
+
+def _cavity_area(x: np.ndarray, sides, ends) -> float:
+    """um^2: the area enclosed between the closed flanks and the mirror plane (0 while open).
+
+    Each flank (side positions 0 .. end - 1, from M) is clipped to x >= 0: where a segment
+    crosses the plane the crossing point is inserted, and points beyond it are put on it
+    (flanks that pass through each other, as in a full body). The clipped flank's points on
+    the plane (x <= TOUCH; M is one) cut it into lobes; the lobes up to the outermost point on
+    the plane are closed off from the outside, each is closed along x = 0 and measured by the
+    shoelace formula. A zipped stretch (points held on the plane) adds nothing. A half body's
+    area is doubled; a full body adds both flanks' lobes, which for a mirror-symmetric furrow
+    is the area the two flanks enclose between M and their outermost meeting point.
+    """
+    area = 0.0
+    for k, (side, end) in enumerate(zip(sides, ends)):
+        p = _mirror(x, k)[side[:end]]
+        clipped = [np.array([0.0, p[0, 1]])]
+        for a, b in zip(p[:-1], p[1:]):
+            if (a[0] > TOUCH and b[0] < -TOUCH) or (a[0] < -TOUCH and b[0] > TOUCH):
+                clipped.append(a + a[0] / (a[0] - b[0]) * (b - a))
+            clipped.append(np.array([max(b[0], 0.0), b[1]]))
+        c = np.array(clipped)
+        on = np.flatnonzero(c[:, 0] <= TOUCH)
+        for i0, i1 in zip(on[:-1], on[1:]):
+            if i1 > i0 + 1:
+                lobe = c[i0:i1 + 1]
+                area += 0.5 * abs(np.dot(lobe[:, 0], np.roll(lobe[:, 1], -1)) - np.dot(lobe[:, 1], np.roll(lobe[:, 0], -1)))
+    return 2 * area if len(sides) == 1 else area

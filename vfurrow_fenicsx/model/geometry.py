@@ -1,0 +1,180 @@
+"""Geometry: the reference body and the fields the model reads from it.
+
+This module owns the meridian outline of the body of revolution (and its closest-point
+projection), the region and surface tags (mesoderm, ectoderm, anterior, posterior; apical,
+basal, symmetry planes), the foot points that give the through-thickness coordinate xi
+(-1 apical, +1 basal) and the outward shell normal, the smooth region border, and the
+minimal pin against rigid-body modes. numpy and scipy only: the dolfinx body built on it is
+``body``'s.
+
+Coordinates (um): z is the anterior-posterior axis (posterior pole at z = -length/2),
+the ventral midline is the direction -y, and theta is the angle about z measured from the
+ventral midline (x = r sin theta, y = -r cos theta). Mirror planes: x = 0 (left-right)
+and z = 0 (mid-transverse).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from ..config import Geometry as GeometryConfig
+
+MESODERM, ECTODERM, ANTERIOR, POSTERIOR = 1, 2, 3, 4
+APICAL, BASAL, SYMMETRY_X, SYMMETRY_Z = 1, 2, 3, 4
+CELL_REGIONS = {"mesoderm": MESODERM, "ectoderm": ECTODERM, "anterior": ANTERIOR, "posterior": POSTERIOR}
+FACET_REGIONS = {"apical": APICAL, "basal": BASAL, "symmetry_x": SYMMETRY_X, "symmetry_z": SYMMETRY_Z}
+
+
+def ventral_angle(x, y):
+    """theta, the angle about z from the ventral midline (-y) towards +x, in (-pi, pi]."""
+    return np.arctan2(x, -y)
+
+
+class MeshGenerationError(RuntimeError):
+    """The requested mesh cannot be built (for example an inverted element)."""
+
+
+# --------------------------------------------------------------------------- outline
+class Outline:
+    """Meridian outline (r, z) of the apical surface: (r/R)^2 + |z/a|^n = 1.
+
+    Parametrised by the polar angle ``phi`` about the body centre, measured from the
+    posterior pole (phi = 0) to the anterior pole (phi = pi): (r, z) = rho(phi) (sin phi,
+    -cos phi). The outline is star-shaped and smooth, so rho(phi) is smooth.
+    """
+
+    def __init__(self, radius: float, half_length: float, exponent: float):
+        self.R, self.a, self.n = float(radius), float(half_length), float(exponent)
+        phi = np.linspace(0.0, np.pi, 20001)
+        pts = self.point(phi)
+        seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+        self._phi_table, self._s_table = phi, np.concatenate([[0.0], np.cumsum(seg)])
+        self._tree = cKDTree(pts)
+
+    def rho(self, phi: np.ndarray) -> np.ndarray:
+        s, c = np.abs(np.sin(phi)), np.abs(np.cos(phi))
+        with np.errstate(divide="ignore"):
+            rho = np.minimum(np.where(s > 0, self.R / np.maximum(s, 1e-300), np.inf),
+                             np.where(c > 0, self.a / np.maximum(c, 1e-300), np.inf))
+        for _ in range(60):  # Newton from above on a convex increasing function
+            f = (rho * s / self.R) ** 2 + (rho * c / self.a) ** self.n - 1.0
+            df = 2 * rho * (s / self.R) ** 2 + self.n * rho ** (self.n - 1) * (c / self.a) ** self.n
+            step = f / df
+            rho = rho - step
+            if np.max(np.abs(step)) < 1e-14 * self.a:
+                break
+        return rho
+
+    def point(self, phi: np.ndarray) -> np.ndarray:
+        phi = np.asarray(phi, dtype=float)
+        rho = self.rho(phi)
+        return np.stack([rho * np.sin(phi), -rho * np.cos(phi)], axis=-1)
+
+    def normal(self, rz: np.ndarray) -> np.ndarray:
+        """Outward unit normal (n_r, n_z) at outline points."""
+        r, z = rz[..., 0], rz[..., 1]
+        g = np.stack([2 * r / self.R**2, self.n * np.abs(z) ** (self.n - 1) * np.sign(z) / self.a**self.n], axis=-1)
+        return g / np.linalg.norm(g, axis=-1, keepdims=True)
+
+    def arclength(self, phi: np.ndarray) -> np.ndarray:
+        return np.interp(phi, self._phi_table, self._s_table)
+
+    def phi_at_arclength(self, s: np.ndarray) -> np.ndarray:
+        return np.interp(s, self._s_table, self._phi_table)
+
+    def phi_at_z(self, z: float) -> float:
+        """Polar angle of the outline point at axial position z."""
+        zs = self.point(self._phi_table)[:, 1]
+        i = int(np.searchsorted(zs, z))
+        lo, hi = self._phi_table[max(i - 1, 0)], self._phi_table[min(i, len(zs) - 1)]
+        for _ in range(80):
+            mid = 0.5 * (lo + hi)
+            if self.point(mid)[1] < z:
+                lo = mid
+            else:
+                hi = mid
+        return 0.5 * (lo + hi)
+
+    def project(self, r: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Closest outline point of meridian points: returns (phi, depth, foot (r, z)).
+
+        depth is the distance below the outline along its normal (positive inside).
+        """
+        p = np.stack([r, z], axis=-1)
+        _, idx = self._tree.query(p)
+        phi = self._phi_table[idx].copy()
+        h = 1e-6
+        for _ in range(30):
+            c = self.point(phi)
+            dc = (self.point(phi + h) - self.point(phi - h)) / (2 * h)
+            ddc = (self.point(phi + h) - 2 * c + self.point(phi - h)) / h**2
+            d = p - c
+            g = np.einsum("...i,...i", d, dc)
+            dg = np.einsum("...i,...i", d, ddc) - np.einsum("...i,...i", dc, dc)
+            step = g / dg
+            phi = np.clip(phi - step, 0.0, np.pi)
+            if np.max(np.abs(step)) < 1e-13:
+                break
+        foot = self.point(phi)
+        depth = np.einsum("...i,...i", foot - p, self.normal(foot))
+        return phi, depth, foot
+
+
+def outline_for(geo: GeometryConfig) -> Outline:
+    n = 2.0 if geo.profile == "ellipsoid" else geo.profile_exponent
+    return Outline(geo.diameter / 2, geo.length / 2, n)
+
+
+def foot_points(geo: GeometryConfig, x: np.ndarray):
+    """(xi, normal, theta, foot r, foot z) of reference points x (shape (3, N))."""
+    r = np.hypot(x[0], x[1])
+    theta = ventral_angle(x[0], x[1])
+    e_r = np.stack([x[0], x[1]]) / np.maximum(r, 1e-300)
+    if geo.dimension == 2:
+        R = geo.diameter / 2
+        depth, n_r, n_z, r_foot, z_foot = R - r, np.ones_like(r), np.zeros_like(r), np.full_like(r, R), np.zeros_like(r)
+    else:
+        outline = outline_for(geo)
+        _, depth, foot = outline.project(r, x[2])
+        n_rz = outline.normal(foot)
+        n_r, n_z, r_foot, z_foot = n_rz[:, 0], n_rz[:, 1], foot[:, 0], foot[:, 1]
+    xi = -1 + 2 * depth / geo.thickness
+    normal = np.stack([n_r * e_r[0], n_r * e_r[1], n_z])
+    return xi, normal, theta, r_foot, z_foot
+
+
+def rigid_pins(geo: GeometryConfig, membrane: str | None = None) -> list[tuple[tuple[float, float, float], tuple[int, ...]]]:
+    """The documented minimal pin: apical points and the displacement components held.
+
+    With self-equilibrated loads (active strain, yolk pressure) its reactions vanish up to
+    round-off. 3D full: posterior pole (all), anterior pole (x, y), dorsal midline at z = 0
+    (x). Half: the plane x = 0 holds x; posterior pole (y, z), anterior pole (y). Quarter:
+    the planes hold x and z; anterior pole (y). 2D full: dorsal point (x, y), ventral point
+    (x); 2D half: the line x = 0 holds x; dorsal point (y). With the membrane only the
+    rotation about z is left: the dorsal point's x in a full body, nothing otherwise; the 2D
+    faceted membrane (a polygon, not a circle) leaves no mode at all. ``membrane`` is the
+    membrane's ``vitelline.surface`` (None without one).
+    """
+    R, a = geo.diameter / 2, geo.length / 2
+    if membrane:
+        # a surface of revolution (or the 2D circle) leaves only the rotation about z; a
+        # mirror plane removes it, a full body holds the dorsal midline point in x
+        revolution = not (geo.dimension == 2 and membrane == "faceted")
+        return [((0.0, R, 0.0), (0,))] if geo.symmetry == "full" and revolution else []
+    if geo.dimension == 2:
+        if geo.symmetry == "full":
+            return [((0.0, R, 0.0), (0, 1)), ((0.0, -R, 0.0), (0,))]
+        return [((0.0, R, 0.0), (1,))]
+    post, ant = (0.0, 0.0, -a), (0.0, 0.0, a)
+    if geo.symmetry == "full":
+        return [(post, (0, 1, 2)), (ant, (0, 1)), ((0.0, R, 0.0), (0,))]
+    if geo.symmetry == "half":
+        return [(post, (1, 2)), (ant, (1,))]
+    return [(ant, (1,))]
+
+
+def smoothstep(s: np.ndarray, width: float) -> np.ndarray:
+    """C1 cubic step from 0 (s <= -width/2) to 1 (s >= width/2): the smooth region border."""
+    t = np.clip(s / width + 0.5, 0.0, 1.0)
+    return t * t * (3 - 2 * t)

@@ -1,0 +1,263 @@
+"""Simulation: a scene assembled into forms and fields, and one load step of it.
+
+Owns the assembly of the model from a :class:`~vfurrow_fenicsx.config.Scene` (body,
+active strain, material, yolk, boundary conditions, contact, the SNES problem) and what
+the stepping asks of it: the det Fa limit check before a step, one load step (with its
+active-set sweeps), the output fields after it, and minima over the quadrature points.
+Nothing here is global: every object hangs off one :class:`Simulation`. The run (its
+folder, its record, the observers of each step) is ``runs.runner``'s; the simulation does
+not know it.
+
+The energy is divided by E (``material.E`` only scales stresses and reactions), so the
+Newton tolerances are in um^2 and the deformed shape is independent of E by
+construction, as the paper observes (section 3.3).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+
+import basix
+import numpy as np
+import ufl
+from dolfinx import fem
+from dolfinx import mesh as dmesh
+from mpi4py import MPI
+
+from ..config import Scene
+from ..solver.bordered import EquilibriumProblem, StepRecord
+from ..solver.stepping import LoadStepper
+from .active import ActiveStrain, ActiveStrainLimitError, Schedule, circumferential_frame
+from .body import Body, load_body
+from .contact import ContactConstraints, PenaltyContact
+from .geometry import BASAL, SYMMETRY_X, SYMMETRY_Z, MeshGenerationError, rigid_pins, ventral_angle
+from .material import Material, NeoHookean
+from .probes import SurfaceProbe
+from .sections import NOT_TRUNK
+from .vitelline import MirrorPlane, membrane_for
+from .yolk import YolkConstraint
+
+logger = logging.getLogger(__name__)
+
+
+class Simulation:
+    """The model of one scene on one communicator."""
+
+    def __init__(self, scene: Scene, comm: MPI.Comm = MPI.COMM_WORLD):
+        self.scene, self.comm = scene, comm
+        geo, msh = scene.geometry, scene.mesh
+        t0 = time.perf_counter()
+        self.body: Body = load_body(geo, msh, comm)
+        mesh = self.body.mesh
+        self.mesh = mesh
+        d = geo.dimension
+        deg = msh.degree
+        qdeg = msh.quadrature_degree or 2 * deg
+        self.V = fem.functionspace(mesh, ("Lagrange", deg, (d,)))
+        self.u = fem.Function(self.V, name="displacement")
+        v, du = ufl.TestFunction(self.V), ufl.TrialFunction(self.V)
+        dx = ufl.Measure("dx", domain=mesh, metadata={"quadrature_degree": qdeg})
+        self.ds = ufl.Measure("ds", domain=mesh, subdomain_data=self.body.facet_tags)
+
+        self.schedule = Schedule(*scene.active.rates)
+        e_t, e_n = circumferential_frame(mesh, self.body.normal)
+        self.active = ActiveStrain(mesh, self.body.xi, e_t, e_n, self.body.chi_meso,
+                                   self.body.chi_ecto, scene.active.wedge, scene.active.ectoderm)
+        E, nu = scene.material.E, scene.material.nu
+        mu, lmbda = NeoHookean.lame(E, nu)
+        # energy / E: the Lame constants enter divided by E (see the module docstring)
+        self.material: Material = NeoHookean(fem.Constant(mesh, mu / E), fem.Constant(mesh, lmbda / E))
+        I = ufl.Identity(d)
+        F = I + ufl.grad(self.u)
+        self.Fe = F * self.active.tensor(inverse=True)
+        energy = self.active.det() * self.material.strain_energy(self.Fe) * dx
+        residual = ufl.derivative(energy, self.u, v)
+
+        self.yolk: YolkConstraint | None = None
+        constraints = []
+        if scene.yolk.enabled:
+            y = scene.yolk
+            self.yolk = YolkConstraint(self.u, self.ds(BASAL), E, geo.thickness, y.method, y.penalty,
+                                       y.volume_fraction, 2 * deg + 1)
+            residual = residual + self.yolk.residual_term()
+            constraints.append(self.yolk)
+        jacobian = ufl.derivative(residual, self.u, du)
+        bcs, pin_dofs = self._boundary_conditions()
+        self.membrane = None  # the vitelline obstacle, set by _contact when the scene has one
+        self._dg_fields: list[tuple[fem.Function, fem.Expression]] = []  # made by output_fields
+        self._contact_fields: list[fem.Function] = []
+        self.apical = SurfaceProbe(self.u, self.body, "apical")
+        self.basal = SurfaceProbe(self.u, self.body, "basal")
+        self.contact = self._contact(bcs)
+        self.problem = EquilibriumProblem(self.u, residual, jacobian, bcs, constraints,
+                                          scene.solver.petsc_options, reduction=self.contact)
+        self.problem.set_pins(pin_dofs)
+
+        # derived quantities at quadrature points and for output
+        self.det_F = ufl.det(F)
+        self.det_Fe = ufl.det(self.Fe)
+        self.det_Fa = self.active.det()
+        self._qpoints = basix.make_quadrature(mesh.basix_cell(), qdeg)[0]
+        self._expr_cache: dict[int, fem.Expression] = {}
+        self.setup_time = time.perf_counter() - t0
+
+    # ------------------------------------------------------------------ set-up pieces
+    def _boundary_conditions(self):
+        """Symmetry planes (normal displacement 0) and the minimal pin (geometry.rigid_pins)."""
+        mesh, V = self.mesh, self.V
+        tdim = mesh.topology.dim
+        fdim = tdim - 1
+        mesh.topology.create_connectivity(fdim, tdim)
+        mesh.topology.create_connectivity(0, tdim)
+        bcs, pin_dofs = [], []
+        for tag, comp in ((SYMMETRY_X, 0), (SYMMETRY_Z, 2)):
+            facets = self.body.facet_tags.find(tag)
+            if self.comm.allreduce(len(facets)) == 0:
+                continue
+            dofs = fem.locate_dofs_topological(V.sub(comp), fdim, facets)
+            bcs.append(fem.dirichletbc(0.0, dofs, V.sub(comp)))
+        size = self.scene.mesh.size
+        bs = V.dofmap.index_map_bs
+        vit = self.scene.vitelline
+        for point, comps in rigid_pins(self.scene.geometry, vit.surface if vit.enabled else None):
+            p = np.array(point[: mesh.geometry.dim])
+            vertices = dmesh.locate_entities(
+                mesh, 0, lambda x, p=p: np.linalg.norm(x[: len(p)].T - p, axis=1) < 1e-6 * size)
+            if self.comm.allreduce(len(vertices)) == 0:
+                raise MeshGenerationError(f"pin point {point} is not a mesh vertex")
+            for comp in comps:
+                dofs = fem.locate_dofs_topological(V.sub(comp), 0, vertices)
+                bcs.append(fem.dirichletbc(0.0, dofs, V.sub(comp)))
+                owned = dofs[dofs < V.dofmap.index_map.size_local * bs]
+                pin_dofs.extend(owned.tolist())
+        return bcs, np.array(pin_dofs, dtype=np.int32)
+
+    def _contact(self, bcs) -> ContactConstraints | None:
+        """The apical contact constraints the scene asks for: membrane, furrow closure, or none."""
+        scene, geo, vit = self.scene, self.scene.geometry, self.scene.vitelline
+        if not scene.has_contact:
+            return None
+        closure = scene.has_closure
+        V = self.V
+        d, bs = geo.dimension, V.dofmap.index_map_bs
+        nodes = self.apical.nodes  # owned apical displacement nodes
+        X = V.tabulate_dof_coordinates()[nodes]
+        membrane = None
+        if vit.enabled:
+            membrane = self.membrane = membrane_for(scene, self.apical.X)
+        obstacles = [membrane] + ([MirrorPlane(0, d)] if closure else [])
+        theta = np.degrees(np.abs(ventral_angle(X[:, 0], X[:, 1])))
+        # the pole caps are the nodes off the trunk's axial lines (the mesh's own structure: a
+        # test of |z| against the cap border sorted the nodes on the border line by round-off)
+        in_cap = self.body.node_structure(V)[nodes, 1] == NOT_TRUNK
+        unilateral = (theta < vit.unilateral_half_angle) | (in_cap & vit.unilateral_caps)
+        locked = np.zeros(len(self.u.x.array), bool)
+        for bc in bcs:
+            dofs = bc.dof_indices()[0]
+            locked[dofs] = True
+        locked = locked.reshape(-1, bs)[nodes]
+        args = (V, nodes, obstacles, ~unilateral, locked, vit.tolerance, vit.max_sweeps)
+        if vit.method == "penalty":
+            # a spring per node of penalty * E * thickness, in the energy's units (divided by E)
+            contact = PenaltyContact(*args, stiffness=vit.penalty * geo.thickness)
+        else:
+            contact = ContactConstraints(*args)
+        if membrane is not None:
+            contact.hold_all_on(0, self.u)
+        return contact
+
+    def stepper(self, on_step=lambda tau, rec: None, on_attempt=lambda tau, rec: None) -> LoadStepper:
+        """The scene's load stepping of this model (``load.*``), calling back per step."""
+        load = self.scene.load
+        return LoadStepper(self, load.tau_end, load.steps, load.min_step, load.max_cuts, on_step, on_attempt)
+
+    def destroy(self) -> None:
+        """Free the PETSc objects of the problem and the contact."""
+        self.problem.destroy()
+        if self.contact is not None:
+            self.contact.destroy()
+
+    def solve_step(self) -> StepRecord:
+        """One load step (with contact: Newton and the active-set sweeps)."""
+        return self.problem.solve() if self.contact is None else self.contact.solve_step(self.problem)
+
+    def output_fields(self) -> list[fem.Function]:
+        """DG0 fields written with the displacement (evaluated at cell midpoints)."""
+        mesh, d = self.mesh, self.mesh.geometry.dim
+        D0 = fem.functionspace(mesh, ("DG", 0))
+        E = self.scene.material.E
+        sigma = E * self.material.cauchy_stress(self.Fe)
+        szz = E * self.material.cauchy_zz(self.Fe)
+        s3 = sigma if d == 3 else ufl.as_matrix([[sigma[0, 0], sigma[0, 1], 0], [sigma[1, 0], sigma[1, 1], 0], [0, 0, szz]])
+        dev = s3 - ufl.tr(s3) / 3 * ufl.Identity(3)
+        x = ufl.SpatialCoordinate(mesh) + self.u
+        r = ufl.sqrt(x[0] ** 2 + x[1] ** 2 + 1e-12)
+        e_t = ufl.as_vector([-x[1] / r, x[0] / r] + ([0.0] if d == 3 else []))
+        w_ac, w_el = self.active.omega_fields()
+        exprs = {
+            "omega_ac": w_ac, "omega_el": w_el,
+            "von_mises": ufl.sqrt(1.5 * ufl.inner(dev, dev)),
+            "sigma_circumferential": ufl.dot(e_t, sigma * e_t),
+            "det_Fe": self.det_Fe,
+        }
+        mid = D0.element.interpolation_points
+        self._dg_fields = []
+        region = fem.Function(D0, name="region")
+        for tag in np.unique(self.body.cell_tags.values):
+            region.x.array[D0.dofmap.list[self.body.cell_tags.find(tag), 0]] = tag
+        region.x.scatter_forward()
+        for name, e in exprs.items():
+            f = fem.Function(D0, name=name)
+            self._dg_fields.append((f, fem.Expression(e, mid)))
+        self._contact_fields = []
+        if self.contact is not None:
+            Q = fem.functionspace(mesh, ("Lagrange", self.scene.mesh.degree))
+            self._contact_fields = [fem.Function(Q, name=n) for n in ("contact_status", "contact_gap", "contact_reaction")]
+        return [self.u, region] + [f for f, _ in self._dg_fields] + self._contact_fields
+
+    def update_output_fields(self) -> None:
+        for f, expr in self._dg_fields:
+            f.interpolate(expr)
+        if self._contact_fields:
+            # status: -1 not apical, 0 free, 1 held on the membrane, 2 on the mirror plane;
+            # gap (um, > 0 outside); normal reaction of the obstacle on the node (pN; > 0
+            # pushes, < 0 would pull: only bilateral nodes and penalty springs carry that)
+            c = self.contact
+            status, gap, reaction = self._contact_fields
+            gap_now = c.gaps(self.u)
+            values = (c.status + 1.0, gap_now, np.where(c.status >= 0, c.reaction * self.scene.material.E, 0.0))
+            for f, v, empty in zip(self._contact_fields, values, (-1.0, np.nan, 0.0)):
+                f.x.array[:] = empty
+                f.x.array[c.nodes] = v
+                f.x.scatter_forward()
+
+    # ------------------------------------------------------------------ evaluation
+    def quadrature_min(self, expr) -> float:
+        """The least value of a UFL expression over the volume quadrature points (collective)."""
+        key = id(expr)
+        if key not in self._expr_cache:
+            self._expr_cache[key] = fem.Expression(expr, self._qpoints)
+        n = self.mesh.topology.index_map(self.mesh.topology.dim).size_local
+        values = self._expr_cache[key].eval(self.mesh, np.arange(n, dtype=np.int32))
+        return self.comm.allreduce(float(values.min()) if values.size else math.inf, op=MPI.MIN)
+
+    def apply_tau(self, tau: float) -> None:
+        self.active.set_tau(self.schedule, tau)
+
+    def check_active_limit(self, tau: float) -> None:
+        """det Fa > 0 at every quadrature point, before the step is tried."""
+        self.apply_tau(tau)
+        m = self.quadrature_min(self.det_Fa)
+        if m <= 0:
+            w_ac, w_el = self.schedule.omegas(tau)
+            raise ActiveStrainLimitError(
+                f"det Fa = {m:.3g} <= 0 at tau = {tau:.4g} (omega_ac = {w_ac:.4g}, omega_el = {w_el:.4g}): "
+                f"the '{self.scene.active.wedge}' wedge 1 + omega_ac xi turns negative at a quadrature point. "
+                "This is the model's limit for this wedge, mesh.layers and quadrature, not a solver failure; "
+                "use active.wedge: exponential, or end the run earlier (load.tau_end).")
+
+    @property
+    def dofs(self) -> int:
+        return self.V.dofmap.index_map.size_global * self.V.dofmap.index_map_bs + self.problem.n_extra

@@ -1,0 +1,235 @@
+"""Report cases: result folders read as cases (a study's summary.csv rows, or one run folder).
+
+Owns ``Case`` (one run folder with its summary row: scene, observables, solution, final values,
+closure), ``CaseSet`` (the cases of one or more folders, their swept keys and labels),
+loading them, and the choice of the reference case. The run folders are read through
+``results`` (its readers, its :func:`~vfurrow_fenicsx.results.number` for the text of
+summary.csv and run.json, and its closure tau rule).
+"""
+
+from __future__ import annotations
+
+import csv
+import logging
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from ...results import MissingData, ResultsError, Solution, number, read_observables, read_record, read_solution
+from ...results import closure_tau as run_closure_tau
+
+logger = logging.getLogger(__name__)
+
+
+
+class ReportError(ValueError):
+    """The folder is neither a study nor a run folder (or does not exist)."""
+
+
+# --------------------------------------------------------------------------- cases
+@dataclass(eq=False)
+class Case:
+    """One run folder, with its row of the study's summary (or one made from its files)."""
+
+    id: str
+    folder: Path
+    values: dict[str, str] = field(default_factory=dict)  # swept key -> value as written in summary.csv
+    row: dict[str, str] = field(default_factory=dict)
+
+    @cached_property
+    def record(self) -> dict:
+        try:
+            return read_record(self.folder)
+        except (OSError, ValueError):
+            return {}
+
+    @property
+    def scene(self) -> dict:
+        return self.record.get("scene") or {}
+
+    @cached_property
+    def obs(self) -> dict[str, np.ndarray] | None:
+        try:
+            return read_observables(self.folder)
+        except (ResultsError, OSError):
+            return None
+
+    @cached_property
+    def _solution(self) -> Solution | MissingData:
+        try:
+            return read_solution(self.folder)
+        except MissingData as why:
+            return why
+
+    def solution(self) -> Solution:
+        """solution.xdmf + .h5 (raises :class:`MissingData` without them or the scene)."""
+        if not self.scene:
+            raise MissingData("no scene in run.json")
+        sol = self._solution
+        if isinstance(sol, MissingData):
+            raise sol
+        if not sol.times():
+            raise MissingData("no written time in solution.xdmf")
+        return sol
+
+    def setting(self, dotted: str):
+        """A scene value by dotted key (resolved scene first, then the summary's column), or None."""
+        node = self.scene
+        for part in dotted.split("."):
+            node = node.get(part) if isinstance(node, dict) else None
+        return node if node is not None else self.values.get(dotted)
+
+    def value(self, key: str) -> str:
+        """A swept key's value as text: the summary's, else the resolved scene's."""
+        text = self.values.get(key, "")
+        if text != "":
+            return text
+        v = self.setting(key)
+        if isinstance(v, bool):
+            return str(v).lower()
+        if isinstance(v, float):
+            return f"{v:g}"
+        return "" if v is None else str(v)
+
+    @property
+    def dimension(self) -> int | None:
+        d = number(self.setting("geometry.dimension"))
+        return int(d) if math.isfinite(d) else None
+
+    @property
+    def alpha(self) -> float:
+        return number(self.setting("active.alpha"))
+
+    def final(self, name: str) -> float:
+        """A final value: the summary's column, else the last row of observables.csv."""
+        value = number(self.row.get(name))
+        if math.isnan(value) and self.obs is not None and name in self.obs:
+            value = float(self.obs[name][-1])
+        return value
+
+    @property
+    def status(self) -> str:
+        return self.row.get("status") or self.record.get("status", "") or "not run"
+
+    @property
+    def closed(self) -> bool:
+        c = self.final("furrow_closed")
+        return c > 0 if math.isfinite(c) else math.isfinite(self.closure_tau)
+
+    @property
+    def closure_tau(self) -> float:
+        """The summary's closure_tau, else the run's own (``results.closure_tau`` of observables.csv)."""
+        t = number(self.row.get("closure_tau"))
+        if math.isnan(t) and self.obs is not None:
+            t = run_closure_tau(self.obs)
+        return t
+
+
+@dataclass
+class CaseSet:
+    """The cases of one or more folders, with the swept keys and labels."""
+
+    sources: list[Path]
+    cases: list[Case]
+    keys: list[str]
+    title: str
+
+    def label(self, case: Case) -> str:
+        """The case's swept values that set it apart (key = value), else its id."""
+        parts = []
+        for key in self.keys:
+            values = [c.value(key) for c in self.cases]
+            if len(set(values)) < 2 or key == "geometry.dimension":
+                continue
+            mode = max(set(values), key=values.count)
+            if 2 * values.count(mode) <= len(values) or case.value(key) != mode:
+                parts.append(f"{self.short(key)} = {case.value(key)}")
+        mixed = len({c.dimension for c in self.cases}) > 1
+        name = case.scene.get("name") if len(self.cases) == 1 else None
+        text = ", ".join(parts) if parts else (name if name and name != "scene" else case.id)
+        return f"{case.dimension}D, {text}" if mixed and case.dimension else text
+
+    def short(self, key: str) -> str:
+        last = key.split(".")[-1]
+        clash = sum(k.split(".")[-1] == last for k in self.keys) > 1
+        return key if clash or last in ("enabled", "method", "size", "degree") else last
+
+
+def _summary_rows(folder: Path) -> tuple[list[str], list[dict[str, str]]]:
+    with open(folder / "summary.csv", newline="") as f:
+        reader = csv.DictReader(f)
+        rows = list(reader)
+        names = list(reader.fieldnames or [])
+    for required in ("case", "folder"):
+        if required not in names:
+            raise ReportError(f"{folder / 'summary.csv'} has no '{required}' column")
+    end = names.index("status") if "status" in names else len(names)
+    return names[names.index("folder") + 1:end], rows
+
+
+def load_cases(folders: list[str | Path]) -> CaseSet:
+    """The cases of study folders (``summary.csv``) and single run folders, in order."""
+    sources = [Path(f) for f in folders]
+    cases: list[Case] = []
+    keys: list[str] = []
+    for source in sources:
+        if not source.is_dir():
+            raise ReportError(f"folder {source} does not exist")
+        prefix = f"{source.name}/" if len(sources) > 1 else ""
+        if (source / "summary.csv").is_file():
+            swept, rows = _summary_rows(source)
+            keys += [k for k in swept if k not in keys]
+            for row in rows:
+                cases.append(Case(prefix + row["case"], source / row["folder"], {k: row.get(k, "") for k in swept}, row))
+        elif (source / "observables.csv").is_file() or (source / "run.json").is_file():
+            case = Case(prefix + source.name, source)
+            case.row = {"status": case.record.get("status", ""), "reason": case.record.get("reason", ""),
+                        "wall_time": str(case.record.get("wall_time", "")),
+                        "tau_reached": str(case.record.get("tau_reached", ""))}
+            if case.obs is not None and "newton_iterations" in case.obs:
+                case.row["newton_iterations"] = f"{np.nansum(case.obs['newton_iterations']):g}"
+            cases.append(case)
+        else:
+            raise ReportError(f"{source} is neither a study folder (summary.csv) nor a run folder (observables.csv)")
+    if not cases:
+        raise ReportError(f"no cases in {', '.join(map(str, sources))}")
+    return CaseSet(sources, cases, keys, _title(sources))
+
+
+def _title(sources: list[Path]) -> str:
+    names = []
+    for source in sources:
+        name = source.resolve().name
+        spec = source / "study.yaml"
+        if spec.is_file():
+            try:
+                data = yaml.safe_load(spec.read_text()) or {}
+                name = str(data.get("name") or name) if isinstance(data, dict) else name
+            except (OSError, ValueError, yaml.YAMLError):
+                pass
+        names.append(name)
+    return " + ".join(names)
+
+
+def reference_case(study: CaseSet, wanted: str | None = None) -> Case:
+    """``wanted`` (a case id), else the 3D case closest to the paper's reference scene."""
+    if wanted is not None:
+        for case in study.cases:
+            if case.id == wanted or case.id.endswith(f"/{wanted}"):
+                return case
+        raise ReportError(f"no case {wanted!r} (cases: {', '.join(c.id for c in study.cases)})")
+    runs = [c for c in study.cases if c.scene]
+
+    def score(case: Case) -> tuple:
+        s = case.scene
+        return (case.dimension == 3, case.alpha == 4.0, s.get("yolk", {}).get("volume_fraction") == 0,
+                bool(s.get("vitelline", {}).get("enabled")), bool(s.get("yolk", {}).get("enabled")),
+                bool(s.get("active", {}).get("ectoderm")), case.status == "completed")
+
+    return max(runs, key=score) if runs else study.cases[0]
+
+

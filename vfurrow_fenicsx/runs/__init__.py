@@ -1,0 +1,18 @@
+"""The run: one scene stepped to its end, observed, checked, written and checkpointed.
+
+Owns, one module each:
+
+- ``observables``: the registry of per-step observables (the ``Observable`` Protocol), the
+  names of the yolk section columns, the rule of closure_tau, and the step observer that
+  owns tau, the per-step cache and the closure state;
+- ``checks``: the per-step invariants and their step observer;
+- ``output``: the run folder's file names, the one writer and reader of run.json, the
+  writer of observables.csv, the XDMF series and run.log (a step observer), resuming a series;
+- ``checkpoint``: the ``checkpoint.h5`` format and its step observer;
+- ``memory``: the run's peak memory;
+- ``runner``: ``Runner`` (the step observers, the record from start to finish), ``run``,
+  ``resume``, ``RunResult`` and which errors are the input's (``INPUT_ERRORS``).
+
+Imports: ``model``, ``solver`` and ``config``. Nothing here reads a finished run back
+(``results``) or knows studies, figures or the command line.
+"""

@@ -1,0 +1,126 @@
+"""Checks: the per-step invariants that stop a run rather than let it end with a wrong answer.
+
+Owns what every converged load step must satisfy before it is recorded, the bound of each
+check for a scene, the step observer that applies them, and :class:`InvariantError`, which the run
+(``runner.Runner``) treats as a clean failure
+(status ``failed``, a one-line reason, exit status 1 on the command line, every earlier step
+kept). A converged Newton solve is not enough: a step may converge to a state that is not an
+answer of the model, and nothing else would stop it. The checks, on the step's observables
+row (``observables.py``), are:
+
+- ``min_det_F``: det F > 0 at every volume quadrature point (no inverted material).
+- ``yolk_volume_error`` (with a yolk): |V - V_t| / V_t at most
+  - ``lagrange``: :data:`LAGRANGE_VOLUME_ERROR` (1e-6). The multiplier makes the volume exact
+    to the Newton tolerance (5e-11 or better in the stability matrix), so more means the constraint row
+    was not solved: a solver defect, not a modelling choice.
+  - ``penalty``: ``yolk.max_volume_error`` (default 1e-3). The penalty's error is by
+    construction |p_y| / (penalty E), so a check against a multiple of it would hold for any
+    factor, however weak; what makes the answer wrong is the error itself. 1e-3 is 1/25 of the
+    smallest volume change the model is used to study (f = +-0.025) and holds the final h of
+    the 2D reference within 0.2 % (docs/stability.md); the default factor 1e3 gives ~8e-5.
+- ``max_penetration`` (with contact: the membrane or the mirror plane of closure) at most
+  - ``nullspace``: ``vitelline.tolerance``. Held nodes are on their obstacle to round-off and
+    a free node is caught as soon as it crosses by more than the tolerance.
+  - ``penalty``: :data:`PENALTY_PENETRATION_FACTOR` (10) times ``vitelline.tolerance`` (0.1 um
+    by default, 0.3 % of the thickness). The penalty has no tolerance of its own: its
+    penetration is about reaction / stiffness (6e-4 um in 2D, 3e-2 um in 3D at the default
+    factor 100); one beyond the bound means the factor is too weak for the load.
+
+A failed check raises :class:`InvariantError` naming the check, the value and the bound. It is
+raised by the step observer :class:`StepChecks`, which the run notifies right after the step's row is
+computed (``observables.StepObservables``), before the row, the fields, the step's record and its
+checkpoint are written: a results folder then holds only steps that pass
+every check (the failed step's value is in the reason). A value that is NaN fails its check.
+The row's values are reduced over the ranks, so every rank raises alike.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+#: largest relative yolk volume error of a converged step with the exact multiplier
+LAGRANGE_VOLUME_ERROR = 1.0e-6
+#: the penalty contact's bound on the penetration, in units of vitelline.tolerance
+PENALTY_PENETRATION_FACTOR = 10.0
+#: round-off allowed above a bound (relative): the catch rule compares the same gaps
+_SLACK = 1.0e-9
+
+
+class InvariantError(RuntimeError):
+    """A converged step that breaks one of the run's invariants; the run stops (status failed)."""
+
+
+@dataclass(frozen=True)
+class Check:
+    """One invariant of one step: its column, value and bound (a lower bound for ``min_det_F``)."""
+
+    name: str
+    value: float
+    bound: float
+    lower: bool = False  # True: value must exceed bound; False: |value| must not exceed it
+    why: str = ""
+
+    @property
+    def ok(self) -> bool:
+        if math.isnan(self.value):
+            return False
+        if self.lower:
+            return self.value > self.bound
+        return abs(self.value) <= self.bound * (1 + _SLACK)
+
+    def message(self, row: dict[str, Any]) -> str:
+        relation = f"must be > {self.bound:g}" if self.lower else f"bound {self.bound:.3g}"
+        shown = self.value if self.lower else abs(self.value)
+        what = f"|{self.name}|" if not self.lower and self.name == "yolk_volume_error" else self.name
+        return (f"check {self.name} failed at tau = {float(row.get('tau', math.nan)):.6g} (step {row.get('step', '?')}): "
+                f"{what} = {shown:.3g}, {relation}{' (' + self.why + ')' if self.why else ''}; the step is not "
+                "recorded, the converged steps before it are kept.")
+
+
+def volume_bound(scene) -> tuple[float, str]:
+    """The yolk volume error bound of a scene and where it comes from."""
+    y = scene.yolk
+    if y.method == "lagrange":
+        return LAGRANGE_VOLUME_ERROR, "the exact multiplier holds it to the Newton tolerance"
+    return y.max_volume_error, f"yolk.max_volume_error; raise yolk.penalty (now {y.penalty:g}) or use yolk.method lagrange"
+
+
+def penetration_bound(scene) -> tuple[float, str]:
+    """The penetration bound of a scene (um) and where it comes from."""
+    v = scene.vitelline
+    if v.method == "penalty":
+        return (PENALTY_PENETRATION_FACTOR * v.tolerance,
+                f"{PENALTY_PENETRATION_FACTOR:g} x vitelline.tolerance; raise vitelline.penalty (now {v.penalty:g})")
+    return v.tolerance, "vitelline.tolerance: a free node that crosses more is caught"
+
+
+def evaluate(scene, row: dict[str, Any]) -> list[Check]:
+    """The checks that apply to a scene, on one step's observables row."""
+    checks = [Check("min_det_F", float(row.get("min_det_F", math.nan)), 0.0, lower=True,
+                    why="an element inverted")]
+    if scene.yolk.enabled:
+        bound, why = volume_bound(scene)
+        checks.append(Check("yolk_volume_error", float(row.get("yolk_volume_error", math.nan)), bound, why=why))
+    if scene.has_contact:
+        bound, why = penetration_bound(scene)
+        checks.append(Check("max_penetration", float(row.get("max_penetration", math.nan)), bound, why=why))
+    return checks
+
+
+def after_step(scene, row: dict[str, Any]) -> None:
+    """Raise :class:`InvariantError` for the first check the step's row fails."""
+    for check in evaluate(scene, row):
+        if not check.ok:
+            raise InvariantError(check.message(row))
+
+
+class StepChecks:
+    """The step observer of the invariants: after the observables, before anything is written."""
+
+    def __init__(self, scene):
+        self.scene = scene
+
+    def on_step(self, step) -> None:
+        after_step(self.scene, step.row)

@@ -1,0 +1,274 @@
+"""Observables: the numbers recorded per converged load step, and the observer that records them.
+
+Owns the registry of observables (``OBSERVABLES``: column name -> :class:`Observable`, a
+function of the observed step, in column order), the names of the yolk section columns,
+the rule of ``closure_tau``, and :class:`StepObservables`, the step observer that owns
+what the observables keep: the tau of the step, the per-step cache (the section, the yolk
+volume, the contact counts are computed once for all the columns that use them) and the
+run state that lasts across steps (the closure tau; a checkpoint keeps it). Every value is
+computed collectively, so all ranks hold the same numbers; adding one is one function and
+one ``@observable`` line.
+
+The definitions of h, g, closure and the cavity are ``model.furrow``'s; the sections are
+``model.sections``' (built from the mesh's structured node indices, the one definition the
+figures use too). ``closure_tau`` is the tau of the first converged step with
+``furrow_closed`` = 1 (NaN before); ``cavity_area`` the area the closed flanks enclose with
+the mirror plane.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+from mpi4py import MPI
+
+from ..model.furrow import furrow_shape
+from ..model.sections import enclosed_area
+from ..model.simulation import Simulation
+from ..solver.bordered import StepRecord
+
+
+@dataclass
+class ObservedStep:
+    """What an observable sees of one converged step: the model, tau, the solve, a cache and
+    the run state (what lasts across steps; the observer's, see :class:`StepObservables`)."""
+
+    sim: Simulation
+    tau: float
+    record: StepRecord
+    state: dict[str, float] = field(default_factory=dict)
+    _cache: dict[str, Any] = field(default_factory=dict)
+
+    def cached(self, key: str, fn: Callable[[Simulation], Any]) -> Any:
+        """``fn(sim)``, computed once per step for every column that asks for ``key``."""
+        if key not in self._cache:
+            self._cache[key] = fn(self.sim)
+        return self._cache[key]
+
+
+class Observable(Protocol):
+    """One column of observables.csv: a number of the observed step (collective: the same on every rank)."""
+
+    def __call__(self, step: ObservedStep) -> float: ...
+
+
+OBSERVABLES: dict[str, Observable] = {}
+
+
+def observable(name: str):
+    """Register an observable under its column name (registration order is column order)."""
+    def register(fn):
+        OBSERVABLES[name] = fn
+        return fn
+    return register
+
+
+def first_closure(taus: Iterable[float], closed: Iterable[float]) -> float:
+    """The rule of closure_tau: the tau of the first step with furrow_closed = 1, NaN if none."""
+    return next((float(t) for t, c in zip(taus, closed) if c == 1.0), math.nan)
+
+
+def yolk_area_column(s: float) -> str:
+    """The column of the yolk area at the material section s um from the posterior pole."""
+    return f"yolk_area_{s:g}"
+
+
+def section_z_column(s: float) -> str:
+    """The column of the axial position of the material section s (um from the posterior pole)."""
+    return f"section_z_{s:g}"
+
+
+def yolk_section_labels(columns: Iterable[str]) -> list[str]:
+    """The labels s of the yolk_area_<s> / section_z_<s> column pairs among ``columns``, by increasing s."""
+    columns = list(columns)
+    found = [m.group(1) for c in columns if (m := re.fullmatch(r"yolk_area_(.+)", c)) and f"section_z_{m.group(1)}" in columns]
+    return sorted(found, key=float)
+
+
+# --------------------------------------------------------------------- the registry
+@observable("omega_ac")
+def _omega_ac(step):
+    return float(step.sim.active.omega_ac.value)
+
+
+@observable("omega_el")
+def _omega_el(step):
+    return float(step.sim.active.omega_el.value)
+
+
+def _volume(step) -> float:
+    """The yolk volume at this step, assembled once for all the columns that use it."""
+    return step.cached("yolk_volume", lambda sim: sim.yolk.volume())
+
+
+def _contact_counts(step) -> tuple[int, int]:
+    return step.cached("contact_counts", lambda sim: sim.contact.counts())
+
+
+@observable("yolk_volume")
+def _yolk_volume(step):
+    return _volume(step) if step.sim.yolk else float("nan")
+
+
+@observable("yolk_volume_target")
+def _yolk_target(step):
+    return step.sim.yolk.target if step.sim.yolk else float("nan")
+
+
+@observable("yolk_volume_error")
+def _yolk_error(step):
+    yolk = step.sim.yolk
+    return (_volume(step) - yolk.target) / yolk.target if yolk else float("nan")
+
+
+@observable("yolk_pressure")
+def _yolk_pressure(step):
+    yolk = step.sim.yolk
+    return yolk.pressure(float(yolk.multiplier.value)) if yolk else float("nan")
+
+
+@observable("newton_iterations")
+def _iterations(step):
+    return step.record.iterations
+
+
+@observable("residual")
+def _residual(step):
+    return step.record.residuals[-1] if step.record.residuals else float("nan")
+
+
+@observable("min_det_F")
+def _min_det_f(step):
+    return step.sim.quadrature_min(step.sim.det_F)
+
+
+@observable("min_det_Fe")
+def _min_det_fe(step):
+    return step.sim.quadrature_min(step.sim.det_Fe)
+
+
+@observable("pin_reaction")
+def _pin_reaction(step):
+    sim = step.sim
+    r = sim.problem.pin_residual
+    local = float(np.max(np.abs(r))) if r is not None and len(r) else 0.0
+    return sim.comm.allreduce(local, op=MPI.MAX) * sim.scene.material.E
+
+
+@observable("ap_length")
+def _ap_length(step):
+    sim = step.sim
+    if sim.scene.geometry.dimension == 2:
+        return float("nan")
+    z = sim.apical.X[:, 2] + sim.apical.displacement()[:, 2]
+    return 2 * z.max() if sim.scene.geometry.symmetry == "quarter" else z.max() - z.min()
+
+
+@observable("contact_held")
+def _held(step):
+    return _contact_counts(step)[0] if step.sim.contact else 0
+
+
+@observable("contact_free")
+def _free(step):
+    return _contact_counts(step)[1] if step.sim.contact else 0
+
+
+@observable("active_set_changes")
+def _changes(step):
+    return step.sim.contact.changes_in_step if step.sim.contact else 0
+
+
+@observable("contact_reaction_total")
+def _reaction_total(step):
+    """Sum of the obstacles' normal reactions on the held apical nodes (pN)."""
+    sim = step.sim
+    if not sim.contact:
+        return 0.0
+    return sim.comm.allreduce(float(np.sum(sim.contact.reaction[sim.contact.status >= 0]))) * sim.scene.material.E
+
+
+@observable("max_penetration")
+def _penetration(step):
+    sim = step.sim
+    return sim.contact.max_penetration(sim.u) if sim.contact else float("nan")
+
+
+def _section_observables(sim) -> dict[str, float]:
+    geo = sim.scene.geometry
+    section = sim.apical.section(sim.scene.output.cross_section_z, geo.length / 2, geo.dimension)
+    return furrow_shape(section, sim.membrane, sim.scene.vitelline.tolerance)
+
+
+def _furrow(step) -> dict[str, float]:
+    return step.cached("section", _section_observables)
+
+
+for _name in ("h", "g", "h_over_g", "furrow_closed"):
+    observable(_name)(lambda step, _name=_name: _furrow(step)[_name])
+
+
+CLOSURE_TAU = "closure_tau"
+
+
+@observable(CLOSURE_TAU)
+def _closure_tau(step):
+    """The tau of the first converged step with furrow_closed = 1 (NaN before), kept in the run state."""
+    if CLOSURE_TAU not in step.state:
+        tau = first_closure([step.tau], [_furrow(step)["furrow_closed"]])
+        if not math.isnan(tau):
+            step.state[CLOSURE_TAU] = tau
+    return step.state.get(CLOSURE_TAU, float("nan"))
+
+
+observable("cavity_area")(lambda step: _furrow(step)["cavity_area"])
+
+
+def yolk_sections(step: ObservedStep) -> dict[str, float]:
+    """Yolk areas and axial positions at the material sections of ``output.yolk_sections``."""
+    sim = step.sim
+    geo = sim.scene.geometry
+    out: dict[str, float] = {}
+    half = geo.symmetry != "full"
+    if geo.dimension == 2:
+        out["yolk_area"] = enclosed_area(sim.basal.section(0.0, 0.0, 2), half)
+        return out
+    for s in sim.scene.output.yolk_sections:
+        section = sim.basal.section(s, geo.length / 2, 3)
+        out[yolk_area_column(s)] = enclosed_area(section, half)
+        out[section_z_column(s)] = float(np.mean(section.x[:, 2]) + geo.length / 2)
+    return out
+
+
+# --------------------------------------------------------------------- the observer
+class StepObservables:
+    """The step observer that computes a converged step's row of observables.
+
+    Owns the tau of the observed step, the step's cache and the run state that lasts
+    across steps (``state``: the closure tau, which a checkpoint saves and a resumed run
+    gives back with :meth:`restore`).
+    """
+
+    def __init__(self, sim: Simulation):
+        self.sim = sim
+        self.state: dict[str, float] = {}
+
+    def restore(self, state: dict[str, float]) -> None:
+        self.state = dict(state)
+
+    def on_step(self, step) -> None:
+        """A converged step (``runner.ConvergedStep``): its row of observables, into ``step.row``."""
+        step.row.update(self.evaluate(step.index, step.tau, step.record))
+
+    def evaluate(self, step: int, tau: float, record: StepRecord) -> dict[str, float]:
+        """All registered observables, then the yolk sections, in a stable column order."""
+        observed = ObservedStep(self.sim, tau, record, self.state)
+        row: dict[str, float] = {"step": step, "tau": tau}
+        row.update({name: fn(observed) for name, fn in OBSERVABLES.items()})
+        row.update(yolk_sections(observed))
+        return row

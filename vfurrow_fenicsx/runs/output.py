@@ -1,0 +1,360 @@
+"""Output: what a run leaves in its folder, written as the run goes.
+
+Owns ``solution.xdmf`` (+ ``.h5``: displacement, regions, omega_ac, omega_el, von Mises and
+circumferential Cauchy stress, det Fe; one time per written step, time = tau),
+``solution_structure.npy`` (the mesh's node-line indices of the .h5's nodes, for sections
+drawn afterwards), ``observables.csv`` (one row per converged step, flushed at once),
+``runs.json`` (status, scene, versions, sizes, timings, SNES histories; rewritten after
+every step, so a run that dies leaves a truthful record) and ``runs.log`` (the run's log
+messages, tracebacks included). Files other than the XDMF are written by rank 0; dolfinx
+writes the XDMF collectively, and its HDF5 file is flushed after every written step (a run
+that is killed leaves a readable solution.h5 up to its last written step).
+
+The file names of a run folder are declared here once (``RUN_RECORD``, ``OBSERVABLES_CSV``,
+``RUN_LOG``, ``SOLUTION``, ``SOLUTION_STRUCTURE``); ``write_record`` is the one writer of
+run.json, and :class:`RunWriter` is the step observer that writes a converged step (its
+row, its fields when due, its record) and holds the run's rows.
+
+A resumed run (``runner``) reopens the folder: ``observables.csv`` rewritten with the
+checkpoint's rows, then appended; ``runs.log`` appended; the XDMF series cut back to the
+checkpoint's tau (``truncate_series``) and continued in place (dolfinx's append mode) when
+the file's mesh is written in this run's node and cell order (``same_mesh_order``: the same
+rank count), else in a new ``solution_resumed_<n>.xdmf`` with its own mesh.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import json
+import logging
+import math
+import os
+import platform
+import shutil
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from dolfinx import io
+
+from .memory import peak_memory
+
+RUN_RECORD = "run.json"
+OBSERVABLES_CSV = "observables.csv"
+RUN_LOG = "run.log"
+SOLUTION = "solution.xdmf"
+SOLUTION_STRUCTURE = "solution_structure.npy"
+
+
+def structure_name(xdmf: str) -> str:
+    """The node-structure file that goes with an XDMF series (``solution_structure.npy``)."""
+    return xdmf.replace(".xdmf", "_structure.npy")
+
+
+def write_record(folder: Path, record: dict[str, Any]) -> None:
+    """``folder/run.json`` anew (atomically: a reader sees the old record or the new one).
+    The one writer of run.json; non-finite floats become null, "inf" and "-inf"."""
+    folder = Path(folder)
+    tmp = folder / f".{RUN_RECORD}.{os.getpid()}.tmp"
+    tmp.write_text(json.dumps(_clean(record), indent=2))
+    tmp.replace(folder / RUN_RECORD)
+
+
+class RecordError(ValueError):
+    """A folder without a readable run record."""
+
+
+def read_record(folder: Path, with_scene: bool = True) -> dict[str, Any]:
+    """``folder/run.json``, the run's record; :class:`RecordError` if it is missing, unreadable
+    or not a mapping, or (``with_scene``) has no scene. The one reader of run.json."""
+    path = Path(folder) / RUN_RECORD
+    try:
+        record = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise RecordError(f"{folder}: no {RUN_RECORD}, not a run folder") from None
+    except (OSError, ValueError) as err:
+        raise RecordError(f"{path}: unreadable ({err})") from None
+    if not isinstance(record, dict) or (with_scene and not isinstance(record.get("scene"), dict)):
+        raise RecordError(f"{path}: not a run's record (no scene)")
+    return record
+
+
+def versions() -> dict[str, str]:
+    import importlib
+    import importlib.metadata
+
+    import dolfinx
+    from mpi4py import MPI
+    from petsc4py import PETSc
+
+    from .. import __version__
+
+    def package(module: str, distribution: str) -> str:
+        """The module's __version__, else its distribution's, else "not installed"."""
+        try:
+            found = getattr(importlib.import_module(module), "__version__", None)
+            if found:
+                return str(found)
+        except Exception:  # missing or broken: the metadata may still know
+            pass
+        try:
+            return importlib.metadata.version(distribution)
+        except importlib.metadata.PackageNotFoundError:
+            return "not installed"
+
+    return {
+        "vfurrow_fenicsx": __version__,
+        "dolfinx": dolfinx.__version__,
+        "petsc": ".".join(map(str, PETSc.Sys.getVersion())),
+        "mpi": MPI.Get_library_version().strip().splitlines()[0],
+        "python": sys.version.split()[0],
+        "platform": platform.platform(),
+        **{
+            module: package(module, distribution)
+            for module, distribution in [
+                ("numpy", "numpy"),
+                ("scipy", "scipy"),
+                ("gmsh", "gmsh"),
+                ("basix", "fenics-basix"),
+                ("ffcx", "fenics-ffcx"),
+                ("ufl", "fenics-ufl"),
+                ("mpi4py", "mpi4py"),
+                ("petsc4py", "petsc4py"),
+            ]
+        },
+    }
+
+
+def _clean(value: Any) -> Any:
+    if isinstance(value, float) and not math.isfinite(value):
+        return None if math.isnan(value) else ("inf" if value > 0 else "-inf")
+    if isinstance(value, dict):
+        return {k: _clean(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_clean(v) for v in value]
+    return value
+
+
+class RunWriter:
+    """The output folder of one run, and the step observer that writes each converged step.
+
+    Holds the run's record (``record``, written to run.json by :meth:`write_record`) and its
+    rows (``rows``, one per converged step, as observables.csv has them).
+    """
+
+    def __init__(self, folder: Path, comm, mesh=None, fields: list | None = None, write_xdmf: bool = True,
+                 xdmf_name: str = SOLUTION, append_xdmf: bool = False, append_log: bool = False,
+                 every: int = 1, update_fields=None):
+        """A resumed run goes on with its folder: ``append_xdmf`` opens the XDMF file in append
+        mode (its mesh is already there), ``append_log`` appends to run.log. The fields are
+        written every ``every`` steps and at the last, after ``update_fields()``."""
+        self.folder, self.comm = Path(folder), comm
+        if comm.rank == 0:
+            self.folder.mkdir(parents=True, exist_ok=True)
+        comm.barrier()
+        self.fields = fields or []
+        self.xdmf = None
+        self.append_log = append_log
+        self.every, self.update_fields = every, update_fields
+        self._xml = self.folder / xdmf_name
+        self._xml_copy = complete_copy(self._xml)
+        if write_xdmf and mesh is not None:
+            path = str(self.folder / xdmf_name)
+            if append_xdmf:
+                self.xdmf = io.XDMFFile(comm, path, "a")
+            else:
+                self.xdmf = io.XDMFFile(comm, path, "w")
+                self.xdmf.write_mesh(mesh)
+        self._csv = None
+        self._writer: csv.DictWriter | None = None
+        self._columns: list[str] | None = None
+        self.record: dict[str, Any] = {}
+        self.rows: list[dict[str, float]] = []
+
+    @contextlib.contextmanager
+    def log_file(self):
+        """While the run lasts, the package's log messages also go to ``runs.log`` (rank 0)."""
+        handler = None
+        if self.comm.rank == 0:
+            handler = logging.FileHandler(self.folder / RUN_LOG, mode="a" if self.append_log else "w")
+            handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(message)s"))
+            logging.getLogger("vfurrow_fenicsx").addHandler(handler)
+        try:
+            yield
+        finally:
+            if handler is not None:
+                logging.getLogger("vfurrow_fenicsx").removeHandler(handler)
+                handler.close()
+
+    def write_structure(self, mesh, structure: np.ndarray, name: str = SOLUTION_STRUCTURE) -> None:
+        """``solution_structure.npy``: the node-line indices (``meshing.STRUCTURE``) of every
+        node of solution.h5, in its order (dolfinx writes the owned geometry nodes of each
+        rank at their global index), so that figures build sections as the observables do."""
+        imap = mesh.geometry.index_map()
+        n = imap.size_local
+        parts = self.comm.gather((imap.local_range[0], structure[:n]), root=0)
+        if self.comm.rank == 0:
+            table = np.empty((imap.size_global, structure.shape[1]), dtype=np.int32)
+            for start, part in parts:
+                table[start:start + len(part)] = part
+            np.save(self.folder / name, table)
+
+    # ------------------------------------------------------------------ one converged step
+    def on_step(self, step) -> None:
+        """A converged step (``runner.ConvergedStep``, its row computed): the row, the fields when
+        due, the step in the record with the peak memory so far, run.json."""
+        self.rows.append(step.row)
+        self.write_row(step.row)
+        if self.xdmf is not None and (step.index % self.every == 0 or step.last):
+            if self.update_fields is not None:
+                self.update_fields()
+            self.write_fields(step.tau)
+        rec = step.record
+        self.record["steps"].append({"step": step.index, "tau": step.tau, "iterations": rec.iterations, "wall": rec.wall,
+                                     "linear_solves": rec.linear_solves, "residuals": rec.residuals})
+        self.record.update(peak_memory(self.comm))
+        self.write_record()
+
+    def write_fields(self, tau: float) -> None:
+        if self.xdmf is None:
+            return
+        for f in self.fields:
+            self.xdmf.write_function(f, tau)
+        self.xdmf.flush()  # the .h5 stays readable if the run is killed before the next step
+        if self.comm.rank == 0:  # and the XML too: dolfinx rewrites it in place at every write
+            tmp = self._xml_copy.with_name(f"{self._xml_copy.name}.{os.getpid()}.tmp")
+            shutil.copyfile(self._xml, tmp)
+            tmp.replace(self._xml_copy)
+
+    def rewrite_rows(self, rows: list[dict[str, float]]) -> None:
+        """``observables.csv`` anew with these rows (a resumed run's, up to its checkpoint;
+        rank 0 writes, atomically), kept open for the rows to come; they are the run's rows."""
+        self.rows = [dict(r) for r in rows]
+        if self.comm.rank != 0 or not rows:
+            return
+        path = self.folder / OBSERVABLES_CSV
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+        with open(tmp, "w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+            writer.writeheader()
+            writer.writerows(_formatted(r) for r in rows)
+        tmp.replace(path)
+        self._columns = list(rows[0])
+        self._csv = open(path, "a", newline="")
+        self._writer = csv.DictWriter(self._csv, fieldnames=self._columns)
+
+    def write_row(self, row: dict[str, float]) -> None:
+        if self.comm.rank != 0:
+            return
+        if self._csv is None:
+            self._columns = list(row)
+            self._csv = open(self.folder / OBSERVABLES_CSV, "w", newline="")
+            self._writer = csv.DictWriter(self._csv, fieldnames=self._columns)
+            self._writer.writeheader()
+        self._writer.writerow(_formatted(row))
+        self._csv.flush()
+
+    def write_record(self) -> None:
+        """run.json with the record as it is now (rank 0)."""
+        if self.comm.rank == 0:
+            write_record(self.folder, self.record)
+
+    def close(self) -> None:
+        if self.xdmf is not None:
+            self.xdmf.close()
+            self.xdmf = None
+            if self.comm.rank == 0:
+                self._xml_copy.unlink(missing_ok=True)  # closed: the XML is whole
+        if self._csv is not None:
+            self._csv.close()
+            self._csv = None
+
+
+def _formatted(row: dict[str, float]) -> dict[str, object]:
+    return {k: (f"{v:.12g}" if isinstance(v, float) else v) for k, v in row.items()}
+
+
+# --------------------------------------------------------------------------- resuming the series
+_XINCLUDE = "https://www.w3.org/2001/XInclude"
+
+
+def complete_copy(xdmf: Path) -> Path:
+    """The copy of an XDMF file's XML as of its last whole write (``.<name>.complete``, while a
+    run writes it): a run killed while dolfinx rewrote the XML leaves it empty or cut."""
+    return Path(xdmf).with_name(f".{Path(xdmf).name}.complete")
+
+
+def truncate_series(xdmf: Path, tau: float) -> str | None:
+    """Cut an XDMF time series (rank 0) back to the times <= tau, for a resumed run to go on
+    with: the grids of later times leave the XML (taken from its last whole copy if the run was
+    killed while writing it), and the .h5 keeps only the datasets the XML names. None when the
+    series is fit to go on, else why not (missing or unreadable)."""
+    import h5py
+
+    xdmf = Path(xdmf)
+    if not xdmf.is_file():
+        return f"no {xdmf.name}"
+    ET.register_namespace("xi", _XINCLUDE)
+    copy = complete_copy(xdmf)
+    try:
+        tree, rewrite = ET.parse(xdmf), False
+    except ET.ParseError as err:
+        if not copy.is_file():
+            return f"{xdmf.name} unreadable ({err}) and no whole copy of it"
+        try:
+            tree, rewrite = ET.parse(copy), True
+        except ET.ParseError as err2:
+            return f"{xdmf.name} and its copy unreadable ({err}; {err2})"
+    try:
+        for series in tree.getroot().iter("Grid"):
+            if series.get("CollectionType") != "Temporal":
+                continue
+            for grid in list(series.findall("Grid")):
+                if float(grid.find("Time").get("Value")) > tau + 1e-12 * max(1.0, abs(tau)):
+                    series.remove(grid)
+                    rewrite = True
+        named = {item.text.strip().split(":", 1)[1] for item in tree.getroot().iter("DataItem")
+                 if item.get("Format") == "HDF"}
+        with h5py.File(xdmf.with_suffix(".h5"), "r+") as f:
+            stale: list[str] = []
+            f.visititems(lambda name, obj: stale.append(name) if isinstance(obj, h5py.Dataset)
+                         and name.startswith("Function/") and "/" + name not in named else None)
+            for name in stale:  # written after the checkpoint: written again by the resumed run
+                del f[name]
+            missing = [name for name in named if name not in f]
+    except (OSError, AttributeError, ValueError) as err:
+        return f"{xdmf.name} or its .h5 unreadable ({err})"
+    if missing:
+        return f"{xdmf.with_suffix('.h5').name} lacks {missing[0]}"
+    if rewrite:
+        tmp = xdmf.with_name(f".{xdmf.name}.{os.getpid()}.tmp")
+        tree.write(tmp, encoding="utf-8", xml_declaration=True)
+        tmp.replace(xdmf)
+    return None
+
+
+def same_mesh_order(folder: Path, mesh, xdmf: Path) -> bool:
+    """Whether ``xdmf``'s mesh is ``mesh`` written in this run's node and cell order
+    (collective): dolfinx writes a function's values in the order of the run's own mesh,
+    which depends on the rank count, so a series can go on in place only then. The mesh is
+    written to a scratch file and compared dataset by dataset."""
+    import h5py
+
+    comm = mesh.comm
+    scratch = Path(folder) / ".mesh_order.xdmf"
+    with io.XDMFFile(comm, str(scratch), "w") as f:
+        f.write_mesh(mesh)
+    same = False
+    if comm.rank == 0:
+        try:
+            with h5py.File(Path(xdmf).with_suffix(".h5"), "r") as old, h5py.File(scratch.with_suffix(".h5"), "r") as new:
+                same = all(np.array_equal(old[f"Mesh/{mesh.name}/{k}"][()], new[f"Mesh/{mesh.name}/{k}"][()])
+                           for k in ("geometry", "topology"))
+        except (OSError, KeyError):
+            same = False
+        for path in (scratch, scratch.with_suffix(".h5")):
+            path.unlink(missing_ok=True)
+    return comm.bcast(same, root=0)

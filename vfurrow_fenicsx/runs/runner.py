@@ -1,0 +1,341 @@
+"""Runner: one run of a scene, from its first step or resumed from its checkpoint.
+
+Owns a run: the model it builds (:class:`~vfurrow_fenicsx.model.simulation.Simulation`),
+the load stepper that steps it, the step observers it notifies after every converged step
+(in order: the observables, the checks, the output, the checkpoint, the progress line), the
+run's record from start to finish (through its writer, ``output.RunWriter``), what the run
+returns (:class:`RunResult`), :func:`run` and :func:`resume`, and which exceptions are the
+input's fault rather than a failed run (:data:`INPUT_ERRORS`). The simulation does not know
+its runner: the observers read the model, and the model is never written into.
+
+Resuming is "load, then step on": the scene is run.json's (a resume may change ``load.*``
+keys, nothing else), the model is built anew, the checkpoint's state is put into it and
+the load stepper goes on from the checkpoint's tau, step size and cuts. What the run wrote
+after its checkpoint (a row, a written time, a step's record of a step that was being
+recorded when the run was killed) is cut back, so every file holds each step once. The
+XDMF series goes on in ``solution.xdmf`` when its mesh is in this run's node order (the same
+rank count), else in ``solution_resumed_<n>.xdmf`` (``output``); run.json keeps the
+earlier record and lists the resumptions under ``resumed``.
+"""
+
+from __future__ import annotations
+
+import copy
+import datetime
+import logging
+import math
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Protocol
+
+from mpi4py import MPI
+
+from ..config import ConfigError, Scene, apply_override, parse_scene
+from ..model.active import ActiveStrainLimitError
+from ..model.geometry import MeshGenerationError
+from ..model.simulation import Simulation
+from ..solver.bordered import StepRecord
+from ..solver.errors import SolverDivergedError, SolverOptionsError, internal_error_reason
+from . import checkpoint as ckpt
+from . import checks
+from .memory import reset_peak_memory
+from .observables import StepObservables
+from .output import RecordError, RunWriter, read_record, same_mesh_order, structure_name, truncate_series, versions
+
+logger = logging.getLogger(__name__)
+
+INPUT_ERRORS = (ConfigError, SolverOptionsError, MeshGenerationError)
+"""What the input is to blame for (exit status 2), not a failed run: a bad scene or key, PETSc
+options that PETSc refuses, a mesh that cannot be built. A resume that cannot be made
+(:class:`ResumeError`) is a ``ConfigError``."""
+
+
+@dataclass
+class RunResult:
+    """What a run returns: its status (``completed`` or ``failed``), the reason of a failure,
+    its folder, every converged step's observables and the run's record (run.json)."""
+
+    status: str
+    reason: str
+    folder: Path
+    rows: list[dict[str, float]]
+    record: dict
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "completed"
+
+
+@dataclass
+class ConvergedStep:
+    """One converged load step as the step observers see it; ``row`` is filled by the observables."""
+
+    index: int          # 1, 2, ...: the step's number in the run
+    tau: float
+    record: StepRecord
+    last: bool          # the step that reached load.tau_end
+    row: dict[str, float] = field(default_factory=dict)
+
+
+class StepObserver(Protocol):
+    """What the runner notifies after every converged step (an exception stops the run)."""
+
+    def on_step(self, step: ConvergedStep) -> None: ...
+
+
+class ResumeError(ConfigError):
+    """A folder that cannot be resumed, or a change a resume may not make (bad input: exit 2)."""
+
+
+@dataclass
+class ResumePoint:
+    """What a resumed run starts from: the earlier record, the checkpoint and the overrides."""
+
+    record: dict[str, Any]
+    checkpoint: ckpt.Checkpoint
+    overrides: list[str]
+
+
+class Runner:
+    """One run of a scene into a folder: the model, the stepper, the step observers and the record.
+
+    ``Runner(scene, folder, comm).run()`` runs from tau = 0; :func:`resume` builds one that
+    goes on from a folder's checkpoint.
+    """
+
+    def __init__(self, scene: Scene, folder: str | Path | None = None, comm: MPI.Comm = MPI.COMM_WORLD,
+                 resume_from: ResumePoint | None = None):
+        self.scene, self.comm = scene, comm
+        self.folder = Path(folder or scene.output.dir)
+        self.t_start = time.perf_counter()
+        reset_peak_memory()
+        self.sim = Simulation(scene, comm)
+        self.observables = StepObservables(self.sim)
+        self.elapsed_before = 0.0  # wall time of the run's earlier sessions (a resumed run)
+        self.tau0, self._start = 0.0, {}
+        self._opening: tuple = ()  # a resumed run's first log line
+        try:
+            self.writer = self._writer() if resume_from is None else self._resumed_writer(resume_from)
+        except BaseException:
+            self.sim.destroy()
+            raise
+        self.record = self.writer.record
+        self.stepper = self.sim.stepper(self.on_step, self.on_attempt)
+        if resume_from is not None:
+            self.stepper.earlier_failures = resume_from.checkpoint.failed_attempts
+        self.observers: list[StepObserver] = [
+            self.observables, checks.StepChecks(scene), self.writer,
+            ckpt.Checkpointer(self.folder, self.sim, self.stepper, self.writer, self.observables, self.elapsed),
+            _Progress(self),
+        ]
+
+    @property
+    def rows(self) -> list[dict[str, float]]:
+        """The run's rows so far (the writer's: observables.csv holds them)."""
+        return self.writer.rows
+
+    # ------------------------------------------------------------------ set-up
+    def _new_writer(self, **kwargs) -> RunWriter:
+        scene, sim = self.scene, self.sim
+        fields = sim.output_fields() if scene.output.xdmf else []
+        return RunWriter(self.folder, self.comm, sim.mesh, fields, scene.output.xdmf, every=scene.output.every,
+                         update_fields=sim.update_output_fields, **kwargs)
+
+    def _writer(self) -> RunWriter:
+        scene, sim, comm = self.scene, self.sim, self.comm
+        writer = self._new_writer()
+        if comm.rank == 0:  # an earlier run's checkpoint and continued series are not this run's
+            for path in [self.folder / ckpt.NAME, *self.folder.glob("solution_resumed_*")]:
+                path.unlink(missing_ok=True)
+        if scene.output.xdmf:
+            writer.write_structure(sim.mesh, sim.body.structure)
+        writer.record.update(status="running", reason="", scene=scene.to_dict(), versions=versions(),
+                             mpi_size=comm.size, dofs=sim.dofs,
+                             cells=sim.mesh.topology.index_map(sim.mesh.topology.dim).size_global,
+                             setup_time=sim.setup_time, steps=[], failed_attempts=[])
+        logger.info("%s: %dD %s body, Q%d, %d dofs on %d rank(s); yolk %s; tau 0 -> %g in %d steps -> %s",
+                    scene.name, scene.geometry.dimension, scene.geometry.symmetry, scene.mesh.degree, sim.dofs, comm.size,
+                    "off" if not sim.yolk else scene.yolk.method, scene.load.tau_end, scene.load.steps, self.folder)
+        return writer
+
+    def _resumed_writer(self, resume: ResumePoint) -> RunWriter:
+        scene, sim, comm, point = self.scene, self.sim, self.comm, resume.checkpoint
+        try:
+            ckpt.restore(point, sim)
+        except ckpt.CheckpointError as err:
+            raise ResumeError(f"{self.folder}: {err}") from None
+        self.observables.restore(point.run_state)
+        self.elapsed_before, self.tau0 = point.elapsed, point.tau
+        # the next step: the checkpoint's, unless load.steps or tau_end changed the nominal step
+        regular = point.dtau >= point.nominal * (1 - 1e-12)
+        self._start = {"tau0": point.tau, "dtau": None if regular else point.dtau, "cuts": point.cuts}
+        earlier = resume.record.get("resumed") or []
+        xdmf, append = "solution.xdmf", False
+        if scene.output.xdmf:  # the series of the last session goes on, or a new one starts
+            last = next((e["xdmf"] for e in reversed(earlier) if e.get("xdmf")), "solution.xdmf")
+            xdmf, append = self._series(last, point.tau, f"solution_resumed_{len(earlier) + 1}.xdmf")
+        writer = self._new_writer(xdmf_name=xdmf, append_xdmf=append, append_log=True)
+        if scene.output.xdmf and not append:  # a new file, its own mesh and node structure
+            writer.write_structure(sim.mesh, sim.body.structure, structure_name(xdmf))
+        writer.rewrite_rows(point.rows)
+        record = copy.deepcopy(resume.record)
+        load_before = record.get("scene", {}).get("load")
+        record.update(status="running", reason="", scene=scene.to_dict(), steps=record.get("steps", [])[: point.step],
+                      failed_attempts=record.get("failed_attempts", [])[: point.failed_attempts])
+        for key in ("traceback", "wall_time", "converged_steps", "tau_reached"):
+            record.pop(key, None)
+        entry = {"when": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
+                 "from_step": point.step, "from_tau": point.tau, "set": list(resume.overrides),
+                 "earlier_status": resume.record.get("status"), "earlier_reason": resume.record.get("reason", ""),
+                 "mpi_size": comm.size, "xdmf": xdmf if scene.output.xdmf else None}
+        if resume.overrides:
+            entry["load_before"] = load_before
+        now = versions()
+        if now != record.get("versions"):
+            entry["versions"] = now
+        record["resumed"] = [*earlier, entry]
+        writer.record.update(record)
+        self._opening = ("%s: resuming at step %d (tau %.6g) of %s on %d rank(s)%s; tau -> %g in %d steps",
+                         scene.name, point.step, point.tau, self.folder, comm.size,
+                         f" with {' '.join(resume.overrides)}" if resume.overrides else "", scene.load.tau_end,
+                         scene.load.steps)
+        return writer
+
+    def _series(self, name: str, tau: float, fresh: str) -> tuple[str, bool]:
+        """Where the resumed XDMF series goes (collective): the series ``name`` in append mode,
+        cut back to ``tau``, if it is readable and its mesh is in this run's order; else ``fresh``."""
+        path = self.folder / name
+        why = truncate_series(path, tau) if self.comm.rank == 0 else None
+        why = self.comm.bcast(why, root=0)
+        if why is None and not same_mesh_order(self.folder, self.sim.mesh, path):
+            why = "its mesh is in another node order (another rank count)"
+        if why is None:
+            return name, True
+        logger.warning("%s cannot go on (%s): the resumed steps are written to %s", name, why, fresh)
+        return fresh, False
+
+    # ------------------------------------------------------------------ per step
+    def elapsed(self) -> float:
+        """Wall time of the run so far, earlier sessions included (s)."""
+        return self.elapsed_before + time.perf_counter() - self.t_start
+
+    def on_step(self, tau: float, rec: StepRecord) -> None:
+        """After a converged step: every step observer, in order."""
+        step = ConvergedStep(len(self.rows) + 1, tau, rec, abs(tau - self.scene.load.tau_end) < 1e-12)
+        for observer in self.observers:
+            observer.on_step(step)
+
+    def on_attempt(self, tau: float, rec: StepRecord) -> None:
+        if not rec.converged:
+            self.record["failed_attempts"].append({"tau": tau, "reason": rec.reason, "residuals": rec.residuals})
+            logger.warning("  step to tau %.4f failed (SNES reason %d, %d its); cutting the step",
+                           tau, rec.reason, rec.iterations)
+
+    # ------------------------------------------------------------------ the run
+    def run(self) -> RunResult:
+        """Step to load.tau_end; see :func:`run` for what it returns."""
+        record, writer, rows = self.record, self.writer, self.rows
+        status, reason = "completed", ""
+        with writer.log_file():
+            if self._opening:
+                logger.info(*self._opening)  # a resumed run says so in its run.log too
+            try:
+                self.stepper.run(**self._start)
+            except (SolverDivergedError, ActiveStrainLimitError, checks.InvariantError) as err:
+                status, reason = "failed", str(err)  # the command line says it as its error line
+                logger.info("run failed: %s", reason)
+            except Exception as err:  # a bug: stop at once, say where, keep the traceback
+                status, reason = "failed", internal_error_reason(err)
+                record["traceback"] = getattr(err, "traceback", None) or traceback.format_exc()
+                logger.info("run stopped: %s", reason)
+                logger.error("%s\n%s", reason, record["traceback"], extra={"file_only": True})
+            except BaseException as err:  # interrupted (Ctrl-C, a signal): record it, then let it go on
+                status, reason = "failed", f"interrupted ({type(err).__name__})"
+                raise
+            finally:
+                record.update(status=status, reason=reason, wall_time=self.elapsed(),
+                              converged_steps=len(rows), tau_reached=rows[-1]["tau"] if rows else 0.0)
+                writer.write_record()
+                writer.close()
+                self.sim.destroy()
+        logger.info("%s in %.1f s: %s", status, record["wall_time"], self.folder)
+        return RunResult(status, reason, self.folder, rows, record)
+
+
+class _Progress:
+    """The step observer of the console's progress line (last: after the step is saved)."""
+
+    def __init__(self, runner: Runner):
+        self.runner = runner
+
+    def on_step(self, step: ConvergedStep) -> None:
+        r, rec, row = self.runner, step.record, step.row
+        session = time.perf_counter() - r.t_start
+        tau_end = r.scene.load.tau_end
+        left = session / (step.tau - r.tau0) * (tau_end - step.tau) if step.tau > r.tau0 else math.nan
+        logger.info("  step %3d  tau %7.4f  newton %2d  |R| %9.2e  dV/V %9.2e  h %6.2f  %6.2f s  (about %.0f s left)",
+                    step.index, step.tau, rec.iterations, rec.residuals[-1] if rec.residuals else 0.0,
+                    row["yolk_volume_error"], row["h"], rec.wall, left)
+
+
+def run(scene: Scene, output_dir: str | Path | None = None, comm: MPI.Comm = MPI.COMM_WORLD) -> RunResult:
+    """Run a scene to load.tau_end; results go to ``output_dir`` (default ``output.dir``).
+
+    Returns a :class:`RunResult` with status ``completed`` or ``failed`` (and the reason);
+    a failed run keeps everything up to its last converged step. A bug (an exception that
+    is not a solver failure or the model's limit) also fails the run at once, with a
+    one-line reason naming where it happened and the traceback in ``runs.json`` and
+    ``runs.log``. Progress goes to the ``vfurrow_fenicsx`` logger (and to ``runs.log``). After
+    every converged step the folder's ``checkpoint.h5`` holds what :func:`resume` needs
+    to go on from there. Raises one of :data:`INPUT_ERRORS` for input that cannot be run.
+    """
+    return Runner(scene, output_dir, comm).run()
+
+
+# --------------------------------------------------------------------------- resuming
+def _read_record(folder: Path, comm) -> dict[str, Any]:
+    """The run's record, read on rank 0 and given to every rank; :class:`ResumeError` on every rank if it cannot."""
+    record, error = None, None
+    if comm.rank == 0:
+        try:
+            record = read_record(folder)
+        except RecordError as err:
+            error = str(err)
+    error = comm.bcast(error, root=0)
+    if error:
+        raise ResumeError(error)
+    return comm.bcast(record, root=0)
+
+
+def resumed_scene(record: dict[str, Any], overrides: list[str] | tuple[str, ...] = ()) -> Scene:
+    """The scene of a run's record with ``load.*`` overrides; :class:`ResumeError` for any other key."""
+    data = copy.deepcopy(record["scene"])
+    for assignment in overrides:
+        key = assignment.split("=", 1)[0].strip()
+        if not key.startswith("load."):
+            raise ResumeError(f"{key}: only load.* keys may change on resume")
+        apply_override(data, assignment)
+    return parse_scene(data)
+
+
+def resume(folder: str | Path, overrides: list[str] | tuple[str, ...] = (), comm: MPI.Comm = MPI.COMM_WORLD) -> RunResult:
+    """Go on with the run in ``folder`` from its last converged step (``checkpoint.h5``), to
+    load.tau_end, with the scene of its run.json and ``load.*`` overrides (more steps, a smaller
+    min_step, a later tau_end); on any number of ranks. Returns the whole run's
+    :class:`~vfurrow_fenicsx.simulation.RunResult` (the earlier rows included); raises
+    :class:`ResumeError` (a :class:`~vfurrow_fenicsx.config.ConfigError`) for a folder that
+    cannot be resumed or an override that is not a load key."""
+    folder = Path(folder)
+    record = _read_record(folder, comm)
+    scene = resumed_scene(record, overrides)
+    try:
+        point = ckpt.load(folder, comm)
+    except ckpt.CheckpointError as err:
+        raise ResumeError(str(err)) from None
+    if point.step > len(record.get("steps", [])):
+        raise ResumeError(f"{folder}: checkpoint.h5 is at step {point.step}, run.json records {len(record.get('steps', []))}")
+    if scene.load.tau_end < point.tau * (1 - 1e-12):
+        raise ResumeError(f"load.tau_end = {scene.load.tau_end:g}: the run has already reached tau = {point.tau:.6g}")
+    return Runner(scene, folder, comm, resume_from=ResumePoint(record, point, list(overrides))).run()

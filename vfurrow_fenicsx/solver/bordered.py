@@ -1,0 +1,418 @@
+"""The bordered Newton problem of one load step: PETSc SNES on [K B; B^T D].
+
+Owns the Newton system. The unknowns are the displacement dofs followed by the global
+unknowns of the constraints (the yolk pressure; none without yolk), owned by rank 0. The
+Newton matrix is bordered,
+
+    [ K    B ] [du]     K = dR/du (assembled by dolfinx), B = dR/dlambda (assembled vectors),
+    [ B^T  D ] [dl]     D = dc/dlambda (the penalty's compliance, 0 for an exact constraint),
+
+and is solved exactly by block elimination with one factorisation of K and one extra
+back-solve per constraint (``BorderedSchurPC``). The user's ``ksp_*``/``pc_*``/``mat_*``
+options configure the solve with K; ``snes_*`` options configure Newton. The SNES's own
+KSP is a fixed ``preonly`` wrapper around that elimination (prefix ``<prefix>bordered_``).
+
+The unknowns of the displacement block pass through a :class:`~.reduction.Reduction`
+(``IdentityReduction`` without contact; ``model.contact.ContactConstraints`` replaces held
+nodes' components by surface parameters): K and R are reduced before the solve, and
+``snes_update`` lets the reduction move its frames to the current iterate before every
+Newton iteration.
+
+The SNES callbacks are public (``snes_residual``, ``snes_jacobian``, ``snes_update``), as are
+the moves between the fields and a Newton vector (``write_fields``, ``read_fields``,
+``forget_point``): tests check the Jacobian against finite differences through them and
+benchmarks time them.
+
+PETSc options live in the global database only while PETSc reads them (``setFromOptions``
+at construction, and every set-up of the linear solver, where MUMPS reads its ``mat_mumps_*``
+controls), under a prefix of this problem's own, as dolfinx's ``NonlinearProblem`` keeps
+them; :meth:`EquilibriumProblem.destroy` frees every PETSc object the problem made.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import functools
+import itertools
+import logging
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import ufl
+from dolfinx import fem
+from dolfinx.fem import petsc as fem_petsc
+from mpi4py import MPI
+from petsc4py import PETSc
+
+from .errors import CALLBACK_FAILED, CallbackError, SolverOptionsError
+from .nullspace import orthonormal_copies, rigid_body_modes
+from .reduction import Constraint, IdentityReduction, Reduction
+
+_ids = itertools.count()
+logger = logging.getLogger(__name__)
+
+
+def _callback(where: str):
+    """Wrap a SNES/KSP callback: PETSc's own errors (a failed factorisation, ...) stay
+    numerical failures that cut the step; any other exception is recorded as a bug."""
+
+    def wrap(fn):
+        @functools.wraps(fn)
+        def guarded(self, *args):
+            try:
+                return fn(self, *args)
+            except PETSc.Error:
+                raise
+            except Exception as exc:
+                problem = getattr(self, "p", self)
+                if problem.callback_error is None:
+                    problem.callback_error = CallbackError(where, exc)
+                raise
+        return guarded
+    return wrap
+
+
+@dataclass
+class StepRecord:
+    """What one converged (or failed) SNES solve did."""
+
+    converged: bool
+    reason: int
+    iterations: int
+    residuals: list[float]
+    linear_solves: int
+    wall: float
+
+
+class BorderedOperator:
+    """MATPYTHON context: y = [K x_u + B x_l ; B^T x_u + D x_l]."""
+
+    def __init__(self, problem: EquilibriumProblem):
+        self.p = problem
+
+    @_callback("bordered operator")
+    def mult(self, mat, x, y):
+        p = self.p
+        p.split(x, p._xu, p._xl)
+        p.Kr.mult(p._xu, p._yu)
+        yl = np.zeros(p.n_extra)
+        for i, b in enumerate(p.borders_r):
+            p._yu.axpy(p._xl[i], b)
+            yl[i] = b.dot(p._xu) + p.diagonals[i] * p._xl[i]
+        p.join(p._yu.getArray(readonly=True), yl, y)
+
+
+class BorderedSchurPC:
+    """PCPYTHON context: exact block elimination of the bordered system."""
+
+    def __init__(self, problem: EquilibriumProblem):
+        self.p = problem
+
+    def setUp(self, pc):
+        pass
+
+    @_callback("block elimination")
+    def apply(self, pc, r, y):
+        p = self.p
+        p.split(r, p._xu, p._xl)
+        p.ksp.solve(p._xu, p._yu)  # z0 = K^-1 r_u
+        p.linear_solves += 1
+        m = p.n_extra
+        if m == 0:
+            p.join(p._yu.getArray(readonly=True), (), y)
+            return
+        # Schur complement S = D - B^T K^-1 B (m x m), with K^-1 B cached per Jacobian
+        if not p._kinv_b_ready:
+            for b, z in zip(p.borders_r, p._kinv_b):
+                p.ksp.solve(b, z)
+                p.linear_solves += 1
+            p._kinv_b_ready = True
+            S = np.diag(p.diagonals).astype(float)
+            for i, bi in enumerate(p.borders_r):
+                for j, zj in enumerate(p._kinv_b):
+                    S[i, j] -= bi.dot(zj)
+            p._schur = S
+        rhs = np.array([p._xl[i] - b.dot(p._yu) for i, b in enumerate(p.borders_r)])
+        dl = np.linalg.solve(p._schur, rhs)
+        for i, z in enumerate(p._kinv_b):
+            p._yu.axpy(-dl[i], z)
+        p.join(p._yu.getArray(readonly=True), dl, y)
+
+
+class EquilibriumProblem:
+    """Newton for R(u, lambda) = 0 with global constraints c_i(u, lambda_i) = 0.
+
+    ``residual`` is the UFL residual of the displacement block (constraint terms included,
+    each written with its constraint's ``multiplier`` Constant). Each constraint
+    (:class:`~.reduction.Constraint`) gives ``border_form`` (dR/dlambda_i as a vector form),
+    ``value(lambda_i)`` and ``diagonal()``; its row dc/du is the border transposed (the
+    system is symmetric). A constraint's term must be linear in its multiplier,
+    R = R|_(lambda=0) + sum_i lambda_i B_i: the residual is assembled that way, so the
+    borders B_i come with it and the Jacobian at the same point reuses them (one pass over
+    the yolk's facets per Newton point, not two).
+    """
+
+    def __init__(self, u: fem.Function, residual, jacobian, bcs: Sequence[fem.DirichletBC],
+                 constraints: Sequence[Constraint], petsc_options: dict[str, Any], reduction: Reduction | None = None):
+        self.u, self.bcs, self.constraints = u, list(bcs), list(constraints)
+        self.reduction: Reduction = reduction or IdentityReduction()
+        V = u.function_space
+        self.comm = V.mesh.comm
+        # the constraint terms leave the residual form (replaced by their zero multipliers,
+        # UFL drops the integrals) and come back as sum_i lambda_i B_i in assemble_residual
+        self.F_form = fem.form(ufl.replace(residual, {c.multiplier: 0.0 for c in self.constraints}))
+        self.J_form = fem.form(jacobian)
+        self.border_forms = [c.border_form for c in self.constraints]
+        self.n_extra = len(self.constraints)
+        imap = V.dofmap.index_map
+        self.n_owned = imap.size_local * V.dofmap.index_map_bs
+        self.n_global = imap.size_global * V.dofmap.index_map_bs
+        rank0 = self.comm.rank == 0
+        n_local = self.n_owned + (self.n_extra if rank0 else 0)
+        self.prefix = f"vf{next(_ids)}_"
+        self.petsc_options = dict(petsc_options)
+        self.x = PETSc.Vec().createMPI((n_local, self.n_global + self.n_extra), comm=self.comm)
+        self.F = self.x.duplicate()
+        self.K = fem_petsc.create_matrix(self.J_form)
+        self.b_u = fem_petsc.create_vector(V)
+        self.borders = [fem_petsc.create_vector(V) for _ in self.constraints]
+        self.Kr, self.borders_r = self.K, self.borders  # the reduced system (the same without contact)
+        self._borders_store = [b.duplicate() for b in self.borders]
+        self._residual_state: np.ndarray | None = None
+        self._fields_x: np.ndarray | None = None
+        self.diagonals = np.zeros(self.n_extra)
+        self._xu, self._yu = self.b_u.duplicate(), self.b_u.duplicate()
+        self._xl = np.zeros(self.n_extra)
+        self._kinv_b = [b.duplicate() for b in self.borders]  # K^-1 B, once per Jacobian
+        self._kinv_b_ready, self._schur = False, None
+        self.linear_solves = 0
+        self.callback_error: CallbackError | None = None
+        self._history: list[float] = []
+        self.pin_residual: np.ndarray | None = None
+        self._pin_dofs = np.zeros(0, dtype=np.int32)
+        self.rigid_modes: list[PETSc.Vec] = []
+        self._reduced_modes: list[PETSc.Vec] = []
+        self._near_nullspace = None
+        try:
+            self._create_solvers(n_local)
+        except BaseException:
+            self.destroy()  # no half-made problem leaves objects behind
+            raise
+
+    @contextlib.contextmanager
+    def options(self):
+        """The scene's PETSc options in the global database, under this problem's prefix, while
+        PETSc reads them; removed on the way out, whatever happens."""
+        opts = PETSc.Options()
+        keys = []
+        for key, value in self.petsc_options.items():
+            if isinstance(value, bool):  # a bare flag: PETSc reads viewers (monitors) from the value
+                value = "" if value else "false"
+            opts[self.prefix + key] = value
+            keys.append(self.prefix + key)
+        try:
+            yield
+        finally:
+            for key in keys:
+                opts.delValue(key)
+
+    def _create_solvers(self, n_local: int) -> None:
+        # the linear solve with K: the user's ksp_/pc_/mat_ options
+        self.ksp = PETSc.KSP().create(self.comm)
+        self.ksp.setOptionsPrefix(self.prefix)
+        self.ksp.setOperators(self.K)
+        with self.options():
+            try:
+                self.ksp.setFromOptions()
+            except PETSc.Error as err:
+                raise SolverOptionsError(f"solver.petsc_options: PETSc rejected the linear solver options ({err})") from None
+        # smoothed aggregation needs the rigid body modes to coarsen elasticity well
+        if self.ksp.getPC().getType() == "gamg":
+            self.rigid_modes = rigid_body_modes(self.u.function_space)
+        self._reduced_modes = [z.duplicate() for z in self.rigid_modes]
+        # Newton on the bordered system
+        self.J = PETSc.Mat().createPython(((n_local, self.n_global + self.n_extra),) * 2,
+                                          BorderedOperator(self), comm=self.comm)
+        self.J.setUp()
+        self.snes = PETSc.SNES().create(self.comm)
+        self.snes.setOptionsPrefix(self.prefix)
+        self.snes.setFunction(self.snes_residual, self.F)
+        self.snes.setJacobian(self.snes_jacobian, self.J, self.J)
+        self.snes.setUpdate(self.snes_update)
+        outer = self.snes.getKSP()
+        outer.setOptionsPrefix(self.prefix + "bordered_")
+        outer.setType("preonly")
+        outer.getPC().setType("python")
+        outer.getPC().setPythonContext(BorderedSchurPC(self))
+        with self.options():
+            try:
+                self.snes.setFromOptions()
+            except PETSc.Error as err:
+                raise SolverOptionsError(f"solver.petsc_options: PETSc rejected the Newton options ({err})") from None
+        self.snes.setMonitor(self._monitor)
+
+    @_callback("monitor")
+    def _monitor(self, snes, it, norm) -> None:
+        self._history.append(float(norm))
+        logger.debug("      newton %2d  |R| %.3e", it, norm)
+
+    def set_pins(self, dofs: np.ndarray) -> None:
+        """Displacement dofs (blocked, local) whose unconstrained residual is the pin reaction."""
+        self._pin_dofs = np.asarray(dofs, dtype=np.int32)
+
+    # ------------------------------------------------------------------ vector layout
+    def split(self, x, xu, xl) -> None:
+        """A Newton vector x into its displacement block xu and (on every rank) the global unknowns xl."""
+        a = x.getArray(readonly=True)
+        xu.getArray()[:] = a[: self.n_owned]
+        extra = a[self.n_owned:] if self.comm.rank == 0 else None
+        xl[:] = self.comm.bcast(extra, root=0) if self.n_extra else []
+
+    def join(self, u_values, extra, y) -> None:
+        """Write the displacement block and (on rank 0) the global unknowns into y."""
+        a = y.getArray()
+        a[: self.n_owned] = u_values
+        if self.comm.rank == 0 and self.n_extra:
+            a[self.n_owned:] = extra
+
+    def write_fields(self, x) -> None:
+        """The fields (u through the reduction, the multipliers) at the Newton vector x."""
+        a = x.getArray(readonly=True)
+        # SNES asks for the same point several times per iteration (residual, update,
+        # Jacobian); the reduction's projections and frames are not free, so skip repeats
+        same = self._fields_x is not None and np.array_equal(self._fields_x, a)
+        if self.comm.allreduce(same, op=MPI.LAND):
+            return
+        self._fields_x = a.copy()
+        self.reduction.to_u(a[: self.n_owned], self.u, self.n_owned)
+        extra = self.comm.bcast(a[self.n_owned:] if self.comm.rank == 0 else None, root=0)
+        for c, value in zip(self.constraints, extra):
+            c.multiplier.value = value
+
+    def read_fields(self, x) -> None:
+        """The Newton vector x of the current fields (the reduction rebases there)."""
+        lam = [float(c.multiplier.value) for c in self.constraints]
+        self.join(self.reduction.from_u(self.u, self.n_owned), lam, x)
+        self._fields_x = x.getArray(readonly=True).copy()
+
+    def forget_point(self) -> None:
+        """Make the next :meth:`write_fields` write the fields even at the same point (benchmarks)."""
+        self._fields_x = None
+
+    # ------------------------------------------------------------------ SNES callbacks
+    def assemble_residual(self) -> None:
+        """R(u) into b_u (bcs applied) and the borders B_i (bc rows zero), at the current fields."""
+        b = self.b_u
+        for vec, form in zip([b, *self.borders], [self.F_form, *self.border_forms]):
+            with vec.localForm() as loc:
+                loc.set(0.0)
+            fem_petsc.assemble_vector(vec, form)
+            vec.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        for vec, c in zip(self.borders, self.constraints):
+            b.axpy(float(c.multiplier.value), vec)  # the constraint terms: R = R|_(lambda=0) + sum lambda_i B_i
+            fem_petsc.set_bc(vec, self.bcs, alpha=0.0)
+        self.reduction.add_residual(self.u, b.getArray())
+        if len(self._pin_dofs):
+            self.pin_residual = b.getArray(readonly=True)[self._pin_dofs].copy()
+        fem_petsc.set_bc(b, self.bcs, x0=self.u.x.petsc_vec, alpha=-1.0)
+        self._residual_state = self.u.x.array.copy()
+
+    @_callback("residual")
+    def snes_residual(self, snes, x, F) -> None:
+        """SNES function: the reduced residual and the constraint values at x into F."""
+        self.write_fields(x)
+        self.assemble_residual()
+        q = x.getArray(readonly=True)[: self.n_owned]
+        reduced = self.reduction.reduce_residual(self.b_u.getArray(readonly=True), q)
+        self.join(reduced, [c.value(float(c.multiplier.value)) for c in self.constraints], F)
+
+    @_callback("update")
+    def snes_update(self, snes, step) -> None:
+        """SNES update, before each Newton iteration: move the reduction's frames to the current iterate."""
+        if isinstance(self.reduction, IdentityReduction) or step == 0:
+            return  # step 0: solve() has just rebased at this very point
+        x = snes.getSolution()
+        self.write_fields(x)
+        a = x.getArray()
+        self.reduction.rebase(self.u, a[: self.n_owned])
+        self._fields_x = a.copy()  # the same fields, now at q = 0 from the new base
+
+    @_callback("Jacobian")
+    def snes_jacobian(self, snes, x, J, P) -> None:
+        """SNES Jacobian: K assembled and reduced, the borders reduced, the linear solver set up."""
+        self.write_fields(x)
+        stale = self._residual_state is None or not np.array_equal(self._residual_state, self.u.x.array)
+        if self.comm.allreduce(stale, op=MPI.LOR):  # the curvature term and the borders need R at this point
+            self.assemble_residual()
+            self.reduction.reduce_residual(self.b_u.getArray(readonly=True), x.getArray(readonly=True)[: self.n_owned])
+        self.K.zeroEntries()
+        fem_petsc.assemble_matrix(self.K, self.J_form, bcs=self.bcs)
+        self.K.assemble()
+        self.reduction.add_jacobian(self.u, self.K)
+        self.diagonals[:] = [c.diagonal() for c in self.constraints]  # the borders came with R
+        self.Kr = self.reduction.reduce_matrix(self.K)
+        self.borders_r = [self.reduction.reduce_vector(b, out) for b, out in zip(self.borders, self._borders_store)]
+        if self.rigid_modes:
+            self._set_near_nullspace()
+        self._kinv_b_ready = False
+        self.ksp.setOperators(self.Kr)
+        with self.options():  # a new factorisation reads its solver's options (MUMPS's ICNTL)
+            self.ksp.setUp()
+
+    def _set_near_nullspace(self) -> None:
+        """The rigid body modes of the reduced system (the held nodes' frames) on Kr, for GAMG."""
+        modes = [self.reduction.reduce_vector(z, out) for z, out in zip(self.rigid_modes, self._reduced_modes)]
+        if self._near_nullspace is not None and modes[0] is self.rigid_modes[0]:
+            return  # no reduction: the modes on K do not change
+        modes = orthonormal_copies(modes, self.u.function_space)
+        if self._near_nullspace is not None:
+            self._near_nullspace.destroy()
+        self._near_nullspace = PETSc.NullSpace().create(vectors=modes, comm=self.comm)
+        for z in modes:
+            z.destroy()
+        self.Kr.setNearNullSpace(self._near_nullspace)
+
+    # ------------------------------------------------------------------ one solve
+    def solve(self) -> StepRecord:
+        """Newton from the current fields; on return the fields hold the last iterate."""
+        self._history = []
+        self.linear_solves = 0
+        self.callback_error = None
+        self.read_fields(self.x)
+        t0 = time.perf_counter()
+        try:
+            self.snes.solve(None, self.x)
+            reason = self.snes.getConvergedReason()
+        except PETSc.Error:
+            reason = CALLBACK_FAILED  # PETSc failed inside a callback (e.g. the factorisation)
+        # a bug on any rank stops every rank (each then raises the same way)
+        bug = self.callback_error
+        if self.comm.allreduce(bug is not None, op=MPI.LOR):
+            raise bug or CallbackError("SNES", RuntimeError("a callback failed on another rank (see its log)"))
+        wall = time.perf_counter() - t0
+        self.write_fields(self.x)
+        return StepRecord(reason > 0, int(reason), int(self.snes.getIterationNumber()),
+                          list(self._history), self.linear_solves, wall)
+
+    def destroy(self) -> None:
+        """Free the PETSc objects this problem made (safe to call twice, and on a problem whose
+        construction failed half-way); the one place they are freed."""
+        names = ("snes", "ksp", "J", "K", "x", "F", "b_u", "_xu", "_yu", "_near_nullspace")
+        lists = ("borders", "_borders_store", "_kinv_b", "rigid_modes", "_reduced_modes")
+        for obj in [getattr(self, n, None) for n in names] + [o for n in lists for o in getattr(self, n, [])]:
+            if obj is not None:
+                obj.destroy()
+        for n in names:
+            if hasattr(self, n):
+                setattr(self, n, None)
+        for n in lists:
+            if hasattr(self, n):
+                setattr(self, n, [])
+
+    def __del__(self):
+        # as dolfinx's NonlinearProblem: objects created here are freed with the problem
+        if getattr(self, "prefix", None) is not None:
+            self.destroy()

@@ -1,0 +1,52 @@
+"""Solver errors: what a failed or refused solve raises, and the one-line reason of a bug.
+
+Owns the solver's exceptions (the scene's PETSc options refused, a load step that failed
+even at the smallest step, a bug inside a SNES callback), the reason code of a step whose
+contact sweeps did not settle, and :func:`internal_error_reason`, the one formatter of
+where an exception was raised that the run and the study use for a run stopped by a bug.
+"""
+
+from __future__ import annotations
+
+import traceback
+
+ACTIVE_SET_UNSETTLED = -200
+"""``StepRecord.reason`` of a step whose contact sweeps did not settle."""
+
+CALLBACK_FAILED = -100
+"""``StepRecord.reason`` of a solve that PETSc stopped inside a callback (e.g. the factorisation)."""
+
+
+class SolverOptionsError(ValueError):
+    """PETSc refused the scene's solver options."""
+
+
+class SolverDivergedError(RuntimeError):
+    """A load step failed even at the smallest allowed step."""
+
+
+class CallbackError(RuntimeError):
+    """A Python exception inside a SNES callback that is not a numerical failure: a bug.
+
+    PETSc turns any exception in a callback into a failed solve; this one must not be
+    taken for a hard load step (cut and retried), so ``EquilibriumProblem.solve`` re-raises
+    it and the run stops at once. The message names the callback and the innermost frame;
+    the full traceback is kept in ``traceback``.
+    """
+
+    def __init__(self, where: str, exc: BaseException):
+        super().__init__(f"{type(exc).__name__} in the {where} callback{raised_at(exc)}: {exc}")
+        self.traceback = "".join(traceback.format_exception(exc))
+
+
+def raised_at(exc: BaseException) -> str:
+    """' at file:line (function)' of the innermost frame an exception came from ('' if none)."""
+    frames = traceback.extract_tb(exc.__traceback__)
+    return f" at {frames[-1].filename.rsplit('/', 1)[-1]}:{frames[-1].lineno} ({frames[-1].name})" if frames else ""
+
+
+def internal_error_reason(err: BaseException) -> str:
+    """The one-line reason of a run stopped by a bug: the exception and where it was raised."""
+    if isinstance(err, CallbackError):
+        return f"internal error: {err}"
+    return f"internal error: {type(err).__name__}{raised_at(err)}: {err}"

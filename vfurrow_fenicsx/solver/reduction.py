@@ -1,0 +1,106 @@
+"""The solver's extension points: a reduction of the displacement unknowns and a global constraint.
+
+Owns the two Protocols the bordered Newton problem (``bordered.EquilibriumProblem``) is
+written against, and the identity reduction used when nothing is reduced:
+
+- :class:`Reduction`: maps the Newton unknowns q to the displacement field and back, and
+  reduces the residual, the matrix and vectors of the displacement block (contact replaces
+  a held node's components by its surface parameters: ``model.contact``). It may add its
+  own nodal terms (a penalty) and has a state that a failed load step restores.
+- :class:`Constraint`: one global unknown (a multiplier) with a scalar equation, bordering
+  the displacement block (the yolk volume: ``model.yolk``).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Protocol
+
+import numpy as np
+from dolfinx import fem
+
+
+class Reduction(Protocol):
+    """What the bordered problem asks of a reduction of the displacement unknowns."""
+
+    def to_u(self, q: np.ndarray, u: fem.Function, n_owned: int) -> None:
+        """Write the displacement of the Newton unknowns q (owned dofs) into u, ghosts too."""
+
+    def from_u(self, u: fem.Function, n_owned: int) -> np.ndarray:
+        """The Newton unknowns of the displacement u (the reduction may rebase here)."""
+
+    def rebase(self, u: fem.Function, q: np.ndarray) -> None:
+        """Move the reduction's base to u and set q to its coordinates there (before an iteration)."""
+
+    def reduce_residual(self, b: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """The reduced residual of the assembled residual b at q."""
+
+    def reduce_matrix(self, K: Any) -> Any:
+        """The reduced matrix of K (K itself when nothing is reduced)."""
+
+    def reduce_vector(self, vec: Any, out: Any) -> Any:
+        """The reduced vector of ``vec`` (into ``out``, or ``vec`` itself when nothing is reduced)."""
+
+    def add_residual(self, u: fem.Function, b: np.ndarray) -> None:
+        """Add the reduction's own nodal residual terms to b (a penalty), in place."""
+
+    def add_jacobian(self, u: fem.Function, K: Any) -> None:
+        """Add the reduction's own nodal Jacobian terms to the assembled K."""
+
+    def save_state(self) -> Any:
+        """The state a load step changes (the contact active set), for :meth:`restore_state`."""
+
+    def restore_state(self, state: Any) -> None:
+        """Put back a state of :meth:`save_state` (a failed step is undone)."""
+
+
+class Constraint(Protocol):
+    """One global constraint c(u, lambda) = 0 with its multiplier, bordering the displacement block.
+
+    The constraint's term in the residual is linear in ``multiplier``:
+    R = R|_(lambda=0) + lambda B with B the assembled ``border_form``; its row dc/du is B
+    transposed (the system is symmetric), dc/dlambda is :meth:`diagonal`.
+    """
+
+    multiplier: fem.Constant
+    border_form: Any  # dR/dlambda as a compiled vector form
+
+    def value(self, multiplier: float) -> float:
+        """c(u, lambda) at the current fields."""
+
+    def diagonal(self) -> float:
+        """dc/dlambda (the penalty's compliance; 0 for an exact constraint)."""
+
+
+class IdentityReduction:
+    """No contact: the Newton unknowns are the displacement dofs themselves."""
+
+    def to_u(self, q: np.ndarray, u: fem.Function, n_owned: int) -> None:
+        u.x.array[:n_owned] = q
+        u.x.scatter_forward()
+
+    def from_u(self, u: fem.Function, n_owned: int) -> np.ndarray:
+        return u.x.array[:n_owned].copy()
+
+    def rebase(self, u, q) -> None:
+        pass
+
+    def reduce_residual(self, b: np.ndarray, q: np.ndarray) -> np.ndarray:
+        return b
+
+    def reduce_matrix(self, K):
+        return K
+
+    def reduce_vector(self, vec, out):
+        return vec
+
+    def save_state(self):
+        return None
+
+    def restore_state(self, state) -> None:
+        pass
+
+    def add_residual(self, u, b: np.ndarray) -> None:
+        pass
+
+    def add_jacobian(self, u, K) -> None:
+        pass

@@ -1,0 +1,132 @@
+"""Load stepping: tau from 0 to tau_end in steps that are cut and retried when they fail.
+
+Owns the state a load step changes and a failed one restores (:class:`SolverState`: the displacement, the multipliers, the
+reduction's state), the Protocol of a model the stepper drives (:class:`SteppedModel`) and
+the stepper itself (:class:`LoadStepper`), with its stepping state (tau, the next step,
+successive cuts) that a checkpoint keeps.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+
+from .bordered import EquilibriumProblem, StepRecord
+from .errors import ACTIVE_SET_UNSETTLED, SolverDivergedError
+
+
+@dataclass
+class SolverState:
+    """Everything a load step changes: restoring it undoes the step."""
+
+    tau: float
+    u: np.ndarray
+    multipliers: list[float]
+    reduction: Any = None  # e.g. the contact active set
+
+    @classmethod
+    def save(cls, problem: EquilibriumProblem, tau: float) -> SolverState:
+        return cls(tau, problem.u.x.array.copy(), [float(c.multiplier.value) for c in problem.constraints],
+                   problem.reduction.save_state())
+
+    def restore(self, problem: EquilibriumProblem) -> None:
+        problem.u.x.array[:] = self.u
+        for c, value in zip(problem.constraints, self.multipliers):
+            c.multiplier.value = value
+        problem.reduction.restore_state(self.reduction)
+
+
+class SteppedModel(Protocol):
+    """What the load stepper drives: a model with a load, its limits and one load step.
+
+    ``solve_step`` is the whole step (with contact: Newton and the active-set sweeps), so
+    a stepper cannot run a model with the contact sweeps left out.
+    """
+
+    problem: EquilibriumProblem
+
+    def apply_tau(self, tau: float) -> None: ...
+
+    def check_active_limit(self, tau: float) -> None: ...
+
+    def solve_step(self) -> StepRecord: ...
+
+
+@dataclass
+class LoadStepper:
+    """Steps tau from 0 to tau_end; cuts a failing step in half and retries.
+
+    The ``model`` sets the load (``apply_tau``), may refuse it before a solve (the model's
+    limits, ``check_active_limit``) and solves one step (``solve_step``).
+    ``on_step(tau, record)`` is called after each converged step, ``on_attempt`` after
+    every solve. After a cut the step grows back by 1.5 per success, up to the nominal size.
+
+    The stepping state is ``tau`` (reached), ``dtau`` (the size of the next step) and
+    ``cuts`` (successive failed attempts); in ``on_step`` it is already the state the
+    stepping goes on from, so a checkpoint written there resumes exactly (``run(tau, dtau,
+    cuts)``). ``earlier_failures`` counts failed attempts of the run before a resume.
+    """
+
+    model: SteppedModel
+    tau_end: float
+    steps: int
+    min_step: float
+    max_cuts: int
+    on_step: Callable[[float, StepRecord], None] = lambda tau, rec: None
+    on_attempt: Callable[[float, StepRecord], None] = lambda tau, rec: None
+    failures: list[tuple[float, StepRecord]] = field(default_factory=list)
+    earlier_failures: int = 0
+    tau: float = 0.0
+    dtau: float = math.nan
+    cuts: int = 0
+
+    @property
+    def nominal(self) -> float:
+        return self.tau_end / self.steps
+
+    def run(self, tau0: float = 0.0, dtau: float | None = None, cuts: int = 0) -> float:
+        """Step from ``tau0`` (with the next step ``dtau``, default nominal, after ``cuts``
+        successive failed attempts) to tau_end; the tau reached."""
+        nominal = self.nominal
+        tau, dtau = tau0, nominal if dtau is None else min(dtau, nominal)
+        self.tau, self.dtau, self.cuts = tau, dtau, cuts
+        while tau < self.tau_end - 1e-12 * self.tau_end:
+            # never step over a point of the nominal grid: after cuts the run still
+            # records tau = k tau_end / steps, the values scenes are compared at
+            next_grid = (math.floor(tau / nominal + 1e-9) + 1) * nominal
+            target = min(tau + dtau, next_grid, self.tau_end)
+            if abs(target - next_grid) < 1e-9 * nominal:
+                target = next_grid
+            if self.tau_end - target < 1e-9 * nominal:
+                target = self.tau_end
+            model = self.model
+            model.check_active_limit(target)
+            state = SolverState.save(model.problem, tau)
+            model.apply_tau(target)
+            record = model.solve_step()
+            self.on_attempt(target, record)
+            if record.converged:
+                tau, cuts, dtau = target, 0, min(nominal, 1.5 * dtau)
+                self.tau, self.dtau, self.cuts = tau, dtau, cuts
+                self.on_step(tau, record)
+                continue
+            self.failures.append((target, record))
+            state.restore(model.problem)
+            model.apply_tau(tau)
+            cuts += 1
+            dtau = 0.5 * (target - tau)
+            self.dtau, self.cuts = dtau, cuts
+            if dtau < self.min_step or cuts > self.max_cuts:
+                what = ("the contact active set did not settle" if record.reason == ACTIVE_SET_UNSETTLED
+                        else f"Newton failed (SNES reason {record.reason})")
+                residual = record.residuals[-1] if record.residuals else float("nan")
+                raise SolverDivergedError(
+                    f"{what} at tau = {target:.6g} ({record.iterations} iterations, residual {residual:.3e}) "
+                    f"after {cuts} successive failed attempts ({len(self.failures) + self.earlier_failures} in the "
+                    f"run); the next step {dtau:.3g} would be below load.min_step = {self.min_step:g} or beyond "
+                    f"load.max_cuts = {self.max_cuts}. Results up to tau = {tau:.6g} are kept.")
+        return tau

@@ -1,0 +1,175 @@
+"""The study folder: the study as run, the case folders and the summary rebuilt from them.
+
+Owns the layout
+
+    DIR/study.yaml                 the study file as run (name explicit, base paths absolute)
+    DIR/summary.csv                one row per case, rebuilt from the case folders
+    DIR/cases/<case id>/           a run folder (run.json, observables.csv, ...) + scene.yaml
+
+the summary's columns, and which cases are done or can be resumed (``--resume``). The summary
+is rebuilt from the folders alone (read by ``results``), so cases that ran elsewhere (a job
+array) are gathered too.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import csv
+import io
+import json
+import logging
+import os
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from ..config import Scene
+from ..results import closure_tau, read_record, read_rows
+from .file import Case, Study, format_value
+
+logger = logging.getLogger(__name__)
+
+SUMMARY = "summary.csv"
+SCENE_COPY = "scene.yaml"
+SUMMARY_HEAD = ("case", "folder")
+RECORD_COLUMNS = ("dofs", "mpi_size", "peak_memory_mb", "peak_memory_total_mb")  # copied from run.json as they are
+SUMMARY_RUN = ("status", "reason", "wall_time", "newton_iterations", "closure_tau", "tau_reached", *RECORD_COLUMNS)
+
+
+def case_folder(out: Path, case: Case) -> Path:
+    return Path(out) / "cases" / case.id
+
+
+def case_scene(case: Case, out: Path) -> Scene:
+    """The case's scene with ``output.dir`` its folder."""
+    scene = case.scene.model_copy(deep=True)
+    scene.output.dir = str(case_folder(out, case))
+    return scene
+
+
+def write_text(path: Path, text: str) -> None:
+    """Atomically (a reader sees the old file or the new one), safe with other writers."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(text)
+    tmp.replace(path)
+
+
+def prepare(study: Study, out: Path) -> None:
+    """``DIR/study.yaml`` and ``DIR/cases/`` (rank 0 only). Rewritten only when it changes."""
+    (Path(out) / "cases").mkdir(parents=True, exist_ok=True)
+    text = (f"# the study as run: a copy of {study.path.resolve()} (name explicit, base paths absolute)\n"
+            + yaml.safe_dump(study.source, sort_keys=False, default_flow_style=None))
+    target = Path(out) / "study.yaml"
+    if not target.is_file() or target.read_text() != text:
+        write_text(target, text)
+
+
+@contextlib.contextmanager
+def _locked(folder: Path):
+    """An exclusive lock on the study folder while the summary is rebuilt (processes of a job array).
+    Where the file system has no such locks (some NFS mounts) it goes on without: the last
+    rebuild (``--resume``) puts a summary right."""
+    import fcntl
+
+    fd = os.open(folder, os.O_RDONLY)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX)
+        except OSError as err:
+            logger.debug("no lock on %s (%s); rebuilding the summary without", folder, err)
+        yield
+    finally:
+        os.close(fd)
+
+
+def _number(value: Any) -> str:
+    return "" if value is None else f"{value:.6g}" if isinstance(value, float) else str(value)
+
+
+def summary_rows(study: Study, out: Path) -> tuple[list[str], list[dict[str, str]]]:
+    """The summary's columns and one row per case, in case order, from the case folders alone."""
+    columns = [*SUMMARY_HEAD, *study.keys, *SUMMARY_RUN]
+    own = set(columns)
+    rows = []
+    for case in study.cases:
+        folder = case_folder(out, case)
+        record = read_record(folder) or None
+        observed = read_rows(folder)
+        row = {"case": case.id, "folder": str(folder.relative_to(out))}
+        row.update({k: format_value(case.overrides[k]) for k in study.keys if k in case.overrides})
+        if record is None:
+            row["status"] = "missing"
+        else:
+            row.update(status=str(record.get("status", "unknown")),
+                       reason=" ".join(str(record.get("reason") or "").split()),
+                       wall_time=_number(record.get("wall_time")),
+                       newton_iterations=str(sum(int(s.get("iterations", 0)) for s in record.get("steps", []))))
+            row.update({k: _number(record.get(k)) for k in RECORD_COLUMNS})
+        closed = closure_tau(observed)
+        row["closure_tau"] = f"{closed:.12g}" if closed == closed else ""  # as observables.csv writes tau
+        if record is not None and record.get("tau_reached") is not None:
+            row["tau_reached"] = _number(record["tau_reached"])
+        elif observed:
+            row["tau_reached"] = observed[-1].get("tau", "")
+        if observed:  # the final row's observables; newton_iterations is the summary's own (the sum)
+            final = {k: v for k, v in observed[-1].items() if k != "step" and k not in own}
+            for k in final:
+                if k not in columns:
+                    columns.append(k)
+            row.update(final)
+        rows.append(row)
+    return columns, rows
+
+
+def write_summary(study: Study, out: Path) -> list[str]:
+    """Rebuild ``DIR/summary.csv`` from the case folders (rank 0 only); the cases' statuses."""
+    out = Path(out)
+    with _locked(out):
+        columns, rows = summary_rows(study, out)
+        buffer = io.StringIO()
+        writer = csv.DictWriter(buffer, fieldnames=columns, restval="", lineterminator="\n")
+        writer.writeheader()
+        writer.writerows(rows)
+        write_text(out / SUMMARY, buffer.getvalue())
+    return [r["status"] for r in rows]
+
+
+def _scene_of_record(record: dict[str, Any]) -> dict[str, Any]:
+    scene = copy.deepcopy(record.get("scene") or {})
+    scene.get("output", {}).pop("dir", None)
+    return json.loads(json.dumps(scene, default=str))
+
+
+def is_done(case: Case, out: Path) -> bool:
+    """Whether the case folder holds a completed run of this case's scene (``--resume``)."""
+    record = read_record(case_folder(out, case)) or None
+    if record is None or record.get("status") != "completed":
+        return False
+    expected = {"scene": case_scene(case, out).to_dict()}
+    if _scene_of_record(record) != _scene_of_record(json.loads(json.dumps(expected, default=str))):
+        logger.warning("case %s: completed with another scene (the study changed); running it again", case.id)
+        return False
+    return True
+
+
+INTERRUPTED = ("interrupted", "the case's process exited")  # reasons of a run stopped from outside
+
+
+def is_resumable(case: Case, out: Path) -> bool:
+    """Whether the case folder holds an interrupted run of this case's scene with a checkpoint
+    (``--resume`` goes on with it): status ``running`` (killed), or failed because it was
+    interrupted (Ctrl-C, or its process died); a run that failed for the model or the solver
+    runs again from the start."""
+    folder = case_folder(out, case)
+    record = read_record(folder) or None
+    if record is None or not (folder / "checkpoint.h5").is_file():
+        return False
+    status, reason = record.get("status"), str(record.get("reason") or "")
+    if not (status == "running" or (status == "failed" and reason.startswith(INTERRUPTED))):
+        return False
+    expected = {"scene": case_scene(case, out).to_dict()}
+    return _scene_of_record(record) == _scene_of_record(json.loads(json.dumps(expected, default=str)))
+
+

@@ -122,6 +122,15 @@ class Active(_Section):
         "paper", "-", "apical constriction profile w(xi): paper = 1 + omega_ac xi, exponential = exp(omega_ac xi) omega_ac / "
             "sinh(omega_ac)")
     ectoderm: bool = _field(True, "-", "ectodermal pushing: apico-basal shortening of the ectoderm with omega_el")
+    shortening: Literal["inverse", "paper"] = _field(
+        "inverse", "-", "the ectoderm's apico-basal shortening: inverse = 1/(1 + omega_el) through the thickness and "
+        "1 + omega_el round the body (valid for every omega_el); paper = the paper's J_el(-omega_el), 1 - omega_el "
+        "through the thickness and 1/(1 - omega_el) round the body (equal to first order; its limit is omega_el = 1)")
+    frame: Literal["continuum", "parent"] = _field(
+        "continuum", "-", "where Fa is applied: continuum = diagonal in the local frame (e_t, e_n); parent = the "
+        "paper's equation (2), J_a of equation (3) (with its shear term xi_1 omega_ac) in each element's parent "
+        "coordinates, F_a = J_xi^-1 J_a J_xi: one Q1 layer only (the element's stress-free shape is the wedged "
+        "cell's trapezoid, so the answer changes with the mesh by construction)")
 
     @field_validator("alpha", mode="before")
     @classmethod
@@ -323,6 +332,9 @@ class Scene(_Section):
 
     @model_validator(mode="after")
     def _check(self) -> Scene:
+        if self.active.frame == "parent" and (self.mesh.layers != 1 or self.mesh.degree != 1):
+            raise ValueError("active.frame: parent is the paper's element, one Q1 layer (mesh.layers 1, mesh.degree 1); "
+                             f"got {self.mesh.layers} layer(s) of degree {self.mesh.degree}")
         if self.mesh.layers > 1 and self.geometry.border_width == 0:
             # the crease forms where the active strain jumps across a sharp region border
             borders = []

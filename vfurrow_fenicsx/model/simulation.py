@@ -63,8 +63,8 @@ class Simulation:
 
         self.schedule = Schedule(*scene.active.rates)
         e_t, e_n = circumferential_frame(mesh, self.body.normal)
-        self.active = ActiveStrain(mesh, self.body.xi, e_t, e_n, self.body.chi_meso,
-                                   self.body.chi_ecto, scene.active.wedge, scene.active.ectoderm)
+        self.active = ActiveStrain(mesh, self.body.xi, e_t, e_n, self.body.chi_meso, self.body.chi_ecto,
+                                   scene.active.wedge, scene.active.ectoderm, scene.active.shortening, scene.active.frame)
         E, nu = scene.material.E, scene.material.nu
         mu, lmbda = NeoHookean.lame(E, nu)
         # energy / E: the Lame constants enter divided by E (see the module docstring)
@@ -99,6 +99,7 @@ class Simulation:
         self.det_F = ufl.det(F)
         self.det_Fe = ufl.det(self.Fe)
         self.det_Fa = self.active.det()
+        self.thickness_stretch = self.active.thickness_stretch()
         self._qpoints = basix.make_quadrature(mesh.basix_cell(), qdeg)[0]
         self._expr_cache: dict[int, fem.Expression] = {}
         self.setup_time = time.perf_counter() - t0
@@ -247,8 +248,18 @@ class Simulation:
         self.active.set_tau(self.schedule, tau)
 
     def check_active_limit(self, tau: float) -> None:
-        """det Fa > 0 at every quadrature point, before the step is tried."""
+        """det Fa > 0 at every quadrature point, before the step is tried; with the paper's
+        shortening also its thickness stretch 1 - omega_el > 0 (its determinant stays 1)."""
         self.apply_tau(tau)
+        if self.scene.active.shortening == "paper" and self.scene.active.ectoderm:
+            m = self.quadrature_min(self.thickness_stretch)
+            if m <= 0:
+                w_ac, w_el = self.schedule.omegas(tau)
+                raise ActiveStrainLimitError(
+                    f"the ectoderm's thickness stretch 1 - omega_el = {m:.3g} <= 0 at tau = {tau:.4g} (omega_el = "
+                    f"{w_el:.4g}): the paper's shortening J_el(-omega_el) ends at omega_el = 1. This is the model's "
+                    "limit for active.shortening: paper, not a solver failure; use active.shortening: inverse, or end "
+                    "the run earlier (load.tau_end).")
         m = self.quadrature_min(self.det_Fa)
         if m <= 0:
             w_ac, w_el = self.schedule.omegas(tau)

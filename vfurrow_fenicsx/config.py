@@ -228,6 +228,9 @@ class Load(_Section):
     steps: int = _field(19, "-", "number of equal load steps to tau_end", ge=1)
     min_step: float = _field(1.0e-3, "tau", "smallest step a failing step may be cut to before the run stops", gt=0)
     max_cuts: int = _field(12, "-", "most successive step cuts before the run stops", ge=0)
+    closure_tolerance: float = _field(
+        0.01, "tau", "the furrow's closure point (closure_tau) is located by bisecting the step in which the flanks "
+        "first meet, to within +- this; 0 = the tau of the first closed load step", ge=0)
 
 
 def _default_petsc_options() -> dict[str, Any]:

@@ -12,7 +12,8 @@ one ``@observable`` line.
 The definitions of h, g, closure and the cavity are ``model.furrow``'s; the sections are
 ``model.sections``' (built from the mesh's structured node indices, the one definition the
 figures use too). ``closure_tau`` is the tau of the first converged step with
-``furrow_closed`` = 1 (NaN before); ``cavity_area`` the area the closed flanks enclose with
+``furrow_closed`` = 1 (NaN before), which ``closure.ClosureLocator`` then locates inside that
+step; ``cavity_area`` the area the closed flanks enclose with
 the mirror plane.
 """
 
@@ -199,14 +200,15 @@ def _penetration(step):
     return sim.contact.max_penetration(sim.u) if sim.contact else float("nan")
 
 
-def _section_observables(sim) -> dict[str, float]:
+def furrow_at_section(sim) -> dict[str, float]:
+    """h, g, h/g, closure and the cavity at the observed cross-section, for the current fields (collective)."""
     geo = sim.scene.geometry
     section = sim.apical.section(sim.scene.output.cross_section_z, geo.length / 2, geo.dimension)
     return furrow_shape(section, sim.membrane, sim.scene.vitelline.tolerance)
 
 
 def _furrow(step) -> dict[str, float]:
-    return step.cached("section", _section_observables)
+    return step.cached("section", furrow_at_section)
 
 
 for _name in ("h", "g", "h_over_g", "furrow_closed"):

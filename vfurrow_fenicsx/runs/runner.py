@@ -2,7 +2,8 @@
 
 Owns a run: the model it builds (:class:`~vfurrow_fenicsx.model.simulation.Simulation`),
 the load stepper that steps it, the step observers it notifies after every converged step
-(in order: the observables, the checks, the output, the checkpoint, the progress line), the
+(in order: the observables, the closure locator, the checks, the output, the checkpoint, the
+progress line), the
 run's record from start to finish (through its writer, ``output.RunWriter``), what the run
 returns (:class:`RunResult`), :func:`run` and :func:`resume`, and which exceptions are the
 input's fault rather than a failed run (:data:`INPUT_ERRORS`). The simulation does not know
@@ -40,6 +41,7 @@ from ..solver.bordered import StepRecord
 from ..solver.errors import SolverDivergedError, SolverOptionsError, internal_error_reason
 from . import checkpoint as ckpt
 from . import checks
+from .closure import ClosureLocator
 from .memory import reset_peak_memory
 from .observables import StepObservables
 from .output import RecordError, RunWriter, read_record, same_mesh_order, structure_name, truncate_series, versions
@@ -126,7 +128,8 @@ class Runner:
         if resume_from is not None:
             self.stepper.earlier_failures = resume_from.checkpoint.failed_attempts
         self.observers: list[StepObserver] = [
-            self.observables, checks.StepChecks(scene), self.writer,
+            self.observables, ClosureLocator(self.sim, self.observables, self.record, self.tau0),
+            checks.StepChecks(scene), self.writer,
             ckpt.Checkpointer(self.folder, self.sim, self.stepper, self.writer, self.observables, self.elapsed),
             _Progress(self),
         ]

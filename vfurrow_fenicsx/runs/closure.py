@@ -1,0 +1,73 @@
+"""Closure: the furrow's closure point located inside a load step, by bisection.
+
+Owns :class:`ClosureLocator`, the step observer that, at the first converged step whose
+flanks meet (``furrow_closed`` = 1), bisects that step: from the state of the step before it
+(kept after every converged step) it solves the model at the middle tau, asks whether the
+flanks meet there, and halves the bracket until it is at most twice ``load.closure_tolerance``
+wide. The step's ``closure_tau`` (and the run state the observables keep, so every later row
+and a resumed run have it too) becomes the bracket's middle, within +- the tolerance of where
+the flanks first meet; the model is then put back exactly into the step's own state, so the
+run goes on as if nothing had been solved. The bisection's solves are in run.json
+(``closure_bisection``). A bisection solve that fails leaves the bracket as it is.
+"""
+
+from __future__ import annotations
+
+import logging
+
+from ..solver.stepping import SolverState
+from .observables import CLOSURE_TAU, furrow_at_section
+
+logger = logging.getLogger(__name__)
+
+
+class ClosureLocator:
+    """The step observer that locates closure_tau inside the step where the flanks first meet.
+
+    Runs right after the observables (it corrects the step's row) and before anything is written.
+    """
+
+    def __init__(self, sim, observables, record: dict, tau0: float = 0.0):
+        self.sim, self.observables, self.record = sim, observables, record
+        self.tolerance = sim.scene.load.closure_tolerance
+        self.before = SolverState.save(sim.problem, tau0)  # the last converged state before this step
+        self.done = CLOSURE_TAU in observables.state  # a resumed run that had closed already
+
+    def on_step(self, step) -> None:
+        closed = step.row.get("furrow_closed") == 1.0
+        if not self.done and closed and self.tolerance > 0 and step.tau - self.before.tau > 2 * self.tolerance:
+            located = self._bisect(step.tau)
+            self.observables.state[CLOSURE_TAU] = located
+            step.row[CLOSURE_TAU] = located
+        self.done = self.done or closed
+        if not self.done:
+            self.before = SolverState.save(self.sim.problem, step.tau)
+
+    def _bisect(self, tau: float) -> float:
+        sim = self.sim
+        after = SolverState.save(sim.problem, tau)
+        lo, hi, base = self.before.tau, tau, self.before
+        solves, iterations, stopped = 0, 0, ""
+        try:
+            while hi - lo > 2 * self.tolerance:
+                mid = 0.5 * (lo + hi)
+                base.restore(sim.problem)
+                sim.apply_tau(mid)
+                record = sim.solve_step()
+                solves, iterations = solves + 1, iterations + record.iterations
+                if not record.converged:
+                    stopped = f"the solve at tau = {mid:.6g} failed (SNES reason {record.reason})"
+                    break
+                if furrow_at_section(sim)["furrow_closed"] == 1.0:
+                    hi = mid
+                else:
+                    lo, base = mid, SolverState.save(sim.problem, mid)
+        finally:  # the step's own state, exactly
+            after.restore(sim.problem)
+            sim.apply_tau(tau)
+        located = 0.5 * (lo + hi)
+        self.record["closure_bisection"] = {"bracket": [lo, hi], "closure_tau": located, "solves": solves,
+                                            "iterations": iterations, "stopped": stopped or None}
+        logger.info("  closure located at tau %.4f (between %.4f and %.4f, %d solves%s)", located, lo, hi, solves,
+                    f"; {stopped}" if stopped else "")
+        return located

@@ -144,3 +144,19 @@ def test_presets_set_their_keys_and_the_scenes_own_keys_win(tmp_path):
     assert load_scene(None, ["preset=accurate"]).preset == "accurate"
     with pytest.raises(ConfigError, match="preset: unknown preset 'quick'; choose from fast, default, accurate"):
         parse_scene({"preset": "quick"})
+
+
+def test_rate_norm_makes_tau_the_distance_along_a_ray():
+    import math
+
+    from vfurrow_fenicsx.config import ConfigError, load_scene
+
+    for alpha in (0.0, 0.5, 4.0, math.inf):
+        a = load_scene(None, [f"active.alpha={alpha}", "active.rate_norm=1"]).active
+        rate_ac, rate_el = a.rates
+        assert math.hypot(rate_ac, rate_el) == pytest.approx(1.0, rel=1e-12)
+        if 0 < alpha < math.inf:
+            assert rate_ac / rate_el == pytest.approx(alpha, rel=1e-12)
+    assert load_scene(None, ["active.alpha=0", "active.rate_norm=2"]).active.rates == (0.0, 2.0)
+    with pytest.raises(ConfigError, match="rate_sum or rate_norm, not both"):
+        load_scene(None, ["active.rate_sum=0.75", "active.rate_norm=1"])

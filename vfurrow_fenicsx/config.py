@@ -118,6 +118,11 @@ class Active(_Section):
         None, "1/tau", "d (omega_ac + omega_el) / d tau, split by alpha: rate_ac = rate_sum alpha / (1 + alpha), "
         "rate_el = rate_sum / (1 + alpha), finite at alpha = 0 and inf (the paper's alpha = 4 is 0.75); null = "
         "rate_ac fixed", gt=0)
+    rate_norm: float | None = _field(
+        None, "1/tau", "d |(omega_ac, omega_el)| / d tau, split by alpha: rate_ac = rate_norm alpha / sqrt(1 + alpha^2), "
+        "rate_el = rate_norm / sqrt(1 + alpha^2); with 1, a run is a ray of the (omega_ac, omega_el) plane at the "
+        "angle atan(alpha) from the omega_el axis and tau is the distance along it (the closure map); null = "
+        "rate_ac fixed", gt=0)
     wedge: Literal["paper", "exponential"] = _field(
         "paper", "-", "apical constriction profile w(xi): paper = 1 + omega_ac xi, exponential = exp(omega_ac xi) omega_ac / "
             "sinh(omega_ac)")
@@ -141,22 +146,31 @@ class Active(_Section):
 
     @model_validator(mode="before")
     @classmethod
-    def _split_rate_sum(cls, data: Any) -> Any:
-        """With rate_sum, alpha splits it into rate_ac and rate_el (given ones must agree)."""
-        if not isinstance(data, dict) or data.get("rate_sum") is None:
+    def _split_rate(cls, data: Any) -> Any:
+        """With rate_sum or rate_norm, alpha splits it into rate_ac and rate_el (given ones must agree)."""
+        if not isinstance(data, dict):
             return data
+        given = [k for k in ("rate_sum", "rate_norm") if data.get(k) is not None]
+        if len(given) > 1:
+            raise ValueError("active.rate_norm: give rate_sum or rate_norm, not both")
+        if not given:
+            return data
+        key = given[0]
         try:
             alpha = cls._alpha_inf(data.get("alpha", cls.model_fields["alpha"].default))
-            alpha, total = float(alpha), float(data["rate_sum"])
+            alpha, total = float(alpha), float(data[key])
         except (TypeError, ValueError):
             return data  # the field validators name the bad key
-        split = {"rate_ac": total if math.isinf(alpha) else total * alpha / (1 + alpha),
-                 "rate_el": 0.0 if math.isinf(alpha) else total / (1 + alpha)}
-        for key, value in split.items():
-            given = data.get(key)
-            if given is not None and not math.isclose(float(given), value, rel_tol=1e-9, abs_tol=1e-15):
-                raise ValueError(f"active.{key}: {given} contradicts rate_sum = {total:g} and alpha = {alpha:g} "
-                                 f"(which give {value:g}); leave {key} out")
+        if math.isinf(alpha):
+            split = {"rate_ac": total, "rate_el": 0.0}
+        else:
+            norm = 1 + alpha if key == "rate_sum" else math.sqrt(1 + alpha * alpha)
+            split = {"rate_ac": total * alpha / norm, "rate_el": total / norm}
+        for k, value in split.items():
+            given_value = data.get(k)
+            if given_value is not None and not math.isclose(float(given_value), value, rel_tol=1e-9, abs_tol=1e-15):
+                raise ValueError(f"active.{k}: {given_value} contradicts {key} = {total:g} and alpha = {alpha:g} "
+                                 f"(which give {value:g}); leave {k} out")
         return {**data, **split}
 
     @model_validator(mode="after")
@@ -231,6 +245,9 @@ class Load(_Section):
     closure_tolerance: float = _field(
         0.01, "tau", "the furrow's closure point (closure_tau) is located by bisecting the step in which the flanks "
         "first meet, to within +- this; 0 = the tau of the first closed load step", ge=0)
+    stop_at_closure: bool = _field(
+        False, "-", "end the run (completed) at the step where the flanks first meet, once closure_tau is located "
+        "(a ray of the closure map needs nothing beyond it)")
 
 
 def _default_petsc_options() -> dict[str, Any]:

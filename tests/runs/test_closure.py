@@ -51,3 +51,11 @@ def test_a_resumed_run_keeps_the_located_closure(tmp_path):
     assert first.ok and 1.2 < located < 1.4
     more = resume(tmp_path, ["load.tau_end=1.6", "load.steps=8"])
     assert more.ok and more.rows[-1]["closure_tau"] == located and more.record["closure_bisection"]["closure_tau"] == located
+
+
+def test_a_ray_stops_where_the_flanks_close(tmp_path):
+    """load.stop_at_closure ends the run (completed) at the closing step, written as its last."""
+    res = run(scene(CLOSES, "load.steps=8", "load.stop_at_closure=true"), tmp_path, MPI.COMM_WORLD)
+    assert res.ok and res.rows[-1]["tau"] == pytest.approx(1.4) and len(res.rows) == 7
+    assert "the flanks closed" in res.record["stopped"] and res.record["tau_reached"] == pytest.approx(1.4)
+    assert (tmp_path / "solution.xdmf").read_text().count('Value="1.4') >= 1  # the fields of the last step

@@ -39,6 +39,7 @@ from ..model.geometry import MeshGenerationError
 from ..model.simulation import Simulation
 from ..solver.bordered import StepRecord
 from ..solver.errors import SolverDivergedError, SolverOptionsError, internal_error_reason
+from ..solver.stepping import StopStepping
 from . import checkpoint as ckpt
 from . import checks
 from .closure import ClosureLocator
@@ -77,8 +78,9 @@ class ConvergedStep:
     index: int          # 1, 2, ...: the step's number in the run
     tau: float
     record: StepRecord
-    last: bool          # the step that reached load.tau_end
+    last: bool          # the run's last step: it reached load.tau_end, or the run stops here
     row: dict[str, float] = field(default_factory=dict)
+    stop: str = ""      # why the run ends at this step although tau_end is not reached ("" = it goes on)
 
 
 class StepObserver(Protocol):
@@ -129,7 +131,7 @@ class Runner:
             self.stepper.earlier_failures = resume_from.checkpoint.failed_attempts
         self.observers: list[StepObserver] = [
             self.observables, ClosureLocator(self.sim, self.observables, self.record, self.tau0),
-            checks.StepChecks(scene), self.writer,
+            checks.StepChecks(scene), _StopAtClosure(scene), self.writer,
             ckpt.Checkpointer(self.folder, self.sim, self.stepper, self.writer, self.observables, self.elapsed),
             _Progress(self),
         ]
@@ -229,6 +231,11 @@ class Runner:
         step = ConvergedStep(len(self.rows) + 1, tau, rec, abs(tau - self.scene.load.tau_end) < 1e-12)
         for observer in self.observers:
             observer.on_step(step)
+        if step.stop:
+            self.record["stopped"] = step.stop
+            self.writer.write_record()
+            logger.info("  stopping: %s", step.stop)
+            raise StopStepping(step.stop)
 
     def on_attempt(self, tau: float, rec: StepRecord) -> None:
         if not rec.converged:
@@ -265,6 +272,19 @@ class Runner:
                 self.sim.destroy()
         logger.info("%s in %.1f s: %s", status, record["wall_time"], self.folder)
         return RunResult(status, reason, self.folder, rows, record)
+
+
+class _StopAtClosure:
+    """The step observer of ``load.stop_at_closure``: the run ends at the step where the flanks meet
+    (before the output, so that the step is written as the run's last)."""
+
+    def __init__(self, scene: Scene):
+        self.on = scene.load.stop_at_closure
+
+    def on_step(self, step: ConvergedStep) -> None:
+        if self.on and step.row.get("furrow_closed") == 1.0 and not step.last:
+            step.last = True
+            step.stop = f"the flanks closed (closure_tau {step.row.get('closure_tau', step.tau):.4g}); load.stop_at_closure"
 
 
 class _Progress:

@@ -19,6 +19,10 @@ from .bordered import EquilibriumProblem, StepRecord
 from .errors import ACTIVE_SET_UNSETTLED, SolverDivergedError
 
 
+class StopStepping(Exception):
+    """Raised by ``on_step`` to end the stepping at the step just converged (not a failure)."""
+
+
 @dataclass
 class SolverState:
     """Everything a load step changes: restoring it undoes the step."""
@@ -62,8 +66,9 @@ class LoadStepper:
 
     The ``model`` sets the load (``apply_tau``), may refuse it before a solve (the model's
     limits, ``check_active_limit``) and solves one step (``solve_step``).
-    ``on_step(tau, record)`` is called after each converged step, ``on_attempt`` after
-    every solve. After a cut the step grows back by 1.5 per success, up to the nominal size.
+    ``on_step(tau, record)`` is called after each converged step (it may end the stepping
+    there by raising :class:`StopStepping`), ``on_attempt`` after every solve. After a cut the
+    step grows back by 1.5 per success, up to the nominal size.
 
     The stepping state is ``tau`` (reached), ``dtau`` (the size of the next step) and
     ``cuts`` (successive failed attempts); in ``on_step`` it is already the state the
@@ -112,7 +117,10 @@ class LoadStepper:
             if record.converged:
                 tau, cuts, dtau = target, 0, min(nominal, 1.5 * dtau)
                 self.tau, self.dtau, self.cuts = tau, dtau, cuts
-                self.on_step(tau, record)
+                try:
+                    self.on_step(tau, record)
+                except StopStepping:
+                    return tau
                 continue
             self.failures.append((target, record))
             state.restore(model.problem)

@@ -10,8 +10,8 @@ from them with ``model.sections``; nothing is recomputed with dolfinx.
 
 One module each: ``cases`` (the cases and the reference case), ``drawing`` (what several
 figures share), ``figures`` (sections, 2D against 3D, yolk sections, stress), ``alpha``
-(figure 9 and the closed-alpha window) and ``embryo`` (figure 5); this module writes
-report.md.
+(figure 9 and the closed-alpha window), ``closure_map`` (the map of rays in the activation
+plane) and ``embryo`` (figure 5); this module writes report.md.
 
 Figures (PNG and PDF, each only when the folders hold its data; otherwise a log line and a
 note in report.md):
@@ -23,6 +23,9 @@ note in report.md):
 - ``alpha``: h/g against alpha per dimension, filled markers where the furrow closed, alpha
   = inf at its own tick; h and g against alpha with the alpha = inf limits (figure 9).
 - ``window``: where the furrow closes in each alpha sweep, against the paper's closed window.
+- ``closure_map``: the rays of a closure-map study in the (omega_ac, omega_el) plane, one panel
+  per model, 2D and 3D on the same axes: h/g along them, the closure boundary, why each ray
+  ended, the paper's point and the schedule lines; report.md gets each reading's window.
 - ``yolk_sections``: where the material sections lie, their yolk areas and the distances
   between them against tau, for the reference case (figure 10).
 - ``stress``: the circumferential Cauchy stress along the section for the cases that differ
@@ -50,6 +53,7 @@ from matplotlib.figure import Figure
 from ...results import MissingData, number
 from .alpha import closed_window, figure_alpha, figure_window, window_table
 from .cases import Case, CaseSet, ReportError, load_cases, reference_case
+from .closure_map import figure_closure_map, map_table
 from .drawing import DPI
 from .embryo import figure_embryo
 from .figures import figure_2d_3d, figure_sections, figure_stress, figure_yolk
@@ -92,6 +96,7 @@ FIGURES: list[tuple[str, str, Callable]] = [
     ("section_2d_3d", "2D against 3D", lambda s, ref: figure_2d_3d(s)),
     ("alpha", "The furrow against alpha", lambda s, ref: figure_alpha(s)),
     ("window", "Where the furrow closes", lambda s, ref: figure_window(s)),
+    ("closure_map", "The closure map", lambda s, ref: figure_closure_map(s)),
     ("yolk_sections", "Yolk flow along the body", lambda s, ref: figure_yolk(ref)),
     ("stress", "Circumferential stress and the yolk volume", lambda s, ref: figure_stress(s)),
     ("embryo_3d", "The embryo in 3D", lambda s, ref: figure_embryo(ref)),
@@ -150,6 +155,12 @@ def write_report(folders: list[str | Path], output: str | Path | None = None, ca
     windows = window_table(study)
     if windows:
         text += ["## Closed-alpha windows", "", windows, ""]
+    readings = map_table(study)
+    if readings:
+        text += ["## The closure map: the window of each schedule reading", "",
+                 "Read off the map: the alphas whose ray has closed when it crosses the reading's line "
+                 "(fixed rate_ac: omega_ac = 1.14; fixed sum: omega_ac + omega_el = 1.425; fixed rate_el: "
+                 "omega_el = 0.285, each the paper's tau 1.9 at alpha = 4).", "", readings, ""]
     text += ["## Figures", "", *parts]
     if skipped:
         text += ["## Figures not drawn", "", *skipped, ""]

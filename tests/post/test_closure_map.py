@@ -1,0 +1,42 @@
+"""The closure map read off rays: each schedule reading's window, on a synthetic map."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from vfurrow_fenicsx.post.report.closure_map import SCHEDULES, Ray, schedule_window, window_text
+
+
+def _ray(alpha: float, closure: float, reached: float, ending: str = "closed") -> Ray:
+    """A unit-speed ray at the angle atan(alpha) from the omega_el axis (rate_norm = 1)."""
+    theta = math.pi / 2 if math.isinf(alpha) else math.atan(alpha)
+    d = (1.0, 0.0) if math.isinf(alpha) else (math.sin(theta), math.cos(theta))
+    tau = np.linspace(0.0, reached, 5)
+    return Ray("m", 2, alpha, d, d[0] * tau, d[1] * tau, 0.1 * tau, closure, reached, ending)
+
+
+def test_a_schedule_lines_window_off_a_synthetic_map():
+    """Rays that close at distance 1 from the origin, but for alpha 0 (never) and alpha 8 (at 3):
+    each line's window is the rays whose closure comes before they cross it."""
+    rays = [_ray(0.0, math.nan, 2.5, "open"), _ray(1.0, 1.0, 1.0), _ray(4.0, 1.0, 1.0), _ray(8.0, 3.0, 3.0),
+            _ray(math.inf, math.nan, 0.8, "limit")]
+    fixed_ac = schedule_window(rays, SCHEDULES["fixed rate_ac"])  # omega_ac = 1.14
+    # alpha 0 never reaches omega_ac > 0; alpha 1 crosses at tau 1.61 (> 1: closed); alpha 4 at 1.175;
+    # alpha 8 at 1.149 < 3: open there; alpha inf ended at 0.8 before crossing at 1.14
+    assert fixed_ac == {"closed": [1.0, 4.0], "open": [8.0], "ended": [math.inf], "never": [0.0]}
+    fixed_el = schedule_window(rays, SCHEDULES["fixed rate_el"])  # omega_el = 0.285
+    # alpha 1 crosses at 0.403 < 1: open; alpha 4 at 1.175 (closed at 1: closed); alpha 8 at 2.3 < 3: open;
+    # alpha 0 at 0.285, reached 2.5: open; alpha inf never crosses
+    assert fixed_el == {"closed": [4.0], "open": [0.0, 1.0, 8.0], "ended": [], "never": [math.inf]}
+    fixed_sum = schedule_window(rays, SCHEDULES["fixed sum"])  # omega_ac + omega_el = 1.425
+    assert fixed_sum["closed"] == [1.0, 4.0] and fixed_sum["open"] == [0.0, 8.0] and fixed_sum["ended"] == [math.inf]
+    assert window_text(rays, fixed_ac["closed"]) == "1-4"
+    assert window_text(rays, []) == "none"
+    assert window_text(rays, [0.0, 4.0, 8.0]) == "0, 4-8"
+
+
+def test_the_paper_point_lies_on_every_schedule_line():
+    for a, b, c in SCHEDULES.values():
+        assert math.isclose(a * 1.14 + b * 0.285, c)

@@ -25,7 +25,6 @@ from matplotlib.lines import Line2D
 
 from ...results import MissingData
 from .cases import Case, CaseSet
-from .drawing import alpha_text
 
 PAPER_POINT = (1.14, 0.285)
 """The paper's alpha = 4 point at tau = 1.9: (omega_ac, omega_el)."""
@@ -138,10 +137,15 @@ def window_text(group: list[Ray], alphas: list[float]) -> str:
         j = k
         while j + 1 < len(order) and order[j + 1] in inside:
             j += 1
-        a, b = alpha_text(order[k]), alpha_text(order[j])
+        a, b = _alpha(order[k]), _alpha(order[j])
         runs.append(a if j == k else f"{a}-{b}")
         k = j + 1
     return ", ".join(runs) if runs else "none"
+
+
+def _alpha(a: float) -> str:
+    """alpha to three digits, as the map's table gives it ("inf" for alpha = inf)."""
+    return "inf" if math.isinf(a) else f"{a:.3g}"
 
 
 def groups(all_rays: list[Ray]) -> dict[tuple[str, int], list[Ray]]:

@@ -1,0 +1,65 @@
+"""The closure maps: run the map studies, time them and print each schedule reading's window.
+
+    .venv/bin/python bench/closure_map.py            # the three 2D maps (two at a time), about 4 min on 2 cores
+    .venv/bin/python bench/closure_map.py --3d       # and the 3D map of today's element, --jobs 2
+    .venv/bin/python bench/closure_map.py --table-only   # the table of folders already run
+
+Prints, per study: wall time (whole study, and the sum of its cases' run.json wall times), how
+many rays completed and how the others ended; then report's table of windows (the alphas whose
+ray has closed where it crosses each reading's line). Results go to results/closure_map_*;
+recorded in bench/README.md, section 10.
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import time
+from collections import Counter
+from pathlib import Path
+
+from vfurrow_fenicsx.post.report.cases import load_cases
+from vfurrow_fenicsx.post.report.closure_map import ENDINGS, map_table, rays
+
+ROOT = Path(__file__).resolve().parents[1]
+MAPS_2D = ["closure_map_2d", "closure_map_2d_paper", "closure_map_2d_paper_parent"]
+
+
+def study(name: str, jobs: int | None = None) -> subprocess.Popen:
+    cmd = [sys.executable, "-m", "vfurrow_fenicsx", "study", f"configs/studies/{name}.yaml", "--output",
+           f"results/{name}", "-q"] + (["--jobs", str(jobs)] if jobs else [])
+    return subprocess.Popen(cmd, cwd=ROOT)
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--3d", dest="three", action="store_true", help="also the 3D map (--jobs 2)")
+    p.add_argument("--table-only", action="store_true", help="only the table of the folders already run")
+    args = p.parse_args()
+    names = MAPS_2D + (["closure_map_3d"] if args.three else [])
+    if not args.table_only:
+        t0 = time.perf_counter()
+        first, second = study(MAPS_2D[0]), study(MAPS_2D[1])  # two 2D maps side by side, one core each
+        first.wait()
+        third = study(MAPS_2D[2])
+        second.wait()
+        third.wait()
+        print(f"2D maps (three, two at a time): {time.perf_counter() - t0:.0f} s")
+        if args.three:
+            t0 = time.perf_counter()
+            study("closure_map_3d", jobs=2).wait()
+            print(f"3D map (--jobs 2): {time.perf_counter() - t0:.0f} s")
+    folders = [ROOT / "results" / n for n in names if (ROOT / "results" / n / "summary.csv").is_file()]
+    cases = load_cases(folders)
+    for folder in folders:
+        own = [c for c in cases.cases if c.folder.is_relative_to(folder)]
+        walls = sum(c.final("wall_time") for c in own if c.final("wall_time") == c.final("wall_time"))
+        ends = Counter(r.ending for r in rays(load_cases([folder])))
+        print(f"{folder.name}: {len(own)} rays, cases' wall {walls:.0f} s; "
+              + ", ".join(f"{ENDINGS[k]} {v}" for k, v in ends.most_common()))
+    print(map_table(cases))
+
+
+if __name__ == "__main__":
+    main()

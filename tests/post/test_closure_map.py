@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from vfurrow_fenicsx.post.report.closure_map import SCHEDULES, Ray, schedule_window, window_text
 
@@ -40,3 +41,29 @@ def test_a_schedule_lines_window_off_a_synthetic_map():
 def test_the_paper_point_lies_on_every_schedule_line():
     for a, b, c in SCHEDULES.values():
         assert math.isclose(a * 1.14 + b * 0.285, c)
+
+
+@pytest.mark.slow
+def test_a_small_map_is_drawn_from_its_study(tmp_path):
+    """Three rays of a coarse ring through the study runner, read back and drawn."""
+    from vfurrow_fenicsx.post.report import load_cases
+    from vfurrow_fenicsx.post.report.closure_map import figure_closure_map, map_table, rays
+    from vfurrow_fenicsx.study.file import load_study
+    from vfurrow_fenicsx.study.runner import run_study
+
+    study_file = tmp_path / "map.yaml"
+    study_file.write_text(
+        "scene: {geometry: {dimension: 2}, mesh: {size: 12}}\n"
+        "set: [active.rate_norm=1, load.tau_end=1.6, load.steps=8, load.stop_at_closure=true]\n"
+        "sweep: {active.alpha: [1, 4, inf]}\n")
+    assert run_study(load_study(study_file), tmp_path / "out") in (0, 1)
+    cases = load_cases([tmp_path / "out"])
+    found = rays(cases)
+    assert len(found) == 3 and {r.model for r in found} == {"today's element: one Q1 layer"}
+    for ray in found:
+        assert math.hypot(*ray.direction) == pytest.approx(1.0, rel=1e-9)  # rate_norm = 1: tau is the distance
+    closed = [r for r in found if r.ending == "closed"]
+    assert closed and all(r.tau_reached >= r.closure_tau for r in closed)
+    fig, caption = figure_closure_map(cases)
+    assert len(fig.axes) == 2 and "ray" in caption  # one panel and its colour bar
+    assert "| today's element: one Q1 layer | 2D | 3 |" in map_table(cases)

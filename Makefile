@@ -4,6 +4,7 @@
 VENV    ?= .venv
 VPY     := $(VENV)/bin/python
 CONFIG  ?= configs/alpha4.yaml
+ARGS    ?=
 NP      ?= 2
 # The lock tool, for `make lock` only (`make install` does not need it).
 UV_VERSION  ?= 0.13.15
@@ -52,7 +53,7 @@ test-mpi:
 	$(VENV)/bin/mpirun -n 2 $(VPY) -m pytest -q -m mpi tests -p no:cacheprovider
 
 run:
-	$(VENV)/bin/mpirun -n $(NP) $(VPY) -m vfurrow_fenicsx run $(CONFIG) --output results/$$(basename $(CONFIG) .yaml)
+	$(VENV)/bin/mpirun -n $(NP) $(VPY) -m vfurrow_fenicsx run $(CONFIG) --output results/$$(basename $(CONFIG) .yaml) $(ARGS)
 
 docs:
 	$(VPY) -m vfurrow_fenicsx schema-doc > docs/config.md

@@ -3,7 +3,8 @@
 # alpha = omega_ac / omega_el with rate_ac = 0.6 throughout; alpha = 0 has no apical
 # constriction, so its elongation rate cannot be derived from alpha and is given explicitly:
 # rate_el = 0.15, the reference's (0.6 / 4). alpha = inf has no elongation (rate_el = 0).
-# 14 cases: `python -m vfurrow_fenicsx study configs/studies/alpha_2d.yaml --jobs 2`.
+# 14 cases: `python -m vfurrow_fenicsx study configs/studies/alpha_2d.yaml` (in one process: a 2D case
+# takes about a second, less than a process of its own would take to start).
 base: ../cross_section_2d.yaml
 sweep:
   - cases:

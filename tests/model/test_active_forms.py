@@ -12,9 +12,9 @@ from mpi4py import MPI
 
 from conftest import COARSE_2D, scene
 from vfurrow_fenicsx.config import ConfigError
-from vfurrow_fenicsx.model.active import ActiveStrain
+from vfurrow_fenicsx.model.active import ActiveStrain, ActiveStrainLimitError
 from vfurrow_fenicsx.model.material import NeoHookean
-from vfurrow_fenicsx.runs.runner import run
+from vfurrow_fenicsx.model.simulation import Simulation
 
 W, H = 6.0, 30.0  # one cell of the epithelium: 6 um round the body, 30 um apical (top) to basal
 
@@ -125,13 +125,17 @@ def test_the_paper_forms_agree_with_the_continuum_ones_to_first_order(region, op
     assert gaps[1] <= 0.3 * gaps[0] + 1e-14  # halving omega quarters the gap (second order), or it is round-off
 
 
-def test_the_paper_shortening_stops_at_its_limit(tmp_path):
-    """omega_el reaches 1 at tau = 1/rate_el: a clean stop naming the form, not a Newton failure."""
-    res = run(scene(COARSE_2D, "active.shortening=paper", "active.alpha=1", "load.tau_end=1.9", "load.steps=19"),
-              tmp_path, MPI.COMM_WORLD)
-    assert res.status == "failed"
-    assert "the paper's shortening J_el(-omega_el) ends at omega_el = 1" in res.reason
-    assert res.rows[-1]["tau"] < 1 / 0.6 <= res.rows[-1]["tau"] + 0.1 + 1e-9
+def test_the_paper_shortening_stops_at_its_limit():
+    """omega_el reaches 1 at tau = 1/rate_el: the step there is refused before it is tried, with a
+    reason naming the form (its determinant is 1, so det Fa alone would not see it)."""
+    sim = Simulation(scene(COARSE_2D, "active.shortening=paper", "active.alpha=1"), MPI.COMM_WORLD)
+    sim.check_active_limit(1.6)  # omega_el = 0.96: still valid
+    with pytest.raises(ActiveStrainLimitError, match="the paper's shortening J_el\\(-omega_el\\) ends at omega_el = 1"):
+        sim.check_active_limit(1 / 0.6 + 1e-9)
+    sim.destroy()
+    inverse = Simulation(scene(COARSE_2D, "active.alpha=1"), MPI.COMM_WORLD)
+    inverse.check_active_limit(2.0)  # the inverse form has no such limit
+    inverse.destroy()
 
 
 def test_the_parent_frame_is_one_q1_layer():

@@ -129,3 +129,40 @@ def test_observables_agree_with_sections_recomputed_from_the_files(shared_path):
             sec = material_section(sol.X, x, sol.structure, "basal", s, a, 3, sc.mesh.degree)
             assert enclosed_area(sec, True) == pytest.approx(float(row[f"yolk_area_{s:g}"]), rel=1e-9)
             assert np.mean(sec.x[:, 2]) + a == pytest.approx(float(row[f"section_z_{s:g}"]), rel=1e-9)
+
+
+def test_folds_of_a_section_curve():
+    """The sharpest turn and the self-crossings of a closed section curve."""
+    import numpy as np
+
+    from vfurrow_fenicsx.model.sections import Section, folds
+
+    def section(points):
+        x = np.hstack([points, np.zeros((len(points), 1))])
+        return Section(np.arange(len(points)), x, x.copy())
+
+    t = np.linspace(0, 2 * np.pi, 64, endpoint=False)
+    circle = np.stack([np.cos(t), np.sin(t)], axis=1)
+    kink, crossings = folds(section(circle), mirror=False)
+    assert kink == pytest.approx(360 / 64, rel=1e-9) and crossings == 0
+    eight = np.stack([np.sin(t), np.sin(t) * np.cos(t)], axis=1)  # a figure eight: one crossing at the origin
+    assert folds(section(eight[1:]), mirror=False)[1] >= 1
+    # a V fold: the curve runs out and back on itself almost along the same line
+    fold = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.05], [2.0, 0.1], [2.0, 1.0], [0.0, 1.0]])
+    assert folds(section(fold), mirror=False)[0] > 170
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("layers", [2, 4])
+def test_a_multi_layer_ring_stops_at_its_crease(tmp_path, layers):
+    """Q2 with several layers on the exponential wedge creases at the basal hinge of the furrow
+    (bench/thickness/README.md: no border width up to 64 um has a smooth branch to tau 1.9); the
+    run stops there with a reason that names the crease, not with a bare Newton failure."""
+    from vfurrow_fenicsx.config import load_scene
+    from vfurrow_fenicsx.runs.runner import run
+
+    res = run(load_scene("configs/cross_section_2d.yaml", ["mesh.degree=2", f"mesh.layers={layers}",
+                                                           "geometry.border_width=8", "active.wedge=exponential"]),
+              tmp_path, MPI.COMM_WORLD)
+    assert res.status == "failed" and res.rows[-1]["tau"] < 1.9
+    assert "basal surface" in res.reason and "crease" in res.reason

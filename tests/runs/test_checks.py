@@ -25,10 +25,11 @@ def _failed(scene_, row):
 
 def test_the_checks_that_apply_follow_the_scene():
     names = lambda sc: [c.name for c in checks.evaluate(sc, SOUND)]  # noqa: E731
-    assert names(scene(COARSE_2D)) == ["min_det_F", "yolk_volume_error", "max_penetration"]  # closure: a half ring
-    assert names(scene(COARSE_2D, "yolk.enabled=false", "geometry.symmetry=full")) == ["min_det_F"]
+    assert names(scene(COARSE_2D)) == ["min_det_F", "yolk_volume_error", "basal_crossings",
+                                       "max_penetration"]  # closure: a half ring
+    assert names(scene(COARSE_2D, "yolk.enabled=false", "geometry.symmetry=full")) == ["min_det_F", "basal_crossings"]
     assert names(scene(COARSE_2D, "geometry.symmetry=full", *MEMBRANE)) == ["min_det_F", "yolk_volume_error",
-                                                                            "max_penetration"]
+                                                                            "basal_crossings", "max_penetration"]
 
 
 def test_bounds_by_method():

@@ -152,3 +152,43 @@ def enclosed_area(section: Section, half: bool) -> float:
     px, py = section.x[:, 0], section.x[:, 1]
     area = 0.5 * abs(np.dot(px, np.roll(py, -1)) - np.dot(py, np.roll(px, -1)))
     return 2 * area if half else area
+
+
+def folds(section: Section, mirror: bool) -> tuple[float, int]:
+    """How much a closed section curve folds: its largest turning angle between neighbouring
+    segments (deg; 0 for a straight line, 180 where the curve doubles back on itself) and the
+    number of pairs of its segments that cross (the curve passes through itself).
+
+    Measured in the section's plane (x, y), on the closed curve of :func:`closed_order` (a half
+    body's mirror image included, so a fold through the mirror plane counts too)."""
+    p = closed_order(section, mirror).x[:, :2]
+    p = np.vstack([p, p[:1]])
+    d = np.diff(p, axis=0)
+    keep = np.linalg.norm(d, axis=1) > 1e-12 * max(1.0, float(np.abs(p).max()))
+    d = d[keep]
+    if len(d) < 3:
+        return 0.0, 0
+    a, b = d, np.roll(d, -1, axis=0)
+    cos = np.einsum("ij,ij->i", a, b) / (np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1))
+    kink = float(np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))).max())
+    starts = np.cumsum(np.vstack([p[:1], d]), axis=0)[:-1]  # the segments' start points, after dropping repeats
+    return kink, _crossings(starts, starts + d)
+
+
+def _crossings(a: np.ndarray, b: np.ndarray) -> int:
+    """Pairs of segments a_i b_i, a_j b_j (not neighbours on the closed curve) that properly cross."""
+    n, count = len(a), 0
+    for start in range(0, n, 256):  # blocks of rows: n^2 pairs without n^2 memory
+        i = np.arange(start, min(n, start + 256))[:, None]
+        j = np.arange(n)[None, :]
+        pairs = (j > i + 1) & ~((i == 0) & (j == n - 1))
+        p, r = a[i[:, 0]][:, None, :], (b - a)[i[:, 0]][:, None, :]
+        q, s = a[None, :, :], (b - a)[None, :, :]
+        denom = r[..., 0] * s[..., 1] - r[..., 1] * s[..., 0]
+        qp = q - p
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = (qp[..., 0] * s[..., 1] - qp[..., 1] * s[..., 0]) / denom
+            u = (qp[..., 0] * r[..., 1] - qp[..., 1] * r[..., 0]) / denom
+        hit = pairs & (np.abs(denom) > 1e-14) & (t > 0) & (t < 1) & (u > 0) & (u < 1)
+        count += int(hit.sum())
+    return count

@@ -18,6 +18,16 @@ row (``observables.py``), are:
     factor, however weak; what makes the answer wrong is the error itself. 1e-3 is 1/25 of the
     smallest volume change the model is used to study (f = +-0.025) and holds the final h of
     the 2D reference within 0.2 % (docs/stability.md); the default factor 1e3 gives ~8e-5.
+- ``basal_crossings`` = 0: the basal section at the observed cross-section does not pass
+  through itself. With more than one element layer the basal surface creases at the lateral
+  hinge of the furrow (on the ectoderm side of the mesoderm-ectoderm border) and, with no
+  self-contact in the model, Newton then fails on the fold's inverted tip or, where it
+  converges, gives a basal surface that crosses itself while det F stays positive at every
+  quadrature point (bench/thickness/README.md). ``basal_kink`` (the sharpest turn of that
+  section) is recorded but not bounded: a coarse single layer turns by up to 130 deg there
+  (2D, size 6, alpha 12) and is not creased. When a run with several layers fails after a step
+  whose ``basal_kink`` exceeds :data:`CREASE_KINK`, the runner names the crease in the reason
+  (:func:`crease_hint`).
 - ``max_penetration`` (with contact: the membrane or the mirror plane of closure) at most
   - ``nullspace``: ``vitelline.tolerance``. Held nodes are on their obstacle to round-off and
     a free node is caught as soon as it crosses by more than the tolerance.
@@ -44,6 +54,9 @@ from typing import Any
 LAGRANGE_VOLUME_ERROR = 1.0e-6
 #: the penalty contact's bound on the penetration, in units of vitelline.tolerance
 PENALTY_PENETRATION_FACTOR = 10.0
+#: deg: a basal section folded this sharply, at the last converged step of a run with several
+#: element layers that then fails, is named as the crease in the failure's reason
+CREASE_KINK = 90.0
 #: round-off allowed above a bound (relative): the catch rule compares the same gaps
 _SLACK = 1.0e-9
 
@@ -103,6 +116,10 @@ def evaluate(scene, row: dict[str, Any]) -> list[Check]:
     if scene.yolk.enabled:
         bound, why = volume_bound(scene)
         checks.append(Check("yolk_volume_error", float(row.get("yolk_volume_error", math.nan)), bound, why=why))
+    crease = ("the basal surface creases: its layers resolve a fold that the model, which has no basal self-contact, "
+              "cannot follow; this is the model's limit for mesh.layers > 1 (bench/thickness/README.md), not a solver failure")
+    checks.append(Check("basal_crossings", float(row.get("basal_crossings", 0.0)), 0.0,
+                        why="the basal surface passes through itself: " + crease))
     if scene.has_contact:
         bound, why = penetration_bound(scene)
         checks.append(Check("max_penetration", float(row.get("max_penetration", math.nan)), bound, why=why))
@@ -114,6 +131,15 @@ def after_step(scene, row: dict[str, Any]) -> None:
     for check in evaluate(scene, row):
         if not check.ok:
             raise InvariantError(check.message(row))
+
+
+def crease_hint(scene, row: dict[str, Any] | None) -> str:
+    """The sentence a failed run's reason gains when its last converged step was creasing ('' if not)."""
+    if scene.mesh.layers < 2 or not row or not float(row.get("basal_kink", 0.0)) > CREASE_KINK:
+        return ""
+    return (f" The basal surface was creasing at the last converged step (its sharpest fold {row['basal_kink']:.0f} deg at "
+            f"tau = {row['tau']:.4g}): with mesh.layers > 1 the model has no smooth solution past a crease, for it has no "
+            "basal self-contact. This is the model's limit, not a solver failure (bench/thickness/README.md).")
 
 
 class StepChecks:

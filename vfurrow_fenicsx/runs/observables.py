@@ -29,7 +29,7 @@ import numpy as np
 from mpi4py import MPI
 
 from ..model.furrow import furrow_shape
-from ..model.sections import enclosed_area
+from ..model.sections import enclosed_area, folds
 from ..model.simulation import Simulation
 from ..solver.bordered import StepRecord
 
@@ -229,6 +229,25 @@ def _closure_tau(step):
 
 
 observable("cavity_area")(lambda step: _furrow(step)["cavity_area"])
+
+
+def _basal_folds(sim) -> tuple[float, int]:
+    """The basal section at the observed cross-section: its largest turning angle and self-crossings."""
+    geo = sim.scene.geometry
+    section = sim.basal.section(sim.scene.output.cross_section_z, geo.length / 2, geo.dimension)
+    return folds(section, geo.symmetry != "full")
+
+
+@observable("basal_kink")
+def _basal_kink(step):
+    """deg: the largest turning angle of the basal section (a crease of the basal surface nears 180)."""
+    return step.cached("basal_folds", _basal_folds)[0]
+
+
+@observable("basal_crossings")
+def _basal_crossings(step):
+    """Pairs of segments of the basal section that cross: the basal surface passing through itself."""
+    return step.cached("basal_folds", _basal_folds)[1]
 
 
 def yolk_sections(step: ObservedStep) -> dict[str, float]:

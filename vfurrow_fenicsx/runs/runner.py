@@ -255,6 +255,8 @@ class Runner:
                 self.stepper.run(**self._start)
             except (SolverDivergedError, ActiveStrainLimitError, checks.InvariantError) as err:
                 status, reason = "failed", str(err)  # the command line says it as its error line
+                if isinstance(err, SolverDivergedError):
+                    reason += checks.crease_hint(self.scene, rows[-1] if rows else None)
                 logger.info("run failed: %s", reason)
             except Exception as err:  # a bug: stop at once, say where, keep the traceback
                 status, reason = "failed", internal_error_reason(err)

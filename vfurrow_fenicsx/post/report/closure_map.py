@@ -37,7 +37,7 @@ SCHEDULES = {
 """The readings of the paper's schedule as lines of the plane, each through the paper's point."""
 
 ENDINGS = {"closed": "the flanks closed", "open": "open at its end", "limit": "the model's limit (det Fa, shortening)",
-           "check": "an invariant broke", "failed": "the solver failed"}
+           "crease": "the basal surface creased", "check": "an invariant broke", "failed": "the solver failed"}
 
 
 @dataclass(frozen=True)
@@ -73,6 +73,8 @@ def ending(case: Case) -> str:
     if case.status == "completed":
         return "open"
     reason = str(case.record.get("reason") or case.row.get("reason") or "")
+    if "basal surface" in reason:
+        return "crease"
     if "det Fa" in reason or "model's limit" in reason:
         return "limit"
     if reason.startswith("check "):
@@ -174,7 +176,8 @@ def map_table(study: CaseSet) -> str:
     return "\n".join(lines)
 
 
-MARKERS = {"closed": ("X", "k"), "open": ("o", "0.55"), "limit": ("^", "C3"), "check": ("D", "C1"), "failed": ("x", "C3")}
+MARKERS = {"closed": ("X", "k"), "open": ("o", "0.55"), "limit": ("^", "C3"), "crease": ("v", "C4"), "check": ("D", "C1"),
+           "failed": ("x", "C3")}
 
 
 def figure_closure_map(study: CaseSet) -> tuple[Figure, str]:

@@ -1,6 +1,6 @@
 """The closure maps: run the map studies, time them and print each schedule reading's window.
 
-    .venv/bin/python bench/closure_map.py            # the three 2D maps (two at a time), about 4 min on 2 cores
+    .venv/bin/python bench/closure_map.py            # the four 2D maps (two at a time), about 8 min on 2 cores
     .venv/bin/python bench/closure_map.py --3d       # and the 3D map of today's element, --jobs 2
     .venv/bin/python bench/closure_map.py --table-only   # the table of folders already run
 
@@ -23,7 +23,7 @@ from vfurrow_fenicsx.post.report.cases import load_cases
 from vfurrow_fenicsx.post.report.closure_map import ENDINGS, map_table, rays
 
 ROOT = Path(__file__).resolve().parents[1]
-MAPS_2D = ["closure_map_2d", "closure_map_2d_paper", "closure_map_2d_paper_parent"]
+MAPS_2D = ["closure_map_2d", "closure_map_2d_paper", "closure_map_2d_paper_parent", "closure_map_2d_layers"]
 
 
 def study(name: str, jobs: int | None = None) -> subprocess.Popen:
@@ -40,12 +40,13 @@ def main() -> None:
     names = MAPS_2D + (["closure_map_3d"] if args.three else [])
     if not args.table_only:
         t0 = time.perf_counter()
-        first, second = study(MAPS_2D[0]), study(MAPS_2D[1])  # two 2D maps side by side, one core each
-        first.wait()
-        third = study(MAPS_2D[2])
-        second.wait()
-        third.wait()
-        print(f"2D maps (three, two at a time): {time.perf_counter() - t0:.0f} s")
+        pending, running = list(MAPS_2D), []
+        while pending or running:  # the 2D maps two at a time, one core each
+            while pending and len(running) < 2:
+                running.append(study(pending.pop(0)))
+            running[0].wait()
+            running.pop(0)
+        print(f"2D maps ({len(MAPS_2D)}, two at a time): {time.perf_counter() - t0:.0f} s")
         if args.three:
             t0 = time.perf_counter()
             study("closure_map_3d", jobs=2).wait()

@@ -75,7 +75,7 @@ class Probe:
         X = ufl.SpatialCoordinate(mesh)
         body = sim.body
         exprs = ufl.as_vector([sim.det_F, sim.det_Fe, sim.det_Fa, X[0], X[1], body.xi, body.chi_meso])
-        self.expr = fem.Expression(exprs, sim._qpoints)
+        self.expr = fem.Expression(exprs, sim.quadrature_points)
         self.ncell = mesh.topology.index_map(mesh.topology.dim).size_local
         self.rows: list[dict] = []
         self.snapshots: dict[float, np.ndarray] = {}

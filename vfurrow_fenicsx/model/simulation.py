@@ -100,7 +100,7 @@ class Simulation:
         self.det_Fe = ufl.det(self.Fe)
         self.det_Fa = self.active.det()
         self.thickness_stretch = self.active.thickness_stretch()
-        self._qpoints = basix.make_quadrature(mesh.basix_cell(), qdeg)[0]
+        self.quadrature_points = basix.make_quadrature(mesh.basix_cell(), qdeg)[0]  # the volume rule's points
         self._expr_cache: dict[int, fem.Expression] = {}
         self.setup_time = time.perf_counter() - t0
 
@@ -239,7 +239,7 @@ class Simulation:
         """The least value of a UFL expression over the volume quadrature points (collective)."""
         key = id(expr)
         if key not in self._expr_cache:
-            self._expr_cache[key] = fem.Expression(expr, self._qpoints)
+            self._expr_cache[key] = fem.Expression(expr, self.quadrature_points)
         n = self.mesh.topology.index_map(self.mesh.topology.dim).size_local
         values = self._expr_cache[key].eval(self.mesh, np.arange(n, dtype=np.int32))
         return self.comm.allreduce(float(values.min()) if values.size else math.inf, op=MPI.MIN)

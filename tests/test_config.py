@@ -160,3 +160,25 @@ def test_rate_norm_makes_tau_the_distance_along_a_ray():
     assert load_scene(None, ["active.alpha=0", "active.rate_norm=2"]).active.rates == (0.0, 2.0)
     with pytest.raises(ConfigError, match="rate_sum or rate_norm, not both"):
         load_scene(None, ["active.rate_sum=0.75", "active.rate_norm=1"])
+
+
+@pytest.mark.parametrize("override, message", [
+    ("geometry.lenght=400", "geometry.lenght: unknown key; did you mean geometry.length?"),
+    ("mesh.sise=4", "mesh.sise: unknown key; did you mean mesh.size?"),
+    ("geomtry.length=400", "geomtry.length: unknown key"),
+    ("nosuch.key=1", "nosuch.key: unknown key"),
+])
+def test_unknown_keys_say_what_was_meant(override, message):
+    with pytest.raises(ConfigError) as err:
+        load_scene(None, [override])
+    assert str(err.value) == message or (message in str(err.value) and "did you mean" not in message)
+    assert "did you mean" not in str(err.value) or message.endswith("?")
+
+
+def test_a_typo_in_a_scene_file_and_a_study_given_to_run(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("geomtry: {dimension: 2}\n")
+    with pytest.raises(ConfigError, match="geomtry: unknown key; did you mean geometry"):
+        load_scene(bad)
+    with pytest.raises(ConfigError, match="this looks like a study file; run it with 'python -m vfurrow_fenicsx study"):
+        load_scene("configs/studies/alpha_2d.yaml")

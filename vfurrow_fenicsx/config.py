@@ -385,6 +385,26 @@ class Scene(_Section):
         return d
 
 
+STUDY_FILE_KEYS = ("sweep", "scene", "set", "ranks")
+"""Keys of a study file that no scene has: a scene file holding one is a study given to ``run``."""
+
+
+def unknown_key(dotted: str) -> str:
+    """The message of an unknown dotted key, with the schema's closest name ("did you mean") and,
+    for a study's own keys, the command that takes them."""
+    import difflib
+
+    parts = dotted.split(".")
+    if len(parts) == 1 and parts[0] in STUDY_FILE_KEYS:
+        return (f"{dotted}: unknown key (a scene has no {dotted}: this looks like a study file; run it with "
+                "'python -m vfurrow_fenicsx study FILE')")
+    section = _schema_section(parts[:-1])
+    names = list(section.model_fields) if section is not None else []
+    close = difflib.get_close_matches(parts[-1], names, n=1, cutoff=0.6)
+    hint = f"; did you mean {'.'.join([*parts[:-1], close[0]])}?" if close else ""
+    return f"{dotted}: unknown key{hint}"
+
+
 def _format_error(err: ValidationError) -> str:
     e = err.errors()[0]
     loc = ".".join(str(p) for p in e["loc"] if p not in ("__root__",))
@@ -395,7 +415,7 @@ def _format_error(err: ValidationError) -> str:
         if ":" in msg.split(" ")[0] or not loc:
             return msg
     if e["type"] == "extra_forbidden":
-        return f"{loc}: unknown key"
+        return unknown_key(loc)
     return f"{loc}: {msg} (got {e.get('input')!r})" if "input" in e and not isinstance(e["input"], dict) else f"{loc}: {msg}"
 
 
@@ -457,7 +477,7 @@ def set_key(data: dict[str, Any], key: str, value: Any, raw: str | None = None) 
     free_form = len(parts) == 3 and parts[:2] == ["solver", "petsc_options"]
     section = _schema_section(parts[:-1])
     if not free_form and (section is None or parts[-1] not in section.model_fields):
-        raise ConfigError(f"{key.strip()}: unknown key")
+        raise ConfigError(unknown_key(key.strip()))
     numeric = free_form or (section is not None and _is_numeric(section.model_fields[parts[-1]].annotation))
     if numeric and isinstance(value, str):  # YAML 1.1 reads 1e-6 as a string
         try:

@@ -79,3 +79,12 @@ def test_bordered_update_solves_the_bordered_system():
     for vec in (dx, check):
         vec.destroy()
     p.destroy()
+
+
+def test_snes_reasons_in_words():
+    from vfurrow_fenicsx.solver.errors import ACTIVE_SET_UNSETTLED, reason_text
+
+    assert reason_text(-4).startswith("SNES reason -4: a NaN or Inf in the residual")
+    assert reason_text(-5) == "SNES reason -5: no convergence within snes_max_it iterations"
+    assert reason_text(ACTIVE_SET_UNSETTLED) == "SNES reason -200: the contact active set did not settle"
+    assert reason_text(-99) == "SNES reason -99"

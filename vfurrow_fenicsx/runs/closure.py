@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import logging
 
+from ..solver.errors import reason_text
 from ..solver.stepping import SolverState
 from .observables import CLOSURE_TAU, furrow_at_section
 
@@ -56,7 +57,7 @@ class ClosureLocator:
                 record = sim.solve_step()
                 solves, iterations = solves + 1, iterations + record.iterations
                 if not record.converged:
-                    stopped = f"the solve at tau = {mid:.6g} failed (SNES reason {record.reason})"
+                    stopped = f"the solve at tau = {mid:.6g} failed ({reason_text(record.reason)})"
                     break
                 if furrow_at_section(sim)["furrow_closed"] == 1.0:
                     hi = mid

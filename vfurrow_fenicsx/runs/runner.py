@@ -38,7 +38,7 @@ from ..model.active import ActiveStrainLimitError
 from ..model.geometry import MeshGenerationError
 from ..model.simulation import Simulation
 from ..solver.bordered import StepRecord
-from ..solver.errors import SolverDivergedError, SolverOptionsError, internal_error_reason
+from ..solver.errors import SolverDivergedError, SolverOptionsError, internal_error_reason, reason_text
 from ..solver.stepping import StopStepping
 from . import checkpoint as ckpt
 from . import checks
@@ -239,9 +239,10 @@ class Runner:
 
     def on_attempt(self, tau: float, rec: StepRecord) -> None:
         if not rec.converged:
-            self.record["failed_attempts"].append({"tau": tau, "reason": rec.reason, "residuals": rec.residuals})
-            logger.warning("  step to tau %.4f failed (SNES reason %d, %d its); cutting the step",
-                           tau, rec.reason, rec.iterations)
+            self.record["failed_attempts"].append({"tau": tau, "reason": rec.reason, "reason_text": reason_text(rec.reason),
+                                                   "residuals": rec.residuals})
+            logger.warning("  step to tau %.4f failed (%s; %d its); cutting the step",
+                           tau, reason_text(rec.reason), rec.iterations)
 
     # ------------------------------------------------------------------ the run
     def run(self) -> RunResult:

@@ -17,6 +17,24 @@ CALLBACK_FAILED = -100
 """``StepRecord.reason`` of a solve that PETSc stopped inside a callback (e.g. the factorisation)."""
 
 
+REASONS = {
+    -1: "the residual left its domain", -2: "too many residual evaluations", -3: "the linear solve failed",
+    -4: "a NaN or Inf in the residual (an inverted element, ln det F of a negative)",
+    -5: "no convergence within snes_max_it iterations", -6: "the line search failed", -7: "an inner solve failed",
+    -8: "a local minimum of |R| that is not a solution", -9: "|R| grew past snes_divergence_tolerance",
+    -10: "the Jacobian left its domain", -11: "the trust region shrank to nothing",
+    CALLBACK_FAILED: "PETSc stopped inside a callback (e.g. the factorisation failed)",
+    ACTIVE_SET_UNSETTLED: "the contact active set did not settle",
+}
+"""SNES's reasons for a failed solve (and the two of this package), in words."""
+
+
+def reason_text(reason: int) -> str:
+    """'SNES reason -4: a NaN or Inf in the residual ...': the number and what it means."""
+    words = REASONS.get(int(reason))
+    return f"SNES reason {reason}" + (f": {words}" if words else "")
+
+
 class SolverOptionsError(ValueError):
     """PETSc refused the scene's solver options."""
 

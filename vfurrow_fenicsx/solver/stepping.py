@@ -16,7 +16,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from .bordered import EquilibriumProblem, StepRecord
-from .errors import ACTIVE_SET_UNSETTLED, SolverDivergedError
+from .errors import ACTIVE_SET_UNSETTLED, SolverDivergedError, reason_text
 
 
 class StopStepping(Exception):
@@ -130,7 +130,7 @@ class LoadStepper:
             self.dtau, self.cuts = dtau, cuts
             if dtau < self.min_step or cuts > self.max_cuts:
                 what = ("the contact active set did not settle" if record.reason == ACTIVE_SET_UNSETTLED
-                        else f"Newton failed (SNES reason {record.reason})")
+                        else f"Newton failed ({reason_text(record.reason)})")
                 residual = record.residuals[-1] if record.residuals else float("nan")
                 raise SolverDivergedError(
                     f"{what} at tau = {target:.6g} ({record.iterations} iterations, residual {residual:.3e}) "

@@ -9,6 +9,8 @@ Owns, one module each:
 - ``output``: the run folder's file names, the one writer and reader of run.json, the
   writer of observables.csv, the XDMF series and run.log (a step observer), resuming a series;
 - ``checkpoint``: the ``checkpoint.h5`` format and its step observer;
+- ``closure``: the closure point located inside its step (a step observer);
+- ``collective``: a file read on rank 0 and its value or error given to every rank;
 - ``memory``: the run's peak memory;
 - ``runner``: ``Runner`` (the step observers, the record from start to finish), ``run``,
   ``resume``, ``RunResult`` and which errors are the input's (``INPUT_ERRORS``).

@@ -38,6 +38,7 @@ import numpy as np
 from mpi4py import MPI
 
 from ..solver.stepping import SolverState
+from .collective import read_on_rank0
 
 logger = logging.getLogger(__name__)
 
@@ -167,16 +168,7 @@ def read(path: Path) -> Checkpoint:
 def load(folder: Path, comm) -> Checkpoint:
     """Read ``folder/checkpoint.h5`` on rank 0 and give it to every rank (collective; the
     same :class:`CheckpointError` on every rank)."""
-    ckpt, error = None, None
-    if comm.rank == 0:
-        try:
-            ckpt = read(Path(folder) / NAME)
-        except CheckpointError as err:
-            error = str(err)
-    error = comm.bcast(error, root=0)
-    if error:
-        raise CheckpointError(error)
-    return comm.bcast(ckpt, root=0)
+    return read_on_rank0(comm, lambda: read(Path(folder) / NAME), CheckpointError, CheckpointError)
 
 
 def _lookup(keys: np.ndarray, wanted: np.ndarray) -> tuple[np.ndarray, bool]:

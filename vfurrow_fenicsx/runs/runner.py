@@ -43,6 +43,7 @@ from ..solver.stepping import StopStepping
 from . import checkpoint as ckpt
 from . import checks
 from .closure import ClosureLocator
+from .collective import read_on_rank0
 from .memory import reset_peak_memory
 from .observables import StepObservables
 from .output import RecordError, RunWriter, read_record, same_mesh_order, structure_name, truncate_series, versions
@@ -323,16 +324,7 @@ def run(scene: Scene, output_dir: str | Path | None = None, comm: MPI.Comm = MPI
 # --------------------------------------------------------------------------- resuming
 def _read_record(folder: Path, comm) -> dict[str, Any]:
     """The run's record, read on rank 0 and given to every rank; :class:`ResumeError` on every rank if it cannot."""
-    record, error = None, None
-    if comm.rank == 0:
-        try:
-            record = read_record(folder)
-        except RecordError as err:
-            error = str(err)
-    error = comm.bcast(error, root=0)
-    if error:
-        raise ResumeError(error)
-    return comm.bcast(record, root=0)
+    return read_on_rank0(comm, lambda: read_record(folder), RecordError, ResumeError)
 
 
 def resumed_scene(record: dict[str, Any], overrides: list[str] | tuple[str, ...] = ()) -> Scene:

@@ -13,7 +13,7 @@ from __future__ import annotations
 import copy
 import math
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
@@ -199,6 +199,109 @@ class Active(_Section):
         return self.rate_ac, self.rate_ac / self.alpha
 
 
+class ActivationField(_Section):
+    """Where and when one active strain acts: its factor over the reference body (a profile of the
+    distance from the ventral midline times an axial extent) and its onset in pseudo-time. The strain
+    there is factor * rate * (tau - onset), 0 before the onset; the factor is 1 on the ventral
+    midline for every profile but ``table``. The region weights still bound it: constriction and
+    elongation act in the mesoderm, shortening in the ectoderm."""
+
+    profile: Literal["uniform", "sigmoid", "gaussian", "table"] = _field(
+        "uniform", "-", "round the body, as a function of the distance s from the ventral midline (reference apical "
+        "arclength): uniform = 1; sigmoid = (1 + exp(-k s_h)) / (1 + exp(k (s - s_h))) with s_h = half_width and "
+        "k = steepness; gaussian = exp(-s^2 / (2 width^2)); table = the monotone cubic (PCHIP) through the "
+        "(distance, factor) pairs of table, constant beyond its ends")
+    unit: Literal["um", "cells"] = _field(
+        "um", "-", "unit of half_width, width and the table's distances (steepness is per unit): um, or cells of "
+        "cell_width")
+    cell_width: float | None = _field(None, "um", "apical width of one cell; required with unit = cells", gt=0)
+    half_width: float = _field(50.0, "um | cells", "sigmoid: the distance from the ventral midline where the factor is "
+                               "about 1/2", gt=0)
+    steepness: float = _field(0.1, "1/um | 1/cell", "sigmoid: the slope k of the profile at its half width", gt=0)
+    width: float = _field(30.0, "um | cells", "gaussian: the standard deviation of the profile", gt=0)
+    table: list[tuple[float, float]] | None = _field(
+        None, "um | cells, -", "table: (distance from the ventral midline, factor) pairs, distances increasing from 0, "
+        "factors >= 0")
+    axial_from: float = _field(
+        0.0, "-", "3D: where the strain starts along the body, as a fraction of the egg length from the posterior pole "
+        "(0 = the whole trunk, as without a field)", ge=0, le=1)
+    axial_to: float = _field(1.0, "-", "3D: where the strain ends along the body (fraction of the egg length from the "
+                             "posterior pole)", ge=0, le=1)
+    axial_edge: float = _field(20.0, "um", "3D: width of the smooth (C1) edge of the axial extent", gt=0)
+    onset_position: float = _field(
+        0.5, "-", "3D: where the strain starts first, as a fraction of the egg length from the posterior pole", ge=0, le=1)
+    onset_speed: float | None = _field(
+        None, "1/tau", "3D: how fast the onset spreads from onset_position, in egg lengths per unit tau (the onset at "
+        "axial fraction p is |p - onset_position| / onset_speed); null = the strain starts everywhere at tau = 0",
+        gt=0)
+
+    @field_validator("table")
+    @classmethod
+    def _table(cls, v: Any) -> Any:
+        if v is None:
+            return v
+        if len(v) < 2:
+            raise ValueError("give at least two (distance, factor) pairs")
+        s = [p[0] for p in v]
+        if s[0] < 0 or any(b <= a for a, b in zip(s, s[1:])):
+            raise ValueError(f"the distances must increase from 0 or more, got {s}")
+        if any(not math.isfinite(p[0]) or not math.isfinite(p[1]) or p[1] < 0 for p in v):
+            raise ValueError("distances and factors must be finite, factors >= 0")
+        return v
+
+    @model_validator(mode="after")
+    def _check(self) -> ActivationField:
+        if self.unit == "cells" and self.cell_width is None:
+            raise ValueError("cell_width: unit = cells needs the cells' apical width (um)")
+        if self.profile == "table" and self.table is None:
+            raise ValueError("table: profile = table needs the (distance, factor) pairs")
+        if self.axial_to <= self.axial_from:
+            raise ValueError(f"axial_to: must exceed axial_from = {self.axial_from:g}, got {self.axial_to:g}")
+        return self
+
+    @property
+    def is_uniform(self) -> bool:
+        """The strain everywhere in its region from tau = 0: today's model, with no field at all."""
+        return (self.profile == "uniform" and self.axial_from == 0 and self.axial_to == 1
+                and self.onset_speed is None)
+
+    @property
+    def axial(self) -> bool:
+        """Whether the field varies along the body (an axial extent or an onset)."""
+        return self.axial_from > 0 or self.axial_to < 1 or self.onset_speed is not None
+
+    @property
+    def z_symmetric(self) -> bool:
+        """Whether the field is the same at z and -z (about the middle of the egg)."""
+        extent = math.isclose(self.axial_from + self.axial_to, 1.0, abs_tol=1e-12)
+        onset = self.onset_speed is None or math.isclose(self.onset_position, 0.5, abs_tol=1e-12)
+        return extent and onset
+
+    def to_um(self, value: float) -> float:
+        """A distance of this field's unit in um."""
+        return value * self.cell_width if self.unit == "cells" else value
+
+
+class Activation(_Section):
+    """Activation fields: where on the body and from when each active strain acts (uniform in its
+    region from tau = 0 by default)."""
+
+    constriction: ActivationField = Field(default_factory=ActivationField)
+    elongation: ActivationField = Field(default_factory=ActivationField)
+    shortening: ActivationField = Field(default_factory=ActivationField)
+
+    STRAINS: ClassVar[tuple[str, ...]] = ("constriction", "elongation", "shortening")
+    ITEM: ClassVar[str] = "strain"  # the reference's name for one subsection
+
+    def fields(self) -> dict[str, ActivationField]:
+        """The strains whose field is not uniform, by name."""
+        return {name: f for name in self.STRAINS if not (f := getattr(self, name)).is_uniform}
+
+    @property
+    def z_symmetric(self) -> bool:
+        return all(f.z_symmetric for f in self.fields().values())
+
+
 class Yolk(_Section):
     """The constant-volume yolk enclosed by the basal surface."""
 
@@ -333,6 +436,7 @@ class Scene(_Section):
     mesh: Mesh = Field(default_factory=Mesh)
     material: Material = Field(default_factory=Material)
     active: Active = Field(default_factory=Active)
+    activation: Activation = Field(default_factory=Activation)
     yolk: Yolk = Field(default_factory=Yolk)
     vitelline: Vitelline = Field(default_factory=Vitelline)
     load: Load = Field(default_factory=Load)
@@ -375,6 +479,11 @@ class Scene(_Section):
                     if not g.cap_length < s < g.length - g.cap_length:
                         trunk_end = g.length - g.cap_length
                         raise ValueError(f"{key}: {s:g} um is not in the trunk ({g.cap_length:g} to {trunk_end:g} um)")
+        if self.geometry.dimension == 2:
+            for name, f in self.activation.fields().items():
+                if f.axial:
+                    raise ValueError(f"activation.{name}: a 2D ring has no axis; axial_from, axial_to and "
+                                     "onset_speed are 3D keys")
         if self.load.min_step > self.load.tau_end / self.load.steps:
             raise ValueError("load.min_step: must not exceed the nominal step tau_end / steps")
         return self
@@ -413,7 +522,8 @@ def _format_error(err: ValidationError) -> str:
         msg = msg[len("Value error, "):]
         # model validators name the key themselves
         if ":" in msg.split(" ")[0] or not loc:
-            return msg
+            # a section used in several places (an activation field) names its key without the path
+            return msg if not loc or msg.startswith(loc.split(".")[0] + ".") else f"{loc}.{msg}"
     if e["type"] == "extra_forbidden":
         return unknown_key(loc)
     return f"{loc}: {msg} (got {e.get('input')!r})" if "input" in e and not isinstance(e["input"], dict) else f"{loc}: {msg}"
@@ -609,15 +719,34 @@ def schema_markdown() -> str:
         ann = field.annotation
         if not (isinstance(ann, type) and issubclass(ann, BaseModel)):
             continue
-        lines += [f"## `{name}`", "", (ann.__doc__ or "").strip(), "",
-                  "| key | default | unit | meaning |", "|---|---|---|---|"]
-        defaults = ann().model_dump(mode="json")
-        for key, f in ann.model_fields.items():
-            unit = (f.json_schema_extra or {}).get("unit", "-")
-            default = defaults[key]
-            if isinstance(default, dict):
-                default = ", ".join(f"{k}={v}" for k, v in default.items())
-            meaning = (f.description or "").replace("|", "\\|")
-            lines.append(f"| `{name}.{key}` | `{default}` | {unit} | {meaning} |")
+        lines += [f"## `{name}`", "", " ".join((ann.__doc__ or "").split()), ""]
+        subsections = [k for k, f in ann.model_fields.items()
+                       if isinstance(f.annotation, type) and issubclass(f.annotation, BaseModel)]
+        if subsections:  # a section of alike subsections (activation): their keys once, under <name>
+            sub = ann.model_fields[subsections[0]].annotation
+            lines += [f"`<{getattr(ann, 'ITEM', 'key')}>` is one of {', '.join(f'`{k}`' for k in subsections)}. "
+                      f"{' '.join((sub.__doc__ or '').split())}", ""]
+        lines += ["| key | default | unit | meaning |", "|---|---|---|---|"]
+        lines += _schema_rows(ann, name)
         lines.append("")
     return "\n".join(lines) + "\n"
+
+
+def _schema_rows(section: type[BaseModel], prefix: str) -> list[str]:
+    """The reference table's rows of a section; the keys of its subsections (all of one kind) once,
+    under ``prefix.<ITEM>`` (the section's name for one of them)."""
+    rows, shown = [], False
+    defaults = section().model_dump(mode="json")
+    for key, f in section.model_fields.items():
+        if isinstance(f.annotation, type) and issubclass(f.annotation, BaseModel):
+            if not shown:
+                rows += _schema_rows(f.annotation, f"{prefix}.<{getattr(section, 'ITEM', 'key')}>")
+                shown = True
+            continue
+        unit = (f.json_schema_extra or {}).get("unit", "-").replace("|", "\\|")
+        default = defaults[key]
+        if isinstance(default, dict):
+            default = ", ".join(f"{k}={v}" for k, v in default.items())
+        meaning = (f.description or "").replace("|", "\\|")
+        rows.append(f"| `{prefix}.{key}` | `{default}` | {unit} | {meaning} |")
+    return rows

@@ -9,7 +9,8 @@ pseudo-time schedule omega = rate * tau. Fa is diagonal in the frame:
     Fa = I + (a_t - 1) e_t (x) e_t + (a_n - 1) e_n (x) e_n,   det Fa = a_t a_n.
 
 Region weights chi_meso and chi_ecto (the caps take the rest) are per-cell indicators for
-sharp borders or smooth functions for ``geometry.border_width`` > 0.
+sharp borders or smooth functions for ``geometry.border_width`` > 0. Within them each strain's
+magnitude is the schedule's omega, or its activation field's local value (``activation``).
 """
 
 from __future__ import annotations
@@ -20,6 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 import ufl
 from dolfinx import fem
+
+from .activation import ActivationFields
 
 
 class ActiveStrainLimitError(RuntimeError):
@@ -63,12 +66,24 @@ class ActiveStrain:
     """
 
     def __init__(self, mesh, xi, e_t, e_n, chi_meso, chi_ecto, wedge: str, ectoderm: bool,
-                 shortening: str = "inverse", frame: str = "continuum"):
+                 shortening: str = "inverse", frame: str = "continuum",
+                 fields: ActivationFields | None = None, rates: tuple[float, float] = (0.0, 0.0)):
         self.mesh = mesh
         self.wedge, self.shortening, self.frame = wedge, shortening, frame
         self.omega_ac = fem.Constant(mesh, 0.0)
         self.omega_el = fem.Constant(mesh, 0.0)
         self.wedge_norm = fem.Constant(mesh, 1.0)
+        self.fields = fields
+        # the local magnitudes: the Constants themselves where a strain has no activation field
+        magnitude = fields.magnitude if fields is not None else (lambda name, omega, rate: omega)
+        self.w_ac = magnitude("constriction", self.omega_ac, rates[0])
+        self.w_el = magnitude("elongation", self.omega_el, rates[1])
+        self.w_sh = magnitude("shortening", self.omega_el, rates[1])
+        if self.w_ac is self.omega_ac:
+            self._wedge_norm = self.wedge_norm
+        else:  # omega / sinh(omega) point by point, 1 where the constriction has not started
+            w = self.w_ac
+            self._wedge_norm = ufl.conditional(ufl.lt(abs(w), 1e-8), 1.0, w / ufl.sinh(w))
         self.ectoderm_on = fem.Constant(mesh, 1.0 if ectoderm else 0.0)
         self.xi, self.e_t, self.e_n = xi, e_t, e_n
         self.chi_meso, self.chi_ecto = chi_meso, chi_ecto
@@ -80,30 +95,32 @@ class ActiveStrain:
         self.omega_ac.value = w_ac
         self.omega_el.value = w_el
         self.wedge_norm.value = wedge_normalisation(w_ac)
+        if self.fields is not None:
+            self.fields.set_tau(tau)
 
     def wedge_profile(self, xi=None):
         """w(xi), the mesoderm's circumferential stretch across the thickness (xi: -1 apical, +1 basal)."""
         xi = self.xi if xi is None else xi
         if self.wedge == "paper":
-            return 1 + self.omega_ac * xi
-        return ufl.exp(self.omega_ac * xi) * self.wedge_norm
+            return 1 + self.w_ac * xi
+        return ufl.exp(self.w_ac * xi) * self._wedge_norm
 
     def wedge_slope(self, xi):
         """dw/dxi: the shear term of the parent-domain wedge (the paper's xi_1 omega_ac, per unit xi_1)."""
         if self.wedge == "paper":
-            return self.omega_ac
-        return self.omega_ac * ufl.exp(self.omega_ac * xi) * self.wedge_norm
+            return self.w_ac
+        return self.w_ac * ufl.exp(self.w_ac * xi) * self._wedge_norm
 
     def ectoderm_stretches(self):
         """(a_t, a_n) of the ectoderm's apico-basal shortening (``shortening``)."""
-        w = self.ectoderm_on * self.omega_el
+        w = self.ectoderm_on * self.w_sh
         if self.shortening == "paper":
             return 1 / (1 - w), 1 - w
         return 1 + w, 1 / (1 + w)
 
     def stretches(self, xi=None):
         """(a_t, a_n): the stretches along e_t and e_n (the parent frame: along xi_1 and xi_2), blended over the regions."""
-        w_el = self.omega_el
+        w_el = self.w_el
         meso_t, meso_n = self.wedge_profile(xi) / (1 + w_el), 1 + w_el
         ecto_t, ecto_n = self.ectoderm_stretches()
         cap = 1 - self.chi_meso - self.chi_ecto
@@ -134,7 +151,7 @@ class ActiveStrain:
 
     def omega_fields(self):
         """Cell fields for output: (omega_ac, omega_el) with omega_el < 0 for shortening."""
-        return self.chi_meso * self.omega_ac, self.chi_meso * self.omega_el - self.chi_ecto * self.ectoderm_on * self.omega_el
+        return self.chi_meso * self.w_ac, self.chi_meso * self.w_el - self.chi_ecto * self.ectoderm_on * self.w_sh
 
     # ---------------------------------------------------------------- the paper's element
     def _parent_xi(self):
@@ -146,7 +163,7 @@ class ActiveStrain:
         meridian): the paper's J_el J_ac in the mesoderm, J_el(-omega_el) in the ectoderm, I in the caps."""
         d = self.mesh.geometry.dim
         xi = self._parent_xi()
-        w_el = self.omega_el
+        w_el = self.w_el
         ecto_t, ecto_n = self.ectoderm_stretches()
         rows = [[0.0] * d for _ in range(d)]
         rows[0][0] = self.wedge_profile(xi[1]) / (1 + w_el)

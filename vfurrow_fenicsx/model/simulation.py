@@ -29,6 +29,7 @@ from mpi4py import MPI
 from ..config import Scene
 from ..solver.bordered import EquilibriumProblem, StepRecord
 from ..solver.stepping import LoadStepper
+from .activation import ActivationFields
 from .active import ActiveStrain, ActiveStrainLimitError, Schedule, circumferential_frame
 from .body import Body, load_body
 from .contact import ContactConstraints, PenaltyContact
@@ -63,8 +64,11 @@ class Simulation:
 
         self.schedule = Schedule(*scene.active.rates)
         e_t, e_n = circumferential_frame(mesh, self.body.normal)
+        fields = scene.activation.fields()
+        self.activation = ActivationFields(mesh, geo, fields) if fields else None
         self.active = ActiveStrain(mesh, self.body.xi, e_t, e_n, self.body.chi_meso, self.body.chi_ecto,
-                                   scene.active.wedge, scene.active.ectoderm, scene.active.shortening, scene.active.frame)
+                                   scene.active.wedge, scene.active.ectoderm, scene.active.shortening, scene.active.frame,
+                                   self.activation, scene.active.rates)
         E, nu = scene.material.E, scene.material.nu
         mu, lmbda = NeoHookean.lame(E, nu)
         # energy / E: the Lame constants enter divided by E (see the module docstring)
@@ -216,7 +220,8 @@ class Simulation:
         if self.contact is not None:
             Q = fem.functionspace(mesh, ("Lagrange", self.scene.mesh.degree))
             self._contact_fields = [fem.Function(Q, name=n) for n in ("contact_status", "contact_gap", "contact_reaction")]
-        return [self.u, region] + [f for f, _ in self._dg_fields] + self._contact_fields
+        fields = self.activation.output_fields() if self.activation is not None else []
+        return [self.u, region] + [f for f, _ in self._dg_fields] + self._contact_fields + fields
 
     def update_output_fields(self) -> None:
         for f, expr in self._dg_fields:

@@ -1,9 +1,9 @@
-# The paper's reference scene (figures 5 and 7): alpha = 4, 3D half body, yolk and vitelline
-# membrane on, ectodermal pushing on, tau to 1.9. The discretisation (mesh sizes, load steps,
-# contact method) is left to the defaults, or to `preset:` (docs/accuracy.md).
+# The paper's reference scene (figures 5 and 7): alpha = 4, 3D (the quarter body, which geometry.symmetry: auto
+# picks: the half body's answer at half the cost), yolk and vitelline membrane on, ectodermal pushing on,
+# tau to 1.9. The discretisation (mesh sizes, load steps, contact method) is left to the defaults, or to
+# `preset:` (docs/accuracy.md).
 geometry:
   dimension: 3
-  symmetry: half
 active:
   alpha: 4
   ectoderm: true

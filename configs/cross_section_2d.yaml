@@ -4,7 +4,6 @@
 # alpha = 4, tau to 1.9.
 geometry:
   dimension: 2
-  symmetry: half
 mesh:
   size: 6
 active:

@@ -3,7 +3,6 @@
 # membrane holds the widening ectoderm: the free ventral region sags, then buckles inward.
 geometry:
   dimension: 3
-  symmetry: half
   mesoderm_half_angle: 0
 active:
   alpha: 4

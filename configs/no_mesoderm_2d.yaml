@@ -2,7 +2,6 @@
 # mesoderm_half_angle 0, the whole ring ectoderm; it stays a circle, no furrow forms.
 geometry:
   dimension: 2
-  symmetry: half
   mesoderm_half_angle: 0
 mesh:
   size: 6

@@ -1,7 +1,6 @@
 # A few seconds: a coarse 2D half ring with the exact yolk, for checking an installation.
 geometry:
   dimension: 2
-  symmetry: half
 mesh:
   size: 15
 load:

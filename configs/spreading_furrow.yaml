@@ -3,7 +3,7 @@
 # cells of 6.5 um, steepness 0.5 per cell, as peer models of the myosin profile use), over 6-85 %
 # of the egg length, starting at 45 % and spreading at one egg length per unit tau (20-70 % active
 # by tau 0.25, the whole extent by tau 0.4). Elongation and ectodermal pushing stay uniform.
-# z-asymmetric: the half body (the quarter body assumes the mirror plane z = 0).
+# z-asymmetric: geometry.symmetry: auto picks the half body (z = 0 is no mirror plane here).
 base: alpha4.yaml
 activation:
   constriction:

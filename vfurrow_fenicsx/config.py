@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any, ClassVar, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator, model_validator
 
 
 class ConfigError(ValueError):
@@ -35,8 +35,10 @@ class Geometry(_Section):
     """The embryo body of revolution (3D) or its cross-section ring (2D)."""
 
     dimension: Literal[2, 3] = _field(3, "-", "3 for the embryo shell, 2 for the plane-strain cross-section ring")
-    symmetry: Literal["full", "half", "quarter"] = _field(
-        "half", "-", "body simulated: full, half (left-right mirror x=0) or quarter (also the mid-transverse plane z=0; 3D only)")
+    symmetry: Literal["auto", "full", "half", "quarter"] = _field(
+        "auto", "-", "body simulated: full, half (left-right mirror x=0) or quarter (also the mid-transverse plane z=0; 3D "
+        "only); auto = the smallest body the scene's symmetries allow (the quarter body in 3D unless an activation field "
+        "is not symmetric about the middle of the egg, then the half body; the half ring in 2D), recorded in run.json")
     length: float = _field(500.0, "um", "anterior-posterior length of the embryo (apical surface)", gt=0)
     diameter: float = _field(180.0, "um", "diameter of the widest cross-section (apical surface)", gt=0)
     thickness: float = _field(32.0, "um", "thickness of the epithelium (apical to basal)", gt=0)
@@ -442,6 +444,7 @@ class Scene(_Section):
     load: Load = Field(default_factory=Load)
     solver: Solver = Field(default_factory=Solver)
     output: Output = Field(default_factory=Output)
+    _body_reason: str | None = PrivateAttr(None)  # set when geometry.symmetry: auto is resolved
 
     @property
     def has_closure(self) -> bool:
@@ -484,9 +487,31 @@ class Scene(_Section):
                 if f.axial:
                     raise ValueError(f"activation.{name}: a 2D ring has no axis; axial_from, axial_to and "
                                      "onset_speed are 3D keys")
+        if self.geometry.symmetry == "auto":
+            symmetry, self._body_reason = self._smallest_body()
+            self.geometry.symmetry = symmetry
         if self.load.min_step > self.load.tau_end / self.load.steps:
             raise ValueError("load.min_step: must not exceed the nominal step tau_end / steps")
         return self
+
+    def _smallest_body(self) -> tuple[str, str]:
+        """The body geometry.symmetry: auto picks, and why. Every scene is mirror-symmetric in x = 0
+        (the regions and the fields depend on |theta| only), so the full body is never needed; in
+        3D the mid-transverse plane z = 0 is a mirror unless an activation field's axial extent or
+        onset is off-centre (the outline, the caps and the membrane are symmetric about it)."""
+        if self.geometry.dimension == 2:
+            return "half", "auto: the half ring (every scene is mirror-symmetric about the ventral midline)"
+        skewed = [name for name, f in self.activation.fields().items() if not f.z_symmetric]
+        if skewed:
+            return "half", (f"auto: the half body (activation.{', activation.'.join(skewed)}: the axial extent or the "
+                            "onset is not symmetric about the middle of the egg, so z = 0 is no mirror plane)")
+        return "quarter", ("auto: the quarter body (the scene is mirror-symmetric about the ventral midline and about "
+                           "the middle of the egg, z = 0)")
+
+    @property
+    def body_reason(self) -> str:
+        """Why the simulated body is the one it is (run.json's ``body``)."""
+        return self._body_reason or f"given by the scene: geometry.symmetry = {self.geometry.symmetry}"
 
     def to_dict(self) -> dict[str, Any]:
         d = self.model_dump(mode="json")

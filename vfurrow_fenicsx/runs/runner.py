@@ -158,6 +158,7 @@ class Runner:
         if scene.output.xdmf:
             writer.write_structure(sim.mesh, sim.body.structure)
         writer.record.update(status="running", reason="", scene=scene.to_dict(), versions=versions(),
+                             body={"symmetry": scene.geometry.symmetry, "reason": scene.body_reason},
                              mpi_size=comm.size, dofs=sim.dofs,
                              cells=sim.mesh.topology.index_map(sim.mesh.topology.dim).size_global,
                              setup_time=sim.setup_time, steps=[], failed_attempts=[])

@@ -169,12 +169,17 @@ def read_solution(folder: str | Path) -> Solution:
         domain = ET.parse(path).getroot().find("Domain")
     except ET.ParseError as err:
         raise MissingData(f"{SOLUTION} unreadable ({err}; is the run still writing it?)") from err
-    mesh = next(g for g in domain.iter("Grid") if g.find("Geometry") is not None)
+    # one series of grids holding every field (``runs.series``), or, as dolfinx's XDMFFile wrote
+    # them before, a mesh grid and a series per field: the same rule reads both
+    mesh = next((g for g in domain.iter("Grid") if g.find("Geometry") is not None), None)
+    if mesh is None:
+        raise MissingData(f"no written step in {SOLUTION}")
     fields: dict[str, list[tuple[float, str]]] = {}
     for series in domain.findall("Grid[@CollectionType='Temporal']"):
         for grid in series.findall("Grid"):
-            item = grid.find("Attribute/DataItem")
-            fields.setdefault(series.get("Name"), []).append((float(grid.find("Time").get("Value")), _dataset(item)))
+            time = float(grid.find("Time").get("Value"))
+            for attribute in grid.findall("Attribute"):
+                fields.setdefault(attribute.get("Name"), []).append((time, _dataset(attribute.find("DataItem"))))
     h5 = folder / mesh.find("Geometry/DataItem").text.strip().split(":", 1)[0]
     try:
         with h5py.File(h5, "r") as f:

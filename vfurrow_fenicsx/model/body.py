@@ -3,7 +3,9 @@
 Owns :class:`Body` (the dolfinx mesh built by ``meshing`` with its region and surface tags,
 the through-thickness coordinate ``xi`` (-1 apical, +1 basal), the outward shell normal
 ``e_n``, the region weights of the mesoderm and the ectoderm, and every node's structured
-indices) and :func:`load_body`, which builds or reuses the scene's mesh and these fields.
+indices), :func:`load_body`, which builds or reuses the scene's mesh and these fields, and
+:func:`geometry_nodes`, the geometry node of every node of a Lagrange space of the
+geometry's degree (how such a space's values are put on the mesh's nodes).
 """
 
 from __future__ import annotations
@@ -32,25 +34,28 @@ class Body:
     chi_ecto: object
     structure: np.ndarray  # (geometry nodes, 3) meshing.STRUCTURE indices, owned and ghost
 
-    def _geometry_nodes(self, V, what: str) -> np.ndarray:
-        """The geometry node of every node (block) of V, a Lagrange space of the geometry's degree."""
-        geometry = self.mesh.geometry
-        if V.element.basix_element.degree != geometry.cmaps[0].degree:
-            raise ValueError(f"{what}: the space's degree differs from the geometry's")
-        imap = V.dofmap.index_map
-        node = np.empty(imap.size_local + imap.num_ghosts, dtype=np.int64)
-        node[V.dofmap.list.ravel()] = geometry.dofmaps[0].ravel()
-        return node
-
     def node_structure(self, V) -> np.ndarray:
         """``structure`` per node (block) of V, a Lagrange space of the geometry's degree."""
-        return self.structure[self._geometry_nodes(V, "node structure")]
+        return self.structure[geometry_nodes(V, "node structure")]
 
     def node_inputs(self, V) -> np.ndarray:
         """The mesh file's index of every node (block) of V (``input_global_indices``): the
         same node has the same index whatever the rank count (checkpoints key nodes by it)."""
         inputs = np.asarray(self.mesh.geometry.input_global_indices, dtype=np.int64)
-        return inputs[self._geometry_nodes(V, "node inputs")]
+        return inputs[geometry_nodes(V, "node inputs")]
+
+
+def geometry_nodes(V, what: str = "geometry nodes") -> np.ndarray:
+    """The local geometry node of every local node (block) of V, a Lagrange space of the
+    geometry's degree: the two share their nodes cell by cell (``what`` names the caller in
+    the error when they do not)."""
+    geometry = V.mesh.geometry
+    if V.element.basix_element.degree != geometry.cmaps[0].degree or V.dofmap.list.shape[1] != geometry.dofmaps[0].shape[1]:
+        raise ValueError(f"{what}: the space's degree differs from the geometry's")
+    imap = V.dofmap.index_map
+    node = np.empty(imap.size_local + imap.num_ghosts, dtype=np.int64)
+    node[V.dofmap.list.ravel()] = geometry.dofmaps[0].ravel()
+    return node
 
 
 def load_body(geo: GeometryConfig, msh: MeshConfig, comm) -> Body:

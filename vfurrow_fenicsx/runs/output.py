@@ -1,14 +1,13 @@
 """Output: what a run leaves in its folder, written as the run goes.
 
-Owns ``solution.xdmf`` (+ ``.h5``: displacement, regions, omega_ac, omega_el, von Mises and
-circumferential Cauchy stress, det Fe; one time per written step, time = tau),
-``solution_structure.npy`` (the mesh's node-line indices of the .h5's nodes, for sections
-drawn afterwards), ``observables.csv`` (one row per converged step, flushed at once),
-``runs.json`` (status, scene, versions, sizes, timings, SNES histories; rewritten after
-every step, so a run that dies leaves a truthful record) and ``runs.log`` (the run's log
-messages, tracebacks included). Files other than the XDMF are written by rank 0; dolfinx
-writes the XDMF collectively, and its HDF5 file is flushed after every written step (a run
-that is killed leaves a readable solution.h5 up to its last written step).
+Owns the names of ``solution.xdmf`` (+ ``.h5``: displacement, regions, omega_ac, omega_el, von
+Mises and circumferential Cauchy stress, det Fe, the contact fields; one grid per written
+step, time = tau, laid out by ``series``), ``solution_structure.npy`` (the mesh's node-line
+indices of the .h5's nodes, for sections drawn afterwards), ``observables.csv`` (one row per
+converged step, flushed at once), ``runs.json`` (status, scene, versions, sizes, timings, SNES
+histories; rewritten after every step, so a run that dies leaves a truthful record) and
+``runs.log`` (the run's log messages, tracebacks included). Rank 0 writes them all; the
+fields are gathered to it collectively (``series``).
 
 The file names of a run folder are declared here once (``RUN_RECORD``, ``OBSERVABLES_CSV``,
 ``RUN_LOG``, ``SOLUTION``, ``SOLUTION_STRUCTURE``); ``write_record`` is the one writer of
@@ -17,9 +16,9 @@ row, its fields when due, its record) and holds the run's rows.
 
 A resumed run (``runner``) reopens the folder: ``observables.csv`` rewritten with the
 checkpoint's rows, then appended; ``runs.log`` appended; the XDMF series cut back to the
-checkpoint's tau (``truncate_series``) and continued in place (dolfinx's append mode) when
-the file's mesh is written in this run's node and cell order (``same_mesh_order``: the same
-rank count), else in a new ``solution_resumed_<n>.xdmf`` with its own mesh.
+checkpoint's tau (``series.truncate_series``) and continued in place when its mesh is this
+run's (``series.same_mesh``, whatever the rank count), else in a new
+``solution_resumed_<n>.xdmf`` with its own mesh.
 """
 
 from __future__ import annotations
@@ -31,16 +30,14 @@ import logging
 import math
 import os
 import platform
-import shutil
 import sys
-import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from dolfinx import io
 
 from .memory import peak_memory
+from .series import FieldSeries
 
 RUN_RECORD = "run.json"
 OBSERVABLES_CSV = "observables.csv"
@@ -148,26 +145,18 @@ class RunWriter:
     def __init__(self, folder: Path, comm, mesh=None, fields: list | None = None, write_xdmf: bool = True,
                  xdmf_name: str = SOLUTION, append_xdmf: bool = False, append_log: bool = False,
                  every: int = 1, update_fields=None):
-        """A resumed run goes on with its folder: ``append_xdmf`` opens the XDMF file in append
-        mode (its mesh is already there), ``append_log`` appends to run.log. The fields are
+        """A resumed run goes on with its folder: ``append_xdmf`` goes on with the XDMF series
+        (its mesh is already there), ``append_log`` appends to run.log. The fields are
         written every ``every`` steps and at the last, after ``update_fields()``."""
         self.folder, self.comm = Path(folder), comm
         if comm.rank == 0:
             self.folder.mkdir(parents=True, exist_ok=True)
         comm.barrier()
-        self.fields = fields or []
-        self.xdmf = None
         self.append_log = append_log
         self.every, self.update_fields = every, update_fields
-        self._xml = self.folder / xdmf_name
-        self._xml_copy = complete_copy(self._xml)
+        self.xdmf = None
         if write_xdmf and mesh is not None:
-            path = str(self.folder / xdmf_name)
-            if append_xdmf:
-                self.xdmf = io.XDMFFile(comm, path, "a")
-            else:
-                self.xdmf = io.XDMFFile(comm, path, "w")
-                self.xdmf.write_mesh(mesh)
+            self.xdmf = FieldSeries(self.folder / xdmf_name, mesh, fields or [], append=append_xdmf)
         self._csv = None
         self._writer: csv.DictWriter | None = None
         self._columns: list[str] | None = None
@@ -189,18 +178,13 @@ class RunWriter:
                 logging.getLogger("vfurrow_fenicsx").removeHandler(handler)
                 handler.close()
 
-    def write_structure(self, mesh, structure: np.ndarray, name: str = SOLUTION_STRUCTURE) -> None:
+    def write_structure(self, structure: np.ndarray, name: str = SOLUTION_STRUCTURE) -> None:
         """``solution_structure.npy``: the node-line indices (``meshing.STRUCTURE``) of every
-        node of solution.h5, in its order (dolfinx writes the owned geometry nodes of each
-        rank at their global index), so that figures build sections as the observables do."""
-        imap = mesh.geometry.index_map()
-        n = imap.size_local
-        parts = self.comm.gather((imap.local_range[0], structure[:n]), root=0)
+        node of solution.h5, in its order, so that figures build sections as the observables do
+        (collective)."""
+        table = self.xdmf.gather_nodes(structure)
         if self.comm.rank == 0:
-            table = np.empty((imap.size_global, structure.shape[1]), dtype=np.int32)
-            for start, part in parts:
-                table[start:start + len(part)] = part
-            np.save(self.folder / name, table)
+            np.save(self.folder / name, table.astype(np.int32))
 
     # ------------------------------------------------------------------ one converged step
     def on_step(self, step) -> None:
@@ -219,15 +203,8 @@ class RunWriter:
         self.write_record()
 
     def write_fields(self, tau: float) -> None:
-        if self.xdmf is None:
-            return
-        for f in self.fields:
-            self.xdmf.write_function(f, tau)
-        self.xdmf.flush()  # the .h5 stays readable if the run is killed before the next step
-        if self.comm.rank == 0:  # and the XML too: dolfinx rewrites it in place at every write
-            tmp = self._xml_copy.with_name(f"{self._xml_copy.name}.{os.getpid()}.tmp")
-            shutil.copyfile(self._xml, tmp)
-            tmp.replace(self._xml_copy)
+        if self.xdmf is not None:
+            self.xdmf.write(tau)
 
     def rewrite_rows(self, rows: list[dict[str, float]]) -> None:
         """``observables.csv`` anew with these rows (a resumed run's, up to its checkpoint;
@@ -266,8 +243,6 @@ class RunWriter:
         if self.xdmf is not None:
             self.xdmf.close()
             self.xdmf = None
-            if self.comm.rank == 0:
-                self._xml_copy.unlink(missing_ok=True)  # closed: the XML is whole
         if self._csv is not None:
             self._csv.close()
             self._csv = None
@@ -275,86 +250,3 @@ class RunWriter:
 
 def _formatted(row: dict[str, float]) -> dict[str, object]:
     return {k: (f"{v:.12g}" if isinstance(v, float) else v) for k, v in row.items()}
-
-
-# --------------------------------------------------------------------------- resuming the series
-_XINCLUDE = "https://www.w3.org/2001/XInclude"
-
-
-def complete_copy(xdmf: Path) -> Path:
-    """The copy of an XDMF file's XML as of its last whole write (``.<name>.complete``, while a
-    run writes it): a run killed while dolfinx rewrote the XML leaves it empty or cut."""
-    return Path(xdmf).with_name(f".{Path(xdmf).name}.complete")
-
-
-def truncate_series(xdmf: Path, tau: float) -> str | None:
-    """Cut an XDMF time series (rank 0) back to the times <= tau, for a resumed run to go on
-    with: the grids of later times leave the XML (taken from its last whole copy if the run was
-    killed while writing it), and the .h5 keeps only the datasets the XML names. None when the
-    series is fit to go on, else why not (missing or unreadable)."""
-    import h5py
-
-    xdmf = Path(xdmf)
-    if not xdmf.is_file():
-        return f"no {xdmf.name}"
-    ET.register_namespace("xi", _XINCLUDE)
-    copy = complete_copy(xdmf)
-    try:
-        tree, rewrite = ET.parse(xdmf), False
-    except ET.ParseError as err:
-        if not copy.is_file():
-            return f"{xdmf.name} unreadable ({err}) and no whole copy of it"
-        try:
-            tree, rewrite = ET.parse(copy), True
-        except ET.ParseError as err2:
-            return f"{xdmf.name} and its copy unreadable ({err}; {err2})"
-    try:
-        for series in tree.getroot().iter("Grid"):
-            if series.get("CollectionType") != "Temporal":
-                continue
-            for grid in list(series.findall("Grid")):
-                if float(grid.find("Time").get("Value")) > tau + 1e-12 * max(1.0, abs(tau)):
-                    series.remove(grid)
-                    rewrite = True
-        named = {item.text.strip().split(":", 1)[1] for item in tree.getroot().iter("DataItem")
-                 if item.get("Format") == "HDF"}
-        with h5py.File(xdmf.with_suffix(".h5"), "r+") as f:
-            stale: list[str] = []
-            f.visititems(lambda name, obj: stale.append(name) if isinstance(obj, h5py.Dataset)
-                         and name.startswith("Function/") and "/" + name not in named else None)
-            for name in stale:  # written after the checkpoint: written again by the resumed run
-                del f[name]
-            missing = [name for name in named if name not in f]
-    except (OSError, AttributeError, ValueError) as err:
-        return f"{xdmf.name} or its .h5 unreadable ({err})"
-    if missing:
-        return f"{xdmf.with_suffix('.h5').name} lacks {missing[0]}"
-    if rewrite:
-        tmp = xdmf.with_name(f".{xdmf.name}.{os.getpid()}.tmp")
-        tree.write(tmp, encoding="utf-8", xml_declaration=True)
-        tmp.replace(xdmf)
-    return None
-
-
-def same_mesh_order(folder: Path, mesh, xdmf: Path) -> bool:
-    """Whether ``xdmf``'s mesh is ``mesh`` written in this run's node and cell order
-    (collective): dolfinx writes a function's values in the order of the run's own mesh,
-    which depends on the rank count, so a series can go on in place only then. The mesh is
-    written to a scratch file and compared dataset by dataset."""
-    import h5py
-
-    comm = mesh.comm
-    scratch = Path(folder) / ".mesh_order.xdmf"
-    with io.XDMFFile(comm, str(scratch), "w") as f:
-        f.write_mesh(mesh)
-    same = False
-    if comm.rank == 0:
-        try:
-            with h5py.File(Path(xdmf).with_suffix(".h5"), "r") as old, h5py.File(scratch.with_suffix(".h5"), "r") as new:
-                same = all(np.array_equal(old[f"Mesh/{mesh.name}/{k}"][()], new[f"Mesh/{mesh.name}/{k}"][()])
-                           for k in ("geometry", "topology"))
-        except (OSError, KeyError):
-            same = False
-        for path in (scratch, scratch.with_suffix(".h5")):
-            path.unlink(missing_ok=True)
-    return comm.bcast(same, root=0)

@@ -14,8 +14,8 @@ keys, nothing else), the model is built anew, the checkpoint's state is put into
 the load stepper goes on from the checkpoint's tau, step size and cuts. What the run wrote
 after its checkpoint (a row, a written time, a step's record of a step that was being
 recorded when the run was killed) is cut back, so every file holds each step once. The
-XDMF series goes on in ``solution.xdmf`` when its mesh is in this run's node order (the same
-rank count), else in ``solution_resumed_<n>.xdmf`` (``output``); run.json keeps the
+XDMF series goes on in ``solution.xdmf`` when its mesh is this run's (whatever the rank
+count), else in ``solution_resumed_<n>.xdmf`` (``series``); run.json keeps the
 earlier record and lists the resumptions under ``resumed``.
 """
 
@@ -46,7 +46,8 @@ from .closure import ClosureLocator
 from .collective import read_on_rank0
 from .memory import reset_peak_memory
 from .observables import StepObservables
-from .output import RecordError, RunWriter, read_record, same_mesh_order, structure_name, truncate_series, versions
+from .output import RecordError, RunWriter, read_record, structure_name, versions
+from .series import same_mesh, truncate_series
 
 logger = logging.getLogger(__name__)
 
@@ -156,7 +157,7 @@ class Runner:
             for path in [self.folder / ckpt.NAME, *self.folder.glob("solution_resumed_*")]:
                 path.unlink(missing_ok=True)
         if scene.output.xdmf:
-            writer.write_structure(sim.mesh, sim.body.structure)
+            writer.write_structure(sim.body.structure)
         writer.record.update(status="running", reason="", scene=scene.to_dict(), versions=versions(),
                              mpi_size=comm.size, dofs=sim.dofs,
                              cells=sim.mesh.topology.index_map(sim.mesh.topology.dim).size_global,
@@ -184,7 +185,7 @@ class Runner:
             xdmf, append = self._series(last, point.tau, f"solution_resumed_{len(earlier) + 1}.xdmf")
         writer = self._new_writer(xdmf_name=xdmf, append_xdmf=append, append_log=True)
         if scene.output.xdmf and not append:  # a new file, its own mesh and node structure
-            writer.write_structure(sim.mesh, sim.body.structure, structure_name(xdmf))
+            writer.write_structure(sim.body.structure, structure_name(xdmf))
         writer.rewrite_rows(point.rows)
         record = copy.deepcopy(resume.record)
         load_before = record.get("scene", {}).get("load")
@@ -210,13 +211,13 @@ class Runner:
         return writer
 
     def _series(self, name: str, tau: float, fresh: str) -> tuple[str, bool]:
-        """Where the resumed XDMF series goes (collective): the series ``name`` in append mode,
-        cut back to ``tau``, if it is readable and its mesh is in this run's order; else ``fresh``."""
+        """Where the resumed XDMF series goes (collective): the series ``name``, cut back to
+        ``tau``, if it is readable and of this run's mesh; else ``fresh``."""
         path = self.folder / name
         why = truncate_series(path, tau) if self.comm.rank == 0 else None
         why = self.comm.bcast(why, root=0)
-        if why is None and not same_mesh_order(self.folder, self.sim.mesh, path):
-            why = "its mesh is in another node order (another rank count)"
+        if why is None and not same_mesh(self.sim.mesh, path):
+            why = "its mesh is not this run's"
         if why is None:
             return name, True
         logger.warning("%s cannot go on (%s): the resumed steps are written to %s", name, why, fresh)

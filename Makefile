@@ -38,7 +38,7 @@ lock:
 	sed -i '2a # For CPython 3.12 on Linux x86_64 (glibc >= 2.36) only; `make install` installs exactly this.' requirements.lock
 
 lint:
-	$(VPY) -m ruff check vfurrow_fenicsx tests bench meshes demos
+	$(VPY) -m ruff check vfurrow_fenicsx tests bench meshes demos scripts
 
 test: lint test-serial test-mpi
 

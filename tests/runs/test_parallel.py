@@ -1,5 +1,9 @@
-"""1 and 2 MPI ranks give the same observables (run with mpirun -n 2; serial it is a self-check)."""
+"""1 and 2 MPI ranks give the same observables and solution file (run with mpirun -n 2; serial it is a self-check)."""
 
+from pathlib import Path
+
+import h5py
+import numpy as np
 import pytest
 from mpi4py import MPI
 
@@ -20,7 +24,18 @@ def test_ranks_agree(base, sym, tmp_path_factory):
     folder = tmp_path_factory.mktemp("world") if world.rank == 0 else None
     folder = world.bcast(str(folder) if folder else None, root=0)
     parallel = run(sc, folder, world).rows
-    serial = run(sc, tmp_path_factory.mktemp(f"self{world.rank}"), MPI.COMM_SELF).rows
+    alone = tmp_path_factory.mktemp(f"self{world.rank}")
+    serial = run(sc, alone, MPI.COMM_SELF).rows
+    if world.rank == 0:  # one solution file, the serial one: the mesh in the mesh file's order, the fields to round-off
+        with h5py.File(Path(folder) / "solution.h5") as p, h5py.File(alone / "solution.h5") as s:
+            names = []
+            s.visititems(lambda name, item: names.append(name) if isinstance(item, h5py.Dataset) else None)
+            assert sorted(names) == sorted(n for n in names if n in p) and len(names) > 2
+            for name in names:
+                if name.startswith("Mesh/"):
+                    assert np.array_equal(p[name][()], s[name][()]), name
+                else:
+                    assert np.allclose(p[name][()], s[name][()], rtol=1e-7, atol=1e-6, equal_nan=True), name
     assert len(parallel) == len(serial)
     for p, s in zip(parallel, serial):
         for key in KEYS:

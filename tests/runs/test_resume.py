@@ -19,6 +19,7 @@ from conftest import COARSE_2D, COARSE_3D, scene
 from vfurrow_fenicsx.cli import main
 from vfurrow_fenicsx.config import load_scene
 from vfurrow_fenicsx.model.simulation import Simulation
+from vfurrow_fenicsx.results import read_solution
 from vfurrow_fenicsx.runs import checkpoint
 from vfurrow_fenicsx.runs.runner import resume, run
 
@@ -105,7 +106,6 @@ def test_a_killed_run_resumes_to_the_uninterrupted_result(tmp_path, sig):
         assert _times(killed / "solution.xdmf") == pytest.approx(want)
     else:
         assert _times(killed / entry["xdmf"]) == pytest.approx([t for t in want if t > entry["from_tau"] + 1e-9])
-    assert not (killed / ".solution.xdmf.complete").exists()  # a run that ends leaves a whole XML
     assert checkpoint.read(killed / checkpoint.NAME).step == 24
     assert "resuming at step" in (killed / "run.log").read_text()
 
@@ -269,11 +269,12 @@ def test_resume_on_another_rank_count(tmp_path_factory):
         for folder in ("parallel", "serial"):
             _assert_same_rows(_rows(root / folder), [{k: str(v) for k, v in r.items()} for r in reference], 1e-7, skip)
             record = json.loads((root / folder / "run.json").read_text())
-            # the mesh is written in another order: the steps after the resume go to their own file
-            assert record["resumed"][0]["xdmf"] == "solution_resumed_1.xdmf"
-            assert _times(root / folder / "solution.xdmf") == pytest.approx([0.1, 0.2, 0.3, 0.4])
-            assert _times(root / folder / "solution_resumed_1.xdmf") == pytest.approx([0.5, 0.6, 0.7, 0.8])
-            assert (root / folder / "solution_resumed_1_structure.npy").is_file()
+            # the file's mesh is in the mesh file's order, whatever the rank count: one series
+            assert record["resumed"][0]["xdmf"] == "solution.xdmf"
+            assert _times(root / folder / "solution.xdmf") == pytest.approx([0.1 * k for k in range(1, 9)])
+            assert not list((root / folder).glob("solution_resumed_*"))
+            sol = read_solution(root / folder)
+            assert len(sol.times("region")) == 8 and sol.values("displacement", 7).shape == (len(sol.X), 3)
     world.barrier()
 
 

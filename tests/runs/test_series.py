@@ -1,0 +1,123 @@
+"""solution.xdmf: every field on one grid per written step, read back by results and by ParaView."""
+
+import json
+import os
+import shutil
+import subprocess
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+from mpi4py import MPI
+
+from conftest import COARSE_2D, COARSE_3D, scene
+from vfurrow_fenicsx.results import read_solution
+from vfurrow_fenicsx.runs.runner import run
+
+ROOT = Path(__file__).parents[2]
+CELL_FIELDS = {"region", "omega_ac", "omega_el", "von_mises", "sigma_circumferential", "det_Fe"}
+NODE_FIELDS = {"displacement", "contact_status", "contact_gap", "contact_reaction"}
+
+
+def _serial_run(tmp_path, base, *sets):
+    if MPI.COMM_WORLD.size > 1:
+        pytest.skip("a serial run")
+    result = run(scene(base, "vitelline.enabled=true", *sets), tmp_path / "run", MPI.COMM_SELF)
+    assert result.ok
+    return tmp_path / "run"
+
+
+@pytest.mark.parametrize("base, nodes_per_cell", [(COARSE_3D, 8), (COARSE_2D, 4)])
+def test_every_field_is_on_the_one_grid_of_each_step(tmp_path, base, nodes_per_cell):
+    folder = _serial_run(tmp_path, base)
+    domain = ET.parse(folder / "solution.xdmf").getroot().find("Domain")
+    (series,) = domain.findall("Grid")  # no mesh grid beside the series: ParaView shows one block
+    assert series.get("CollectionType") == "Temporal"
+    grids = series.findall("Grid")
+    times = [float(g.find("Time").get("Value")) for g in grids]
+    assert times == pytest.approx([0.2, 0.4] if base is COARSE_3D else [0.2, 0.4, 0.6])
+    for grid in grids:
+        centres = {a.get("Name"): a.get("Center") for a in grid.findall("Attribute")}
+        assert centres == {**dict.fromkeys(CELL_FIELDS, "Cell"), **dict.fromkeys(NODE_FIELDS, "Node")}
+        assert grid.find("Topology").get("NodesPerElement") == str(nodes_per_cell)
+    sol = read_solution(folder)
+    assert set(sol.fields) == CELL_FIELDS | NODE_FIELDS
+    assert sol.values("displacement", -1).shape == (len(sol.X), 3)  # 2D too: ParaView warps by 3-vectors
+    region = sol.values("region", 0)
+    assert region.shape == (len(sol.cells),) and set(np.unique(region)) <= {1.0, 2.0, 3.0, 4.0}
+    assert np.all(sol.values("det_Fe", -1) > 0)
+
+
+def test_a_series_written_by_dolfinx_is_still_read(tmp_path):
+    """Folders written before (dolfinx's XDMFFile: a mesh grid and a series per field)."""
+    from dolfinx import fem, io, mesh
+
+    msh = mesh.create_unit_square(MPI.COMM_SELF, 2, 2, mesh.CellType.quadrilateral)
+    u = fem.Function(fem.functionspace(msh, ("Lagrange", 1, (2,))), name="displacement")
+    u.interpolate(lambda x: np.stack([x[0], 2 * x[1]]))
+    region = fem.Function(fem.functionspace(msh, ("DG", 0)), name="region")
+    region.x.array[:] = 2.0
+    with io.XDMFFile(msh.comm, str(tmp_path / "solution.xdmf"), "w") as f:
+        f.write_mesh(msh)
+        for t in (0.5, 1.0):
+            f.write_function(u, t)
+            f.write_function(region, t)
+    sol = read_solution(tmp_path)
+    assert sol.times() == [0.5, 1.0] and sol.times("region") == [0.5, 1.0]
+    assert np.allclose(sol.values("displacement", 1)[:, :2], sol.X[:, :2] * [1, 2])
+    assert np.all(sol.values("region", 0) == 2.0)
+
+
+def _pvpython() -> list[str]:
+    """pvpython, under xvfb-run without a display (Debian's ParaView renders through X)."""
+    if shutil.which("pvpython") is None:
+        pytest.skip("pvpython not found: install Debian's paraview and xvfb (apt-get install paraview xvfb) to run "
+                    "the ParaView recipe; .ci/run does")
+    if os.environ.get("DISPLAY"):
+        return ["pvpython"]
+    if shutil.which("xvfb-run") is None:
+        pytest.skip("no DISPLAY and no xvfb-run: install xvfb (apt-get install xvfb) to run the ParaView recipe")
+    return ["xvfb-run", "-a", "-s", "-screen 0 1024x768x24", "pvpython"]
+
+
+def _colours(png: Path) -> tuple[tuple[int, int], int, float]:
+    """Size, number of distinct colours and the fraction of pixels that are not the background."""
+    from PIL import Image
+
+    image = np.asarray(Image.open(png).convert("RGB")).reshape(-1, 3)
+    colours, counts = np.unique(image, axis=0, return_counts=True)
+    return Image.open(png).size, len(colours), 1 - counts.max() / counts.sum()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("base", [COARSE_3D, COARSE_2D])
+def test_the_paraview_recipe_shows_the_warped_body_coloured(tmp_path, base):
+    command = _pvpython()
+    folder = _serial_run(tmp_path, base)
+    prefix = tmp_path / "shot"
+    done = subprocess.run([*command, str(ROOT / "scripts/paraview_warp.py"), str(folder / "solution.xdmf"), str(prefix),
+                           "--size", "400", "300"], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    summary = json.loads(done.stdout.strip().splitlines()[-1])
+    assert summary["dataset"] == "vtkUnstructuredGrid"  # one block
+    assert summary["time"] == pytest.approx(0.4 if base is COARSE_3D else 0.6)
+    assert CELL_FIELDS <= set(summary["arrays"]["CELLS"]) and NODE_FIELDS <= set(summary["arrays"]["POINTS"])
+    X = read_solution(folder).X
+    reference = np.ravel([[X[:, i].min(), X[:, i].max()] for i in range(3)])
+    assert np.abs(np.array(summary["bounds"]) - reference).max() > 0.1  # the body shown is the warped one
+    for name in ("region", "von_mises"):
+        size, colours, body = _colours(Path(f"{prefix}_{name}.png"))
+        assert size == (400, 300)
+        assert colours > 20, f"{name}: {colours} colours"  # the shaded body and the colour bar, not a blank view
+        assert 0.05 < body < 0.9, f"{name}: the body covers {body:.0%} of the view"
+
+
+@pytest.mark.slow
+def test_the_paraview_recipe_refuses_a_series_of_blocks(tmp_path):
+    command = _pvpython()
+    test_a_series_written_by_dolfinx_is_still_read(tmp_path)
+    done = subprocess.run([*command, str(ROOT / "scripts/paraview_warp.py"), str(tmp_path / "solution.xdmf"),
+                           str(tmp_path / "shot")], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 2
+    assert "the reader gives a vtkMultiBlockDataSet, not one grid" in done.stderr

@@ -7,7 +7,9 @@ Owns, one module each:
   owns tau, the per-step cache and the closure state;
 - ``checks``: the per-step invariants and their step observer;
 - ``output``: the run folder's file names, the one writer and reader of run.json, the
-  writer of observables.csv, the XDMF series and run.log (a step observer), resuming a series;
+  writer of observables.csv, the fields and run.log (a step observer);
+- ``series``: the layout of the XDMF series (every field on one grid per written step, the
+  nodes and cells in the mesh file's order, gathered to rank 0), cutting it back for a resume;
 - ``checkpoint``: the ``checkpoint.h5`` format and its step observer;
 - ``closure``: the closure point located inside its step (a step observer);
 - ``collective``: a file read on rank 0 and its value or error given to every rank;

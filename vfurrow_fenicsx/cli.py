@@ -5,7 +5,10 @@
 
 Owns argument parsing and exit codes: 0 success, 1 a run that failed (solver or model
 limit, or an internal error; its results up to the last converged step are kept), 2 bad
-input (one message naming the key, never a traceback; ``runs.runner.INPUT_ERRORS``). Every
+input (one message naming the key, never a traceback; ``runs.runner.INPUT_ERRORS``; a
+folder another process writes into, or one holding another scene's completed run without
+``--overwrite``), 128 + N a run or study ended by signal N (SIGTERM, SIGINT, SIGHUP;
+``runs.interrupts``). Every
 command is a call of the library (``api``) or of ``post``; the console logging is ``logs``'.
 Works the same under ``mpirun -n N``: every rank computes the same messages and only rank 0
 shows them. A study shows one line per case on the console (``-q`` none, ``-v`` everything);
@@ -50,6 +53,8 @@ def _parser() -> argparse.ArgumentParser:
         if name == "run":
             s.add_argument("--resume", metavar="DIR",
                            help="go on with the run in DIR from its last converged step (checkpoint.h5), in DIR")
+            s.add_argument("--overwrite", action="store_true",
+                           help="replace a completed run of another scene in the output folder")
         if name != "check":
             s.add_argument("--output", help="output folder (default: output.dir of the scene)")
         if name == "mesh":
@@ -145,7 +150,7 @@ def main(argv: list[str] | None = None) -> int:
     folder = Path(args.output or scene.output.dir)
     if args.command == "mesh":
         return _exit_status(lambda: _mesh(scene, folder, args.formats))
-    return _exit_status(lambda: api.run(scene, folder))
+    return _exit_status(lambda: api.run(scene, folder, overwrite=args.overwrite))
 
 
 def _mesh(scene, folder: Path, formats: list[str]) -> None:
@@ -156,8 +161,10 @@ def _mesh(scene, folder: Path, formats: list[str]) -> None:
 
 
 def _exit_status(call) -> int:
-    """0, or 2 for input the mesher or PETSc refuses (ResumeError is a ConfigError), or 1 for a
-    run that failed; ``call`` returns a RunResult, or None for a command without one."""
+    """0, or 2 for input the mesher or PETSc refuses (ResumeError is a ConfigError), 1 for a
+    run that failed, 128 + N for one interrupted by signal N; ``call`` returns a RunResult, or
+    None for a command without one."""
+    from .runs.interrupts import exit_status
     from .runs.runner import INPUT_ERRORS
 
     try:
@@ -167,7 +174,7 @@ def _exit_status(call) -> int:
         return 2
     if result is not None and not result.ok:
         _error(result.reason)
-        return 1
+        return exit_status(result.signal) if result.signal else 1
     return 0
 
 

@@ -396,7 +396,8 @@ class Solver(_Section):
 class Output(_Section):
     """Where and what to write."""
 
-    dir: str = _field("results/run", "-", "output folder (solution.xdmf, observables.csv, run.json)")
+    dir: str = _field("results/run", "-", "output folder (solution.xdmf, observables.csv, run.json); a scene file's "
+                      "default is results/<file name without .yaml>, never its base scene's")
     xdmf: bool = _field(True, "-", "write the XDMF time series")
     every: int = _field(1, "-", "write the XDMF fields every n-th converged step (the last step is always written)", ge=1)
     cross_section_z: float = _field(
@@ -645,7 +646,8 @@ def resolve_base(data: dict[str, Any], relative_to: str | Path, source: str | Pa
     """A scene mapping with its ``base:`` chain merged in (a base file is named relative to
     ``relative_to``, the folder of ``source``, the file or place the mapping came from).
 
-    The base's ``name`` is not inherited (a scene is named by its own file). A cycle, a missing
+    The base's ``name`` and ``output.dir`` are not inherited (a scene is named by its own file,
+    and its results go to its own folder, :func:`read_scene_data`). A cycle, a missing
     base or a ``base`` that is not a file name raises :class:`ConfigError` naming the files.
     """
     data = dict(data)
@@ -663,6 +665,8 @@ def resolve_base(data: dict[str, Any], relative_to: str | Path, source: str | Pa
         raise ConfigError(f"{source}: base: {base}: config file not found: {path}")
     parent = resolve_base(read_yaml(path), path.parent, path, (*_chain, key))
     parent.pop("name", None)
+    if isinstance(parent.get("output"), dict):  # else bad input, which validation names
+        parent["output"] = {k: v for k, v in parent["output"].items() if k != "dir"}
     return merge(parent, data)
 
 
@@ -676,10 +680,14 @@ def _shown(path: Path) -> str:
 
 def read_scene_data(path: str | Path) -> dict[str, Any]:
     """The mapping of a scene file with its ``base:`` scenes merged in, ``name`` defaulting to the
-    file's stem; not yet validated."""
+    file's stem and ``output.dir`` to ``results/<file's stem>`` (never a base scene's); not yet
+    validated."""
     p = Path(path)
     data = resolve_base(read_yaml(p), p.parent, p, (p.resolve(),))
     data.setdefault("name", p.stem)
+    output = data.setdefault("output", {})
+    if isinstance(output, dict):  # else bad input, which validation names
+        output.setdefault("dir", f"results/{p.stem}")
     return data
 
 

@@ -169,7 +169,7 @@ def _local_offsets(gmsh_type: int, degree: int) -> np.ndarray:
     import gmsh
 
     if not gmsh.isInitialized():
-        gmsh.initialize(interruptible=False)
+        start_gmsh()
         gmsh.option.setNumber("General.Terminal", 0)
     _, dim, _, nn, local, _ = gmsh.model.mesh.getElementProperties(gmsh_type)
     local = np.asarray(local).reshape(nn, dim)
@@ -392,12 +392,30 @@ def build_arrays(geo: GeometryConfig, msh: MeshConfig) -> ShellArrays:
 
 
 # ----------------------------------------------------------------------- gmsh / cache
+def start_gmsh() -> None:
+    """Gmsh initialised (if it is not), with Python's signal handlers kept: Gmsh puts C handlers
+    of its own on SIGTERM and SIGHUP, which would end at once a run that notes them
+    (``runs.interrupts``) to stop at its last converged step."""
+    import signal
+    import threading
+
+    import gmsh
+
+    if gmsh.isInitialized():
+        return
+    main = threading.current_thread() is threading.main_thread()
+    kept = {sig: signal.getsignal(sig) for sig in (signal.SIGTERM, signal.SIGHUP)} if main else {}
+    gmsh.initialize(interruptible=False)
+    for sig, handler in kept.items():
+        if handler is not None:  # None: a handler not set from Python, which cannot be put back
+            signal.signal(sig, handler)
+
+
 def write_msh(arrays: ShellArrays, path: Path) -> None:
     """Hand the arrays to Gmsh as discrete entities with physical groups; write .msh."""
     import gmsh
 
-    if not gmsh.isInitialized():
-        gmsh.initialize(interruptible=False)
+    start_gmsh()
     gmsh.option.setNumber("General.Terminal", 0)
     gmsh.model.add("vfurrow")
     gdim = arrays.gdim
@@ -486,8 +504,7 @@ def read_msh(path: Path, comm, gdim: int):
     import gmsh
 
     if comm.rank == 0:
-        if not gmsh.isInitialized():
-            gmsh.initialize(interruptible=False)
+        start_gmsh()
         gmsh.option.setNumber("General.Terminal", 0)
         gmsh.model.add("read")
         gmsh.merge(str(path))

@@ -40,6 +40,7 @@ from matplotlib.ticker import FuncFormatter, MaxNLocator
 
 from ..model.sections import Section, closed_order
 from ..results import MissingData, Solution, closure_tau, number, read_run, yolk_sections
+from ..runs.output import PLOTS
 
 logger = logging.getLogger(__name__)
 TAU_LABEL = "pseudo-time tau (-)"
@@ -294,7 +295,7 @@ def plot_yolk_sections(obs: dict[str, np.ndarray], record: dict, path: Path) -> 
 def _targets(folder: Path, output: str | Path | None) -> Callable[[str], Path]:
     """File name -> path: ``output`` is a folder (existing, or ending in '/') or a file prefix."""
     if output is None:
-        return lambda name: folder / "plots" / name
+        return lambda name: folder / PLOTS / name
     text = str(output)
     if text.endswith("/") or Path(text).is_dir():
         return lambda name: Path(text) / name

@@ -12,6 +12,8 @@ Owns, one module each:
 - ``closure``: the closure point located inside its step (a step observer);
 - ``collective``: a file read on rank 0 and its value or error given to every rank;
 - ``memory``: the run's peak memory;
+- ``interrupts``: SIGTERM, SIGINT and SIGHUP noted, and asked for collectively;
+- ``lock``: one writer per output folder (a run's, or a study's);
 - ``runner``: ``Runner`` (the step observers, the record from start to finish), ``run``,
   ``resume``, ``RunResult`` and which errors are the input's (``INPUT_ERRORS``).
 

@@ -47,6 +47,21 @@ OBSERVABLES_CSV = "observables.csv"
 RUN_LOG = "run.log"
 SOLUTION = "solution.xdmf"
 SOLUTION_STRUCTURE = "solution_structure.npy"
+PLOTS = "plots"  # the run's figures (``post.plots``), drawn from the files above
+RESUMED_SERIES = "solution_resumed_*"  # a resumed run's own XDMF series (+ .h5, _structure.npy)
+
+
+def clear_earlier_run(folder: Path, also: tuple[str, ...] = ()) -> None:
+    """Remove what an earlier run left in ``folder`` (rank 0): the files of this layout, its
+    figures and the names in ``also``, so that a new run's files never stand beside stale
+    ones; files the layout does not name are left."""
+    folder = Path(folder)
+    xml = folder / SOLUTION
+    names = [RUN_RECORD, OBSERVABLES_CSV, RUN_LOG, SOLUTION, xml.with_suffix(".h5").name, SOLUTION_STRUCTURE,
+             complete_copy(xml).name, *also]
+    for path in [*(folder / n for n in names), *folder.glob(RESUMED_SERIES)]:
+        path.unlink(missing_ok=True)
+    shutil.rmtree(folder / PLOTS, ignore_errors=True)
 
 
 def structure_name(xdmf: str) -> str:
@@ -150,7 +165,9 @@ class RunWriter:
                  every: int = 1, update_fields=None):
         """A resumed run goes on with its folder: ``append_xdmf`` opens the XDMF file in append
         mode (its mesh is already there), ``append_log`` appends to run.log. The fields are
-        written every ``every`` steps and at the last, after ``update_fields()``."""
+        written every ``every`` steps and at the last, after ``update_fields()``; the fields of a
+        step not written are kept (:meth:`write_unwritten`: a run that fails or is interrupted
+        still leaves its last converged step's)."""
         self.folder, self.comm = Path(folder), comm
         if comm.rank == 0:
             self.folder.mkdir(parents=True, exist_ok=True)
@@ -159,6 +176,7 @@ class RunWriter:
         self.xdmf = None
         self.append_log = append_log
         self.every, self.update_fields = every, update_fields
+        self._unwritten: tuple[float, list[np.ndarray]] | None = None  # the last converged step's fields, if not written
         self._xml = self.folder / xdmf_name
         self._xml_copy = complete_copy(self._xml)
         if write_xdmf and mesh is not None:
@@ -208,10 +226,14 @@ class RunWriter:
         due, the step in the record with the peak memory so far, run.json."""
         self.rows.append(step.row)
         self.write_row(step.row)
-        if self.xdmf is not None and (step.index % self.every == 0 or step.last):
+        if self.xdmf is not None:
             if self.update_fields is not None:
                 self.update_fields()
-            self.write_fields(step.tau)
+            if step.index % self.every == 0 or step.last:
+                self.write_fields(step.tau)
+                self._unwritten = None
+            else:
+                self._unwritten = step.tau, [f.x.array.copy() for f in self.fields]
         rec = step.record
         self.record["steps"].append({"step": step.index, "tau": step.tau, "iterations": rec.iterations, "wall": rec.wall,
                                      "linear_solves": rec.linear_solves, "residuals": rec.residuals})
@@ -228,6 +250,17 @@ class RunWriter:
             tmp = self._xml_copy.with_name(f"{self._xml_copy.name}.{os.getpid()}.tmp")
             shutil.copyfile(self._xml, tmp)
             tmp.replace(self._xml_copy)
+
+    def write_unwritten(self) -> None:
+        """The fields of the last converged step, if ``every`` left them unwritten (collective;
+        the run ends: the fields are overwritten with them)."""
+        if self._unwritten is None:
+            return
+        tau, values = self._unwritten
+        for f, value in zip(self.fields, values):
+            f.x.array[:] = value
+        self.write_fields(tau)
+        self._unwritten = None
 
     def rewrite_rows(self, rows: list[dict[str, float]]) -> None:
         """``observables.csv`` anew with these rows (a resumed run's, up to its checkpoint;

@@ -6,7 +6,9 @@ the load stepper that steps it, the step observers it notifies after every conve
 progress line), the
 run's record from start to finish (through its writer, ``output.RunWriter``), what the run
 returns (:class:`RunResult`), :func:`run` and :func:`resume`, and which exceptions are the
-input's fault rather than a failed run (:data:`INPUT_ERRORS`). The simulation does not know
+input's fault rather than a failed run (:data:`INPUT_ERRORS`). A run holds its folder's lock
+(``lock``) and ends on a signal where a failure would (``interrupts``): status
+``interrupted``, the last converged step checkpointed and written. The simulation does not know
 its runner: the observers read the model, and the model is never written into.
 
 Resuming is "load, then step on": the scene is run.json's (a resume may change ``load.*``
@@ -39,33 +41,45 @@ from ..model.geometry import MeshGenerationError
 from ..model.simulation import Simulation
 from ..solver.bordered import StepRecord
 from ..solver.errors import SolverDivergedError, SolverOptionsError, internal_error_reason, reason_text
-from ..solver.stepping import StopStepping
+from ..solver.stepping import SteppingInterrupted, StopStepping
 from . import checkpoint as ckpt
-from . import checks
+from . import checks, interrupts, lock
 from .closure import ClosureLocator
 from .collective import read_on_rank0
 from .memory import reset_peak_memory
 from .observables import StepObservables
-from .output import RecordError, RunWriter, read_record, same_mesh_order, structure_name, truncate_series, versions
+from .output import (
+    RecordError,
+    RunWriter,
+    clear_earlier_run,
+    read_record,
+    same_mesh_order,
+    structure_name,
+    truncate_series,
+    versions,
+)
 
 logger = logging.getLogger(__name__)
 
 INPUT_ERRORS = (ConfigError, SolverOptionsError, MeshGenerationError)
 """What the input is to blame for (exit status 2), not a failed run: a bad scene or key, PETSc
 options that PETSc refuses, a mesh that cannot be built. A resume that cannot be made
-(:class:`ResumeError`) is a ``ConfigError``."""
+(:class:`ResumeError`), a folder another process writes into (``lock.FolderBusyError``) and
+one that holds another scene's completed run (:class:`FolderTakenError`) are config errors."""
 
 
 @dataclass
 class RunResult:
-    """What a run returns: its status (``completed`` or ``failed``), the reason of a failure,
-    its folder, every converged step's observables and the run's record (run.json)."""
+    """What a run returns: its status (``completed``, ``failed``, or ``interrupted`` by
+    ``signal``, its number), the reason of a failure or an interruption, its folder, every
+    converged step's observables and the run's record (run.json)."""
 
     status: str
     reason: str
     folder: Path
     rows: list[dict[str, float]]
     record: dict
+    signal: int = 0
 
     @property
     def ok(self) -> bool:
@@ -92,6 +106,10 @@ class StepObserver(Protocol):
 
 class ResumeError(ConfigError):
     """A folder that cannot be resumed, or a change a resume may not make (bad input: exit 2)."""
+
+
+class FolderTakenError(ConfigError):
+    """The output folder holds another scene's completed run (bad input: exit 2; ``overwrite`` replaces it)."""
 
 
 @dataclass
@@ -128,6 +146,7 @@ class Runner:
             raise
         self.record = self.writer.record
         self.stepper = self.sim.stepper(self.on_step, self.on_attempt)
+        self.stepper.interrupted = lambda: interrupts.pending(comm)
         if resume_from is not None:
             self.stepper.earlier_failures = resume_from.checkpoint.failed_attempts
         self.observers: list[StepObserver] = [
@@ -151,10 +170,9 @@ class Runner:
 
     def _writer(self) -> RunWriter:
         scene, sim, comm = self.scene, self.sim, self.comm
+        if comm.rank == 0:  # nothing of an earlier run stays beside this one's files
+            clear_earlier_run(self.folder, also=(ckpt.NAME,))
         writer = self._new_writer()
-        if comm.rank == 0:  # an earlier run's checkpoint and continued series are not this run's
-            for path in [self.folder / ckpt.NAME, *self.folder.glob("solution_resumed_*")]:
-                path.unlink(missing_ok=True)
         if scene.output.xdmf:
             writer.write_structure(sim.mesh, sim.body.structure)
         writer.record.update(status="running", reason="", scene=scene.to_dict(), versions=versions(),
@@ -190,7 +208,7 @@ class Runner:
         load_before = record.get("scene", {}).get("load")
         record.update(status="running", reason="", scene=scene.to_dict(), steps=record.get("steps", [])[: point.step],
                       failed_attempts=record.get("failed_attempts", [])[: point.failed_attempts])
-        for key in ("traceback", "wall_time", "converged_steps", "tau_reached"):
+        for key in ("traceback", "wall_time", "converged_steps", "tau_reached", "signal"):
             record.pop(key, None)
         entry = {"when": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
                  "from_step": point.step, "from_tau": point.tau, "set": list(resume.overrides),
@@ -249,24 +267,32 @@ class Runner:
     def run(self) -> RunResult:
         """Step to load.tau_end; see :func:`run` for what it returns."""
         record, writer, rows = self.record, self.writer, self.rows
-        status, reason = "completed", ""
-        with writer.log_file():
+        status, reason, signum = "completed", "", 0
+        with interrupts.catching(), writer.log_file():
             if self._opening:
                 logger.info(*self._opening)  # a resumed run says so in its run.log too
             try:
                 self.stepper.run(**self._start)
+            except SteppingInterrupted as err:  # a signal: the run ends at its last converged step
+                signum = int(err.cause)
+                status, reason = "interrupted", (f"interrupted by {interrupts.name(signum)} at tau = {err.tau:.6g}; "
+                                                 f"run --resume {self.folder} goes on from there")
+                record["signal"] = interrupts.name(signum)
+                writer.write_unwritten()
+                logger.info("run %s", reason)
             except (SolverDivergedError, ActiveStrainLimitError, checks.InvariantError) as err:
                 status, reason = "failed", str(err)  # the command line says it as its error line
                 if isinstance(err, SolverDivergedError):
                     reason += checks.crease_hint(self.scene, rows[-1] if rows else None)
+                writer.write_unwritten()
                 logger.info("run failed: %s", reason)
             except Exception as err:  # a bug: stop at once, say where, keep the traceback
                 status, reason = "failed", internal_error_reason(err)
                 record["traceback"] = getattr(err, "traceback", None) or traceback.format_exc()
                 logger.info("run stopped: %s", reason)
                 logger.error("%s\n%s", reason, record["traceback"], extra={"file_only": True})
-            except BaseException as err:  # interrupted (Ctrl-C, a signal): record it, then let it go on
-                status, reason = "failed", f"interrupted ({type(err).__name__})"
+            except BaseException as err:  # a KeyboardInterrupt raised by hand: record it, then let it go on
+                status, reason = "interrupted", f"interrupted ({type(err).__name__})"
                 raise
             finally:
                 record.update(status=status, reason=reason, wall_time=self.elapsed(),
@@ -275,7 +301,7 @@ class Runner:
                 writer.close()
                 self.sim.destroy()
         logger.info("%s in %.1f s: %s", status, record["wall_time"], self.folder)
-        return RunResult(status, reason, self.folder, rows, record)
+        return RunResult(status, reason, self.folder, rows, record, signum)
 
 
 class _StopAtClosure:
@@ -307,18 +333,45 @@ class _Progress:
                     row["yolk_volume_error"], row["h"], rec.wall, left)
 
 
-def run(scene: Scene, output_dir: str | Path | None = None, comm: MPI.Comm = MPI.COMM_WORLD) -> RunResult:
+def run(scene: Scene, output_dir: str | Path | None = None, comm: MPI.Comm = MPI.COMM_WORLD,
+        overwrite: bool = False) -> RunResult:
     """Run a scene to load.tau_end; results go to ``output_dir`` (default ``output.dir``).
 
-    Returns a :class:`RunResult` with status ``completed`` or ``failed`` (and the reason);
-    a failed run keeps everything up to its last converged step. A bug (an exception that
+    Returns a :class:`RunResult` with status ``completed``, ``failed`` (and the reason) or
+    ``interrupted`` (SIGTERM, SIGINT, SIGHUP: ``interrupts``); a failed or interrupted run keeps
+    everything up to its last converged step, its fields included. A bug (an exception that
     is not a solver failure or the model's limit) also fails the run at once, with a
     one-line reason naming where it happened and the traceback in ``runs.json`` and
     ``runs.log``. Progress goes to the ``vfurrow_fenicsx`` logger (and to ``runs.log``). After
     every converged step the folder's ``checkpoint.h5`` holds what :func:`resume` needs
     to go on from there. Raises one of :data:`INPUT_ERRORS` for input that cannot be run.
+
+    The run holds the folder's lock (``lock``) from start to end: a folder another process
+    writes into raises ``lock.FolderBusyError``; one that holds a completed run of another
+    scene (another ``name``) raises :class:`FolderTakenError` unless ``overwrite``. What an
+    earlier run left there is removed before the first step.
     """
-    return Runner(scene, output_dir, comm).run()
+    folder = Path(output_dir or scene.output.dir)
+    with interrupts.catching(), lock.holding(folder, "run", comm):
+        if not overwrite:
+            _refuse_another_scene(folder, scene, comm)
+        return Runner(scene, folder, comm).run()
+
+
+def _refuse_another_scene(folder: Path, scene: Scene, comm) -> None:
+    why = None
+    if comm.rank == 0:
+        try:
+            earlier = read_record(folder)
+        except RecordError:
+            earlier = {}
+        name = (earlier.get("scene") or {}).get("name")
+        if earlier.get("status") == "completed" and name != scene.name:
+            why = (f"{folder} holds a completed run of scene {name!r}, not {scene.name!r}; "
+                   "give another output folder, or --overwrite to replace it")
+    why = comm.bcast(why, root=0)
+    if why:
+        raise FolderTakenError(why)
 
 
 # --------------------------------------------------------------------------- resuming
@@ -346,14 +399,17 @@ def resume(folder: str | Path, overrides: list[str] | tuple[str, ...] = (), comm
     :class:`ResumeError` (a :class:`~vfurrow_fenicsx.config.ConfigError`) for a folder that
     cannot be resumed or an override that is not a load key."""
     folder = Path(folder)
-    record = _read_record(folder, comm)
-    scene = resumed_scene(record, overrides)
-    try:
-        point = ckpt.load(folder, comm)
-    except ckpt.CheckpointError as err:
-        raise ResumeError(str(err)) from None
-    if point.step > len(record.get("steps", [])):
-        raise ResumeError(f"{folder}: checkpoint.h5 is at step {point.step}, run.json records {len(record.get('steps', []))}")
-    if scene.load.tau_end < point.tau * (1 - 1e-12):
-        raise ResumeError(f"load.tau_end = {scene.load.tau_end:g}: the run has already reached tau = {point.tau:.6g}")
-    return Runner(scene, folder, comm, resume_from=ResumePoint(record, point, list(overrides))).run()
+    _read_record(folder, comm)  # not a run's folder: refused before it is locked (or made)
+    with interrupts.catching(), lock.holding(folder, "run", comm):
+        record = _read_record(folder, comm)
+        scene = resumed_scene(record, overrides)
+        try:
+            point = ckpt.load(folder, comm)
+        except ckpt.CheckpointError as err:
+            raise ResumeError(str(err)) from None
+        if point.step > len(record.get("steps", [])):
+            raise ResumeError(f"{folder}: checkpoint.h5 is at step {point.step}, run.json records "
+                              f"{len(record.get('steps', []))}")
+        if scene.load.tau_end < point.tau * (1 - 1e-12):
+            raise ResumeError(f"load.tau_end = {scene.load.tau_end:g}: the run has already reached tau = {point.tau:.6g}")
+        return Runner(scene, folder, comm, resume_from=ResumePoint(record, point, list(overrides))).run()

@@ -36,7 +36,7 @@ import functools
 import itertools
 import logging
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -47,7 +47,7 @@ from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from .errors import CALLBACK_FAILED, CallbackError, SolverOptionsError
+from .errors import CALLBACK_FAILED, STOPPED, CallbackError, SolverOptionsError
 from .nullspace import orthonormal_copies, rigid_body_modes
 from .reduction import Constraint, IdentityReduction, Reduction
 
@@ -190,6 +190,9 @@ class EquilibriumProblem:
         self._kinv_b_ready, self._schur = False, None
         self.linear_solves = 0
         self.callback_error: CallbackError | None = None
+        # polled collectively at every Newton iteration; True ends the solve there (reason STOPPED)
+        self.stop_requested: Callable[[], bool] | None = None
+        self._stopped = False
         self._history: list[float] = []
         self.pin_residual: np.ndarray | None = None
         self._pin_dofs = np.zeros(0, dtype=np.int32)
@@ -258,6 +261,11 @@ class EquilibriumProblem:
     def _monitor(self, snes, it, norm) -> None:
         self._history.append(float(norm))
         logger.debug("      newton %2d  |R| %.3e", it, norm)
+        # the monitor runs after SNES's own test and before it checks the reason, on every rank:
+        # a reason set here ends the solve at once, with PETSc's state intact (a converged one stays)
+        if self.stop_requested is not None and self.stop_requested() and snes.getConvergedReason() == 0:
+            self._stopped = True
+            snes.setConvergedReason(STOPPED)
 
     def set_pins(self, dofs: np.ndarray) -> None:
         """Displacement dofs (blocked, local) whose unconstrained residual is the pin reaction."""
@@ -381,6 +389,7 @@ class EquilibriumProblem:
         self._history = []
         self.linear_solves = 0
         self.callback_error = None
+        self._stopped = False
         self.read_fields(self.x)
         t0 = time.perf_counter()
         try:
@@ -394,6 +403,8 @@ class EquilibriumProblem:
             raise bug or CallbackError("SNES", RuntimeError("a callback failed on another rank (see its log)"))
         wall = time.perf_counter() - t0
         self.write_fields(self.x)
+        if self._stopped:
+            reason = STOPPED
         return StepRecord(reason > 0, int(reason), int(self.snes.getIterationNumber()),
                           list(self._history), self.linear_solves, wall)
 

@@ -1,8 +1,8 @@
 """Solver errors: what a failed or refused solve raises, and the one-line reason of a bug.
 
 Owns the solver's exceptions (the scene's PETSc options refused, a load step that failed
-even at the smallest step, a bug inside a SNES callback), the reason code of a step whose
-contact sweeps did not settle, and :func:`internal_error_reason`, the one formatter of
+even at the smallest step, a bug inside a SNES callback), the reason codes of a step whose
+contact sweeps did not settle and of a solve stopped from outside, and :func:`internal_error_reason`, the one formatter of
 where an exception was raised that the run and the study use for a run stopped by a bug.
 """
 
@@ -16,6 +16,9 @@ ACTIVE_SET_UNSETTLED = -200
 CALLBACK_FAILED = -100
 """``StepRecord.reason`` of a solve that PETSc stopped inside a callback (e.g. the factorisation)."""
 
+STOPPED = -300
+"""``StepRecord.reason`` of a solve ended from outside (``EquilibriumProblem.stop_requested``): no failure."""
+
 
 REASONS = {
     -1: "the residual left its domain", -2: "too many residual evaluations", -3: "the linear solve failed",
@@ -25,6 +28,7 @@ REASONS = {
     -10: "the Jacobian left its domain", -11: "the trust region shrank to nothing",
     CALLBACK_FAILED: "PETSc stopped inside a callback (e.g. the factorisation failed)",
     ACTIVE_SET_UNSETTLED: "the contact active set did not settle",
+    STOPPED: "the solve was stopped from outside (a signal)",
 }
 """SNES's reasons for a failed solve (and the two of this package), in words."""
 

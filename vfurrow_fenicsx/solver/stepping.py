@@ -23,6 +23,15 @@ class StopStepping(Exception):
     """Raised by ``on_step`` to end the stepping at the step just converged (not a failure)."""
 
 
+class SteppingInterrupted(Exception):
+    """The stepping ended from outside (``LoadStepper.interrupted`` said so), the model at its
+    last converged step ``tau``: no failure, and an attempt it cut short is not counted."""
+
+    def __init__(self, cause: Any, tau: float):
+        super().__init__(f"interrupted ({cause}) at tau = {tau:.6g}")
+        self.cause, self.tau = cause, tau
+
+
 @dataclass
 class SolverState:
     """Everything a load step changes: restoring it undoes the step."""
@@ -70,6 +79,11 @@ class LoadStepper:
     there by raising :class:`StopStepping`), ``on_attempt`` after every solve. After a cut the
     step grows back by 1.5 per success, up to the nominal size.
 
+    ``interrupted()`` is asked collectively (every rank, at the same points): before every
+    attempt, after a failed one and at every Newton iteration (the problem's
+    ``stop_requested``). A truthy answer ends the stepping with :class:`SteppingInterrupted`,
+    the model put back at its last converged step; the attempt it cut short is no failure.
+
     The stepping state is ``tau`` (reached), ``dtau`` (the size of the next step) and
     ``cuts`` (successive failed attempts); in ``on_step`` it is already the state the
     stepping goes on from, so a checkpoint written there resumes exactly (``run(tau, dtau,
@@ -83,6 +97,7 @@ class LoadStepper:
     max_cuts: int
     on_step: Callable[[float, StepRecord], None] = lambda tau, rec: None
     on_attempt: Callable[[float, StepRecord], None] = lambda tau, rec: None
+    interrupted: Callable[[], Any] = lambda: None
     failures: list[tuple[float, StepRecord]] = field(default_factory=list)
     earlier_failures: int = 0
     tau: float = 0.0
@@ -99,7 +114,9 @@ class LoadStepper:
         nominal = self.nominal
         tau, dtau = tau0, nominal if dtau is None else min(dtau, nominal)
         self.tau, self.dtau, self.cuts = tau, dtau, cuts
+        self.model.problem.stop_requested = lambda: bool(self.interrupted())
         while tau < self.tau_end - 1e-12 * self.tau_end:
+            self._unless_interrupted(tau)
             # never step over a point of the nominal grid: after cuts the run still
             # records tau = k tau_end / steps, the values scenes are compared at
             next_grid = (math.floor(tau / nominal + 1e-9) + 1) * nominal
@@ -113,6 +130,10 @@ class LoadStepper:
             state = SolverState.save(model.problem, tau)
             model.apply_tau(target)
             record = model.solve_step()
+            if not record.converged:
+                state.restore(model.problem)
+                model.apply_tau(tau)
+                self._unless_interrupted(tau)
             self.on_attempt(target, record)
             if record.converged:
                 tau, cuts, dtau = target, 0, min(nominal, 1.5 * dtau)
@@ -123,8 +144,6 @@ class LoadStepper:
                     return tau
                 continue
             self.failures.append((target, record))
-            state.restore(model.problem)
-            model.apply_tau(tau)
             cuts += 1
             dtau = 0.5 * (target - tau)
             self.dtau, self.cuts = dtau, cuts
@@ -138,3 +157,8 @@ class LoadStepper:
                     f"run); the next step {dtau:.3g} would be below load.min_step = {self.min_step:g} or beyond "
                     f"load.max_cuts = {self.max_cuts}. Results up to tau = {tau:.6g} are kept.")
         return tau
+
+    def _unless_interrupted(self, tau: float) -> None:
+        cause = self.interrupted()
+        if cause:
+            raise SteppingInterrupted(cause, tau)

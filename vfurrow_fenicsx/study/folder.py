@@ -154,20 +154,20 @@ def is_done(case: Case, out: Path) -> bool:
     return True
 
 
-INTERRUPTED = ("interrupted", "the case's process exited")  # reasons of a run stopped from outside
+INTERRUPTED = ("interrupted", "the case's process exited")  # reasons of a failed run stopped from outside
 
 
 def is_resumable(case: Case, out: Path) -> bool:
     """Whether the case folder holds an interrupted run of this case's scene with a checkpoint
-    (``--resume`` goes on with it): status ``running`` (killed), or failed because it was
-    interrupted (Ctrl-C, or its process died); a run that failed for the model or the solver
-    runs again from the start."""
+    (``--resume`` goes on with it): status ``interrupted`` (a signal), ``running`` (killed),
+    or failed because its process died (or, in records of earlier versions, was interrupted);
+    a run that failed for the model or the solver runs again from the start."""
     folder = case_folder(out, case)
     record = read_record(folder) or None
     if record is None or not (folder / "checkpoint.h5").is_file():
         return False
     status, reason = record.get("status"), str(record.get("reason") or "")
-    if not (status == "running" or (status == "failed" and reason.startswith(INTERRUPTED))):
+    if not (status in ("running", "interrupted") or (status == "failed" and reason.startswith(INTERRUPTED))):
         return False
     expected = {"scene": case_scene(case, out).to_dict()}
     return _scene_of_record(record) == _scene_of_record(json.loads(json.dumps(expected, default=str)))

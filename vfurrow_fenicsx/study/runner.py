@@ -3,7 +3,10 @@
 Owns running one case into its folder (from the start, or going on from its checkpoint),
 recording a case whose set-up failed or whose process died, the case command line of
 ``--jobs`` (each ``[mpirun -n ranks] python -m vfurrow_fenicsx study STUDY --case K``), the
-progress lines, and :func:`run_study`. A failed case is recorded and never stops a study.
+progress lines, and :func:`run_study`. A failed case is recorded and never stops a study; a
+signal (``runs.interrupts``) does: the running cases end ``interrupted`` (``--jobs``: each
+process is sent SIGTERM), ``--resume`` goes on with them, and the exit status is 128 + its
+number. A whole study holds its folder's lock (``runs.lock``), each case its case folder's.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ import yaml
 
 from ..config import ConfigError, Scene
 from ..results import read_record
+from ..runs import interrupts, lock
 from ..runs.output import RunWriter, versions, write_record
 from ..runs.runner import INPUT_ERRORS, ResumeError, run
 from ..runs.runner import resume as resume_run
@@ -41,6 +45,11 @@ def run_case(case: Case, out: Path, comm=None, resume: bool = False) -> tuple[st
     from mpi4py import MPI
 
     comm = comm or MPI.COMM_WORLD
+    with lock.holding(case_folder(out, case), "study case", comm):
+        return _run_case(case, out, comm, resume)
+
+
+def _run_case(case: Case, out: Path, comm, resume: bool) -> tuple[str, str]:
     folder = case_folder(out, case)
     scene = case_scene(case, out)
     if resume and comm.bcast(is_resumable(case, out) if comm.rank == 0 else None, root=0):
@@ -52,8 +61,9 @@ def run_case(case: Case, out: Path, comm=None, resume: bool = False) -> tuple[st
         except Exception as err:  # the case fails, the study goes on
             return _record_setup_failure(folder, scene, comm, err, 0.0)
     if comm.rank == 0:
-        shutil.rmtree(folder, ignore_errors=True)  # no stale files of an earlier attempt
-        folder.mkdir(parents=True)
+        for path in folder.iterdir():  # no stale files of an earlier attempt; the lock stays
+            if path.name != lock.NAME:
+                shutil.rmtree(path) if path.is_dir() else path.unlink()
         write_text(folder / SCENE_COPY, yaml.safe_dump(scene.to_dict(), sort_keys=False))
     comm.barrier()
     t0 = time.perf_counter()
@@ -89,6 +99,8 @@ def _progress(k: int, n: int, case: Case, status: str, seconds: float, started: 
 def _run_here(study: Study, todo: list[Case], out: Path, comm, resume: bool = False) -> None:
     started = time.perf_counter()
     for k, case in enumerate(todo, 1):
+        if interrupts.pending(comm):
+            return
         t0 = time.perf_counter()
         status, reason = run_case(case, out, comm, resume)
         if comm.rank == 0:
@@ -96,7 +108,7 @@ def _run_here(study: Study, todo: list[Case], out: Path, comm, resume: bool = Fa
         comm.barrier()
         _progress(k, len(todo), case, status, time.perf_counter() - t0, started)
         if status != "completed":
-            logger.warning("case %s failed: %s", case.id, reason)
+            logger.warning("case %s %s: %s", case.id, status, reason)
 
 
 def case_command(study: Study, out: Path, case: Case) -> list[str]:
@@ -116,7 +128,7 @@ def _record_crash(case: Case, out: Path, returncode: int, output: str) -> str:
     """A case process that died without finishing its record: say so in its run.json."""
     folder = case_folder(out, case)
     record = read_record(folder) or {"scene": case_scene(case, out).to_dict(), "steps": [], "failed_attempts": []}
-    if record.get("status") in ("completed", "failed"):
+    if record.get("status") in ("completed", "failed", "interrupted"):
         return record["status"]
     last = next((line for line in reversed(output.strip().splitlines()) if line.strip()), "no output")
     record.update(status="failed", reason=f"the case's process exited with status {returncode}: {last.strip()}")
@@ -131,7 +143,7 @@ def _run_processes(study: Study, todo: list[Case], out: Path, jobs: int, resume:
     running: dict[subprocess.Popen, tuple[Case, float, Any]] = {}
     finished = 0
     try:
-        while pending or running:
+        while (pending or running) and not interrupts.received():
             while pending and len(running) < jobs:
                 case = pending.popleft()
                 log = tempfile.TemporaryFile(mode="w+")
@@ -155,17 +167,22 @@ def _run_processes(study: Study, todo: list[Case], out: Path, jobs: int, resume:
                 finished += 1
                 _progress(finished, len(todo), case, status, time.perf_counter() - t0, started)
                 if status != "completed":
-                    logger.warning("case %s failed: %s", case.id, record.get("reason", ""))
+                    logger.warning("case %s %s: %s", case.id, status, record.get("reason", ""))
     finally:
-        for proc, (_, _, log) in running.items():  # interrupted: stop the cases still running
+        # interrupted: SIGTERM ends each case still running at its last converged step
+        # (run.json "interrupted"), which --resume goes on from
+        for proc in running:
             proc.terminate()
+        for proc, (_, _, log) in running.items():
             proc.wait()
             log.close()
 
 
 def run_study(study: Study, out: Path, jobs: int | None = None, resume: bool = False, case: str | None = None) -> int:
     """Run a study (or one case of it) into ``out``; the exit status: 0 when every case (the one
-    case) completed, 1 when any failed. Raises :class:`ConfigError` for bad input."""
+    case) completed, 1 when any failed, 128 + N when signal N stopped it. Raises
+    :class:`ConfigError` for bad input (``lock.FolderBusyError`` for a study folder another
+    study writes into)."""
     from mpi4py import MPI
 
     comm = MPI.COMM_WORLD
@@ -175,25 +192,46 @@ def run_study(study: Study, out: Path, jobs: int | None = None, resume: bool = F
         raise ConfigError("--jobs starts its own processes (each with the study's ranks); run it without mpirun")
     if one is None and jobs is not None and jobs < 1:
         raise ConfigError(f"--jobs {jobs}: at least 1")
+    with interrupts.catching():
+        if one is not None:  # one case of a study that others may run side by side (a job array): its folder's lock
+            return _run_one(study, one, out, comm, resume)
+        with lock.holding(out, "study", comm):
+            status = _run_all(study, out, comm, jobs, resume)
+    return status
+
+
+def _stopped_by(comm) -> int:
+    """The exit status of a study a signal stopped (128 + N), else 0; collective."""
+    signum = interrupts.pending(comm)
+    if signum:
+        logger.warning("study interrupted by %s; run it again with --resume to go on", interrupts.name(signum))
+    return interrupts.exit_status(signum) if signum else 0
+
+
+def _run_one(study: Study, one: Case, out: Path, comm, resume: bool) -> int:
     if comm.rank == 0:
         prepare(study, out)
     comm.barrier()
-    if one is not None:
-        done = comm.bcast(is_done(one, out) if resume and comm.rank == 0 else False, root=0)
-        t0 = time.perf_counter()
-        if done:
-            status = "completed"
-            logger.info("%s completed before: skipped", one.id)
-        else:
-            status, reason = run_case(one, out, comm, resume)
-            logger.info("%s %s in %.1f s", one.id, status, time.perf_counter() - t0)
-            if status != "completed":
-                logger.warning("case %s failed: %s", one.id, reason)
-        if comm.rank == 0:
-            write_summary(study, out)
-        comm.barrier()
-        return 0 if status == "completed" else 1
+    done = comm.bcast(is_done(one, out) if resume and comm.rank == 0 else False, root=0)
+    t0 = time.perf_counter()
+    if done:
+        status = "completed"
+        logger.info("%s completed before: skipped", one.id)
+    else:
+        status, reason = run_case(one, out, comm, resume)
+        logger.info("%s %s in %.1f s", one.id, status, time.perf_counter() - t0)
+        if status != "completed":
+            logger.warning("case %s %s: %s", one.id, status, reason)
+    if comm.rank == 0:
+        write_summary(study, out)
+    comm.barrier()
+    return _stopped_by(comm) or (0 if status == "completed" else 1)
 
+
+def _run_all(study: Study, out: Path, comm, jobs: int | None, resume: bool) -> int:
+    if comm.rank == 0:
+        prepare(study, out)
+    comm.barrier()
     indices = [c.index for c in study.cases if not (resume and is_done(c, out))] if comm.rank == 0 else None
     todo = [study.cases[i] for i in comm.bcast(indices, root=0)]
     skipped = len(study.cases) - len(todo)
@@ -220,4 +258,4 @@ def run_study(study: Study, out: Path, jobs: int | None = None, resume: bool = F
     failed = sum(s != "completed" for s in statuses)
     logger.info("study %s: %d of %d cases completed, %d not, in %.1f s -> %s", study.name,
                 len(statuses) - failed, len(statuses), failed, time.perf_counter() - t0, out / "summary.csv")
-    return 0 if failed == 0 else 1
+    return _stopped_by(comm) or (0 if failed == 0 else 1)

@@ -65,7 +65,7 @@ def _kill_after(proc: subprocess.Popen, csv_file: Path, rows: int, sig: int, tim
         if csv_file.is_file() and len(csv_file.read_text().splitlines()) - 1 >= rows:
             proc.send_signal(sig)
             proc.wait(timeout=30)
-            assert proc.returncode == -sig
+            assert proc.returncode in (-sig, 128 + sig)  # killed, or (SIGTERM) interrupted at its last step
             return
         time.sleep(0.005)
     proc.kill()
@@ -85,7 +85,8 @@ def test_a_killed_run_resumes_to_the_uninterrupted_result(tmp_path, sig):
     _kill_after(_start(["run", "configs/smoke.yaml", *argv, "--output", str(killed), "-q"]),
                 killed / "observables.csv", 6, sig)
     before = json.loads((killed / "run.json").read_text())
-    assert before["status"] == "running"  # killed: nothing had the time to say otherwise
+    earlier = "running" if sig == signal.SIGKILL else "interrupted"  # killed: nothing had the time to say otherwise
+    assert before["status"] == earlier
     at = checkpoint.read(killed / checkpoint.NAME).step
     assert 5 <= at < 24
 
@@ -97,7 +98,7 @@ def test_a_killed_run_resumes_to_the_uninterrupted_result(tmp_path, sig):
     record = json.loads((killed / "run.json").read_text())
     assert record["status"] == "completed" and record["converged_steps"] == 24 and len(record["steps"]) == 24
     (entry,) = record["resumed"]
-    assert entry["from_step"] == at and entry["earlier_status"] == "running"
+    assert entry["from_step"] == at and entry["earlier_status"] == earlier
     # the one series goes on in place, each time once (a cut XML is taken from its whole copy);
     # only a .h5 killed in the middle of a write would make the resumed steps a file of their own
     want = _times(tmp_path / "reference" / "solution.xdmf")
@@ -207,7 +208,7 @@ def test_the_contact_active_set_is_restored(tmp_path, monkeypatch, base, extra):
             run(sc, tmp_path / "run", MPI.COMM_WORLD)
     folder = tmp_path / "run"
     record = json.loads((folder / "run.json").read_text())
-    assert record["status"] == "failed" and record["reason"] == "interrupted (KeyboardInterrupt)"
+    assert record["status"] == "interrupted" and record["reason"] == "interrupted (KeyboardInterrupt)"
     assert len(_rows(folder)) == 3 and checkpoint.read(folder / checkpoint.NAME).step == 2  # a step ahead
     result = resume(folder, (), MPI.COMM_WORLD)
     reference = run(sc, tmp_path / "reference", MPI.COMM_WORLD)
@@ -288,7 +289,7 @@ def test_study_resume_goes_on_with_an_interrupted_case(tmp_path):
     out = tmp_path / "out"
     first = out / "cases" / "000_active.alpha=4"
     _kill_after(_start(["study", str(path), "--output", str(out), "-q"]), first / "observables.csv", 5, signal.SIGTERM)
-    assert json.loads((first / "run.json").read_text())["status"] == "running"
+    assert json.loads((first / "run.json").read_text())["status"] == "interrupted"  # SIGTERM: at its last step
     at = checkpoint.read(first / checkpoint.NAME).step
 
     # as processes: the interrupted case goes on (study --case K --resume), the missing one starts

@@ -13,9 +13,12 @@ Owns the public Python API, which the command line (``cli``) itself uses::
     study = vf.run_study("configs/studies/alpha_2d.yaml", "results/alpha_2d")
     study.ok, study.summary()[0]["h_over_g"], study.runs()
 
-Every function raises :class:`ConfigError` (or another of ``INPUT_ERRORS``) for input that
-cannot be run, and returns a failed result, never raises, for a run that fails. Under MPI,
-call them on every rank (``mpirun -n N python script.py``).
+Every function raises :class:`ConfigError` (or another of ``INPUT_ERRORS``: also a folder
+another process writes into, or one holding another scene's completed run unless
+``run(..., overwrite=True)``) for input that cannot be run, and returns a failed result, never
+raises, for a run that fails; a run that SIGTERM, SIGINT or SIGHUP stopped returns status
+``interrupted`` with ``signal`` (a script's loop should stop on it). Under MPI, call them on
+every rank (``mpirun -n N python script.py``).
 """
 
 from __future__ import annotations

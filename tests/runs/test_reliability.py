@@ -247,11 +247,12 @@ def test_another_scenes_completed_run_is_not_overwritten_silently(tmp_path, caps
 
 
 # --------------------------------------------------------------------------- 5. fields kept on failure
-def test_a_failed_run_writes_its_last_converged_fields(tmp_path):
+@pytest.mark.mpi
+def test_a_failed_run_writes_its_last_converged_fields(shared_path):
     from vfurrow_fenicsx.runs.runner import run
 
     sc = load_scene(None, [*COARSE_2D, "load.steps=2", "load.tau_end=1.6", "solver.petsc_options.snes_max_it=4",
                            "load.min_step=0.1", "output.every=5"])
-    result = run(sc, tmp_path / "run", MPI.COMM_WORLD)
+    result = run(sc, shared_path / "run", MPI.COMM_WORLD)
     assert result.status == "failed" and 1 <= len(result.rows) < 5  # then cut below min_step
     assert _times(result.folder / "solution.xdmf") == pytest.approx([result.rows[-1]["tau"]])

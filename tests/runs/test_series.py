@@ -69,16 +69,40 @@ def test_a_series_written_by_dolfinx_is_still_read(tmp_path):
     assert np.all(sol.values("region", 0) == 2.0)
 
 
-def _pvpython() -> list[str]:
-    """pvpython, under xvfb-run without a display (Debian's ParaView renders through X)."""
+@pytest.fixture(scope="module")
+def pvpython():
+    """(pvpython, its environment): with a display, or on an Xvfb server started here and waited
+    for (``-displayfd`` prints its number once it accepts clients)."""
     if shutil.which("pvpython") is None:
         pytest.skip("pvpython not found: install Debian's paraview and xvfb (apt-get install paraview xvfb) to run "
                     "the ParaView recipe; .ci/run does")
     if os.environ.get("DISPLAY"):
-        return ["pvpython"]
-    if shutil.which("xvfb-run") is None:
-        pytest.skip("no DISPLAY and no xvfb-run: install xvfb (apt-get install xvfb) to run the ParaView recipe")
-    return ["xvfb-run", "-a", "-s", "-screen 0 1024x768x24", "pvpython"]
+        yield ["pvpython"], dict(os.environ)
+        return
+    if shutil.which("Xvfb") is None:
+        pytest.skip("no DISPLAY and no Xvfb: install xvfb (apt-get install xvfb) to run the ParaView recipe")
+    server = subprocess.Popen(["Xvfb", "-displayfd", "1", "-screen", "0", "1024x768x24", "-nolisten", "tcp"],
+                              stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL, text=True)
+    try:
+        number = server.stdout.readline().strip()
+        if not number:
+            pytest.skip("Xvfb did not start")
+        yield ["pvpython"], {**os.environ, "DISPLAY": f":{number}"}
+    finally:
+        server.terminate()
+        server.wait(timeout=30)
+
+
+def _run_pvpython(command, env, *args) -> subprocess.CompletedProcess:
+    """pvpython on ``args``, tried again when ParaView cannot connect to the X server: on this VM
+    about 2 runs in 6 abort with "bad X server connection" on a live Xvfb (measured, with and without
+    pytest), an infrastructure failure that says nothing of the file."""
+    for _ in range(4):
+        done = subprocess.run([*command, *map(str, args)], capture_output=True, text=True, timeout=300, env=env,
+                              stdin=subprocess.DEVNULL)
+        if "bad X server connection" not in done.stderr:
+            break
+    return done
 
 
 def _colours(png: Path) -> tuple[tuple[int, int], int, float]:
@@ -92,12 +116,12 @@ def _colours(png: Path) -> tuple[tuple[int, int], int, float]:
 
 @pytest.mark.slow
 @pytest.mark.parametrize("base", [COARSE_3D, COARSE_2D])
-def test_the_paraview_recipe_shows_the_warped_body_coloured(tmp_path, base):
-    command = _pvpython()
+def test_the_paraview_recipe_shows_the_warped_body_coloured(tmp_path, base, pvpython):
+    command, env = pvpython
     folder = _serial_run(tmp_path, base)
     prefix = tmp_path / "shot"
-    done = subprocess.run([*command, str(ROOT / "scripts/paraview_warp.py"), str(folder / "solution.xdmf"), str(prefix),
-                           "--size", "400", "300"], capture_output=True, text=True, timeout=300)
+    done = _run_pvpython(command, env, ROOT / "scripts/paraview_warp.py", folder / "solution.xdmf", prefix,
+                         "--size", "400", "300")
     assert done.returncode == 0, done.stderr[-2000:]
     summary = json.loads(done.stdout.strip().splitlines()[-1])
     assert summary["dataset"] == "vtkUnstructuredGrid"  # one block
@@ -114,10 +138,10 @@ def test_the_paraview_recipe_shows_the_warped_body_coloured(tmp_path, base):
 
 
 @pytest.mark.slow
-def test_the_paraview_recipe_refuses_a_series_of_blocks(tmp_path):
-    command = _pvpython()
+def test_the_paraview_recipe_refuses_a_series_of_blocks(tmp_path, pvpython):
+    command, env = pvpython
     test_a_series_written_by_dolfinx_is_still_read(tmp_path)
-    done = subprocess.run([*command, str(ROOT / "scripts/paraview_warp.py"), str(tmp_path / "solution.xdmf"),
-                           str(tmp_path / "shot")], capture_output=True, text=True, timeout=300)
+    done = _run_pvpython(command, env, ROOT / "scripts/paraview_warp.py", tmp_path / "solution.xdmf",
+                         tmp_path / "shot")
     assert done.returncode == 2
     assert "the reader gives a vtkMultiBlockDataSet, not one grid" in done.stderr

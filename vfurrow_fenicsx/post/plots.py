@@ -9,11 +9,11 @@ Owns the figures of one run folder, read back by ``results`` (without dolfinx):
 - ``residuals.png``: the SNES residual history of every step (and failed attempt) from
   ``runs.json`` on a log scale.
 - ``section.png``: the deformed cross-section at ``output.cross_section_z`` (the 2D ring)
-  at up to four written times, a half body mirrored, with the membrane trace (the apical
-  reference section) when ``vitelline.enabled``. The apical and basal curves are the
-  material sections of ``model.sections.material_section``, the definition the observables use,
-  built from ``solution_structure.npy`` (the mesh's node-line indices of every node of
-  ``solution.h5``).
+  at up to four written times, one panel each, a half body mirrored, drawn as the report's
+  sections are (``post.section_drawing``: tissue by region, the yolk, the membrane trace when
+  ``vitelline.enabled``). The apical and basal curves are the material sections of
+  ``model.sections.material_section``, the definition the observables use, built from
+  ``solution_structure.npy`` (the mesh's node-line indices of every node of ``solution.h5``).
 - ``yolk_sections.png`` (3D): the yolk area at each material section and the distances
   between neighbouring sections against tau (the paper's figure 10).
 
@@ -31,15 +31,15 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
-from matplotlib import colormaps
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.cm import ScalarMappable
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 from matplotlib.ticker import FuncFormatter, MaxNLocator
 
-from ..model.sections import Section, closed_order
+from ..model.sections import Section
 from ..results import MissingData, Solution, closure_tau, number, read_run, yolk_sections
+from .section_drawing import axes_grid, closure_points, draw_section, drawn_section, region_legend
 
 logger = logging.getLogger(__name__)
 TAU_LABEL = "pseudo-time tau (-)"
@@ -184,44 +184,37 @@ def plot_residuals(record: dict, path: Path) -> Path:
 
 
 # --------------------------------------------------------------------------- section
-def _closed_curve(section: Section, mirror: bool) -> np.ndarray:
-    """(x, y) of a section ordered by its circumferential index, mirrored (x -> -x) and closed."""
-    pts = closed_order(section, mirror).x[:, :2]
-    return np.vstack([pts, pts[:1]])
-
-
 def written_indices(n: int) -> list[int]:
     """First, about 1/3, 2/3 and last of n written times (fewer when n < 4)."""
     return sorted({round(k * (n - 1) / 3) for k in range(4)}) if n else []
 
 
 def plot_section(sol: Solution, scene: dict, path: Path) -> Path:
-    """Deformed cross-section (2D: the ring) at up to four written times."""
+    """The deformed cross-section (2D: the ring) at up to four written times, one panel each, drawn
+    as the report draws its sections: tissue by region, the yolk, the membrane trace."""
     times = sol.times()
     if not times:
         raise MissingData("no displacement in solution.xdmf")
-    mirror = scene["geometry"]["symmetry"] != "full"
-    reference = [sol.section(scene, surface) for surface in ("apical", "basal")]
-    fig = Figure(figsize=(7.5, 7.5), layout="constrained")
-    ax = fig.subplots()
-    for sec in reference:
-        _scatter(ax, sec.x, mirror, color="0.75", size=10, label="reference (tau = 0)" if sec is reference[0] else None)
-    picks = written_indices(len(times))
-    for i, colour in zip(picks, colormaps["viridis"](np.linspace(0.0, 0.85, len(picks)))):
-        for k, surface in enumerate(("apical", "basal")):
-            sec = sol.section(scene, surface, i)
-            _scatter(ax, sec.x, mirror, color=colour, size=14, label=f"tau = {times[i]:.3g}" if k == 0 else None)
-            curve = _closed_curve(sec, mirror)
-            ax.plot(curve[:, 0], curve[:, 1], "-", color=colour, lw=0.8)
-    if scene.get("vitelline", {}).get("enabled"):
-        trace = _closed_curve(reference[0], mirror)
-        ax.plot(trace[:, 0], trace[:, 1], "k--", lw=1.2, label="membrane (apical section at tau = 0)")
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (um)")
-    ax.set_ylabel("y (um), ventral midline at -y")
-    ax.grid(alpha=0.3)
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.08), ncols=3, fontsize="small")
-    fig.suptitle(_section_title(scene, reference[0], mirror))
+    drawn = [drawn_section(sol, scene, i) for i in written_indices(len(times))]
+    membrane = bool(scene.get("vitelline", {}).get("enabled"))
+    pts = np.vstack([np.vstack([d.apical, d.basal, d.reference]) for d in drawn])
+    lo, hi = pts.min(axis=0) - 5, pts.max(axis=0) + 5
+    aspect = float(np.clip((hi[1] - lo[1]) / (hi[0] - lo[0]), 0.4, 1.6))
+    fig, axes = axes_grid(len(drawn), aspect=aspect, size=3.6, cols=min(len(drawn), 2))
+    closed = False
+    for ax, d in zip(axes, drawn):
+        draw_section(ax, d, membrane)
+        marks = closure_points(d)
+        if len(marks):
+            ax.plot(marks[:, 0], marks[:, 1], "o", color="C3", ms=3.5, zorder=5)
+            closed = True
+        ax.set_title(f"tau = {d.tau:.3g}", fontsize="small")
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
+        ax.set_aspect("equal")
+        ax.grid(alpha=0.3)
+    region_legend(fig, {int(r) for d in drawn for r in np.unique(d.regions)}, membrane, closed)
+    fig.suptitle(_section_title(scene, sol.section(scene, "apical"), scene["geometry"]["symmetry"] != "full"))
     return _save(fig, path)
 
 
@@ -234,13 +227,7 @@ def _section_title(scene: dict, section: Section, mirror: bool) -> str:
         if section.mirrored:
             where += ", mirror image"
     half = "half body mirrored at x = 0" if mirror else "full body"
-    return f"{where}, {half}\n{scene.get('name', '')}: apical and basal material lines, deformed"
-
-
-def _scatter(ax, x: np.ndarray, mirror: bool, color, size: float, label: str | None) -> None:
-    if mirror:
-        x = np.vstack([x, x * [-1, 1, 1]])
-    ax.scatter(x[:, 0], x[:, 1], s=size, color=color, label=label, zorder=3, edgecolors="none")
+    return f"{where}, {half}\n{scene.get('name', '')}: the deformed section at written times"
 
 
 # --------------------------------------------------------------------------- yolk sections

@@ -16,8 +16,9 @@ from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
 from ...model.sections import NOT_TRUNK, SectionError, material_section
 from ...results import MissingData, Solution
+from ..section_drawing import REGIONS, YOLK, cell_corners, cell_field, cut_cells, ordered_section, segment_regions
 from .cases import Case
-from .drawing import REGIONS, YOLK, cell_corners, cell_field, cut_cells, ordered_section, segment_regions, value_at
+from .drawing import value_at
 
 logger = logging.getLogger(__name__)
 

@@ -21,12 +21,9 @@ from matplotlib.patches import Patch
 from ...model.sections import SectionError, enclosed_area, material_section
 from ...results import MissingData, Solution, yolk_sections
 from ..plots import TAU_LABEL, draw_yolk_sections
-from .cases import Case, CaseSet
-from .drawing import (
-    MAX_PANELS,
+from ..section_drawing import (
     YOLK,
     DrawnSection,
-    alpha_text,
     axes_grid,
     cell_field,
     closure_points,
@@ -36,6 +33,8 @@ from .drawing import (
     last_written,
     region_legend,
 )
+from .cases import Case, CaseSet
+from .drawing import MAX_PANELS, alpha_text
 
 logger = logging.getLogger(__name__)
 
@@ -46,7 +45,7 @@ def figure_sections(study: CaseSet) -> tuple[Figure, str]:
     drawn: list[tuple[Case, DrawnSection]] = []
     for case in study.cases:
         try:
-            drawn.append((case, drawn_section(case)))
+            drawn.append((case, drawn_section(case.solution(), case.scene)))
         except MissingData as why:
             logger.info("sections: case %s left out: %s", case.id, why)
     if not drawn:
@@ -123,7 +122,7 @@ def figure_2d_3d(study: CaseSet) -> tuple[Figure, str]:
     handles = []
     for dim, colour, fill in ((3, "k", True), (2, "C3", False)):
         case = pair[dim]
-        d = drawn_section(case)
+        d = drawn_section(case.solution(), case.scene)
         what = "2D ring" if dim == 2 else f"3D section at {float(case.scene['output']['cross_section_z']):g} um"
         handles += draw_section(ax, d, membrane=False, colour=colour, fill=fill, lw=1.4 if dim == 2 else 1.0,
                                  label=f"{what} ({case.id}), tau = {d.tau:.3g}: {_hg_text(case)}, "

@@ -167,8 +167,8 @@ def figure_window(study: CaseSet) -> tuple[Figure, str]:
     alphas = sorted({c.alpha for cs in rows.values() for c in cs})
     col = {a: j for j, a in enumerate(alphas)}
     names = list(rows)
-    fig = Figure(figsize=(min(16, 3 + 0.55 * len(alphas) + 0.07 * max(map(len, names))), 2.4 + 0.34 * len(names)),
-                 layout="constrained")
+    width = min(16.0, max(8.0, 3 + 0.55 * len(alphas) + 0.07 * max(map(len, names))))  # 8 in: the legend's row
+    fig = Figure(figsize=(width, 2.8 + 0.34 * len(names)), layout="constrained")
     ax = fig.subplots()
     taus = [c.closure_tau for cs in rows.values() for c in cs if math.isfinite(c.closure_tau)]
     norm_lo, norm_hi = (min(taus), max(taus)) if taus else (0.0, 1.9)
@@ -204,8 +204,8 @@ def figure_window(study: CaseSet) -> tuple[Figure, str]:
     ax.set_ylim(len(names) - 0.5, -0.5)
     ax.set_xlabel("alpha = omega_ac / omega_el (-)")
     ax.spines[["top", "right"]].set_visible(False)
-    fig.colorbar(ScalarMappable(norm, colours), ax=ax, label="closure tau (first step with the flanks met)",
-                 shrink=0.8, pad=0.01)
+    # a short label: a long one is cut off by a figure only a few rows high
+    fig.colorbar(ScalarMappable(norm, colours), ax=ax, label="closure tau", shrink=0.9, pad=0.01)
     handles = [Line2D([], [], ls="", marker="s", ms=9, mfc=colours(0.7), mec="k", label="closed"),
                Line2D([], [], ls="", marker="s", ms=9, mfc="white", mec="0.45", label="open"),
                Line2D([], [], ls="", marker="x", ms=7, color="C3", label="did not reach tau_end"),
@@ -213,7 +213,7 @@ def figure_window(study: CaseSet) -> tuple[Figure, str]:
     fig.legend(handles=handles, loc="outside lower center", ncols=4, fontsize="small", frameon=False)
     fig.suptitle(f"{study.title}: where the furrow closes")
     caption = ("Each row is an alpha sweep (its other settings on the left); a filled square where the furrow closed "
-               "(its colour: the closure tau), hollow where it stayed open, x where the run stopped early; green: "
+               "(its colour: the closure tau, where the flanks first meet), hollow where it stayed open, x where the run stopped early; green: "
                "the paper's closed window (3D: 3 <= alpha <= 6, 2D: 4 <= alpha <= 5). The text gives the closed alphas "
                "and says \"(the paper)\" where they are exactly the paper's window.")
     return fig, caption

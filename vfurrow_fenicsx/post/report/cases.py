@@ -140,6 +140,14 @@ class CaseSet:
 
     def label(self, case: Case) -> str:
         """The case's swept values that set it apart (key = value), else its id."""
+        parts = self._apart(case)
+        mixed = len({c.dimension for c in self.cases}) > 1
+        name = case.scene.get("name") if len(self.cases) == 1 else None
+        text = ", ".join(parts) if parts else (name if name and name != "scene" else case.id)
+        return f"{case.dimension}D, {text}" if mixed and case.dimension else text
+
+    def _apart(self, case: Case) -> list[str]:
+        """``key = value`` of the keys whose value sets the case apart from most cases."""
         parts = []
         for key in self.keys:
             values = [c.value(key) for c in self.cases]
@@ -148,15 +156,42 @@ class CaseSet:
             mode = max(set(values), key=values.count)
             if 2 * values.count(mode) <= len(values) or case.value(key) != mode:
                 parts.append(f"{self.short(key)} = {case.value(key)}")
-        mixed = len({c.dimension for c in self.cases}) > 1
-        name = case.scene.get("name") if len(self.cases) == 1 else None
-        text = ", ".join(parts) if parts else (name if name and name != "scene" else case.id)
-        return f"{case.dimension}D, {text}" if mixed and case.dimension else text
+        return parts
+
+    def differing_keys(self) -> list[str]:
+        """The scene keys that tell apart cases the swept keys label alike (e.g. in a merged report,
+        two 3D alpha = 4 cases whose yolk.volume_fraction differs), in the scene's order."""
+        by_label: dict[tuple, list[Case]] = {}
+        for case in self.cases:
+            by_label.setdefault((case.dimension, *self._apart(case)), []).append(case)
+        found: list[str] = []
+        for alike in by_label.values():
+            scenes = [_leaves(c.scene) for c in alike if c.scene]
+            if len(scenes) < 2:
+                continue
+            for key in dict.fromkeys(k for s in scenes for k in s):
+                if key not in found and key not in NOT_SETTINGS and len({repr(s.get(key)) for s in scenes}) > 1:
+                    found.append(key)
+        return found
 
     def short(self, key: str) -> str:
         last = key.split(".")[-1]
         clash = sum(k.split(".")[-1] == last for k in self.keys) > 1
         return key if clash or last in ("enabled", "method", "size", "degree") else last
+
+
+NOT_SETTINGS = {"name", "output.dir", "mesh.cache_dir"}  # differ between any two folders
+
+
+def _leaves(scene: dict, prefix: str = "") -> dict[str, object]:
+    """A resolved scene as dotted key -> value."""
+    out: dict[str, object] = {}
+    for k, v in scene.items():
+        if isinstance(v, dict):
+            out.update(_leaves(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
 
 
 def _summary_rows(folder: Path) -> tuple[list[str], list[dict[str, str]]]:
@@ -186,7 +221,9 @@ def load_cases(folders: list[str | Path]) -> CaseSet:
             for row in rows:
                 cases.append(Case(prefix + row["case"], source / row["folder"], {k: row.get(k, "") for k in swept}, row))
         elif (source / "observables.csv").is_file() or (source / "run.json").is_file():
-            case = Case(prefix + source.name, source)
+            # a run folder is its own case: its name alone (prefixed, it read "a/a")
+            name = source.name if source.name not in {c.id for c in cases} else f"{source.parent.name}/{source.name}"
+            case = Case(name, source)
             case.row = {"status": case.record.get("status", ""), "reason": case.record.get("reason", ""),
                         "wall_time": str(case.record.get("wall_time", "")),
                         "tau_reached": str(case.record.get("tau_reached", ""))}
@@ -197,7 +234,9 @@ def load_cases(folders: list[str | Path]) -> CaseSet:
             raise ReportError(f"{source} is neither a study folder (summary.csv) nor a run folder (observables.csv)")
     if not cases:
         raise ReportError(f"no cases in {', '.join(map(str, sources))}")
-    return CaseSet(sources, cases, keys, _title(sources))
+    study = CaseSet(sources, cases, keys, _title(sources))
+    study.keys += [k for k in study.differing_keys() if k not in study.keys]
+    return study
 
 
 def _title(sources: list[Path]) -> str:

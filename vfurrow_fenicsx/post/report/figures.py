@@ -270,7 +270,7 @@ def figure_stress(study: CaseSet) -> tuple[Figure, str]:
         raise MissingData("fewer than two yolk-fraction cases with sigma_circumferential")
     base = min(data, key=lambda d: abs(_f(d[0])))
     comparable = all(len(d[4]) == len(base[4]) and np.array_equal(d[2], base[2]) for d in data)
-    fig = Figure(figsize=(12, 5.2 if comparable else 4.8), layout="constrained")
+    fig = Figure(figsize=(12, 5.6 if comparable else 5.2), layout="constrained")
     axes = fig.subplots(1, 2 if comparable else 1, squeeze=False)[0]
     lines = []
     order = np.argsort(base[3])
@@ -285,12 +285,12 @@ def figure_stress(study: CaseSet) -> tuple[Figure, str]:
     axes[0].axhline(0, color="0.5", lw=0.6)
     axes[0].set_ylabel("circumferential Cauchy stress sigma_tt (Pa)")
     axes[0].set_title(f"Along the section ({_where(base[0])}), last written time", fontsize="medium")
-    axes[0].legend(fontsize="small", loc="best")
     if comparable:
         axes[1].axhline(0, color="0.5", lw=0.6)
         axes[1].set_ylabel(f"sigma_tt(f) - sigma_tt(f = {_f(base[0]):g}) (Pa)")
         axes[1].set_title("Change against the reference volume", fontsize="medium")
-        axes[1].legend(fontsize="small", loc="best")
+    # one legend below both panels (a curve's colour is its f in each): inside, it covered the curves
+    fig.legend(handles=lines, loc="outside lower center", ncols=min(len(lines), 3), fontsize="small", frameon=False)
     for ax in axes:
         ax.set_xlabel("reference angle from the ventral midline (deg)")
         ax.grid(alpha=0.3)

@@ -174,11 +174,14 @@ def figure_yolk(case: Case) -> tuple[Figure, str]:
     # (b) and (c) as post.plots draws them (the areas relative to tau = 0 where known); each
     # section's line in (a) takes the colour of its area curve in (b), one curve per section
     draw_yolk_sections(ax_a, ax_d, obs, reference=reference, legend=("S{s}", "S{lo} to S{hi}"), ms=3)
+    # each line spans the body, its label above the outline centred on it: labels beside full-height
+    # lines were crossed by the next line (30 um on)
+    radius = float(outline[1].max()) if outline is not None else 90.0
     for s, line in zip(sections, ax_a.get_lines()):
         colour = line.get_color()
-        ax_o.axvline(float(s), color=colour, lw=2)
-        ax_o.annotate(f"S{s}", (float(s), 1.0), xycoords=("data", "axes fraction"), xytext=(3, -12),
-                      textcoords="offset points", color=colour, fontsize="small")
+        ax_o.plot([float(s)] * 2, [-radius, radius], color=colour, lw=2)
+        ax_o.text(float(s), 1.05 * radius, f"S{s}", color=colour, fontsize="small", ha="center", va="bottom")
+    ax_o.set_ylim(-1.08 * radius, 1.3 * radius)
     ax_o.set_aspect("equal")
     ax_o.set_xlabel("reference distance from the posterior pole (um)")
     ax_o.set_ylabel("radius (um)")

@@ -193,8 +193,9 @@ def figure_embryo(case: Case) -> tuple[Figure, str]:
     limits = {"ventral": pts, "cut-away": pts[z_ref <= zs + 1e-9]}
     # one row per time, as the paper's pairs (a, b), (c, d), (e, f); mplot3d draws into a square box
     # of the row's height: the wide ventral view is zoomed out of it (unclipped) into its wide cell
-    fig = Figure(figsize=(14, 3.1 * len(picks) + 1.0), layout="constrained")
-    grid = fig.add_gridspec(len(picks), 2, width_ratios=[2.3, 1.2])
+    # the cells as wide as what mplot3d draws in them at this row height (wider left a gap between the columns)
+    fig = Figure(figsize=(10.5, 3.1 * len(picks) + 1.0), layout="constrained")
+    grid = fig.add_gridspec(len(picks), 2, width_ratios=[6.2, 3.6])
     for col, view in enumerate(VIEWS):
         lo, hi = _plot_coords(limits[view]).min(axis=0), _plot_coords(limits[view]).max(axis=0)
         for row, i in enumerate(picks):

@@ -304,10 +304,18 @@ def pareto_figure(per_study: dict[str, list[dict]], path: Path) -> None:
                 ax.loglog([p[0] for p in mine], [p[1] for p in mine], "o", color=colours[study], ms=5,
                           label=stem(study))
         ax.loglog([p[0] for p in front], [p[1] for p in front], "-", color="tab:red", lw=1, label="Pareto front")
-        for w, err, label in front:
-            ax.annotate(label.replace("size_circumferential", "circ").replace("size_axial", "axial")
-                        .replace("vitelline.method=penalty", "pen").replace("load.steps", "steps"),
-                        (w, err), fontsize=7, xytext=(4, 3), textcoords="offset points")
+        # the front's points numbered, their settings in a key in the empty lower left (the front runs
+        # from upper left to lower right): settings written beside close points overlapped
+        key = []
+        for k, (w, err, label) in enumerate(front, start=1):
+            ax.annotate(str(k), (w, err), fontsize=8, xytext=(-9, 4) if k % 2 else (5, -11),
+                        textcoords="offset points", color="tab:red")
+            key.append(f"{k:>2}  " + label.replace("size_circumferential", "circ").replace("size_axial", "axial")
+                       .replace("vitelline.method=penalty", "pen").replace("load.steps", "steps"))
+        if key:
+            ax.text(0.02, 0.02, "Pareto front\n" + "\n".join(key), transform=ax.transAxes, fontsize=7.5,
+                    family="monospace", va="bottom", ha="left",
+                    bbox={"boxstyle": "round", "fc": "white", "ec": "0.7", "lw": 0.6})
         for level in (1.0, 5.0):
             ax.axhline(level, color="0.6", lw=0.7, ls="--")
         ax.set_xlabel("wall time of the case (s, 1 rank, on the loaded 2-core machine: ratios, not absolutes)")

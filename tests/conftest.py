@@ -1,8 +1,13 @@
-"""Shared helpers: coarse scenes that run in seconds."""
+"""Shared helpers: coarse scenes that run in seconds; checks that a figure is ready for a talk."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
+import numpy as np
 import pytest
+from matplotlib.figure import Figure
+from matplotlib.image import imread
 
 import vfurrow_fenicsx  # noqa: F401 - imports dolfinx_solver ahead of dolfinx
 from vfurrow_fenicsx.config import load_scene
@@ -39,3 +44,34 @@ def shared_path(tmp_path_factory):
     world = MPI.COMM_WORLD
     folder = str(tmp_path_factory.mktemp("shared")) if world.rank == 0 else None
     return Path(world.bcast(folder, root=0))
+
+
+@pytest.fixture
+def saved(monkeypatch) -> dict[str, Figure]:
+    """PNG file name -> the Figure saved there, for every PNG saved while the test runs."""
+    figures: dict[str, Figure] = {}
+    savefig = Figure.savefig
+
+    def record(fig, fname, *args, **kwargs):
+        if str(fname).endswith(".png"):
+            figures[Path(fname).name] = fig
+        return savefig(fig, fname, *args, **kwargs)
+
+    monkeypatch.setattr(Figure, "savefig", record)
+    return figures
+
+
+def assert_talk_ready(fig: Figure, png: Path, min_pixels: int = 400, min_bytes: int = 20_000) -> None:
+    """The PNG is written, at least ``min_pixels`` on its short side, not blank, and the figure's tight
+    bounding box (every title, label, legend and colourbar) lies inside its canvas."""
+    assert png.is_file() and png.stat().st_size > min_bytes, png
+    image = imread(png)
+    assert image.ndim == 3 and min(image.shape[:2]) >= min_pixels, (png.name, image.shape)
+    rgb = image[..., :3].reshape(-1, 3)
+    drawn = np.abs(rgb - rgb[0]).sum(axis=1) > 0.05  # pixels off the background (the corner's colour)
+    assert drawn.mean() > 0.03, f"{png.name}: only {100 * drawn.mean():.1f} % of the pixels drawn"
+    box = fig.get_tightbbox(fig.canvas.get_renderer())  # inches
+    width, height = fig.get_size_inches()
+    tol = 0.02
+    assert box.x0 >= -tol and box.y0 >= -tol and box.x1 <= width + tol and box.y1 <= height + tol, (
+        f"{png.name}: labels leave the canvas: {box.bounds} in a {width:g} x {height:g} in figure")

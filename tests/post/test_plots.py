@@ -7,10 +7,11 @@ import pytest
 from matplotlib.image import imread
 from mpi4py import MPI
 
+from conftest import assert_talk_ready
 from vfurrow_fenicsx.cli import main
 from vfurrow_fenicsx.config import load_scene
 from vfurrow_fenicsx.post.plots import plot_run, plot_yolk_sections, written_indices
-from vfurrow_fenicsx.results import ResultsError
+from vfurrow_fenicsx.results import ResultsError, read_run
 from vfurrow_fenicsx.runs.runner import run
 
 FIGURES_2D = {"observables.png", "residuals.png", "section.png"}
@@ -31,13 +32,27 @@ def assert_png(path: Path) -> None:
     assert 300 <= image.shape[0] <= 5000 and 300 <= image.shape[1] <= 5000
 
 
+def colour_share(path: Path, hex_colour: str) -> float:
+    """The share of the image's pixels within a few levels of ``hex_colour``."""
+    rgb = imread(path)[..., :3]
+    want = np.array([int(hex_colour[k:k + 2], 16) / 255 for k in (1, 3, 5)])
+    return float((np.abs(rgb - want).max(axis=-1) < 0.03).mean())
+
+
 @pytest.mark.slow
-def test_plot_run_writes_the_2d_figures(results):
+def test_plot_run_writes_the_2d_figures(results, saved):
     paths = plot_run(results)
     assert {p.name for p in paths} == FIGURES_2D  # no yolk_sections.png in 2D
     assert all(p.parent == results / "plots" for p in paths)
     for path in paths:
         assert_png(path)
+        assert_talk_ready(saved[path.name], path)
+    # the section is drawn filled as the report draws it: mesoderm orange, ectoderm blue, yolk grey
+    section = results / "plots" / "section.png"
+    for colour in ("#e6550d", "#9ecae1"):
+        assert colour_share(section, colour) > 0.01, colour
+    panels = [ax for ax in saved["section.png"].axes if ax.get_visible()]
+    assert len(panels) == len(written_indices(len(read_run(results).solution.times())))  # one per written time
 
 
 @pytest.mark.slow
@@ -49,11 +64,13 @@ def test_cli_plot_with_a_file_prefix(results, tmp_path, capsys):
 
 
 @pytest.mark.slow
-def test_yolk_sections_figure(tmp_path):
+def test_yolk_sections_figure(tmp_path, saved):
     tau = np.array([0.5, 1.0, 1.5])
     obs = {"tau": tau, "yolk_area_100": 8000 + 100 * tau, "section_z_100": 100 - tau,
            "yolk_area_140": 9800 + 0 * tau, "section_z_140": 140 + 0 * tau}
-    assert_png(plot_yolk_sections(obs, {}, tmp_path / "yolk_sections.png"))
+    path = plot_yolk_sections(obs, {}, tmp_path / "yolk_sections.png")
+    assert_png(path)
+    assert_talk_ready(saved[path.name], path)
 
 
 @pytest.mark.parametrize("make", [lambda p: p / "missing", lambda p: p])

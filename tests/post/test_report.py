@@ -5,12 +5,11 @@ import json
 from pathlib import Path
 
 import pytest
-from matplotlib.image import imread
 from mpi4py import MPI
 
-from conftest import COARSE_2D, COARSE_3D, scene
+from conftest import COARSE_2D, COARSE_3D, assert_talk_ready, scene
 from vfurrow_fenicsx.cli import main
-from vfurrow_fenicsx.post.report import ReportError, load_cases, reference_case, write_report
+from vfurrow_fenicsx.post.report import ReportError, load_cases, reference_case, summary_table, write_report
 from vfurrow_fenicsx.post.report.embryo import time_picks
 from vfurrow_fenicsx.runs.runner import run
 
@@ -59,21 +58,19 @@ def study(tmp_path_factory) -> Path:
     return root
 
 
-def assert_figure(out: Path, stem: str) -> None:
+def assert_figure(out: Path, stem: str, saved: dict) -> None:
     png, pdf = out / f"{stem}.png", out / f"{stem}.pdf"
-    assert png.is_file() and png.stat().st_size > 20_000, png
-    image = imread(png)
-    assert image.ndim == 3 and min(image.shape[:2]) >= 400
+    assert_talk_ready(saved[png.name], png)
     assert pdf.is_file() and pdf.stat().st_size > 5_000, pdf
 
 
 @pytest.mark.slow
-def test_report_of_a_study(study, tmp_path, capsys):
+def test_report_of_a_study(study, tmp_path, capsys, saved):
     out = tmp_path / "report"
     assert main(["report", str(study), "--output", str(out)]) == 0
     assert "wrote report.md" in capsys.readouterr().out
     for stem in FIGURES:
-        assert_figure(out, stem)
+        assert_figure(out, stem, saved)
     text = (out / "report.md").read_text()
     assert text.startswith("# Report: tiny_report_study")
     for stem in FIGURES:
@@ -123,18 +120,42 @@ def test_report_defaults_and_reference_case(study):
 
 
 @pytest.mark.slow
-def test_report_of_a_single_run(study):
+def test_report_of_a_single_run(study, saved):
     folder = study / "cases" / "000_3d_alpha=4"
     paths = write_report([folder])
     out = folder / "report"
     assert paths[-1] == out / "report.md"
     for stem in ("sections", "yolk_sections", "embryo_3d"):
-        assert_figure(out, stem)
+        assert_figure(out, stem, saved)
     text = (out / "report.md").read_text()
     assert "| 000_3d_alpha=4 |" not in text and "[000_3d_alpha=4](" in text and "| completed |" in text
     assert "## Figures not drawn" in text
     for stem in ("section_2d_3d", "alpha", "window", "stress"):
         assert f"(`{stem}`)" in text and not (out / f"{stem}.png").exists()
+
+
+def test_merged_run_folders_are_told_apart_by_the_key_that_differs(study, tmp_path):
+    # two run folders alike but for yolk.volume_fraction: each case named once, titled by f, a column for f
+    folders = [study / "cases" / "001_2d_alpha=4", study / "cases" / "002_2d_alpha=4_f=0.025"]
+    cases = load_cases(folders)
+    assert [c.id for c in cases.cases] == ["001_2d_alpha=4", "002_2d_alpha=4_f=0.025"]
+    assert cases.keys == ["yolk.volume_fraction"]
+    assert [cases.label(c) for c in cases.cases] == ["volume_fraction = 0", "volume_fraction = 0.025"]
+    table = summary_table(cases, tmp_path)
+    assert "| case | yolk.volume_fraction | status |" in table
+    assert "| 0.025 | completed |" in table
+
+
+@pytest.mark.slow
+def test_merged_report_figures(study, tmp_path, saved):
+    folders = [study / "cases" / "001_2d_alpha=4", study / "cases" / "002_2d_alpha=4_f=0.025"]
+    write_report(folders, tmp_path)
+    for stem in ("sections", "stress"):
+        assert_figure(tmp_path, stem, saved)
+    titles = [ax.get_title() for ax in saved["sections.png"].axes if ax.get_visible()]
+    assert [t.splitlines()[0] for t in titles] == ["volume_fraction = 0", "volume_fraction = 0.025"]
+    legend = [t.get_text() for t in saved["stress.png"].legends[0].get_texts()]
+    assert legend[1].startswith("f = +0.025 (002_2d_alpha=4_f=0.025), tau = ")  # the case named once
 
 
 @pytest.mark.parametrize("make", [lambda p: p / "missing", lambda p: p])

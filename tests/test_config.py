@@ -182,3 +182,32 @@ def test_a_typo_in_a_scene_file_and_a_study_given_to_run(tmp_path):
         load_scene(bad)
     with pytest.raises(ConfigError, match="this looks like a study file; run it with 'python -m vfurrow_fenicsx study"):
         load_scene("configs/studies/alpha_2d.yaml")
+
+
+def test_every_error_of_a_scene_in_one_message_one_line_each(capsys, tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("active: {alpha: -1}\nmesh: {size: -3}\nyolk: {volume_fraction: 0.9}\n")
+    with pytest.raises(ConfigError) as err:
+        load_scene(bad, ["geometry.lenght=400", "load.steps=many"])
+    assert str(err.value).splitlines() == [
+        "geometry.lenght: unknown key; did you mean geometry.length?",
+        "mesh.size: Input should be greater than 0 (got -3)",
+        "active.alpha: Input should be greater than or equal to 0 (got -1)",
+        "yolk.volume_fraction: Input should be less than 0.5 (got 0.9)",
+        "load.steps: Input should be a valid integer, unable to parse string as an integer (got 'many')",
+    ]
+    assert main(["check", str(bad), "--set", "geometry.lenght=400"]) == 2
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 4 and all(ln.startswith("error: ") for ln in lines)
+    assert lines[0] == "error: geometry.lenght: unknown key; did you mean geometry.length?"
+
+
+def test_a_study_case_names_itself_on_each_of_its_errors(tmp_path):
+    from vfurrow_fenicsx.study.file import load_study
+
+    study = tmp_path / "s.yaml"
+    study.write_text("scene: {}\nsweep:\n  cases:\n    - {active.alpha: -1, mesh.size: -3}\n")
+    with pytest.raises(ConfigError) as err:
+        load_study(study)
+    lines = str(err.value).splitlines()
+    assert len(lines) == 2 and all(ln.startswith("case 000_active.alpha=-1_mesh.size=-3: ") for ln in lines)

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .config import ConfigError, Scene, apply_override, parse_scene, read_scene_data
+from .config import ConfigError, Scene, apply_override, parse_overridden, read_scene_data
 from .results import ResultsError, RunFolder, read_run
 from .runs.runner import INPUT_ERRORS, ResumeError, RunResult, resume, run
 from .study.file import Study, load_study
@@ -51,9 +51,7 @@ def load_scene(source: str | Path | dict[str, Any] | None = None, overrides: lis
         data = read_scene_data(source)
     if preset is not None:
         apply_override(data, f"preset={preset}")
-    for assignment in overrides:
-        apply_override(data, assignment)
-    return parse_scene(data)
+    return parse_overridden(data, overrides)
 
 
 @dataclass

@@ -20,7 +20,12 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 
 class ConfigError(ValueError):
-    """A scene that cannot be run; the message names the offending key."""
+    """A scene that cannot be run; the message names the offending key, one line per error
+    (a scene with several errors has them all)."""
+
+    def within(self, where: str) -> ConfigError:
+        """The same errors, each line prefixed with ``where: `` (e.g. the study case they belong to)."""
+        return ConfigError("\n".join(f"{where}: {line}" for line in str(self).splitlines()))
 
 
 def _field(default: Any, unit: str, doc: str, **kw: Any) -> Any:
@@ -405,8 +410,12 @@ def unknown_key(dotted: str) -> str:
     return f"{dotted}: unknown key{hint}"
 
 
-def _format_error(err: ValidationError) -> str:
-    e = err.errors()[0]
+def _format_errors(err: ValidationError) -> str:
+    """Every error of the validation, one line each, in the schema's order."""
+    return "\n".join(dict.fromkeys(_format_error(e) for e in err.errors()))
+
+
+def _format_error(e: dict[str, Any]) -> str:
     loc = ".".join(str(p) for p in e["loc"] if p not in ("__root__",))
     msg = e["msg"]
     if msg.startswith("Value error, "):
@@ -439,7 +448,7 @@ def parse_scene(data: dict[str, Any]) -> Scene:
     try:
         return Scene.model_validate(data)
     except ValidationError as err:
-        raise ConfigError(_format_error(err)) from None
+        raise ConfigError(_format_errors(err)) from None
 
 
 def _schema_section(path: list[str]) -> type[BaseModel] | None:
@@ -575,10 +584,25 @@ def read_scene_data(path: str | Path) -> dict[str, Any]:
 
 def load_scene(path: str | Path | None, overrides: list[str] | tuple[str, ...] = ()) -> Scene:
     """Read a YAML scene (or the defaults when ``path`` is None) and apply overrides."""
-    data: dict[str, Any] = {} if path is None else read_scene_data(path)
+    return parse_overridden({} if path is None else read_scene_data(path), overrides)
+
+
+def parse_overridden(data: dict[str, Any], overrides: list[str] | tuple[str, ...] = ()) -> Scene:
+    """Apply the overrides to the mapping in place and validate it; one :class:`ConfigError` with
+    every bad override and every error of the scene, one line each."""
+    errors = []
     for assignment in overrides:
-        apply_override(data, assignment)
-    return parse_scene(data)
+        try:
+            apply_override(data, assignment)
+        except ConfigError as err:
+            errors.append(str(err))
+    try:
+        scene = parse_scene(data)
+    except ConfigError as err:
+        errors.append(str(err))
+    if errors:
+        raise ConfigError("\n".join(errors))
+    return scene
 
 
 def _flat(data: dict[str, Any], prefix: str = "") -> dict[str, Any]:

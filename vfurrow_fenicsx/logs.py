@@ -49,8 +49,11 @@ class _Console(logging.StreamHandler):
 
 
 class _LevelPrefix(logging.Formatter):
+    """``error: ...`` on every line: a message of several errors is several one-line errors."""
+
     def format(self, record: logging.LogRecord) -> str:
-        return f"{record.levelname.lower()}: {record.getMessage()}"
+        level = record.levelname.lower()
+        return "\n".join(f"{level}: {line}" for line in record.getMessage().splitlines() or [""])
 
 
 def setup_logging(verbosity: int = 0, progress_from: str | None = None) -> None:

@@ -216,7 +216,7 @@ def load_study(path: str | Path) -> Study:
             case_data["name"] = f"{name}/{cid}"
             scene = parse_scene(case_data)
         except ConfigError as err:
-            raise ConfigError(f"case {cid}: {err}") from None
+            raise err.within(f"case {cid}") from None
         cases.append(Case(index, cid, dict(overrides), scene))
         keys += [k for k in overrides if k not in keys]
 

@@ -213,7 +213,8 @@ def figure_window(study: CaseSet) -> tuple[Figure, str]:
     fig.legend(handles=handles, loc="outside lower center", ncols=4, fontsize="small", frameon=False)
     fig.suptitle(f"{study.title}: where the furrow closes")
     caption = ("Each row is an alpha sweep (its other settings on the left); a filled square where the furrow closed "
-               "(its colour: the closure tau, where the flanks first meet), hollow where it stayed open, x where the run stopped early; green: "
+               "(its colour: the closure tau, where the flanks first meet), hollow where it stayed open, x where the run "
+               "stopped early; green: "
                "the paper's closed window (3D: 3 <= alpha <= 6, 2D: 4 <= alpha <= 5). The text gives the closed alphas "
                "and says \"(the paper)\" where they are exactly the paper's window.")
     return fig, caption

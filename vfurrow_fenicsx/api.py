@@ -83,12 +83,13 @@ class StudyResult:
 
 
 def run_study(study: str | Path | Study, output: str | Path | None = None, jobs: int | None = None,
-              resume: bool = False, case: str | int | None = None) -> StudyResult:
+              resume: bool = False, case: str | int | None = None, strict: bool = False) -> StudyResult:
     """Run a study file (or a loaded :class:`Study`) into ``output`` (default
     ``results/<study name>``): every case, or only ``case`` (index or id); ``jobs`` cases side
-    by side as processes; ``resume`` skips completed cases and goes on with interrupted ones."""
+    by side as processes; ``resume`` skips completed cases and goes on with interrupted ones;
+    ``strict``: PETSc options that PETSc does not read stop the study before any case runs."""
     if not isinstance(study, Study):
         study = load_study(study)
     folder = Path(output or f"results/{study.name}")
-    status = _run_study_cases(study, folder, jobs, resume, None if case is None else str(case))
+    status = _run_study_cases(study, folder, jobs, resume, None if case is None else str(case), strict)
     return StudyResult(status, study, folder)

@@ -29,6 +29,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 logger = logging.getLogger("vfurrow_fenicsx")
+STRICT_HELP = "PETSc options that PETSc does not read (misspelt) are an error (exit status 2), not a warning"
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -50,6 +51,7 @@ def _parser() -> argparse.ArgumentParser:
         if name == "run":
             s.add_argument("--resume", metavar="DIR",
                            help="go on with the run in DIR from its last converged step (checkpoint.h5), in DIR")
+            s.add_argument("--strict", action="store_true", help=STRICT_HELP)
         if name != "check":
             s.add_argument("--output", help="output folder (default: output.dir of the scene)")
         if name == "mesh":
@@ -65,6 +67,7 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--list", action="store_true", help="print the cases (id and overrides), one per line")
     s.add_argument("--case", metavar="K", help="run only case K (index or id) in this process, then update summary.csv")
     s.add_argument("--output", metavar="DIR", help="study folder (default: results/<study name>)")
+    s.add_argument("--strict", action="store_true", help=STRICT_HELP)
     s = sub.add_parser("plot", help="draw PNG figures of a results folder", parents=[talk])
     s.add_argument("results", help="output folder of a run")
     s.add_argument("--output", metavar="FILE_PREFIX", help="path prefix of the PNGs (default: RESULTS/plots/)")
@@ -129,7 +132,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.output:
             _error("run --resume: the run goes on in DIR; --output does not apply")
             return 2
-        return _resume(args.resume, args.overrides)
+        return _resume(args.resume, args.overrides, args.strict)
     from . import api
 
     try:
@@ -145,7 +148,7 @@ def main(argv: list[str] | None = None) -> int:
     folder = Path(args.output or scene.output.dir)
     if args.command == "mesh":
         return _exit_status(lambda: _mesh(scene, folder, args.formats))
-    return _exit_status(lambda: api.run(scene, folder))
+    return _exit_status(lambda: api.run(scene, folder, strict=args.strict))
 
 
 def _mesh(scene, folder: Path, formats: list[str]) -> None:
@@ -171,10 +174,10 @@ def _exit_status(call) -> int:
     return 0
 
 
-def _resume(folder: str, overrides: list[str]) -> int:
+def _resume(folder: str, overrides: list[str], strict: bool) -> int:
     from . import api
 
-    return _exit_status(lambda: api.resume(folder, overrides))
+    return _exit_status(lambda: api.resume(folder, overrides, strict=strict))
 
 
 def _study(args) -> int:
@@ -185,8 +188,8 @@ def _study(args) -> int:
         if args.list:
             _stdout("".join(f"{c.id}\t{' '.join(c.assignments)}".rstrip() + "\n" for c in study.cases))
             return 0
-        return api.run_study(study, args.output, args.jobs, args.resume, args.case).status
-    except ConfigError as err:
+        return api.run_study(study, args.output, args.jobs, args.resume, args.case, args.strict).status
+    except api.INPUT_ERRORS as err:
         _error(err)
         return 2
     except KeyboardInterrupt:

@@ -255,7 +255,8 @@ class Load(_Section):
         "(a ray of the closure map needs nothing beyond it)")
 
 
-def _default_petsc_options() -> dict[str, Any]:
+def default_petsc_options() -> dict[str, Any]:
+    """The PETSc options every scene starts from (the scene's are merged over them)."""
     return {
         "snes_type": "newtonls",
         "snes_linesearch_type": "basic",
@@ -275,14 +276,14 @@ class Solver(_Section):
     """Newton solver (PETSc SNES) and the linear solver of the displacement block."""
 
     petsc_options: dict[str, Any] = Field(
-        default_factory=_default_petsc_options, validate_default=True, json_schema_extra={"unit": "-"},
+        default_factory=default_petsc_options, validate_default=True, json_schema_extra={"unit": "-"},
         description="PETSc options for SNES (snes_*) and for the displacement block's KSP/PC (ksp_*, pc_*, mat_*); "
                     "merged over the defaults")
 
     @field_validator("petsc_options", mode="before")
     @classmethod
     def _merge(cls, v: Any) -> dict[str, Any]:
-        opts = _default_petsc_options()
+        opts = default_petsc_options()
         if v is not None:
             if not isinstance(v, dict):
                 raise ValueError("must be a mapping of PETSc option names to values")

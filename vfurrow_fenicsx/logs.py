@@ -5,11 +5,13 @@ to ``vfurrow_fenicsx.*``): one handler pair with a rank-0 filter, progress on st
 warnings and errors on stderr as ``error: ...`` lines. ``-v`` adds per-Newton-iteration
 detail, ``-q`` keeps only warnings and errors. Records marked ``file_only`` (tracebacks) go to
 the run's ``runs.log`` and never to the console. The command line sets it up; a Python user
-may call :func:`setup_logging` too.
+may call :func:`setup_logging` too. While a study runs a case (:func:`naming_case`), every
+warning and error names the case.
 """
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import sys
 
@@ -83,3 +85,25 @@ def setup_logging(verbosity: int = 0, progress_from: str | None = None) -> None:
     quiet = logging.INFO if progress_from else logging.WARNING
     logger.setLevel(quiet if verbosity < 0 else logging.DEBUG if verbosity > 0 else logging.INFO)
     logger.propagate = False
+
+
+@contextlib.contextmanager
+def naming_case(case_id: str):
+    """Meanwhile every warning and error of the package names the case (``case ID: ...``), on the
+    console and in any log file (the case's run.log), whichever module logs it."""
+    previous = logging.getLogRecordFactory()
+    prefix = f"case {case_id}"
+
+    def factory(*args, **kwargs):
+        record = previous(*args, **kwargs)
+        if record.levelno >= logging.WARNING and record.name.startswith(logger.name):
+            message = record.getMessage()
+            if not message.startswith(prefix):  # the study's own lines name the case already
+                record.msg, record.args = f"{prefix}: {message.lstrip()}", ()
+        return record
+
+    logging.setLogRecordFactory(factory)
+    try:
+        yield
+    finally:
+        logging.setLogRecordFactory(previous)

@@ -1,5 +1,6 @@
-"""The command line's other verbs."""
+"""The command line's other verbs, and the errors and warnings of a run."""
 
+import json
 import re
 
 import pytest
@@ -73,3 +74,65 @@ def test_verbosity_flags(tmp_path, capsys):
         assert "newton  0  |R|" in verbose and "step   3" in verbose
     # the run's own log keeps what the console showed
     assert "step   3" in (tmp_path / "n" / "run.log").read_text()
+
+
+SHORT = ["--set", "load.tau_end=0.2", "--set", "load.steps=1"]
+
+
+@pytest.mark.parametrize("option, message", [
+    ("snes_linesearch_type=foo", "error: solver.petsc_options (snes_linesearch_type=foo): PETSc rejected the Newton "
+                                 "options: Unable to find requested Line Search type foo"),
+    ("ksp_type=nope", "error: solver.petsc_options (ksp_type=nope): PETSc rejected the linear solver options: "
+                      "Unable to find requested KSP type nope"),
+])
+def test_a_petsc_rejection_is_one_line_before_any_step(tmp_path, capsys, option, message):
+    assert main(["run", "configs/smoke.yaml", "--set", f"solver.petsc_options.{option}", "--output", str(tmp_path / "r")]) == 2
+    err = capsys.readouterr().err
+    assert err == message + "\n"
+    assert not (tmp_path / "r").exists()
+
+
+def test_an_unread_petsc_option_warns_before_the_first_step_and_fails_under_strict(tmp_path, capsys):
+    misspelt = ["--set", "solver.petsc_options.snes_rtoll=1e-8", "--set", "solver.petsc_options.mat_mumps_icntll_14=50"]
+    warning = "solver.petsc_options.snes_rtoll: PETSc does not read this option, it has no effect; did you mean snes_rtol?"
+    assert main(["run", "configs/smoke.yaml", *misspelt, *SHORT, "--output", str(tmp_path / "w")]) == 0
+    out, err = capsys.readouterr()
+    assert err.splitlines()[:2] == [f"warning: {warning}", "warning: solver.petsc_options.mat_mumps_icntll_14: PETSc "
+                                    "does not read this option, it has no effect; did you mean mat_mumps_icntl_20?"]
+    assert "step   1" in out  # the warnings came first, then the run
+    assert json.loads((tmp_path / "w" / "run.json").read_text())["warnings"][0] == warning
+    assert main(["run", "configs/smoke.yaml", *misspelt, *SHORT, "--strict", "--output", str(tmp_path / "s")]) == 2
+    err = capsys.readouterr().err
+    assert err.splitlines()[0] == f"error: {warning} (--strict)" and len(err.splitlines()) == 2
+    assert not (tmp_path / "s").exists()
+
+
+def test_options_petsc_reads_are_not_named(tmp_path, capsys):
+    # MUMPS's options at factorisation, GAMG's at set-up, a viewer at the end of a solve, and the
+    # defaults of a solver not in use (mat_mumps_icntl_20 with GAMG) are all read or left unsaid
+    from mpi4py import MPI
+
+    from vfurrow_fenicsx.config import load_scene
+    from vfurrow_fenicsx.runs.runner import petsc_option_warnings
+
+    lu = load_scene("configs/smoke.yaml", ["solver.petsc_options.mat_mumps_icntl_14=50", "solver.petsc_options.ksp_view=true"])
+    gamg = load_scene("configs/smoke.yaml", ["solver.petsc_options.ksp_type=cg", "solver.petsc_options.pc_type=gamg",
+                                             "solver.petsc_options.pc_gamg_threshold=0.01"])
+    assert petsc_option_warnings(lu, MPI.COMM_WORLD) == []
+    assert petsc_option_warnings(gamg, MPI.COMM_WORLD) == []
+
+
+def test_the_faceted_membrane_is_warned_of(capsys):
+    from mpi4py import MPI
+
+    from vfurrow_fenicsx.config import load_scene
+    from vfurrow_fenicsx.logs import setup_logging
+    from vfurrow_fenicsx.runs.runner import check_scene
+
+    setup_logging()
+    faceted = load_scene("configs/smoke.yaml", ["vitelline.enabled=true", "vitelline.surface=faceted"])
+    [warning] = check_scene(faceted, MPI.COMM_WORLD)
+    assert warning.startswith("vitelline.surface: faceted fails at the first step in 2D and 3D")
+    assert "bench/README.md, section 2" in warning and "Limitations" in warning
+    assert capsys.readouterr().err == f"warning: {warning}\n"
+    assert check_scene(load_scene("configs/smoke.yaml", ["vitelline.enabled=true"]), MPI.COMM_WORLD) == []

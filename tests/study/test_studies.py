@@ -304,3 +304,26 @@ def test_jobs_runs_cases_side_by_side_as_processes(tmp_path, capsys, monkeypatch
     assert sum(" 002_active.alpha=8 failed in " in line for line in progress) == 1
     assert all(" s; about " in line and line.endswith(" s left") for line in progress)
     assert not any("step " in line for line in lines)  # the cases' own logs stay in their run.log
+
+
+def test_warnings_in_a_study_name_their_case(tmp_path, capsys):
+    # an unread PETSc option (warned before the first step) and step cuts (snes_max_it 2 fails the first attempts)
+    study = _tiny_study(tmp_path, {"cases": [{"solver.petsc_options.snes_rtoll": 1e-8},
+                                             {"solver.petsc_options.snes_max_it": 2, "load.max_cuts": 2}]})
+    assert main(["study", str(study), "--output", str(tmp_path / "out")]) == 1
+    warnings = [ln for ln in capsys.readouterr().err.splitlines() if ln.startswith("warning: ")]
+    ids = [c.id for c in load_study(study).cases]
+    assert warnings[0] == (f"warning: case {ids[0]}: solver.petsc_options.snes_rtoll: PETSc does not read this option, "
+                           "it has no effect; did you mean snes_rtol?")
+    cuts = [ln for ln in warnings if "cutting the step" in ln]
+    assert cuts and all(ln.startswith(f"warning: case {ids[1]}: step to tau ") for ln in cuts)
+    assert all(ln.startswith(("warning: case 000_", "warning: case 001_")) for ln in warnings)
+
+
+def test_strict_stops_a_study_with_an_unread_option_before_any_case(tmp_path, capsys):
+    study = _tiny_study(tmp_path, {"cases": [{}, {"solver.petsc_options.ksp_rtoll": 1e-3}]})
+    assert main(["study", str(study), "--output", str(tmp_path / "out"), "--strict"]) == 2
+    err = capsys.readouterr().err
+    case = load_study(study).cases[1].id
+    assert err == f"error: case {case}: solver.petsc_options.ksp_rtoll: PETSc does not read this option, it has no effect (--strict)\n"
+    assert not (tmp_path / "out").exists()

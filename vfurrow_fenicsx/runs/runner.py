@@ -33,11 +33,11 @@ from typing import Any, Protocol
 
 from mpi4py import MPI
 
-from ..config import ConfigError, Scene, apply_override, parse_scene
+from ..config import ConfigError, Scene, apply_override, default_petsc_options, parse_scene
 from ..model.active import ActiveStrainLimitError
 from ..model.geometry import MeshGenerationError
 from ..model.simulation import Simulation
-from ..solver.bordered import StepRecord
+from ..solver.bordered import StepRecord, unread_options
 from ..solver.errors import SolverDivergedError, SolverOptionsError, internal_error_reason, reason_text
 from ..solver.stepping import StopStepping
 from . import checkpoint as ckpt
@@ -111,11 +111,12 @@ class Runner:
     """
 
     def __init__(self, scene: Scene, folder: str | Path | None = None, comm: MPI.Comm = MPI.COMM_WORLD,
-                 resume_from: ResumePoint | None = None):
+                 resume_from: ResumePoint | None = None, strict: bool = False):
         self.scene, self.comm = scene, comm
         self.folder = Path(folder or scene.output.dir)
         self.t_start = time.perf_counter()
         reset_peak_memory()
+        warnings = check_scene(scene, comm, strict)  # before anything is built or written
         self.sim = Simulation(scene, comm)
         self.observables = StepObservables(self.sim)
         self.elapsed_before = 0.0  # wall time of the run's earlier sessions (a resumed run)
@@ -127,6 +128,8 @@ class Runner:
             self.sim.destroy()
             raise
         self.record = self.writer.record
+        if warnings:
+            self.record["warnings"] = warnings
         self.stepper = self.sim.stepper(self.on_step, self.on_attempt)
         if resume_from is not None:
             self.stepper.earlier_failures = resume_from.checkpoint.failed_attempts
@@ -307,7 +310,49 @@ class _Progress:
                     row["yolk_volume_error"], row["h"], rec.wall, left)
 
 
-def run(scene: Scene, output_dir: str | Path | None = None, comm: MPI.Comm = MPI.COMM_WORLD) -> RunResult:
+KNOWN_TO_FAIL = [
+    (lambda scene: scene.vitelline.enabled and scene.vitelline.surface == "faceted",
+     "vitelline.surface: faceted fails at the first step in 2D and 3D (held nodes chatter on the kinks of the "
+     "polyline: bench/README.md, section 2 (a); the README's Limitations); use vitelline.surface: bspline"),
+]
+"""Combinations a scene may ask for that are known to fail: (the test, the warning naming where it is measured)."""
+
+
+def petsc_option_warnings(scene: Scene, comm: MPI.Comm) -> list[str]:
+    """One line per PETSc option the scene gives that PETSc does not read (misspelt, or of a solver
+    not in use), with the closest name PETSc did read; the defaults' own are not named (e.g.
+    MUMPS's with another linear solver). Raises :class:`SolverOptionsError` for a value PETSc
+    refuses."""
+    import difflib
+
+    options = scene.solver.petsc_options
+    defaults = default_petsc_options()
+    unread = [k for k in unread_options(options, comm) if k not in defaults]
+    known = [k for k in options if k not in unread] + list(defaults)
+    lines = []
+    for key in unread:  # a name of the same family (snes_, ksp_, ...): another family's is no help
+        family = [k for k in known if k.split("_", 1)[0] == key.split("_", 1)[0]]
+        close = difflib.get_close_matches(key, family, n=1, cutoff=0.6)
+        hint = f"; did you mean {close[0]}?" if close else ""
+        lines.append(f"solver.petsc_options.{key}: PETSc does not read this option, it has no effect{hint}")
+    return lines
+
+
+def check_scene(scene: Scene, comm: MPI.Comm, strict: bool = False) -> list[str]:
+    """Before a run: a warning for each PETSc option PETSc does not read (``strict``: a
+    :class:`SolverOptionsError` with them all) and for each combination known to fail; the
+    warnings given (run.json keeps them)."""
+    unread = petsc_option_warnings(scene, comm)
+    if unread and strict:
+        raise SolverOptionsError("\n".join(f"{line} (--strict)" for line in unread))
+    warnings = unread + [warning for applies, warning in KNOWN_TO_FAIL if applies(scene)]
+    for line in warnings:
+        logger.warning("%s", line)
+    return warnings
+
+
+def run(scene: Scene, output_dir: str | Path | None = None, comm: MPI.Comm = MPI.COMM_WORLD,
+        strict: bool = False) -> RunResult:
     """Run a scene to load.tau_end; results go to ``output_dir`` (default ``output.dir``).
 
     Returns a :class:`RunResult` with status ``completed`` or ``failed`` (and the reason);
@@ -316,9 +361,11 @@ def run(scene: Scene, output_dir: str | Path | None = None, comm: MPI.Comm = MPI
     one-line reason naming where it happened and the traceback in ``runs.json`` and
     ``runs.log``. Progress goes to the ``vfurrow_fenicsx`` logger (and to ``runs.log``). After
     every converged step the folder's ``checkpoint.h5`` holds what :func:`resume` needs
-    to go on from there. Raises one of :data:`INPUT_ERRORS` for input that cannot be run.
+    to go on from there. Raises one of :data:`INPUT_ERRORS` for input that cannot be run. PETSc
+    options that PETSc does not read are a warning before the first step (``strict``: an input
+    error, before anything is written).
     """
-    return Runner(scene, output_dir, comm).run()
+    return Runner(scene, output_dir, comm, strict=strict).run()
 
 
 # --------------------------------------------------------------------------- resuming
@@ -338,7 +385,8 @@ def resumed_scene(record: dict[str, Any], overrides: list[str] | tuple[str, ...]
     return parse_scene(data)
 
 
-def resume(folder: str | Path, overrides: list[str] | tuple[str, ...] = (), comm: MPI.Comm = MPI.COMM_WORLD) -> RunResult:
+def resume(folder: str | Path, overrides: list[str] | tuple[str, ...] = (), comm: MPI.Comm = MPI.COMM_WORLD,
+           strict: bool = False) -> RunResult:
     """Go on with the run in ``folder`` from its last converged step (``checkpoint.h5``), to
     load.tau_end, with the scene of its run.json and ``load.*`` overrides (more steps, a smaller
     min_step, a later tau_end); on any number of ranks. Returns the whole run's
@@ -356,4 +404,4 @@ def resume(folder: str | Path, overrides: list[str] | tuple[str, ...] = (), comm
         raise ResumeError(f"{folder}: checkpoint.h5 is at step {point.step}, run.json records {len(record.get('steps', []))}")
     if scene.load.tau_end < point.tau * (1 - 1e-12):
         raise ResumeError(f"load.tau_end = {scene.load.tau_end:g}: the run has already reached tau = {point.tau:.6g}")
-    return Runner(scene, folder, comm, resume_from=ResumePoint(record, point, list(overrides))).run()
+    return Runner(scene, folder, comm, resume_from=ResumePoint(record, point, list(overrides)), strict=strict).run()

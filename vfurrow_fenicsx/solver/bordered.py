@@ -35,6 +35,7 @@ import contextlib
 import functools
 import itertools
 import logging
+import re
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -53,6 +54,70 @@ from .reduction import Constraint, IdentityReduction, Reduction
 
 _ids = itertools.count()
 logger = logging.getLogger(__name__)
+
+
+@contextlib.contextmanager
+def _in_database(prefix: str, petsc_options: dict[str, Any], read: set[str] | None = None):
+    """``petsc_options`` in PETSc's global database under ``prefix`` while PETSc reads them; removed
+    on the way out, whatever happens. The names PETSc read meanwhile are added to ``read``."""
+    opts = PETSc.Options()
+    for key, value in petsc_options.items():
+        if isinstance(value, bool):  # a bare flag: PETSc reads viewers (monitors) from the value
+            value = "" if value else "false"
+        opts[prefix + key] = value
+    try:
+        yield
+    finally:
+        for key in petsc_options:
+            if read is not None and opts.used(prefix + key):
+                read.add(key)
+            opts.delValue(prefix + key)
+
+
+READ_AT_SOLVE = re.compile(r"(^|_)view(_|$)")
+"""Options PETSc reads only at the end of a solve (``ksp_view``, ``snes_view_pre``, ...): taken as read."""
+
+
+def unread_options(petsc_options: dict[str, Any], comm: MPI.Comm) -> list[str]:
+    """The names of ``petsc_options`` that PETSc does not read when it sets up the Newton solver
+    and the linear solver of :class:`EquilibriumProblem` (misspelt, or of no solver here), in
+    their order. The solvers are set up on a one-row-per-rank identity matrix, so that the
+    factorisation reads its options too (MUMPS's ``mat_mumps_*``); collective on ``comm``.
+    Raises :class:`SolverOptionsError` (one line) for a value PETSc refuses."""
+    prefix = f"vf{next(_ids)}_"
+    identity = PETSc.Mat().createAIJ(((1, None), (1, None)), nnz=1, comm=comm)
+    row = identity.getOwnershipRange()[0]
+    identity.setValue(row, row, 1.0)
+    identity.assemble()
+    ksp, snes = PETSc.KSP().create(comm), PETSc.SNES().create(comm)
+    read: set[str] = set()
+    try:
+        ksp.setOptionsPrefix(prefix)
+        ksp.setOperators(identity)
+        snes.setOptionsPrefix(prefix)
+        snes.getKSP().setOptionsPrefix(prefix + "bordered_")
+        with _in_database(prefix, petsc_options, read):
+            for what, set_up in (("linear solver", lambda: (ksp.setFromOptions(), ksp.setUp())),
+                                 ("Newton", snes.setFromOptions)):
+                try:
+                    set_up()
+                except PETSc.Error as err:
+                    raise SolverOptionsError(rejected(what, err, petsc_options)) from None
+    finally:
+        for obj in (ksp, snes, identity):
+            obj.destroy()
+    return [k for k in petsc_options if k not in read and not READ_AT_SOLVE.search(k)]
+
+
+def rejected(what: str, err: PETSc.Error, petsc_options: dict[str, Any]) -> str:
+    """One line for options PETSc refused: the options whose value PETSc names, and PETSc's reason
+    (its last message line; the call stack before it is PETSc's internals)."""
+    lines = [ln.split("]", 1)[-1].strip() for ln in str(err).splitlines()]
+    lines = [ln for ln in lines if ln and "() at " not in ln and not ln.startswith("error code")]
+    reason = re.sub(r":? *https?://\S+", "", lines[-1] if lines else str(err).splitlines()[0]).strip()
+    named = [f"{k}={v}" for k, v in petsc_options.items() if re.search(rf"\b{re.escape(str(v))}\b", reason)]
+    which = f" ({', '.join(named)})" if named and len(named) < len(petsc_options) else ""
+    return f"solver.petsc_options{which}: PETSc rejected the {what} options: {reason}"
 
 
 def _callback(where: str):
@@ -202,22 +267,10 @@ class EquilibriumProblem:
             self.destroy()  # no half-made problem leaves objects behind
             raise
 
-    @contextlib.contextmanager
     def options(self):
         """The scene's PETSc options in the global database, under this problem's prefix, while
         PETSc reads them; removed on the way out, whatever happens."""
-        opts = PETSc.Options()
-        keys = []
-        for key, value in self.petsc_options.items():
-            if isinstance(value, bool):  # a bare flag: PETSc reads viewers (monitors) from the value
-                value = "" if value else "false"
-            opts[self.prefix + key] = value
-            keys.append(self.prefix + key)
-        try:
-            yield
-        finally:
-            for key in keys:
-                opts.delValue(key)
+        return _in_database(self.prefix, self.petsc_options)
 
     def _create_solvers(self, n_local: int) -> None:
         # the linear solve with K: the user's ksp_/pc_/mat_ options
@@ -228,7 +281,7 @@ class EquilibriumProblem:
             try:
                 self.ksp.setFromOptions()
             except PETSc.Error as err:
-                raise SolverOptionsError(f"solver.petsc_options: PETSc rejected the linear solver options ({err})") from None
+                raise SolverOptionsError(rejected("linear solver", err, self.petsc_options)) from None
         # smoothed aggregation needs the rigid body modes to coarsen elasticity well
         if self.ksp.getPC().getType() == "gamg":
             self.rigid_modes = rigid_body_modes(self.u.function_space)
@@ -251,7 +304,7 @@ class EquilibriumProblem:
             try:
                 self.snes.setFromOptions()
             except PETSc.Error as err:
-                raise SolverOptionsError(f"solver.petsc_options: PETSc rejected the Newton options ({err})") from None
+                raise SolverOptionsError(rejected("Newton", err, self.petsc_options)) from None
         self.snes.setMonitor(self._monitor)
 
     @_callback("monitor")

@@ -22,11 +22,12 @@ from typing import Any
 import yaml
 
 from ..config import ConfigError, Scene
+from ..logs import naming_case
 from ..results import read_record
 from ..runs.output import RunWriter, versions, write_record
-from ..runs.runner import INPUT_ERRORS, ResumeError, run
+from ..runs.runner import INPUT_ERRORS, ResumeError, petsc_option_warnings, run
 from ..runs.runner import resume as resume_run
-from ..solver.errors import internal_error_reason
+from ..solver.errors import SolverOptionsError, internal_error_reason
 from .file import Case, Study
 from .folder import SCENE_COPY, case_folder, case_scene, is_done, is_resumable, prepare, write_summary, write_text
 
@@ -90,7 +91,8 @@ def _run_here(study: Study, todo: list[Case], out: Path, comm, resume: bool = Fa
     started = time.perf_counter()
     for k, case in enumerate(todo, 1):
         t0 = time.perf_counter()
-        status, reason = run_case(case, out, comm, resume)
+        with naming_case(case.id):
+            status, reason = run_case(case, out, comm, resume)
         if comm.rank == 0:
             write_summary(study, out)
         comm.barrier()
@@ -163,14 +165,35 @@ def _run_processes(study: Study, todo: list[Case], out: Path, jobs: int, resume:
             log.close()
 
 
-def run_study(study: Study, out: Path, jobs: int | None = None, resume: bool = False, case: str | None = None) -> int:
+def check_options_strictly(cases: list[Case], comm) -> None:
+    """``--strict``: a :class:`SolverOptionsError` naming the case for every PETSc option of any
+    case that PETSc does not read, before any case runs (each set of options probed once)."""
+    lines: list[str] = []
+    probed: dict[str, list[str]] = {}
+    for case in cases:
+        key = repr(sorted(case.scene.solver.petsc_options.items()))
+        if key not in probed:
+            try:
+                probed[key] = petsc_option_warnings(case.scene, comm)
+            except SolverOptionsError as err:
+                raise SolverOptionsError(f"case {case.id}: {err}") from None
+        lines += [f"case {case.id}: {line} (--strict)" for line in probed[key]]
+    if lines:
+        raise SolverOptionsError("\n".join(lines))
+
+
+def run_study(study: Study, out: Path, jobs: int | None = None, resume: bool = False, case: str | None = None,
+              strict: bool = False) -> int:
     """Run a study (or one case of it) into ``out``; the exit status: 0 when every case (the one
-    case) completed, 1 when any failed. Raises :class:`ConfigError` for bad input."""
+    case) completed, 1 when any failed. Raises :class:`ConfigError` for bad input (and, with
+    ``strict``, :class:`SolverOptionsError` for PETSc options PETSc does not read)."""
     from mpi4py import MPI
 
     comm = MPI.COMM_WORLD
     out = Path(out)
     one = study.case(case) if case is not None else None
+    if strict:
+        check_options_strictly([one] if one is not None else study.cases, comm)
     if one is None and jobs is not None and comm.size > 1:
         raise ConfigError("--jobs starts its own processes (each with the study's ranks); run it without mpirun")
     if one is None and jobs is not None and jobs < 1:
@@ -185,7 +208,8 @@ def run_study(study: Study, out: Path, jobs: int | None = None, resume: bool = F
             status = "completed"
             logger.info("%s completed before: skipped", one.id)
         else:
-            status, reason = run_case(one, out, comm, resume)
+            with naming_case(one.id):
+                status, reason = run_case(one, out, comm, resume)
             logger.info("%s %s in %.1f s", one.id, status, time.perf_counter() - t0)
             if status != "completed":
                 logger.warning("case %s failed: %s", one.id, reason)

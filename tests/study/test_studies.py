@@ -325,5 +325,6 @@ def test_strict_stops_a_study_with_an_unread_option_before_any_case(tmp_path, ca
     assert main(["study", str(study), "--output", str(tmp_path / "out"), "--strict"]) == 2
     err = capsys.readouterr().err
     case = load_study(study).cases[1].id
-    assert err == f"error: case {case}: solver.petsc_options.ksp_rtoll: PETSc does not read this option, it has no effect (--strict)\n"
+    assert err == (f"error: case {case}: solver.petsc_options.ksp_rtoll: PETSc does not read this option, it has no "
+                   "effect (--strict)\n")
     assert not (tmp_path / "out").exists()

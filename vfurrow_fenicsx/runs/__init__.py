@@ -13,7 +13,8 @@ Owns, one module each:
 - ``collective``: a file read on rank 0 and its value or error given to every rank;
 - ``memory``: the run's peak memory;
 - ``runner``: ``Runner`` (the step observers, the record from start to finish), ``run``,
-  ``resume``, ``RunResult`` and which errors are the input's (``INPUT_ERRORS``).
+  ``resume``, ``RunResult``, which errors are the input's (``INPUT_ERRORS``) and the checks
+  before a run (PETSc options PETSc does not read, combinations known to fail).
 
 Imports: ``model``, ``solver`` and ``config``. Nothing here reads a finished run back
 (``results``) or knows studies, figures or the command line.

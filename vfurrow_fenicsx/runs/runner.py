@@ -6,7 +6,8 @@ the load stepper that steps it, the step observers it notifies after every conve
 progress line), the
 run's record from start to finish (through its writer, ``output.RunWriter``), what the run
 returns (:class:`RunResult`), :func:`run` and :func:`resume`, and which exceptions are the
-input's fault rather than a failed run (:data:`INPUT_ERRORS`). The simulation does not know
+input's fault rather than a failed run (:data:`INPUT_ERRORS`), and the warnings before a run
+(:func:`check_scene`: unread PETSc options, :data:`KNOWN_TO_FAIL`). The simulation does not know
 its runner: the observers read the model, and the model is never written into.
 
 Resuming is "load, then step on": the scene is run.json's (a resume may change ``load.*``

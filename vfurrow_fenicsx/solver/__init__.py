@@ -7,7 +7,8 @@ Owns, one module each:
   the identity reduction;
 - ``nullspace``: the rigid body modes (GAMG's near null space);
 - ``bordered``: ``EquilibriumProblem``, PETSc SNES on [K B; B^T D] with its public SNES
-  callbacks, and ``StepRecord``, what one solve reports;
+  callbacks, ``StepRecord``, what one solve reports, which of a scene's options PETSc reads
+  (``unread_options``) and PETSc's refusal in one line;
 - ``stepping``: ``LoadStepper`` with step cuts, ``SolverState``, the ``SteppedModel`` Protocol.
 
 Imports: nothing of this package but ``config`` (today: nothing; dolfinx, PETSc and numpy besides). The model

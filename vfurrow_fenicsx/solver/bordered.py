@@ -27,6 +27,8 @@ PETSc options live in the global database only while PETSc reads them (``setFrom
 at construction, and every set-up of the linear solver, where MUMPS reads its ``mat_mumps_*``
 controls), under a prefix of this problem's own, as dolfinx's ``NonlinearProblem`` keeps
 them; :meth:`EquilibriumProblem.destroy` frees every PETSc object the problem made.
+:func:`unread_options` sets the same solvers up on a tiny identity matrix to learn which
+options PETSc does not read; :func:`rejected` is PETSc's refusal of options in one line.
 """
 
 from __future__ import annotations

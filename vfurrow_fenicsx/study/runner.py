@@ -3,7 +3,9 @@
 Owns running one case into its folder (from the start, or going on from its checkpoint),
 recording a case whose set-up failed or whose process died, the case command line of
 ``--jobs`` (each ``[mpirun -n ranks] python -m vfurrow_fenicsx study STUDY --case K``), the
-progress lines, and :func:`run_study`. A failed case is recorded and never stops a study.
+progress lines, ``--strict``'s check of every case's PETSc options before any case runs, and
+:func:`run_study`. A failed case is recorded and never stops a study; while a case runs, every
+warning names it (``logs.naming_case``).
 """
 
 from __future__ import annotations

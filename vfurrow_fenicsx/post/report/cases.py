@@ -1,7 +1,8 @@
 """Report cases: result folders read as cases (a study's summary.csv rows, or one run folder).
 
 Owns ``Case`` (one run folder with its summary row: scene, observables, solution, final values,
-closure), ``CaseSet`` (the cases of one or more folders, their swept keys and labels),
+closure), ``CaseSet`` (the cases of one or more folders, their swept keys and the scene keys
+that tell apart cases the swept keys label alike, and their labels),
 loading them, and the choice of the reference case. The run folders are read through
 ``results`` (its readers, its :func:`~vfurrow_fenicsx.results.number` for the text of
 summary.csv and run.json, and its closure tau rule).

@@ -107,7 +107,8 @@ def test_an_unread_petsc_option_warns_before_the_first_step_and_fails_under_stri
     assert not (tmp_path / "s").exists()
 
 
-def test_options_petsc_reads_are_not_named(tmp_path, capsys):
+@pytest.mark.mpi
+def test_options_petsc_reads_are_not_named():
     # MUMPS's options at factorisation, GAMG's at set-up, a viewer at the end of a solve, and the
     # defaults of a solver not in use (mat_mumps_icntl_20 with GAMG) are all read or left unsaid
     from mpi4py import MPI
@@ -116,10 +117,15 @@ def test_options_petsc_reads_are_not_named(tmp_path, capsys):
     from vfurrow_fenicsx.runs.runner import petsc_option_warnings
 
     lu = load_scene("configs/smoke.yaml", ["solver.petsc_options.mat_mumps_icntl_14=50", "solver.petsc_options.ksp_view=true"])
-    gamg = load_scene("configs/smoke.yaml", ["solver.petsc_options.ksp_type=cg", "solver.petsc_options.pc_type=gamg",
-                                             "solver.petsc_options.pc_gamg_threshold=0.01"])
+    gamg_options = ["solver.petsc_options.ksp_type=cg", "solver.petsc_options.pc_type=gamg",
+                    "solver.petsc_options.pc_gamg_threshold=0.01"]
+    gamg = load_scene("configs/smoke.yaml", gamg_options)
     assert petsc_option_warnings(lu, MPI.COMM_WORLD) == []
     assert petsc_option_warnings(gamg, MPI.COMM_WORLD) == []
+    typo = load_scene("configs/smoke.yaml", ["solver.petsc_options.pc_gamg_treshold=0.01", *gamg_options])
+    assert petsc_option_warnings(typo, MPI.COMM_WORLD) == [
+        "solver.petsc_options.pc_gamg_treshold: PETSc does not read this option, it has no effect; did you mean "
+        "pc_gamg_threshold?"]
 
 
 def test_the_faceted_membrane_is_warned_of(capsys):

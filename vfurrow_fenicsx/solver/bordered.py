@@ -99,12 +99,16 @@ def unread_options(petsc_options: dict[str, Any], comm: MPI.Comm) -> list[str]:
         snes.setOptionsPrefix(prefix)
         snes.getKSP().setOptionsPrefix(prefix + "bordered_")
         with _in_database(prefix, petsc_options, read):
-            for what, set_up in (("linear solver", lambda: (ksp.setFromOptions(), ksp.setUp())),
-                                 ("Newton", snes.setFromOptions)):
+            for what, set_from_options in (("linear solver", ksp.setFromOptions), ("Newton", snes.setFromOptions)):
                 try:
-                    set_up()
+                    set_from_options()
                 except PETSc.Error as err:
                     raise SolverOptionsError(rejected(what, err, petsc_options)) from None
+            try:
+                ksp.setUp()
+            except PETSc.Error:  # a solver that cannot set up on a 1 x 1 block: no word on its set-up's options
+                logger.debug("the linear solver does not set up on the identity; mat_* options taken as read")
+                read.update(k for k in petsc_options if k.startswith("mat_"))
     finally:
         for obj in (ksp, snes, identity):
             obj.destroy()

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .config import ConfigError, Scene, apply_override, parse_scene, read_scene_data
+from .config import ConfigError, Scene, apply_override, parse_overridden, read_scene_data
 from .results import ResultsError, RunFolder, read_run
 from .runs.runner import INPUT_ERRORS, ResumeError, RunResult, resume, run
 from .study.file import Study, load_study
@@ -54,9 +54,7 @@ def load_scene(source: str | Path | dict[str, Any] | None = None, overrides: lis
         data = read_scene_data(source)
     if preset is not None:
         apply_override(data, f"preset={preset}")
-    for assignment in overrides:
-        apply_override(data, assignment)
-    return parse_scene(data)
+    return parse_overridden(data, overrides)
 
 
 @dataclass
@@ -88,12 +86,13 @@ class StudyResult:
 
 
 def run_study(study: str | Path | Study, output: str | Path | None = None, jobs: int | None = None,
-              resume: bool = False, case: str | int | None = None) -> StudyResult:
+              resume: bool = False, case: str | int | None = None, strict: bool = False) -> StudyResult:
     """Run a study file (or a loaded :class:`Study`) into ``output`` (default
     ``results/<study name>``): every case, or only ``case`` (index or id); ``jobs`` cases side
-    by side as processes; ``resume`` skips completed cases and goes on with interrupted ones."""
+    by side as processes; ``resume`` skips completed cases and goes on with interrupted ones;
+    ``strict``: PETSc options that PETSc does not read stop the study before any case runs."""
     if not isinstance(study, Study):
         study = load_study(study)
     folder = Path(output or f"results/{study.name}")
-    status = _run_study_cases(study, folder, jobs, resume, None if case is None else str(case))
+    status = _run_study_cases(study, folder, jobs, resume, None if case is None else str(case), strict)
     return StudyResult(status, study, folder)

@@ -17,7 +17,8 @@ Owns, one module each:
 - ``interrupts``: SIGTERM, SIGINT and SIGHUP noted, and asked for collectively;
 - ``lock``: one writer per output folder (a run's, or a study's);
 - ``runner``: ``Runner`` (the step observers, the record from start to finish), ``run``,
-  ``resume``, ``RunResult`` and which errors are the input's (``INPUT_ERRORS``).
+  ``resume``, ``RunResult``, which errors are the input's (``INPUT_ERRORS``) and the checks
+  before a run (PETSc options PETSc does not read, combinations known to fail).
 
 Imports: ``model``, ``solver`` and ``config``. Nothing here reads a finished run back
 (``results``) or knows studies, figures or the command line.

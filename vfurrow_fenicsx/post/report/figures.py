@@ -21,12 +21,9 @@ from matplotlib.patches import Patch
 from ...model.sections import SectionError, enclosed_area, material_section
 from ...results import MissingData, Solution, yolk_sections
 from ..plots import TAU_LABEL, draw_yolk_sections
-from .cases import Case, CaseSet
-from .drawing import (
-    MAX_PANELS,
+from ..section_drawing import (
     YOLK,
     DrawnSection,
-    alpha_text,
     axes_grid,
     cell_field,
     closure_points,
@@ -36,6 +33,8 @@ from .drawing import (
     last_written,
     region_legend,
 )
+from .cases import Case, CaseSet
+from .drawing import MAX_PANELS, alpha_text
 
 logger = logging.getLogger(__name__)
 
@@ -46,7 +45,7 @@ def figure_sections(study: CaseSet) -> tuple[Figure, str]:
     drawn: list[tuple[Case, DrawnSection]] = []
     for case in study.cases:
         try:
-            drawn.append((case, drawn_section(case)))
+            drawn.append((case, drawn_section(case.solution(), case.scene)))
         except MissingData as why:
             logger.info("sections: case %s left out: %s", case.id, why)
     if not drawn:
@@ -123,7 +122,7 @@ def figure_2d_3d(study: CaseSet) -> tuple[Figure, str]:
     handles = []
     for dim, colour, fill in ((3, "k", True), (2, "C3", False)):
         case = pair[dim]
-        d = drawn_section(case)
+        d = drawn_section(case.solution(), case.scene)
         what = "2D ring" if dim == 2 else f"3D section at {float(case.scene['output']['cross_section_z']):g} um"
         handles += draw_section(ax, d, membrane=False, colour=colour, fill=fill, lw=1.4 if dim == 2 else 1.0,
                                  label=f"{what} ({case.id}), tau = {d.tau:.3g}: {_hg_text(case)}, "
@@ -175,11 +174,14 @@ def figure_yolk(case: Case) -> tuple[Figure, str]:
     # (b) and (c) as post.plots draws them (the areas relative to tau = 0 where known); each
     # section's line in (a) takes the colour of its area curve in (b), one curve per section
     draw_yolk_sections(ax_a, ax_d, obs, reference=reference, legend=("S{s}", "S{lo} to S{hi}"), ms=3)
+    # each line spans the body, its label above the outline centred on it: labels beside full-height
+    # lines were crossed by the next line (30 um on)
+    radius = float(outline[1].max()) if outline is not None else 90.0
     for s, line in zip(sections, ax_a.get_lines()):
         colour = line.get_color()
-        ax_o.axvline(float(s), color=colour, lw=2)
-        ax_o.annotate(f"S{s}", (float(s), 1.0), xycoords=("data", "axes fraction"), xytext=(3, -12),
-                      textcoords="offset points", color=colour, fontsize="small")
+        ax_o.plot([float(s)] * 2, [-radius, radius], color=colour, lw=2)
+        ax_o.text(float(s), 1.05 * radius, f"S{s}", color=colour, fontsize="small", ha="center", va="bottom")
+    ax_o.set_ylim(-1.08 * radius, 1.3 * radius)
     ax_o.set_aspect("equal")
     ax_o.set_xlabel("reference distance from the posterior pole (um)")
     ax_o.set_ylabel("radius (um)")
@@ -271,7 +273,7 @@ def figure_stress(study: CaseSet) -> tuple[Figure, str]:
         raise MissingData("fewer than two yolk-fraction cases with sigma_circumferential")
     base = min(data, key=lambda d: abs(_f(d[0])))
     comparable = all(len(d[4]) == len(base[4]) and np.array_equal(d[2], base[2]) for d in data)
-    fig = Figure(figsize=(12, 5.2 if comparable else 4.8), layout="constrained")
+    fig = Figure(figsize=(12, 5.6 if comparable else 5.2), layout="constrained")
     axes = fig.subplots(1, 2 if comparable else 1, squeeze=False)[0]
     lines = []
     order = np.argsort(base[3])
@@ -286,12 +288,12 @@ def figure_stress(study: CaseSet) -> tuple[Figure, str]:
     axes[0].axhline(0, color="0.5", lw=0.6)
     axes[0].set_ylabel("circumferential Cauchy stress sigma_tt (Pa)")
     axes[0].set_title(f"Along the section ({_where(base[0])}), last written time", fontsize="medium")
-    axes[0].legend(fontsize="small", loc="best")
     if comparable:
         axes[1].axhline(0, color="0.5", lw=0.6)
         axes[1].set_ylabel(f"sigma_tt(f) - sigma_tt(f = {_f(base[0]):g}) (Pa)")
         axes[1].set_title("Change against the reference volume", fontsize="medium")
-        axes[1].legend(fontsize="small", loc="best")
+    # one legend below both panels (a curve's colour is its f in each): inside, it covered the curves
+    fig.legend(handles=lines, loc="outside lower center", ncols=min(len(lines), 3), fontsize="small", frameon=False)
     for ax in axes:
         ax.set_xlabel("reference angle from the ventral midline (deg)")
         ax.grid(alpha=0.3)

@@ -412,7 +412,8 @@ class Output(_Section):
         233.0, "um", "position of the observed cross-section, as reference distance from the posterior pole", ge=0)
     yolk_sections: list[float] = _field(
         [100.0, 140.0, 180.0, 220.0, 250.0], "um",
-        "material sections (reference distance from the posterior pole) whose yolk area and position are recorded")
+        "material sections (reference distance from the posterior pole) whose yolk area, position and furrow depth are "
+        "recorded")
 
 
 # preset name -> dimension -> the keys it sets, chosen from the measurements of docs/accuracy.md

@@ -133,3 +133,35 @@ def test_a_field_of_factor_zero_switches_its_strain_off(tmp_path):
     elongation = run(scene(COARSE_2D, "active.alpha=0", "active.rate_el=0.15"), tmp_path / "el", MPI.COMM_WORLD).rows[-1]
     for key in ("h", "g", "yolk_pressure", "min_det_F"):
         assert off[key] == pytest.approx(elongation[key], rel=1e-7, abs=1e-9), key
+
+
+@pytest.mark.parametrize("overrides, body, why", [
+    (COARSE_3D, "quarter", "auto: the quarter body"),
+    ([*COARSE_3D, "activation.constriction.axial_from=0.1", "activation.constriction.axial_to=0.9"], "quarter",
+     "auto: the quarter body"),  # an extent centred on the middle keeps the mirror plane z = 0
+    ([*COARSE_3D, "activation.elongation.axial_to=0.7"], "half", "auto: the half body (activation.elongation:"),
+    ([*COARSE_3D, "activation.constriction.onset_speed=1", "activation.constriction.onset_position=0.4"], "half",
+     "auto: the half body (activation.constriction:"),
+    ([*COARSE_3D, "geometry.symmetry=full"], "full", "given by the scene: geometry.symmetry = full"),
+    (COARSE_2D, "half", "auto: the half ring"),
+])
+def test_auto_symmetry_picks_the_smallest_body(overrides, body, why):
+    sc = scene(overrides)
+    assert sc.geometry.symmetry == body and sc.body_reason.startswith(why)
+
+
+@pytest.mark.slow
+def test_a_spreading_furrow_lags_most_far_from_where_it_started(tmp_path):
+    """A constriction that starts at 0.45 of the egg length and spreads at 1 egg length per unit
+    tau: at tau 1 the section at 220 um (0.44) has constricted almost from the start, the one at
+    140 um (0.28) for 0.83; against the uniform run the furrow is shallower everywhere, and the
+    more so the later its onset. The body is the half one (the onset is off-centre)."""
+    coarse = [*COARSE_3D, "load.tau_end=1.0", "load.steps=4"]
+    uniform = run(scene(coarse, "geometry.symmetry=half"), tmp_path / "u", MPI.COMM_WORLD)
+    spreading = run(scene(coarse, "activation.constriction.onset_position=0.45", "activation.constriction.onset_speed=1",
+                          "activation.constriction.axial_from=0.06", "activation.constriction.axial_to=0.85"),
+                    tmp_path / "s", MPI.COMM_WORLD)
+    assert spreading.ok and spreading.record["body"]["symmetry"] == "half"
+    u, s = uniform.rows[-1], spreading.rows[-1]
+    ratio = {z: s[f"h_{z}"] / u[f"h_{z}"] for z in (140, 180, 220)}
+    assert ratio[140] < ratio[180] < ratio[220] < 1.0, ratio

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from vfurrow_fenicsx.post.report.closure_map import SCHEDULES, Ray, schedule_window, window_text
+from vfurrow_fenicsx.post.report.closure_map import SCHEDULES, Ray, groups, schedule_window, window_text
 
 
 def _ray(alpha: float, closure: float, reached: float, ending: str = "closed") -> Ray:
@@ -67,3 +67,10 @@ def test_a_small_map_is_drawn_from_its_study(tmp_path):
     fig, caption = figure_closure_map(cases)
     assert len(fig.axes) == 2 and "ray" in caption  # one panel and its colour bar
     assert "| today's element: one Q1 layer | 2D | 3 |" in map_table(cases)
+
+
+def test_cases_at_one_alpha_are_no_map():
+    """A study that varies another key at one alpha (a profile, the yolk) draws no closure map."""
+    same = [_ray(4.0, 1.2, 1.2), _ray(4.0, 1.3, 1.3), _ray(4.0, 1.1, 1.1)]
+    assert groups(same) == {}
+    assert list(groups([*same, _ray(1.0, 1.0, 1.0), _ray(2.0, 1.1, 1.1)])) == [("m", 2)]

@@ -84,6 +84,13 @@ def section_z_column(s: float) -> str:
     return f"section_z_{s:g}"
 
 
+def furrow_depth_column(s: float) -> str:
+    """The column of the furrow depth h at the material section s (um from the posterior pole): the
+    depth along the body, which a furrow that spreads from mid-trunk (an activation onset) makes
+    vary."""
+    return f"h_{s:g}"
+
+
 def yolk_section_labels(columns: Iterable[str]) -> list[str]:
     """The labels s of the yolk_area_<s> / section_z_<s> column pairs among ``columns``, by increasing s."""
     columns = list(columns)
@@ -251,7 +258,8 @@ def _basal_crossings(step):
 
 
 def yolk_sections(step: ObservedStep) -> dict[str, float]:
-    """Yolk areas and axial positions at the material sections of ``output.yolk_sections``."""
+    """Yolk areas, axial positions and (3D) furrow depths at the material sections of
+    ``output.yolk_sections``."""
     sim = step.sim
     geo = sim.scene.geometry
     out: dict[str, float] = {}
@@ -263,6 +271,9 @@ def yolk_sections(step: ObservedStep) -> dict[str, float]:
         section = sim.basal.section(s, geo.length / 2, 3)
         out[yolk_area_column(s)] = enclosed_area(section, half)
         out[section_z_column(s)] = float(np.mean(section.x[:, 2]) + geo.length / 2)
+    for s in sim.scene.output.yolk_sections:
+        apical = sim.apical.section(s, geo.length / 2, 3)
+        out[furrow_depth_column(s)] = furrow_shape(apical, sim.membrane, sim.scene.vitelline.tolerance)["h"]
     return out
 
 

@@ -154,7 +154,8 @@ def groups(all_rays: list[Ray]) -> dict[tuple[str, int], list[Ray]]:
     out: dict[tuple[str, int], list[Ray]] = {}
     for ray in all_rays:
         out.setdefault((ray.model, ray.dimension), []).append(ray)
-    return {k: v for k, v in out.items() if len(v) > 2}
+    # a map needs rays in three directions or more: cases that differ in other keys at one alpha are no map
+    return {k: v for k, v in out.items() if len({ray.alpha for ray in v}) > 2}
 
 
 def map_table(study: CaseSet) -> str:
@@ -188,7 +189,7 @@ def figure_closure_map(study: CaseSet) -> tuple[Figure, str]:
 
     found = groups(rays(study))
     if not found:
-        raise MissingData("no rays (three or more cases of one model with omega_ac and omega_el)")
+        raise MissingData("no rays (cases of one model at three or more alphas, with omega_ac and omega_el)")
     models = sorted({m for m, _ in found})
     fig = Figure(figsize=(max(9.0, 5.2 * len(models) + 1.2), 6.2), layout="constrained")
     axes = np.atleast_1d(fig.subplots(1, len(models), sharex=True, sharey=True, squeeze=False)[0])

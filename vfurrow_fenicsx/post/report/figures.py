@@ -68,7 +68,8 @@ def figure_sections(study: CaseSet) -> tuple[Figure, str]:
             any_closed = True
         state = f"closed at tau = {case.closure_tau:.3g}" if closed and math.isfinite(case.closure_tau) else (
             "closed" if closed else "open")
-        ax.set_title(f"{textwrap.fill(study.label(case), 44)}\n{_hg_text(case)}, {state}", fontsize="small",
+        # three short lines: one line of h, g and the state ran into the next panel's title
+        ax.set_title(f"{textwrap.fill(study.label(case), 44)}\n{_hg_text(case)}\n{state}", fontsize="small",
                      color="C3" if closed else "k", fontweight="bold" if closed else "normal")
         if case.status != "completed":
             ax.text(0.02, 0.02, f"{case.status} at tau = {d.tau:.3g}", transform=ax.transAxes, fontsize="x-small",

@@ -16,3 +16,6 @@ activation:
     axial_to: 0.85
     onset_position: 0.45
     onset_speed: 1.0
+output:
+  # the furrow's depth along the body (h_<s>, depth_along_body.png) over the whole trunk
+  yolk_sections: [100, 150, 200, 250, 300, 350, 400]

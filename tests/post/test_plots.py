@@ -10,7 +10,7 @@ from mpi4py import MPI
 from conftest import assert_talk_ready
 from vfurrow_fenicsx.cli import main
 from vfurrow_fenicsx.config import load_scene
-from vfurrow_fenicsx.post.plots import plot_run, plot_yolk_sections, written_indices
+from vfurrow_fenicsx.post.plots import plot_depth_along_body, plot_run, plot_yolk_sections, written_indices
 from vfurrow_fenicsx.results import ResultsError, read_run
 from vfurrow_fenicsx.runs.runner import run
 
@@ -69,6 +69,16 @@ def test_yolk_sections_figure(tmp_path, saved):
     obs = {"tau": tau, "yolk_area_100": 8000 + 100 * tau, "section_z_100": 100 - tau,
            "yolk_area_140": 9800 + 0 * tau, "section_z_140": 140 + 0 * tau}
     path = plot_yolk_sections(obs, {}, tmp_path / "yolk_sections.png")
+    assert_png(path)
+    assert_talk_ready(saved[path.name], path)
+
+
+@pytest.mark.slow
+def test_depth_along_body_figure(tmp_path, saved):
+    tau = np.array([0.5, 1.0, 1.5])
+    obs = {"tau": tau, "yolk_area_100": 0 * tau, "section_z_100": 100 + 0 * tau, "h_100": 2 * tau,
+           "yolk_area_250": 0 * tau, "section_z_250": 250 + 0 * tau, "h_250": 5 * tau}
+    path = plot_depth_along_body(obs, {}, tmp_path / "depth_along_body.png")
     assert_png(path)
     assert_talk_ready(saved[path.name], path)
 

@@ -16,6 +16,8 @@ Owns the figures of one run folder, read back by ``results`` (without dolfinx):
   ``solution_structure.npy`` (the mesh's node-line indices of every node of ``solution.h5``).
 - ``yolk_sections.png`` (3D): the yolk area at each material section and the distances
   between neighbouring sections against tau (the paper's figure 10).
+- ``depth_along_body.png`` (3D): the furrow depth at each of those sections against tau, and
+  along the body at up to four times (a furrow that starts mid-trunk and spreads).
 
 ``plot_run(folder)`` writes the figures the folder has data for and returns their paths;
 ``python -m vfurrow_fenicsx plot`` calls it. Matplotlib's Agg canvas is used directly
@@ -278,6 +280,32 @@ def plot_yolk_sections(obs: dict[str, np.ndarray], record: dict, path: Path) -> 
     return _save(fig, path)
 
 
+def plot_depth_along_body(obs: dict[str, np.ndarray], record: dict, path: Path) -> Path:
+    """The furrow depth h at each material section against tau, and along the body at up to
+    four times: how a furrow that starts mid-trunk spreads (3D, the h_<s> columns)."""
+    sections = [s for s in yolk_sections(obs) if f"h_{s}" in obs]
+    if not sections:
+        raise MissingData("no h_<s> columns (2D, or a run before the depth along the body was recorded)")
+    tau = obs["tau"]
+    fig = Figure(figsize=(12, 4.8), layout="constrained")
+    time_ax, body_ax = fig.subplots(1, 2)
+    for s in sections:
+        time_ax.plot(np.r_[0.0, tau], np.r_[0.0, obs[f"h_{s}"]], "o-", ms=3, label=f"s = {s} um")
+    positions = np.array([float(s) for s in sections])
+    for i in written_indices(len(tau)):
+        body_ax.plot(positions, [obs[f"h_{s}"][i] for s in sections], "o-", ms=3, label=f"tau = {tau[i]:.3g}")
+    time_ax.set_xlabel(TAU_LABEL)
+    time_ax.set_title("Furrow depth at material sections (s: from the posterior pole)", fontsize="medium")
+    body_ax.set_xlabel("material section: reference distance from the posterior pole (um)")
+    body_ax.set_title("Furrow depth along the body", fontsize="medium")
+    for ax in (time_ax, body_ax):
+        ax.set_ylabel("furrow depth h (um)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize="small")
+    fig.suptitle(f"The furrow along the body ({_title(record)})" if record else "The furrow along the body")
+    return _save(fig, path)
+
+
 # --------------------------------------------------------------------------- the run
 def _targets(folder: Path, output: str | Path | None) -> Callable[[str], Path]:
     """File name -> path: ``output`` is a folder (existing, or ending in '/') or a file prefix."""
@@ -313,6 +341,7 @@ def plot_run(folder: str | Path, output: str | Path | None = None, comm=None) ->
         "residuals.png": lambda p: plot_residuals(record, p),
         "section.png": lambda p: plot_section(run.solution, _require_scene(scene), p),
         "yolk_sections.png": lambda p: plot_yolk_sections(obs, record, p),
+        "depth_along_body.png": lambda p: plot_depth_along_body(obs, record, p),
     }
     written = []
     for name, draw in figures.items():

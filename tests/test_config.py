@@ -124,7 +124,7 @@ def _get(sc, dotted):
 
 
 def test_presets_set_their_keys_and_the_scenes_own_keys_win(tmp_path):
-    from vfurrow_fenicsx.config import PRESETS, _flat
+    from vfurrow_fenicsx.config import PRESETS, flatten
 
     assert set(PRESETS) == {"fast", "default", "accurate"}
     for name, by_dimension in PRESETS.items():
@@ -132,7 +132,7 @@ def test_presets_set_their_keys_and_the_scenes_own_keys_win(tmp_path):
             assert by_dimension[dimension], (name, dimension)
             sc = parse_scene({"preset": name, "geometry": {"dimension": dimension}})
             assert sc.preset == name
-            for dotted, value in _flat(by_dimension[dimension]).items():
+            for dotted, value in flatten(by_dimension[dimension]).items():
                 assert _get(sc, dotted) == value, (name, dimension, dotted)
     # a key of the scene, of its base scene or of --set wins over the preset's
     base = tmp_path / "base.yaml"

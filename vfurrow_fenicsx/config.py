@@ -750,11 +750,12 @@ def parse_overridden(data: dict[str, Any], overrides: list[str] | tuple[str, ...
     return scene
 
 
-def _flat(data: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+def flatten(data: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    """A nested scene mapping as dotted key -> value (``{"mesh": {"size": 6}}`` -> ``{"mesh.size": 6}``)."""
     out: dict[str, Any] = {}
     for key, value in data.items():
         if isinstance(value, dict):
-            out.update(_flat(value, f"{prefix}{key}."))
+            out.update(flatten(value, f"{prefix}{key}."))
         else:
             out[f"{prefix}{key}"] = value
     return out
@@ -769,7 +770,7 @@ def schema_markdown() -> str:
               "What each costs and buys is measured in `docs/accuracy.md`.", "",
               "| preset | 3D keys | 2D keys |", "|---|---|---|"]
     for name, by_dimension in PRESETS.items():
-        shown = [", ".join(f"`{k}={v}`" for k, v in _flat(by_dimension.get(d, {})).items()) or "none" for d in (3, 2)]
+        shown = [", ".join(f"`{k}={v}`" for k, v in flatten(by_dimension.get(d, {})).items()) or "none" for d in (3, 2)]
         lines.append(f"| `{name}` | {shown[0]} | {shown[1]} |")
     lines += ["", "The presets were chosen on the reference scenes (tau to 1.9); `load.steps` is a count, so "
               "a scene that goes much further in tau may need more. `mesh.size_circumferential` and "

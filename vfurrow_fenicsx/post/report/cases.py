@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from ...config import flatten
 from ...results import MissingData, ResultsError, Solution, number, read_observables, read_record, read_solution
 from ...results import closure_tau as run_closure_tau
 
@@ -167,7 +168,7 @@ class CaseSet:
             by_label.setdefault((case.dimension, *self._apart(case)), []).append(case)
         found: list[str] = []
         for alike in by_label.values():
-            scenes = [_leaves(c.scene) for c in alike if c.scene]
+            scenes = [flatten(c.scene) for c in alike if c.scene]
             if len(scenes) < 2:
                 continue
             for key in dict.fromkeys(k for s in scenes for k in s):
@@ -182,17 +183,6 @@ class CaseSet:
 
 
 NOT_SETTINGS = {"name", "output.dir", "mesh.cache_dir"}  # differ between any two folders
-
-
-def _leaves(scene: dict, prefix: str = "") -> dict[str, object]:
-    """A resolved scene as dotted key -> value."""
-    out: dict[str, object] = {}
-    for k, v in scene.items():
-        if isinstance(v, dict):
-            out.update(_leaves(v, f"{prefix}{k}."))
-        else:
-            out[f"{prefix}{k}"] = v
-    return out
 
 
 def _summary_rows(folder: Path) -> tuple[list[str], list[dict[str, str]]]:

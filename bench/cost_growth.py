@@ -8,7 +8,7 @@ with the rigid body modes, ``ksp_rtol`` 1e-10, since with 1e-8 Newton stalls onc
 and rank count. Every point is its own one-case study (written to ``OUT/studies/``) run by the
 study runner as its own process, ``[mpirun -n R] python -m vfurrow_fenicsx study FILE --case 0
 --output OUT/<solver>_r<R>/q<degree>_s<size> -q --resume`` (a completed point is skipped when
-the script runs again; ``--force`` runs it again). From each ``runs.json``: dofs, setup_time,
+the script runs again; ``--force`` runs it again). From each ``run.json``: dofs, setup_time,
 the time per Newton iteration (sum of steps[].wall / sum of steps[].iterations), the peak
 resident memory (peak_memory_mb: the largest rank's; peak_memory_total_mb: the sum over the
 ranks), and beside them the script's own sample (once a second) of the summed resident memory

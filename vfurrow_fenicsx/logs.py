@@ -4,7 +4,7 @@ Owns the console handlers of the package's logger (``vfurrow_fenicsx``; every mo
 to ``vfurrow_fenicsx.*``): one handler pair with a rank-0 filter, progress on stdout,
 warnings and errors on stderr as ``error: ...`` lines. ``-v`` adds per-Newton-iteration
 detail, ``-q`` keeps only warnings and errors. Records marked ``file_only`` (tracebacks) go to
-the run's ``runs.log`` and never to the console. The command line sets it up; a Python user
+the run's ``run.log`` and never to the console. The command line sets it up; a Python user
 may call :func:`setup_logging` too. While a study runs a case (:func:`naming_case`), every
 warning and error names the case.
 """

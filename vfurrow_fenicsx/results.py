@@ -1,7 +1,7 @@
 """Results: a run folder read back from its files alone, without dolfinx.
 
 Owns reading what a run leaves (``runs.output`` names the files and writes them): the
-observables as arrays (``observables.csv``), the record (``runs.json``), the written solution
+observables as arrays (``observables.csv``), the record (``run.json``), the written solution
 (``solution.xdmf`` + ``.h5`` through h5py, with ``solution_structure.npy``) and the material
 sections built from it exactly as the observables build theirs (``model.sections``). It also
 owns, once, how the figures and the studies read a number from these files (:func:`number`),

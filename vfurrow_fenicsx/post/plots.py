@@ -7,7 +7,7 @@ Owns the figures of one run folder, read back by ``results`` (without dolfinx):
   nodes held and free. All against tau; a panel whose columns are missing or all NaN
   (or, for contact, all zero) is left out.
 - ``residuals.png``: the SNES residual history of every step (and failed attempt) from
-  ``runs.json`` on a log scale.
+  ``run.json`` on a log scale.
 - ``section.png``: the deformed cross-section at ``output.cross_section_z`` (the 2D ring)
   at up to four written times, one panel each, a half body mirrored, drawn as the report's
   sections are (``post.section_drawing``: tissue by region, the yolk, the membrane trace when

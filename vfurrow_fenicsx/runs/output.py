@@ -4,9 +4,9 @@ Owns the names of ``solution.xdmf`` (+ ``.h5``: displacement, regions, omega_ac,
 Mises and circumferential Cauchy stress, det Fe, the contact fields; one grid per written
 step, time = tau, laid out by ``series``), ``solution_structure.npy`` (the mesh's node-line
 indices of the .h5's nodes, for sections drawn afterwards), ``observables.csv`` (one row per
-converged step, flushed at once), ``runs.json`` (status, scene, versions, sizes, timings, SNES
+converged step, flushed at once), ``run.json`` (status, scene, versions, sizes, timings, SNES
 histories; rewritten after every step, so a run that dies leaves a truthful record) and
-``runs.log`` (the run's log messages, tracebacks included). Rank 0 writes them all; the
+``run.log`` (the run's log messages, tracebacks included). Rank 0 writes them all; the
 fields are gathered to it collectively (``series``).
 
 The file names of a run folder are declared here once (``RUN_RECORD``, ``OBSERVABLES_CSV``,
@@ -15,7 +15,7 @@ run.json, and :class:`RunWriter` is the step observer that writes a converged st
 row, its fields when due, its record) and holds the run's rows.
 
 A resumed run (``runner``) reopens the folder: ``observables.csv`` rewritten with the
-checkpoint's rows, then appended; ``runs.log`` appended; the XDMF series cut back to the
+checkpoint's rows, then appended; ``run.log`` appended; the XDMF series cut back to the
 checkpoint's tau (``series.truncate_series``) and continued in place when its mesh is this
 run's (``series.same_mesh``, whatever the rank count), else in a new
 ``solution_resumed_<n>.xdmf`` with its own mesh.
@@ -186,7 +186,7 @@ class RunWriter:
 
     @contextlib.contextmanager
     def log_file(self):
-        """While the run lasts, the package's log messages also go to ``runs.log`` (rank 0)."""
+        """While the run lasts, the package's log messages also go to ``run.log`` (rank 0)."""
         handler = None
         if self.comm.rank == 0:
             handler = logging.FileHandler(self.folder / RUN_LOG, mode="a" if self.append_log else "w")

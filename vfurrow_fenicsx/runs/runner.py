@@ -380,8 +380,8 @@ def run(scene: Scene, output_dir: str | Path | None = None, comm: MPI.Comm = MPI
     ``interrupted`` (SIGTERM, SIGINT, SIGHUP: ``interrupts``); a failed or interrupted run keeps
     everything up to its last converged step, its fields included. A bug (an exception that
     is not a solver failure or the model's limit) also fails the run at once, with a
-    one-line reason naming where it happened and the traceback in ``runs.json`` and
-    ``runs.log``. Progress goes to the ``vfurrow_fenicsx`` logger (and to ``runs.log``). After
+    one-line reason naming where it happened and the traceback in ``run.json`` and
+    ``run.log``. Progress goes to the ``vfurrow_fenicsx`` logger (and to ``run.log``). After
     every converged step the folder's ``checkpoint.h5`` holds what :func:`resume` needs
     to go on from there. Raises one of :data:`INPUT_ERRORS` for input that cannot be run.
 

@@ -21,6 +21,7 @@ from vfurrow_fenicsx.config import load_scene
 from vfurrow_fenicsx.model.simulation import Simulation
 from vfurrow_fenicsx.runs import checkpoint
 from vfurrow_fenicsx.runs.runner import resume, run
+from vfurrow_fenicsx.study.file import load_study
 
 ROOT = Path(__file__).parents[2]
 # round-off columns: at 1e-12 of the residual scale they differ between any two rank counts
@@ -286,7 +287,8 @@ def test_study_resume_goes_on_with_an_interrupted_case(tmp_path):
     path = tmp_path / "killed.yaml"
     path.write_text(yaml.safe_dump({"scene": {}, "set": sets, "sweep": {"active.alpha": [4, 6]}}))
     out = tmp_path / "out"
-    first = out / "cases" / "000_active.alpha=4"
+    cases = load_study(path).cases
+    first = out / "cases" / cases[0].id
     _kill_after(_start(["study", str(path), "--output", str(out), "-q"]), first / "observables.csv", 5, signal.SIGTERM)
     assert json.loads((first / "run.json").read_text())["status"] == "running"
     at = checkpoint.read(first / checkpoint.NAME).step
@@ -295,7 +297,7 @@ def test_study_resume_goes_on_with_an_interrupted_case(tmp_path):
     assert main(["study", str(path), "--output", str(out), "--resume", "--jobs", "2", "-q"]) == 0
     record = json.loads((first / "run.json").read_text())
     assert record["status"] == "completed" and record["resumed"][0]["from_step"] == at
-    assert not json.loads((out / "cases" / "001_active.alpha=6" / "run.json").read_text()).get("resumed")  # missing: afresh
+    assert not json.loads((out / "cases" / cases[1].id / "run.json").read_text()).get("resumed")  # missing: afresh
     reference = run(load_scene(None, [*sets, "active.alpha=4"]), tmp_path / "reference", MPI.COMM_SELF)
     _assert_same_rows(_rows(first), _rows(reference.folder))
     with open(out / "summary.csv", newline="") as f:
@@ -312,5 +314,5 @@ def test_study_resume_reruns_a_case_that_failed_on_its_own(tmp_path):
     out = tmp_path / "out"
     assert main(["study", str(path), "--output", str(out)]) == 1
     assert main(["study", str(path), "--output", str(out), "--resume"]) == 1
-    record = json.loads((out / "cases" / "000_base" / "run.json").read_text())
+    record = json.loads((out / "cases" / load_study(path).cases[0].id / "run.json").read_text())
     assert record["status"] == "failed" and "resumed" not in record

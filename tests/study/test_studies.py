@@ -4,6 +4,7 @@
 import csv
 import json
 import math
+import re
 from pathlib import Path
 
 import pytest
@@ -15,7 +16,7 @@ from vfurrow_fenicsx.cli import main
 from vfurrow_fenicsx.config import ConfigError, load_scene
 from vfurrow_fenicsx.study import folder as study_folder
 from vfurrow_fenicsx.study import runner as study_runner
-from vfurrow_fenicsx.study.file import case_id, expand_sweep, load_study
+from vfurrow_fenicsx.study.file import case_slug, expand_sweep, legacy_case_id, load_study, scene_hash
 from vfurrow_fenicsx.study.folder import summary_rows
 
 TINY = [*COARSE_2D, "load.tau_end=0.4", "load.steps=2"]
@@ -110,16 +111,36 @@ def test_bad_sweeps(sweep, message):
 
 
 def test_case_ids_are_readable_safe_and_stable(tmp_path):
-    assert case_id(3, {"active.alpha": 3}) == "003_active.alpha=3"
-    assert case_id(13, {"active.alpha": math.inf}) == "013_active.alpha=inf"
-    assert case_id(0, {"active.alpha": 0, "active.rate_el": 0.15}) == "000_active.alpha=0_active.rate_el=0.15"
-    assert case_id(1, {"vitelline.enabled": False}) == "001_vitelline.enabled=false"
-    assert case_id(0, {}) == "000_base"
-    assert case_id(2, {"mesh.cache_dir": "/tmp/a b"}) == "002_mesh.cache_dir=-tmp-a-b"
-    assert case_id(7, {"a.b": 1}, width=4) == "0007_a.b=1"
+    assert case_slug({"active.alpha": 3}) == "active.alpha=3"
+    assert case_slug({"active.alpha": math.inf}) == "active.alpha=inf"
+    assert case_slug({"active.alpha": 0, "active.rate_el": 0.15}) == "active.alpha=0_active.rate_el=0.15"
+    assert case_slug({"vitelline.enabled": False}) == "vitelline.enabled=false"
+    assert case_slug({}) == "base"
+    assert case_slug({"mesh.cache_dir": "/tmp/a b"}) == "mesh.cache_dir=-tmp-a-b"
     path = _tiny_study(tmp_path, {"active.alpha": [1, 4]})
-    assert [c.id for c in load_study(path).cases] == [c.id for c in load_study(path).cases] == \
-        ["000_active.alpha=1", "001_active.alpha=4"]
+    ids = [c.id for c in load_study(path).cases]
+    assert ids == [c.id for c in load_study(path).cases]
+    assert [i.rsplit("_", 1)[0] for i in ids] == ["active.alpha=1", "active.alpha=4"]
+    assert all(len(i.rsplit("_", 1)[1]) == 8 for i in ids) and len(set(ids)) == 2
+    assert legacy_case_id(3, {"active.alpha": 3}) == "003_active.alpha=3"
+
+
+def test_case_ids_follow_the_parameters_not_the_position(tmp_path):
+    """Reordering, inserting and removing sweep values leaves every other case's id as it was;
+    a change of the scene under the same overrides changes the hash."""
+    ids = {c.overrides["active.alpha"]: c.id for c in load_study(_tiny_study(tmp_path, {"active.alpha": [1, 4, 6]})).cases}
+    moved = load_study(_tiny_study(tmp_path, {"active.alpha": [6, 2, 1]})).cases
+    assert [c.id for c in moved if c.overrides["active.alpha"] != 2] == [ids[6], ids[1]]
+    assert [c.index for c in moved] == [0, 1, 2]  # the position stays the order and --case INDEX
+    other = load_study(_write(tmp_path / "nu.yaml", {"scene": {"material": {"nu": 0.25}}, "set": TINY,
+                                                     "sweep": {"active.alpha": [1]}})).cases[0]
+    assert other.id != ids[1] and other.id.startswith("active.alpha=1_")
+    assert scene_hash(other.scene) == other.id.rsplit("_", 1)[1]
+    clone = other.scene.model_copy(deep=True)
+    clone.name, clone.output.dir = "else", "/elsewhere"
+    assert scene_hash(clone) == scene_hash(other.scene)  # name and folder are the study's
+    with pytest.raises(ConfigError, match=r"cases 0 and 2 are the same case \(active.alpha=1_"):
+        load_study(_tiny_study(tmp_path, {"active.alpha": [1, 2, 1]}))
 
 
 # --------------------------------------------------------------------------- the study file
@@ -129,18 +150,18 @@ def test_a_study_on_a_base_file_and_on_an_inline_scene(tmp_path):
     s1 = load_study(tmp_path / "studies" / "s1.yaml")
     assert s1.name == "s1" and s1.ranks == 1 and s1.keys == ["active.alpha"]
     assert [(c.scene.geometry.dimension, c.scene.load.steps, c.scene.active.alpha) for c in s1.cases] == [(2, 2, 2), (2, 2, 3)]
-    assert s1.cases[0].scene.name == "s1/000_active.alpha=2"
+    assert s1.cases[0].scene.name == f"s1/{s1.cases[0].id}" and s1.cases[0].id.startswith("active.alpha=2_")
     assert s1.source["base"] == str((tmp_path / "scenes" / "ring.yaml").resolve())  # as copied to DIR/study.yaml
     _write(tmp_path / "studies" / "s2.yaml",
            "name: two\nscene: {base: ../scenes/ring.yaml, mesh: {size: 15}}\nranks: 2\nsweep: {cases: [{}]}\n")
     s2 = load_study(tmp_path / "studies" / "s2.yaml")
-    assert s2.name == "two" and s2.ranks == 2 and [c.id for c in s2.cases] == ["000_base"]
+    assert s2.name == "two" and s2.ranks == 2 and [c.id.rsplit("_", 1)[0] for c in s2.cases] == ["base"]
     assert (s2.cases[0].scene.geometry.dimension, s2.cases[0].scene.mesh.size) == (2, 15.0)
 
 
 @pytest.mark.parametrize("text, message", [
-    ("scene: {}\nsweep: {active.alpha: [1, -1]}\n", "case 001_active.alpha=-1: active.alpha"),
-    ("scene: {}\nsweep: {active.alfa: [1]}\n", "case 000_active.alfa=1: active.alfa: unknown key"),
+    ("scene: {}\nsweep: {active.alpha: [1, -1]}\n", r"case 1 \(active.alpha=-1\): active.alpha"),
+    ("scene: {}\nsweep: {active.alfa: [1]}\n", r"case 0 \(active.alfa=1\): active.alfa: unknown key"),
     ("scene: {}\nset: [load.stepz=3]\n", "set: load.stepz: unknown key"),
     ("scene: {}\nsweep: {output.dir: [a]}\n", "output.dir: set by the study"),
     ("scene: {}\nswep: {}\n", "swep: unknown key"),
@@ -154,7 +175,7 @@ def test_an_invalid_study_exits_2_with_one_line(tmp_path, capsys, text, message)
     assert main(["study", str(path), "--list"]) == 2
     err = capsys.readouterr().err
     if MPI.COMM_WORLD.rank == 0:
-        assert err.startswith("error: ") and message in err and err.count("\n") == 1
+        assert err.startswith("error: ") and re.search(message, err) and err.count("\n") == 1
 
 
 @pytest.mark.slow
@@ -179,11 +200,14 @@ def test_list_prints_the_cases(tmp_path, capsys):
     assert main(["study", str(path), "--list"]) == 0
     out = capsys.readouterr().out
     if MPI.COMM_WORLD.rank == 0:
+        ids = [c.id for c in load_study(path).cases]
         assert out.splitlines() == [
-            "000_base",
-            "001_solver.petsc_options.snes_max_it=1_load.max_cuts=0\tsolver.petsc_options.snes_max_it=1 load.max_cuts=0",
-            "002_active.alpha=1\tactive.alpha=1",
-            "003_active.alpha=inf\tactive.alpha=inf"]
+            ids[0],
+            f"{ids[1]}\tsolver.petsc_options.snes_max_it=1 load.max_cuts=0",
+            f"{ids[2]}\tactive.alpha=1",
+            f"{ids[3]}\tactive.alpha=inf"]
+        assert [i.rsplit("_", 1)[0] for i in ids] == [
+            "base", "solver.petsc_options.snes_max_it=1_load.max_cuts=0", "active.alpha=1", "active.alpha=inf"]
     assert not (tmp_path / "results").exists()
 
 
@@ -209,13 +233,13 @@ def test_summary_columns_and_closure_tau(tmp_path):
                      "reason", "wall_time", "newton_iterations", "closure_tau", "tau_reached", "dofs", "mpi_size",
                      "peak_memory_mb", "peak_memory_total_mb", "tau", "h", "furrow_closed"]
     first, failed, missing, running = rows
-    assert first["folder"] == "cases/000_active.alpha=2" and first["active.alpha"] == "2" and "load.max_cuts" not in first
+    assert first["folder"] == f"cases/{study.cases[0].id}" and first["active.alpha"] == "2" and "load.max_cuts" not in first
     assert (first["status"], first["wall_time"], first["newton_iterations"]) == ("completed", "1.5", "9")
     assert (first["closure_tau"], first["tau_reached"], first["tau"], first["h"], first["furrow_closed"]) == \
         ("0.2", "0.3", "0.3", "6", "1")
     assert (failed["status"], failed["reason"], failed["load.max_cuts"]) == ("failed", "Newton failed at tau = 0.1", "0")
     assert failed["closure_tau"] == "" and failed["tau_reached"] == "0" and "h" not in failed
-    assert missing["status"] == "missing" and missing["case"] == "002_active.alpha=3"
+    assert missing["status"] == "missing" and missing["case"] == study.cases[2].id
     assert (running["status"], running["tau_reached"], running["closure_tau"]) == ("running", "0.1", "")
     assert study_folder.write_summary(study, out) == ["completed", "failed", "missing", "running"]
     assert [r["case"] for r in _summary(out)] == [c.id for c in study.cases]
@@ -257,9 +281,10 @@ def test_a_failed_case_is_recorded_and_resume_reruns_only_it(shared_path):
 def test_case_runs_one_case_and_updates_the_summary(shared_path):
     path = _tiny_study(shared_path, {"active.alpha": [2, 5]})
     out = shared_path / "out"
-    assert main(["study", str(path), "--case", "001_active.alpha=5", "--output", str(out)]) == 0
+    second = load_study(path).cases[1].id
+    assert main(["study", str(path), "--case", second, "--output", str(out)]) == 0
     assert [r["status"] for r in _summary(out)] == ["missing", "completed"]
-    record = json.loads((out / "cases" / "001_active.alpha=5" / "run.json").read_text())
+    record = json.loads((out / "cases" / second / "run.json").read_text())
     assert record["mpi_size"] == MPI.COMM_WORLD.size and record["scene"]["active"]["alpha"] == 5
     assert main(["study", str(path), "--case", "0", "--output", str(out)]) == 0
     assert [r["status"] for r in _summary(out)] == ["completed", "completed"]
@@ -271,14 +296,56 @@ def test_resume_reruns_a_case_whose_scene_changed(tmp_path):
     path = _tiny_study(tmp_path, {"active.alpha": [3]})
     out = tmp_path / "out"
     assert main(["study", str(path), "--output", str(out)]) == 0
-    stamp = (out / "cases" / "000_active.alpha=3" / "run.json").stat().st_mtime_ns
+    before = load_study(path).cases[0].id
     _write(path, {"scene": {"material": {"nu": 0.25}}, "set": TINY, "sweep": {"active.alpha": [3]}})
+    after = load_study(path).cases[0].id
+    assert after != before  # another scene, another id
     assert main(["study", str(path), "--output", str(out), "--resume"]) == 0
-    record = json.loads((out / "cases" / "000_active.alpha=3" / "run.json").read_text())
+    record = json.loads((out / "cases" / after / "run.json").read_text())
     assert record["scene"]["material"]["nu"] == 0.25
-    assert (out / "cases" / "000_active.alpha=3" / "run.json").stat().st_mtime_ns != stamp
+    assert [r["case"] for r in _summary(out)] == [after]
 
 
+def _stamps(out: Path) -> dict[str, int]:
+    return {f.name: (f / "run.json").stat().st_mtime_ns for f in (out / "cases").iterdir() if (f / "run.json").is_file()}
+
+
+@pytest.mark.slow
+def test_resume_after_reordering_and_inserting_runs_only_the_new_case(tmp_path):
+    path = _tiny_study(tmp_path, {"active.alpha": [2, 6]})
+    out = tmp_path / "out"
+    assert main(["study", str(path), "--output", str(out)]) == 0
+    first = _stamps(out)
+    _tiny_study(tmp_path, {"active.alpha": [6, 4, 2]})  # reordered, a value inserted in the middle
+    assert main(["study", str(path), "--output", str(out), "--resume"]) == 0
+    again, new = _stamps(out), load_study(path).cases[1].id
+    assert set(again) == {*first, new} and all(again[k] == first[k] for k in first)
+    assert [r["active.alpha"] for r in _summary(out)] == ["6", "4", "2"]
+    assert [r["status"] for r in _summary(out)] == ["completed"] * 3
+
+
+@pytest.mark.slow
+def test_resume_adopts_a_folder_written_with_index_ids(tmp_path):
+    """A study folder of the earlier ids (``000_active.alpha=2``): its completed cases are renamed
+    and skipped; the summary then names the ids of today."""
+    path = _tiny_study(tmp_path, {"active.alpha": [2, 6]})
+    out = tmp_path / "out"
+    assert main(["study", str(path), "--output", str(out)]) == 0
+    cases = load_study(path).cases
+    for case in cases:  # as the earlier version laid it out
+        (out / "cases" / case.id).rename(out / "cases" / legacy_case_id(case.index, case.overrides))
+    (out / "cases" / "002_active.alpha=9").mkdir()  # of no case: left alone
+    stamps = _stamps(out)
+    _tiny_study(tmp_path, {"active.alpha": [6, 2]})
+    assert main(["study", str(path), "--output", str(out), "--resume"]) == 0
+    assert (out / "cases" / "002_active.alpha=9").is_dir()
+    for case in cases:
+        legacy = legacy_case_id(case.index, case.overrides)
+        assert (out / "cases" / case.id / "run.json").stat().st_mtime_ns == stamps[legacy]  # not run again
+    assert [r["case"] for r in _summary(out)] == [cases[1].id, cases[0].id]
+
+
+@pytest.mark.slow
 @pytest.mark.slow
 def test_jobs_runs_cases_side_by_side_as_processes(tmp_path, capsys, monkeypatch):
     if MPI.COMM_WORLD.size > 1:
@@ -301,6 +368,6 @@ def test_jobs_runs_cases_side_by_side_as_processes(tmp_path, capsys, monkeypatch
     lines = capsys.readouterr().out.splitlines()
     progress = [line for line in lines if line.startswith("[")]
     assert [line[:6] for line in progress] == ["[1/3] ", "[2/3] ", "[3/3] "]  # in the order they finish
-    assert sum(" 002_active.alpha=8 failed in " in line for line in progress) == 1
+    assert sum(f" {load_study(path).cases[2].id} failed in " in line for line in progress) == 1
     assert all(" s; about " in line and line.endswith(" s left") for line in progress)
     assert not any("step " in line for line in lines)  # the cases' own logs stay in their run.log

@@ -4,12 +4,19 @@ Owns the study file (a base scene, a file or inline; overrides for every case; a
 dotted keys as products, zips or explicit cases, or a list of such blocks; MPI ranks per
 case), its expansion into :class:`Case` objects validated by the schema, their ids, and how
 a swept value is spelt in ids, the summary and ``--list`` (:func:`format_value`).
+
+A case's id is its parameters, never its position: a readable slug of its overrides and a short
+hash of its resolved scene (:func:`case_id`), so inserting, removing or reordering sweep values
+leaves the other cases' folders where they are. The ids of earlier versions (the index first,
+:func:`legacy_case_id`) are known only so that a study folder written with them can be adopted.
 """
 
 from __future__ import annotations
 
 import copy
+import hashlib
 import itertools
+import json
 import math
 import re
 from dataclasses import dataclass
@@ -27,7 +34,8 @@ RESERVED = ("name", "output.dir")  # set by the study for every case
 
 @dataclass(frozen=True)
 class Case:
-    """One case of a study: its index, id, own overrides (swept key -> value) and validated scene."""
+    """One case of a study: its index (its place in the sweep, for ``--case`` and the summary's
+    order), id, own overrides (swept key -> value) and validated scene."""
 
     index: int
     id: str
@@ -76,11 +84,38 @@ def format_value(value: Any) -> str:
     return yaml.safe_dump(value, default_flow_style=True, width=math.inf).strip()
 
 
-def case_id(index: int, overrides: dict[str, Any], width: int = 3) -> str:
-    """``<zero-padded index>_<key=value>_...``, filesystem-safe (``base`` for no overrides)."""
+HASH_LENGTH = 8  # hex digits: 32 bits, a collision among a study's cases is a one in 10^7 event for 100 cases
+
+
+def case_slug(overrides: dict[str, Any]) -> str:
+    """``<key=value>_...``, filesystem-safe and at most 100 characters (``base`` for no overrides)."""
     slug = "_".join(f"{k}={format_value(v)}" for k, v in overrides.items())
-    slug = re.sub(r"[^A-Za-z0-9._=+-]+", "-", slug).strip("-")[:100] or "base"
-    return f"{index:0{width}d}_{slug}"
+    return re.sub(r"[^A-Za-z0-9._=+-]+", "-", slug).strip("-")[:100] or "base"
+
+
+def scene_hash(scene: Scene) -> str:
+    """A short hash of the resolved scene but its name and output folder (both the study's) and its
+    mesh cache folder (where meshes are kept changes no answer)."""
+    data = scene.to_dict()
+    data.pop("name", None)
+    data.get("output", {}).pop("dir", None)
+    data.get("mesh", {}).pop("cache_dir", None)
+    text = json.dumps(data, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:HASH_LENGTH]
+
+
+def case_id(overrides: dict[str, Any], scene: Scene) -> str:
+    """``<slug>_<hash>``: the overrides to read, the scene's hash to tell cases apart whose slugs
+    are cut or spelt alike; the same parameters give the same id wherever they are in the sweep."""
+    return f"{case_slug(overrides)}_{scene_hash(scene)}"
+
+
+LEGACY_ID = re.compile(r"\d{3,}_.+")
+
+
+def legacy_case_id(index: int, overrides: dict[str, Any], width: int = 3) -> str:
+    """The id of earlier versions, ``<zero-padded index>_<slug>``: known to adopt their folders."""
+    return f"{index:0{width}d}_{case_slug(overrides)}"
 
 
 def _values(where: str, key: Any, values: Any) -> list[Any]:
@@ -201,10 +236,10 @@ def load_study(path: str | Path) -> Study:
             raise ConfigError(f"{p}: set: {err}") from None
         if a.split("=", 1)[0].strip() in RESERVED:
             raise ConfigError(f"{p}: set: {a.split('=', 1)[0].strip()}: set by the study for every case")
-    width = max(3, len(str(len(sweeps) - 1)))
     cases, keys = [], []
+    seen: dict[str, int] = {}
     for index, overrides in enumerate(sweeps):
-        cid = case_id(index, overrides, width)
+        label = case_slug(overrides)
         case_data = copy.deepcopy(scene_data)
         for a in common:
             apply_override(case_data, a)
@@ -213,10 +248,15 @@ def load_study(path: str | Path) -> Study:
                 if key.strip() in RESERVED:
                     raise ConfigError(f"{key}: set by the study for every case")
                 set_key(case_data, key, value)
-            case_data["name"] = f"{name}/{cid}"
+            case_data["name"] = name
             scene = parse_scene(case_data)
         except ConfigError as err:
-            raise ConfigError(f"case {cid}: {err}") from None
+            raise ConfigError(f"case {index} ({label}): {err}") from None
+        cid = case_id(overrides, scene)
+        if cid in seen:
+            raise ConfigError(f"{p}: cases {seen[cid]} and {index} are the same case ({cid}); remove one")
+        seen[cid] = index
+        scene.name = f"{name}/{cid}"
         cases.append(Case(index, cid, dict(overrides), scene))
         keys += [k for k in overrides if k not in keys]
 

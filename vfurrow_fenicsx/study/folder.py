@@ -8,7 +8,8 @@ Owns the layout
 
 the summary's columns, and which cases are done or can be resumed (``--resume``). The summary
 is rebuilt from the folders alone (read by ``results``), so cases that ran elsewhere (a job
-array) are gathered too.
+array) are gathered too. A folder written with the ids of earlier versions (the index first) is
+adopted: its completed cases are renamed to their ids of today (:func:`adopt_legacy_cases`).
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ import yaml
 
 from ..config import Scene
 from ..results import closure_tau, read_record, read_rows
-from .file import Case, Study, format_value
+from .file import LEGACY_ID, Case, Study, format_value
 
 logger = logging.getLogger(__name__)
 
@@ -57,8 +58,10 @@ def write_text(path: Path, text: str) -> None:
 
 
 def prepare(study: Study, out: Path) -> None:
-    """``DIR/study.yaml`` and ``DIR/cases/`` (rank 0 only). Rewritten only when it changes."""
+    """``DIR/study.yaml`` and ``DIR/cases/`` (rank 0 only), legacy case folders adopted. Rewritten
+    only when it changes."""
     (Path(out) / "cases").mkdir(parents=True, exist_ok=True)
+    adopt_legacy_cases(study, out)
     text = (f"# the study as run: a copy of {study.path.resolve()} (name explicit, base paths absolute)\n"
             + yaml.safe_dump(study.source, sort_keys=False, default_flow_style=None))
     target = Path(out) / "study.yaml"
@@ -137,9 +140,46 @@ def write_summary(study: Study, out: Path) -> list[str]:
 
 
 def _scene_of_record(record: dict[str, Any]) -> dict[str, Any]:
+    """The scene as compared for ``--resume``: without its output folder and its name (the study's
+    name and the case id, itself made from the scene)."""
     scene = copy.deepcopy(record.get("scene") or {})
     scene.get("output", {}).pop("dir", None)
+    scene.pop("name", None)
     return json.loads(json.dumps(scene, default=str))
+
+
+def _same_scene(record: dict[str, Any], case: Case, out: Path) -> bool:
+    expected = {"scene": case_scene(case, out).to_dict()}
+    return _scene_of_record(record) == _scene_of_record(json.loads(json.dumps(expected, default=str)))
+
+
+def adopt_legacy_cases(study: Study, out: Path) -> list[str]:
+    """Rename the completed case folders of earlier ids (``003_active.alpha=3``) to the ids of the
+    cases with their scene, so that ``--resume`` skips them; the others stay and are left out of
+    the summary (a warning names them). The adopted folders' names (rank 0 only)."""
+    cases_dir = Path(out) / "cases"
+    legacy = sorted(f for f in cases_dir.iterdir() if f.is_dir() and LEGACY_ID.fullmatch(f.name)) \
+        if cases_dir.is_dir() else []
+    adopted, left = [], []
+    for folder in legacy:
+        record = read_record(folder) or None
+        match = None
+        if record is not None and record.get("status") == "completed":
+            match = next((c for c in study.cases if _same_scene(record, c, out)), None)
+        target = case_folder(out, match) if match is not None else None
+        if target is None or target.exists():
+            left.append(folder.name)
+            continue
+        try:
+            folder.rename(target)
+        except OSError:  # another task of a job array adopted it first
+            continue
+        adopted.append(folder.name)
+        logger.info("case folder %s (an earlier id) is case %s: renamed", folder.name, match.id)
+    if left:
+        logger.warning("%s: %d case folder(s) of earlier ids not adopted (not completed, or of no case of the "
+                       "study): %s; their cases run again", cases_dir, len(left), ", ".join(left))
+    return adopted
 
 
 def is_done(case: Case, out: Path) -> bool:
@@ -147,8 +187,7 @@ def is_done(case: Case, out: Path) -> bool:
     record = read_record(case_folder(out, case)) or None
     if record is None or record.get("status") != "completed":
         return False
-    expected = {"scene": case_scene(case, out).to_dict()}
-    if _scene_of_record(record) != _scene_of_record(json.loads(json.dumps(expected, default=str))):
+    if not _same_scene(record, case, out):
         logger.warning("case %s: completed with another scene (the study changed); running it again", case.id)
         return False
     return True
@@ -169,7 +208,6 @@ def is_resumable(case: Case, out: Path) -> bool:
     status, reason = record.get("status"), str(record.get("reason") or "")
     if not (status == "running" or (status == "failed" and reason.startswith(INTERRUPTED))):
         return False
-    expected = {"scene": case_scene(case, out).to_dict()}
-    return _scene_of_record(record) == _scene_of_record(json.loads(json.dumps(expected, default=str)))
+    return _same_scene(record, case, out)
 
 

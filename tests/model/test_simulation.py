@@ -9,6 +9,7 @@ from mpi4py import MPI
 
 from conftest import COARSE_2D, COARSE_3D, scene
 from vfurrow_fenicsx.cli import main
+from vfurrow_fenicsx.model.active import ActiveStrainLimitError
 from vfurrow_fenicsx.model.simulation import Simulation
 from vfurrow_fenicsx.runs.runner import run
 
@@ -126,24 +127,29 @@ def test_outputs_are_written_as_the_run_goes(tmp_path):
 
 @pytest.mark.slow
 def test_paper_wedge_stops_at_its_limit(tmp_path, capsys):
-    # one Q1 layer, 2-point Gauss: 1 - omega_ac / sqrt(3) < 0 once omega_ac > 1.732
+    # one Q1 layer, 2-point Gauss: 1 - omega_ac / sqrt(3) < 0 once omega_ac > 1.732; in steps of 1,
+    # for in steps of 0.5 the cells' corners invert first (at tau 1.25, the node check)
     argv = ["run", "configs/smoke.yaml", "--output", str(tmp_path), "--set", "active.rate_ac=1.0",
-            "--set", "load.tau_end=2.0", "--set", "load.steps=4"]
+            "--set", "load.tau_end=2.0", "--set", "load.steps=2"]
     assert main(argv) == 1
     err = capsys.readouterr().err
     assert "det Fa" in err and "model's limit" in err and "tau = 2" in err
     record = json.loads((tmp_path / "run.json").read_text())
     assert record["status"] == "failed" and "det Fa" in record["reason"]
     rows = (tmp_path / "observables.csv").read_text().splitlines()
-    assert record["converged_steps"] == len(rows) - 1 >= 3
-    assert float(rows[-1].split(",")[1]) == pytest.approx(1.5)  # everything up to tau = 1.5 is kept
+    assert record["converged_steps"] == len(rows) - 1 >= 1
+    assert float(rows[-1].split(",")[1]) == pytest.approx(1.0)  # everything up to tau = 1 is kept
 
 
 @pytest.mark.slow
-def test_exponential_wedge_has_no_such_limit(tmp_path):
-    res = run(scene(COARSE_2D, "active.wedge=exponential", "active.rate_ac=1.0", "load.tau_end=2.0", "load.steps=4"),
-              tmp_path, MPI.COMM_WORLD)
-    assert res.ok and res.rows[-1]["omega_ac"] == pytest.approx(2.0)
+def test_exponential_wedge_has_no_such_limit():
+    """det Fa stays positive however far the exponential wedge goes (the run itself then stops
+    where the cells' corners invert: the node check, tests/runs/test_checks.py)."""
+    sims = {w: Simulation(scene(COARSE_2D, f"active.wedge={w}", "active.rate_ac=1.0"), MPI.COMM_WORLD)
+            for w in ("exponential", "paper")}
+    sims["exponential"].check_active_limit(4.0)
+    with pytest.raises(ActiveStrainLimitError, match="det Fa"):
+        sims["paper"].check_active_limit(2.0)
 
 
 @pytest.mark.slow

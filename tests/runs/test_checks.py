@@ -16,7 +16,9 @@ from vfurrow_fenicsx.runs import observables as obs
 from vfurrow_fenicsx.runs.runner import run
 
 MEMBRANE = ["vitelline.enabled=true"]
-SOUND = {"step": 3, "tau": 0.6, "min_det_F": 0.8, "yolk_volume_error": 1e-14, "max_penetration": 1e-14}
+SOUND = {"step": 3, "tau": 0.6, "min_det_F": 0.8, "min_det_F_nodes": 0.7, "yolk_volume_error": 1e-14,
+         "max_penetration": 1e-14}
+DET_F = ["min_det_F", "min_det_F_nodes"]
 
 
 def _failed(scene_, row):
@@ -25,10 +27,10 @@ def _failed(scene_, row):
 
 def test_the_checks_that_apply_follow_the_scene():
     names = lambda sc: [c.name for c in checks.evaluate(sc, SOUND)]  # noqa: E731
-    assert names(scene(COARSE_2D)) == ["min_det_F", "yolk_volume_error", "basal_crossings",
+    assert names(scene(COARSE_2D)) == [*DET_F, "yolk_volume_error", "basal_crossings",
                                        "max_penetration"]  # closure: a half ring
-    assert names(scene(COARSE_2D, "yolk.enabled=false", "geometry.symmetry=full")) == ["min_det_F", "basal_crossings"]
-    assert names(scene(COARSE_2D, "geometry.symmetry=full", *MEMBRANE)) == ["min_det_F", "yolk_volume_error",
+    assert names(scene(COARSE_2D, "yolk.enabled=false", "geometry.symmetry=full")) == [*DET_F, "basal_crossings"]
+    assert names(scene(COARSE_2D, "geometry.symmetry=full", *MEMBRANE)) == [*DET_F, "yolk_volume_error",
                                                                             "basal_crossings", "max_penetration"]
 
 
@@ -43,6 +45,7 @@ def test_bounds_by_method():
 
 
 @pytest.mark.parametrize("key, bad", [("min_det_F", -0.02), ("min_det_F", 0.0), ("min_det_F", math.nan),
+                                      ("min_det_F_nodes", -0.02), ("min_det_F_nodes", math.nan),
                                       ("yolk_volume_error", -3e-6), ("yolk_volume_error", math.nan),
                                       ("max_penetration", 0.011), ("max_penetration", math.nan)])
 def test_each_check_fails_on_its_violation_alone(key, bad):
@@ -97,6 +100,26 @@ def test_an_inverted_element_stops_the_run_and_keeps_the_steps_before(shared_pat
     if MPI.COMM_WORLD.rank == 0:
         assert len(err) == 1 and err[0].startswith("error: check min_det_F failed at tau = 0.4")
     assert main(["plot", str(shared_path / "cli"), "--output", str(shared_path / "p_")]) == 0  # readable
+
+
+@pytest.mark.mpi
+def test_a_cell_inverted_at_its_corners_stops_the_run(shared_path, capsys):
+    """The paper's wedge, Q1, one layer, to tau 2.4: det F turns negative at the apical corners at
+    tau 2.1 while every quadrature point stays well above 0; the node check stops the run there."""
+    sets = [*COARSE_2D, "load.tau_end=2.4", "load.steps=8", "load.min_step=0.01", "active.wedge=paper"]
+    res = run(scene(sets), shared_path / "run", MPI.COMM_WORLD)
+    _assert_clean_stop(res, shared_path / "run", "min_det_F_nodes", kept=6)
+    assert "at tau = 2.1 (step 7): min_det_F_nodes = -0.0" in res.reason and "load.tau_end" in res.reason
+    nodes = [r["min_det_F_nodes"] for r in res.rows]
+    assert all(r["min_det_F"] > 0.3 for r in res.rows) and 0 < nodes[-1] < 0.1
+    assert all(r["min_det_F_nodes"] < r["min_det_F"] for r in res.rows[1:])  # the corners lead
+    assert nodes == sorted(nodes, reverse=True)
+    capsys.readouterr()
+    argv = ["run", "configs/smoke.yaml", *[a for s in sets for a in ("--set", s)], "--output", str(shared_path / "cli"), "-q"]
+    assert main(argv) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    if MPI.COMM_WORLD.rank == 0:
+        assert len(err) == 1 and err[0].startswith("error: check min_det_F_nodes failed at tau = 2.1")
 
 
 def test_an_unsolved_exact_yolk_constraint_stops_the_run(tmp_path, break_observable):

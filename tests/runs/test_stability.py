@@ -5,7 +5,6 @@ passing the checks); none ends with a wrong answer and a zero exit."""
 
 import csv
 import json
-import math
 
 import pytest
 from mpi4py import MPI
@@ -141,20 +140,23 @@ def test_the_coarsest_usable_mesh(tmp_path, reference):
 
 
 @pytest.mark.slow
-def test_the_paper_wedge_beyond_its_limit_stops_cleanly(tmp_path, capsys):
-    """tau to 3.5: the paper wedge's det Fa turns negative at tau = 2.9 (one Q1 layer): exit 1,
-    the 28 converged steps kept, readable by ``plot``."""
+def test_the_wedges_beyond_their_limits_stop_cleanly(tmp_path, capsys):
+    """tau to 3.5: the cells' apical corners invert at tau 2.0 with the paper's wedge (2.3 with the
+    exponential one) while the quadrature points stay above 0.3: exit 1, the 19 converged steps
+    kept, readable by ``plot``."""
     out = tmp_path / "run"
     capsys.readouterr()
     code = main(["run", BASE, "--set", "load.tau_end=3.5", "--set", "load.steps=35", "--output", str(out), "-q"])
     assert code == 1
     if MPI.COMM_WORLD.rank == 0:
         err = capsys.readouterr().err.strip().splitlines()
-        assert len(err) == 1 and err[0].startswith("error: det Fa = ") and "at tau = 2.9" in err[0]
+        assert len(err) == 1 and err[0].startswith("error: check min_det_F_nodes failed at tau = 2 (step 20)")
+        assert "1 - omega_ac is negative" in err[0]
     record = json.loads((out / "run.json").read_text())
-    assert record["status"] == "failed" and record["converged_steps"] == 28
-    assert record["tau_reached"] == pytest.approx(2.8)
+    assert record["status"] == "failed" and record["converged_steps"] == 19
+    assert record["tau_reached"] == pytest.approx(1.9)
     assert main(["plot", str(out), "--output", str(tmp_path / "plot_")]) == 0
-    # the exponential wedge has no such limit
-    res = _run(tmp_path / "exp", "active.wedge=exponential", "load.tau_end=3.5", "load.steps=35")
-    assert res.ok and res.rows[-1]["min_det_F"] > 0 and not math.isnan(res.rows[-1]["h"])
+    res = run(load_scene(BASE, ["active.wedge=exponential", "load.tau_end=3.5", "load.steps=35", "output.xdmf=false"]),
+              tmp_path / "exp", MPI.COMM_WORLD)
+    assert res.status == "failed" and res.reason.startswith("check min_det_F_nodes failed at tau = 2.3 (step 23)")
+    assert len(res.rows) == 22 and all(r["min_det_F"] > 0.3 for r in res.rows)

@@ -101,7 +101,10 @@ class Simulation:
         self.det_Fa = self.active.det()
         self.thickness_stretch = self.active.thickness_stretch()
         self.quadrature_points = basix.make_quadrature(mesh.basix_cell(), qdeg)[0]  # the volume rule's points
-        self._expr_cache: dict[int, fem.Expression] = {}
+        # the displacement's nodes in the reference cell (Q1: its corners): where the solution is
+        # drawn, so det F there says whether a viewer shows the cell inverted
+        self.node_points = self.V.element.interpolation_points
+        self._expr_cache: dict[tuple[int, str], fem.Expression] = {}
         self.setup_time = time.perf_counter() - t0
 
     # ------------------------------------------------------------------ set-up pieces
@@ -237,9 +240,17 @@ class Simulation:
     # ------------------------------------------------------------------ evaluation
     def quadrature_min(self, expr) -> float:
         """The least value of a UFL expression over the volume quadrature points (collective)."""
-        key = id(expr)
+        return self._least(expr, "quadrature", self.quadrature_points)
+
+    def node_min(self, expr) -> float:
+        """The least value of a UFL expression over every cell's element nodes (collective): each
+        cell evaluated at the reference nodes, so a node shared by cells counts once per cell."""
+        return self._least(expr, "nodes", self.node_points)
+
+    def _least(self, expr, where: str, points: np.ndarray) -> float:
+        key = (id(expr), where)
         if key not in self._expr_cache:
-            self._expr_cache[key] = fem.Expression(expr, self.quadrature_points)
+            self._expr_cache[key] = fem.Expression(expr, points)
         n = self.mesh.topology.index_map(self.mesh.topology.dim).size_local
         values = self._expr_cache[key].eval(self.mesh, np.arange(n, dtype=np.int32))
         return self.comm.allreduce(float(values.min()) if values.size else math.inf, op=MPI.MIN)

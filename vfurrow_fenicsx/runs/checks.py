@@ -8,7 +8,15 @@ kept). A converged Newton solve is not enough: a step may converge to a state th
 answer of the model, and nothing else would stop it. The checks, on the step's observables
 row (``observables.py``), are:
 
-- ``min_det_F``: det F > 0 at every volume quadrature point (no inverted material).
+- ``min_det_F``: det F > 0 at every volume quadrature point (no inverted material where the
+  energy is integrated).
+- ``min_det_F_nodes``: det F > 0 at every element node of every cell (Q1: its corners), each cell
+  evaluated on its own. The nodes are where the solution is written and drawn: a cell whose
+  det F is negative at a corner is drawn folded, while its quadrature points, inside the cell,
+  may all stay positive (the one-layer shell folds at its apical corners first: the paper's
+  wedge with Q1 from tau 2.0, docs/stability.md). det F of a Q1 or Q2 displacement is a
+  polynomial whose least value may fall between these points; the two sets together are the
+  points where the run evaluates the solution at all.
 - ``yolk_volume_error`` (with a yolk): |V - V_t| / V_t at most
   - ``lagrange``: :data:`LAGRANGE_VOLUME_ERROR` (1e-6). The multiplier makes the volume exact
     to the Newton tolerance (5e-11 or better in the stability matrix), so more means the constraint row
@@ -109,10 +117,22 @@ def penetration_bound(scene) -> tuple[float, str]:
     return v.tolerance, "vitelline.tolerance: a free node that crosses more is caught"
 
 
+def node_inversion_reason(scene, row: dict[str, Any]) -> str:
+    """Why det F turns negative at a node first, and what to do, for a scene at a step."""
+    w_ac = float(row.get("omega_ac", math.nan))
+    wedge = ("; the paper's wedge asks for it: its apical det Fa = 1 - omega_ac is negative past omega_ac = 1"
+             if scene.active.wedge == "paper" else "")
+    return (f"an element inverted at a node at omega_ac = {w_ac:.3g}: its cell would be drawn folded although its "
+            f"quadrature points are not; the shell folds first at its apical corners{wedge}. This is the model's "
+            "limit for this wedge and mesh (docs/stability.md), not a solver failure: end the run earlier (load.tau_end)")
+
+
 def evaluate(scene, row: dict[str, Any]) -> list[Check]:
     """The checks that apply to a scene, on one step's observables row."""
     checks = [Check("min_det_F", float(row.get("min_det_F", math.nan)), 0.0, lower=True,
-                    why="an element inverted")]
+                    why="an element inverted"),
+              Check("min_det_F_nodes", float(row.get("min_det_F_nodes", math.nan)), 0.0, lower=True,
+                    why=node_inversion_reason(scene, row))]
     if scene.yolk.enabled:
         bound, why = volume_bound(scene)
         checks.append(Check("yolk_volume_error", float(row.get("yolk_volume_error", math.nan)), bound, why=why))

@@ -148,6 +148,11 @@ def _min_det_f(step):
     return step.sim.quadrature_min(step.sim.det_F)
 
 
+@observable("min_det_F_nodes")
+def _min_det_f_nodes(step):
+    return step.sim.node_min(step.sim.det_F)
+
+
 @observable("min_det_Fe")
 def _min_det_fe(step):
     return step.sim.quadrature_min(step.sim.det_Fe)

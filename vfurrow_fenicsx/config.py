@@ -254,8 +254,7 @@ def _default_petsc_options() -> dict[str, Any]:
     return {
         "snes_type": "newtonls",
         "snes_linesearch_type": "basic",
-        "snes_rtol": 1.0e-9,
-        "snes_atol": 1.0e-9,
+        "snes_rtol": 1.0e-9,  # snes_atol: scaled to the problem (Solver.atol_displacement) unless set here
         "snes_stol": 0.0,
         "snes_max_it": 25,
         "snes_divergence_tolerance": 1.0e12,  # kinks (contact, penalties) may raise |R| transiently
@@ -273,6 +272,12 @@ class Solver(_Section):
         default_factory=_default_petsc_options, validate_default=True, json_schema_extra={"unit": "-"},
         description="PETSc options for SNES (snes_*) and for the displacement block's KSP/PC (ksp_*, pc_*, mat_*); "
                     "merged over the defaults")
+
+    atol_displacement: float = _field(
+        2.5e-11, "um", "SNES's absolute tolerance on |R| is the residual of this displacement of the stiffest dof at "
+        "u = 0: atol = atol_displacement x max(max_i K_ii, vitelline.penalty x thickness with the penalty contact), "
+        "K = dR/du the assembled stiffness (lambda and mu over E, the mesh's element shapes); "
+        "solver.petsc_options.snes_atol, when set, is used as it is instead", gt=0, allow_inf_nan=False)
 
     @field_validator("petsc_options", mode="before")
     @classmethod
@@ -519,12 +524,20 @@ def merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
 
 
 def read_yaml(p: Path, what: str = "a scene") -> dict[str, Any]:
+    """The mapping of a YAML file; :class:`ConfigError` in one line for anything else (no file, a
+    folder, unreadable, not UTF-8, not YAML, not a mapping)."""
+    if p.is_dir():
+        raise ConfigError(f"{p}: a folder, not {what} file")
     if not p.is_file():
         raise ConfigError(f"config file not found: {p}")
     try:
-        data = yaml.safe_load(p.read_text()) or {}
+        data = yaml.safe_load(p.read_text(encoding="utf-8")) or {}
+    except UnicodeDecodeError as err:
+        raise ConfigError(f"{p}: not a text file in UTF-8 (byte {err.start}: {err.reason})") from None
+    except OSError as err:
+        raise ConfigError(f"{p}: cannot be read ({err.strerror or err})") from None
     except yaml.YAMLError as err:
-        raise ConfigError(f"{p}: not valid YAML: {err}") from None
+        raise ConfigError(f"{p}: not valid YAML: {' '.join(str(err).split())}") from None
     if not isinstance(data, dict):
         raise ConfigError(f"{p}: {what} is a mapping of sections")
     return data
@@ -549,6 +562,8 @@ def resolve_base(data: dict[str, Any], relative_to: str | Path, source: str | Pa
     if key in _chain:
         names = " -> ".join(_shown(p) for p in (*_chain, key))
         raise ConfigError(f"{source}: base: scenes that name each other in a cycle: {names}")
+    if path.is_dir():
+        raise ConfigError(f"{source}: base: {base}: a folder, not a scene file: {path}")
     if not path.is_file():
         raise ConfigError(f"{source}: base: {base}: config file not found: {path}")
     parent = resolve_base(read_yaml(path), path.parent, path, (*_chain, key))

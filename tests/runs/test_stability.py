@@ -11,6 +11,8 @@ from mpi4py import MPI
 
 from vfurrow_fenicsx.cli import main
 from vfurrow_fenicsx.config import load_scene
+from vfurrow_fenicsx.model.material import NeoHookean
+from vfurrow_fenicsx.model.simulation import Simulation
 from vfurrow_fenicsx.runs import checks
 from vfurrow_fenicsx.runs.runner import run
 
@@ -118,6 +120,41 @@ def test_a_stiff_membrane_penalty_converges_or_stops_cleanly(tmp_path):
     res = _run(tmp_path, "vitelline.method=penalty", "vitelline.penalty=1.0e+8")
     if not res.ok:  # as of docs/stability.md: Newton cycles between two active sets at the first step
         assert res.reason.startswith("Newton failed")
+
+
+def test_the_absolute_tolerance_follows_the_stiffness():
+    """atol = solver.atol_displacement x the residual of a unit displacement of the stiffest dof:
+    lambda / E raises it as nu -> 0.5, the penalty membrane's spring where it is stiffer; a
+    scene's own snes_atol is used as it is."""
+    sims = {name: Simulation(load_scene(BASE, sets), MPI.COMM_WORLD) for name, sets in (
+        ("ref", []), ("nu", ["material.nu=0.499"]), ("E", ["material.E=1e6"]),
+        ("spring", ["vitelline.method=penalty", "vitelline.penalty=1e4"]),
+        ("given", ["solver.petsc_options.snes_atol=1e-7"]), ("factor", ["solver.atol_displacement=1e-9"]))}
+    ref = sims["ref"]
+    assert ref.absolute_tolerance == pytest.approx(2.5e-11 * ref.stiffness_scale)
+    assert 1e-10 < ref.absolute_tolerance < 1e-9 and ref.problem.absolute_tolerance == ref.absolute_tolerance
+    lame = {nu: NeoHookean.lame(1.0, nu) for nu in (0.3, 0.499)}
+    stiffer = (lame[0.499][1] + 2 * lame[0.499][0]) / (lame[0.3][1] + 2 * lame[0.3][0])  # (lambda + 2 mu) / E: 124
+    assert sims["nu"].stiffness_scale / ref.stiffness_scale == pytest.approx(stiffer, rel=0.05)
+    assert sims["E"].absolute_tolerance == pytest.approx(ref.absolute_tolerance, rel=1e-12)  # the energy is over E
+    assert sims["spring"].stiffness_scale == pytest.approx(1e4 * 32.0)  # penalty x thickness
+    assert sims["given"].absolute_tolerance == 1e-7 == sims["given"].problem.absolute_tolerance
+    assert sims["factor"].absolute_tolerance == pytest.approx(1e-9 * ref.stiffness_scale)
+    for sim in sims.values():
+        sim.destroy()
+
+
+@pytest.mark.slow
+def test_the_scaled_tolerance_lets_a_stiff_membrane_penalty_converge(tmp_path, reference):
+    """The penalty 1e4 stalled at the first step on its residual's round-off floor (k x 1e-14 um)
+    above a fixed atol of 1e-9; scaled, it converges to the null-space answer."""
+    res = _run(tmp_path / "scaled", "vitelline.method=penalty", "vitelline.penalty=1.0e+4")
+    assert res.ok and not res.record["failed_attempts"]
+    assert res.record["snes_atol"] == pytest.approx(2.5e-11 * 1e4 * 32.0)
+    assert res.rows[-1]["h"] == pytest.approx(reference["h"], rel=1e-6)
+    fixed = _run(tmp_path / "fixed", "vitelline.method=penalty", "vitelline.penalty=1.0e+4",
+                 "solver.petsc_options.snes_atol=1e-9")
+    assert not fixed.ok and fixed.reason.startswith("Newton failed") and not fixed.rows
 
 
 @pytest.mark.slow

@@ -94,6 +94,7 @@ class Simulation:
         self.problem = EquilibriumProblem(self.u, residual, jacobian, bcs, constraints,
                                           scene.solver.petsc_options, reduction=self.contact)
         self.problem.set_pins(pin_dofs)
+        self.stiffness_scale, self.absolute_tolerance = self._absolute_tolerance()
 
         # derived quantities at quadrature points and for output
         self.det_F = ufl.det(F)
@@ -108,6 +109,23 @@ class Simulation:
         self.setup_time = time.perf_counter() - t0
 
     # ------------------------------------------------------------------ set-up pieces
+    def _absolute_tolerance(self) -> tuple[float, float]:
+        """(the stiffness scale, SNES's atol): the residual of a unit displacement of the stiffest
+        dof at u = 0, and ``solver.atol_displacement`` times it unless the scene sets ``snes_atol``.
+        At u = 0 always, so a resumed run has the tolerance of the run it goes on with. The
+        residual's round-off floor grows with that stiffness (lambda / E as nu -> 0.5, the penalty
+        membrane's springs, elongated cells), so a fixed atol stalls stiff scenes that have
+        converged. The yolk penalty is not in it: it enters the bordered system as the compliance
+        D of the pressure row, never as a stiffness of the displacement rows."""
+        scale = self.problem.stiffness_scale()
+        vit = self.scene.vitelline
+        if self.scene.has_contact and vit.method == "penalty":
+            scale = max(scale, vit.penalty * self.scene.geometry.thickness)  # one node's spring (see _contact)
+        given = self.scene.solver.petsc_options.get("snes_atol")
+        atol = float(given) if given is not None else self.scene.solver.atol_displacement * scale
+        self.problem.set_absolute_tolerance(atol)
+        return scale, atol
+
     def _boundary_conditions(self):
         """Symmetry planes (normal displacement 0) and the minimal pin (geometry.rigid_pins)."""
         mesh, V = self.mesh, self.V

@@ -167,7 +167,7 @@ def plot_residuals(record: dict, path: Path) -> Path:
         r = _history(a.get("residuals") or [])
         ax.plot(np.arange(len(r)), r, "x--", lw=0.8, color="0.55",
                 label="failed attempt (step cut)" if k == 0 else None)
-    atol = record.get("scene", {}).get("solver", {}).get("petsc_options", {}).get("snes_atol")
+    atol = record.get("snes_atol") or record.get("scene", {}).get("solver", {}).get("petsc_options", {}).get("snes_atol")
     if atol:
         ax.axhline(float(atol), color="r", ls=":", lw=1, label=f"snes_atol = {float(atol):g}")
     ax.set_yscale("log")

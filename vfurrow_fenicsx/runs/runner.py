@@ -160,7 +160,8 @@ class Runner:
         writer.record.update(status="running", reason="", scene=scene.to_dict(), versions=versions(),
                              mpi_size=comm.size, dofs=sim.dofs,
                              cells=sim.mesh.topology.index_map(sim.mesh.topology.dim).size_global,
-                             setup_time=sim.setup_time, steps=[], failed_attempts=[])
+                             setup_time=sim.setup_time, snes_atol=sim.absolute_tolerance,
+                             stiffness_scale=sim.stiffness_scale, steps=[], failed_attempts=[])
         logger.info("%s: %dD %s body, Q%d, %d dofs on %d rank(s); yolk %s; tau 0 -> %g in %d steps -> %s",
                     scene.name, scene.geometry.dimension, scene.geometry.symmetry, scene.mesh.degree, sim.dofs, comm.size,
                     "off" if not sim.yolk else scene.yolk.method, scene.load.tau_end, scene.load.steps, self.folder)

@@ -35,6 +35,7 @@ import contextlib
 import functools
 import itertools
 import logging
+import re
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -229,6 +230,7 @@ class EquilibriumProblem:
                 self.ksp.setFromOptions()
             except PETSc.Error as err:
                 raise SolverOptionsError(f"solver.petsc_options: PETSc rejected the linear solver options ({err})") from None
+        self._probe_linear_solver()
         # smoothed aggregation needs the rigid body modes to coarsen elasticity well
         if self.ksp.getPC().getType() == "gamg":
             self.rigid_modes = rigid_body_modes(self.u.function_space)
@@ -253,6 +255,29 @@ class EquilibriumProblem:
             except PETSc.Error as err:
                 raise SolverOptionsError(f"solver.petsc_options: PETSc rejected the Newton options ({err})") from None
         self.snes.setMonitor(self._monitor)
+
+    def _probe_linear_solver(self) -> None:
+        """Set the user's linear solver up once on a 1 x 1 identity (each rank alone, so every rank
+        answers alike): options PETSc takes as names but cannot use (a solver package that does
+        not exist, ``pc_factor_mat_solver_type: 1e300``) fail here, before any step, and not
+        inside the first Newton solve, where the error would leave SNES's vectors locked."""
+        probe = PETSc.Mat().createAIJ((1, 1), nnz=1, comm=PETSc.COMM_SELF)
+        probe.setValue(0, 0, 1.0)
+        probe.assemble()
+        ksp = PETSc.KSP().create(PETSc.COMM_SELF)
+        try:
+            ksp.setOptionsPrefix(self.prefix)
+            ksp.setOperators(probe)
+            with self.options():
+                ksp.setFromOptions()
+                ksp.setUp()
+        except PETSc.Error as err:
+            lines = [re.sub(r"^\[\d+\]\s*", "", line).strip() for line in str(err).splitlines() if line.strip()]
+            said = lines[-1] if lines else "no message"  # PETSc's own sentence ends its stack of calls
+            raise SolverOptionsError(f"solver.petsc_options: PETSc cannot set up the linear solver: {said}") from None
+        finally:
+            ksp.destroy()
+            probe.destroy()
 
     @_callback("monitor")
     def _monitor(self, snes, it, norm) -> None:
@@ -374,6 +399,38 @@ class EquilibriumProblem:
         for z in modes:
             z.destroy()
         self.Kr.setNearNullSpace(self._near_nullspace)
+
+    def stiffness_scale(self) -> float:
+        """The residual of a unit displacement of the stiffest dof at the current fields (collective):
+        the largest K_ii, and for each constraint with a compliance D (a penalty) the largest
+        B_i^2 / |D|, the diagonal of its rank-one stiffness B D^-1 B^T in the Schur complement.
+        Dirichlet rows (K_ii = 1) do not matter against it. The reduction's terms are left out:
+        the null-space method removes stiffness, and a penalty's springs are the model's to add."""
+        self.K.zeroEntries()
+        fem_petsc.assemble_matrix(self.K, self.J_form, bcs=self.bcs)
+        self.K.assemble()
+        diagonal = self.K.getDiagonal()
+        scale = diagonal.norm(PETSc.NormType.NORM_INFINITY)
+        diagonal.destroy()
+        for vec, form, c in zip(self._borders_store, self.border_forms, self.constraints):
+            compliance = abs(c.diagonal())
+            if compliance == 0:
+                continue
+            with vec.localForm() as loc:
+                loc.set(0.0)
+            fem_petsc.assemble_vector(vec, form)
+            vec.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+            fem_petsc.set_bc(vec, self.bcs, alpha=0.0)
+            scale = max(scale, vec.norm(PETSc.NormType.NORM_INFINITY) ** 2 / compliance)
+        return float(scale)
+
+    def set_absolute_tolerance(self, atol: float) -> None:
+        """SNES's absolute tolerance on |R| (the scene's ``snes_atol`` otherwise)."""
+        self.snes.setTolerances(atol=atol)
+
+    @property
+    def absolute_tolerance(self) -> float:
+        return float(self.snes.getTolerances()[1])
 
     # ------------------------------------------------------------------ one solve
     def solve(self) -> StepRecord:

@@ -28,7 +28,9 @@ def _field(default: Any, unit: str, doc: str, **kw: Any) -> Any:
 
 
 class _Section(BaseModel):
-    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+    # NaN and inf are no value of any key (a YAML .nan or .inf is refused naming its key), but
+    # active.alpha's inf, which says so itself
+    model_config = ConfigDict(extra="forbid", validate_assignment=True, allow_inf_nan=False)
 
 
 class Geometry(_Section):
@@ -68,6 +70,10 @@ class Geometry(_Section):
         return self
 
 
+MAX_MESH_SIZE = 1.0e4  # um, 20 body lengths
+MAX_CELLS = 1.0e7  # a mesh estimated finer is refused before the mesher tries (the finest in use: ~1e5)
+
+
 class Mesh(_Section):
     """Discretisation of the body."""
 
@@ -77,13 +83,14 @@ class Mesh(_Section):
         1, "-", "element layers through the thickness (1 as in the paper; more need geometry.border_width > 0 wherever a "
                 "region border separates different active strains: a mesoderm, or in 3D the caps with ectodermal pushing)",
         ge=1, le=8)
-    size: float = _field(12.0, "um", "target in-surface element edge length", gt=0)
+    size: float = _field(12.0, "um", "target in-surface element edge length (at most 1e4: a size beyond the body "
+                         "meshes with the mesher's least counts anyway)", gt=0, le=MAX_MESH_SIZE)
     size_circumferential: float | None = _field(
         None, "um", "edge length around the body (the ventral angle theta, where the furrow varies fast); null = mesh.size",
-        gt=0)
+        gt=0, le=MAX_MESH_SIZE)
     size_axial: float | None = _field(
         None, "um", "edge length along the meridian (anterior-posterior, and radially in the pole caps; 3D only); null = "
-        "mesh.size", gt=0)
+        "mesh.size", gt=0, le=MAX_MESH_SIZE)
     quadrature_degree: int | None = _field(
         None, "-", "quadrature degree of the volume forms; null = 2 * degree (2-point Gauss through the thickness for "
             "Q1)", ge=1, le=10)
@@ -110,7 +117,8 @@ class Material(_Section):
 class Active(_Section):
     """Imposed active cell shape changes and their pseudo-time schedule."""
 
-    alpha: float = _field(4.0, "-", "ratio omega_ac / omega_el; 0 = no apical constriction, inf = no elongation", ge=0)
+    alpha: float = _field(4.0, "-", "ratio omega_ac / omega_el; 0 = no apical constriction, inf = no elongation", ge=0,
+                          allow_inf_nan=True)
     rate_ac: float = _field(0.6, "1/tau", "d omega_ac / d tau (ignored when alpha = 0)", ge=0)
     rate_el: float | None = _field(
         None, "1/tau", "d omega_el / d tau; null = rate_ac / alpha (required when alpha = 0)", ge=0)
@@ -161,6 +169,8 @@ class Active(_Section):
             alpha, total = float(alpha), float(data[key])
         except (TypeError, ValueError):
             return data  # the field validators name the bad key
+        if not (math.isfinite(total) and total > 0) or math.isnan(alpha) or alpha < 0:
+            return data  # as here
         if math.isinf(alpha):
             split = {"rate_ac": total, "rate_el": 0.0}
         else:
@@ -287,7 +297,10 @@ class Solver(_Section):
             if not isinstance(v, dict):
                 raise ValueError("must be a mapping of PETSc option names to values")
             v = {str(k).lstrip("-"): val for k, val in v.items()}
-            for key in v:
+            for key, value in v.items():
+                if isinstance(value, (list, dict)):
+                    raise ValueError(f"solver.petsc_options.{key}: a PETSc option's value is a word, a number or "
+                                     f"true/false, got {value!r}")
                 if key.startswith("bordered_"):
                     raise ValueError(f"solver.petsc_options.{key}: the bordered_ solver is the exact elimination and takes no "
                         "options")
@@ -351,12 +364,29 @@ class Scene(_Section):
         return self.vitelline.closure and self.geometry.symmetry != "full"
 
     @property
+    def estimated_cells(self) -> float:
+        """About how many cells the mesher makes of the whole body (its own rounding and clamps aside)."""
+        g, m = self.geometry, self.mesh
+        around = math.pi * g.diameter / m.circumferential
+        along = g.length / m.axial if g.dimension == 3 else 1.0
+        return around * along * m.layers
+
+    @property
     def has_contact(self) -> bool:
         """Whether apical nodes are held on an obstacle: the membrane, or the mirror plane of closure."""
         return self.vitelline.enabled or self.has_closure
 
     @model_validator(mode="after")
     def _check(self) -> Scene:
+        cells = self.estimated_cells
+        if not cells <= MAX_CELLS:
+            m = self.mesh
+            key = ("mesh.size_circumferential" if m.size_circumferential is not None and m.circumferential <= m.axial
+                   else "mesh.size_axial" if m.size_axial is not None and self.geometry.dimension == 3 else "mesh.size")
+            g = self.geometry
+            raise ValueError(f"{key}: the mesh would have about {cells:.2g} cells (at most {MAX_CELLS:.0e}) on a body "
+                             f"{g.length:g} um long (geometry.length) and {g.diameter:g} um across (geometry.diameter): "
+                             "a larger element size")
         if self.active.frame == "parent" and (self.mesh.layers != 1 or self.mesh.degree != 1):
             raise ValueError("active.frame: parent is the paper's element, one Q1 layer (mesh.layers 1, mesh.degree 1); "
                              f"got {self.mesh.layers} layer(s) of degree {self.mesh.degree}")
@@ -430,7 +460,7 @@ def with_preset(data: dict[str, Any]) -> dict[str, Any]:
     name = data.get("preset")
     if name is None:
         return data
-    if name not in PRESETS:
+    if not isinstance(name, str) or name not in PRESETS:
         raise ConfigError(f"preset: unknown preset {name!r}; choose from {', '.join(PRESETS)}")
     dimension = (data.get("geometry") or {}).get("dimension", Geometry.model_fields["dimension"].default)
     return merge(PRESETS[name].get(dimension, {}), data)  # a wrong dimension is the schema's to report

@@ -39,7 +39,9 @@ class Schedule:
 
 def wedge_normalisation(omega_ac: float) -> float:
     """omega / sinh(omega), the exponential wedge's factor that keeps its thickness mean 1."""
-    return 1.0 if abs(omega_ac) < 1e-8 else omega_ac / math.sinh(omega_ac)
+    if abs(omega_ac) < 1e-8:
+        return 1.0
+    return omega_ac / math.sinh(omega_ac) if abs(omega_ac) < 700 else 0.0  # sinh overflows past 710; the factor is < 1e-300
 
 
 def circumferential_frame(mesh, normal):

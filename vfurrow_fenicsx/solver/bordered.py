@@ -48,7 +48,7 @@ from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from .errors import CALLBACK_FAILED, CallbackError, SolverOptionsError
+from .errors import CALLBACK_FAILED, CallbackError, SolverOptionsError, petsc_sentence
 from .nullspace import orthonormal_copies, rigid_body_modes
 from .reduction import Constraint, IdentityReduction, Reduction
 
@@ -229,7 +229,7 @@ class EquilibriumProblem:
             try:
                 self.ksp.setFromOptions()
             except PETSc.Error as err:
-                raise SolverOptionsError(f"solver.petsc_options: PETSc rejected the linear solver options ({err})") from None
+                raise SolverOptionsError(self._refusal("rejected the linear solver options", err, newton=False)) from None
         self._probe_linear_solver()
         # smoothed aggregation needs the rigid body modes to coarsen elasticity well
         if self.ksp.getPC().getType() == "gamg":
@@ -253,31 +253,64 @@ class EquilibriumProblem:
             try:
                 self.snes.setFromOptions()
             except PETSc.Error as err:
-                raise SolverOptionsError(f"solver.petsc_options: PETSc rejected the Newton options ({err})") from None
+                raise SolverOptionsError(self._refusal("rejected the Newton options", err, newton=True)) from None
         self.snes.setMonitor(self._monitor)
 
-    def _probe_linear_solver(self) -> None:
-        """Set the user's linear solver up once on a 1 x 1 identity (each rank alone, so every rank
-        answers alike): options PETSc takes as names but cannot use (a solver package that does
-        not exist, ``pc_factor_mat_solver_type: 1e300``) fail here, before any step, and not
-        inside the first Newton solve, where the error would leave SNES's vectors locked."""
+    def _refusal(self, what: str, err: Exception, newton: bool) -> str:
+        """One line: the option PETSc refused and PETSc's sentence. PETSc's sentence names the
+        value, not the option, so the set is tried again on a scratch solver of the same kind
+        without each option in turn (only here, once the set was refused): the option without
+        which PETSc takes the rest is the one."""
+        def accepted(key: str) -> bool:
+            try:
+                self._scratch_set_up({k: v for k, v in self.petsc_options.items() if k != key}, newton)
+                return True
+            except PETSc.Error:
+                return False
+
+        said = petsc_sentence(err)
+        without = [k for k in self.petsc_options if accepted(k)]
+        quoted = [k for k in (without if len(without) > 1 else self.petsc_options) if str(self.petsc_options[k]).strip()
+                  and re.search(rf"(^|\s){re.escape(str(self.petsc_options[k]).strip())}(\s|$)", said)]
+        kinds = {"PC type": "pc_type", "KSP type": "ksp_type", "SNES type": "snes_type",
+                 "Line Search type": "snes_linesearch_type"}  # "Unable to find requested PC type 0"
+        named = [k for words, k in kinds.items() if f"requested {words}" in said and k in self.petsc_options]
+        culprit = (without[0] if len(without) == 1 else named[0] if named else quoted[0] if len(quoted) == 1
+                   else None)
+        key = f"solver.petsc_options.{culprit}" if culprit else "solver.petsc_options"
+        return f"{key}: PETSc {what}: {said}"
+
+    def _scratch_set_up(self, options: dict[str, Any], newton: bool) -> None:
+        """A scratch SNES, or a scratch KSP set up on a 1 x 1 identity, with these options (each
+        rank alone, so every rank answers alike); PETSc.Error when PETSc refuses them."""
+        # a prefix of its own: the refused set may still be in the database under the problem's
+        kept, self.petsc_options, prefix, self.prefix = self.petsc_options, options, self.prefix, f"{self.prefix}scratch_"
         probe = PETSc.Mat().createAIJ((1, 1), nnz=1, comm=PETSc.COMM_SELF)
         probe.setValue(0, 0, 1.0)
         probe.assemble()
-        ksp = PETSc.KSP().create(PETSc.COMM_SELF)
+        solver = (PETSc.SNES() if newton else PETSc.KSP()).create(PETSc.COMM_SELF)
         try:
-            ksp.setOptionsPrefix(self.prefix)
-            ksp.setOperators(probe)
+            solver.setOptionsPrefix(self.prefix)
+            if not newton:
+                solver.setOperators(probe)
             with self.options():
-                ksp.setFromOptions()
-                ksp.setUp()
-        except PETSc.Error as err:
-            lines = [re.sub(r"^\[\d+\]\s*", "", line).strip() for line in str(err).splitlines() if line.strip()]
-            said = lines[-1] if lines else "no message"  # PETSc's own sentence ends its stack of calls
-            raise SolverOptionsError(f"solver.petsc_options: PETSc cannot set up the linear solver: {said}") from None
+                solver.setFromOptions()
+                if not newton:
+                    solver.setUp()
         finally:
-            ksp.destroy()
+            self.petsc_options, self.prefix = kept, prefix
+            solver.destroy()
             probe.destroy()
+
+    def _probe_linear_solver(self) -> None:
+        """Set the user's linear solver up once on a 1 x 1 identity: options PETSc takes as names
+        but cannot use (a solver package that does not exist, ``pc_factor_mat_solver_type: 1e300``)
+        fail here, before any step, and not inside the first Newton solve, where the error would
+        leave SNES's vectors locked."""
+        try:
+            self._scratch_set_up(self.petsc_options, newton=False)
+        except PETSc.Error as err:
+            raise SolverOptionsError(self._refusal("cannot set up the linear solver", err, newton=False)) from None
 
     @_callback("monitor")
     def _monitor(self, snes, it, norm) -> None:

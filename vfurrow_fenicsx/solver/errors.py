@@ -8,6 +8,7 @@ where an exception was raised that the run and the study use for a run stopped b
 
 from __future__ import annotations
 
+import re
 import traceback
 
 ACTIVE_SET_UNSETTLED = -200
@@ -37,6 +38,16 @@ def reason_text(reason: int) -> str:
 
 class SolverOptionsError(ValueError):
     """PETSc refused the scene's solver options."""
+
+
+def petsc_sentence(err: Exception) -> str:
+    """PETSc's own sentence of an error, in one line: the last line of its stack of calls
+    (``[0] Unable to find requested KSP type NaN``), without the rank."""
+    lines = [line.strip() for line in str(err).splitlines() if line.strip()]
+    starts = [i for i, line in enumerate(lines) if re.match(r"\[\d+\]", line)]
+    tail = lines[starts[-1]:] if starts else lines[-1:]  # a long sentence may wrap onto more lines
+    text = re.sub(r"^\[\d+\]\s*", "", " ".join(tail))
+    return " ".join(text.split()) or "no message"
 
 
 class SolverDivergedError(RuntimeError):

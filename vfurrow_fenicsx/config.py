@@ -255,6 +255,10 @@ class Load(_Section):
     closure_tolerance: float = _field(
         0.01, "tau", "the furrow's closure point (closure_tau) is located by bisecting the step in which the flanks "
         "first meet, to within +- this; 0 = the tau of the first closed load step", ge=0)
+    check_node_det_F: bool = _field(
+        True, "-", "stop the run at a step whose det F <= 0 at an element node (min_det_F_nodes: the cell a viewer "
+        "draws folded); false checks det F at the quadrature points only (the one-layer shell folds at its apical "
+        "corners from omega_ac of about 1.2, docs/stability.md)")
     stop_at_closure: bool = _field(
         False, "-", "end the run (completed) at the step where the flanks first meet, once closure_tau is located "
         "(a ray of the closure map needs nothing beyond it)")

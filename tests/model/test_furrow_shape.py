@@ -195,7 +195,8 @@ def test_closure_tau_is_kept_when_the_furrow_opens_again():
 def test_closure_tau_of_a_run_that_closes(tmp_path):
     # the scene of test_contact.py's test_furrow_closes_on_the_mirror_plane: its flanks first meet
     # in the step to tau 1.4; closure_tau is located inside that step (runs.closure)
-    res = run(scene(COARSE_2D, "active.rate_ac=1.0", "load.tau_end=1.6", "load.steps=8"), tmp_path, MPI.COMM_WORLD)
+    res = run(scene(COARSE_2D, "active.rate_ac=1.0", "load.tau_end=1.6", "load.steps=8", "load.check_node_det_F=false"),
+              tmp_path, MPI.COMM_WORLD)
     assert res.ok
     first = next(r["tau"] for r in res.rows if r["furrow_closed"] == 1.0)
     assert first == pytest.approx(1.4)

@@ -16,7 +16,8 @@ row (``observables.py``), are:
   may all stay positive (the one-layer shell folds at its apical corners first: the paper's
   wedge with Q1 from tau 2.0, docs/stability.md). det F of a Q1 or Q2 displacement is a
   polynomial whose least value may fall between these points; the two sets together are the
-  points where the run evaluates the solution at all.
+  points where the run evaluates the solution at all. ``load.check_node_det_F: false`` leaves
+  this check out (the column is still written).
 - ``yolk_volume_error`` (with a yolk): |V - V_t| / V_t at most
   - ``lagrange``: :data:`LAGRANGE_VOLUME_ERROR` (1e-6). The multiplier makes the volume exact
     to the Newton tolerance (5e-11 or better in the stability matrix), so more means the constraint row
@@ -130,9 +131,10 @@ def node_inversion_reason(scene, row: dict[str, Any]) -> str:
 def evaluate(scene, row: dict[str, Any]) -> list[Check]:
     """The checks that apply to a scene, on one step's observables row."""
     checks = [Check("min_det_F", float(row.get("min_det_F", math.nan)), 0.0, lower=True,
-                    why="an element inverted"),
-              Check("min_det_F_nodes", float(row.get("min_det_F_nodes", math.nan)), 0.0, lower=True,
-                    why=node_inversion_reason(scene, row))]
+                    why="an element inverted")]
+    if scene.load.check_node_det_F:
+        checks.append(Check("min_det_F_nodes", float(row.get("min_det_F_nodes", math.nan)), 0.0, lower=True,
+                            why=node_inversion_reason(scene, row)))
     if scene.yolk.enabled:
         bound, why = volume_bound(scene)
         checks.append(Check("yolk_volume_error", float(row.get("yolk_volume_error", math.nan)), bound, why=why))

@@ -37,6 +37,7 @@ SCHEDULES = {
 """The readings of the paper's schedule as lines of the plane, each through the paper's point."""
 
 ENDINGS = {"closed": "the flanks closed", "open": "open at its end", "limit": "the model's limit (det Fa, shortening)",
+           "folded": "the cells' corners folded (det F <= 0 at a node)",
            "crease": "the basal surface creased", "check": "an invariant broke", "failed": "the solver failed"}
 
 
@@ -75,6 +76,8 @@ def ending(case: Case) -> str:
     reason = str(case.record.get("reason") or case.row.get("reason") or "")
     if "basal surface" in reason:
         return "crease"
+    if reason.startswith("check min_det_F_nodes"):
+        return "folded"
     if "det Fa" in reason or "model's limit" in reason:
         return "limit"
     if reason.startswith("check "):
@@ -176,7 +179,8 @@ def map_table(study: CaseSet) -> str:
     return "\n".join(lines)
 
 
-MARKERS = {"closed": ("X", "k"), "open": ("o", "0.55"), "limit": ("^", "C3"), "crease": ("v", "C4"), "check": ("D", "C1"),
+MARKERS = {"closed": ("X", "k"), "open": ("o", "0.55"), "limit": ("^", "C3"), "folded": ("s", "C5"),
+           "crease": ("v", "C4"), "check": ("D", "C1"),
            "failed": ("x", "C3")}
 
 

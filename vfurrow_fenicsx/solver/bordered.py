@@ -271,7 +271,7 @@ class EquilibriumProblem:
         said = petsc_sentence(err)
         without = [k for k in self.petsc_options if accepted(k)]
         quoted = [k for k in (without if len(without) > 1 else self.petsc_options) if str(self.petsc_options[k]).strip()
-                  and re.search(rf"(^|\s){re.escape(str(self.petsc_options[k]).strip())}(\s|$)", said)]
+                  and re.search(rf"(?<![\w.+-]){re.escape(str(self.petsc_options[k]).strip())}(?![\w.])", said)]
         kinds = {"PC type": "pc_type", "KSP type": "ksp_type", "SNES type": "snes_type",
                  "Line Search type": "snes_linesearch_type"}  # "Unable to find requested PC type 0"
         named = [k for words, k in kinds.items() if f"requested {words}" in said and k in self.petsc_options]

@@ -13,9 +13,12 @@ Owns the public Python API, which the command line (``cli``) itself uses::
     study = vf.run_study("configs/studies/alpha_2d.yaml", "results/alpha_2d")
     study.ok, study.summary()[0]["h_over_g"], study.runs()
 
-Every function raises :class:`ConfigError` (or another of ``INPUT_ERRORS``) for input that
-cannot be run, and returns a failed result, never raises, for a run that fails. Under MPI,
-call them on every rank (``mpirun -n N python script.py``).
+Every function raises :class:`ConfigError` (or another of ``INPUT_ERRORS``: also a folder
+another process writes into, or one holding another scene's completed run unless
+``run(..., overwrite=True)``) for input that cannot be run, and returns a failed result, never
+raises, for a run that fails; a run that SIGTERM, SIGINT or SIGHUP stopped returns status
+``interrupted`` with ``signal`` (a script's loop should stop on it). Under MPI, call them on
+every rank (``mpirun -n N python script.py``).
 """
 
 from __future__ import annotations
@@ -26,7 +29,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .config import ConfigError, Scene, apply_override, parse_scene, read_scene_data
+from .config import ConfigError, Scene, apply_override, parse_overridden, read_scene_data
 from .results import ResultsError, RunFolder, read_run
 from .runs.runner import INPUT_ERRORS, ResumeError, RunResult, resume, run
 from .study.file import Study, load_study
@@ -51,9 +54,7 @@ def load_scene(source: str | Path | dict[str, Any] | None = None, overrides: lis
         data = read_scene_data(source)
     if preset is not None:
         apply_override(data, f"preset={preset}")
-    for assignment in overrides:
-        apply_override(data, assignment)
-    return parse_scene(data)
+    return parse_overridden(data, overrides)
 
 
 @dataclass
@@ -85,12 +86,13 @@ class StudyResult:
 
 
 def run_study(study: str | Path | Study, output: str | Path | None = None, jobs: int | None = None,
-              resume: bool = False, case: str | int | None = None) -> StudyResult:
+              resume: bool = False, case: str | int | None = None, strict: bool = False) -> StudyResult:
     """Run a study file (or a loaded :class:`Study`) into ``output`` (default
     ``results/<study name>``): every case, or only ``case`` (index or id); ``jobs`` cases side
-    by side as processes; ``resume`` skips completed cases and goes on with interrupted ones."""
+    by side as processes; ``resume`` skips completed cases and goes on with interrupted ones;
+    ``strict``: PETSc options that PETSc does not read stop the study before any case runs."""
     if not isinstance(study, Study):
         study = load_study(study)
     folder = Path(output or f"results/{study.name}")
-    status = _run_study_cases(study, folder, jobs, resume, None if case is None else str(case))
+    status = _run_study_cases(study, folder, jobs, resume, None if case is None else str(case), strict)
     return StudyResult(status, study, folder)

@@ -5,7 +5,10 @@
 
 Owns argument parsing and exit codes: 0 success, 1 a run that failed (solver or model
 limit, or an internal error; its results up to the last converged step are kept), 2 bad
-input (one message naming the key, never a traceback; ``runs.runner.INPUT_ERRORS``). Every
+input (one message naming the key, never a traceback; ``runs.runner.INPUT_ERRORS``; a
+folder another process writes into, or one holding another scene's completed run without
+``--overwrite``), 128 + N a run or study ended by signal N (SIGTERM, SIGINT, SIGHUP;
+``runs.interrupts``). Every
 command is a call of the library (``api``) or of ``post``; the console logging is ``logs``'.
 Works the same under ``mpirun -n N``: every rank computes the same messages and only rank 0
 shows them. A study shows one line per case on the console (``-q`` none, ``-v`` everything);
@@ -29,6 +32,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 logger = logging.getLogger("vfurrow_fenicsx")
+STRICT_HELP = "PETSc options that PETSc does not read (misspelt) are an error (exit status 2), not a warning"
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -50,6 +54,9 @@ def _parser() -> argparse.ArgumentParser:
         if name == "run":
             s.add_argument("--resume", metavar="DIR",
                            help="go on with the run in DIR from its last converged step (checkpoint.h5), in DIR")
+            s.add_argument("--overwrite", action="store_true",
+                           help="replace a completed run of another scene in the output folder")
+            s.add_argument("--strict", action="store_true", help=STRICT_HELP)
         if name != "check":
             s.add_argument("--output", help="output folder (default: output.dir of the scene)")
         if name == "mesh":
@@ -65,6 +72,7 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--list", action="store_true", help="print the cases (id and overrides), one per line")
     s.add_argument("--case", metavar="K", help="run only case K (index or id) in this process, then update summary.csv")
     s.add_argument("--output", metavar="DIR", help="study folder (default: results/<study name>)")
+    s.add_argument("--strict", action="store_true", help=STRICT_HELP)
     s = sub.add_parser("plot", help="draw PNG figures of a results folder", parents=[talk])
     s.add_argument("results", help="output folder of a run")
     s.add_argument("--output", metavar="FILE_PREFIX", help="path prefix of the PNGs (default: RESULTS/plots/)")
@@ -129,7 +137,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.output:
             _error("run --resume: the run goes on in DIR; --output does not apply")
             return 2
-        return _resume(args.resume, args.overrides)
+        return _resume(args.resume, args.overrides, args.strict)
     from . import api
 
     try:
@@ -145,7 +153,7 @@ def main(argv: list[str] | None = None) -> int:
     folder = Path(args.output or scene.output.dir)
     if args.command == "mesh":
         return _exit_status(lambda: _mesh(scene, folder, args.formats))
-    return _exit_status(lambda: api.run(scene, folder))
+    return _exit_status(lambda: api.run(scene, folder, overwrite=args.overwrite, strict=args.strict))
 
 
 def _mesh(scene, folder: Path, formats: list[str]) -> None:
@@ -156,8 +164,10 @@ def _mesh(scene, folder: Path, formats: list[str]) -> None:
 
 
 def _exit_status(call) -> int:
-    """0, or 2 for input the mesher or PETSc refuses (ResumeError is a ConfigError), or 1 for a
-    run that failed; ``call`` returns a RunResult, or None for a command without one."""
+    """0, or 2 for input the mesher or PETSc refuses (ResumeError is a ConfigError), 1 for a
+    run that failed, 128 + N for one interrupted by signal N; ``call`` returns a RunResult, or
+    None for a command without one."""
+    from .runs.interrupts import exit_status
     from .runs.runner import INPUT_ERRORS
 
     try:
@@ -167,14 +177,14 @@ def _exit_status(call) -> int:
         return 2
     if result is not None and not result.ok:
         _error(result.reason)
-        return 1
+        return exit_status(result.signal) if result.signal else 1
     return 0
 
 
-def _resume(folder: str, overrides: list[str]) -> int:
+def _resume(folder: str, overrides: list[str], strict: bool) -> int:
     from . import api
 
-    return _exit_status(lambda: api.resume(folder, overrides))
+    return _exit_status(lambda: api.resume(folder, overrides, strict=strict))
 
 
 def _study(args) -> int:
@@ -185,8 +195,8 @@ def _study(args) -> int:
         if args.list:
             _stdout("".join(f"{c.id}\t{' '.join(c.assignments)}".rstrip() + "\n" for c in study.cases))
             return 0
-        return api.run_study(study, args.output, args.jobs, args.resume, args.case).status
-    except ConfigError as err:
+        return api.run_study(study, args.output, args.jobs, args.resume, args.case, args.strict).status
+    except api.INPUT_ERRORS as err:
         _error(err)
         return 2
     except KeyboardInterrupt:

@@ -13,14 +13,19 @@ from __future__ import annotations
 import copy
 import math
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator, model_validator
 
 
 class ConfigError(ValueError):
-    """A scene that cannot be run; the message names the offending key."""
+    """A scene that cannot be run; the message names the offending key, one line per error
+    (a scene with several errors has them all)."""
+
+    def within(self, where: str) -> ConfigError:
+        """The same errors, each line prefixed with ``where: `` (e.g. the study case they belong to)."""
+        return ConfigError("\n".join(f"{where}: {line}" for line in str(self).splitlines()))
 
 
 def _field(default: Any, unit: str, doc: str, **kw: Any) -> Any:
@@ -37,8 +42,10 @@ class Geometry(_Section):
     """The embryo body of revolution (3D) or its cross-section ring (2D)."""
 
     dimension: Literal[2, 3] = _field(3, "-", "3 for the embryo shell, 2 for the plane-strain cross-section ring")
-    symmetry: Literal["full", "half", "quarter"] = _field(
-        "half", "-", "body simulated: full, half (left-right mirror x=0) or quarter (also the mid-transverse plane z=0; 3D only)")
+    symmetry: Literal["auto", "full", "half", "quarter"] = _field(
+        "auto", "-", "body simulated: full, half (left-right mirror x=0) or quarter (also the mid-transverse plane z=0; 3D "
+        "only); auto = the smallest body the scene's symmetries allow (the quarter body in 3D unless an activation field "
+        "is not symmetric about the middle of the egg, then the half body; the half ring in 2D), recorded in run.json")
     length: float = _field(500.0, "um", "anterior-posterior length of the embryo (apical surface)", gt=0)
     diameter: float = _field(180.0, "um", "diameter of the widest cross-section (apical surface)", gt=0)
     thickness: float = _field(32.0, "um", "thickness of the epithelium (apical to basal)", gt=0)
@@ -209,6 +216,109 @@ class Active(_Section):
         return self.rate_ac, self.rate_ac / self.alpha
 
 
+class ActivationField(_Section):
+    """Where and when one active strain acts: its factor over the reference body (a profile of the
+    distance from the ventral midline times an axial extent) and its onset in pseudo-time. The strain
+    there is factor * rate * (tau - onset), 0 before the onset; the factor is 1 on the ventral
+    midline for every profile but ``table``. The region weights still bound it: constriction and
+    elongation act in the mesoderm, shortening in the ectoderm."""
+
+    profile: Literal["uniform", "sigmoid", "gaussian", "table"] = _field(
+        "uniform", "-", "round the body, as a function of the distance s from the ventral midline (reference apical "
+        "arclength): uniform = 1; sigmoid = (1 + exp(-k s_h)) / (1 + exp(k (s - s_h))) with s_h = half_width and "
+        "k = steepness; gaussian = exp(-s^2 / (2 width^2)); table = the monotone cubic (PCHIP) through the "
+        "(distance, factor) pairs of table, constant beyond its ends")
+    unit: Literal["um", "cells"] = _field(
+        "um", "-", "unit of half_width, width and the table's distances (steepness is per unit): um, or cells of "
+        "cell_width")
+    cell_width: float | None = _field(None, "um", "apical width of one cell; required with unit = cells", gt=0)
+    half_width: float = _field(50.0, "um | cells", "sigmoid: the distance from the ventral midline where the factor is "
+                               "about 1/2", gt=0)
+    steepness: float = _field(0.1, "1/um | 1/cell", "sigmoid: the slope k of the profile at its half width", gt=0)
+    width: float = _field(30.0, "um | cells", "gaussian: the standard deviation of the profile", gt=0)
+    table: list[tuple[float, float]] | None = _field(
+        None, "um | cells, -", "table: (distance from the ventral midline, factor) pairs, distances increasing from 0, "
+        "factors >= 0")
+    axial_from: float = _field(
+        0.0, "-", "3D: where the strain starts along the body, as a fraction of the egg length from the posterior pole "
+        "(0 = the whole trunk, as without a field)", ge=0, le=1)
+    axial_to: float = _field(1.0, "-", "3D: where the strain ends along the body (fraction of the egg length from the "
+                             "posterior pole)", ge=0, le=1)
+    axial_edge: float = _field(20.0, "um", "3D: width of the smooth (C1) edge of the axial extent", gt=0)
+    onset_position: float = _field(
+        0.5, "-", "3D: where the strain starts first, as a fraction of the egg length from the posterior pole", ge=0, le=1)
+    onset_speed: float | None = _field(
+        None, "1/tau", "3D: how fast the onset spreads from onset_position, in egg lengths per unit tau (the onset at "
+        "axial fraction p is |p - onset_position| / onset_speed); null = the strain starts everywhere at tau = 0",
+        gt=0)
+
+    @field_validator("table")
+    @classmethod
+    def _table(cls, v: Any) -> Any:
+        if v is None:
+            return v
+        if len(v) < 2:
+            raise ValueError("give at least two (distance, factor) pairs")
+        s = [p[0] for p in v]
+        if s[0] < 0 or any(b <= a for a, b in zip(s, s[1:])):
+            raise ValueError(f"the distances must increase from 0 or more, got {s}")
+        if any(not math.isfinite(p[0]) or not math.isfinite(p[1]) or p[1] < 0 for p in v):
+            raise ValueError("distances and factors must be finite, factors >= 0")
+        return v
+
+    @model_validator(mode="after")
+    def _check(self) -> ActivationField:
+        if self.unit == "cells" and self.cell_width is None:
+            raise ValueError("cell_width: unit = cells needs the cells' apical width (um)")
+        if self.profile == "table" and self.table is None:
+            raise ValueError("table: profile = table needs the (distance, factor) pairs")
+        if self.axial_to <= self.axial_from:
+            raise ValueError(f"axial_to: must exceed axial_from = {self.axial_from:g}, got {self.axial_to:g}")
+        return self
+
+    @property
+    def is_uniform(self) -> bool:
+        """The strain everywhere in its region from tau = 0: today's model, with no field at all."""
+        return (self.profile == "uniform" and self.axial_from == 0 and self.axial_to == 1
+                and self.onset_speed is None)
+
+    @property
+    def axial(self) -> bool:
+        """Whether the field varies along the body (an axial extent or an onset)."""
+        return self.axial_from > 0 or self.axial_to < 1 or self.onset_speed is not None
+
+    @property
+    def z_symmetric(self) -> bool:
+        """Whether the field is the same at z and -z (about the middle of the egg)."""
+        extent = math.isclose(self.axial_from + self.axial_to, 1.0, abs_tol=1e-12)
+        onset = self.onset_speed is None or math.isclose(self.onset_position, 0.5, abs_tol=1e-12)
+        return extent and onset
+
+    def to_um(self, value: float) -> float:
+        """A distance of this field's unit in um."""
+        return value * self.cell_width if self.unit == "cells" else value
+
+
+class Activation(_Section):
+    """Activation fields: where on the body and from when each active strain acts (uniform in its
+    region from tau = 0 by default)."""
+
+    constriction: ActivationField = Field(default_factory=ActivationField)
+    elongation: ActivationField = Field(default_factory=ActivationField)
+    shortening: ActivationField = Field(default_factory=ActivationField)
+
+    STRAINS: ClassVar[tuple[str, ...]] = ("constriction", "elongation", "shortening")
+    ITEM: ClassVar[str] = "strain"  # the reference's name for one subsection
+
+    def fields(self) -> dict[str, ActivationField]:
+        """The strains whose field is not uniform, by name."""
+        return {name: f for name in self.STRAINS if not (f := getattr(self, name)).is_uniform}
+
+    @property
+    def z_symmetric(self) -> bool:
+        return all(f.z_symmetric for f in self.fields().values())
+
+
 class Yolk(_Section):
     """The constant-volume yolk enclosed by the basal surface."""
 
@@ -264,7 +374,8 @@ class Load(_Section):
         "(a ray of the closure map needs nothing beyond it)")
 
 
-def _default_petsc_options() -> dict[str, Any]:
+def default_petsc_options() -> dict[str, Any]:
+    """The PETSc options every scene starts from (the scene's are merged over them)."""
     return {
         "snes_type": "newtonls",
         "snes_linesearch_type": "basic",
@@ -283,7 +394,7 @@ class Solver(_Section):
     """Newton solver (PETSc SNES) and the linear solver of the displacement block."""
 
     petsc_options: dict[str, Any] = Field(
-        default_factory=_default_petsc_options, validate_default=True, json_schema_extra={"unit": "-"},
+        default_factory=default_petsc_options, validate_default=True, json_schema_extra={"unit": "-"},
         description="PETSc options for SNES (snes_*) and for the displacement block's KSP/PC (ksp_*, pc_*, mat_*); "
                     "merged over the defaults")
 
@@ -296,7 +407,7 @@ class Solver(_Section):
     @field_validator("petsc_options", mode="before")
     @classmethod
     def _merge(cls, v: Any) -> dict[str, Any]:
-        opts = _default_petsc_options()
+        opts = default_petsc_options()
         if v is not None:
             if not isinstance(v, dict):
                 raise ValueError("must be a mapping of PETSc option names to values")
@@ -315,14 +426,16 @@ class Solver(_Section):
 class Output(_Section):
     """Where and what to write."""
 
-    dir: str = _field("results/run", "-", "output folder (solution.xdmf, observables.csv, run.json)")
+    dir: str = _field("results/run", "-", "output folder (solution.xdmf, observables.csv, run.json); a scene file's "
+                      "default is results/<file name without .yaml>, never its base scene's")
     xdmf: bool = _field(True, "-", "write the XDMF time series")
     every: int = _field(1, "-", "write the XDMF fields every n-th converged step (the last step is always written)", ge=1)
     cross_section_z: float = _field(
         233.0, "um", "position of the observed cross-section, as reference distance from the posterior pole", ge=0)
     yolk_sections: list[float] = _field(
         [100.0, 140.0, 180.0, 220.0, 250.0], "um",
-        "material sections (reference distance from the posterior pole) whose yolk area and position are recorded")
+        "material sections (reference distance from the posterior pole) whose yolk area, position and furrow depth are "
+        "recorded")
 
 
 # preset name -> dimension -> the keys it sets, chosen from the measurements of docs/accuracy.md
@@ -355,11 +468,13 @@ class Scene(_Section):
     mesh: Mesh = Field(default_factory=Mesh)
     material: Material = Field(default_factory=Material)
     active: Active = Field(default_factory=Active)
+    activation: Activation = Field(default_factory=Activation)
     yolk: Yolk = Field(default_factory=Yolk)
     vitelline: Vitelline = Field(default_factory=Vitelline)
     load: Load = Field(default_factory=Load)
     solver: Solver = Field(default_factory=Solver)
     output: Output = Field(default_factory=Output)
+    _body_reason: str | None = PrivateAttr(None)  # set when geometry.symmetry: auto is resolved
 
     @property
     def has_closure(self) -> bool:
@@ -414,9 +529,36 @@ class Scene(_Section):
                     if not g.cap_length < s < g.length - g.cap_length:
                         trunk_end = g.length - g.cap_length
                         raise ValueError(f"{key}: {s:g} um is not in the trunk ({g.cap_length:g} to {trunk_end:g} um)")
+        if self.geometry.dimension == 2:
+            for name, f in self.activation.fields().items():
+                if f.axial:
+                    raise ValueError(f"activation.{name}: a 2D ring has no axis; axial_from, axial_to and "
+                                     "onset_speed are 3D keys")
+        if self.geometry.symmetry == "auto":
+            symmetry, self._body_reason = self._smallest_body()
+            self.geometry.symmetry = symmetry
         if self.load.min_step > self.load.tau_end / self.load.steps:
             raise ValueError("load.min_step: must not exceed the nominal step tau_end / steps")
         return self
+
+    def _smallest_body(self) -> tuple[str, str]:
+        """The body geometry.symmetry: auto picks, and why. Every scene is mirror-symmetric in x = 0
+        (the regions and the fields depend on |theta| only), so the full body is never needed; in
+        3D the mid-transverse plane z = 0 is a mirror unless an activation field's axial extent or
+        onset is off-centre (the outline, the caps and the membrane are symmetric about it)."""
+        if self.geometry.dimension == 2:
+            return "half", "auto: the half ring (every scene is mirror-symmetric about the ventral midline)"
+        skewed = [name for name, f in self.activation.fields().items() if not f.z_symmetric]
+        if skewed:
+            return "half", (f"auto: the half body (activation.{', activation.'.join(skewed)}: the axial extent or the "
+                            "onset is not symmetric about the middle of the egg, so z = 0 is no mirror plane)")
+        return "quarter", ("auto: the quarter body (the scene is mirror-symmetric about the ventral midline and about "
+                           "the middle of the egg, z = 0)")
+
+    @property
+    def body_reason(self) -> str:
+        """Why the simulated body is the one it is (run.json's ``body``)."""
+        return self._body_reason or f"given by the scene: geometry.symmetry = {self.geometry.symmetry}"
 
     def to_dict(self) -> dict[str, Any]:
         d = self.model_dump(mode="json")
@@ -444,15 +586,20 @@ def unknown_key(dotted: str) -> str:
     return f"{dotted}: unknown key{hint}"
 
 
-def _format_error(err: ValidationError) -> str:
-    e = err.errors()[0]
+def _format_errors(err: ValidationError) -> str:
+    """Every error of the validation, one line each, in the schema's order."""
+    return "\n".join(dict.fromkeys(_format_error(e) for e in err.errors()))
+
+
+def _format_error(e: dict[str, Any]) -> str:
     loc = ".".join(str(p) for p in e["loc"] if p not in ("__root__",))
     msg = e["msg"]
     if msg.startswith("Value error, "):
         msg = msg[len("Value error, "):]
         # model validators name the key themselves
         if ":" in msg.split(" ")[0] or not loc:
-            return msg
+            # a section used in several places (an activation field) names its key without the path
+            return msg if not loc or msg.startswith(loc.split(".")[0] + ".") else f"{loc}.{msg}"
     if e["type"] == "extra_forbidden":
         return unknown_key(loc)
     return f"{loc}: {msg} (got {e.get('input')!r})" if "input" in e and not isinstance(e["input"], dict) else f"{loc}: {msg}"
@@ -478,7 +625,7 @@ def parse_scene(data: dict[str, Any]) -> Scene:
     try:
         return Scene.model_validate(data)
     except ValidationError as err:
-        raise ConfigError(_format_error(err)) from None
+        raise ConfigError(_format_errors(err)) from None
 
 
 def _schema_section(path: list[str]) -> type[BaseModel] | None:
@@ -582,7 +729,8 @@ def resolve_base(data: dict[str, Any], relative_to: str | Path, source: str | Pa
     """A scene mapping with its ``base:`` chain merged in (a base file is named relative to
     ``relative_to``, the folder of ``source``, the file or place the mapping came from).
 
-    The base's ``name`` is not inherited (a scene is named by its own file). A cycle, a missing
+    The base's ``name`` and ``output.dir`` are not inherited (a scene is named by its own file,
+    and its results go to its own folder, :func:`read_scene_data`). A cycle, a missing
     base or a ``base`` that is not a file name raises :class:`ConfigError` naming the files.
     """
     data = dict(data)
@@ -602,6 +750,8 @@ def resolve_base(data: dict[str, Any], relative_to: str | Path, source: str | Pa
         raise ConfigError(f"{source}: base: {base}: config file not found: {path}")
     parent = resolve_base(read_yaml(path), path.parent, path, (*_chain, key))
     parent.pop("name", None)
+    if isinstance(parent.get("output"), dict):  # else bad input, which validation names
+        parent["output"] = {k: v for k, v in parent["output"].items() if k != "dir"}
     return merge(parent, data)
 
 
@@ -615,19 +765,38 @@ def _shown(path: Path) -> str:
 
 def read_scene_data(path: str | Path) -> dict[str, Any]:
     """The mapping of a scene file with its ``base:`` scenes merged in, ``name`` defaulting to the
-    file's stem; not yet validated."""
+    file's stem and ``output.dir`` to ``results/<file's stem>`` (never a base scene's); not yet
+    validated."""
     p = Path(path)
     data = resolve_base(read_yaml(p), p.parent, p, (p.resolve(),))
     data.setdefault("name", p.stem)
+    output = data.setdefault("output", {})
+    if isinstance(output, dict):  # else bad input, which validation names
+        output.setdefault("dir", f"results/{p.stem}")
     return data
 
 
 def load_scene(path: str | Path | None, overrides: list[str] | tuple[str, ...] = ()) -> Scene:
     """Read a YAML scene (or the defaults when ``path`` is None) and apply overrides."""
-    data: dict[str, Any] = {} if path is None else read_scene_data(path)
+    return parse_overridden({} if path is None else read_scene_data(path), overrides)
+
+
+def parse_overridden(data: dict[str, Any], overrides: list[str] | tuple[str, ...] = ()) -> Scene:
+    """Apply the overrides to the mapping in place and validate it; one :class:`ConfigError` with
+    every bad override and every error of the scene, one line each."""
+    errors = []
     for assignment in overrides:
-        apply_override(data, assignment)
-    return parse_scene(data)
+        try:
+            apply_override(data, assignment)
+        except ConfigError as err:
+            errors.append(str(err))
+    try:
+        scene = parse_scene(data)
+    except ConfigError as err:
+        errors.append(str(err))
+    if errors:
+        raise ConfigError("\n".join(errors))
+    return scene
 
 
 def _flat(data: dict[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -658,15 +827,34 @@ def schema_markdown() -> str:
         ann = field.annotation
         if not (isinstance(ann, type) and issubclass(ann, BaseModel)):
             continue
-        lines += [f"## `{name}`", "", (ann.__doc__ or "").strip(), "",
-                  "| key | default | unit | meaning |", "|---|---|---|---|"]
-        defaults = ann().model_dump(mode="json")
-        for key, f in ann.model_fields.items():
-            unit = (f.json_schema_extra or {}).get("unit", "-")
-            default = defaults[key]
-            if isinstance(default, dict):
-                default = ", ".join(f"{k}={v}" for k, v in default.items())
-            meaning = (f.description or "").replace("|", "\\|")
-            lines.append(f"| `{name}.{key}` | `{default}` | {unit} | {meaning} |")
+        lines += [f"## `{name}`", "", " ".join((ann.__doc__ or "").split()), ""]
+        subsections = [k for k, f in ann.model_fields.items()
+                       if isinstance(f.annotation, type) and issubclass(f.annotation, BaseModel)]
+        if subsections:  # a section of alike subsections (activation): their keys once, under <name>
+            sub = ann.model_fields[subsections[0]].annotation
+            lines += [f"`<{getattr(ann, 'ITEM', 'key')}>` is one of {', '.join(f'`{k}`' for k in subsections)}. "
+                      f"{' '.join((sub.__doc__ or '').split())}", ""]
+        lines += ["| key | default | unit | meaning |", "|---|---|---|---|"]
+        lines += _schema_rows(ann, name)
         lines.append("")
     return "\n".join(lines) + "\n"
+
+
+def _schema_rows(section: type[BaseModel], prefix: str) -> list[str]:
+    """The reference table's rows of a section; the keys of its subsections (all of one kind) once,
+    under ``prefix.<ITEM>`` (the section's name for one of them)."""
+    rows, shown = [], False
+    defaults = section().model_dump(mode="json")
+    for key, f in section.model_fields.items():
+        if isinstance(f.annotation, type) and issubclass(f.annotation, BaseModel):
+            if not shown:
+                rows += _schema_rows(f.annotation, f"{prefix}.<{getattr(section, 'ITEM', 'key')}>")
+                shown = True
+            continue
+        unit = (f.json_schema_extra or {}).get("unit", "-").replace("|", "\\|")
+        default = defaults[key]
+        if isinstance(default, dict):
+            default = ", ".join(f"{k}={v}" for k, v in default.items())
+        meaning = (f.description or "").replace("|", "\\|")
+        rows.append(f"| `{prefix}.{key}` | `{default}` | {unit} | {meaning} |")
+    return rows

@@ -19,6 +19,7 @@ from conftest import COARSE_2D, COARSE_3D, scene
 from vfurrow_fenicsx.cli import main
 from vfurrow_fenicsx.config import load_scene
 from vfurrow_fenicsx.model.simulation import Simulation
+from vfurrow_fenicsx.results import read_solution
 from vfurrow_fenicsx.runs import checkpoint
 from vfurrow_fenicsx.runs.runner import resume, run
 from vfurrow_fenicsx.study.file import load_study
@@ -66,7 +67,7 @@ def _kill_after(proc: subprocess.Popen, csv_file: Path, rows: int, sig: int, tim
         if csv_file.is_file() and len(csv_file.read_text().splitlines()) - 1 >= rows:
             proc.send_signal(sig)
             proc.wait(timeout=30)
-            assert proc.returncode == -sig
+            assert proc.returncode in (-sig, 128 + sig)  # killed, or (SIGTERM) interrupted at its last step
             return
         time.sleep(0.005)
     proc.kill()
@@ -86,7 +87,8 @@ def test_a_killed_run_resumes_to_the_uninterrupted_result(tmp_path, sig):
     _kill_after(_start(["run", "configs/smoke.yaml", *argv, "--output", str(killed), "-q"]),
                 killed / "observables.csv", 6, sig)
     before = json.loads((killed / "run.json").read_text())
-    assert before["status"] == "running"  # killed: nothing had the time to say otherwise
+    earlier = "running" if sig == signal.SIGKILL else "interrupted"  # killed: nothing had the time to say otherwise
+    assert before["status"] == earlier
     at = checkpoint.read(killed / checkpoint.NAME).step
     assert 5 <= at < 24
 
@@ -98,7 +100,7 @@ def test_a_killed_run_resumes_to_the_uninterrupted_result(tmp_path, sig):
     record = json.loads((killed / "run.json").read_text())
     assert record["status"] == "completed" and record["converged_steps"] == 24 and len(record["steps"]) == 24
     (entry,) = record["resumed"]
-    assert entry["from_step"] == at and entry["earlier_status"] == "running"
+    assert entry["from_step"] == at and entry["earlier_status"] == earlier
     # the one series goes on in place, each time once (a cut XML is taken from its whole copy);
     # only a .h5 killed in the middle of a write would make the resumed steps a file of their own
     want = _times(tmp_path / "reference" / "solution.xdmf")
@@ -106,7 +108,6 @@ def test_a_killed_run_resumes_to_the_uninterrupted_result(tmp_path, sig):
         assert _times(killed / "solution.xdmf") == pytest.approx(want)
     else:
         assert _times(killed / entry["xdmf"]) == pytest.approx([t for t in want if t > entry["from_tau"] + 1e-9])
-    assert not (killed / ".solution.xdmf.complete").exists()  # a run that ends leaves a whole XML
     assert checkpoint.read(killed / checkpoint.NAME).step == 24
     assert "resuming at step" in (killed / "run.log").read_text()
 
@@ -208,7 +209,7 @@ def test_the_contact_active_set_is_restored(tmp_path, monkeypatch, base, extra):
             run(sc, tmp_path / "run", MPI.COMM_WORLD)
     folder = tmp_path / "run"
     record = json.loads((folder / "run.json").read_text())
-    assert record["status"] == "failed" and record["reason"] == "interrupted (KeyboardInterrupt)"
+    assert record["status"] == "interrupted" and record["reason"] == "interrupted (KeyboardInterrupt)"
     assert len(_rows(folder)) == 3 and checkpoint.read(folder / checkpoint.NAME).step == 2  # a step ahead
     result = resume(folder, (), MPI.COMM_WORLD)
     reference = run(sc, tmp_path / "reference", MPI.COMM_WORLD)
@@ -270,11 +271,12 @@ def test_resume_on_another_rank_count(tmp_path_factory):
         for folder in ("parallel", "serial"):
             _assert_same_rows(_rows(root / folder), [{k: str(v) for k, v in r.items()} for r in reference], 1e-7, skip)
             record = json.loads((root / folder / "run.json").read_text())
-            # the mesh is written in another order: the steps after the resume go to their own file
-            assert record["resumed"][0]["xdmf"] == "solution_resumed_1.xdmf"
-            assert _times(root / folder / "solution.xdmf") == pytest.approx([0.1, 0.2, 0.3, 0.4])
-            assert _times(root / folder / "solution_resumed_1.xdmf") == pytest.approx([0.5, 0.6, 0.7, 0.8])
-            assert (root / folder / "solution_resumed_1_structure.npy").is_file()
+            # the file's mesh is in the mesh file's order, whatever the rank count: one series
+            assert record["resumed"][0]["xdmf"] == "solution.xdmf"
+            assert _times(root / folder / "solution.xdmf") == pytest.approx([0.1 * k for k in range(1, 9)])
+            assert not list((root / folder).glob("solution_resumed_*"))
+            sol = read_solution(root / folder)
+            assert len(sol.times("region")) == 8 and sol.values("displacement", 7).shape == (len(sol.X), 3)
     world.barrier()
 
 
@@ -290,7 +292,7 @@ def test_study_resume_goes_on_with_an_interrupted_case(tmp_path):
     cases = load_study(path).cases
     first = out / "cases" / cases[0].id
     _kill_after(_start(["study", str(path), "--output", str(out), "-q"]), first / "observables.csv", 5, signal.SIGTERM)
-    assert json.loads((first / "run.json").read_text())["status"] == "running"
+    assert json.loads((first / "run.json").read_text())["status"] == "interrupted"  # SIGTERM: at its last step
     at = checkpoint.read(first / checkpoint.NAME).step
 
     # as processes: the interrupted case goes on (study --case K --resume), the missing one starts

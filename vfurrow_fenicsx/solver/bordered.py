@@ -27,6 +27,8 @@ PETSc options live in the global database only while PETSc reads them (``setFrom
 at construction, and every set-up of the linear solver, where MUMPS reads its ``mat_mumps_*``
 controls), under a prefix of this problem's own, as dolfinx's ``NonlinearProblem`` keeps
 them; :meth:`EquilibriumProblem.destroy` frees every PETSc object the problem made.
+:func:`unread_options` sets the same solvers up on a tiny identity matrix to learn which
+options PETSc does not read; :func:`rejected` is PETSc's refusal of options in one line.
 """
 
 from __future__ import annotations
@@ -37,7 +39,7 @@ import itertools
 import logging
 import re
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -48,12 +50,80 @@ from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from .errors import CALLBACK_FAILED, CallbackError, SolverOptionsError, petsc_sentence
+from .errors import CALLBACK_FAILED, STOPPED, CallbackError, SolverOptionsError
 from .nullspace import orthonormal_copies, rigid_body_modes
 from .reduction import Constraint, IdentityReduction, Reduction
 
 _ids = itertools.count()
 logger = logging.getLogger(__name__)
+
+
+@contextlib.contextmanager
+def _in_database(prefix: str, petsc_options: dict[str, Any], read: set[str] | None = None):
+    """``petsc_options`` in PETSc's global database under ``prefix`` while PETSc reads them; removed
+    on the way out, whatever happens. The names PETSc read meanwhile are added to ``read``."""
+    opts = PETSc.Options()
+    for key, value in petsc_options.items():
+        if isinstance(value, bool):  # a bare flag: PETSc reads viewers (monitors) from the value
+            value = "" if value else "false"
+        opts[prefix + key] = value
+    try:
+        yield
+    finally:
+        for key in petsc_options:
+            if read is not None and opts.used(prefix + key):
+                read.add(key)
+            opts.delValue(prefix + key)
+
+
+READ_AT_SOLVE = re.compile(r"(^|_)view(_|$)")
+"""Options PETSc reads only at the end of a solve (``ksp_view``, ``snes_view_pre``, ...): taken as read."""
+
+
+def unread_options(petsc_options: dict[str, Any], comm: MPI.Comm) -> list[str]:
+    """The names of ``petsc_options`` that PETSc does not read when it sets up the Newton solver
+    and the linear solver of :class:`EquilibriumProblem` (misspelt, or of no solver here), in
+    their order. The solvers are set up on a one-row-per-rank identity matrix, so that the
+    factorisation reads its options too (MUMPS's ``mat_mumps_*``); collective on ``comm``.
+    Raises :class:`SolverOptionsError` (one line) for a value PETSc refuses."""
+    prefix = f"vf{next(_ids)}_"
+    identity = PETSc.Mat().createAIJ(((1, None), (1, None)), nnz=1, comm=comm)
+    row = identity.getOwnershipRange()[0]
+    identity.setValue(row, row, 1.0)
+    identity.assemble()
+    ksp, snes = PETSc.KSP().create(comm), PETSc.SNES().create(comm)
+    read: set[str] = set()
+    try:
+        ksp.setOptionsPrefix(prefix)
+        ksp.setOperators(identity)
+        snes.setOptionsPrefix(prefix)
+        snes.getKSP().setOptionsPrefix(prefix + "bordered_")
+        with _in_database(prefix, petsc_options, read):
+            for what, set_from_options in (("linear solver", ksp.setFromOptions), ("Newton", snes.setFromOptions)):
+                try:
+                    set_from_options()
+                except PETSc.Error as err:
+                    raise SolverOptionsError(rejected(what, err, petsc_options)) from None
+            try:
+                ksp.setUp()
+            except PETSc.Error:  # a solver that cannot set up on a 1 x 1 block: no word on its set-up's options
+                logger.debug("the linear solver does not set up on the identity; mat_* options taken as read")
+                read.update(k for k in petsc_options if k.startswith("mat_"))
+    finally:
+        for obj in (ksp, snes, identity):
+            obj.destroy()
+    return [k for k in petsc_options if k not in read and not READ_AT_SOLVE.search(k)]
+
+
+def rejected(what: str, err: PETSc.Error, petsc_options: dict[str, Any]) -> str:
+    """One line for options PETSc refused: the options whose value PETSc names, and PETSc's reason
+    (its last message line; the call stack before it is PETSc's internals)."""
+    lines = [ln.split("]", 1)[-1].strip() for ln in str(err).splitlines()]
+    lines = [ln for ln in lines if ln and "() at " not in ln and not ln.startswith("error code")]
+    reason = re.sub(r":? *https?://\S+", "", lines[-1] if lines else str(err).splitlines()[0]).strip()
+    named = [f"{k}={v}" for k, v in petsc_options.items() if re.search(rf"\b{re.escape(str(v))}\b", reason)]
+    which = f" ({', '.join(named)})" if named and len(named) < len(petsc_options) else ""
+    return f"solver.petsc_options{which}: PETSc rejected the {what} options: {reason}"
 
 
 def _callback(where: str):
@@ -191,6 +261,9 @@ class EquilibriumProblem:
         self._kinv_b_ready, self._schur = False, None
         self.linear_solves = 0
         self.callback_error: CallbackError | None = None
+        # polled collectively at every Newton iteration; True ends the solve there (reason STOPPED)
+        self.stop_requested: Callable[[], bool] | None = None
+        self._stopped = False
         self._history: list[float] = []
         self.pin_residual: np.ndarray | None = None
         self._pin_dofs = np.zeros(0, dtype=np.int32)
@@ -203,22 +276,10 @@ class EquilibriumProblem:
             self.destroy()  # no half-made problem leaves objects behind
             raise
 
-    @contextlib.contextmanager
     def options(self):
         """The scene's PETSc options in the global database, under this problem's prefix, while
         PETSc reads them; removed on the way out, whatever happens."""
-        opts = PETSc.Options()
-        keys = []
-        for key, value in self.petsc_options.items():
-            if isinstance(value, bool):  # a bare flag: PETSc reads viewers (monitors) from the value
-                value = "" if value else "false"
-            opts[self.prefix + key] = value
-            keys.append(self.prefix + key)
-        try:
-            yield
-        finally:
-            for key in keys:
-                opts.delValue(key)
+        return _in_database(self.prefix, self.petsc_options)
 
     def _create_solvers(self, n_local: int) -> None:
         # the linear solve with K: the user's ksp_/pc_/mat_ options
@@ -229,8 +290,7 @@ class EquilibriumProblem:
             try:
                 self.ksp.setFromOptions()
             except PETSc.Error as err:
-                raise SolverOptionsError(self._refusal("rejected the linear solver options", err, newton=False)) from None
-        self._probe_linear_solver()
+                raise SolverOptionsError(rejected("linear solver", err, self.petsc_options)) from None
         # smoothed aggregation needs the rigid body modes to coarsen elasticity well
         if self.ksp.getPC().getType() == "gamg":
             self.rigid_modes = rigid_body_modes(self.u.function_space)
@@ -253,69 +313,18 @@ class EquilibriumProblem:
             try:
                 self.snes.setFromOptions()
             except PETSc.Error as err:
-                raise SolverOptionsError(self._refusal("rejected the Newton options", err, newton=True)) from None
+                raise SolverOptionsError(rejected("Newton", err, self.petsc_options)) from None
         self.snes.setMonitor(self._monitor)
-
-    def _refusal(self, what: str, err: Exception, newton: bool) -> str:
-        """One line: the option PETSc refused and PETSc's sentence. PETSc's sentence names the
-        value, not the option, so the set is tried again on a scratch solver of the same kind
-        without each option in turn (only here, once the set was refused): the option without
-        which PETSc takes the rest is the one."""
-        def accepted(key: str) -> bool:
-            try:
-                self._scratch_set_up({k: v for k, v in self.petsc_options.items() if k != key}, newton)
-                return True
-            except PETSc.Error:
-                return False
-
-        said = petsc_sentence(err)
-        without = [k for k in self.petsc_options if accepted(k)]
-        quoted = [k for k in (without if len(without) > 1 else self.petsc_options) if str(self.petsc_options[k]).strip()
-                  and re.search(rf"(?<![\w.+-]){re.escape(str(self.petsc_options[k]).strip())}(?![\w.])", said)]
-        kinds = {"PC type": "pc_type", "KSP type": "ksp_type", "SNES type": "snes_type",
-                 "Line Search type": "snes_linesearch_type"}  # "Unable to find requested PC type 0"
-        named = [k for words, k in kinds.items() if f"requested {words}" in said and k in self.petsc_options]
-        culprit = (without[0] if len(without) == 1 else named[0] if named else quoted[0] if len(quoted) == 1
-                   else None)
-        key = f"solver.petsc_options.{culprit}" if culprit else "solver.petsc_options"
-        return f"{key}: PETSc {what}: {said}"
-
-    def _scratch_set_up(self, options: dict[str, Any], newton: bool) -> None:
-        """A scratch SNES, or a scratch KSP set up on a 1 x 1 identity, with these options (each
-        rank alone, so every rank answers alike); PETSc.Error when PETSc refuses them."""
-        # a prefix of its own: the refused set may still be in the database under the problem's
-        kept, self.petsc_options, prefix, self.prefix = self.petsc_options, options, self.prefix, f"{self.prefix}scratch_"
-        probe = PETSc.Mat().createAIJ((1, 1), nnz=1, comm=PETSc.COMM_SELF)
-        probe.setValue(0, 0, 1.0)
-        probe.assemble()
-        solver = (PETSc.SNES() if newton else PETSc.KSP()).create(PETSc.COMM_SELF)
-        try:
-            solver.setOptionsPrefix(self.prefix)
-            if not newton:
-                solver.setOperators(probe)
-            with self.options():
-                solver.setFromOptions()
-                if not newton:
-                    solver.setUp()
-        finally:
-            self.petsc_options, self.prefix = kept, prefix
-            solver.destroy()
-            probe.destroy()
-
-    def _probe_linear_solver(self) -> None:
-        """Set the user's linear solver up once on a 1 x 1 identity: options PETSc takes as names
-        but cannot use (a solver package that does not exist, ``pc_factor_mat_solver_type: 1e300``)
-        fail here, before any step, and not inside the first Newton solve, where the error would
-        leave SNES's vectors locked."""
-        try:
-            self._scratch_set_up(self.petsc_options, newton=False)
-        except PETSc.Error as err:
-            raise SolverOptionsError(self._refusal("cannot set up the linear solver", err, newton=False)) from None
 
     @_callback("monitor")
     def _monitor(self, snes, it, norm) -> None:
         self._history.append(float(norm))
         logger.debug("      newton %2d  |R| %.3e", it, norm)
+        # the monitor runs after SNES's own test and before it checks the reason, on every rank:
+        # a reason set here ends the solve at once, with PETSc's state intact (a converged one stays)
+        if self.stop_requested is not None and self.stop_requested() and snes.getConvergedReason() == 0:
+            self._stopped = True
+            snes.setConvergedReason(STOPPED)
 
     def set_pins(self, dofs: np.ndarray) -> None:
         """Displacement dofs (blocked, local) whose unconstrained residual is the pin reaction."""
@@ -471,6 +480,7 @@ class EquilibriumProblem:
         self._history = []
         self.linear_solves = 0
         self.callback_error = None
+        self._stopped = False
         self.read_fields(self.x)
         t0 = time.perf_counter()
         try:
@@ -484,6 +494,8 @@ class EquilibriumProblem:
             raise bug or CallbackError("SNES", RuntimeError("a callback failed on another rank (see its log)"))
         wall = time.perf_counter() - t0
         self.write_fields(self.x)
+        if self._stopped:
+            reason = STOPPED
         return StepRecord(reason > 0, int(reason), int(self.snes.getIterationNumber()),
                           list(self._history), self.linear_solves, wall)
 

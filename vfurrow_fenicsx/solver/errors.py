@@ -1,14 +1,13 @@
 """Solver errors: what a failed or refused solve raises, and the one-line reason of a bug.
 
 Owns the solver's exceptions (the scene's PETSc options refused, a load step that failed
-even at the smallest step, a bug inside a SNES callback), the reason code of a step whose
-contact sweeps did not settle, and :func:`internal_error_reason`, the one formatter of
+even at the smallest step, a bug inside a SNES callback), the reason codes of a step whose
+contact sweeps did not settle and of a solve stopped from outside, and :func:`internal_error_reason`, the one formatter of
 where an exception was raised that the run and the study use for a run stopped by a bug.
 """
 
 from __future__ import annotations
 
-import re
 import traceback
 
 ACTIVE_SET_UNSETTLED = -200
@@ -16,6 +15,9 @@ ACTIVE_SET_UNSETTLED = -200
 
 CALLBACK_FAILED = -100
 """``StepRecord.reason`` of a solve that PETSc stopped inside a callback (e.g. the factorisation)."""
+
+STOPPED = -300
+"""``StepRecord.reason`` of a solve ended from outside (``EquilibriumProblem.stop_requested``): no failure."""
 
 
 REASONS = {
@@ -26,6 +28,7 @@ REASONS = {
     -10: "the Jacobian left its domain", -11: "the trust region shrank to nothing",
     CALLBACK_FAILED: "PETSc stopped inside a callback (e.g. the factorisation failed)",
     ACTIVE_SET_UNSETTLED: "the contact active set did not settle",
+    STOPPED: "the solve was stopped from outside (a signal)",
 }
 """SNES's reasons for a failed solve (and the two of this package), in words."""
 
@@ -39,15 +42,6 @@ def reason_text(reason: int) -> str:
 class SolverOptionsError(ValueError):
     """PETSc refused the scene's solver options."""
 
-
-def petsc_sentence(err: Exception) -> str:
-    """PETSc's own sentence of an error, in one line: the last line of its stack of calls
-    (``[0] Unable to find requested KSP type NaN``), without the rank."""
-    lines = [line.strip() for line in str(err).splitlines() if line.strip()]
-    starts = [i for i, line in enumerate(lines) if re.match(r"\[\d+\]", line)]
-    tail = lines[starts[-1]:] if starts else lines[-1:]  # a long sentence may wrap onto more lines
-    text = re.sub(r"^\[\d+\]\s*", "", " ".join(tail))
-    return " ".join(text.split()) or "no message"
 
 
 class SolverDivergedError(RuntimeError):

@@ -251,7 +251,7 @@ def load_study(path: str | Path) -> Study:
             case_data["name"] = name
             scene = parse_scene(case_data)
         except ConfigError as err:
-            raise ConfigError(f"case {index} ({label}): {err}") from None
+            raise err.within(f"case {index} ({label})") from None
         cid = case_id(overrides, scene)
         if cid in seen:
             raise ConfigError(f"{p}: cases {seen[cid]} and {index} are the same case ({cid}); remove one")

@@ -621,6 +621,9 @@ def parse_scene(data: dict[str, Any]) -> Scene:
     """Validate a nested mapping into a :class:`Scene` (its preset applied); raise :class:`ConfigError`."""
     if not isinstance(data, dict):
         raise ConfigError("the scene must be a mapping of sections")
+    # an empty section (`load:` with nothing under it) keeps its defaults, as in a base's merge
+    sections = {k for k, f in Scene.model_fields.items() if isinstance(f.annotation, type) and issubclass(f.annotation, _Section)}
+    data = {k: v for k, v in data.items() if not (v is None and k in sections)}
     data = with_preset(data)
     try:
         return Scene.model_validate(data)
@@ -674,6 +677,8 @@ def set_key(data: dict[str, Any], key: str, value: Any, raw: str | None = None) 
         value = (str(value) if raw is None else raw).strip()  # a string key given digits: keep them as written
     node = data
     for p in parts[:-1]:
+        if node.get(p, "") is None:  # an empty section (`load:`) keeps its defaults, as in a base's merge
+            node[p] = {}
         node = node.setdefault(p, {})
         if not isinstance(node, dict):
             raise ConfigError(f"{key.strip()}: {p} is not a section")

@@ -76,6 +76,11 @@ def _in_database(prefix: str, petsc_options: dict[str, Any], read: set[str] | No
             opts.delValue(prefix + key)
 
 
+REFUSED_AT_SET_UP = (56, 62, 63, 86, 92)
+"""PETSc's error codes of a set-up that refuses an option's value (not supported, a wrong or out-of-range
+argument, an unknown type, no such factorisation package), unlike a solver that cannot set up on a 1 x 1
+matrix (e.g. fieldsplit's wrong state, 77), which says nothing of the options."""
+
 READ_AT_SOLVE = re.compile(r"(^|_)view(_|$)")
 """Options PETSc reads only at the end of a solve (``ksp_view``, ``snes_view_pre``, ...): taken as read."""
 
@@ -106,7 +111,9 @@ def unread_options(petsc_options: dict[str, Any], comm: MPI.Comm) -> list[str]:
                     raise SolverOptionsError(rejected(what, err, petsc_options)) from None
             try:
                 ksp.setUp()
-            except PETSc.Error:  # a solver that cannot set up on a 1 x 1 block: no word on its set-up's options
+            except PETSc.Error as err:
+                if err.ierr in REFUSED_AT_SET_UP:  # else a solver that cannot set up on a 1 x 1 block: no word on it
+                    raise SolverOptionsError(rejected("linear solver", err, petsc_options)) from None
                 logger.debug("the linear solver does not set up on the identity; mat_* options taken as read")
                 read.update(k for k in petsc_options if k.startswith("mat_"))
     finally:
@@ -121,7 +128,13 @@ def rejected(what: str, err: PETSc.Error, petsc_options: dict[str, Any]) -> str:
     lines = [ln.split("]", 1)[-1].strip() for ln in str(err).splitlines()]
     lines = [ln for ln in lines if ln and "() at " not in ln and not ln.startswith("error code")]
     reason = re.sub(r":? *https?://\S+", "", lines[-1] if lines else str(err).splitlines()[0]).strip()
-    named = [f"{k}={v}" for k, v in petsc_options.items() if re.search(rf"\b{re.escape(str(v))}\b", reason)]
+    # a value as a word of its own: not the 0 of "1.0", but the -5 of "tolerance -5. must be"
+    named = [f"{k}={v}" for k, v in petsc_options.items()
+             if str(v).strip() and re.search(rf"(?<![\w.+-]){re.escape(str(v).strip())}(?!\w|\.\d)", reason)]
+    kinds = {"PC type": "pc_type", "KSP type": "ksp_type", "SNES type": "snes_type",
+             "Line Search type": "snes_linesearch_type"}  # "Unable to find requested PC type hypre"
+    typed = [f"{k}={petsc_options[k]}" for words, k in kinds.items() if f"requested {words}" in reason and k in petsc_options]
+    named = typed or named
     which = f" ({', '.join(named)})" if named and len(named) < len(petsc_options) else ""
     return f"solver.petsc_options{which}: PETSc rejected the {what} options: {reason}"
 

@@ -118,8 +118,9 @@ def test_a_weak_penalty_stops_at_its_check_not_with_a_wrong_answer(tmp_path, sec
 @pytest.mark.slow
 def test_a_stiff_membrane_penalty_converges_or_stops_cleanly(tmp_path):
     res = _run(tmp_path, "vitelline.method=penalty", "vitelline.penalty=1.0e+8")
-    if not res.ok:  # as of docs/stability.md: Newton cycles between two active sets at the first step
-        assert res.reason.startswith("Newton failed")
+    if not res.ok:  # docs/stability.md: Newton cycles between two active sets at the first step, or, with
+        # the atol of its spring (0.08), a step passes Newton whose yolk row is not solved to its check
+        assert res.reason.startswith(("Newton failed", "check yolk_volume_error failed"))
 
 
 def test_the_absolute_tolerance_follows_the_stiffness():

@@ -210,4 +210,4 @@ def test_a_study_case_names_itself_on_each_of_its_errors(tmp_path):
     with pytest.raises(ConfigError) as err:
         load_study(study)
     lines = str(err.value).splitlines()
-    assert len(lines) == 2 and all(ln.startswith("case 000_active.alpha=-1_mesh.size=-3: ") for ln in lines)
+    assert len(lines) == 2 and all(ln.startswith("case 0 (active.alpha=-1_mesh.size=-3): ") for ln in lines)

@@ -33,7 +33,9 @@ def _field(default: Any, unit: str, doc: str, **kw: Any) -> Any:
 
 
 class _Section(BaseModel):
-    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+    # NaN and inf are no value of any key (a YAML .nan or .inf is refused naming its key), but
+    # active.alpha's inf, which says so itself
+    model_config = ConfigDict(extra="forbid", validate_assignment=True, allow_inf_nan=False)
 
 
 class Geometry(_Section):
@@ -75,6 +77,10 @@ class Geometry(_Section):
         return self
 
 
+MAX_MESH_SIZE = 1.0e4  # um, 20 body lengths
+MAX_CELLS = 1.0e7  # a mesh estimated finer is refused before the mesher tries (the finest in use: ~1e5)
+
+
 class Mesh(_Section):
     """Discretisation of the body."""
 
@@ -84,13 +90,14 @@ class Mesh(_Section):
         1, "-", "element layers through the thickness (1 as in the paper; more need geometry.border_width > 0 wherever a "
                 "region border separates different active strains: a mesoderm, or in 3D the caps with ectodermal pushing)",
         ge=1, le=8)
-    size: float = _field(12.0, "um", "target in-surface element edge length", gt=0)
+    size: float = _field(12.0, "um", "target in-surface element edge length (at most 1e4: a size beyond the body "
+                         "meshes with the mesher's least counts anyway)", gt=0, le=MAX_MESH_SIZE)
     size_circumferential: float | None = _field(
         None, "um", "edge length around the body (the ventral angle theta, where the furrow varies fast); null = mesh.size",
-        gt=0)
+        gt=0, le=MAX_MESH_SIZE)
     size_axial: float | None = _field(
         None, "um", "edge length along the meridian (anterior-posterior, and radially in the pole caps; 3D only); null = "
-        "mesh.size", gt=0)
+        "mesh.size", gt=0, le=MAX_MESH_SIZE)
     quadrature_degree: int | None = _field(
         None, "-", "quadrature degree of the volume forms; null = 2 * degree (2-point Gauss through the thickness for "
             "Q1)", ge=1, le=10)
@@ -117,7 +124,8 @@ class Material(_Section):
 class Active(_Section):
     """Imposed active cell shape changes and their pseudo-time schedule."""
 
-    alpha: float = _field(4.0, "-", "ratio omega_ac / omega_el; 0 = no apical constriction, inf = no elongation", ge=0)
+    alpha: float = _field(4.0, "-", "ratio omega_ac / omega_el; 0 = no apical constriction, inf = no elongation", ge=0,
+                          allow_inf_nan=True)
     rate_ac: float = _field(0.6, "1/tau", "d omega_ac / d tau (ignored when alpha = 0)", ge=0)
     rate_el: float | None = _field(
         None, "1/tau", "d omega_el / d tau; null = rate_ac / alpha (required when alpha = 0)", ge=0)
@@ -168,6 +176,8 @@ class Active(_Section):
             alpha, total = float(alpha), float(data[key])
         except (TypeError, ValueError):
             return data  # the field validators name the bad key
+        if not (math.isfinite(total) and total > 0) or math.isnan(alpha) or alpha < 0:
+            return data  # as here
         if math.isinf(alpha):
             split = {"rate_ac": total, "rate_el": 0.0}
         else:
@@ -355,6 +365,10 @@ class Load(_Section):
     closure_tolerance: float = _field(
         0.01, "tau", "the furrow's closure point (closure_tau) is located by bisecting the step in which the flanks "
         "first meet, to within +- this; 0 = the tau of the first closed load step", ge=0)
+    check_node_det_F: bool = _field(
+        True, "-", "stop the run at a step whose det F <= 0 at an element node (min_det_F_nodes: the cell a viewer "
+        "draws folded); false checks det F at the quadrature points only (the one-layer shell folds at its apical "
+        "corners from omega_ac of about 1.2, docs/stability.md)")
     stop_at_closure: bool = _field(
         False, "-", "end the run (completed) at the step where the flanks first meet, once closure_tau is located "
         "(a ray of the closure map needs nothing beyond it)")
@@ -365,8 +379,7 @@ def default_petsc_options() -> dict[str, Any]:
     return {
         "snes_type": "newtonls",
         "snes_linesearch_type": "basic",
-        "snes_rtol": 1.0e-9,
-        "snes_atol": 1.0e-9,
+        "snes_rtol": 1.0e-9,  # snes_atol: scaled to the problem (Solver.atol_displacement) unless set here
         "snes_stol": 0.0,
         "snes_max_it": 25,
         "snes_divergence_tolerance": 1.0e12,  # kinks (contact, penalties) may raise |R| transiently
@@ -385,6 +398,12 @@ class Solver(_Section):
         description="PETSc options for SNES (snes_*) and for the displacement block's KSP/PC (ksp_*, pc_*, mat_*); "
                     "merged over the defaults")
 
+    atol_displacement: float = _field(
+        2.5e-11, "um", "SNES's absolute tolerance on |R| is the residual of this displacement of the stiffest dof at "
+        "u = 0: atol = atol_displacement x max(max_i K_ii, vitelline.penalty x thickness with the penalty contact), "
+        "K = dR/du the assembled stiffness (lambda and mu over E, the mesh's element shapes); "
+        "solver.petsc_options.snes_atol, when set, is used as it is instead", gt=0, allow_inf_nan=False)
+
     @field_validator("petsc_options", mode="before")
     @classmethod
     def _merge(cls, v: Any) -> dict[str, Any]:
@@ -393,7 +412,10 @@ class Solver(_Section):
             if not isinstance(v, dict):
                 raise ValueError("must be a mapping of PETSc option names to values")
             v = {str(k).lstrip("-"): val for k, val in v.items()}
-            for key in v:
+            for key, value in v.items():
+                if isinstance(value, (list, dict)):
+                    raise ValueError(f"solver.petsc_options.{key}: a PETSc option's value is a word, a number or "
+                                     f"true/false, got {value!r}")
                 if key.startswith("bordered_"):
                     raise ValueError(f"solver.petsc_options.{key}: the bordered_ solver is the exact elimination and takes no "
                         "options")
@@ -461,12 +483,29 @@ class Scene(_Section):
         return self.vitelline.closure and self.geometry.symmetry != "full"
 
     @property
+    def estimated_cells(self) -> float:
+        """About how many cells the mesher makes of the whole body (its own rounding and clamps aside)."""
+        g, m = self.geometry, self.mesh
+        around = math.pi * g.diameter / m.circumferential
+        along = g.length / m.axial if g.dimension == 3 else 1.0
+        return around * along * m.layers
+
+    @property
     def has_contact(self) -> bool:
         """Whether apical nodes are held on an obstacle: the membrane, or the mirror plane of closure."""
         return self.vitelline.enabled or self.has_closure
 
     @model_validator(mode="after")
     def _check(self) -> Scene:
+        cells = self.estimated_cells
+        if not cells <= MAX_CELLS:
+            m = self.mesh
+            key = ("mesh.size_circumferential" if m.size_circumferential is not None and m.circumferential <= m.axial
+                   else "mesh.size_axial" if m.size_axial is not None and self.geometry.dimension == 3 else "mesh.size")
+            g = self.geometry
+            raise ValueError(f"{key}: the mesh would have about {cells:.2g} cells (at most {MAX_CELLS:.0e}) on a body "
+                             f"{g.length:g} um long (geometry.length) and {g.diameter:g} um across (geometry.diameter): "
+                             "a larger element size")
         if self.active.frame == "parent" and (self.mesh.layers != 1 or self.mesh.degree != 1):
             raise ValueError("active.frame: parent is the paper's element, one Q1 layer (mesh.layers 1, mesh.degree 1); "
                              f"got {self.mesh.layers} layer(s) of degree {self.mesh.degree}")
@@ -572,7 +611,7 @@ def with_preset(data: dict[str, Any]) -> dict[str, Any]:
     name = data.get("preset")
     if name is None:
         return data
-    if name not in PRESETS:
+    if not isinstance(name, str) or name not in PRESETS:
         raise ConfigError(f"preset: unknown preset {name!r}; choose from {', '.join(PRESETS)}")
     dimension = (data.get("geometry") or {}).get("dimension", Geometry.model_fields["dimension"].default)
     return merge(PRESETS[name].get(dimension, {}), data)  # a wrong dimension is the schema's to report
@@ -582,6 +621,9 @@ def parse_scene(data: dict[str, Any]) -> Scene:
     """Validate a nested mapping into a :class:`Scene` (its preset applied); raise :class:`ConfigError`."""
     if not isinstance(data, dict):
         raise ConfigError("the scene must be a mapping of sections")
+    # an empty section (`load:` with nothing under it) keeps its defaults, as in a base's merge
+    sections = {k for k, f in Scene.model_fields.items() if isinstance(f.annotation, type) and issubclass(f.annotation, _Section)}
+    data = {k: v for k, v in data.items() if not (v is None and k in sections)}
     data = with_preset(data)
     try:
         return Scene.model_validate(data)
@@ -635,6 +677,8 @@ def set_key(data: dict[str, Any], key: str, value: Any, raw: str | None = None) 
         value = (str(value) if raw is None else raw).strip()  # a string key given digits: keep them as written
     node = data
     for p in parts[:-1]:
+        if node.get(p, "") is None:  # an empty section (`load:`) keeps its defaults, as in a base's merge
+            node[p] = {}
         node = node.setdefault(p, {})
         if not isinstance(node, dict):
             raise ConfigError(f"{key.strip()}: {p} is not a section")
@@ -666,12 +710,20 @@ def merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
 
 
 def read_yaml(p: Path, what: str = "a scene") -> dict[str, Any]:
+    """The mapping of a YAML file; :class:`ConfigError` in one line for anything else (no file, a
+    folder, unreadable, not UTF-8, not YAML, not a mapping)."""
+    if p.is_dir():
+        raise ConfigError(f"{p}: a folder, not {what} file")
     if not p.is_file():
         raise ConfigError(f"config file not found: {p}")
     try:
-        data = yaml.safe_load(p.read_text()) or {}
+        data = yaml.safe_load(p.read_text(encoding="utf-8")) or {}
+    except UnicodeDecodeError as err:
+        raise ConfigError(f"{p}: not a text file in UTF-8 (byte {err.start}: {err.reason})") from None
+    except OSError as err:
+        raise ConfigError(f"{p}: cannot be read ({err.strerror or err})") from None
     except yaml.YAMLError as err:
-        raise ConfigError(f"{p}: not valid YAML: {err}") from None
+        raise ConfigError(f"{p}: not valid YAML: {' '.join(str(err).split())}") from None
     if not isinstance(data, dict):
         raise ConfigError(f"{p}: {what} is a mapping of sections")
     return data
@@ -697,6 +749,8 @@ def resolve_base(data: dict[str, Any], relative_to: str | Path, source: str | Pa
     if key in _chain:
         names = " -> ".join(_shown(p) for p in (*_chain, key))
         raise ConfigError(f"{source}: base: scenes that name each other in a cycle: {names}")
+    if path.is_dir():
+        raise ConfigError(f"{source}: base: {base}: a folder, not a scene file: {path}")
     if not path.is_file():
         raise ConfigError(f"{source}: base: {base}: config file not found: {path}")
     parent = resolve_base(read_yaml(path), path.parent, path, (*_chain, key))

@@ -20,6 +20,7 @@ from conftest import COARSE_2D
 from vfurrow_fenicsx.cli import main
 from vfurrow_fenicsx.config import load_scene
 from vfurrow_fenicsx.runs import checkpoint, lock
+from vfurrow_fenicsx.study.file import load_study
 
 ROOT = Path(__file__).parents[2]
 PY = [sys.executable, "-m", "vfurrow_fenicsx"]
@@ -147,7 +148,7 @@ def test_an_interrupted_study_marks_its_case_and_resume_finishes_it(tmp_path):
     out = tmp_path / "out"
     done = _signal_inside_a_solve([*PY, "study", str(path), "--output", str(out), "-v"], signal.SIGTERM)
     assert done.returncode == 143, done.stderr
-    first = out / "cases" / "000_active.alpha=4"
+    first = out / "cases" / load_study(path).cases[0].id
     record = json.loads((first / "run.json").read_text())
     assert record["status"] == "interrupted" and record["failed_attempts"] == []
     at = checkpoint.read(first / checkpoint.NAME).step
@@ -191,7 +192,7 @@ def test_a_second_study_into_the_same_folder_stops(tmp_path):
     first = subprocess.Popen([*PY, "study", str(path), "--output", str(out), "-q"], cwd=ROOT, stdin=subprocess.DEVNULL,
                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60
-    while not (out / "cases" / "000_active.alpha=4" / "observables.csv").is_file():
+    while not (out / "cases" / load_study(path).cases[0].id / "observables.csv").is_file():
         assert first.poll() is None and time.monotonic() < deadline, first.stderr.read()
         time.sleep(0.05)
     second = subprocess.run([*PY, "study", str(path), "--output", str(out)], cwd=ROOT, capture_output=True, text=True)

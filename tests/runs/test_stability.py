@@ -5,13 +5,14 @@ passing the checks); none ends with a wrong answer and a zero exit."""
 
 import csv
 import json
-import math
 
 import pytest
 from mpi4py import MPI
 
 from vfurrow_fenicsx.cli import main
 from vfurrow_fenicsx.config import load_scene
+from vfurrow_fenicsx.model.material import NeoHookean
+from vfurrow_fenicsx.model.simulation import Simulation
 from vfurrow_fenicsx.runs import checks
 from vfurrow_fenicsx.runs.runner import run
 
@@ -117,8 +118,44 @@ def test_a_weak_penalty_stops_at_its_check_not_with_a_wrong_answer(tmp_path, sec
 @pytest.mark.slow
 def test_a_stiff_membrane_penalty_converges_or_stops_cleanly(tmp_path):
     res = _run(tmp_path, "vitelline.method=penalty", "vitelline.penalty=1.0e+8")
-    if not res.ok:  # as of docs/stability.md: Newton cycles between two active sets at the first step
-        assert res.reason.startswith("Newton failed")
+    if not res.ok:  # docs/stability.md: Newton cycles between two active sets at the first step, or, with
+        # the atol of its spring (0.08), a step passes Newton whose yolk row is not solved to its check
+        assert res.reason.startswith(("Newton failed", "check yolk_volume_error failed"))
+
+
+def test_the_absolute_tolerance_follows_the_stiffness():
+    """atol = solver.atol_displacement x the residual of a unit displacement of the stiffest dof:
+    lambda / E raises it as nu -> 0.5, the penalty membrane's spring where it is stiffer; a
+    scene's own snes_atol is used as it is."""
+    sims = {name: Simulation(load_scene(BASE, sets), MPI.COMM_WORLD) for name, sets in (
+        ("ref", []), ("nu", ["material.nu=0.499"]), ("E", ["material.E=1e6"]),
+        ("spring", ["vitelline.method=penalty", "vitelline.penalty=1e4"]),
+        ("given", ["solver.petsc_options.snes_atol=1e-7"]), ("factor", ["solver.atol_displacement=1e-9"]))}
+    ref = sims["ref"]
+    assert ref.absolute_tolerance == pytest.approx(2.5e-11 * ref.stiffness_scale)
+    assert 1e-10 < ref.absolute_tolerance < 1e-9 and ref.problem.absolute_tolerance == ref.absolute_tolerance
+    lame = {nu: NeoHookean.lame(1.0, nu) for nu in (0.3, 0.499)}
+    stiffer = (lame[0.499][1] + 2 * lame[0.499][0]) / (lame[0.3][1] + 2 * lame[0.3][0])  # (lambda + 2 mu) / E: 124
+    assert sims["nu"].stiffness_scale / ref.stiffness_scale == pytest.approx(stiffer, rel=0.05)
+    assert sims["E"].absolute_tolerance == pytest.approx(ref.absolute_tolerance, rel=1e-12)  # the energy is over E
+    assert sims["spring"].stiffness_scale == pytest.approx(1e4 * 32.0)  # penalty x thickness
+    assert sims["given"].absolute_tolerance == 1e-7 == sims["given"].problem.absolute_tolerance
+    assert sims["factor"].absolute_tolerance == pytest.approx(1e-9 * ref.stiffness_scale)
+    for sim in sims.values():
+        sim.destroy()
+
+
+@pytest.mark.slow
+def test_the_scaled_tolerance_lets_a_stiff_membrane_penalty_converge(tmp_path, reference):
+    """The penalty 1e4 stalled at the first step on its residual's round-off floor (k x 1e-14 um)
+    above a fixed atol of 1e-9; scaled, it converges to the null-space answer."""
+    res = _run(tmp_path / "scaled", "vitelline.method=penalty", "vitelline.penalty=1.0e+4")
+    assert res.ok and not res.record["failed_attempts"]
+    assert res.record["snes_atol"] == pytest.approx(2.5e-11 * 1e4 * 32.0)
+    assert res.rows[-1]["h"] == pytest.approx(reference["h"], rel=1e-6)
+    fixed = _run(tmp_path / "fixed", "vitelline.method=penalty", "vitelline.penalty=1.0e+4",
+                 "solver.petsc_options.snes_atol=1e-9")
+    assert not fixed.ok and fixed.reason.startswith("Newton failed") and not fixed.rows
 
 
 @pytest.mark.slow
@@ -141,20 +178,23 @@ def test_the_coarsest_usable_mesh(tmp_path, reference):
 
 
 @pytest.mark.slow
-def test_the_paper_wedge_beyond_its_limit_stops_cleanly(tmp_path, capsys):
-    """tau to 3.5: the paper wedge's det Fa turns negative at tau = 2.9 (one Q1 layer): exit 1,
-    the 28 converged steps kept, readable by ``plot``."""
+def test_the_wedges_beyond_their_limits_stop_cleanly(tmp_path, capsys):
+    """tau to 3.5: the cells' apical corners invert at tau 2.0 with the paper's wedge (2.3 with the
+    exponential one) while the quadrature points stay above 0.3: exit 1, the 19 converged steps
+    kept, readable by ``plot``."""
     out = tmp_path / "run"
     capsys.readouterr()
     code = main(["run", BASE, "--set", "load.tau_end=3.5", "--set", "load.steps=35", "--output", str(out), "-q"])
     assert code == 1
     if MPI.COMM_WORLD.rank == 0:
         err = capsys.readouterr().err.strip().splitlines()
-        assert len(err) == 1 and err[0].startswith("error: det Fa = ") and "at tau = 2.9" in err[0]
+        assert len(err) == 1 and err[0].startswith("error: check min_det_F_nodes failed at tau = 2 (step 20)")
+        assert "1 - omega_ac is negative" in err[0]
     record = json.loads((out / "run.json").read_text())
-    assert record["status"] == "failed" and record["converged_steps"] == 28
-    assert record["tau_reached"] == pytest.approx(2.8)
+    assert record["status"] == "failed" and record["converged_steps"] == 19
+    assert record["tau_reached"] == pytest.approx(1.9)
     assert main(["plot", str(out), "--output", str(tmp_path / "plot_")]) == 0
-    # the exponential wedge has no such limit
-    res = _run(tmp_path / "exp", "active.wedge=exponential", "load.tau_end=3.5", "load.steps=35")
-    assert res.ok and res.rows[-1]["min_det_F"] > 0 and not math.isnan(res.rows[-1]["h"])
+    res = run(load_scene(BASE, ["active.wedge=exponential", "load.tau_end=3.5", "load.steps=35", "output.xdmf=false"]),
+              tmp_path / "exp", MPI.COMM_WORLD)
+    assert res.status == "failed" and res.reason.startswith("check min_det_F_nodes failed at tau = 2.3 (step 23)")
+    assert len(res.rows) == 22 and all(r["min_det_F"] > 0.3 for r in res.rows)

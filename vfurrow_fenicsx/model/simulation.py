@@ -98,6 +98,7 @@ class Simulation:
         self.problem = EquilibriumProblem(self.u, residual, jacobian, bcs, constraints,
                                           scene.solver.petsc_options, reduction=self.contact)
         self.problem.set_pins(pin_dofs)
+        self.stiffness_scale, self.absolute_tolerance = self._absolute_tolerance()
 
         # derived quantities at quadrature points and for output
         self.det_F = ufl.det(F)
@@ -105,10 +106,30 @@ class Simulation:
         self.det_Fa = self.active.det()
         self.thickness_stretch = self.active.thickness_stretch()
         self.quadrature_points = basix.make_quadrature(mesh.basix_cell(), qdeg)[0]  # the volume rule's points
-        self._expr_cache: dict[int, fem.Expression] = {}
+        # the displacement's nodes in the reference cell (Q1: its corners): where the solution is
+        # drawn, so det F there says whether a viewer shows the cell inverted
+        self.node_points = self.V.element.interpolation_points
+        self._expr_cache: dict[tuple[int, str], fem.Expression] = {}
         self.setup_time = time.perf_counter() - t0
 
     # ------------------------------------------------------------------ set-up pieces
+    def _absolute_tolerance(self) -> tuple[float, float]:
+        """(the stiffness scale, SNES's atol): the residual of a unit displacement of the stiffest
+        dof at u = 0, and ``solver.atol_displacement`` times it unless the scene sets ``snes_atol``.
+        At u = 0 always, so a resumed run has the tolerance of the run it goes on with. The
+        residual's round-off floor grows with that stiffness (lambda / E as nu -> 0.5, the penalty
+        membrane's springs, elongated cells), so a fixed atol stalls stiff scenes that have
+        converged. The yolk penalty is not in it: it enters the bordered system as the compliance
+        D of the pressure row, never as a stiffness of the displacement rows."""
+        scale = self.problem.stiffness_scale()
+        vit = self.scene.vitelline
+        if self.scene.has_contact and vit.method == "penalty":
+            scale = max(scale, vit.penalty * self.scene.geometry.thickness)  # one node's spring (see _contact)
+        given = self.scene.solver.petsc_options.get("snes_atol")
+        atol = float(given) if given is not None else self.scene.solver.atol_displacement * scale
+        self.problem.set_absolute_tolerance(atol)
+        return scale, atol
+
     def _boundary_conditions(self):
         """Symmetry planes (normal displacement 0) and the minimal pin (geometry.rigid_pins)."""
         mesh, V = self.mesh, self.V
@@ -242,9 +263,17 @@ class Simulation:
     # ------------------------------------------------------------------ evaluation
     def quadrature_min(self, expr) -> float:
         """The least value of a UFL expression over the volume quadrature points (collective)."""
-        key = id(expr)
+        return self._least(expr, "quadrature", self.quadrature_points)
+
+    def node_min(self, expr) -> float:
+        """The least value of a UFL expression over every cell's element nodes (collective): each
+        cell evaluated at the reference nodes, so a node shared by cells counts once per cell."""
+        return self._least(expr, "nodes", self.node_points)
+
+    def _least(self, expr, where: str, points: np.ndarray) -> float:
+        key = (id(expr), where)
         if key not in self._expr_cache:
-            self._expr_cache[key] = fem.Expression(expr, self.quadrature_points)
+            self._expr_cache[key] = fem.Expression(expr, points)
         n = self.mesh.topology.index_map(self.mesh.topology.dim).size_local
         values = self._expr_cache[key].eval(self.mesh, np.arange(n, dtype=np.int32))
         return self.comm.allreduce(float(values.min()) if values.size else math.inf, op=MPI.MIN)

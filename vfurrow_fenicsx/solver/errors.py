@@ -43,6 +43,7 @@ class SolverOptionsError(ValueError):
     """PETSc refused the scene's solver options."""
 
 
+
 class SolverDivergedError(RuntimeError):
     """A load step failed even at the smallest allowed step."""
 

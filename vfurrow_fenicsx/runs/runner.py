@@ -49,7 +49,7 @@ from .closure import ClosureLocator
 from .collective import read_on_rank0
 from .memory import reset_peak_memory
 from .observables import StepObservables
-from .output import RecordError, RunWriter, clear_earlier_run, read_record, structure_name, versions
+from .output import SOLUTION, RecordError, RunWriter, clear_earlier_run, read_record, structure_name, versions
 from .series import same_mesh, truncate_series
 
 logger = logging.getLogger(__name__)
@@ -195,9 +195,9 @@ class Runner:
         regular = point.dtau >= point.nominal * (1 - 1e-12)
         self._start = {"tau0": point.tau, "dtau": None if regular else point.dtau, "cuts": point.cuts}
         earlier = resume.record.get("resumed") or []
-        xdmf, append = "solution.xdmf", False
+        xdmf, append = SOLUTION, False
         if scene.output.xdmf:  # the series of the last session goes on, or a new one starts
-            last = next((e["xdmf"] for e in reversed(earlier) if e.get("xdmf")), "solution.xdmf")
+            last = next((e["xdmf"] for e in reversed(earlier) if e.get("xdmf")), SOLUTION)
             xdmf, append = self._series(last, point.tau, f"solution_resumed_{len(earlier) + 1}.xdmf")
         writer = self._new_writer(xdmf_name=xdmf, append_xdmf=append, append_log=True)
         if scene.output.xdmf and not append:  # a new file, its own mesh and node structure

@@ -1,7 +1,7 @@
 """The closure maps: run the map studies, time them and print each schedule reading's window.
 
-    .venv/bin/python bench/closure_map.py            # the four 2D maps (two at a time), about 8 min on 2 cores
-    .venv/bin/python bench/closure_map.py --3d       # and the 3D map of today's element, --jobs 2
+    .venv/bin/python bench/closure_map.py            # the four 2D maps (two at a time), about 3.5 min on 2 quiet cores
+    .venv/bin/python bench/closure_map.py --3d       # and the 3D maps (today's element, the paper's forms), --jobs 2
     .venv/bin/python bench/closure_map.py --table-only   # the table of folders already run
 
 Prints, per study: wall time (whole study, and the sum of its cases' run.json wall times), how
@@ -24,6 +24,7 @@ from vfurrow_fenicsx.post.report.closure_map import ENDINGS, map_table, rays
 
 ROOT = Path(__file__).resolve().parents[1]
 MAPS_2D = ["closure_map_2d", "closure_map_2d_paper", "closure_map_2d_paper_parent", "closure_map_2d_layers"]
+MAPS_3D = ["closure_map_3d", "closure_map_3d_paper"]
 
 
 def study(name: str, jobs: int | None = None) -> subprocess.Popen:
@@ -34,10 +35,10 @@ def study(name: str, jobs: int | None = None) -> subprocess.Popen:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--3d", dest="three", action="store_true", help="also the 3D map (--jobs 2)")
+    p.add_argument("--3d", dest="three", action="store_true", help="also the 3D maps (one after another, --jobs 2)")
     p.add_argument("--table-only", action="store_true", help="only the table of the folders already run")
     args = p.parse_args()
-    names = MAPS_2D + (["closure_map_3d"] if args.three else [])
+    names = MAPS_2D + (MAPS_3D if args.three else [])
     if not args.table_only:
         t0 = time.perf_counter()
         pending, running = list(MAPS_2D), []
@@ -47,10 +48,10 @@ def main() -> None:
             running[0].wait()
             running.pop(0)
         print(f"2D maps ({len(MAPS_2D)}, two at a time): {time.perf_counter() - t0:.0f} s")
-        if args.three:
+        for name in MAPS_3D if args.three else []:
             t0 = time.perf_counter()
-            study("closure_map_3d", jobs=2).wait()
-            print(f"3D map (--jobs 2): {time.perf_counter() - t0:.0f} s")
+            study(name, jobs=2).wait()
+            print(f"{name} (--jobs 2): {time.perf_counter() - t0:.0f} s")
     folders = [ROOT / "results" / n for n in names if (ROOT / "results" / n / "summary.csv").is_file()]
     cases = load_cases(folders)
     for folder in folders:

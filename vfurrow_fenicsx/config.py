@@ -98,6 +98,16 @@ class Mesh(_Section):
     size_axial: float | None = _field(
         None, "um", "edge length along the meridian (anterior-posterior, and radially in the pole caps; 3D only); null = "
         "mesh.size", gt=0, le=MAX_MESH_SIZE)
+    size_dorsal: float | None = _field(
+        None, "um", "grading round the body: the edge length far from the furrow (towards the dorsal midline), reached "
+        "from mesh.size_circumferential by mesh.growth per element beyond the fine zone (the mesoderm, its border, "
+        "the slopes of the activation profiles and mesh.fine_margin beyond them); null = no grading, "
+        "mesh.size_circumferential all round", gt=0, le=MAX_MESH_SIZE)
+    growth: float = _field(1.25, "-", "grading: the ratio of neighbouring element sizes beyond the fine zone",
+                           ge=1.01, le=3.0)
+    fine_margin: float = _field(
+        40.0, "um", "grading: how far the fine zone reaches beyond the last variation of the active strain (the "
+        "furrow's flanks, which the mesoderm pulls in)", ge=0, le=MAX_MESH_SIZE)
     quadrature_degree: int | None = _field(
         None, "-", "quadrature degree of the volume forms; null = 2 * degree (2-point Gauss through the thickness for "
             "Q1)", ge=1, le=10)
@@ -112,6 +122,18 @@ class Mesh(_Section):
     def axial(self) -> float:
         """The edge length along the meridian."""
         return self.size if self.size_axial is None else self.size_axial
+
+    @property
+    def graded(self) -> bool:
+        """Whether the sizes round the body are graded (``size_dorsal`` set and coarser)."""
+        return self.size_dorsal is not None and self.size_dorsal > self.circumferential
+
+    @model_validator(mode="after")
+    def _check_grading(self) -> Mesh:
+        if self.size_dorsal is not None and self.size_dorsal < self.circumferential:
+            raise ValueError(f"mesh.size_dorsal: the far size must be at least the fine one round the body "
+                             f"({self.circumferential:g} um, mesh.size_circumferential), got {self.size_dorsal:g}")
+        return self
 
 
 class Material(_Section):

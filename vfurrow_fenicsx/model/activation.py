@@ -44,6 +44,19 @@ def profile(field: ActivationField, s_um: np.ndarray) -> np.ndarray:
     return np.clip(values, table[:, 1].min(), table[:, 1].max())  # round-off at the ends
 
 
+def variation_extent(field: ActivationField) -> float:
+    """The distance from the ventral midline (um) beyond which the profile is constant (to about
+    1 % of its midline value for the sigmoid and 0.1 % for the gaussian): where a graded mesh may
+    coarsen."""
+    if field.profile == "uniform":
+        return 0.0
+    if field.profile == "sigmoid":
+        return field.to_um(field.half_width + 5.0 / field.steepness)
+    if field.profile == "gaussian":
+        return field.to_um(3.7 * field.width)
+    return field.to_um(field.table[-1][0])
+
+
 def axial_fraction(geo: GeometryConfig, z_foot: np.ndarray) -> np.ndarray:
     """The distance of the foot point from the posterior pole as a fraction of the egg length."""
     return (z_foot + geo.length / 2) / geo.length

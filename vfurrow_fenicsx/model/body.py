@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from dolfinx import fem
 
+from ..config import Activation as ActivationConfig
 from ..config import Geometry as GeometryConfig
 from ..config import Mesh as MeshConfig
 from .geometry import ECTODERM, MESODERM, foot_points, smoothstep
@@ -58,9 +59,10 @@ def geometry_nodes(V, what: str = "geometry nodes") -> np.ndarray:
     return node
 
 
-def load_body(geo: GeometryConfig, msh: MeshConfig, comm) -> Body:
-    """Build (or reuse) the scene's mesh and the model's geometric fields on ``comm``."""
-    path = cached_msh(geo, msh, comm)
+def load_body(geo: GeometryConfig, msh: MeshConfig, comm, activation: ActivationConfig | None = None) -> Body:
+    """Build (or reuse) the scene's mesh and the model's geometric fields on ``comm`` (a graded
+    mesh keeps its fine zone where ``activation`` varies)."""
+    path = cached_msh(geo, msh, comm, activation)
     data = read_msh(path, comm, geo.dimension)
     mesh, cell_tags, facet_tags = data.mesh, data.cell_tags, data.facet_tags
     d = geo.dimension

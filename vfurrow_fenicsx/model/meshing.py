@@ -1,12 +1,13 @@
 """Meshing: the structured hexahedral shell (3D) and quadrilateral ring (2D), and their cache.
 
-This module owns building the tagged mesh in numpy: the apical surface as structured quad
-blocks (the trunk in (theta, meridian arc length), each pole cap an O-grid of a central
-square and a ring, so that no cell degenerates at the poles), extruded inward along the
-outline normal in ``mesh.layers`` layers, duplicate nodes merged, cells oriented to
-positive Jacobians; handing it to Gmsh as discrete entities with physical groups; and the
-mesh cache (a .msh per hash of the geometry and mesh parameters), read back quietly.
-"""
+This module owns building the tagged mesh in numpy: the node lines round the body (uniform, or
+graded from the fine zone that the scene's activation needs, ``fine_extent``, to
+``mesh.size_dorsal``); the apical surface as structured quad blocks (the trunk in (theta,
+meridian arc length), each pole cap an O-grid of a central square and a ring, so that no cell
+degenerates at the poles), extruded inward along the outline normal in ``mesh.layers`` layers,
+duplicate nodes merged, cells oriented to positive Jacobians; handing it to Gmsh as discrete
+entities with physical groups; and the mesh cache (a .msh per hash of the geometry and mesh
+parameters), read back quietly."""
 
 from __future__ import annotations
 
@@ -22,8 +23,10 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+from ..config import Activation as ActivationConfig
 from ..config import Geometry as GeometryConfig
 from ..config import Mesh as MeshConfig
+from .activation import variation_extent
 from .geometry import (
     ANTERIOR,
     APICAL,
@@ -96,6 +99,68 @@ def theta_nodes(geo: GeometryConfig, n_theta: int) -> tuple[np.ndarray, int]:
     return theta, n_meso
 
 
+def fine_extent(geo: GeometryConfig, msh: MeshConfig, activation: ActivationConfig | None) -> float:
+    """The reference arclength (um) from the ventral midline over which a graded mesh keeps its
+    fine size: the mesoderm with its border, the slopes of the activation profiles, and
+    ``mesh.fine_margin`` beyond the furthest of them (the flanks the furrow pulls in)."""
+    R = geo.diameter / 2
+    h = np.radians(geo.mesoderm_half_angle)
+    extent = R * h + geo.border_width / 2 if h > 0 else 0.0
+    for field in (activation.fields().values() if activation is not None else ()):
+        extent = max(extent, variation_extent(field))
+    return extent + msh.fine_margin
+
+
+def _growing_sizes(length: float, fine: float, far: float, growth: float, odd: bool | None = None) -> np.ndarray:
+    """Element sizes that grow from ``fine`` by ``growth`` per element up to ``far`` and fill
+    ``length`` exactly (all scaled by one factor); ``odd``: an odd (True) or even (False) count."""
+    def sizes(n: int) -> np.ndarray:
+        return np.minimum(fine * growth ** np.arange(1, n + 1), far)
+
+    n = 1
+    while sizes(n).sum() < length:
+        n += 1
+    candidates = [k for k in (n - 1, n, n + 1) if k >= 1 and (odd is None or k % 2 == int(odd))]
+    best = min(candidates, key=lambda k: abs(np.log(sizes(k).sum() / length)))
+    d = sizes(best)
+    return d * (length / d.sum())
+
+
+def graded_theta_nodes(geo: GeometryConfig, msh: MeshConfig, extent: float) -> np.ndarray:
+    """Angles of the node lines round the body of a graded mesh, [0, 2 pi], mirror-symmetric about
+    theta = 0 (ventral) and theta = pi (dorsal), both node lines, as are the mesoderm borders:
+    ``mesh.size_circumferential`` up to ``extent`` um of apical arclength (at the widest
+    section), then growing by ``mesh.growth`` per element up to ``mesh.size_dorsal``. Each half
+    has an even count, so that the pole caps' O-grid has a node on the pole."""
+    R = geo.diameter / 2
+    fine, far = msh.circumferential, msh.size_dorsal
+    h = np.radians(geo.mesoderm_half_angle)
+    segments = []  # (start, end, count) of the uniform pieces
+    start = 0.0
+    if h > 0:
+        segments.append([0.0, h, max(1, int(round(R * h / fine)))])
+        start = h
+    end = min(max(extent / R, start), np.pi)
+    if end > start:
+        segments.append([start, end, max(1, int(round(R * (end - start) / fine)))])
+    n_uniform = sum(k for _, _, k in segments)
+    pieces = [np.zeros(1)]
+    if end < np.pi:
+        grown = _growing_sizes(R * (np.pi - end), fine, far, msh.growth, odd=n_uniform % 2 == 1)
+    else:
+        grown = np.zeros(0)
+        if n_uniform % 2:
+            segments[-1][2] += 1
+    for a, b, k in segments:
+        pieces.append(np.linspace(a, b, k + 1)[1:])
+    pieces.append(end + np.cumsum(grown) / R)
+    half = np.concatenate(pieces)
+    half[-1] = np.pi
+    if len(half) < 5:  # the caps' O-grid needs at least 4 elements per half
+        half = np.linspace(0.0, np.pi, 5)
+    return np.concatenate([half, 2 * np.pi - half[::-1][1:]])
+
+
 def _refine(values: np.ndarray, degree: int) -> np.ndarray:
     """Insert degree - 1 equally spaced values in each interval (node lines of Q2)."""
     if degree == 1:
@@ -107,12 +172,75 @@ def _refine(values: np.ndarray, degree: int) -> np.ndarray:
     return out
 
 
-def _surface_blocks_3d(geo: GeometryConfig, msh: MeshConfig, outline: Outline):
+def circumferential_nodes(geo: GeometryConfig, msh: MeshConfig, extent: float) -> np.ndarray:
+    """Angles of the node lines round the body, [0, 2 pi]: uniform (``theta_nodes``, a multiple
+    of 8 elements) or graded (``graded_theta_nodes``, when ``mesh.size_dorsal`` grades them)."""
+    if msh.graded:
+        return graded_theta_nodes(geo, msh, extent)
+    R = geo.diameter / 2
+    n_theta = max(8, 8 * int(round(2 * np.pi * R / msh.circumferential / 8)))
+    return theta_nodes(geo, n_theta)[0]
+
+
+def _uniform_cap_square(N: int, deg: int, c: float) -> tuple[np.ndarray, np.ndarray]:
+    """The O-grid's central square (half-width c) and its perimeter nodes, N / 4 elements a side."""
+    m = N // (4 * deg)
+    k = np.arange(N + 1)
+    p = (8 * c * k / N) % (8 * c)
+    # perimeter of the square from (0, -c), counter-clockwise (increasing theta)
+    sx = np.select([p < c, p < 3 * c, p < 5 * c, p < 7 * c], [p, c, c - (p - 3 * c), -c], default=-c + (p - 7 * c))
+    sy = np.select([p < c, p < 3 * c, p < 5 * c, p < 7 * c], [-c, -c + (p - c), c, c - (p - 5 * c)], default=-c)
+    g = np.linspace(-c, c, m * deg + 1)
+    GX, GY = np.meshgrid(g, g, indexing="ij")
+    return np.stack([sx, sy], axis=-1), np.stack([GX, GY], axis=-1)
+
+
+def _graded_cap_square(theta_r: np.ndarray, deg: int, c: float) -> tuple[np.ndarray, np.ndarray]:
+    """The O-grid's central quadrilateral for graded node lines round the body, and its perimeter.
+
+    Its corners sit on node lines (2 j elements on the ventral and the dorsal side, N/2 - 2 j on
+    each lateral one, j chosen to put them nearest 45 and 135 deg), at the radius of the uniform
+    square's corners; each side's nodes are spaced as the node lines' angles between its corners,
+    so the ring's lines run nearly radially, and the interior is their transfinite (Coons) patch.
+    """
+    N = len(theta_r) - 1
+    half = N // 2
+    cells = half // deg
+    js = np.arange(1, (cells - 1) // 2 + 1) * deg
+    j = int(js[np.argmin(np.abs(theta_r[js] - np.pi / 4) + np.abs(theta_r[half - js] - 3 * np.pi / 4))])
+    corner_index = [j, half - j, half + j, N - j]  # counter-clockwise from the ventral right corner
+    corner_angle = theta_r[corner_index]
+    corners = c * np.sqrt(2) * np.stack([np.sin(corner_angle), -np.cos(corner_angle)], axis=-1)
+    edge = np.empty((N + 1, 2))
+    for side in range(4):
+        lo, hi = corner_index[side], corner_index[(side + 1) % 4]
+        idx = np.arange(lo, hi + 1) if hi > lo else np.concatenate([np.arange(lo, N + 1), np.arange(1, hi + 1)])
+        a0, a1 = theta_r[lo], theta_r[hi] + (2 * np.pi if hi < lo else 0.0)
+        t = np.where(idx >= lo, theta_r[idx], theta_r[idx] + 2 * np.pi) if hi < lo else theta_r[idx]
+        w = ((t - a0) / (a1 - a0))[:, None]
+        edge[idx] = (1 - w) * corners[side] + w * corners[(side + 1) % 4]
+    edge[0] = edge[N]
+    # the patch: i along the ventral side (increasing X), l from the ventral to the dorsal side
+    nI, nL = 2 * j, half - 2 * j
+    bottom = edge[(np.arange(-j, j + 1)) % N]
+    top = edge[half + j - np.arange(nI + 1)]
+    right = edge[j + np.arange(nL + 1)]
+    left = edge[(N - j - np.arange(nL + 1)) % N]
+    u = (np.arange(nI + 1) / nI)[:, None, None]
+    v = (np.arange(nL + 1) / nL)[None, :, None]
+    square = ((1 - v) * bottom[:, None] + v * top[:, None] + (1 - u) * left[None, :] + u * right[None, :]
+              - ((1 - u) * (1 - v) * bottom[0] + u * (1 - v) * bottom[-1] + (1 - u) * v * top[0] + u * v * top[-1]))
+    # the middle node onto the pole (a vertex the rigid pins need), by a bubble that is 0 on the sides
+    square -= 16 * (u * (1 - u) * v * (1 - v)) * square[nI // 2, nL // 2]
+    return edge, square
+
+
+def _surface_blocks_3d(geo: GeometryConfig, msh: MeshConfig, outline: Outline, extent: float):
     """Structured quad blocks of the apical surface: (points (na, nb, 3), tag grid or None)."""
     deg = msh.degree
-    R, a = geo.diameter / 2, geo.length / 2
-    n_theta = max(8, 8 * int(round(2 * np.pi * R / msh.circumferential / 8)))
-    theta, n_meso = theta_nodes(geo, n_theta)
+    a = geo.length / 2
+    theta = circumferential_nodes(geo, msh, extent)
+    n_theta = len(theta) - 1
     theta_r = _refine(theta, deg)
     phi_p = outline.phi_at_z(-a + geo.cap_length)
     phi_a = np.pi - phi_p
@@ -134,22 +262,13 @@ def _surface_blocks_3d(geo: GeometryConfig, msh: MeshConfig, outline: Outline):
 
     # pole caps: O-grid in a chart (X, Y) = s (sin theta, -cos theta), s = arclength from pole
     s_cap = s_p
-    m = n_theta // 4
     c = 0.4 * s_cap
     N = n_theta * deg
-    k = np.arange(N + 1)
-    p = (8 * c * k / N) % (8 * c)
-    # perimeter of the square from (0, -c), counter-clockwise (increasing theta)
-    sx = np.select([p < c, p < 3 * c, p < 5 * c, p < 7 * c], [p, c, c - (p - 3 * c), -c], default=-c + (p - 7 * c))
-    sy = np.select([p < c, p < 3 * c, p < 5 * c, p < 7 * c], [-c, -c + (p - c), c, c - (p - 5 * c)], default=-c)
-    square_edge = np.stack([sx, sy], axis=-1)
+    square_edge, square = _graded_cap_square(theta_r, deg, c) if msh.graded else _uniform_cap_square(N, deg, c)
     circle = s_cap * np.stack([np.sin(theta_r), -np.cos(theta_r)], axis=-1)
     n_ring = max(1, int(round((s_cap - 1.2 * c) / msh.axial)))
     lam = np.linspace(0.0, 1.0, n_ring * deg + 1)
     ring = (1 - lam)[None, :, None] * square_edge[:, None, :] + lam[None, :, None] * circle[:, None, :]
-    g = np.linspace(-c, c, m * deg + 1)
-    GX, GY = np.meshgrid(g, g, indexing="ij")
-    square = np.stack([GX, GY], axis=-1)
 
     for name, chart in (("ring", ring), ("square", square)):
         s = np.linalg.norm(chart, axis=-1)
@@ -313,9 +432,9 @@ def _keep(symmetry: str):
         if planes else np.ones(len(centroid), bool)
 
 
-def build_shell_3d(geo: GeometryConfig, msh: MeshConfig) -> ShellArrays:
+def build_shell_3d(geo: GeometryConfig, msh: MeshConfig, extent: float = 0.0) -> ShellArrays:
     outline = outline_for(geo)
-    blocks = _surface_blocks_3d(geo, msh, outline)
+    blocks = _surface_blocks_3d(geo, msh, outline, extent)
     h = np.radians(geo.mesoderm_half_angle)
     deg = msh.degree
     xyz_all, index_all, cells_all, tags_all, level_all = [], [], [], [], []
@@ -356,11 +475,11 @@ def build_shell_3d(geo: GeometryConfig, msh: MeshConfig) -> ShellArrays:
                    np.concatenate(tags_all).astype(np.int32), msh.size, geo.symmetry, facet_specs)
 
 
-def build_ring_2d(geo: GeometryConfig, msh: MeshConfig) -> ShellArrays:
+def build_ring_2d(geo: GeometryConfig, msh: MeshConfig, extent: float = 0.0) -> ShellArrays:
     deg, L = msh.degree, msh.layers
     R = geo.diameter / 2
-    n_theta = max(8, 8 * int(round(2 * np.pi * R / msh.circumferential / 8)))
-    theta, _ = theta_nodes(geo, n_theta)
+    theta = circumferential_nodes(geo, msh, extent)
+    n_theta = len(theta) - 1
     theta_r = _refine(theta, deg)
     radii = R - np.linspace(0.0, geo.thickness, L * deg + 1)
     TH, RR = np.meshgrid(theta_r, radii, indexing="ij")
@@ -387,8 +506,10 @@ def build_ring_2d(geo: GeometryConfig, msh: MeshConfig) -> ShellArrays:
     return _finish(2, deg, xyz.reshape(-1, 3), structure, cells, cell_tags, msh.size, geo.symmetry, facet_specs)
 
 
-def build_arrays(geo: GeometryConfig, msh: MeshConfig) -> ShellArrays:
-    return build_shell_3d(geo, msh) if geo.dimension == 3 else build_ring_2d(geo, msh)
+def build_arrays(geo: GeometryConfig, msh: MeshConfig, activation: ActivationConfig | None = None) -> ShellArrays:
+    """The tagged mesh of a scene's body; ``activation`` places the fine zone of a graded mesh."""
+    extent = fine_extent(geo, msh, activation) if msh.graded else 0.0
+    return build_shell_3d(geo, msh, extent) if geo.dimension == 3 else build_ring_2d(geo, msh, extent)
 
 
 # ----------------------------------------------------------------------- gmsh / cache
@@ -453,7 +574,7 @@ def write_msh(arrays: ShellArrays, path: Path) -> None:
     gmsh.model.remove()
 
 
-def mesh_key(geo: GeometryConfig, msh: MeshConfig) -> str:
+def mesh_key(geo: GeometryConfig, msh: MeshConfig, activation: ActivationConfig | None = None) -> str:
     """Hash of every parameter the mesh depends on (same parameters, same cached mesh)."""
     g = geo.model_dump()
     g.pop("border_width")  # region weights, not the mesh
@@ -463,6 +584,10 @@ def mesh_key(geo: GeometryConfig, msh: MeshConfig) -> str:
     for key in ("size_circumferential", "size_axial"):
         if m[key] is None or m[key] == m["size"]:  # the same mesh has the key it had before these keys existed
             m.pop(key)
+    for key in ("size_dorsal", "growth", "fine_margin"):  # an ungraded mesh is today's, whatever these say
+        m.pop(key)
+    if msh.graded:
+        m["graded"] = [msh.size_dorsal, msh.growth, round(fine_extent(geo, msh, activation), 9)]
     blob = json.dumps({"g": g, "m": m, "v": 2}, sort_keys=True)  # v2: with the structure file
     return hashlib.sha1(blob.encode()).hexdigest()[:16]
 
@@ -472,15 +597,15 @@ def structure_path(msh_path: Path) -> Path:
     return msh_path.with_suffix(".structure.npy")
 
 
-def cached_msh(geo: GeometryConfig, msh: MeshConfig, comm) -> Path:
+def cached_msh(geo: GeometryConfig, msh: MeshConfig, comm, activation: ActivationConfig | None = None) -> Path:
     """Path of the scene's .msh file (and its structure file), generated on rank 0 when not cached."""
     cache = Path(os.environ.get("VFURROW_MESH_CACHE", msh.cache_dir))
-    path = cache / f"{'shell3d' if geo.dimension == 3 else 'ring2d'}_{mesh_key(geo, msh)}.msh"
+    path = cache / f"{'shell3d' if geo.dimension == 3 else 'ring2d'}_{mesh_key(geo, msh, activation)}.msh"
     error = None
     if comm.rank == 0 and not (path.exists() and structure_path(path).exists()):
         try:
             cache.mkdir(parents=True, exist_ok=True)
-            arrays = build_arrays(geo, msh)
+            arrays = build_arrays(geo, msh, activation)
             # the structure first: a .msh without its structure file is rebuilt
             fd, tmp = tempfile.mkstemp(suffix=".npy", dir=cache)
             with os.fdopen(fd, "wb") as f:

@@ -50,7 +50,7 @@ class Simulation:
         self.scene, self.comm = scene, comm
         geo, msh = scene.geometry, scene.mesh
         t0 = time.perf_counter()
-        self.body: Body = load_body(geo, msh, comm)
+        self.body: Body = load_body(geo, msh, comm, scene.activation)
         mesh = self.body.mesh
         self.mesh = mesh
         d = geo.dimension

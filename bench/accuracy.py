@@ -46,11 +46,12 @@ from vfurrow_fenicsx.model.sections import SectionError, closed_order
 from vfurrow_fenicsx.results import ResultsError, read_record, read_solution
 
 ROOT = Path(__file__).resolve().parent.parent
-STUDIES = ("3d", "2d", "3d_circumferential", "3d_presets", "3d_thickness", "2d_thickness", "presets_3d", "presets_2d")
+STUDIES = ("3d", "2d", "3d_circumferential", "3d_presets", "3d_graded", "2d_graded", "3d_thickness", "2d_thickness",
+           "presets_3d", "presets_2d")
 # a study measured against another's finest family (3D: the circumferential refinement, the
 # cheapest way to the finest one-layer Q1; see accuracy_3d_circumferential.yaml)
 REFERENCE_FROM = {"3d": "3d_circumferential", "3d_presets": "3d_circumferential", "presets_3d": "3d_circumferential",
-                  "presets_2d": "2d"}
+                  "3d_graded": "3d_circumferential", "presets_2d": "2d", "2d_graded": "2d"}
 
 
 def stem(name: str) -> str:
@@ -277,18 +278,20 @@ def pareto_figure(per_study: dict[str, list[dict]], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    panels = {"3d": ("3d", "3d_circumferential", "3d_presets"), "2d": ("2d",)}  # studies on one reference
+    # studies on one reference; the graded meshes against the uniform ones
+    panels = {"3d": ("3d", "3d_circumferential", "3d_presets", "3d_graded"), "2d": ("2d", "2d_graded")}
     shown = [n for n, studies in panels.items() if any(per_study.get(s) for s in studies)]
     if not shown:
         return
-    fig, axes = plt.subplots(1, len(shown), figsize=(8 * len(shown), 6.5), squeeze=False)
-    for ax, name in zip(axes[0], shown):
+    # top row: against the wall time; bottom row: against the dofs (what a graded mesh saves)
+    fig, axes = plt.subplots(2, len(shown), figsize=(8 * len(shown), 13), squeeze=False)
+    for (ax, name), cost in [(a, c) for row, c in zip(axes, ("wall_time", "dofs")) for a in zip(row, shown)]:
         pts = []
-        colours = dict(zip(panels[name], ("tab:blue", "tab:green", "tab:orange")))
+        colours = dict(zip(panels[name], ("tab:blue", "tab:green", "tab:orange", "tab:purple")))
         for study in panels[name]:
             for d in per_study.get(study, []):
                 c, e = d["case"], d["errors"]
-                err, wall = abs(e.get("h_over_g", math.nan)), c.number("wall_time")
+                err, wall = abs(e.get("h_over_g", math.nan)), c.number(cost)
                 if c.own() & MODEL_KEYS or not (math.isfinite(err) and math.isfinite(wall)) or err == 0:
                     continue  # a model change, a failed case, or the reference itself
                 pts.append((wall, err, c.setting, study))
@@ -311,14 +314,16 @@ def pareto_figure(per_study: dict[str, list[dict]], path: Path) -> None:
             ax.annotate(str(k), (w, err), fontsize=8, xytext=(-9, 4) if k % 2 else (5, -11),
                         textcoords="offset points", color="tab:red")
             key.append(f"{k:>2}  " + label.replace("size_circumferential", "circ").replace("size_axial", "axial")
-                       .replace("vitelline.method=penalty", "pen").replace("load.steps", "steps"))
+                       .replace("vitelline.method=penalty", "pen").replace("load.steps", "steps")
+                       .replace("size_dorsal", "dorsal"))
         if key:
             ax.text(0.02, 0.02, "Pareto front\n" + "\n".join(key), transform=ax.transAxes, fontsize=7.5,
                     family="monospace", va="bottom", ha="left",
                     bbox={"boxstyle": "round", "fc": "white", "ec": "0.7", "lw": 0.6})
         for level in (1.0, 5.0):
             ax.axhline(level, color="0.6", lw=0.7, ls="--")
-        ax.set_xlabel("wall time of the case (s, 1 rank, on the loaded 2-core machine: ratios, not absolutes)")
+        ax.set_xlabel("wall time of the case (s, 1 rank, on the loaded 2-core machine: ratios, not absolutes)"
+                      if cost == "wall_time" else "displacement dofs of the simulated body")
         ax.set_ylabel("|error of h/g| against the converged reference (%)")
         ax.set_title(f"{name.upper()}: error of h/g at tau 1.9 against cost ({' + '.join(panels[name])})", fontsize=9)
         ax.legend(loc="upper right", fontsize=8)

@@ -208,7 +208,7 @@ def make_cases(seed: int, n: int) -> list[Case]:
 def run_overrides(case: Case, dimension_3d: bool = True) -> list[str]:
     """``--set`` arguments that keep a valid scene short, but for the key the case mangled."""
     sets = {"load.tau_end": "0.05", "load.steps": "1", "load.min_step": "0.01", "output.xdmf": "false",
-            "mesh.size": "30", "mesh.size_circumferential": "null", "mesh.size_axial": "null", "preset": "null"}
+            "mesh.size": "30", "mesh.size_circumferential": "null", "mesh.size_axial": "null", "preset": "paper"}
     touched = (case.key or "").split(".")[0]
     out = []
     for k, v in sets.items():

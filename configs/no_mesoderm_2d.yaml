@@ -3,8 +3,6 @@
 geometry:
   dimension: 2
   mesoderm_half_angle: 0
-mesh:
-  size: 6
 active:
   alpha: 4
 yolk:

@@ -36,11 +36,13 @@ output = Path(sys.argv[1] if len(sys.argv) > 1 else "results/demo_alpha_sweep")
 # %% [markdown]
 # ## The scene
 # A plane-strain half ring (the embryo's cross-section), coarse (mesh size 15 um), with the
-# exact yolk area and the vitelline circle, to tau = 1 in 5 load steps. Every key not given
-# keeps the schema's default (`docs/config.md`).
+# exact yolk area and the vitelline circle, to tau = 1 in 5 load steps. `preset: paper` keeps the
+# paper's discretisation (the schema's own keys, `docs/config.md`) under the coarse size: the
+# default preset's penalty membrane is tuned for its own, finer ring.
 
 # %%
 base = {
+    "preset": "paper",
     "geometry": {"dimension": 2, "symmetry": "half"},
     "mesh": {"size": 15},
     "yolk": {"enabled": True, "method": "lagrange"},

@@ -12,8 +12,10 @@ from matplotlib.image import imread
 import vfurrow_fenicsx  # noqa: F401 - imports dolfinx_solver ahead of dolfinx
 from vfurrow_fenicsx.config import load_scene
 
-COARSE_3D = ["geometry.dimension=3", "mesh.size=30", "load.tau_end=0.4", "load.steps=2"]
-COARSE_2D = ["geometry.dimension=2", "mesh.size=12", "load.tau_end=0.6", "load.steps=3"]
+# the paper's discretisation (the schema's own keys: 19 steps unless set, the null-space membrane),
+# coarse; the default preset's penalty membrane is tested where a test names it
+COARSE_3D = ["preset=paper", "geometry.dimension=3", "mesh.size=30", "load.tau_end=0.4", "load.steps=2"]
+COARSE_2D = ["preset=paper", "geometry.dimension=2", "mesh.size=12", "load.tau_end=0.6", "load.steps=3"]
 
 
 def scene(base: list[str], *overrides: str):

@@ -126,10 +126,11 @@ def _get(sc, dotted):
 def test_presets_set_their_keys_and_the_scenes_own_keys_win(tmp_path):
     from vfurrow_fenicsx.config import PRESETS, flatten
 
-    assert set(PRESETS) == {"fast", "default", "accurate"}
+    assert set(PRESETS) == {"fast", "default", "accurate", "paper"}
+    assert PRESETS["paper"] == {2: {}, 3: {}}  # the paper's discretisation is the schema's own
     for name, by_dimension in PRESETS.items():
         for dimension in (2, 3):
-            assert by_dimension[dimension], (name, dimension)
+            assert by_dimension[dimension] or name == "paper", (name, dimension)
             sc = parse_scene({"preset": name, "geometry": {"dimension": dimension}})
             assert sc.preset == name
             for dotted, value in flatten(by_dimension[dimension]).items():
@@ -141,9 +142,30 @@ def test_presets_set_their_keys_and_the_scenes_own_keys_win(tmp_path):
     child.write_text("base: base.yaml\npreset: fast\nload:\n  steps: 7\n")
     sc = load_scene(child, ["mesh.degree=1"])
     assert sc.mesh.size == 7.5 and sc.load.steps == 7 and sc.mesh.degree == 1
+    # the scene's own mesh.size sizes the mesh uniformly: none of the preset's sizes apply
+    assert sc.mesh.circumferential == sc.mesh.axial == 7.5 and not sc.mesh.graded
+    assert load_scene(child, ["mesh.size_dorsal=15"]).mesh.graded  # unless it grades it itself
     assert load_scene(None, ["preset=accurate"]).preset == "accurate"
-    with pytest.raises(ConfigError, match="preset: unknown preset 'quick'; choose from fast, default, accurate"):
+    with pytest.raises(ConfigError, match="preset: unknown preset 'quick'; choose from fast, default, accurate, paper"):
         parse_scene({"preset": "quick"})
+    with pytest.raises(ConfigError, match="preset: null is not a preset; choose from"):
+        parse_scene({"preset": None})
+
+
+@pytest.mark.parametrize("dimension", [2, 3])
+def test_a_scene_without_a_preset_gets_the_default_one_and_paper_keeps_the_schemas_keys(dimension):
+    from vfurrow_fenicsx.config import DEFAULT_PRESET, PRESETS, flatten
+
+    plain = load_scene(None, [f"geometry.dimension={dimension}"])
+    assert plain.preset == DEFAULT_PRESET == "default"
+    for dotted, value in flatten(PRESETS["default"][dimension]).items():
+        assert _get(plain, dotted) == value, dotted
+    paper = load_scene(None, [f"geometry.dimension={dimension}", "preset=paper"])
+    assert (paper.mesh.circumferential, paper.mesh.axial, paper.load.steps, paper.vitelline.method) == \
+        (12.0, 12.0, 19, "nullspace")
+    assert not paper.mesh.graded
+    # the resolved scene names its preset and reloads to itself
+    assert all(parse_scene(sc.to_dict()).to_dict() == sc.to_dict() for sc in (plain, paper))
 
 
 def test_rate_norm_makes_tau_the_distance_along_a_ray():

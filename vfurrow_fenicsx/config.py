@@ -476,16 +476,23 @@ PRESETS: dict[str, dict[int, dict[str, Any]]] = {
                 2: {"mesh": {"size_circumferential": 0.75}, "load": {"steps": 5}, "vitelline": {"method": "penalty"}}},
     "accurate": {3: {"mesh": {"size_circumferential": 2.25, "size_axial": 12.0}},
                  2: {"mesh": {"size_circumferential": 0.375}}},
+    # the paper's discretisation, for like-with-like comparisons: the schema's own keys (one Q1
+    # layer of size 12, 19 load steps, the null-space membrane), +6.7 % in h/g in 3D
+    "paper": {3: {}, 2: {}},
 }
+DEFAULT_PRESET = "default"  # a scene that names no preset gets it: accurate to about 1 % (docs/accuracy.md)
+#: the preset keys that a scene's own ``mesh.size`` replaces: it sizes the mesh uniformly
+SIZE_KEYS = ("size_circumferential", "size_axial", "size_dorsal")
 
 
 class Scene(_Section):
     """A complete scene: every section with its defaults."""
 
     name: str = _field("scene", "-", "label of the scene, copied into run.json")
-    preset: Literal["fast", "default", "accurate"] | None = _field(
-        None, "-", "a named speed/accuracy choice of discretisation keys (see the presets below and docs/accuracy.md); "
-        "keys the scene sets itself win; null = the schema defaults")
+    preset: Literal["fast", "default", "accurate", "paper"] = _field(
+        DEFAULT_PRESET, "-", "a named speed/accuracy choice of discretisation keys (see the presets below and "
+        "docs/accuracy.md); keys the scene sets itself win, and a scene's own mesh.size replaces the preset's mesh "
+        "sizes; paper = the paper's discretisation (the schema's own keys)")
     geometry: Geometry = Field(default_factory=Geometry)
     mesh: Mesh = Field(default_factory=Mesh)
     material: Material = Field(default_factory=Material)
@@ -629,14 +636,23 @@ def _format_error(e: dict[str, Any]) -> str:
 
 def with_preset(data: dict[str, Any]) -> dict[str, Any]:
     """The scene mapping with its ``preset``'s keys under it: a key the scene sets (itself, in a
-    base scene or by --set) wins over the preset's."""
-    name = data.get("preset")
+    base scene or by --set) wins over the preset's, and a scene that sets ``mesh.size`` takes no
+    mesh size from the preset (its mesh is uniform at that size unless it grades it itself).
+    A scene without ``preset`` gets ``DEFAULT_PRESET``."""
+    name = data.get("preset", DEFAULT_PRESET)
     if name is None:
-        return data
+        raise ConfigError(f"preset: null is not a preset; choose from {', '.join(PRESETS)} (paper: the paper's "
+                          "discretisation, the schema's own keys)")
     if not isinstance(name, str) or name not in PRESETS:
         raise ConfigError(f"preset: unknown preset {name!r}; choose from {', '.join(PRESETS)}")
-    dimension = (data.get("geometry") or {}).get("dimension", Geometry.model_fields["dimension"].default)
-    return merge(PRESETS[name].get(dimension, {}), data)  # a wrong dimension is the schema's to report
+    geometry, dimension = data.get("geometry"), Geometry.model_fields["dimension"].default
+    if isinstance(geometry, dict):
+        dimension = geometry.get("dimension", dimension)
+    # a wrong dimension (or geometry) is the schema's to report
+    keys = copy.deepcopy(PRESETS[name][dimension]) if dimension in (2, 3) and not isinstance(dimension, bool) else {}
+    if isinstance(data.get("mesh"), dict) and "size" in data["mesh"] and "mesh" in keys:
+        keys["mesh"] = {k: v for k, v in keys["mesh"].items() if k not in SIZE_KEYS}
+    return {**merge(keys, data), "preset": name}
 
 
 def parse_scene(data: dict[str, Any]) -> Scene:
@@ -848,9 +864,12 @@ def schema_markdown() -> str:
     for name, by_dimension in PRESETS.items():
         shown = [", ".join(f"`{k}={v}`" for k, v in flatten(by_dimension.get(d, {})).items()) or "none" for d in (3, 2)]
         lines.append(f"| `{name}` | {shown[0]} | {shown[1]} |")
-    lines += ["", "The presets were chosen on the reference scenes (tau to 1.9); `load.steps` is a count, so "
-              "a scene that goes much further in tau may need more. `mesh.size_circumferential` and "
-              "`mesh.size_axial` take precedence over `mesh.size`: a scene that sets its own sizes sets those keys.", ""]
+    lines += ["", f"A scene without `preset` gets `{DEFAULT_PRESET}`; `paper` keeps the paper's discretisation "
+              "(the schema's own keys below) for like-with-like comparisons. The presets were chosen on the "
+              "reference scenes (tau to 1.9); `load.steps` is a count, so a scene that goes much further in tau may "
+              "need more. A scene that sets `mesh.size` takes none of the preset's mesh sizes "
+              f"({', '.join(f'`mesh.{k}`' for k in SIZE_KEYS)}): its mesh is uniform at that size unless it sets "
+              "them itself.", ""]
     for name, field in Scene.model_fields.items():
         ann = field.annotation
         if not (isinstance(ann, type) and issubclass(ann, BaseModel)):

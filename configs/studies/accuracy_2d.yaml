@@ -4,6 +4,7 @@
 # with a smooth border. About 3 minutes with --jobs 2.
 #   .venv/bin/python bench/accuracy.py --only 2d
 base: ../cross_section_2d.yaml
+set: [preset=paper, mesh.size=6]
 sweep:
   - product:
       mesh.degree: [1, 2]

@@ -6,7 +6,7 @@
 # and 1 to 8 layers shows what one layer of each element misses. About 2 minutes.
 #   .venv/bin/python bench/accuracy.py --only 2d_thickness
 base: ../cross_section_2d.yaml
-set: ["active.wedge=exponential", "geometry.border_width=8", "mesh.size=1.5"]
+set: ["preset=paper", "active.wedge=exponential", "geometry.border_width=8", "mesh.size=1.5"]
 sweep:
   - product:
       mesh.degree: [1]

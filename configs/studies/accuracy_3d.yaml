@@ -5,6 +5,7 @@
 # cases come first so that they overlap the cheap ones. About 45 minutes on the 2-core VM.
 #   .venv/bin/python bench/accuracy.py --only 3d
 base: ../alpha4.yaml
+set: [preset=paper]
 sweep:
   # element degree and in-surface size: the two refinement families
   - cases:

@@ -4,7 +4,7 @@
 # the finest reference of the one-layer Q1 element is cheapest this way. About 30 minutes.
 #   .venv/bin/python bench/accuracy.py --only 3d_circumferential
 base: ../alpha4.yaml
-set: ["mesh.size_axial=12"]
+set: ["preset=paper", "mesh.size_axial=12"]
 sweep:
   - product:
       mesh.size_circumferential: [2.25, 3, 4.5, 6, 8, 12]

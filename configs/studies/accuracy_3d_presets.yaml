@@ -4,6 +4,7 @@
 # minutes on one rank.
 #   .venv/bin/python bench/accuracy.py --only 3d_presets
 base: ../alpha4.yaml
+set: [preset=paper]
 sweep:
   - zip:
       mesh.size_circumferential: [12, 12, 8, 8, 6, 6, 4.5, 3]

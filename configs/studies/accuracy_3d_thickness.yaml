@@ -4,7 +4,7 @@
 # About 8 minutes with --jobs 2.
 #   .venv/bin/python bench/accuracy.py --only 3d_thickness
 base: ../alpha4.yaml
-set: ["active.wedge=exponential", "geometry.border_width=8"]
+set: ["preset=paper", "active.wedge=exponential", "geometry.border_width=8"]
 sweep:
   - product:
       mesh.degree: [1]

@@ -6,6 +6,7 @@
 # 14 cases: `python -m vfurrow_fenicsx study configs/studies/alpha_2d.yaml` (in one process: a 2D case
 # takes about a second, less than a process of its own would take to start).
 base: ../cross_section_2d.yaml
+set: [preset=paper, mesh.size=6]
 sweep:
   - cases:
       - {active.alpha: 0, active.rate_el: 0.15}

@@ -5,6 +5,7 @@
 # rate_el = 0.15, the reference's (0.6 / 4). alpha = inf has no elongation (rate_el = 0).
 # 14 cases: `python -m vfurrow_fenicsx study configs/studies/alpha_3d.yaml --jobs 2`.
 base: ../alpha4.yaml
+set: [preset=paper]
 sweep:
   - cases:
       - {active.alpha: 0, active.rate_el: 0.15}

@@ -7,7 +7,7 @@
 # 3 x 3 x 3 x 13 + 2 x 13 = 377 cases, about 3 minutes in one process (no --jobs: 2D cases
 # are shorter than a process start-up).
 base: ../cross_section_2d.yaml
-set: ["output.xdmf=false"]
+set: ["preset=paper", "mesh.size=6", "output.xdmf=false"]
 sweep:
   - product:
       geometry.mesoderm_half_angle: [30, 40, 50]

@@ -6,7 +6,7 @@
 # a 10 um smooth border. Alpha 1 to 8, 10, 12 and inf. 80 cases, --jobs 2: about 40 minutes
 # on the 2-core VM.
 base: ../alpha4.yaml
-set: ["output.every=19"]
+set: ["preset=paper", "output.every=19"]
 sweep:
   - product:
       active.rate_sum: [0.75, 0.85, 0.95]

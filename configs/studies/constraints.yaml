@@ -3,6 +3,7 @@
 # without ectodermal pushing, and the yolk volume lowered and raised by 2.5 % (f = -0.025,
 # +0.025). The same scenes exist one by one as configs/alpha4_*.yaml.
 base: ../alpha4.yaml
+set: [preset=paper]
 sweep:
   cases:
     - {}

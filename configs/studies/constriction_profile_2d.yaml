@@ -5,7 +5,7 @@
 # Elongation and ectodermal pushing stay uniform. report draws each case's section and tabulates
 # h, g, h/g and the closure.
 base: ../cross_section_2d.yaml
-set: [activation.constriction.profile=sigmoid, activation.constriction.unit=cells,
+set: [preset=paper, mesh.size=6, activation.constriction.profile=sigmoid, activation.constriction.unit=cells,
       activation.constriction.cell_width=6.5, activation.constriction.steepness=0.5]
 sweep:
   activation.constriction.half_width: [3, 4, 5, 6, 8, 12]

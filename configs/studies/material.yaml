@@ -4,6 +4,7 @@
 # so h, g and h/g must agree across E to solver tolerance and only stresses, reactions and the
 # yolk pressure scale with E. nu changes the shape.
 base: ../alpha4.yaml
+set: [preset=paper]
 sweep:
   material.E: [1, 10, 100, 1000, 10000, 100000]
   material.nu: [0, 0.3, 0.45]

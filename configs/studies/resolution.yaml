@@ -3,6 +3,7 @@
 # --jobs they run one after another, each under mpirun -n 2). The Q2 case takes about
 # 12 minutes on 2 ranks of the 2-core development VM; size 6 Q1 about 3 minutes.
 base: ../alpha4.yaml
+set: [preset=paper]
 ranks: 2
 sweep:
   - product:

@@ -7,6 +7,7 @@
 # docs/stability.md has the table and what each class does. About 30 s in one process:
 #   .venv/bin/python bench/stability.py --only 2d
 base: ../cross_section_2d.yaml
+set: [preset=paper, mesh.size=6]
 sweep:
   - cases:
       - {}                                            # the reference 2D scene

@@ -6,7 +6,7 @@
 # 6, ~110 s), f = -0.1 and +0.1. docs/stability.md has the table. About 4 minutes:
 #   .venv/bin/python bench/stability.py --only 3d      (the study with --jobs 2)
 base: ../alpha4.yaml
-set: ["mesh.size=20"]               # every step in solution.xdmf: a failed case keeps all its fields
+set: ["preset=paper", "mesh.size=20"]               # every step in solution.xdmf: a failed case keeps all its fields
 sweep:
   - cases:
       - {}                                            # the reference at mesh size 20

@@ -5,7 +5,7 @@
 # against the finest (Q2, four layers) that grows with nu, and that layers through the thickness
 # remove only slowly. 24 cases, about 40 s in one process.
 base: ../cross_section_2d.yaml
-set: ["mesh.size=3", "geometry.border_width=10", "load.tau_end=1.0", "load.steps=10", "output.xdmf=false"]
+set: ["preset=paper", "mesh.size=3", "geometry.border_width=10", "load.tau_end=1.0", "load.steps=10", "output.xdmf=false"]
 sweep:
   - product:
       mesh.degree: [1]

@@ -161,8 +161,9 @@ def test_a_multi_layer_ring_stops_at_its_crease(tmp_path, layers):
     from vfurrow_fenicsx.config import load_scene
     from vfurrow_fenicsx.runs.runner import run
 
-    res = run(load_scene("configs/cross_section_2d.yaml", ["mesh.degree=2", f"mesh.layers={layers}",
-                                                           "geometry.border_width=8", "active.wedge=exponential"]),
+    res = run(load_scene("configs/cross_section_2d.yaml", ["preset=paper", "mesh.size=6", "mesh.degree=2",
+                                                           f"mesh.layers={layers}", "geometry.border_width=8",
+                                                           "active.wedge=exponential"]),
               tmp_path, MPI.COMM_WORLD)
     assert res.status == "failed" and res.rows[-1]["tau"] < 1.9
     assert "basal surface" in res.reason and "crease" in res.reason

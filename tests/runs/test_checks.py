@@ -150,3 +150,14 @@ def test_a_weak_penalty_membrane_stops_the_run(tmp_path):
               MPI.COMM_WORLD)
     _assert_clean_stop(res, tmp_path, "max_penetration", kept=0)
     assert "bound 0.1 (10 x vitelline.tolerance; raise vitelline.penalty (now 0.01))" in res.reason
+
+
+def test_a_node_inversion_is_put_down_to_the_wedge_only_near_its_limit():
+    """An elongation-dominated ray folds at omega_ac of a few hundredths: not the wedge's doing."""
+    sc = scene(COARSE_2D, "active.wedge=paper")
+    near = checks.node_inversion_reason(sc, {"omega_ac": 1.15, "omega_el": 0.29})
+    far = checks.node_inversion_reason(sc, {"omega_ac": 0.047, "omega_el": 0.54})
+    assert "1 - omega_ac is negative" in near and "omega_el = 0.29" in near
+    assert "wedge asks" not in far and "omega_ac = 0.047, omega_el = 0.54" in far
+    assert "wedge asks" not in checks.node_inversion_reason(scene(COARSE_2D, "active.wedge=exponential"),
+                                                            {"omega_ac": 1.15, "omega_el": 0.29})

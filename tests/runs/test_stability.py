@@ -17,10 +17,11 @@ from vfurrow_fenicsx.runs import checks
 from vfurrow_fenicsx.runs.runner import run
 
 BASE = "configs/cross_section_2d.yaml"
+PAPER = ["preset=paper", "mesh.size=6"]  # the ring of docs/stability.md: the paper's discretisation at size 6
 
 
 def _run(folder, *overrides, xdmf=False):
-    sc = load_scene(BASE, [*overrides, f"output.xdmf={'true' if xdmf else 'false'}"])
+    sc = load_scene(BASE, [*PAPER, *overrides, f"output.xdmf={'true' if xdmf else 'false'}"])
     res = run(sc, folder, MPI.COMM_WORLD)
     _assert_clean(res, sc, folder)
     return res
@@ -127,7 +128,7 @@ def test_the_absolute_tolerance_follows_the_stiffness():
     """atol = solver.atol_displacement x the residual of a unit displacement of the stiffest dof:
     lambda / E raises it as nu -> 0.5, the penalty membrane's spring where it is stiffer; a
     scene's own snes_atol is used as it is."""
-    sims = {name: Simulation(load_scene(BASE, sets), MPI.COMM_WORLD) for name, sets in (
+    sims = {name: Simulation(load_scene(BASE, [*PAPER, *sets]), MPI.COMM_WORLD) for name, sets in (
         ("ref", []), ("nu", ["material.nu=0.499"]), ("E", ["material.E=1e6"]),
         ("spring", ["vitelline.method=penalty", "vitelline.penalty=1e4"]),
         ("given", ["solver.petsc_options.snes_atol=1e-7"]), ("factor", ["solver.atol_displacement=1e-9"]))}
@@ -184,7 +185,8 @@ def test_the_wedges_beyond_their_limits_stop_cleanly(tmp_path, capsys):
     kept, readable by ``plot``."""
     out = tmp_path / "run"
     capsys.readouterr()
-    code = main(["run", BASE, "--set", "load.tau_end=3.5", "--set", "load.steps=35", "--output", str(out), "-q"])
+    sets = [a for k in [*PAPER, "load.tau_end=3.5", "load.steps=35"] for a in ("--set", k)]
+    code = main(["run", BASE, *sets, "--output", str(out), "-q"])
     assert code == 1
     if MPI.COMM_WORLD.rank == 0:
         err = capsys.readouterr().err.strip().splitlines()
@@ -194,7 +196,7 @@ def test_the_wedges_beyond_their_limits_stop_cleanly(tmp_path, capsys):
     assert record["status"] == "failed" and record["converged_steps"] == 19
     assert record["tau_reached"] == pytest.approx(1.9)
     assert main(["plot", str(out), "--output", str(tmp_path / "plot_")]) == 0
-    res = run(load_scene(BASE, ["active.wedge=exponential", "load.tau_end=3.5", "load.steps=35", "output.xdmf=false"]),
+    res = run(load_scene(BASE, [*PAPER, "active.wedge=exponential", "load.tau_end=3.5", "load.steps=35", "output.xdmf=false"]),
               tmp_path / "exp", MPI.COMM_WORLD)
     assert res.status == "failed" and res.reason.startswith("check min_det_F_nodes failed at tau = 2.3 (step 23)")
     assert len(res.rows) == 22 and all(r["min_det_F"] > 0.3 for r in res.rows)

@@ -118,13 +118,19 @@ def penetration_bound(scene) -> tuple[float, str]:
     return v.tolerance, "vitelline.tolerance: a free node that crosses more is caught"
 
 
+#: omega_ac from which a node inversion is put down to the paper's wedge (its apical det Fa =
+#: 1 - omega_ac; the one-layer corners fold from about 1.2, docs/stability.md)
+WEDGE_FOLD_OMEGA = 0.9
+
+
 def node_inversion_reason(scene, row: dict[str, Any]) -> str:
     """Why det F turns negative at a node first, and what to do, for a scene at a step."""
-    w_ac = float(row.get("omega_ac", math.nan))
+    w_ac, w_el = float(row.get("omega_ac", math.nan)), float(row.get("omega_el", math.nan))
+    # near omega_ac = 1 the paper's wedge is the cause; far below it (elongation-dominated rays) it is not
     wedge = ("; the paper's wedge asks for it: its apical det Fa = 1 - omega_ac is negative past omega_ac = 1"
-             if scene.active.wedge == "paper" else "")
-    return (f"an element inverted at a node at omega_ac = {w_ac:.3g}: its cell would be drawn folded although its "
-            f"quadrature points are not; the shell folds first at its apical corners{wedge}. This is the model's "
+             if scene.active.wedge == "paper" and w_ac >= WEDGE_FOLD_OMEGA else "")
+    return (f"an element inverted at a node at omega_ac = {w_ac:.3g}, omega_el = {w_el:.3g}: its cell would be drawn "
+            f"folded although its quadrature points are not{wedge}. This is the model's "
             "limit for this wedge and mesh (docs/stability.md), not a solver failure: end the run earlier (load.tau_end)")
 
 

@@ -1,0 +1,11 @@
+# The graded mesh (mesh.size_dorsal) on the 2D cross-section (cross_section_2d.yaml), against
+# the uniform ring of the same fine size: the fine size over the furrow times the size it grows
+# to dorsally (null: uniform), with 5 load steps and the penalty membrane. Measured against the
+# converged reference of accuracy_2d (docs/accuracy.md, section 6). About 1 minute.
+#   .venv/bin/python bench/accuracy.py --only 2d_graded
+base: ../cross_section_2d.yaml
+set: [preset=paper, mesh.size=6, load.steps=5, vitelline.method=penalty]
+sweep:
+  - product:
+      mesh.size_circumferential: [3, 1.5, 0.75, 0.375]
+      mesh.size_dorsal: [null, 3, 6, 12]

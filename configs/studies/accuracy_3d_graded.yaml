@@ -1,0 +1,13 @@
+# The graded mesh (mesh.size_dorsal) on the 3D reference scene (alpha4.yaml), against the
+# uniform mesh of the same fine size: the fine size round the body over the furrow
+# (mesh.size_circumferential) times the size it grows to dorsally (null: uniform), with the
+# default preset's free savings (size_axial 16, 5 load steps, the penalty membrane) and the
+# paper's wedge. Measured against the converged reference of accuracy_3d_circumferential
+# (docs/accuracy.md, section 6). About 10 minutes with --jobs 2.
+#   .venv/bin/python bench/accuracy.py --only 3d_graded
+base: ../alpha4.yaml
+set: [preset=paper, mesh.size_axial=16, load.steps=5, vitelline.method=penalty]
+sweep:
+  - product:
+      mesh.size_circumferential: [6, 4, 3, 2.25]
+      mesh.size_dorsal: [null, 8, 12, 16]

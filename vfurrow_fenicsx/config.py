@@ -393,7 +393,9 @@ class Load(_Section):
         "corners from omega_ac of about 1.2, docs/stability.md)")
     stop_at_closure: bool = _field(
         False, "-", "end the run (completed) at the step where the flanks first meet, once closure_tau is located "
-        "(a ray of the closure map needs nothing beyond it)")
+        "(a ray of the closure map needs nothing beyond it); with load.check_node_det_F a step that folds a cell is "
+        "bisected like the closing one, so whether the flanks meet before a cell folds is decided to "
+        "load.closure_tolerance")
 
 
 def default_petsc_options() -> dict[str, Any]:

@@ -61,3 +61,38 @@ def test_a_ray_stops_where_the_flanks_close(tmp_path):
     assert res.ok and res.rows[-1]["tau"] == pytest.approx(1.4) and len(res.rows) == 7
     assert "the flanks closed" in res.record["stopped"] and res.record["tau_reached"] == pytest.approx(1.4)
     assert (tmp_path / "solution.xdmf").read_text().count('Value="1.4') >= 1  # the fields of the last step
+
+
+def _ray(folder, *sets):
+    return run(scene(CLOSES, "load.stop_at_closure=true", "load.check_node_det_F=true", *sets), folder, MPI.COMM_WORLD)
+
+
+@pytest.mark.slow
+def test_a_ray_whose_cells_fold_first_ends_at_the_located_fold_whatever_the_step(tmp_path):
+    """Here the corners fold (tau about 1.2) before the flanks meet (1.22): with stop_at_closure the
+    folding step is bisected like the closing one, so the ending and its tau do not depend on the
+    load step; before, the run ended at the step before the fold, a whole step early."""
+    coarse, fine = _ray(tmp_path / "coarse", "load.steps=8"), _ray(tmp_path / "fine", "load.steps=40")
+    for res in (coarse, fine):
+        assert not res.ok and res.reason.startswith("check min_det_F_nodes failed") and "Located between" in res.reason
+        assert math.isnan(res.rows[-1]["closure_tau"]) and all(r["min_det_F_nodes"] > 0 for r in res.rows)
+        assert any(a["reason"] == "refused" for a in res.record["failed_attempts"])
+    located = coarse.reason.split("Located between tau = ")[1].rstrip(".")
+    lo, hi = (float(x) for x in located.split(" (the last step kept) and "))
+    assert hi - lo <= 0.02 and coarse.rows[-1]["tau"] == pytest.approx(lo)
+    assert abs(coarse.rows[-1]["tau"] - fine.rows[-1]["tau"]) <= 0.02
+
+
+def test_a_ray_that_closes_inside_its_folding_step_closes(tmp_path):
+    """The 2D reference ring at alpha 3.17 (a ray of closure_map_2d): the step to tau 1.2 folds a
+    cell, but bisecting it finds the flanks closed at 1.13 with every node's det F > 0."""
+    from vfurrow_fenicsx.config import load_scene
+
+    sc = load_scene("configs/cross_section_2d.yaml", [
+        "preset=paper", "mesh.size=6", "active.alpha=3.17159", "active.rate_norm=1", "load.tau_end=2.5", "load.steps=25",
+        "load.stop_at_closure=true", "output.xdmf=false"])
+    res = run(sc, tmp_path, MPI.COMM_WORLD)
+    assert res.ok and "the flanks closed" in res.record["stopped"]
+    assert res.rows[-1]["closure_tau"] == pytest.approx(1.131, abs=0.011)
+    assert [a["tau"] for a in res.record["failed_attempts"] if a["reason"] == "refused"] == [pytest.approx(1.2)]
+    assert all(r["min_det_F_nodes"] > 0 for r in res.rows)

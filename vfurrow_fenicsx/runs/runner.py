@@ -42,7 +42,7 @@ from ..model.geometry import MeshGenerationError
 from ..model.simulation import Simulation
 from ..solver.bordered import StepRecord, unread_options
 from ..solver.errors import SolverDivergedError, SolverOptionsError, internal_error_reason, reason_text
-from ..solver.stepping import SteppingInterrupted, StopStepping
+from ..solver.stepping import StepRejected, SteppingInterrupted, StopStepping
 from . import checkpoint as ckpt
 from . import checks, interrupts, lock
 from .closure import ClosureLocator
@@ -144,6 +144,11 @@ class Runner:
             self.record["warnings"] = warnings
         self.stepper = self.sim.stepper(self.on_step, self.on_attempt)
         self.stepper.interrupted = lambda: interrupts.pending(comm)
+        if scene.load.stop_at_closure and scene.load.check_node_det_F:
+            # a ray of the closure map: whether the flanks close before a cell folds is decided to
+            # load.closure_tolerance, not to the load step (docs/model.md, section 9)
+            self.stepper.accept = self.refuse_a_fold
+            self.stepper.locate_to = scene.load.closure_tolerance
         if resume_from is not None:
             self.stepper.earlier_failures = resume_from.checkpoint.failed_attempts
         self.observers: list[StepObserver] = [
@@ -255,6 +260,21 @@ class Runner:
             logger.info("  stopping: %s", step.stop)
             raise StopStepping(step.stop)
 
+    def refuse_a_fold(self, tau: float, rec: StepRecord) -> str | None:
+        """The stepper's ``accept`` with ``load.stop_at_closure``: a converged step whose det F is
+        <= 0 at an element node is refused (cut and bisected) rather than ending the run at the
+        step before it, so that a closure before the fold inside that step is still found."""
+        sim = self.sim
+        value = sim.node_min(sim.det_F)
+        if value > 0:
+            return None
+        row = {"tau": tau, "step": len(self.rows) + 1, "omega_ac": float(sim.active.omega_ac.value),
+               "omega_el": float(sim.active.omega_el.value)}
+        check = checks.Check("min_det_F_nodes", value, 0.0, lower=True, why=checks.node_inversion_reason(self.scene, row))
+        self.record["failed_attempts"].append({"tau": tau, "reason": "refused", "reason_text": check.message(row)})
+        logger.warning("  step to tau %.4f folds a cell (min_det_F_nodes = %.3g); cutting the step", tau, value)
+        return check.message(row)
+
     def on_attempt(self, tau: float, rec: StepRecord) -> None:
         if not rec.converged:
             self.record["failed_attempts"].append({"tau": tau, "reason": rec.reason, "reason_text": reason_text(rec.reason),
@@ -279,7 +299,7 @@ class Runner:
                 record["signal"] = interrupts.name(signum)
                 writer.write_unwritten()
                 logger.info("run %s", reason)
-            except (SolverDivergedError, ActiveStrainLimitError, checks.InvariantError) as err:
+            except (SolverDivergedError, ActiveStrainLimitError, checks.InvariantError, StepRejected) as err:
                 status, reason = "failed", str(err)  # the command line says it as its error line
                 if isinstance(err, SolverDivergedError):
                     reason += checks.crease_hint(self.scene, rows[-1] if rows else None)

@@ -23,6 +23,11 @@ class StopStepping(Exception):
     """Raised by ``on_step`` to end the stepping at the step just converged (not a failure)."""
 
 
+class StepRejected(Exception):
+    """A converged step that ``LoadStepper.accept`` refused, cut until it could be cut no further:
+    the model's limit, located between the last step kept and the smallest step refused."""
+
+
 class SteppingInterrupted(Exception):
     """The stepping ended from outside (``LoadStepper.interrupted`` said so), the model at its
     last converged step ``tau``: no failure, and an attempt it cut short is not counted."""
@@ -76,8 +81,11 @@ class LoadStepper:
     The ``model`` sets the load (``apply_tau``), may refuse it before a solve (the model's
     limits, ``check_active_limit``) and solves one step (``solve_step``).
     ``on_step(tau, record)`` is called after each converged step (it may end the stepping
-    there by raising :class:`StopStepping`), ``on_attempt`` after every solve. After a cut the
-    step grows back by 1.5 per success, up to the nominal size.
+    there by raising :class:`StopStepping`), ``on_attempt`` after every solve. ``accept(tau,
+    record)`` may refuse a converged step (its reason, or None to keep it): the step is then
+    cut like a failed one, so the point where the model's validity ends is located to the
+    smallest step, and :class:`StepRejected` ends the stepping there. After a cut the step
+    grows back by 1.5 per success, up to the nominal size.
 
     ``interrupted()`` is asked collectively (every rank, at the same points): before every
     attempt, after a failed one and at every Newton iteration (the problem's
@@ -97,6 +105,8 @@ class LoadStepper:
     max_cuts: int
     on_step: Callable[[float, StepRecord], None] = lambda tau, rec: None
     on_attempt: Callable[[float, StepRecord], None] = lambda tau, rec: None
+    accept: Callable[[float, StepRecord], str | None] = lambda tau, rec: None
+    locate_to: float = 0.01  # a refused step ends the stepping once it is bracketed this closely (in tau)
     interrupted: Callable[[], Any] = lambda: None
     failures: list[tuple[float, StepRecord]] = field(default_factory=list)
     earlier_failures: int = 0
@@ -115,6 +125,7 @@ class LoadStepper:
         tau, dtau = tau0, nominal if dtau is None else min(dtau, nominal)
         self.tau, self.dtau, self.cuts = tau, dtau, cuts
         self.model.problem.stop_requested = lambda: bool(self.interrupted())
+        refused = math.inf  # the least tau of a step ``accept`` refused: the model's validity ends before it
         while tau < self.tau_end - 1e-12 * self.tau_end:
             self._unless_interrupted(tau)
             # never step over a point of the nominal grid: after cuts the run still
@@ -125,17 +136,20 @@ class LoadStepper:
                 target = next_grid
             if self.tau_end - target < 1e-9 * nominal:
                 target = self.tau_end
+            if target >= refused:  # bisect towards the refused step rather than step past it again
+                target = 0.5 * (tau + refused)
             model = self.model
             model.check_active_limit(target)
             state = SolverState.save(model.problem, tau)
             model.apply_tau(target)
             record = model.solve_step()
-            if not record.converged:
+            rejection = self.accept(target, record) if record.converged else None
+            if not record.converged or rejection:
                 state.restore(model.problem)
                 model.apply_tau(tau)
                 self._unless_interrupted(tau)
             self.on_attempt(target, record)
-            if record.converged:
+            if record.converged and not rejection:
                 tau, cuts, dtau = target, 0, min(nominal, 1.5 * dtau)
                 self.tau, self.dtau, self.cuts = tau, dtau, cuts
                 try:
@@ -147,6 +161,12 @@ class LoadStepper:
             cuts += 1
             dtau = 0.5 * (target - tau)
             self.dtau, self.cuts = dtau, cuts
+            if rejection:
+                refused = target
+                if refused - tau <= 2 * self.locate_to or dtau < self.min_step or cuts > self.max_cuts:
+                    raise StepRejected(f"{rejection} Located between tau = {tau:.6g} (the last step kept) and "
+                                       f"{refused:.6g}.")
+                continue
             if dtau < self.min_step or cuts > self.max_cuts:
                 what = ("the contact active set did not settle" if record.reason == ACTIVE_SET_UNSETTLED
                         else f"Newton failed ({reason_text(record.reason)})")

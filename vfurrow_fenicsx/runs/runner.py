@@ -42,7 +42,7 @@ from ..model.geometry import MeshGenerationError
 from ..model.simulation import Simulation
 from ..solver.bordered import StepRecord, unread_options
 from ..solver.errors import SolverDivergedError, SolverOptionsError, internal_error_reason, reason_text
-from ..solver.stepping import StepRejected, SteppingInterrupted, StopStepping
+from ..solver.stepping import SteppingInterrupted, StepRejected, StopStepping
 from . import checkpoint as ckpt
 from . import checks, interrupts, lock
 from .closure import ClosureLocator

@@ -17,7 +17,8 @@
 # with the node check, rays whose apical element corners fold (omega_ac of about 1.2 and more with
 # the paper's wedge) stop there, marked "folded" on the map (docs/results.md, section 0).
 base: ../alpha4.yaml
-set: [preset=default, mesh.size_dorsal=null, active.rate_norm=1, load.tau_end=2.5, load.steps=7, load.stop_at_closure=true, load.max_cuts=4,
+set: [preset=default, mesh.size_circumferential=4, mesh.size_axial=16, mesh.size_dorsal=null,
+      vitelline.method=penalty, active.rate_norm=1, load.tau_end=2.5, load.steps=7, load.stop_at_closure=true, load.max_cuts=4,
       geometry.symmetry=quarter]
 sweep:
   active.alpha: [0, 0.0874887, 0.176327, 0.267949, 0.36397, 0.466308, 0.57735, 0.63707, 0.700208, 0.767327, 0.8391, 0.916331, 1, 1.09131, 1.19175, 1.30323, 1.42815, 1.56969, 1.73205, 1.92098, 2.14451, 2.41421, 2.74748, 3.17159, 3.73205, 4.51071, 5.67128, 7.59575, 11.4301, inf]

@@ -112,3 +112,13 @@ def test_a_graded_shell_runs_with_a_spreading_furrow(tmp_path):
     final = result.rows[-1]
     assert final["tau"] == pytest.approx(0.4) and final["min_det_F_nodes"] > 0.5
     assert abs(final["yolk_volume_error"]) < 1e-9
+
+
+def test_a_strongly_graded_shell_keeps_its_caps_valid_and_a_too_strong_one_is_refused_clearly():
+    # 3 um over the furrow, 30 um dorsally (ratio 10): the caps' quadrilateral is far from a square
+    ok = scene(COARSE_3D, "mesh.size=16", "mesh.size_circumferential=3", "mesh.size_dorsal=30", "geometry.symmetry=full")
+    arrays = meshing.build_arrays(ok.geometry, ok.mesh, ok.activation)  # every corner Jacobian positive
+    assert np.isclose(np.linalg.norm(arrays.nodes - [0, 0, -ok.geometry.length / 2], axis=1), 0).any()  # the pole
+    bad = scene(COARSE_3D, "mesh.size=16", "mesh.size_circumferential=1.5", "mesh.size_dorsal=24")
+    with pytest.raises(meshing.MeshGenerationError, match=r"or grade less: mesh.size_dorsal / mesh.size_circumferential = 16"):
+        meshing.build_arrays(bad.geometry, bad.mesh, bad.activation)

@@ -199,8 +199,8 @@ def _graded_cap_square(theta_r: np.ndarray, deg: int, c: float) -> tuple[np.ndar
     """The O-grid's central quadrilateral for graded node lines round the body, and its perimeter.
 
     Its corners sit on node lines (2 j elements on the ventral and the dorsal side, N/2 - 2 j on
-    each lateral one, j chosen to put them nearest 45 and 135 deg), at the radius of the uniform
-    square's corners; each side's nodes are spaced as the node lines' angles between its corners,
+    each lateral one, j chosen to put them nearest 45 and 135 deg), on the uniform square's
+    ventral and dorsal sides; each side's nodes are spaced as the node lines' angles between its corners,
     so the ring's lines run nearly radially, and the interior is their transfinite (Coons) patch.
     """
     N = len(theta_r) - 1
@@ -209,8 +209,12 @@ def _graded_cap_square(theta_r: np.ndarray, deg: int, c: float) -> tuple[np.ndar
     js = np.arange(1, (cells - 1) // 2 + 1) * deg
     j = int(js[np.argmin(np.abs(theta_r[js] - np.pi / 4) + np.abs(theta_r[half - js] - 3 * np.pi / 4))])
     corner_index = [j, half - j, half + j, N - j]  # counter-clockwise from the ventral right corner
-    corner_angle = theta_r[corner_index]
-    corners = c * np.sqrt(2) * np.stack([np.sin(corner_angle), -np.cos(corner_angle)], axis=-1)
+    # on the uniform square's ventral and dorsal sides (Y = -c, +c), where the corner's node line
+    # meets them (X = c tan of its angle from the Y axis, at most 1.5 c), so that the patch stays
+    # centred on the pole however unequal the two sides are
+    away = np.abs(np.tan(theta_r[corner_index]))
+    x = c * np.minimum(away, 1.5)
+    corners = np.stack([x * np.array([1, 1, -1, -1]), c * np.array([-1, 1, 1, -1])], axis=-1)
     edge = np.empty((N + 1, 2))
     for side in range(4):
         lo, hi = corner_index[side], corner_index[(side + 1) % 4]
@@ -509,7 +513,15 @@ def build_ring_2d(geo: GeometryConfig, msh: MeshConfig, extent: float = 0.0) -> 
 def build_arrays(geo: GeometryConfig, msh: MeshConfig, activation: ActivationConfig | None = None) -> ShellArrays:
     """The tagged mesh of a scene's body; ``activation`` places the fine zone of a graded mesh."""
     extent = fine_extent(geo, msh, activation) if msh.graded else 0.0
-    return build_shell_3d(geo, msh, extent) if geo.dimension == 3 else build_ring_2d(geo, msh, extent)
+    try:
+        return build_shell_3d(geo, msh, extent) if geo.dimension == 3 else build_ring_2d(geo, msh, extent)
+    except MeshGenerationError as err:
+        if not msh.graded:
+            raise
+        ratio = msh.size_dorsal / msh.circumferential
+        raise MeshGenerationError(
+            f"{err}; or grade less: mesh.size_dorsal / mesh.size_circumferential = {ratio:.3g} (the pole caps' O-grid "
+            "has been built up to about 10)") from None
 
 
 # ----------------------------------------------------------------------- gmsh / cache
@@ -587,7 +599,8 @@ def mesh_key(geo: GeometryConfig, msh: MeshConfig, activation: ActivationConfig 
     for key in ("size_dorsal", "growth", "fine_margin"):  # an ungraded mesh is today's, whatever these say
         m.pop(key)
     if msh.graded:
-        m["graded"] = [msh.size_dorsal, msh.growth, round(fine_extent(geo, msh, activation), 9)]
+        # the last entry: the caps' construction (2: corners on the square's ventral and dorsal sides)
+        m["graded"] = [msh.size_dorsal, msh.growth, round(fine_extent(geo, msh, activation), 9), 2]
     blob = json.dumps({"g": g, "m": m, "v": 2}, sort_keys=True)  # v2: with the structure file
     return hashlib.sha1(blob.encode()).hexdigest()[:16]
 

@@ -464,7 +464,7 @@ class Output(_Section):
 
 # preset name -> dimension -> the keys it sets, chosen from the measurements of docs/accuracy.md
 # (bench/accuracy.py): the error of h/g against the converged one-layer reference at tau 1.9 is
-# about 2 % (fast), 0.5 % (default) and 0.3 % or less (accurate) in 3D and 2D. Fewer load steps
+# about 2 % (fast), 0.1 % (default) and 0.3 % or less (accurate) in 3D and 2D. Fewer load steps
 # and the penalty membrane change no result there (to 1e-4) and halve the Newton iterations;
 # the furrow varies fast round the body and slowly along it, so the circumferential size is the
 # one that counts. accurate keeps the exact contact and the 19 steps the finest 2D mesh needs
@@ -473,9 +473,12 @@ PRESETS: dict[str, dict[int, dict[str, Any]]] = {
     "fast": {3: {"mesh": {"size_circumferential": 8.0, "size_axial": 24.0}, "load": {"steps": 5},
                  "vitelline": {"method": "penalty"}},
              2: {"mesh": {"size_circumferential": 3.0}, "load": {"steps": 5}, "vitelline": {"method": "penalty"}}},
-    "default": {3: {"mesh": {"size_circumferential": 4.0, "size_axial": 16.0}, "load": {"steps": 5},
-                    "vitelline": {"method": "penalty"}},
-                2: {"mesh": {"size_circumferential": 0.75}, "load": {"steps": 5}, "vitelline": {"method": "penalty"}}},
+    # graded round the body (docs/accuracy.md, section 6): 2.25 um over the furrow growing to 8 um
+    # dorsally gives the h/g of the uniform 2.25 um mesh (+0.09 %) at the dofs of a uniform 4 um one
+    "default": {3: {"mesh": {"size_circumferential": 2.25, "size_axial": 16.0, "size_dorsal": 8.0},
+                    "load": {"steps": 5}, "vitelline": {"method": "penalty"}},
+                2: {"mesh": {"size_circumferential": 0.75, "size_dorsal": 3.0}, "load": {"steps": 5},
+                    "vitelline": {"method": "penalty"}}},
     "accurate": {3: {"mesh": {"size_circumferential": 2.25, "size_axial": 12.0}},
                  2: {"mesh": {"size_circumferential": 0.375}}},
     # the paper's discretisation, for like-with-like comparisons: the schema's own keys (one Q1

@@ -11,3 +11,7 @@ sweep:
   - product:
       mesh.size_circumferential: [6, 4, 3, 2.25]
       mesh.size_dorsal: [null, 8, 12, 16]
+  # how far the fine zone must reach beyond the mesoderm (mesh.fine_margin, 40 um by default)
+  - cases:
+      - {mesh.size_circumferential: 4, mesh.size_dorsal: 16, mesh.fine_margin: 0}
+      - {mesh.size_circumferential: 4, mesh.size_dorsal: 16, mesh.fine_margin: 80}

@@ -39,7 +39,7 @@ def test_graded_node_lines_are_fine_over_the_furrow_and_grow_to_the_dorsal_size(
     assert size.max() <= 10.0 * 1.05 and size.max() > 8.0  # grows to the dorsal size
     half = size[: len(size) // 2]
     assert np.all(half[1:] / half[:-1] <= 1.2 * 1.05)  # no faster than mesh.growth
-    uniform = _theta(scene([f"geometry.dimension={dimension}", "mesh.size_circumferential=2"]))
+    uniform = _theta(scene(["preset=paper", f"geometry.dimension={dimension}", "mesh.size_circumferential=2"]))
     assert len(theta) < 0.6 * len(uniform)
 
 

@@ -15,3 +15,8 @@ sweep:
   - cases:
       - {mesh.size_circumferential: 4, mesh.size_dorsal: 16, mesh.fine_margin: 0}
       - {mesh.size_circumferential: 4, mesh.size_dorsal: 16, mesh.fine_margin: 80}
+  # the axial size on a graded mesh (the default preset's candidates)
+  - cases:
+      - {mesh.size_circumferential: 4, mesh.size_dorsal: 8, mesh.size_axial: 24}
+      - {mesh.size_circumferential: 3, mesh.size_dorsal: 8, mesh.size_axial: 24}
+      - {mesh.size_circumferential: 2.25, mesh.size_dorsal: 8, mesh.size_axial: 24}

@@ -8,9 +8,9 @@
 # tau 0 on the constriction-only rays: bench/README.md), the null-space
 # membrane (the penalty membrane does not hold far out in the plane) and 0.1 in tau per step.
 # Model: the paper's forms as written, the linear ectodermal shortening J_el(-omega) (continuum frame).
-# The map was run with det F checked at the quadrature points only (load.check_node_det_F: false):
-# with the node check, rays whose apical element corners fold (omega_ac of about 1.2 and more with
-# the paper's wedge) stop there, marked "folded" on the map (docs/results.md, section 0).
+# det F is checked at every element node (load.check_node_det_F, the default): a ray whose cells'
+# corners fold before its flanks meet ends "folded" on the map; the folding step is bisected like
+# the closing one, so which comes first is decided to load.closure_tolerance (docs/model.md, 10).
 base: ../cross_section_2d.yaml
 set: [preset=paper, mesh.size=6, active.rate_norm=1, load.tau_end=2.5, load.steps=25, load.stop_at_closure=true,
       mesh.size_circumferential=1.5, active.shortening=paper]

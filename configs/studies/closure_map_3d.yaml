@@ -4,7 +4,8 @@
 # The paper's alpha = 4 point, (1.14, 0.285) at tau 1.9, is at distance 1.175; each ray runs to
 # 2.5 (twice that) or until the flanks close (load.stop_at_closure; closure_tau located to
 # +-0.01), the run's validity ends (the det Fa limit) or the run fails. report draws the map.
-# The discretisation: `preset: default` (4 um round the body, 16 um along it, the penalty membrane:
+# The discretisation: the default preset's of 2026-12-17 (4 um round the body, 16 um along it, uniform,
+# the penalty membrane, spelt out so that the map does not move with the preset:
 # h/g within about 0.5 % of the converged one-layer answer at the reference point, docs/accuracy.md),
 # its step of about 0.36 in tau (7 steps to 2.5), the quarter body (the half body's answer at half
 # the cost), and at most 4 successive cuts (a ray that cannot go on ends there, to 0.02 in tau,
@@ -13,9 +14,9 @@
 # closure taus differ by -0.4 to +2.7 % (bench/README.md, section 10).
 # Model: today's continuum one-layer Q1 element (the paper's wedge, the inverse shortening).
 # With --jobs 2 (each case a process of one rank): bench/README.md, section 10.
-# The map was run with det F checked at the quadrature points only (load.check_node_det_F: false):
-# with the node check, rays whose apical element corners fold (omega_ac of about 1.2 and more with
-# the paper's wedge) stop there, marked "folded" on the map (docs/results.md, section 0).
+# det F is checked at every element node (load.check_node_det_F, the default): a ray whose cells'
+# corners fold before its flanks meet ends "folded" on the map; the folding step is bisected like
+# the closing one, so which comes first is decided to load.closure_tolerance (docs/model.md, 10).
 base: ../alpha4.yaml
 set: [preset=default, mesh.size_circumferential=4, mesh.size_axial=16, mesh.size_dorsal=null,
       vitelline.method=penalty, active.rate_norm=1, load.tau_end=2.5, load.steps=7, load.stop_at_closure=true, load.max_cuts=4,

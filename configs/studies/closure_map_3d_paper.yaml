@@ -3,9 +3,9 @@
 # (active.shortening: paper; its limit is omega_el = 1). Its 2D counterpart is
 # closure_map_2d_paper.yaml; the parent-domain wedge changes the 2D map by at most 0.013 in tau
 # and is left out here.
-# The map was run with det F checked at the quadrature points only (load.check_node_det_F: false):
-# with the node check, rays whose apical element corners fold (omega_ac of about 1.2 and more with
-# the paper's wedge) stop there, marked "folded" on the map (docs/results.md, section 0).
+# det F is checked at every element node (load.check_node_det_F, the default): a ray whose cells'
+# corners fold before its flanks meet ends "folded" on the map; the folding step is bisected like
+# the closing one, so which comes first is decided to load.closure_tolerance (docs/model.md, 10).
 base: ../alpha4.yaml
 set: [preset=default, mesh.size_circumferential=4, mesh.size_axial=16, mesh.size_dorsal=null,
       vitelline.method=penalty, active.rate_norm=1, load.tau_end=2.5, load.steps=7, load.stop_at_closure=true, load.max_cuts=4,

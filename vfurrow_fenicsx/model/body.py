@@ -59,6 +59,19 @@ def geometry_nodes(V, what: str = "geometry nodes") -> np.ndarray:
     return node
 
 
+def _last_foot_points(geo: GeometryConfig):
+    """``foot_points`` that keeps its last answer: the projection onto the outline is the costliest
+    part of building the body, and every field of it interpolates at the same points."""
+    last: dict = {}
+
+    def feet(x: np.ndarray):
+        if "x" not in last or last["x"].shape != x.shape or not np.array_equal(last["x"], x):
+            last.update(x=x.copy(), feet=foot_points(geo, x))
+        return last["feet"]
+
+    return feet
+
+
 def load_body(geo: GeometryConfig, msh: MeshConfig, comm, activation: ActivationConfig | None = None) -> Body:
     """Build (or reuse) the scene's mesh and the model's geometric fields on ``comm`` (a graded
     mesh keeps its fine zone where ``activation`` varies)."""
@@ -70,8 +83,9 @@ def load_body(geo: GeometryConfig, msh: MeshConfig, comm, activation: Activation
     Q = fem.functionspace(mesh, ("Lagrange", deg))
     Qv = fem.functionspace(mesh, ("Lagrange", deg, (d,)))
     xi, normal = fem.Function(Q, name="xi"), fem.Function(Qv, name="e_n")
-    xi.interpolate(lambda x: foot_points(geo, x)[0])
-    normal.interpolate(lambda x: foot_points(geo, x)[1][:d])
+    feet = _last_foot_points(geo)  # Q and Qv interpolate at the same points: project them once
+    xi.interpolate(lambda x: feet(x)[0])
+    normal.interpolate(lambda x: feet(x)[1][:d])
     if geo.border_width == 0:
         D0 = fem.functionspace(mesh, ("DG", 0))
         chis = []
@@ -87,7 +101,7 @@ def load_body(geo: GeometryConfig, msh: MeshConfig, comm, activation: Activation
         z_cap = geo.length / 2 - geo.cap_length
 
         def weights(x):
-            _, _, theta, r_foot, z_foot = foot_points(geo, x)
+            _, _, theta, r_foot, z_foot = feet(x)
             trunk = smoothstep(z_cap - np.abs(z_foot), b) if d == 3 else np.ones_like(theta)
             # h = 0: no mesoderm (the step would still give 1/2 on the midline)
             meso = smoothstep((h - np.abs(theta)) * r_foot, b) if h > 0 else np.zeros_like(theta)

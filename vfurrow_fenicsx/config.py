@@ -388,14 +388,13 @@ class Load(_Section):
         0.01, "tau", "the furrow's closure point (closure_tau) is located by bisecting the step in which the flanks "
         "first meet, to within +- this; 0 = the tau of the first closed load step", ge=0)
     check_node_det_F: bool = _field(
-        True, "-", "stop the run at a step whose det F <= 0 at an element node (min_det_F_nodes: the cell a viewer "
-        "draws folded); false checks det F at the quadrature points only (the one-layer shell folds at its apical "
+        True, "-", "stop the run where det F <= 0 at an element node (min_det_F_nodes: the cell a viewer draws "
+        "folded), the folding step bisected to load.closure_tolerance (so a closure before the fold inside that step "
+        "is found); false checks det F at the quadrature points only (the one-layer shell folds at its apical "
         "corners from omega_ac of about 1.2, docs/stability.md)")
     stop_at_closure: bool = _field(
         False, "-", "end the run (completed) at the step where the flanks first meet, once closure_tau is located "
-        "(a ray of the closure map needs nothing beyond it); with load.check_node_det_F a step that folds a cell is "
-        "bisected like the closing one, so whether the flanks meet before a cell folds is decided to "
-        "load.closure_tolerance")
+        "(a ray of the closure map needs nothing beyond it)")
 
 
 def default_petsc_options() -> dict[str, Any]:

@@ -104,12 +104,15 @@ def test_an_inverted_element_stops_the_run_and_keeps_the_steps_before(shared_pat
 
 @pytest.mark.mpi
 def test_a_cell_inverted_at_its_corners_stops_the_run(shared_path, capsys):
-    """The paper's wedge, Q1, one layer, to tau 2.4: det F turns negative at the apical corners at
-    tau 2.1 while every quadrature point stays well above 0; the node check stops the run there."""
+    """The paper's wedge, Q1, one layer, to tau 2.4: det F turns negative at the apical corners in
+    the step to tau 2.1 while every quadrature point stays well above 0; the node check refuses
+    that step and bisects it, and the run stops at the located fold (between 1.969 and 1.978)."""
     sets = [*COARSE_2D, "load.tau_end=2.4", "load.steps=8", "load.min_step=0.01", "active.wedge=paper"]
     res = run(scene(sets), shared_path / "run", MPI.COMM_WORLD)
-    _assert_clean_stop(res, shared_path / "run", "min_det_F_nodes", kept=6)
-    assert "at tau = 2.1 (step 7): min_det_F_nodes = -0.0" in res.reason and "load.tau_end" in res.reason
+    _assert_clean_stop(res, shared_path / "run", "min_det_F_nodes", kept=8)
+    assert "at tau = 1.97812 (step 9): min_det_F_nodes = -0.00" in res.reason and "load.tau_end" in res.reason
+    assert res.reason.endswith("Located between tau = 1.96875 (the last step kept) and 1.97812.")
+    assert [a["tau"] for a in res.record["failed_attempts"] if a["reason"] == "refused"][0] == pytest.approx(2.1)
     nodes = [r["min_det_F_nodes"] for r in res.rows]
     assert all(r["min_det_F"] > 0.3 for r in res.rows) and 0 < nodes[-1] < 0.1
     assert all(r["min_det_F_nodes"] < r["min_det_F"] for r in res.rows[1:])  # the corners lead
@@ -119,7 +122,7 @@ def test_a_cell_inverted_at_its_corners_stops_the_run(shared_path, capsys):
     assert main(argv) == 1
     err = capsys.readouterr().err.strip().splitlines()
     if MPI.COMM_WORLD.rank == 0:
-        assert len(err) == 1 and err[0].startswith("error: check min_det_F_nodes failed at tau = 2.1")
+        assert len(err) == 1 and err[0].startswith("error: check min_det_F_nodes failed at tau = 1.97812")
 
 
 def test_an_unsolved_exact_yolk_constraint_stops_the_run(tmp_path, break_observable):

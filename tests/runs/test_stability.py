@@ -180,9 +180,9 @@ def test_the_coarsest_usable_mesh(tmp_path, reference):
 
 @pytest.mark.slow
 def test_the_wedges_beyond_their_limits_stop_cleanly(tmp_path, capsys):
-    """tau to 3.5: the cells' apical corners invert at tau 2.0 with the paper's wedge (2.3 with the
-    exponential one) while the quadrature points stay above 0.3: exit 1, the 19 converged steps
-    kept, readable by ``plot``."""
+    """tau to 3.5: the cells' apical corners invert between tau 1.95 and 1.96 with the paper's wedge
+    (2.25-2.26 with the exponential one; the folding step is bisected) while the quadrature points
+    stay above 0.29: exit 1, the converged steps kept, readable by ``plot``."""
     out = tmp_path / "run"
     capsys.readouterr()
     sets = [a for k in [*PAPER, "load.tau_end=3.5", "load.steps=35"] for a in ("--set", k)]
@@ -190,13 +190,15 @@ def test_the_wedges_beyond_their_limits_stop_cleanly(tmp_path, capsys):
     assert code == 1
     if MPI.COMM_WORLD.rank == 0:
         err = capsys.readouterr().err.strip().splitlines()
-        assert len(err) == 1 and err[0].startswith("error: check min_det_F_nodes failed at tau = 2 (step 20)")
-        assert "1 - omega_ac is negative" in err[0]
+        assert len(err) == 1 and err[0].startswith("error: check min_det_F_nodes failed at tau = 1.9625 (step 21)")
+        assert "1 - omega_ac is negative" in err[0] and err[0].endswith("Located between tau = 1.95 (the last step "
+                                                                       "kept) and 1.9625.")
     record = json.loads((out / "run.json").read_text())
-    assert record["status"] == "failed" and record["converged_steps"] == 19
-    assert record["tau_reached"] == pytest.approx(1.9)
+    assert record["status"] == "failed" and record["converged_steps"] == 20
+    assert record["tau_reached"] == pytest.approx(1.95)
     assert main(["plot", str(out), "--output", str(tmp_path / "plot_")]) == 0
     res = run(load_scene(BASE, [*PAPER, "active.wedge=exponential", "load.tau_end=3.5", "load.steps=35", "output.xdmf=false"]),
               tmp_path / "exp", MPI.COMM_WORLD)
-    assert res.status == "failed" and res.reason.startswith("check min_det_F_nodes failed at tau = 2.3 (step 23)")
-    assert len(res.rows) == 22 and all(r["min_det_F"] > 0.3 for r in res.rows)
+    assert res.status == "failed" and res.reason.startswith("check min_det_F_nodes failed at tau = 2.2625 (step 24)")
+    assert len(res.rows) == 23 and res.rows[-1]["tau"] == pytest.approx(2.25)
+    assert all(r["min_det_F"] > 0.29 for r in res.rows)

@@ -144,9 +144,9 @@ class Runner:
             self.record["warnings"] = warnings
         self.stepper = self.sim.stepper(self.on_step, self.on_attempt)
         self.stepper.interrupted = lambda: interrupts.pending(comm)
-        if scene.load.stop_at_closure and scene.load.check_node_det_F:
-            # a ray of the closure map: whether the flanks close before a cell folds is decided to
-            # load.closure_tolerance, not to the load step (docs/model.md, section 9)
+        if scene.load.check_node_det_F:
+            # the fold located to load.closure_tolerance, not to the load step, and with it whether
+            # the flanks close before a cell folds (docs/model.md, section 10)
             self.stepper.accept = self.refuse_a_fold
             self.stepper.locate_to = scene.load.closure_tolerance
         if resume_from is not None:
@@ -261,9 +261,10 @@ class Runner:
             raise StopStepping(step.stop)
 
     def refuse_a_fold(self, tau: float, rec: StepRecord) -> str | None:
-        """The stepper's ``accept`` with ``load.stop_at_closure``: a converged step whose det F is
+        """The stepper's ``accept`` with ``load.check_node_det_F``: a converged step whose det F is
         <= 0 at an element node is refused (cut and bisected) rather than ending the run at the
-        step before it, so that a closure before the fold inside that step is still found."""
+        step before it, so that the fold is located and a closure before it inside that step is
+        still found."""
         sim = self.sim
         value = sim.node_min(sim.det_F)
         if value > 0:
@@ -272,7 +273,8 @@ class Runner:
                "omega_el": float(sim.active.omega_el.value)}
         check = checks.Check("min_det_F_nodes", value, 0.0, lower=True, why=checks.node_inversion_reason(self.scene, row))
         self.record["failed_attempts"].append({"tau": tau, "reason": "refused", "reason_text": check.message(row)})
-        logger.warning("  step to tau %.4f folds a cell (min_det_F_nodes = %.3g); cutting the step", tau, value)
+        # info, not a warning: bisecting towards the fold is how its place is found, not a trouble
+        logger.info("  step to tau %.4f folds a cell (min_det_F_nodes = %.3g); bisecting towards the fold", tau, value)
         return check.message(row)
 
     def on_attempt(self, tau: float, rec: StepRecord) -> None:

@@ -36,6 +36,7 @@ lock:
 	$(VPY) -m uv pip compile pyproject.toml --extra test $(LOCK_TARGET) --upgrade --generate-hashes \
 	    --custom-compile-command 'make lock' --output-file requirements.lock >/dev/null
 	sed -i '2a # For CPython 3.12 on Linux x86_64 (glibc >= 2.36) only; `make install` installs exactly this.' requirements.lock
+	sed -i "3a # Resolved from pyproject.toml sha256 $$(sha256sum pyproject.toml | cut -c1-64)" requirements.lock
 
 lint:
 	$(VPY) -m ruff check vfurrow_fenicsx tests bench meshes demos scripts

@@ -473,7 +473,7 @@ PRESETS: dict[str, dict[int, dict[str, Any]]] = {
                  "vitelline": {"method": "penalty"}},
              2: {"mesh": {"size_circumferential": 3.0}, "load": {"steps": 5}, "vitelline": {"method": "penalty"}}},
     # graded round the body (docs/accuracy.md, section 6): 2.25 um over the furrow growing to 8 um
-    # dorsally gives the h/g of the uniform 2.25 um mesh (+0.09 %) at the dofs of a uniform 4 um one
+    # dorsally gives h/g within 0.03 % (h, g within 0.5 %) at the dofs of a uniform 4 um mesh
     "default": {3: {"mesh": {"size_circumferential": 2.25, "size_axial": 16.0, "size_dorsal": 8.0},
                     "load": {"steps": 5}, "vitelline": {"method": "penalty"}},
                 2: {"mesh": {"size_circumferential": 0.75, "size_dorsal": 3.0}, "load": {"steps": 5},
@@ -484,7 +484,7 @@ PRESETS: dict[str, dict[int, dict[str, Any]]] = {
     # layer of size 12, 19 load steps, the null-space membrane), +6.7 % in h/g in 3D
     "paper": {3: {}, 2: {}},
 }
-DEFAULT_PRESET = "default"  # a scene that names no preset gets it: accurate to about 1 % (docs/accuracy.md)
+DEFAULT_PRESET = "default"  # a scene that names no preset gets it: h, g, h/g within about 0.5 % (docs/accuracy.md)
 #: the preset keys that a scene's own ``mesh.size`` replaces: it sizes the mesh uniformly
 SIZE_KEYS = ("size_circumferential", "size_axial", "size_dorsal")
 
@@ -653,7 +653,7 @@ def with_preset(data: dict[str, Any]) -> dict[str, Any]:
     if isinstance(geometry, dict):
         dimension = geometry.get("dimension", dimension)
     # a wrong dimension (or geometry) is the schema's to report
-    keys = copy.deepcopy(PRESETS[name][dimension]) if dimension in (2, 3) and not isinstance(dimension, bool) else {}
+    keys = copy.deepcopy(PRESETS[name][dimension]) if dimension in (2, 3) else {}
     if isinstance(data.get("mesh"), dict) and "size" in data["mesh"] and "mesh" in keys:
         keys["mesh"] = {k: v for k, v in keys["mesh"].items() if k not in SIZE_KEYS}
     return {**merge(keys, data), "preset": name}

@@ -17,7 +17,7 @@ GRADED_3D = [*COARSE_3D, "mesh.size_circumferential=8", "mesh.size_dorsal=24"]
 
 
 def _theta(sc):
-    return meshing.circumferential_nodes(sc.geometry, sc.mesh, meshing.fine_extent(sc.geometry, sc.mesh, sc.activation))
+    return meshing.circumferential_nodes(sc.geometry, sc.mesh, sc.activation)
 
 
 @pytest.mark.parametrize("dimension", [2, 3])

@@ -172,11 +172,12 @@ def _refine(values: np.ndarray, degree: int) -> np.ndarray:
     return out
 
 
-def circumferential_nodes(geo: GeometryConfig, msh: MeshConfig, extent: float) -> np.ndarray:
+def circumferential_nodes(geo: GeometryConfig, msh: MeshConfig, activation: ActivationConfig | None) -> np.ndarray:
     """Angles of the node lines round the body, [0, 2 pi]: uniform (``theta_nodes``, a multiple
-    of 8 elements) or graded (``graded_theta_nodes``, when ``mesh.size_dorsal`` grades them)."""
+    of 8 elements) or graded (``graded_theta_nodes``, when ``mesh.size_dorsal`` grades them, fine
+    over the ``fine_extent`` of the scene's activation)."""
     if msh.graded:
-        return graded_theta_nodes(geo, msh, extent)
+        return graded_theta_nodes(geo, msh, fine_extent(geo, msh, activation))
     R = geo.diameter / 2
     n_theta = max(8, 8 * int(round(2 * np.pi * R / msh.circumferential / 8)))
     return theta_nodes(geo, n_theta)[0]
@@ -239,11 +240,11 @@ def _graded_cap_square(theta_r: np.ndarray, deg: int, c: float) -> tuple[np.ndar
     return edge, square
 
 
-def _surface_blocks_3d(geo: GeometryConfig, msh: MeshConfig, outline: Outline, extent: float):
+def _surface_blocks_3d(geo: GeometryConfig, msh: MeshConfig, outline: Outline, activation: ActivationConfig | None):
     """Structured quad blocks of the apical surface: (points (na, nb, 3), tag grid or None)."""
     deg = msh.degree
     a = geo.length / 2
-    theta = circumferential_nodes(geo, msh, extent)
+    theta = circumferential_nodes(geo, msh, activation)
     n_theta = len(theta) - 1
     theta_r = _refine(theta, deg)
     phi_p = outline.phi_at_z(-a + geo.cap_length)
@@ -436,9 +437,9 @@ def _keep(symmetry: str):
         if planes else np.ones(len(centroid), bool)
 
 
-def build_shell_3d(geo: GeometryConfig, msh: MeshConfig, extent: float = 0.0) -> ShellArrays:
+def build_shell_3d(geo: GeometryConfig, msh: MeshConfig, activation: ActivationConfig | None = None) -> ShellArrays:
     outline = outline_for(geo)
-    blocks = _surface_blocks_3d(geo, msh, outline, extent)
+    blocks = _surface_blocks_3d(geo, msh, outline, activation)
     h = np.radians(geo.mesoderm_half_angle)
     deg = msh.degree
     xyz_all, index_all, cells_all, tags_all, level_all = [], [], [], [], []
@@ -479,10 +480,10 @@ def build_shell_3d(geo: GeometryConfig, msh: MeshConfig, extent: float = 0.0) ->
                    np.concatenate(tags_all).astype(np.int32), msh.size, geo.symmetry, facet_specs)
 
 
-def build_ring_2d(geo: GeometryConfig, msh: MeshConfig, extent: float = 0.0) -> ShellArrays:
+def build_ring_2d(geo: GeometryConfig, msh: MeshConfig, activation: ActivationConfig | None = None) -> ShellArrays:
     deg, L = msh.degree, msh.layers
     R = geo.diameter / 2
-    theta = circumferential_nodes(geo, msh, extent)
+    theta = circumferential_nodes(geo, msh, activation)
     n_theta = len(theta) - 1
     theta_r = _refine(theta, deg)
     radii = R - np.linspace(0.0, geo.thickness, L * deg + 1)
@@ -512,9 +513,8 @@ def build_ring_2d(geo: GeometryConfig, msh: MeshConfig, extent: float = 0.0) -> 
 
 def build_arrays(geo: GeometryConfig, msh: MeshConfig, activation: ActivationConfig | None = None) -> ShellArrays:
     """The tagged mesh of a scene's body; ``activation`` places the fine zone of a graded mesh."""
-    extent = fine_extent(geo, msh, activation) if msh.graded else 0.0
     try:
-        return build_shell_3d(geo, msh, extent) if geo.dimension == 3 else build_ring_2d(geo, msh, extent)
+        return (build_shell_3d if geo.dimension == 3 else build_ring_2d)(geo, msh, activation)
     except MeshGenerationError as err:
         if not msh.graded:
             raise

@@ -134,13 +134,17 @@ def node_inversion_reason(scene, row: dict[str, Any]) -> str:
             "limit for this wedge and mesh (docs/stability.md), not a solver failure: end the run earlier (load.tau_end)")
 
 
+def node_check(scene, value: float, row: dict[str, Any]) -> Check:
+    """The check of det F at the element nodes, for its least value at a step (its row: tau, step, omegas)."""
+    return Check("min_det_F_nodes", value, 0.0, lower=True, why=node_inversion_reason(scene, row))
+
+
 def evaluate(scene, row: dict[str, Any]) -> list[Check]:
     """The checks that apply to a scene, on one step's observables row."""
     checks = [Check("min_det_F", float(row.get("min_det_F", math.nan)), 0.0, lower=True,
                     why="an element inverted")]
     if scene.load.check_node_det_F:
-        checks.append(Check("min_det_F_nodes", float(row.get("min_det_F_nodes", math.nan)), 0.0, lower=True,
-                            why=node_inversion_reason(scene, row)))
+        checks.append(node_check(scene, float(row.get("min_det_F_nodes", math.nan)), row))
     if scene.yolk.enabled:
         bound, why = volume_bound(scene)
         checks.append(Check("yolk_volume_error", float(row.get("yolk_volume_error", math.nan)), bound, why=why))

@@ -271,7 +271,7 @@ class Runner:
             return None
         row = {"tau": tau, "step": len(self.rows) + 1, "omega_ac": float(sim.active.omega_ac.value),
                "omega_el": float(sim.active.omega_el.value)}
-        check = checks.Check("min_det_F_nodes", value, 0.0, lower=True, why=checks.node_inversion_reason(self.scene, row))
+        check = checks.node_check(self.scene, value, row)
         self.record["failed_attempts"].append({"tau": tau, "reason": "refused", "reason_text": check.message(row)})
         # info, not a warning: bisecting towards the fold is how its place is found, not a trouble
         logger.info("  step to tau %.4f folds a cell (min_det_F_nodes = %.3g); bisecting towards the fold", tau, value)

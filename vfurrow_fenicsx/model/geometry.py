@@ -114,7 +114,9 @@ class Outline:
             dg = np.einsum("...i,...i", d, ddc) - np.einsum("...i,...i", dc, dc)
             step = g / dg
             phi = np.clip(phi - step, 0.0, np.pi)
-            if np.max(np.abs(step)) < 1e-13:
+            # the steps stall at ~2e-11 rad, the round-off of rho's own Newton seen through the
+            # difference quotients: a stricter test only iterates on noise (3 steps get here)
+            if np.max(np.abs(step)) < 1e-10:
                 break
         foot = self.point(phi)
         depth = np.einsum("...i,...i", foot - p, self.normal(foot))

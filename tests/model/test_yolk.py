@@ -2,8 +2,12 @@
 
 import numpy as np
 import pytest
+import ufl
+from dolfinx import fem
+from dolfinx.fem import petsc as fem_petsc
 from dolfinx.mesh import entities_to_geometry
 from mpi4py import MPI
+from petsc4py import PETSc
 
 from conftest import COARSE_2D, COARSE_3D, scene
 from vfurrow_fenicsx.model.geometry import BASAL
@@ -55,6 +59,69 @@ def test_volume_functional_is_the_polyhedral_volume(base, symmetry):
     V_poly = _polyhedral_volume(sim)
     assert V_form == pytest.approx(V_poly, rel=1e-12)
     assert abs(V_form - sim.yolk.V0) > 1e-3 * sim.yolk.V0  # the wobble changed the volume
+    sim.problem.destroy()
+
+
+def _free_direction(sim, seed: int):
+    """A random nodal displacement that the Dirichlet rows (the symmetry planes) leave free."""
+    w = fem.Function(sim.V)
+    w.x.array[:] = np.random.default_rng(seed + sim.comm.rank).uniform(-1.0, 1.0, w.x.array.size)
+    w.x.scatter_forward()  # the owners' values on the ghosts: one field on every rank
+    for bc in sim.problem.bcs:
+        bc.set(w.x.array, alpha=0.0)
+    return w
+
+
+def _assembled_border(sim):
+    b = fem_petsc.assemble_vector(fem.form(sim.yolk.dvolume_ufl))
+    b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+    fem_petsc.set_bc(b, sim.problem.bcs, alpha=0.0)
+    return b
+
+
+@pytest.mark.mpi
+@pytest.mark.parametrize("base, extra", [(COARSE_3D, ["geometry.symmetry=quarter"]),
+                                         (COARSE_3D, ["geometry.symmetry=full"]),
+                                         (COARSE_2D, ["geometry.symmetry=half", "mesh.degree=2"])],
+                         ids=["3d-quarter", "3d-full", "2d-half-Q2"])
+def test_the_border_and_its_hessian_are_the_volumes_derivatives(base, extra):
+    """dV[w] (the flux of w through the basal surface) and its derivative against central
+    differences of V and of dV along free directions, at a wobbled state."""
+    sim = Simulation(scene(base, *extra), MPI.COMM_WORLD)
+    d, u = sim.mesh.geometry.dim, sim.u
+    u.interpolate(lambda x: _wobble(x)[:d])
+    for bc in sim.problem.bcs:
+        bc.set(u.x.array, alpha=0.0)  # an admissible state: the planes' nodes stay on them
+    u.x.scatter_forward()
+    base_u = u.x.array.copy()
+    w = _free_direction(sim, 1)
+    eps = 1e-4
+
+    def at(t):
+        u.x.array[:] = base_u + t * w.x.array
+        u.x.scatter_forward()
+
+    at(eps)
+    V_plus, B_plus = sim.yolk.volume(), _assembled_border(sim)
+    at(-eps)
+    V_minus, B_minus = sim.yolk.volume(), _assembled_border(sim)
+    at(0.0)
+    B = _assembled_border(sim)
+    H = fem_petsc.assemble_matrix(fem.form(ufl.derivative(sim.yolk.dvolume_ufl, u)), bcs=sim.problem.bcs)
+    H.assemble()
+    slope = B.dot(w.x.petsc_vec)
+    assert abs(slope) > 1e-3 * abs(sim.yolk.V0) / 100  # the direction changes the volume
+    assert slope == pytest.approx((V_plus - V_minus) / (2 * eps), rel=1e-8)
+    Hw, fd = B.duplicate(), B_plus.copy()
+    H.mult(w.x.petsc_vec, Hw)
+    fd.axpy(-1.0, B_minus)
+    fd.scale(1.0 / (2 * eps))
+    fem_petsc.set_bc(Hw, sim.problem.bcs, alpha=0.0)  # the Dirichlet rows' diagonal is not the volume's
+    fd.axpy(-1.0, Hw)
+    assert fd.norm() < 1e-8 * Hw.norm()
+    assert Hw.norm() > 0
+    for obj in (H, Hw, fd, B, B_plus, B_minus):
+        obj.destroy()
     sim.problem.destroy()
 
 

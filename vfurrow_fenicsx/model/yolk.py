@@ -1,7 +1,8 @@
 """Yolk: the volume enclosed by the basal surface and its constraint.
 
 Owns V_y(u) = -(1/d) int_basal x . (J F^-T N) dA (divergence theorem; x . n vanishes on
-symmetry planes through the origin, so it holds for half and quarter bodies), the target
+symmetry planes through the origin, so it holds for half and quarter bodies), its derivative
+dV_y[v] = -int_basal v . (J F^-T N) dA (the flux of v through the yolk's boundary), the target
 (1 + f) V0, and the global pressure unknown. Both methods are one Lagrangian,
 
     L = Pi_el - p_y (V_y - V_t) - p_y^2 / (2 p),
@@ -39,7 +40,12 @@ class YolkConstraint:
         self.compliance = 0.0 if method == "lagrange" else self.V0 / penalty
         self.multiplier = fem.Constant(mesh, 0.0)  # pi, scaled yolk pressure
         v = ufl.TestFunction(u.function_space)
-        self.dvolume_ufl = ufl.derivative(self.volume_ufl, u, v)
+        # dV[v] is the flux of v through the basal surface (the yolk's boundary but for the
+        # symmetry planes, across which no admissible v moves it): the derivative of V in every
+        # direction the Dirichlet rows leave free, exactly, since the quadrature integrates the
+        # volume of a Q1 or Q2 surface exactly. It halves the cost of the yolk's Hessian against
+        # ufl.derivative(volume_ufl), whose (X + u) . d2 cofac(F) terms cancel (bench/README.md).
+        self.dvolume_ufl = -ufl.dot(v, ufl.cofac(F) * N) * ds
         self.border_form = fem.form(-self.scale * self.dvolume_ufl)
 
     def residual_term(self):

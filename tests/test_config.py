@@ -52,7 +52,7 @@ def test_overrides_are_typed_by_the_schema():
     s = load_scene("configs/smoke.yaml", ["active.alpha=6", "mesh.degree=2", "solver.petsc_options.snes_rtol=1e-6"])
     assert s.active.alpha == 6.0 and s.mesh.degree == 2
     assert s.solver.petsc_options["snes_rtol"] == 1e-6
-    assert s.solver.petsc_options["pc_type"] == "lu"  # defaults kept under an override
+    assert s.solver.petsc_options["pc_type"] == "cholesky"  # defaults kept under an override
 
 
 def test_alpha_resolution():

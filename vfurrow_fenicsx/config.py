@@ -407,7 +407,9 @@ def default_petsc_options() -> dict[str, Any]:
         "snes_max_it": 25,
         "snes_divergence_tolerance": 1.0e12,  # kinks (contact, penalties) may raise |R| transiently
         "ksp_type": "preonly",
-        "pc_type": "lu",
+        # K is a Hessian (every term has a potential: tests/solver/test_symmetry.py), so MUMPS's
+        # LDL^T: about 0.7 of the LU factorisation's time (bench/README.md section 12)
+        "pc_type": "cholesky",
         "pc_factor_mat_solver_type": "mumps",
         "mat_mumps_icntl_20": 0,
     }

@@ -57,12 +57,13 @@ SCENE = ROOT / "configs" / "alpha4.yaml"
 LADDER = [9.0, 6.0, 4.5, 3.2, 2.5, 2.0, 1.6]  # Q1: about 12k, 27k, 48k, 97k, 147k, 229k, 361k dofs
 QUICK = [12.0, 9.0]
 SOLVERS = {
-    "lu": [],  # the defaults: preonly + MUMPS LU
+    "lu": ["solver.petsc_options.pc_type=lu"],  # preonly + MUMPS LU, as section 6 measured it
+    "ldlt": [],  # the defaults since 2026-12-18: preonly + MUMPS LDL^T (bench/README.md section 12)
     "gamg": ["solver.petsc_options.ksp_type=cg", "solver.petsc_options.pc_type=gamg",
              "solver.petsc_options.ksp_max_it=1000",  # + ksp_rtol (--gamg-rtol)
              "solver.petsc_options.ksp_converged_reason=true"],  # the CG iterations of every solve, in the log
 }
-LABELS = {"lu": "LU (MUMPS)", "gamg": "CG + GAMG"}
+LABELS = {"lu": "LU (MUMPS)", "ldlt": "LDL^T (MUMPS)", "gamg": "CG + GAMG"}
 COLUMNS = ("solver", "ranks", "Q", "size", "dofs", "status", "newton", "cuts", "CG its", "setup s", "wall s", "s/it",
            "peak MiB", "sum MiB", "tree MiB", "speed-up", "cpu share", "load")
 

@@ -465,21 +465,26 @@ class Output(_Section):
 
 # preset name -> dimension -> the keys it sets, chosen from the measurements of docs/accuracy.md
 # (bench/accuracy.py): the error of h/g against the converged one-layer reference at tau 1.9 is
-# about 2 % (fast), 0.1 % (default) and 0.3 % or less (accurate) in 3D and 2D. Fewer load steps
+# about 0.6 % (fast), 0.1 % (default) and 0.3 % or less (accurate) in 3D and 2D. Fewer load steps
 # and the penalty membrane change no result there (to 1e-4) and halve the Newton iterations;
 # the furrow varies fast round the body and slowly along it, so the circumferential size is the
 # one that counts. accurate keeps the exact contact and the 19 steps the finest 2D mesh needs
 # to settle the closure's active set.
 PRESETS: dict[str, dict[int, dict[str, Any]]] = {
-    "fast": {3: {"mesh": {"size_circumferential": 8.0, "size_axial": 24.0}, "load": {"steps": 5},
+    # graded too (2026-12-18): 4 um over the furrow to 12 um dorsally, h/g +0.6 % with h and g within
+    # 1.5 %, where 8 um uniform gave h/g +2.2 % for about the same dofs; 2D 3 to 6 um, h/g +0.4 %
+    "fast": {3: {"mesh": {"size_circumferential": 4.0, "size_axial": 24.0, "size_dorsal": 12.0}, "load": {"steps": 5},
                  "vitelline": {"method": "penalty"}},
-             2: {"mesh": {"size_circumferential": 3.0}, "load": {"steps": 5}, "vitelline": {"method": "penalty"}}},
+             2: {"mesh": {"size_circumferential": 3.0, "size_dorsal": 6.0}, "load": {"steps": 5},
+                 "vitelline": {"method": "penalty"}}},
     # graded round the body (docs/accuracy.md, section 6): 2.25 um over the furrow growing to 8 um
     # dorsally gives h/g within 0.03 % (h, g within 0.5 %) at the dofs of a uniform 4 um mesh
     "default": {3: {"mesh": {"size_circumferential": 2.25, "size_axial": 16.0, "size_dorsal": 8.0},
                     "load": {"steps": 5}, "vitelline": {"method": "penalty"}},
                 2: {"mesh": {"size_circumferential": 0.75, "size_dorsal": 3.0}, "load": {"steps": 5},
                     "vitelline": {"method": "penalty"}}},
+    # uniform: a coarser dorsal mesh lowers h and g together (by 0.3-0.4 % at 1.5 um graded to 4-6 um,
+    # docs/accuracy.md section 6), and h and g each are what this preset is for
     "accurate": {3: {"mesh": {"size_circumferential": 2.25, "size_axial": 12.0}},
                  2: {"mesh": {"size_circumferential": 0.375}}},
     # the paper's discretisation, for like-with-like comparisons: the schema's own keys (one Q1

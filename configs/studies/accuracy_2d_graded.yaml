@@ -11,3 +11,8 @@ sweep:
   - product:
       mesh.size_circumferential: [3, 1.5, 0.75]
       mesh.size_dorsal: [null, 3, 6, 12]
+  # graded candidates for the accurate preset (the exact contact and the 19 steps it keeps);
+  # the fast one's are in the product above
+  - cases:
+      - {mesh.size_circumferential: 0.375, mesh.size_dorsal: 1.5, load.steps: 19, vitelline.method: nullspace}
+      - {mesh.size_circumferential: 0.375, mesh.size_dorsal: 3, load.steps: 19, vitelline.method: nullspace}

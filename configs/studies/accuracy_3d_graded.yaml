@@ -20,3 +20,11 @@ sweep:
       - {mesh.size_circumferential: 4, mesh.size_dorsal: 8, mesh.size_axial: 24}
       - {mesh.size_circumferential: 3, mesh.size_dorsal: 8, mesh.size_axial: 24}
       - {mesh.size_circumferential: 2.25, mesh.size_dorsal: 8, mesh.size_axial: 24}
+  # graded candidates for the fast preset (5 steps, the penalty membrane) and for the accurate
+  # one (the exact contact and 19 steps it keeps)
+  - cases:
+      - {mesh.size_circumferential: 4, mesh.size_dorsal: 16, mesh.size_axial: 24}
+      - {mesh.size_circumferential: 4, mesh.size_dorsal: 12, mesh.size_axial: 24}
+      - {mesh.size_circumferential: 6, mesh.size_dorsal: 12, mesh.size_axial: 24}
+      - {mesh.size_circumferential: 1.5, mesh.size_dorsal: 6, mesh.size_axial: 12, load.steps: 19, vitelline.method: nullspace}
+      - {mesh.size_circumferential: 1.5, mesh.size_dorsal: 4, mesh.size_axial: 12, load.steps: 19, vitelline.method: nullspace}

@@ -16,17 +16,17 @@ CONTACT = ["vitelline.enabled=true", "yolk.enabled=true", "yolk.method=lagrange"
 @pytest.mark.mpi
 @pytest.mark.parametrize("base", [COARSE_2D, COARSE_3D], ids=["2d", "3d"])
 @pytest.mark.slow
-def test_gamg_matches_lu(base, tmp_path, shared_path):
+def test_gamg_matches_the_direct_solver(base, tmp_path, shared_path):
     rows = {}
-    for name, extra in (("lu", []), ("gamg", GAMG)):
+    for name, extra in (("direct", []), ("gamg", GAMG)):  # direct: the default MUMPS LDL^T
         sc = scene(base, *CONTACT, *extra, "output.xdmf=false")
         result = run(sc, shared_path / name, MPI.COMM_WORLD)
         assert result.status == "completed", result.reason
         rows[name] = result.rows[-1]
-    assert rows["lu"]["h"] > 0.5  # a furrow to compare
-    assert rows["lu"]["contact_held"] > 0
+    assert rows["direct"]["h"] > 0.5  # a furrow to compare
+    assert rows["direct"]["contact_held"] > 0
     for key in ("h", "g", "yolk_pressure", "min_det_F"):
-        assert rows["gamg"][key] == pytest.approx(rows["lu"][key], rel=1e-6, abs=1e-8), key
+        assert rows["gamg"][key] == pytest.approx(rows["direct"][key], rel=1e-6, abs=1e-8), key
 
 
 @pytest.mark.parametrize("base, modes", [(COARSE_2D, 3), (COARSE_3D, 6)], ids=["2d", "3d"])

@@ -10,6 +10,7 @@ from mpi4py import MPI
 from scipy.optimize import brentq
 
 from conftest import COARSE_3D, scene
+from vfurrow_fenicsx.config import ConfigError
 from vfurrow_fenicsx.model.body import load_body
 from vfurrow_fenicsx.model.geometry import outline_for, ventral_angle
 from vfurrow_fenicsx.model.probes import SurfaceProbe
@@ -107,6 +108,27 @@ def test_sections_outside_the_trunk_are_refused():
     with pytest.raises(SectionError, match="no material section at 20 um"):
         probe.section(20.0, sc.geometry.length / 2, 3)
 
+
+
+@pytest.mark.parametrize("symmetry", ["half", "quarter"])
+def test_a_section_outside_the_basal_trunk_is_an_input_error_before_any_step(tmp_path, symmetry):
+    """The basal trunk is shorter than the apical one (the blunt ends tilt the outline's normal
+    towards the poles): 80 um passes the scene's check (the apical trunk starts at cap_length
+    75 um) but has no basal section; the run refuses it at set-up, naming the basal span."""
+    geo = scene(COARSE_3D).geometry
+    outline = outline_for(geo)
+    phi = outline.phi_at_z(-geo.length / 2 + geo.cap_length)
+    foot = outline.point(np.array([phi]))
+    basal_start = geo.cap_length - geo.thickness * outline.normal(foot)[0, 1]  # the normal's z points to the pole
+    assert 80.0 < basal_start < 90.0
+    sim_scene = scene(COARSE_3D, f"geometry.symmetry={symmetry}", "output.yolk_sections=[80]")
+    with pytest.raises(ConfigError, match=rf"output.yolk_sections: 80 um has no section on the basal surface, "
+                                          rf"whose trunk spans {basal_start:.6g} to"):
+        run(sim_scene, tmp_path / "run", MPI.COMM_WORLD)
+    for s in (basal_start + 0.01, geo.length - basal_start - 0.01):  # both ends hold, the mirrored one too
+        assert run(scene(COARSE_3D, f"geometry.symmetry={symmetry}", f"output.yolk_sections=[{s}]",
+                         "load.steps=1", "load.tau_end=0.1", "output.xdmf=false"),
+                   tmp_path / f"ok{s:.0f}", MPI.COMM_WORLD).ok
 
 @pytest.mark.mpi
 @pytest.mark.slow

@@ -13,7 +13,7 @@ import numpy as np
 from dolfinx import fem
 from mpi4py import MPI
 
-from .sections import Section, material_section
+from .sections import Section, material_section, trunk_span
 
 
 class SurfaceProbe:
@@ -46,3 +46,7 @@ class SurfaceProbe:
         """The material section at reference distance s_ref from the posterior pole (``sections``)."""
         return material_section(self.X, self.X + self.displacement(), self.structure, self.surface,
                                 s_ref, half_length, dimension, self.degree)
+
+    def trunk_span(self, half_length: float) -> tuple[float, float]:
+        """From where to where (um from the posterior pole) this surface has material sections (3D)."""
+        return trunk_span(self.X, self.structure, self.surface, half_length)

@@ -41,6 +41,34 @@ class Section:
     mirrored: bool = False  # a quarter body's mirror image of the requested section
 
 
+def _trunk_lines(X: np.ndarray, structure: np.ndarray, half_length: float):
+    """The trunk's axial node lines of one surface's trunk nodes: their indices, each node's line
+    and each line's reference distance from the posterior pole (one z per line: a surface of
+    revolution)."""
+    axial = structure[:, 1]
+    lines = np.unique(axial)
+    if len(lines) < 2:
+        raise SectionError("the mesh has no trunk node lines")
+    line_of = np.searchsorted(lines, axial)
+    return lines, line_of, np.bincount(line_of, X[:, 2]) / np.bincount(line_of) + half_length
+
+
+def _span(s_line: np.ndarray, half_length: float) -> tuple[float, float]:
+    """From where to where (um from the posterior pole) a surface has sections; a quarter body,
+    whose lines start at the middle, has the mirror images of the posterior ones too."""
+    if s_line[0] > half_length * (1 - 1e-9):
+        return 2 * half_length - s_line[-1], s_line[-1]
+    return s_line[0], s_line[-1]
+
+
+def trunk_span(X: np.ndarray, structure: np.ndarray, surface: str, half_length: float) -> tuple[float, float]:
+    """The reference distances from the posterior pole (um) between which ``surface`` (3D) has
+    material sections: its first and last trunk node lines. The basal trunk is the shorter where
+    the outline's normal tilts towards the poles (the superellipse's blunt ends)."""
+    on = (structure[:, 2] == surface_level(structure, surface)) & (structure[:, 1] != NOT_TRUNK)
+    return _span(_trunk_lines(X[on], structure[on], half_length)[2], half_length)
+
+
 def surface_level(structure: np.ndarray, surface: str) -> int:
     """The level index of the apical (0) or basal (largest) surface."""
     return 0 if surface == "apical" else int(structure[:, 2].max())
@@ -61,22 +89,16 @@ def material_section(X: np.ndarray, x: np.ndarray, structure: np.ndarray, surfac
         return Section(structure[order, 0], x[order], X[order])
     trunk = structure[:, 1] != NOT_TRUNK
     X, x, structure = X[trunk], x[trunk], structure[trunk]
-    axial = structure[:, 1]
-    lines = np.unique(axial)
-    if len(lines) < 2:
-        raise SectionError("the mesh has no trunk node lines")
-    # reference position of each axial line (one z per line: a surface of revolution)
-    line_of = np.searchsorted(lines, axial)
-    s_line = np.bincount(line_of, X[:, 2]) / np.bincount(line_of) + half_length
+    lines, line_of, s_line = _trunk_lines(X, structure, half_length)
     requested, tol = s_ref, 1e-9 * half_length
     # a quarter body holds the anterior half only: a posterior section is its mirror image
     mirrored = s_line[0] > half_length - tol and s_ref < half_length
     if mirrored:
         s_ref = 2 * half_length - s_ref
     if not s_line[0] - tol <= s_ref <= s_line[-1] + tol:
+        start, end = _span(s_line, half_length)
         raise SectionError(f"no material section at {requested:g} um from the posterior pole "
-                           f"(the trunk spans {2 * half_length - s_line[-1] if mirrored else s_line[0]:g} "
-                           f"to {s_line[-1]:g} um)")
+                           f"(the trunk spans {start:g} to {end:g} um)")
     # elements along the axis: lines degree * e .. degree * (e + 1) of the trunk numbering
     first = lines[0]
     if (first % degree) or len(lines) % degree != 1 % degree or np.any(np.diff(lines) != 1):

@@ -26,7 +26,7 @@ from dolfinx import fem
 from dolfinx import mesh as dmesh
 from mpi4py import MPI
 
-from ..config import Scene
+from ..config import ConfigError, Scene
 from ..solver.bordered import EquilibriumProblem, StepRecord
 from ..solver.stepping import LoadStepper
 from .activation import ActivationFields
@@ -94,6 +94,7 @@ class Simulation:
         self._contact_fields: list[fem.Function] = []
         self.apical = SurfaceProbe(self.u, self.body, "apical")
         self.basal = SurfaceProbe(self.u, self.body, "basal")
+        self._check_sections()
         self.contact = self._contact(bcs)
         self.problem = EquilibriumProblem(self.u, residual, jacobian, bcs, constraints,
                                           scene.solver.petsc_options, reduction=self.contact)
@@ -129,6 +130,24 @@ class Simulation:
         atol = float(given) if given is not None else self.scene.solver.atol_displacement * scale
         self.problem.set_absolute_tolerance(atol)
         return scale, atol
+
+    def _check_sections(self) -> None:
+        """Every section the scene observes lies in both surfaces' trunks, before any step (the
+        scene's own check knows the apical trunk only, from geometry.cap_length: the basal one
+        is shorter where the outline's normal tilts towards the poles)."""
+        geo, out = self.scene.geometry, self.scene.output
+        if geo.dimension != 3:
+            return
+        spans = [probe.trunk_span(geo.length / 2) for probe in (self.apical, self.basal)]
+        start, end = max(s for s, _ in spans), min(e for _, e in spans)
+        tol = 1e-9 * geo.length
+        for key, values in (("output.cross_section_z", [out.cross_section_z]),
+                            ("output.yolk_sections", out.yolk_sections)):
+            for s in values:
+                if not start - tol <= s <= end + tol:
+                    raise ConfigError(f"{key}: {s:g} um has no section on the basal surface, whose trunk spans "
+                                      f"{start:.6g} to {end:.6g} um from the posterior pole on this body (the "
+                                      f"outline's normal tilts towards the poles near the caps)")
 
     def _boundary_conditions(self):
         """Symmetry planes (normal displacement 0) and the minimal pin (geometry.rigid_pins)."""

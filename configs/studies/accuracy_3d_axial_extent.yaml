@@ -10,7 +10,7 @@ ranks: 2
 set:
   - activation.constriction.axial_from=0.2
   - activation.constriction.axial_to=0.8
-  - output.yolk_sections=[80, 90, 100, 110, 120, 130, 150, 180, 250]
+  - output.yolk_sections=[90, 100, 110, 120, 130, 150, 180, 250]
 sweep:
   - product:
       mesh.size_axial: [16, 8, 4]

@@ -108,6 +108,10 @@ class Mesh(_Section):
     fine_margin: float = _field(
         40.0, "um", "grading: how far the fine zone reaches beyond the last variation of the active strain (the "
         "furrow's flanks, which the mesoderm pulls in)", ge=0, le=MAX_MESH_SIZE)
+    size_axial_edge: float = _field(
+        8.0, "um", "grading along the body (3D, with mesh.size_dorsal set): the edge length over the edges of the "
+        "activation fields' axial extents and mesh.fine_margin beyond them, growing by mesh.growth to mesh.size_axial",
+        gt=0, le=MAX_MESH_SIZE)
     quadrature_degree: int | None = _field(
         None, "-", "quadrature degree of the volume forms; null = 2 * degree (2-point Gauss through the thickness for "
             "Q1)", ge=1, le=10)

@@ -1,9 +1,9 @@
 # Does the mesh along the body resolve an axial extent? The reference scene at the default preset
-# with the apical constriction over 20-80 % of the egg length (its C1 edges 20 um wide, at 100-120
-# and 380-400 um from the posterior pole; elongation and ectodermal pushing everywhere, so the
-# quarter body still holds), at three axial sizes. The furrow's depth at sections across the
-# posterior edge says how far 16 um (the default) is from 8 and 4 um there (docs/accuracy.md,
-# section 6). About 3 minutes.
+# with the apical constriction over 20-80 % of the egg length (its C1 edges 20 um wide, centred at
+# 100 and 400 um from the posterior pole; elongation and ectodermal pushing everywhere, so the
+# quarter body still holds): uniform trunks of 16, 8 and 4 um (mesh.size_axial_edge 16: no
+# grading along the body), and the default's 16 um graded to 8 um over the edges. The furrow's
+# depth at sections across the posterior edge (docs/accuracy.md, section 6). About 1 minute.
 #   .venv/bin/python -m vfurrow_fenicsx study configs/studies/accuracy_3d_axial_extent.yaml
 base: ../alpha4.yaml
 ranks: 2
@@ -14,3 +14,7 @@ set:
 sweep:
   - product:
       mesh.size_axial: [16, 8, 4]
+      mesh.size_axial_edge: [16]
+  # graded along the body: 8 um over the edges, growing to size_axial (the default)
+  - cases:
+      - {mesh.size_axial: 16, mesh.size_axial_edge: 8}

@@ -11,6 +11,7 @@ from conftest import COARSE_3D, scene
 from vfurrow_fenicsx.config import ConfigError, load_scene
 from vfurrow_fenicsx.model import meshing
 from vfurrow_fenicsx.model.activation import variation_extent
+from vfurrow_fenicsx.model.geometry import outline_for
 from vfurrow_fenicsx.runs.runner import run
 
 GRADED_3D = [*COARSE_3D, "mesh.size_circumferential=8", "mesh.size_dorsal=24"]
@@ -107,11 +108,71 @@ def test_a_graded_ring_is_as_accurate_as_the_uniform_ring_of_its_fine_size(tmp_p
 
 def test_a_graded_shell_runs_with_a_spreading_furrow(tmp_path):
     sc = scene(GRADED_3D, "activation.constriction.axial_from=0.3", "activation.constriction.axial_to=0.6",
-               "activation.constriction.onset_position=0.4", "activation.constriction.onset_speed=1")
+               "activation.constriction.onset_position=0.4", "activation.constriction.onset_speed=1",
+               "mesh.size_axial_edge=15")
+    assert meshing.axial_fine_zones(sc.geometry, sc.mesh, sc.activation)  # graded along the body too
     result = run(sc, tmp_path / "spread", MPI.COMM_WORLD)
     final = result.rows[-1]
     assert final["tau"] == pytest.approx(0.4) and final["min_det_F_nodes"] > 0.5
     assert abs(final["yolk_volume_error"]) < 1e-9
+
+
+def _trunk(sc):
+    """The trunk's node-line arclengths and the arclengths of the outline's points at given z."""
+    geo = sc.geometry
+    outline = outline_for(geo)
+    phi_p = outline.phi_at_z(-geo.length / 2 + geo.cap_length)
+    s_p, s_a = outline.arclength(np.array([phi_p, np.pi - phi_p]))
+    nodes = meshing.trunk_arclengths(geo, sc.mesh, outline, s_p, s_a, sc.activation)
+
+    def s_at(z_from_pole):
+        return float(outline.arclength(np.array([outline.phi_at_z(z_from_pole - geo.length / 2)]))[0])
+
+    return nodes, s_at
+
+
+@pytest.mark.parametrize("extent", [(0.2, 0.8), (0.06, 0.85)], ids=["z-symmetric", "asymmetric"])
+def test_axial_node_lines_are_fine_over_the_extents_edges_and_grow_back_to_the_axial_size(extent):
+    lo, hi = extent
+    sc = scene(["geometry.dimension=3", "mesh.size_circumferential=4", "mesh.size_dorsal=8", "mesh.size_axial=16",
+                "mesh.size_axial_edge=6", "mesh.growth=1.2", "mesh.fine_margin=30",
+                f"activation.constriction.axial_from={lo}", f"activation.constriction.axial_to={hi}",
+                "activation.constriction.axial_edge=20"])
+    L = sc.geometry.length
+    assert meshing.axial_fine_zones(sc.geometry, sc.mesh, sc.activation) == [
+        [lo * L - 40, lo * L + 40], [hi * L - 40, hi * L + 40]]  # the edge's half width and the margin
+    nodes, s_at = _trunk(sc)
+    size = np.diff(nodes)
+    mid = 0.5 * (nodes[1:] + nodes[:-1])
+    assert len(nodes) % 2 == 1  # an even count of elements, as the uniform trunk has
+    for z0 in (lo * L, hi * L):
+        near = np.abs(mid - s_at(z0)) < 30  # over the edge (about 20 um) and into its margin
+        if near.any():
+            assert size[near].max() <= 6.0 * 1.05
+    assert size.max() <= 16.0 * 1.05 and size.max() > 12.0  # back to the axial size between the edges
+    assert np.max(np.maximum(size[1:] / size[:-1], size[:-1] / size[1:])) < 1.2 * 1.1  # the growth
+    middle = 0.5 * (nodes[0] + nodes[-1])
+    symmetric = np.allclose(nodes, nodes[0] + nodes[-1] - nodes[::-1], atol=1e-9)
+    assert symmetric == (lo + hi == 1.0)
+    if symmetric:  # a quarter body's mirror plane z = 0 is a node line
+        assert nodes[len(nodes) // 2] == middle
+
+
+def test_a_mesh_graded_round_the_body_only_keeps_its_nodes_and_key_and_a_partial_extent_changes_them():
+    base = ["geometry.dimension=3", "mesh.size_circumferential=4", "mesh.size_dorsal=8", "mesh.size_axial=16"]
+    plain = scene(base)
+    nodes, _ = _trunk(plain)
+    assert np.array_equal(nodes, np.linspace(nodes[0], nodes[-1], len(nodes)))  # uniform along the body
+    key = meshing.mesh_key(plain.geometry, plain.mesh, plain.activation)
+    assert meshing.mesh_key(plain.geometry, scene(base, "mesh.size_axial_edge=3").mesh, plain.activation) == key
+    partial = scene(base, "activation.constriction.axial_from=0.2", "activation.constriction.axial_to=0.8")
+    p_key = meshing.mesh_key(partial.geometry, partial.mesh, partial.activation)
+    coarse_edges = scene(base, "activation.constriction.axial_from=0.2", "activation.constriction.axial_to=0.8",
+                         "mesh.size_axial_edge=16")  # as coarse as the trunk: nothing to grade
+    assert not meshing.axial_fine_zones(coarse_edges.geometry, coarse_edges.mesh, coarse_edges.activation)
+    assert meshing.mesh_key(coarse_edges.geometry, coarse_edges.mesh, coarse_edges.activation) != p_key
+    uniform = scene(base, "mesh.size_dorsal=null", "activation.constriction.axial_from=0.2")  # not graded at all
+    assert not meshing.axial_fine_zones(uniform.geometry, uniform.mesh, uniform.activation)
 
 
 def test_a_strongly_graded_shell_keeps_its_caps_valid_and_a_too_strong_one_is_refused_clearly():

@@ -2,7 +2,8 @@
 
 This module owns building the tagged mesh in numpy: the node lines round the body (uniform, or
 graded from the fine zone that the scene's activation needs, ``fine_extent``, to
-``mesh.size_dorsal``); the apical surface as structured quad blocks (the trunk in (theta,
+``mesh.size_dorsal``) and along it (uniform, or fine over the edges of axial extents,
+``axial_fine_zones``); the apical surface as structured quad blocks (the trunk in (theta,
 meridian arc length), each pole cap an O-grid of a central square and a ring, so that no cell
 degenerates at the poles), extruded inward along the outline normal in ``mesh.layers`` layers,
 duplicate nodes merged, cells oriented to positive Jacobians; handing it to Gmsh as discrete
@@ -109,6 +110,59 @@ def fine_extent(geo: GeometryConfig, msh: MeshConfig, activation: ActivationConf
     for field in (activation.fields().values() if activation is not None else ()):
         extent = max(extent, variation_extent(field))
     return extent + msh.fine_margin
+
+
+def axial_fine_zones(geo: GeometryConfig, msh: MeshConfig, activation: ActivationConfig | None) -> list[list[float]]:
+    """The stretches of the body, in um from the posterior pole along the axis, over which a graded
+    mesh refines along the body to ``mesh.size_axial_edge``: each edge of an activation field's
+    axial extent (where the strain varies along the body) and ``mesh.fine_margin`` either side of
+    it, merged; none for an ungraded mesh, in 2D, or where ``size_axial`` is already as fine."""
+    if not msh.graded or geo.dimension != 3 or activation is None or msh.size_axial_edge >= msh.axial:
+        return []
+    spans = []
+    for field in activation.fields().values():
+        # the smooth edge is centred on its end of the extent (geometry.smoothstep)
+        reach = field.axial_edge / 2 + msh.fine_margin
+        for end, partial in ((field.axial_from, field.axial_from > 0), (field.axial_to, field.axial_to < 1)):
+            if partial:
+                spans.append([end * geo.length - reach, end * geo.length + reach])
+    merged: list[list[float]] = []
+    for lo, hi in sorted(spans):
+        if merged and lo <= merged[-1][1]:
+            merged[-1][1] = max(merged[-1][1], hi)
+        else:
+            merged.append([lo, hi])
+    return [[round(lo, 9), round(hi, 9)] for lo, hi in merged]
+
+
+def trunk_arclengths(geo: GeometryConfig, msh: MeshConfig, outline: Outline, s_p: float, s_a: float,
+                     activation: ActivationConfig | None) -> np.ndarray:
+    """Meridian arclengths of the trunk's node lines from s_p to s_a: an even count, uniform at
+    ``mesh.size_axial``, or, over the ``axial_fine_zones``, ``mesh.size_axial_edge`` growing by
+    ``mesh.growth`` per element back to it. The lines are mirror-symmetric about the middle of the
+    trunk when the zones are (a quarter body's plane z = 0 stays a node line)."""
+    zones = axial_fine_zones(geo, msh, activation)
+    if not zones:
+        n_s = max(2, 2 * int(round((s_a - s_p) / msh.axial / 2)))
+        return np.linspace(s_p, s_a, n_s + 1)
+    a = geo.length / 2
+    at = [[float(outline.arclength(np.array([outline.phi_at_z(z - a)]))[0]) for z in zone] for zone in zones]
+    s = np.linspace(s_p, s_a, 40001)
+    distance = np.full_like(s, np.inf)
+    for lo, hi in at:
+        distance = np.minimum(distance, np.maximum(0.0, np.maximum(lo - s, s - hi)))
+    # element sizes grow linearly with the distance from a zone: neighbours in the ratio mesh.growth
+    h = np.minimum(msh.axial, msh.size_axial_edge + (msh.growth - 1.0) * distance)
+    count = np.concatenate([[0.0], np.cumsum(np.diff(s) * 0.5 * (1 / h[1:] + 1 / h[:-1]))])
+    n_s = max(2, 2 * int(round(count[-1] / 2)))
+    nodes = np.interp(np.linspace(0.0, count[-1], n_s + 1), count, s)
+    nodes[0], nodes[-1] = s_p, s_a
+    mirrored = s_p + s_a - nodes[::-1]
+    if np.allclose(nodes, mirrored, rtol=0, atol=1e-6 * (s_a - s_p)):
+        half = n_s // 2
+        nodes[half + 1:] = mirrored[half + 1:]
+        nodes[half] = 0.5 * (s_p + s_a)
+    return nodes
 
 
 def _growing_sizes(length: float, fine: float, far: float, growth: float, odd: bool | None = None) -> np.ndarray:
@@ -250,8 +304,7 @@ def _surface_blocks_3d(geo: GeometryConfig, msh: MeshConfig, outline: Outline, a
     phi_p = outline.phi_at_z(-a + geo.cap_length)
     phi_a = np.pi - phi_p
     s_p, s_a = outline.arclength(np.array([phi_p, phi_a]))
-    n_s = max(2, 2 * int(round((s_a - s_p) / msh.axial / 2)))
-    s_trunk = np.linspace(s_p, s_a, n_s + 1)
+    s_trunk = trunk_arclengths(geo, msh, outline, s_p, s_a, activation)
     phi_trunk = outline.phi_at_arclength(s_trunk)
     phi_trunk[0], phi_trunk[-1] = phi_p, phi_a
     phi_r = _refine(phi_trunk, deg)
@@ -596,11 +649,14 @@ def mesh_key(geo: GeometryConfig, msh: MeshConfig, activation: ActivationConfig 
     for key in ("size_circumferential", "size_axial"):
         if m[key] is None or m[key] == m["size"]:  # the same mesh has the key it had before these keys existed
             m.pop(key)
-    for key in ("size_dorsal", "growth", "fine_margin"):  # an ungraded mesh is today's, whatever these say
+    for key in ("size_dorsal", "growth", "fine_margin", "size_axial_edge"):  # an ungraded mesh is today's
         m.pop(key)
     if msh.graded:
         # the last entry: the caps' construction (2: corners on the square's ventral and dorsal sides)
         m["graded"] = [msh.size_dorsal, msh.growth, round(fine_extent(geo, msh, activation), 9), 2]
+        zones = axial_fine_zones(geo, msh, activation)
+        if zones:  # a mesh graded round the body only keeps the key it had before grading along it
+            m["graded_axial"] = [msh.size_axial_edge, zones]
     blob = json.dumps({"g": g, "m": m, "v": 2}, sort_keys=True)  # v2: with the structure file
     return hashlib.sha1(blob.encode()).hexdigest()[:16]
 

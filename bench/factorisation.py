@@ -15,13 +15,10 @@ import dolfinx_solver  # noqa: F401 - orders MPI ahead of the dolfinx bindings
 
 # isort: split
 
-import argparse
-import datetime
-import os
-import platform
 import statistics
 import time
 
+from common import header, paired, scene_arguments  # bench/common.py
 from mpi4py import MPI
 from petsc4py import PETSc
 
@@ -35,12 +32,7 @@ VARIANTS = {  # over the scene's own solver options
     "LDL^T, METIS ordering": {"pc_type": "cholesky", "mat_mumps_icntl_7": 5},
 }
 
-args = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-args.add_argument("--config", default="configs/alpha4.yaml")
-args.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
-args.add_argument("--repeats", type=int, default=9)
-args.add_argument("--tau", type=float, default=1.0, help="active strain load at which to linearise")
-args = args.parse_args()
+args = scene_arguments(__doc__, "configs/alpha4.yaml", repeats=9)
 
 comm = MPI.COMM_WORLD
 scene = load_scene(args.config, args.overrides)
@@ -81,17 +73,12 @@ for _ in range(args.repeats + 1):
 differences = {name: (x - solutions["LU"]).norm() / solutions["LU"].norm() for name, x in solutions.items()}
 
 if comm.rank == 0:
-    cpu = next((ln.split(":", 1)[1].strip() for ln in open("/proc/cpuinfo") if ln.startswith("model name")), "?")
-    print(f"factorisation  {datetime.datetime.now().isoformat(timespec='seconds')}  {platform.node()}")
-    print(f"machine: nproc {os.cpu_count()}, CPU {cpu}, MPI size {comm.size}, "
-          f"load {open('/proc/loadavg').read().split()[:3]}")
+    print(header("factorisation", f"MPI size {comm.size}"))
     print(f"scene {scene.name}: {scene.geometry.dimension}D {scene.geometry.symmetry}, {sim.dofs} dofs, tau {args.tau:g}")
     print(f"medians of {args.repeats} interleaved numeric factorisations (ms), and the ratio to LU's, paired:\n")
-    lu = times["LU"][1:]
     for name, t in times.items():
-        paired = [a / b for a, b in zip(t[1:], lu)]
-        print(f"  {name:24s}{1e3 * statistics.median(t[1:]):9.1f}   ratio {statistics.median(paired):.2f} "
-              f"({min(paired):.2f}-{max(paired):.2f})   |x - x_LU| / |x_LU| {differences[name]:.1e}")
+        print(f"  {name:24s}{1e3 * statistics.median(t[1:]):9.1f}   ratio {paired(t[1:], times['LU'][1:])}"
+              f"   |x - x_LU| / |x_LU| {differences[name]:.1e}")
 for ksp in ksps.values():
     ksp.destroy()
 for vec in [rhs, *solutions.values()]:

@@ -15,16 +15,13 @@ import dolfinx_solver  # noqa: F401 - orders MPI ahead of the dolfinx bindings
 
 # isort: split
 
-import argparse
-import datetime
-import os
-import platform
 import statistics
 import time
 
 import dolfinx
 import numpy as np
 import ufl
+from common import header, scene_arguments  # bench/common.py
 from dolfinx import fem
 from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
@@ -33,12 +30,7 @@ from petsc4py import PETSc
 from vfurrow_fenicsx.config import load_scene
 from vfurrow_fenicsx.model.simulation import Simulation
 
-args = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-args.add_argument("--config", default="configs/alpha4_no_vitelline.yaml")
-args.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
-args.add_argument("--repeats", type=int, default=7)
-args.add_argument("--tau", type=float, default=1.0, help="active strain load at which to linearise")
-args = args.parse_args()
+args = scene_arguments(__doc__, "configs/alpha4_no_vitelline.yaml", repeats=7)
 
 comm = MPI.COMM_WORLD
 PETSc.Log.begin()  # only to read the PCSetUp event: the factorisation hides inside _jacobian
@@ -165,11 +157,9 @@ ours_tot, plain_tot = ours_asm + ours_sol, plain_asm + plain_sol
 med = lambda a: 1e3 * statistics.median(a)  # noqa: E731 - ms
 
 if comm.rank == 0:
-    cpu = next((ln.split(":", 1)[1].strip() for ln in open("/proc/cpuinfo") if ln.startswith("model name")), "?")
     n_u = V.dofmap.index_map.size_global * V.dofmap.index_map_bs
     cells = sim.mesh.topology.index_map(sim.mesh.topology.dim).size_global
-    print(f"newton_iteration  {datetime.datetime.now().isoformat(timespec='seconds')}  {platform.node()}")
-    print(f"machine: nproc {os.cpu_count()}, CPU {cpu}, MPI size {comm.size}, load {open('/proc/loadavg').read().split()[:3]}")
+    print(header("newton_iteration", f"MPI size {comm.size}"))
     print(f"dolfinx {dolfinx.__version__}, PETSc {'.'.join(map(str, PETSc.Sys.getVersion()))}")
     print(f"scene {scene.name}: {d}D {scene.geometry.symmetry}, Q{scene.mesh.degree}, quadrature {qdeg}, "
           f"{cells} cells; tau {args.tau:g}; yolk {scene.yolk.method if scene.yolk.enabled else 'off'}")

@@ -13,15 +13,12 @@ import dolfinx_solver  # noqa: F401 - orders MPI ahead of the dolfinx bindings
 
 # isort: split
 
-import argparse
-import datetime
-import os
-import platform
 import statistics
 import time
 
 import numpy as np
 import ufl
+from common import header, paired, scene_arguments  # bench/common.py
 from dolfinx import fem
 from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
@@ -29,11 +26,7 @@ from mpi4py import MPI
 from vfurrow_fenicsx.config import load_scene
 from vfurrow_fenicsx.model.simulation import Simulation
 
-args = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-args.add_argument("--config", default="configs/alpha4.yaml")
-args.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
-args.add_argument("--repeats", type=int, default=9)
-args = args.parse_args()
+args = scene_arguments(__doc__, "configs/alpha4.yaml", repeats=9, tau=False)
 
 comm = MPI.COMM_WORLD
 scene = load_scene(args.config, args.overrides)
@@ -68,17 +61,12 @@ D.axpy(-1.0, model)
 relative = D.norm() / before.norm()
 
 if comm.rank == 0:
-    cpu = next((ln.split(":", 1)[1].strip() for ln in open("/proc/cpuinfo") if ln.startswith("model name")), "?")
-    print(f"yolk_hessian  {datetime.datetime.now().isoformat(timespec='seconds')}  {platform.node()}")
-    print(f"machine: nproc {os.cpu_count()}, CPU {cpu}, MPI size {comm.size}, "
-          f"load {open('/proc/loadavg').read().split()[:3]}")
+    print(header("yolk_hessian", f"MPI size {comm.size}"))
     print(f"scene {scene.name}: {d}D {scene.geometry.symmetry}, Q{scene.mesh.degree}, {sim.dofs} dofs")
     print(f"medians of {args.repeats} interleaved assemblies (ms):\n")
-    ref = times["d2 of the volume (before)"][1:]
     for name, t in times.items():
-        paired = [a / b for a, b in zip(t[1:], ref)]
-        print(f"  {name:28s}{1e3 * statistics.median(t[1:]):8.2f}   ratio to before {statistics.median(paired):.2f} "
-              f"({min(paired):.2f}-{max(paired):.2f})")
+        print(f"  {name:28s}{1e3 * statistics.median(t[1:]):8.2f}   ratio to before "
+              f"{paired(t[1:], times['d2 of the volume (before)'][1:])}")
     print(f"\n  |H_before - H_model| / |H_before| = {relative:.1e}")
 for A in [D, *mats.values()]:
     A.destroy()

@@ -532,7 +532,16 @@ class Scene(_Section):
         g, m = self.geometry, self.mesh
         around = math.pi * g.diameter / m.circumferential
         along = g.length / m.axial if g.dimension == 3 else 1.0
-        return around * along * m.layers
+        return around * (along + self._edge_rows) * m.layers
+
+    @property
+    def _edge_rows(self) -> float:
+        """About how many node rows a graded mesh adds along the body over the edges of axial extents."""
+        g, m = self.geometry, self.mesh
+        if g.dimension != 3 or not m.graded or m.size_axial_edge >= m.axial:
+            return 0.0
+        return sum(((f.axial_from > 0) + (f.axial_to < 1)) * (f.axial_edge + 2 * m.fine_margin) / m.size_axial_edge
+                   for f in self.activation.fields().values())
 
     @property
     def has_contact(self) -> bool:
@@ -544,7 +553,8 @@ class Scene(_Section):
         cells = self.estimated_cells
         if not cells <= MAX_CELLS:
             m = self.mesh
-            key = ("mesh.size_circumferential" if m.size_circumferential is not None and m.circumferential <= m.axial
+            key = ("mesh.size_axial_edge" if self._edge_rows > self.geometry.length / m.axial
+                   else "mesh.size_circumferential" if m.size_circumferential is not None and m.circumferential <= m.axial
                    else "mesh.size_axial" if m.size_axial is not None and self.geometry.dimension == 3 else "mesh.size")
             g = self.geometry
             raise ValueError(f"{key}: the mesh would have about {cells:.2g} cells (at most {MAX_CELLS:.0e}) on a body "

@@ -183,3 +183,10 @@ def test_a_strongly_graded_shell_keeps_its_caps_valid_and_a_too_strong_one_is_re
     bad = scene(COARSE_3D, "mesh.size=16", "mesh.size_circumferential=1.5", "mesh.size_dorsal=24")
     with pytest.raises(meshing.MeshGenerationError, match=r"or grade less: mesh.size_dorsal / mesh.size_circumferential = 16"):
         meshing.build_arrays(bad.geometry, bad.mesh, bad.activation)
+
+
+def test_an_axial_edge_size_that_would_make_too_many_cells_is_refused_naming_it():
+    partial = ["geometry.dimension=3", "activation.constriction.axial_from=0.2"]
+    with pytest.raises(ConfigError, match=r"mesh.size_axial_edge: the mesh would have about 2.5e\+08 cells"):
+        load_scene(None, [*partial, "mesh.size_axial_edge=1e-4"])
+    assert load_scene(None, [*partial, "mesh.size_axial_edge=1e-4", "mesh.size_dorsal=null"])  # ungraded: unused

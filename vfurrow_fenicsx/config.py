@@ -476,7 +476,7 @@ class Output(_Section):
 # to settle the closure's active set.
 PRESETS: dict[str, dict[int, dict[str, Any]]] = {
     # graded too (2026-12-18): 4 um over the furrow to 12 um dorsally, h/g +0.6 % with h and g within
-    # 1.5 %, where 8 um uniform gave h/g +2.2 % (1.16 times the dofs, the same time); 2D 3 to 6 um, +0.4 %
+    # 1.5 %, at 1.16 times the dofs of 8 um uniform (h/g +2.2 %) and its time; 2D 3 to 6 um, +0.4 %
     "fast": {3: {"mesh": {"size_circumferential": 4.0, "size_axial": 24.0, "size_dorsal": 12.0}, "load": {"steps": 5},
                  "vitelline": {"method": "penalty"}},
              2: {"mesh": {"size_circumferential": 3.0, "size_dorsal": 6.0}, "load": {"steps": 5},

@@ -168,7 +168,7 @@ if comm.rank == 0:
     rows = [("residual vector (+border)", T["ours residual"], T["plain residual"]),
             ("Jacobian matrix", T["ours jacobian"], T["plain jacobian"]),
             ("assembly", ours_asm, plain_asm),
-            ("LU factorisation", T["ours factor"], T["plain factor"]),
+            ("factorisation", T["ours factor"], T["plain factor"]),
             ("back-solve(s)", T["ours bordered solve"], T["plain back-solve"]),
             ("solve", ours_sol, plain_sol),
             ("total", ours_tot, plain_tot)]

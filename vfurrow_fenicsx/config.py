@@ -344,6 +344,20 @@ class Activation(_Section):
     def z_symmetric(self) -> bool:
         return all(f.z_symmetric for f in self.fields().values())
 
+    def trunk_edges(self, geo: Geometry) -> list[tuple[ActivationField, float]]:
+        """The edges of the fields' axial extents whose smooth span (axial_edge wide, centred on
+        axial_from or axial_to) reaches into the trunk: (field, position in um from the posterior
+        pole). What a mesh graded along the body refines; an edge inside a pole cap is not one."""
+        if geo.dimension != 3:
+            return []
+        edges = []
+        for f in self.fields().values():
+            for end, partial in ((f.axial_from, f.axial_from > 0), (f.axial_to, f.axial_to < 1)):
+                at = end * geo.length
+                if partial and geo.cap_length < at + f.axial_edge / 2 and at - f.axial_edge / 2 < geo.length - geo.cap_length:
+                    edges.append((f, at))
+        return edges
+
 
 class Yolk(_Section):
     """The constant-volume yolk enclosed by the basal surface."""
@@ -536,12 +550,22 @@ class Scene(_Section):
 
     @property
     def _edge_rows(self) -> float:
-        """About how many node rows a graded mesh adds along the body over the edges of axial extents."""
+        """About how many node rows a graded mesh adds along the body over the edges of axial extents
+        (``meshing.axial_fine_zones``): a zone's rows at size_axial_edge and, either side, the rows
+        of the sizes growing linearly back (by growth - 1 per um, over at most the trunk's length),
+        less the rows a uniform trunk has there. An upper bound where zones overlap or leave the trunk."""
         g, m = self.geometry, self.mesh
-        if g.dimension != 3 or not m.graded or m.size_axial_edge >= m.axial:
+        fine, far, rate = m.size_axial_edge, m.axial, m.growth - 1.0
+        if g.dimension != 3 or not m.graded or fine >= far:
             return 0.0
-        return sum(((f.axial_from > 0) + (f.axial_to < 1)) * (f.axial_edge + 2 * m.fine_margin) / m.size_axial_edge
-                   for f in self.activation.fields().values())
+        # the length over which the sizes grow back, at most the trunk's
+        ramp = min((far - fine) / rate, g.length - 2 * g.cap_length)
+        rows = 0.0
+        for f, _ in self.activation.trunk_edges(g):
+            zone = f.axial_edge + 2 * m.fine_margin
+            growing = math.log1p(rate * ramp / fine) / rate  # int_0^ramp dd / (fine + rate d)
+            rows += max(0.0, zone / fine + 2 * growing - (zone + 2 * ramp) / far)
+        return rows
 
     @property
     def has_contact(self) -> bool:
@@ -588,6 +612,11 @@ class Scene(_Section):
                 if f.axial:
                     raise ValueError(f"activation.{name}: a 2D ring has no axis; axial_from, axial_to and "
                                      "onset_speed are 3D keys")
+        skewed = [name for name, f in self.activation.fields().items() if not f.z_symmetric]
+        if self.geometry.dimension == 3 and self.geometry.symmetry == "quarter" and skewed:
+            raise ValueError(f"geometry.symmetry: the quarter body mirrors the embryo about the middle of the egg "
+                             f"(z = 0), but activation.{', activation.'.join(skewed)} is not symmetric about it (its "
+                             "axial extent or onset); use half, or auto")
         if self.geometry.symmetry == "auto":
             symmetry, self._body_reason = self._smallest_body()
             self.geometry.symmetry = symmetry

@@ -131,7 +131,7 @@ def _trunk(sc):
     return nodes, s_at
 
 
-@pytest.mark.parametrize("extent", [(0.2, 0.8), (0.06, 0.85)], ids=["z-symmetric", "asymmetric"])
+@pytest.mark.parametrize("extent", [(0.2, 0.8), (0.25, 0.7)], ids=["z-symmetric", "asymmetric"])
 def test_axial_node_lines_are_fine_over_the_extents_edges_and_grow_back_to_the_axial_size(extent):
     lo, hi = extent
     sc = scene(["geometry.dimension=3", "mesh.size_circumferential=4", "mesh.size_dorsal=8", "mesh.size_axial=16",
@@ -147,8 +147,7 @@ def test_axial_node_lines_are_fine_over_the_extents_edges_and_grow_back_to_the_a
     assert len(nodes) % 2 == 1  # an even count of elements, as the uniform trunk has
     for z0 in (lo * L, hi * L):
         near = np.abs(mid - s_at(z0)) < 30  # over the edge (about 20 um) and into its margin
-        if near.any():
-            assert size[near].max() <= 6.0 * 1.05
+        assert near.sum() >= 8 and size[near].max() <= 6.0 * 1.05
     assert size.max() <= 16.0 * 1.05 and size.max() > 12.0  # back to the axial size between the edges
     assert np.max(np.maximum(size[1:] / size[:-1], size[:-1] / size[1:])) < 1.2 * 1.1  # the growth
     middle = 0.5 * (nodes[0] + nodes[-1])
@@ -170,7 +169,13 @@ def test_a_mesh_graded_round_the_body_only_keeps_its_nodes_and_key_and_a_partial
     coarse_edges = scene(base, "activation.constriction.axial_from=0.2", "activation.constriction.axial_to=0.8",
                          "mesh.size_axial_edge=16")  # as coarse as the trunk: nothing to grade
     assert not meshing.axial_fine_zones(coarse_edges.geometry, coarse_edges.mesh, coarse_edges.activation)
-    assert meshing.mesh_key(coarse_edges.geometry, coarse_edges.mesh, coarse_edges.activation) != p_key
+    assert p_key != key
+    assert meshing.mesh_key(coarse_edges.geometry, coarse_edges.mesh, coarse_edges.activation) == key
+    # an edge inside a pole cap (cap_length 75 um: 5 um from the pole) is not graded for
+    in_cap = scene(base, "activation.constriction.axial_from=0.01", "activation.constriction.axial_to=0.99")
+    assert not meshing.axial_fine_zones(in_cap.geometry, in_cap.mesh, in_cap.activation)
+    assert meshing.mesh_key(in_cap.geometry, in_cap.mesh, in_cap.activation) == key
+    assert in_cap.estimated_cells == plain.estimated_cells
     uniform = scene(base, "mesh.size_dorsal=null", "activation.constriction.axial_from=0.2")  # not graded at all
     assert not meshing.axial_fine_zones(uniform.geometry, uniform.mesh, uniform.activation)
 
@@ -190,3 +195,13 @@ def test_an_axial_edge_size_that_would_make_too_many_cells_is_refused_naming_it(
     with pytest.raises(ConfigError, match=r"mesh.size_axial_edge: the mesh would have about 2.5e\+08 cells"):
         load_scene(None, [*partial, "mesh.size_axial_edge=1e-4"])
     assert load_scene(None, [*partial, "mesh.size_axial_edge=1e-4", "mesh.size_dorsal=null"])  # ungraded: unused
+
+
+def test_a_quarter_body_is_refused_for_a_scene_that_is_not_symmetric_about_the_middle_of_the_egg():
+    skewed = ["geometry.dimension=3", "activation.constriction.axial_from=0.2", "activation.constriction.axial_to=0.7"]
+    with pytest.raises(ConfigError, match=r"geometry.symmetry: the quarter body mirrors the embryo about the middle "
+                                          r"of the egg \(z = 0\), but activation.constriction is not symmetric"):
+        load_scene(None, [*skewed, "geometry.symmetry=quarter"])
+    assert load_scene(None, skewed).geometry.symmetry == "half"  # what auto picks
+    assert load_scene(None, [*skewed[:2], "activation.constriction.axial_to=0.8",
+                             "geometry.symmetry=quarter"]).geometry.symmetry == "quarter"

@@ -115,17 +115,16 @@ def fine_extent(geo: GeometryConfig, msh: MeshConfig, activation: ActivationConf
 def axial_fine_zones(geo: GeometryConfig, msh: MeshConfig, activation: ActivationConfig | None) -> list[list[float]]:
     """The stretches of the body, in um from the posterior pole along the axis, over which a graded
     mesh refines along the body to ``mesh.size_axial_edge``: each edge of an activation field's
-    axial extent (where the strain varies along the body) and ``mesh.fine_margin`` either side of
-    it, merged; none for an ungraded mesh, in 2D, or where ``size_axial`` is already as fine."""
+    axial extent that reaches into the trunk (``Activation.trunk_edges``: where the strain varies
+    along the body), and ``mesh.fine_margin`` either side of it, merged; none for an ungraded
+    mesh, in 2D, or where ``size_axial`` is already as fine. An edge inside a pole cap is not
+    graded for: the caps' rings keep ``size_axial``."""
     if not msh.graded or geo.dimension != 3 or activation is None or msh.size_axial_edge >= msh.axial:
         return []
     spans = []
-    for field in activation.fields().values():
-        # the smooth edge is centred on its end of the extent (geometry.smoothstep)
-        reach = field.axial_edge / 2 + msh.fine_margin
-        for end, partial in ((field.axial_from, field.axial_from > 0), (field.axial_to, field.axial_to < 1)):
-            if partial:
-                spans.append([end * geo.length - reach, end * geo.length + reach])
+    for field, at in activation.trunk_edges(geo):
+        reach = field.axial_edge / 2 + msh.fine_margin  # the smooth edge is centred on its end
+        spans.append([at - reach, at + reach])
     merged: list[list[float]] = []
     for lo, hi in sorted(spans):
         if merged and lo <= merged[-1][1]:

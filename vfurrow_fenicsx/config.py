@@ -341,8 +341,9 @@ class Activation(_Section):
         return {name: f for name in self.STRAINS if not (f := getattr(self, name)).is_uniform}
 
     @property
-    def z_symmetric(self) -> bool:
-        return all(f.z_symmetric for f in self.fields().values())
+    def z_skewed(self) -> list[str]:
+        """The strains whose field (its axial extent or onset) is not symmetric about the middle of the egg."""
+        return [name for name, f in self.fields().items() if not f.z_symmetric]
 
     def trunk_edges(self, geo: Geometry) -> list[tuple[ActivationField, float]]:
         """The edges of the fields' axial extents whose smooth span (axial_edge wide, centred on
@@ -480,6 +481,11 @@ class Output(_Section):
         "material sections (reference distance from the posterior pole) whose yolk area, position and furrow depth are "
         "recorded")
 
+    def sections(self) -> list[tuple[str, float]]:
+        """Every material section the scene observes (3D), with the key that asks for it."""
+        return [("output.cross_section_z", self.cross_section_z)] + [("output.yolk_sections", s)
+                                                                     for s in self.yolk_sections]
+
 
 # preset name -> dimension -> the keys it sets, chosen from the measurements of docs/accuracy.md
 # (bench/accuracy.py): the error of h/g against the converged one-layer reference at tau 1.9 is
@@ -601,18 +607,16 @@ class Scene(_Section):
                     f"jumps; set geometry.border_width > 0 (see docs/model.md)")
         if self.geometry.dimension == 3:
             g = self.geometry
-            for key, values in (("output.cross_section_z", [self.output.cross_section_z]),
-                                ("output.yolk_sections", self.output.yolk_sections)):
-                for s in values:
-                    if not g.cap_length < s < g.length - g.cap_length:
-                        trunk_end = g.length - g.cap_length
-                        raise ValueError(f"{key}: {s:g} um is not in the trunk ({g.cap_length:g} to {trunk_end:g} um)")
+            for key, s in self.output.sections():
+                if not g.cap_length < s < g.length - g.cap_length:
+                    trunk_end = g.length - g.cap_length
+                    raise ValueError(f"{key}: {s:g} um is not in the trunk ({g.cap_length:g} to {trunk_end:g} um)")
         if self.geometry.dimension == 2:
             for name, f in self.activation.fields().items():
                 if f.axial:
                     raise ValueError(f"activation.{name}: a 2D ring has no axis; axial_from, axial_to and "
                                      "onset_speed are 3D keys")
-        skewed = [name for name, f in self.activation.fields().items() if not f.z_symmetric]
+        skewed = self.activation.z_skewed
         if self.geometry.dimension == 3 and self.geometry.symmetry == "quarter" and skewed:
             raise ValueError(f"geometry.symmetry: the quarter body mirrors the embryo about the middle of the egg "
                              f"(z = 0), but activation.{', activation.'.join(skewed)} is not symmetric about it (its "
@@ -631,7 +635,7 @@ class Scene(_Section):
         onset is off-centre (the outline, the caps and the membrane are symmetric about it)."""
         if self.geometry.dimension == 2:
             return "half", "auto: the half ring (every scene is mirror-symmetric about the ventral midline)"
-        skewed = [name for name, f in self.activation.fields().items() if not f.z_symmetric]
+        skewed = self.activation.z_skewed
         if skewed:
             return "half", (f"auto: the half body (activation.{', activation.'.join(skewed)}: the axial extent or the "
                             "onset is not symmetric about the middle of the egg, so z = 0 is no mirror plane)")

@@ -141,13 +141,11 @@ class Simulation:
         spans = [probe.trunk_span(geo.length / 2) for probe in (self.apical, self.basal)]
         start, end = max(s for s, _ in spans), min(e for _, e in spans)
         tol = 1e-9 * geo.length
-        for key, values in (("output.cross_section_z", [out.cross_section_z]),
-                            ("output.yolk_sections", out.yolk_sections)):
-            for s in values:
-                if not start - tol <= s <= end + tol:
-                    raise ConfigError(f"{key}: {s:g} um has no section on the basal surface, whose trunk spans "
-                                      f"{start:.6g} to {end:.6g} um from the posterior pole on this body (the "
-                                      f"outline's normal tilts towards the poles near the caps)")
+        for key, s in out.sections():
+            if not start - tol <= s <= end + tol:
+                raise ConfigError(f"{key}: {s:g} um has no section on the basal surface, whose trunk spans "
+                                  f"{start:.6g} to {end:.6g} um from the posterior pole on this body (the "
+                                  f"outline's normal tilts towards the poles near the caps)")
 
     def _boundary_conditions(self):
         """Symmetry planes (normal displacement 0) and the minimal pin (geometry.rigid_pins)."""

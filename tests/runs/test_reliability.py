@@ -2,6 +2,7 @@
 or a study where a failure would, and --resume goes on; one writer per folder (the lock), no
 silent overwrite, no stale files; the last converged step's fields kept on failure."""
 
+import contextlib
 import csv
 import json
 import os
@@ -27,7 +28,6 @@ PY = [sys.executable, "-m", "vfurrow_fenicsx"]
 MPIRUN = Path(sys.executable).parent / "mpirun"
 # 3D half body, 12 steps of about 0.3 s: a signal after a step's first Newton iteration lands inside the solve
 SLOW_3D = ["geometry.dimension=3", "mesh.size=30", "load.tau_end=1.2", "load.steps=12"]
-LONG_3D = [*SLOW_3D, "load.steps=60"]  # a first writer that lasts while a second one starts (about 15 s)
 
 serial_only = pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="starts its own processes")
 
@@ -43,6 +43,24 @@ def _rows(folder: Path) -> list[dict[str, str]]:
 
 def _times(xdmf: Path) -> list[float]:
     return sorted({float(t) for t in re.findall(r'<Time Value="([^"]+)"', xdmf.read_text())})
+
+
+@contextlib.contextmanager
+def _held(proc: subprocess.Popen, ready: Path, timeout: float = 120.0):
+    """Hold ``proc`` (started with ``start_new_session``: its whole process group) stopped from
+    the moment ``ready`` exists until the block ends, then let it go on: a writer that is still
+    running for as long as the test needs, however fast the machine (SIGSTOP keeps its pid
+    alive and its lock held)."""
+    deadline = time.monotonic() + timeout
+    while not ready.is_file():
+        assert proc.poll() is None and time.monotonic() < deadline, proc.stderr.read()
+        time.sleep(0.01)
+    os.killpg(proc.pid, signal.SIGSTOP)
+    try:
+        assert proc.poll() is None, "the writer ended before it could be held"
+        yield
+    finally:
+        os.killpg(proc.pid, signal.SIGCONT)
 
 
 def _signal_inside_a_solve(cmd: list[str], sig: int, after_steps: int = 2, target=None) -> subprocess.CompletedProcess:
@@ -166,20 +184,18 @@ def test_an_interrupted_study_marks_its_case_and_resume_finishes_it(tmp_path):
 @pytest.mark.slow
 def test_a_second_writer_stops_at_once_and_the_first_loses_nothing(tmp_path):
     folder = tmp_path / "run"
-    first = subprocess.Popen([*PY, "run", "configs/smoke.yaml", *_sets(LONG_3D), "--output", str(folder), "-q"], cwd=ROOT,
-                             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 60
-    while not (folder / "observables.csv").is_file():
-        assert first.poll() is None and time.monotonic() < deadline, first.stderr.read()
-        time.sleep(0.05)
-    for argv in (["run", "configs/smoke.yaml", "--output", str(folder)], ["run", "--resume", str(folder)]):
-        second = subprocess.run([*PY, *argv], cwd=ROOT, capture_output=True, text=True, timeout=60)
-        assert second.returncode == 2
-        (line,) = second.stderr.strip().splitlines()
-        assert line.startswith(f"error: {folder}: in use by run pid {first.pid} on ") and "Traceback" not in second.stderr
+    first = subprocess.Popen([*PY, "run", "configs/smoke.yaml", *_sets(SLOW_3D), "--output", str(folder), "-q"], cwd=ROOT,
+                             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                             start_new_session=True)
+    with _held(first, folder / "observables.csv"):
+        for argv in (["run", "configs/smoke.yaml", "--output", str(folder)], ["run", "--resume", str(folder)]):
+            second = subprocess.run([*PY, *argv], cwd=ROOT, capture_output=True, text=True, timeout=60)
+            assert second.returncode == 2, second.stderr
+            (line,) = second.stderr.strip().splitlines()
+            assert line.startswith(f"error: {folder}: in use by run pid {first.pid} on ") and "Traceback" not in second.stderr
     assert first.wait(timeout=120) == 0, first.stderr.read()
     record = json.loads((folder / "run.json").read_text())
-    assert record["status"] == "completed" and len(_rows(folder)) == 60 and "resumed" not in record
+    assert record["status"] == "completed" and len(_rows(folder)) == 12 and "resumed" not in record
     assert not (folder / lock.NAME).exists()
 
 
@@ -187,17 +203,15 @@ def test_a_second_writer_stops_at_once_and_the_first_loses_nothing(tmp_path):
 @pytest.mark.slow
 def test_a_second_study_into_the_same_folder_stops(tmp_path):
     path = tmp_path / "s.yaml"
-    path.write_text(yaml.safe_dump({"scene": {}, "set": LONG_3D, "sweep": {"active.alpha": [4]}}))
+    path.write_text(yaml.safe_dump({"scene": {}, "set": SLOW_3D, "sweep": {"active.alpha": [4]}}))
     out = tmp_path / "out"
     first = subprocess.Popen([*PY, "study", str(path), "--output", str(out), "-q"], cwd=ROOT, stdin=subprocess.DEVNULL,
-                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 60
-    while not (out / "cases" / load_study(path).cases[0].id / "observables.csv").is_file():
-        assert first.poll() is None and time.monotonic() < deadline, first.stderr.read()
-        time.sleep(0.05)
-    second = subprocess.run([*PY, "study", str(path), "--output", str(out)], cwd=ROOT, capture_output=True, text=True)
-    assert second.returncode == 2 and f"in use by study pid {first.pid}" in second.stderr
-    assert len(second.stderr.strip().splitlines()) == 1
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    with _held(first, out / "cases" / load_study(path).cases[0].id / "observables.csv"):
+        second = subprocess.run([*PY, "study", str(path), "--output", str(out)], cwd=ROOT, capture_output=True, text=True,
+                                timeout=60)
+        assert second.returncode == 2 and f"in use by study pid {first.pid}" in second.stderr, second.stderr
+        assert len(second.stderr.strip().splitlines()) == 1
     assert first.wait(timeout=120) == 0, first.stderr.read()
 
 

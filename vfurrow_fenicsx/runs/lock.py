@@ -5,10 +5,11 @@ when), how it is taken (rank 0 creates it with ``O_CREAT | O_EXCL``, so of two p
 exactly one succeeds, and tells the other ranks), what a second writer is told
 (:class:`FolderBusyError`: bad input, exit status 2, one line naming the folder and the
 holder, raised before it has touched anything), the stale lock (the same host and its pid
-gone: taken over with a warning; on another host it cannot be told and is left to the user)
-and its release on every way out (:func:`holding`). A process that holds the lock already
-(a study's case resumed by the study, a resume inside a run's own process) takes it again
-without waiting for itself.
+gone: taken over with a warning; on another host it cannot be told and is left to the user),
+its release on every way out (:func:`holding`), and the check that takes nothing
+(:func:`refuse_if_held`, for a resume that reads the folder before it locks it). A process
+that holds the lock already (a study's case resumed by the study, a resume inside a run's own
+process) takes it again without waiting for itself.
 """
 
 from __future__ import annotations
@@ -52,32 +53,62 @@ def _alive(pid: int) -> bool:
     return True
 
 
+def _busy(folder: Path, me: dict) -> tuple[str | None, bool]:
+    """Rank 0: (why the lock on ``folder`` is another live process's, whether it is this
+    process's own); (None, False) when nobody holds it or its holder is gone."""
+    path = folder / NAME
+    if not path.exists():
+        return None, False
+    held = _holder(path)
+    if held.get("host") == me["host"] and held.get("pid") == me["pid"]:
+        return None, True
+    pid = held.get("pid")
+    if held.get("host") == me["host"] and isinstance(pid, int) and not _alive(pid):
+        return None, False
+    who = (f"{held.get('what', 'a process')} pid {held['pid']} on {held.get('host', '?')} since {held.get('since', '?')}"
+           if held else f"a process (unreadable {NAME})")
+    return (f"{folder}: in use by {who}; wait for it, or give another output folder "
+            f"(remove {path} only if that process is gone)"), False
+
+
+def _me(what: str) -> dict:
+    return {"host": socket.gethostname(), "pid": os.getpid(), "what": what,
+            "since": datetime.datetime.now().astimezone().isoformat(timespec="seconds")}
+
+
 def _take(folder: Path, what: str) -> tuple[str | None, bool]:
     """Rank 0: (why not, whether this process held it already)."""
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / NAME
-    me = {"host": socket.gethostname(), "pid": os.getpid(), "what": what,
-          "since": datetime.datetime.now().astimezone().isoformat(timespec="seconds")}
+    me = _me(what)
     for _ in range(2):
         try:
             fd = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
         except FileExistsError:
+            why, own = _busy(folder, me)
+            if why or own:
+                return why, own
             held = _holder(path)
-            if held.get("host") == me["host"] and held.get("pid") == me["pid"]:
-                return None, True
-            pid = held.get("pid")
-            if held.get("host") == me["host"] and isinstance(pid, int) and not _alive(pid):
-                logger.warning("%s: taking over the lock of %s %d, which is gone", folder, held.get("what", "process"), pid)
-                path.unlink(missing_ok=True)
-                continue
-            who = (f"{held.get('what', 'a process')} pid {held['pid']} on {held.get('host', '?')} since {held.get('since', '?')}"
-                   if held else f"a process (unreadable {NAME})")
-            return (f"{folder}: in use by {who}; wait for it, or give another output folder "
-                    f"(remove {path} only if that process is gone)"), False
+            logger.warning("%s: taking over the lock of %s %s, which is gone", folder, held.get("what", "process"),
+                           held.get("pid", "?"))
+            path.unlink(missing_ok=True)
+            continue
         with os.fdopen(fd, "w") as f:
             json.dump(me, f)
         return None, False
     return f"{folder}: the lock was taken over by another process at the same time", False
+
+
+def refuse_if_held(folder: str | Path, comm=None) -> None:
+    """:class:`FolderBusyError` on every rank if another live process holds ``folder``'s lock;
+    takes nothing and makes nothing (collective). For what must look into a folder before it
+    may lock it (a resume reads the run's record first): a busy folder is named as busy, not
+    as whatever its half-written files would say."""
+    comm = comm or MPI.COMM_WORLD
+    why = _busy(Path(folder), _me("check"))[0] if comm.rank == 0 else None
+    why = comm.bcast(why, root=0)
+    if why:
+        raise FolderBusyError(why)
 
 
 @contextlib.contextmanager

@@ -465,6 +465,7 @@ def resume(folder: str | Path, overrides: list[str] | tuple[str, ...] = (), comm
     :class:`ResumeError` (a :class:`~vfurrow_fenicsx.config.ConfigError`) for a folder that
     cannot be resumed or an override that is not a load key."""
     folder = Path(folder)
+    lock.refuse_if_held(folder, comm)  # a run still writing it may not have its record yet
     _read_record(folder, comm)  # not a run's folder: refused before it is locked (or made)
     with interrupts.catching(), lock.holding(folder, "run", comm):
         record = _read_record(folder, comm)

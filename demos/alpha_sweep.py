@@ -37,8 +37,8 @@ output = Path(sys.argv[1] if len(sys.argv) > 1 else "results/demo_alpha_sweep")
 # ## The scene
 # A plane-strain half ring (the embryo's cross-section), coarse (mesh size 15 um), with the
 # exact yolk area and the vitelline circle, to tau = 1 in 5 load steps. `preset: paper` keeps the
-# paper's discretisation (the schema's own keys, `docs/config.md`) under the coarse size: the
-# default preset's penalty membrane is tuned for its own, finer ring.
+# paper's discretisation (the schema's own keys, `docs/config.md`: the null-space membrane) under
+# the coarse size.
 
 # %%
 base = {

@@ -382,7 +382,10 @@ class Vitelline(_Section):
         "bspline", "-", "membrane geometry: cubic B-spline meridian (smooth) or the polyline through the apical profile nodes")
     method: Literal["nullspace", "penalty"] = _field(
         "nullspace", "-", "contact enforcement: null-space (exact, held nodes slide on the surface) or one-sided penalty")
-    penalty: float = _field(100.0, "-", "penalty factor: stiffness per node = penalty * E * thickness", gt=0)
+    penalty: float = _field(
+        1.0e4, "-", "penalty factor: contact pressure = penalty * E * penetration / thickness, a stiffness per reference "
+        "apical area (each node's spring is that times the area it carries), so mirrored bodies and meshes of any size "
+        "share one pressure law; the penetration is about pressure * thickness / (penalty * E)", gt=0)
     unilateral_half_angle: float = _field(
         70.0, "deg", "apical nodes within this angle of the ventral midline (and in the caps) may detach; the rest is held "
             "(bilateral)",
@@ -444,7 +447,7 @@ class Solver(_Section):
 
     atol_displacement: float = _field(
         2.5e-11, "um", "SNES's absolute tolerance on |R| is the residual of this displacement of the stiffest dof at "
-        "u = 0: atol = atol_displacement x max(max_i K_ii, vitelline.penalty x thickness with the penalty contact), "
+        "u = 0: atol = atol_displacement x max(max_i K_ii, the stiffest node's penalty spring with the penalty contact), "
         "K = dR/du the assembled stiffness (lambda and mu over E, the mesh's element shapes); "
         "solver.petsc_options.snes_atol, when set, is used as it is instead", gt=0, allow_inf_nan=False)
 

@@ -160,7 +160,7 @@ def test_faceted_membrane_needs_more_newton_work(tmp_path):
 def test_penalty_tends_to_the_nullspace_solution(tmp_path):
     exact = run(scene(COARSE_2D, *MEMBRANE), tmp_path / "ns", MPI.COMM_WORLD).rows[-1]
     pens, diffs = [], []
-    for factor in (10.0, 1000.0):
+    for factor in (1e3, 1e5):  # pressures of penalty E / thickness per um of penetration
         res = run(scene(COARSE_2D, *MEMBRANE, "vitelline.method=penalty", f"vitelline.penalty={factor}"),
                   tmp_path / f"p{factor}", MPI.COMM_WORLD)
         assert res.ok

@@ -118,7 +118,7 @@ def test_a_weak_penalty_stops_at_its_check_not_with_a_wrong_answer(tmp_path, sec
 
 @pytest.mark.slow
 def test_a_stiff_membrane_penalty_converges_or_stops_cleanly(tmp_path):
-    res = _run(tmp_path, "vitelline.method=penalty", "vitelline.penalty=1.0e+8")
+    res = _run(tmp_path, "vitelline.method=penalty", "vitelline.penalty=1.0e+10")
     if not res.ok:  # docs/stability.md: Newton cycles between two active sets at the first step, or, with
         # the atol of its spring (0.08), a step passes Newton whose yolk row is not solved to its check
         assert res.reason.startswith(("Newton failed", "check yolk_volume_error failed"))
@@ -139,7 +139,8 @@ def test_the_absolute_tolerance_follows_the_stiffness():
     stiffer = (lame[0.499][1] + 2 * lame[0.499][0]) / (lame[0.3][1] + 2 * lame[0.3][0])  # (lambda + 2 mu) / E: 124
     assert sims["nu"].stiffness_scale / ref.stiffness_scale == pytest.approx(stiffer, rel=0.05)
     assert sims["E"].absolute_tolerance == pytest.approx(ref.absolute_tolerance, rel=1e-12)  # the energy is over E
-    assert sims["spring"].stiffness_scale == pytest.approx(1e4 * 32.0)  # penalty x thickness
+    assert sims["spring"].stiffness_scale == pytest.approx(sims["spring"].contact.largest_spring())  # the stiffest node
+    assert sims["spring"].stiffness_scale > ref.stiffness_scale
     assert sims["given"].absolute_tolerance == 1e-7 == sims["given"].problem.absolute_tolerance
     assert sims["factor"].absolute_tolerance == pytest.approx(1e-9 * ref.stiffness_scale)
     for sim in sims.values():
@@ -148,13 +149,15 @@ def test_the_absolute_tolerance_follows_the_stiffness():
 
 @pytest.mark.slow
 def test_the_scaled_tolerance_lets_a_stiff_membrane_penalty_converge(tmp_path, reference):
-    """The penalty 1e4 stalled at the first step on its residual's round-off floor (k x 1e-14 um)
-    above a fixed atol of 1e-9; scaled, it converges to the null-space answer."""
-    res = _run(tmp_path / "scaled", "vitelline.method=penalty", "vitelline.penalty=1.0e+4")
+    """A penalty of 2e6 (node springs of about 4e5 on this 6 um ring) stalls at the first step on
+    its residual's round-off floor (k x 1e-14 um) above a fixed atol of 1e-9; scaled, it
+    converges to the null-space answer."""
+    res = _run(tmp_path / "scaled", "vitelline.method=penalty", "vitelline.penalty=2.0e+6")
     assert res.ok and not res.record["failed_attempts"]
-    assert res.record["snes_atol"] == pytest.approx(2.5e-11 * 1e4 * 32.0)
+    assert res.record["stiffness_scale"] > 1e5  # the stiffest node's spring, not the elastic rows
+    assert res.record["snes_atol"] == pytest.approx(2.5e-11 * res.record["stiffness_scale"])
     assert res.rows[-1]["h"] == pytest.approx(reference["h"], rel=1e-6)
-    fixed = _run(tmp_path / "fixed", "vitelline.method=penalty", "vitelline.penalty=1.0e+4",
+    fixed = _run(tmp_path / "fixed", "vitelline.method=penalty", "vitelline.penalty=2.0e+6",
                  "solver.petsc_options.snes_atol=1e-9")
     assert not fixed.ok and fixed.reason.startswith("Newton failed") and not fixed.rows
 

@@ -320,19 +320,29 @@ class ContactConstraints:
 
 
 class PenaltyContact(ContactConstraints):
-    """The penalty alternative: a spring k on the closest-point gap of every apical node,
-    one-sided (only where a node has crossed) except on the bilateral membrane region.
-    The Newton unknowns stay the displacements; the nodal terms are
+    """The penalty alternative: a contact pressure k_a g on the closest-point gap g, one-sided
+    (only where a node has crossed) except on the bilateral membrane region. It acts on each
+    apical node through the reference area that node carries (its lumped surface weight A_i,
+    the integral of its shape function over the apical surface), so the node's spring is
+    k_i = k_a A_i: a node on a mirror plane, which carries half the area, gets half the
+    spring, and the same k_a means the same pressure law on every mesh. The Newton unknowns
+    stay the displacements; the nodal terms are
 
-        R_node += k g n,   K_node += k (n n^T - g sum_ab h_ab t_a t_b),
+        R_node += k_i g n,   K_node += k_i (n n^T - g sum_ab h_ab t_a t_b),
 
-    the gradient and Hessian of k/2 g^2 (dn/dx = -h_ab t_a t_b on the surface)."""
+    the gradient and Hessian of k_i/2 g^2 (dn/dx = -h_ab t_a t_b on the surface)."""
 
-    def __init__(self, *args, stiffness: float, **kwargs):
+    def __init__(self, *args, stiffness: np.ndarray, **kwargs):
         super().__init__(*args, **kwargs)
-        self.stiffness = stiffness
+        self.stiffness = np.asarray(stiffness, dtype=float)  # k_i per apical node (energy units / E)
+        if self.stiffness.shape != (len(self.nodes),):
+            raise ValueError(f"one penalty spring per apical node: {self.stiffness.shape} for {len(self.nodes)} nodes")
         self._prev = self.status.copy()
         self._P = None
+
+    def largest_spring(self) -> float:
+        """The stiffest node's spring, over every rank (the scale of the residual's round-off)."""
+        return self.comm.allreduce(float(self.stiffness.max(initial=0.0)), op=MPI.MAX)
 
     def _active_terms(self, u):
         """Per apical node: penalty gap, normal, frame, curvature of its obstacle (or g = 0)."""
@@ -360,14 +370,14 @@ class PenaltyContact(ContactConstraints):
     def add_residual(self, u, b: np.ndarray) -> None:
         gap, normal, _, _ = self._active_terms(u)
         arr = b.reshape(-1, self.bs)
-        arr[self.nodes] += self.stiffness * gap[:, None] * normal
+        arr[self.nodes] += (self.stiffness * gap)[:, None] * normal
         self.reaction[:] = self.stiffness * gap  # the obstacle's push on the node, along -n
 
     def add_jacobian(self, u, K) -> None:
         gap, normal, frame, curv = self._active_terms(u)
         free = (~self.locked_axes).astype(float)
-        blocks = self.stiffness * (np.einsum("ni,nj->nij", normal, normal)
-                                   - gap[:, None, None] * np.einsum("nai,nab,nbj->nij", frame, curv, frame))
+        blocks = self.stiffness[:, None, None] * (np.einsum("ni,nj->nij", normal, normal)
+                                                  - gap[:, None, None] * np.einsum("nai,nab,nbj->nij", frame, curv, frame))
         blocks *= np.einsum("ni,nj->nij", free, free)
         if self._P is None:
             self._P = self.T.duplicate()

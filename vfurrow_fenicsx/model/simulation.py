@@ -22,7 +22,7 @@ import time
 import basix
 import numpy as np
 import ufl
-from dolfinx import fem
+from dolfinx import fem, la
 from dolfinx import mesh as dmesh
 from mpi4py import MPI
 
@@ -33,7 +33,7 @@ from .activation import ActivationFields
 from .active import ActiveStrain, ActiveStrainLimitError, Schedule, circumferential_frame
 from .body import Body, load_body
 from .contact import ContactConstraints, PenaltyContact
-from .geometry import BASAL, SYMMETRY_X, SYMMETRY_Z, MeshGenerationError, rigid_pins, ventral_angle
+from .geometry import APICAL, BASAL, SYMMETRY_X, SYMMETRY_Z, MeshGenerationError, rigid_pins, ventral_angle
 from .material import Material, NeoHookean
 from .probes import SurfaceProbe
 from .sections import NOT_TRUNK
@@ -123,9 +123,8 @@ class Simulation:
         converged. The yolk penalty is not in it: it enters the bordered system as the compliance
         D of the pressure row, never as a stiffness of the displacement rows."""
         scale = self.problem.stiffness_scale()
-        vit = self.scene.vitelline
-        if self.scene.has_contact and vit.method == "penalty":
-            scale = max(scale, vit.penalty * self.scene.geometry.thickness)  # one node's spring (see _contact)
+        if isinstance(self.contact, PenaltyContact):
+            scale = max(scale, self.contact.largest_spring())
         given = self.scene.solver.petsc_options.get("snes_atol")
         atol = float(given) if given is not None else self.scene.solver.atol_displacement * scale
         self.problem.set_absolute_tolerance(atol)
@@ -203,13 +202,23 @@ class Simulation:
         locked = locked.reshape(-1, bs)[nodes]
         args = (V, nodes, obstacles, ~unilateral, locked, vit.tolerance, vit.max_sweeps)
         if vit.method == "penalty":
-            # a spring per node of penalty * E * thickness, in the energy's units (divided by E)
-            contact = PenaltyContact(*args, stiffness=vit.penalty * geo.thickness)
+            # the pressure penalty * E * gap / thickness on the area each node carries, in the
+            # energy's units (divided by E)
+            contact = PenaltyContact(*args, stiffness=vit.penalty / geo.thickness * self._apical_weights(nodes))
         else:
             contact = ContactConstraints(*args)
         if membrane is not None:
             contact.hold_all_on(0, self.u)
         return contact
+
+    def _apical_weights(self, nodes: np.ndarray) -> np.ndarray:
+        """The reference apical area (2D: length per unit depth) each of ``nodes`` carries: the
+        integral of its shape function over the apical surface (positive for Q1 and Q2)."""
+        v = ufl.TestFunction(self.V)
+        ones = ufl.as_vector([1.0] * self.scene.geometry.dimension)
+        vec = fem.assemble_vector(fem.form(ufl.inner(ones, v) * self.ds(APICAL)))
+        vec.scatter_reverse(la.InsertMode.add)
+        return vec.array.reshape(-1, self.V.dofmap.index_map_bs)[nodes, 0].copy()
 
     def stepper(self, on_step=lambda tau, rec: None, on_attempt=lambda tau, rec: None) -> LoadStepper:
         """The scene's load stepping of this model (``load.*``), calling back per step."""

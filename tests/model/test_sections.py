@@ -154,38 +154,69 @@ def test_observables_agree_with_sections_recomputed_from_the_files(shared_path):
 
 
 def test_folds_of_a_section_curve():
-    """The sharpest turn and the self-crossings of a closed section curve."""
+    """The sharpest turn within FOLD_ARC of reference arc, where it is, and the self-crossings of
+    a closed section curve."""
     import numpy as np
 
-    from vfurrow_fenicsx.model.sections import Section, folds
+    from vfurrow_fenicsx.model.sections import FOLD_ARC, Section, folds
 
-    def section(points):
+    def section(points, reference=None):
         x = np.hstack([points, np.zeros((len(points), 1))])
-        return Section(np.arange(len(points)), x, x.copy())
+        X = x.copy() if reference is None else np.hstack([reference, np.zeros((len(points), 1))])
+        return Section(np.arange(len(points)), x, X)
 
     t = np.linspace(0, 2 * np.pi, 64, endpoint=False)
-    circle = np.stack([np.cos(t), np.sin(t)], axis=1)
-    kink, crossings = folds(section(circle), mirror=False)
-    assert kink == pytest.approx(360 / 64, rel=1e-9) and crossings == 0
+    circle = np.stack([np.sin(t), -np.cos(t)], axis=1)  # from the ventral midline (-y) towards +x
+    found = folds(section(circle), mirror=False)  # segments of 0.098: the turns within FOLD_ARC add up
+    within = int(FOLD_ARC / (2 * np.sin(np.pi / 64)))  # segments in the arc
+    assert found.kink == pytest.approx(360 / 64 * (within + 1), rel=1e-9) and found.crossings == 0
+    big = folds(section(100 * circle), mirror=False)  # segments of 9.8 um: one vertex's turn
+    assert big.kink == pytest.approx(360 / 64, rel=1e-9)
     eight = np.stack([np.sin(t), np.sin(t) * np.cos(t)], axis=1)  # a figure eight: one crossing at the origin
-    assert folds(section(eight[1:]), mirror=False)[1] >= 1
+    assert folds(section(eight[1:]), mirror=False).crossings >= 1
     # a V fold: the curve runs out and back on itself almost along the same line
     fold = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.05], [2.0, 0.1], [2.0, 1.0], [0.0, 1.0]])
-    assert folds(section(fold), mirror=False)[0] > 170
+    assert folds(section(fold), mirror=False).kink > 170
+    # a fold resolved by many short segments (a crease on a fine mesh): a tip of radius 0.2 um
+    # whose segments turn by 18 deg each, 180 deg as a whole within FOLD_ARC, behind smooth shoulders
+    def arc(centre, radius, start, stop, n):
+        a = np.radians(np.linspace(start, stop, n))
+        return np.asarray(centre) + radius * np.stack([np.cos(a), np.sin(a)], axis=1)
+
+    crease = np.vstack([[[-20.0, 0.0]], arc([3.8, -1.0], 1.0, 90, 0, 11)[:-1],  # left shoulder, down into the fold
+                        np.linspace([4.8, -1.0], [4.8, -3.0], 5)[:-1], arc([5.0, -3.0], 0.2, 180, 360, 11)[:-1],
+                        np.linspace([5.2, -3.0], [5.2, -1.0], 5)[:-1], arc([6.2, -1.0], 1.0, 180, 90, 11)[:-1],
+                        arc([0.0, 0.0], 20.0, 0, 180, 37)[:-1]])  # the rest of the curve, round the top
+    crease -= [0.0, 10.0]  # the ventral midline through x = 0, below the origin
+    turns = np.degrees(np.abs(np.angle(np.exp(1j * np.diff(np.arctan2(*np.diff(np.vstack([crease, crease[:1]]),
+                                                                               axis=0).T[::-1]))))))
+    assert turns.max() < 93  # no vertex turns by more than the curve's two closing corners (90 deg, 116 deg away)
+    found = folds(section(crease), mirror=False)
+    assert found.kink == pytest.approx(180, abs=1) and found.crossings == 0
+    assert found.theta == pytest.approx(np.degrees(np.arctan2(5.0, 13.0)), abs=1.5)  # the tip's reference angle
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("layers", [2, 4])
-def test_a_multi_layer_ring_stops_at_its_crease(tmp_path, layers):
+@pytest.mark.parametrize("layers, size", [(2, 6), (4, 6), (4, 1.5)])
+def test_a_multi_layer_ring_stops_at_its_crease(tmp_path, layers, size):
     """Q2 with several layers on the exponential wedge creases at the basal hinge of the furrow
     (bench/thickness/README.md: no border width up to 64 um has a smooth branch to tau 1.9); the
     run stops there with a reason that names the crease, not with a bare Newton failure."""
     from vfurrow_fenicsx.config import load_scene
     from vfurrow_fenicsx.runs.runner import run
 
-    res = run(load_scene("configs/cross_section_2d.yaml", ["preset=paper", "mesh.size=6", "mesh.degree=2",
+    res = run(load_scene("configs/cross_section_2d.yaml", ["preset=paper", f"mesh.size={size}", "mesh.degree=2",
                                                            f"mesh.layers={layers}", "geometry.border_width=8",
                                                            "active.wedge=exponential"]),
               tmp_path, MPI.COMM_WORLD)
     assert res.status == "failed" and res.rows[-1]["tau"] < 1.9
-    assert "basal surface" in res.reason and "crease" in res.reason
+    last = res.rows[-1]
+    assert 40 < last["basal_kink_theta"] < 50  # the ectoderm side of the 45 deg mesoderm border
+    assert last["basal_kink"] > 90 and last["basal_crossings"] == 0
+    if res.reason.startswith("check basal_crossings failed"):  # a step converged through the crease
+        assert "the basal surface passes through itself at theta = " in res.reason
+    else:  # the model's limit first, where and at what tau, then how Newton met it
+        assert res.reason.startswith(f"the basal surface creases at theta = {last['basal_kink_theta']:.1f} deg from "
+                                     f"the ventral midline (at tau = {last['tau']:.4g}, the last converged step")
+        assert "Newton failed" in res.reason
+    assert "model's limit" in res.reason

@@ -176,25 +176,57 @@ def enclosed_area(section: Section, half: bool) -> float:
     return 2 * area if half else area
 
 
-def folds(section: Section, mirror: bool) -> tuple[float, int]:
-    """How much a closed section curve folds: its largest turning angle between neighbouring
-    segments (deg; 0 for a straight line, 180 where the curve doubles back on itself) and the
-    number of pairs of its segments that cross (the curve passes through itself).
+FOLD_ARC = 2.0
+"""um of reference arc over which a section's turning is summed for its sharpest fold: a crease
+that fine elements resolve over several short segments turns as much as one coarse corner does.
+Where the segments are longer than this (one layer, size 2 or more) it is the turn at one vertex."""
+
+
+@dataclass(frozen=True)
+class Folds:
+    """How much a closed section curve folds (:func:`folds`)."""
+
+    kink: float       # deg: the largest turn within FOLD_ARC of reference arc (180: the curve doubles back)
+    theta: float      # deg: where, as the reference angle from the ventral midline (NaN for no curve; a
+                      # half body's on its own side, though its mirror image folds alike)
+    crossings: int    # pairs of segments that cross: the curve passes through itself
+
+
+def folds(section: Section, mirror: bool) -> Folds:
+    """How much a closed section curve folds: its largest turn over any stretch of at most
+    :data:`FOLD_ARC` of reference arc (the net signed turning of the segments there; 0 for a
+    straight line, 180 where the curve doubles back on itself), where that is, and the number
+    of pairs of its segments that cross (the curve passes through itself).
 
     Measured in the section's plane (x, y), on the closed curve of :func:`closed_order` (a half
     body's mirror image included, so a fold through the mirror plane counts too)."""
-    p = closed_order(section, mirror).x[:, :2]
-    p = np.vstack([p, p[:1]])
-    d = np.diff(p, axis=0)
+    c = closed_order(section, mirror)
+    p, P = np.vstack([c.x[:, :2], c.x[:1, :2]]), np.vstack([c.X[:, :2], c.X[:1, :2]])
+    d, D = np.diff(p, axis=0), np.diff(P, axis=0)
     keep = np.linalg.norm(d, axis=1) > 1e-12 * max(1.0, float(np.abs(p).max()))
-    d = d[keep]
-    if len(d) < 3:
-        return 0.0, 0
-    a, b = d, np.roll(d, -1, axis=0)
-    cos = np.einsum("ij,ij->i", a, b) / (np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1))
-    kink = float(np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))).max())
+    d, D, ends = d[keep], D[keep], P[1:][keep]
+    n = len(d)
+    if n < 3:
+        return Folds(0.0, float("nan"), 0)
+    heading = np.arctan2(d[:, 1], d[:, 0])
+    turn = np.angle(np.exp(1j * (np.roll(heading, -1) - heading)))  # at vertex k, between segments k and k + 1
+    # vertex k ends segment k; stretches of vertices i..j whose reference arc s_j - s_i <= FOLD_ARC
+    s = np.cumsum(np.linalg.norm(D, axis=1))
+    s2 = np.concatenate([s, s + s[-1]])
+    C = np.concatenate([[0.0], np.cumsum(np.concatenate([turn, turn]))])
+    i = np.arange(n)
+    last = np.minimum(np.searchsorted(s2, s2[i] + FOLD_ARC * (1 + 1e-12), side="right") - 1, i + n - 1)
+    best, at = np.abs(turn).copy(), i.copy()
+    for m in range(1, int((last - i).max()) + 1):
+        ok = i + m <= last
+        net = np.where(ok, np.abs(C[i + m + 1] - C[i]), 0.0)
+        better = net > best
+        best[better], at[better] = net[better], ((i + (i + m)) // 2)[better] % n
+    k = int(np.argmax(best))
+    X = ends[at[k]]
     starts = np.cumsum(np.vstack([p[:1], d]), axis=0)[:-1]  # the segments' start points, after dropping repeats
-    return kink, _crossings(starts, starts + d)
+    theta = float(np.degrees(np.arctan2(X[0], -X[1])))
+    return Folds(float(np.degrees(best[k])), abs(theta) if mirror else theta, _crossings(starts, starts + d))
 
 
 def _crossings(a: np.ndarray, b: np.ndarray) -> int:

@@ -33,10 +33,11 @@ row (``observables.py``), are:
   self-contact in the model, Newton then fails on the fold's inverted tip or, where it
   converges, gives a basal surface that crosses itself while det F stays positive at every
   quadrature point (bench/thickness/README.md). ``basal_kink`` (the sharpest turn of that
-  section) is recorded but not bounded: a coarse single layer turns by up to 130 deg there
-  (2D, size 6, alpha 12) and is not creased. When a run with several layers fails after a step
-  whose ``basal_kink`` exceeds :data:`CREASE_KINK`, the runner names the crease in the reason
-  (:func:`crease_hint`).
+  section within ``sections.FOLD_ARC``, 2 um, of its reference arc; ``basal_kink_theta`` where)
+  is recorded but not bounded: a coarse single layer turns by up to 130 deg there (2D, size 6,
+  alpha 12) and is not creased. When a run with several layers fails in Newton after a step
+  whose ``basal_kink`` exceeds :data:`CREASE_KINK`, its reason starts by naming the crease,
+  where and at what tau (:func:`crease_hint`).
 - ``max_penetration`` (with contact: the membrane or the mirror plane of closure) at most
   - ``nullspace``: ``vitelline.tolerance``. Held nodes are on their obstacle to round-off and
     a free node is caught as soon as it crosses by more than the tolerance.
@@ -58,6 +59,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from typing import Any
+
+from ..model.sections import FOLD_ARC
 
 #: largest relative yolk volume error of a converged step with the exact multiplier
 LAGRANGE_VOLUME_ERROR = 1.0e-6
@@ -150,8 +153,10 @@ def evaluate(scene, row: dict[str, Any]) -> list[Check]:
         checks.append(Check("yolk_volume_error", float(row.get("yolk_volume_error", math.nan)), bound, why=why))
     crease = ("the basal surface creases: its layers resolve a fold that the model, which has no basal self-contact, "
               "cannot follow; this is the model's limit for mesh.layers > 1 (bench/thickness/README.md), not a solver failure")
+    where = float(row.get("basal_kink_theta", math.nan))
+    at = f" at theta = {where:.1f} deg from the ventral midline" if math.isfinite(where) else ""
     checks.append(Check("basal_crossings", float(row.get("basal_crossings", 0.0)), 0.0,
-                        why="the basal surface passes through itself: " + crease))
+                        why=f"the basal surface passes through itself{at}: " + crease))
     if scene.has_contact:
         bound, why = penetration_bound(scene)
         checks.append(Check("max_penetration", float(row.get("max_penetration", math.nan)), bound, why=why))
@@ -166,12 +171,14 @@ def after_step(scene, row: dict[str, Any]) -> None:
 
 
 def crease_hint(scene, row: dict[str, Any] | None) -> str:
-    """The sentence a failed run's reason gains when its last converged step was creasing ('' if not)."""
+    """What a failed run's reason says first when its last converged step was creasing: where
+    the basal surface folds, how sharply and at what tau ('' if it was not creasing)."""
     if scene.mesh.layers < 2 or not row or not float(row.get("basal_kink", 0.0)) > CREASE_KINK:
         return ""
-    return (f" The basal surface was creasing at the last converged step (its sharpest fold {row['basal_kink']:.0f} deg at "
-            f"tau = {row['tau']:.4g}): with mesh.layers > 1 the model has no smooth solution past a crease, for it has no "
-            "basal self-contact. This is the model's limit, not a solver failure (bench/thickness/README.md).")
+    return (f"the basal surface creases at theta = {float(row['basal_kink_theta']):.1f} deg from the ventral midline "
+            f"(at tau = {row['tau']:.4g}, the last converged step, it turns by {row['basal_kink']:.0f} deg within "
+            f"{FOLD_ARC:g} um): with mesh.layers > 1 the model has no solution past a crease, for it has no basal "
+            "self-contact. This is the model's limit, not a solver failure (bench/thickness/README.md). ")
 
 
 class StepChecks:

@@ -29,7 +29,7 @@ import numpy as np
 from mpi4py import MPI
 
 from ..model.furrow import furrow_shape
-from ..model.sections import enclosed_area, folds
+from ..model.sections import Folds, enclosed_area, folds
 from ..model.simulation import Simulation
 from ..solver.bordered import StepRecord
 
@@ -243,8 +243,8 @@ def _closure_tau(step):
 observable("cavity_area")(lambda step: _furrow(step)["cavity_area"])
 
 
-def _basal_folds(sim) -> tuple[float, int]:
-    """The basal section at the observed cross-section: its largest turning angle and self-crossings."""
+def _basal_folds(sim) -> Folds:
+    """The basal section at the observed cross-section: its sharpest fold, where, and self-crossings."""
     geo = sim.scene.geometry
     section = sim.basal.section(sim.scene.output.cross_section_z, geo.length / 2, geo.dimension)
     return folds(section, geo.symmetry != "full")
@@ -252,14 +252,20 @@ def _basal_folds(sim) -> tuple[float, int]:
 
 @observable("basal_kink")
 def _basal_kink(step):
-    """deg: the largest turning angle of the basal section (a crease of the basal surface nears 180)."""
-    return step.cached("basal_folds", _basal_folds)[0]
+    """deg: the sharpest turn of the basal section within sections.FOLD_ARC of it (a crease nears 180)."""
+    return step.cached("basal_folds", _basal_folds).kink
+
+
+@observable("basal_kink_theta")
+def _basal_kink_theta(step):
+    """deg: where that turn is, as the reference angle from the ventral midline."""
+    return step.cached("basal_folds", _basal_folds).theta
 
 
 @observable("basal_crossings")
 def _basal_crossings(step):
     """Pairs of segments of the basal section that cross: the basal surface passing through itself."""
-    return step.cached("basal_folds", _basal_folds)[1]
+    return step.cached("basal_folds", _basal_folds).crossings
 
 
 def yolk_sections(step: ObservedStep) -> dict[str, float]:

@@ -303,8 +303,8 @@ class Runner:
                 logger.info("run %s", reason)
             except (SolverDivergedError, ActiveStrainLimitError, checks.InvariantError, StepRejected) as err:
                 status, reason = "failed", str(err)  # the command line says it as its error line
-                if isinstance(err, SolverDivergedError):
-                    reason += checks.crease_hint(self.scene, rows[-1] if rows else None)
+                if isinstance(err, SolverDivergedError):  # the model's limit first, then how Newton met it
+                    reason = checks.crease_hint(self.scene, rows[-1] if rows else None) + reason
                 writer.write_unwritten()
                 logger.info("run failed: %s", reason)
             except Exception as err:  # a bug: stop at once, say where, keep the traceback

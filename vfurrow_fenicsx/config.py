@@ -399,6 +399,26 @@ class Vitelline(_Section):
     max_sweeps: int = _field(12, "-", "most active-set sweeps (solve, release, catch) per load step", ge=1)
 
 
+class SelfContact(_Section):
+    """Contact of the epithelium with itself (2D): the apical flanks of a full ring's furrow, the
+    basal surface at a crease (model/self_contact.py)."""
+
+    surfaces: Literal["auto", "none", "apical", "basal", "both"] = _field(
+        "auto", "-", "the surfaces that may touch themselves; auto: the apical surface of a full ring with "
+        "vitelline.closure (its flanks meet where a half ring has its mirror plane) and the basal surface with "
+        "mesh.layers > 1 (where it creases); 2D only")
+    penalty: float = _field(
+        1.0e4, "-", "penalty factor: contact pressure = penalty * E * penetration / thickness on the reference surface "
+        "length each node carries, as vitelline.penalty", gt=0)
+    depth: float | None = _field(
+        None, "um", "deepest penetration that is still a contact (deeper, the node is behind another part of the "
+        "body); default half an element layer, thickness / (2 mesh.layers)", gt=0)
+    clearance: float = _field(
+        0.01, "um", "distance at which the penalty starts to push, so that surfaces pressed together stop this much "
+        "less the penalty's penetration (about 1e-3 um) apart and never cross; a full ring's flanks are closed once "
+        "they are this close", gt=0)
+
+
 class Load(_Section):
     """Pseudo-time stepping."""
 
@@ -538,6 +558,7 @@ class Scene(_Section):
     activation: Activation = Field(default_factory=Activation)
     yolk: Yolk = Field(default_factory=Yolk)
     vitelline: Vitelline = Field(default_factory=Vitelline)
+    self_contact: SelfContact = Field(default_factory=SelfContact)
     load: Load = Field(default_factory=Load)
     solver: Solver = Field(default_factory=Solver)
     output: Output = Field(default_factory=Output)
@@ -575,6 +596,22 @@ class Scene(_Section):
             growing = math.log1p(rate * ramp / fine) / rate  # int_0^ramp dd / (fine + rate d)
             rows += max(0.0, zone / fine + 2 * growing - (zone + 2 * ramp) / far)
         return rows
+
+    @property
+    def self_contact_surfaces(self) -> list[str]:
+        """The surfaces in contact with themselves (``self_contact.surfaces``, auto resolved)."""
+        asked = self.self_contact.surfaces
+        if asked == "auto":
+            if self.geometry.dimension != 2:
+                return []
+            return ((["apical"] if self.geometry.symmetry == "full" and self.vitelline.closure else [])
+                    + (["basal"] if self.mesh.layers > 1 else []))
+        return {"none": [], "both": ["apical", "basal"]}.get(asked, [asked])
+
+    @property
+    def self_contact_depth(self) -> float:
+        """um: ``self_contact.depth``, or half an element layer."""
+        return self.self_contact.depth or self.geometry.thickness / (2 * self.mesh.layers)
 
     @property
     def has_contact(self) -> bool:
@@ -627,6 +664,9 @@ class Scene(_Section):
         if self.geometry.symmetry == "auto":
             symmetry, self._body_reason = self._smallest_body()
             self.geometry.symmetry = symmetry
+        if self.geometry.dimension == 3 and self.self_contact.surfaces not in ("auto", "none"):
+            raise ValueError(f"self_contact.surfaces: self-contact is built for 2D rings only; a 3D body cannot have "
+                             f"{self.self_contact.surfaces!r} yet (none, or auto, which gives none in 3D)")
         if self.load.min_step > self.load.tau_end / self.load.steps:
             raise ValueError("load.min_step: must not exceed the nominal step tau_end / steps")
         return self

@@ -27,11 +27,28 @@ def _failed(scene_, row):
 
 def test_the_checks_that_apply_follow_the_scene():
     names = lambda sc: [c.name for c in checks.evaluate(sc, SOUND)]  # noqa: E731
-    assert names(scene(COARSE_2D)) == [*DET_F, "yolk_volume_error", "basal_crossings",
+    crossings = ["basal_crossings", "apical_crossings"]
+    assert names(scene(COARSE_2D)) == [*DET_F, "yolk_volume_error", *crossings,
                                        "max_penetration"]  # closure: a half ring
-    assert names(scene(COARSE_2D, "yolk.enabled=false", "geometry.symmetry=full")) == [*DET_F, "basal_crossings"]
-    assert names(scene(COARSE_2D, "geometry.symmetry=full", *MEMBRANE)) == [*DET_F, "yolk_volume_error",
-                                                                            "basal_crossings", "max_penetration"]
+    # a full ring's flanks meet by self-contact, which has its own bound
+    assert names(scene(COARSE_2D, "yolk.enabled=false", "geometry.symmetry=full")) == [*DET_F, *crossings,
+                                                                                       "self_penetration"]
+    assert names(scene(COARSE_2D, "yolk.enabled=false", "geometry.symmetry=full", "self_contact.surfaces=none")) == [
+        *DET_F, *crossings]
+    assert names(scene(COARSE_2D, "geometry.symmetry=full", *MEMBRANE)) == [*DET_F, "yolk_volume_error", *crossings,
+                                                                            "max_penetration", "self_penetration"]
+
+
+def test_a_surface_passing_through_itself_stops_the_run_with_its_remedy():
+    full = scene(COARSE_2D, "geometry.symmetry=full")
+    bare = scene(COARSE_2D, "geometry.symmetry=full", "self_contact.surfaces=none")
+    crossed = {**SOUND, "apical_crossings": 2.0}
+    assert [c.name for c in _failed(full, crossed)] == ["apical_crossings"]
+    assert "larger self_contact.penalty" in _failed(full, crossed)[0].message(crossed)
+    assert "without apical self-contact" in _failed(bare, crossed)[0].message(crossed)
+    pressed = {**SOUND, "self_penetration": 0.2}
+    assert [c.name for c in _failed(full, pressed)] == ["self_penetration"]
+    assert _failed(full, {**SOUND, "self_penetration": math.nan}) == []  # no node pressed
 
 
 def test_bounds_by_method():

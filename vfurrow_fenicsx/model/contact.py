@@ -78,6 +78,7 @@ class ContactConstraints:
         self.lockeded_rows = np.zeros(0, dtype=PETSc.IntType)
         self.lockeded_local = np.zeros(0, dtype=np.int64)
         self.last_residual: np.ndarray | None = None
+        self._K_pattern = None
         n_local = imap.size_local
         start = imap.local_range[0]
         self._rows = ((start + np.arange(n_local))[:, None] * self.bs + np.arange(self.bs)).astype(PETSc.IntType)
@@ -275,8 +276,12 @@ class ContactConstraints:
     def reduce_matrix(self, K):
         if not self.active:
             return K
-        if self._Kp is None:
-            self._Kp = K.ptap(self.T)
+        # a product reused on a K whose pattern grew (self-contact couples new nodes) would be wrong
+        pattern = K.getInfo()["nz_allocated"]
+        if self._Kp is None or pattern != self._K_pattern:
+            if self._Kp is not None:
+                self._Kp.destroy()
+            self._Kp, self._K_pattern = K.ptap(self.T), pattern
         else:
             K.ptap(self.T, result=self._Kp)
         Kp = self._Kp

@@ -9,7 +9,9 @@ lips come from the continuous section, not from its nodes.
 - Without it: the lips are the lowest points of the curve either side of the midline (the
   vertex of a parabola through the lowest point and its neighbours), h = y(midline) -
   y(lips). g is the distance between the two lips.
-- furrow_closed: the two apical flanks meet, i.e. a flank point reaches the mirror plane;
+- furrow_closed: the two apical flanks meet, i.e. a flank point reaches the mirror plane, or,
+  in a full body, the apical self-contact presses one flank on the other (``touching``: the
+  contact's own test, at its clearance, as the mirror plane's is the plane);
   cavity_area: the area the closed flanks enclose with the mirror plane.
 
 The membrane is any :class:`~.vitelline.Obstacle` (its ``project`` gives the gaps).
@@ -24,14 +26,22 @@ import numpy as np
 from .sections import Section
 
 
-def furrow_shape(section: Section, membrane=None, tolerance: float = 0.0) -> dict[str, float]:
-    """h, g, h/g, closure and the cavity area of an apical section (docs/model.md, section 10).
+def furrow_shape(section: Section, membrane=None, tolerance: float = 0.0, touching: bool = False) -> dict[str, float]:
+    """h, g, h/g, closure and the cavity area of an apical section (docs/model.md, section 10);
+    ``touching``: the flanks of a full body press on each other (``model.self_contact``).
 
     Without a membrane h is measured from the lips, the lowest points of the continuous
     curve either side of the midline; with one, h is the midline's distance below the
     membrane and g spans the two points where the continuous section leaves it.
     """
     sides = _sides(section)
+    shape = _shape_of(section, sides, membrane, tolerance)
+    if touching:
+        shape["furrow_closed"] = 1.0
+    return shape
+
+
+def _shape_of(section: Section, sides, membrane, tolerance: float) -> dict[str, float]:
     if membrane is not None:
         return _furrow_on_membrane(section, sides, membrane, tolerance)
     x = section.x

@@ -226,10 +226,10 @@ def folds(section: Section, mirror: bool) -> Folds:
     X = ends[at[k]]
     starts = np.cumsum(np.vstack([p[:1], d]), axis=0)[:-1]  # the segments' start points, after dropping repeats
     theta = float(np.degrees(np.arctan2(X[0], -X[1])))
-    return Folds(float(np.degrees(best[k])), abs(theta) if mirror else theta, _crossings(starts, starts + d))
+    return Folds(float(np.degrees(best[k])), abs(theta) if mirror else theta, segment_crossings(starts, starts + d))
 
 
-def _crossings(a: np.ndarray, b: np.ndarray) -> int:
+def segment_crossings(a: np.ndarray, b: np.ndarray) -> int:
     """Pairs of segments a_i b_i, a_j b_j (not neighbours on the closed curve) that properly cross."""
     n, count = len(a), 0
     for start in range(0, n, 256):  # blocks of rows: n^2 pairs without n^2 memory

@@ -37,6 +37,7 @@ from .geometry import APICAL, BASAL, SYMMETRY_X, SYMMETRY_Z, MeshGenerationError
 from .material import Material, NeoHookean
 from .probes import SurfaceProbe
 from .sections import NOT_TRUNK
+from .self_contact import SelfContact
 from .vitelline import MirrorPlane, membrane_for
 from .yolk import YolkConstraint
 
@@ -96,8 +97,12 @@ class Simulation:
         self.basal = SurfaceProbe(self.u, self.body, "basal")
         self._check_sections()
         self.contact = self._contact(bcs)
+        surfaces = scene.self_contact_surfaces
+        self.self_contact = (SelfContact(self, bcs, surfaces, scene.self_contact.penalty, scene.self_contact_depth,
+                                         scene.self_contact.clearance) if surfaces else None)
         self.problem = EquilibriumProblem(self.u, residual, jacobian, bcs, constraints,
-                                          scene.solver.petsc_options, reduction=self.contact)
+                                          scene.solver.petsc_options, reduction=self.contact,
+                                          terms=[self.self_contact] if self.self_contact else [])
         self.problem.set_pins(pin_dofs)
         self.stiffness_scale, self.absolute_tolerance = self._absolute_tolerance()
 
@@ -204,19 +209,19 @@ class Simulation:
         if vit.method == "penalty":
             # the pressure penalty * E * gap / thickness on the area each node carries, in the
             # energy's units (divided by E)
-            contact = PenaltyContact(*args, stiffness=vit.penalty / geo.thickness * self._apical_weights(nodes))
+            contact = PenaltyContact(*args, stiffness=vit.penalty / geo.thickness * self.surface_weights("apical", nodes))
         else:
             contact = ContactConstraints(*args)
         if membrane is not None:
             contact.hold_all_on(0, self.u)
         return contact
 
-    def _apical_weights(self, nodes: np.ndarray) -> np.ndarray:
-        """The reference apical area (2D: length per unit depth) each of ``nodes`` carries: the
-        integral of its shape function over the apical surface (positive for Q1 and Q2)."""
+    def surface_weights(self, surface: str, nodes: np.ndarray) -> np.ndarray:
+        """The reference area of the ``surface`` (apical or basal; 2D: length per unit depth) each
+        of ``nodes`` carries: the integral of its shape function there (positive for Q1 and Q2)."""
         v = ufl.TestFunction(self.V)
         ones = ufl.as_vector([1.0] * self.scene.geometry.dimension)
-        vec = fem.assemble_vector(fem.form(ufl.inner(ones, v) * self.ds(APICAL)))
+        vec = fem.assemble_vector(fem.form(ufl.inner(ones, v) * self.ds(APICAL if surface == "apical" else BASAL)))
         vec.scatter_reverse(la.InsertMode.add)
         return vec.array.reshape(-1, self.V.dofmap.index_map_bs)[nodes, 0].copy()
 

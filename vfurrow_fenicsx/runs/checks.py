@@ -151,15 +151,30 @@ def evaluate(scene, row: dict[str, Any]) -> list[Check]:
     if scene.yolk.enabled:
         bound, why = volume_bound(scene)
         checks.append(Check("yolk_volume_error", float(row.get("yolk_volume_error", math.nan)), bound, why=why))
-    crease = ("the basal surface creases: its layers resolve a fold that the model, which has no basal self-contact, "
-              "cannot follow; this is the model's limit for mesh.layers > 1 (bench/thickness/README.md), not a solver failure")
+    crease = (("the basal surface creases: its self-contact was overcome (a larger self_contact.penalty or smaller load "
+               "steps)") if "basal" in scene.self_contact_surfaces else
+              ("the basal surface creases: its layers resolve a fold that the model cannot follow without basal "
+               "self-contact (self_contact.surfaces); this is the model's limit for mesh.layers > 1 "
+               "(bench/thickness/README.md), not a solver failure"))
     where = float(row.get("basal_kink_theta", math.nan))
     at = f" at theta = {where:.1f} deg from the ventral midline" if math.isfinite(where) else ""
     checks.append(Check("basal_crossings", float(row.get("basal_crossings", 0.0)), 0.0,
                         why=f"the basal surface passes through itself{at}: " + crease))
+    checks.append(Check("apical_crossings", float(row.get("apical_crossings", 0.0)), 0.0,
+                        why="the apical surface passes through itself: " + (
+                            "the self-contact let a node through (a larger self_contact.penalty or smaller load steps)"
+                            if "apical" in scene.self_contact_surfaces else
+                            "its flanks met where nothing keeps them apart (a full body without apical self-contact: "
+                            "self_contact.surfaces)")))
     if scene.has_contact:
         bound, why = penetration_bound(scene)
         checks.append(Check("max_penetration", float(row.get("max_penetration", math.nan)), bound, why=why))
+    if scene.self_contact_surfaces:
+        bound = PENALTY_PENETRATION_FACTOR * scene.vitelline.tolerance
+        pressed = float(row.get("self_penetration", math.nan))  # NaN: no node pressed on its surface
+        checks.append(Check("self_penetration", max(pressed, 0.0) if not math.isnan(pressed) else 0.0, bound,
+                            why=f"{PENALTY_PENETRATION_FACTOR:g} x vitelline.tolerance; raise self_contact.penalty "
+                                f"(now {scene.self_contact.penalty:g})"))
     return checks
 
 
@@ -175,10 +190,15 @@ def crease_hint(scene, row: dict[str, Any] | None) -> str:
     the basal surface folds, how sharply and at what tau ('' if it was not creasing)."""
     if scene.mesh.layers < 2 or not row or not float(row.get("basal_kink", 0.0)) > CREASE_KINK:
         return ""
+    if "basal" in scene.self_contact_surfaces:
+        why = ("its basal self-contact is on, but the elements at the fold's tip invert before (or while) its "
+               "flanks press on each other (bench/thickness/README.md)")
+    else:
+        why = "for it has no basal self-contact (self_contact.surfaces)"
     return (f"the basal surface creases at theta = {float(row['basal_kink_theta']):.1f} deg from the ventral midline "
             f"(at tau = {row['tau']:.4g}, the last converged step, it turns by {row['basal_kink']:.0f} deg within "
-            f"{FOLD_ARC:g} um): with mesh.layers > 1 the model has no solution past a crease, for it has no basal "
-            "self-contact. This is the model's limit, not a solver failure (bench/thickness/README.md). ")
+            f"{FOLD_ARC:g} um): with mesh.layers > 1 the model has no solution past a crease: {why}. This is the "
+            "model's limit, not a solver failure. ")
 
 
 class StepChecks:

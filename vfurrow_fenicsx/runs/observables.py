@@ -29,7 +29,7 @@ import numpy as np
 from mpi4py import MPI
 
 from ..model.furrow import furrow_shape
-from ..model.sections import Folds, enclosed_area, folds
+from ..model.sections import Folds, closed_order, enclosed_area, folds, segment_crossings
 from ..model.simulation import Simulation
 from ..solver.bordered import StepRecord
 
@@ -216,7 +216,8 @@ def furrow_at_section(sim) -> dict[str, float]:
     """h, g, h/g, closure and the cavity at the observed cross-section, for the current fields (collective)."""
     geo = sim.scene.geometry
     section = sim.apical.section(sim.scene.output.cross_section_z, geo.length / 2, geo.dimension)
-    return furrow_shape(section, sim.membrane, sim.scene.vitelline.tolerance)
+    touching = sim.self_contact is not None and geo.symmetry == "full" and sim.self_contact.touching("apical")
+    return furrow_shape(section, sim.membrane, sim.scene.vitelline.tolerance, touching)
 
 
 def _furrow(step) -> dict[str, float]:
@@ -266,6 +267,32 @@ def _basal_kink_theta(step):
 def _basal_crossings(step):
     """Pairs of segments of the basal section that cross: the basal surface passing through itself."""
     return step.cached("basal_folds", _basal_folds).crossings
+
+
+@observable("apical_crossings")
+def _apical_crossings(step):
+    """Pairs of segments of the apical section that cross: the apical surface passing through itself
+    (a full body's flanks through each other). A half body's own side only: with the penalty its
+    flanks reach a little past the mirror plane, so its mirror image would cross it."""
+    sim = step.sim
+    geo = sim.scene.geometry
+    section = closed_order(sim.apical.section(sim.scene.output.cross_section_z, geo.length / 2, geo.dimension), False)
+    x = section.x[:, :2]
+    if geo.symmetry == "full":
+        x = np.vstack([x, x[:1]])
+    return segment_crossings(x[:-1], x[1:])
+
+
+@observable("self_contact_pairs")
+def _self_contact_pairs(step):
+    """Nodes pressed against another part of their own surface (model.self_contact; 0 without it)."""
+    return step.sim.self_contact.counts() if step.sim.self_contact else 0
+
+
+@observable("self_penetration")
+def _self_penetration(step):
+    """um: the deepest of those nodes' penetrations (NaN without self-contact)."""
+    return step.sim.self_contact.max_penetration() if step.sim.self_contact else float("nan")
 
 
 def yolk_sections(step: ObservedStep) -> dict[str, float]:

@@ -52,7 +52,7 @@ from petsc4py import PETSc
 
 from .errors import CALLBACK_FAILED, STOPPED, CallbackError, SolverOptionsError
 from .nullspace import orthonormal_copies, rigid_body_modes
-from .reduction import Constraint, IdentityReduction, Reduction
+from .reduction import Constraint, EnergyTerm, IdentityReduction, Reduction
 
 _ids = itertools.count()
 logger = logging.getLogger(__name__)
@@ -240,9 +240,11 @@ class EquilibriumProblem:
     """
 
     def __init__(self, u: fem.Function, residual, jacobian, bcs: Sequence[fem.DirichletBC],
-                 constraints: Sequence[Constraint], petsc_options: dict[str, Any], reduction: Reduction | None = None):
+                 constraints: Sequence[Constraint], petsc_options: dict[str, Any], reduction: Reduction | None = None,
+                 terms: Sequence[EnergyTerm] = ()):
         self.u, self.bcs, self.constraints = u, list(bcs), list(constraints)
         self.reduction: Reduction = reduction or IdentityReduction()
+        self.terms = list(terms)
         V = u.function_space
         self.comm = V.mesh.comm
         # the constraint terms leave the residual form (replaced by their zero multipliers,
@@ -395,6 +397,8 @@ class EquilibriumProblem:
             b.axpy(float(c.multiplier.value), vec)  # the constraint terms: R = R|_(lambda=0) + sum lambda_i B_i
             fem_petsc.set_bc(vec, self.bcs, alpha=0.0)
         self.reduction.add_residual(self.u, b.getArray())
+        for term in self.terms:
+            term.add_residual(self.u, b.getArray())
         if len(self._pin_dofs):
             self.pin_residual = b.getArray(readonly=True)[self._pin_dofs].copy()
         fem_petsc.set_bc(b, self.bcs, x0=self.u.x.petsc_vec, alpha=-1.0)
@@ -432,6 +436,8 @@ class EquilibriumProblem:
         fem_petsc.assemble_matrix(self.K, self.J_form, bcs=self.bcs)
         self.K.assemble()
         self.reduction.add_jacobian(self.u, self.K)
+        for term in self.terms:
+            term.add_jacobian(self.u, self.K)
         self.diagonals[:] = [c.diagonal() for c in self.constraints]  # the borders came with R
         self.Kr = self.reduction.reduce_matrix(self.K)
         self.borders_r = [self.reduction.reduce_vector(b, out) for b, out in zip(self.borders, self._borders_store)]

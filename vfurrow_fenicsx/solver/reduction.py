@@ -9,6 +9,8 @@ written against, and the identity reduction used when nothing is reduced:
   own nodal terms (a penalty) and has a state that a failed load step restores.
 - :class:`Constraint`: one global unknown (a multiplier) with a scalar equation, bordering
   the displacement block (the yolk volume: ``model.yolk``).
+- :class:`EnergyTerm`: nodal terms of an energy outside the UFL forms, added to the assembled
+  residual and matrix before they are reduced (self-contact: ``model.self_contact``).
 """
 
 from __future__ import annotations
@@ -51,6 +53,17 @@ class Reduction(Protocol):
 
     def restore_state(self, state: Any) -> None:
         """Put back a state of :meth:`save_state` (a failed step is undone)."""
+
+
+class EnergyTerm(Protocol):
+    """An energy's gradient and Hessian, added to the displacement block as assembled (before the
+    reduction, so the null-space membrane reduces them with the rest)."""
+
+    def add_residual(self, u: fem.Function, b: np.ndarray) -> None:
+        """Add the term's gradient to the owned rows of b, in place (Dirichlet rows are reset after)."""
+
+    def add_jacobian(self, u: fem.Function, K: Any) -> None:
+        """Add the term's Hessian to the assembled K (owned rows; K assembled again on return)."""
 
 
 class Constraint(Protocol):

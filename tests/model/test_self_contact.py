@@ -1,0 +1,115 @@
+"""Self-contact (model/self_contact.py): the node-to-segment terms are the exact derivatives of
+their energy, a full ring closes by the contact of its flanks at the half ring's closure tau
+and never passes through itself (checked from the written fields), on 1 and 2 ranks."""
+
+import numpy as np
+import pytest
+from mpi4py import MPI
+
+from vfurrow_fenicsx.config import load_scene
+from vfurrow_fenicsx.model.sections import closed_order, segment_crossings
+from vfurrow_fenicsx.model.self_contact import pair_terms
+from vfurrow_fenicsx.model.simulation import Simulation
+from vfurrow_fenicsx.results import read_run
+from vfurrow_fenicsx.runs.runner import run
+
+# the paper's ring at size 6, alpha 2: its flanks meet at tau 1.668, before its located fold at 1.72
+CLOSING = ["preset=paper", "mesh.size=6", "active.alpha=2", "load.tau_end=1.71", "load.steps=9"]
+
+
+def _scene(*extra):
+    return load_scene("configs/cross_section_2d.yaml", [*CLOSING, *extra])
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_the_pair_terms_are_the_derivatives_of_the_gap(sign):
+    rng = np.random.default_rng(3)
+    z = np.array([0.3, -0.1, 0.0, 0.0, 1.0, 0.2]) + 0.02 * rng.standard_normal(6)
+    f = lambda z: pair_terms(z[:2], z[2:4], z[4:], sign)  # noqa: E731
+    g, xi, G, H = f(z)
+    assert 0 < xi < 1 and np.sign(g) == sign  # below the segment: outside for the right-hand normal (sign 1)
+    h = 1e-6
+    dG = np.array([(f(z + h * e)[0] - f(z - h * e)[0]) / (2 * h) for e in np.eye(6)])
+    dH = np.array([(f(z + h * e)[2] - f(z - h * e)[2]) / (2 * h) for e in np.eye(6)])
+    assert np.abs(G - dG).max() < 1e-9 and np.abs(H - dH).max() < 1e-8
+    assert np.array_equal(H, H.T)
+    # a rigid motion moves no gap: the gradient sums to zero over the three nodes
+    assert np.abs(G.reshape(3, 2).sum(axis=0)).max() < 1e-14
+
+
+def test_the_auto_surfaces_follow_the_body():
+    assert _scene("geometry.symmetry=full").self_contact_surfaces == ["apical"]
+    assert _scene("geometry.symmetry=half").self_contact_surfaces == []  # the mirror plane closes it
+    layered = ["mesh.layers=2", "geometry.border_width=8"]
+    assert _scene("geometry.symmetry=half", *layered).self_contact_surfaces == ["basal"]
+    assert _scene("geometry.symmetry=full", *layered).self_contact_surfaces == ["apical", "basal"]
+    assert _scene("geometry.symmetry=full", "self_contact.surfaces=none").self_contact_surfaces == []
+    from vfurrow_fenicsx.config import ConfigError
+    with pytest.raises(ConfigError, match="self_contact.surfaces: self-contact is built for 2D rings only"):
+        load_scene("configs/alpha4.yaml", ["self_contact.surfaces=apical"])
+
+
+@pytest.mark.slow
+def test_the_jacobian_of_a_closed_full_ring_matches_finite_differences():
+    sim = Simulation(_scene("geometry.symmetry=full"), MPI.COMM_SELF)
+    assert sim.stepper().run() == pytest.approx(1.71)  # the model's own steps, the closure's included
+    assert sim.self_contact.counts() > 0  # the flanks press on each other
+    p = sim.problem
+    x = p.x
+    p.read_fields(x)
+    p.snes_residual(None, x, p.F)
+    p.snes_jacobian(None, x, p.J, p.J)
+    # a move of the apical nodes that press or are pressed on (and of the rest, smaller)
+    rng = np.random.default_rng(0)
+    a = 1e-3 * rng.normal(size=x.getLocalSize())
+    surf = sim.self_contact.surfaces[0]
+    pairs = sim.self_contact.pairs["apical"]
+    for i in np.concatenate([pairs.slave, pairs.a, pairs.b]):
+        a[surf.local_node[i] * 2: surf.local_node[i] * 2 + 2] = rng.normal(size=2)
+    for bc in p.bcs:
+        dofs = bc.dof_indices()[0]
+        a[dofs[dofs < p.n_owned]] = 0.0
+    a[p.n_owned:] = 0.0
+    dx = x.duplicate()
+    dx.setArray(a)
+    Jdx = x.duplicate()
+    p.J.mult(dx, Jdx)
+    eps = 1e-7  # the gaps are 1e-5 um inside the clearance: the pairs must not change
+    plus, minus = x.copy(), x.copy()
+    plus.axpy(eps, dx)
+    minus.axpy(-eps, dx)
+    Fp, Fm = x.duplicate(), x.duplicate()
+    p.snes_residual(None, plus, Fp)
+    p.snes_residual(None, minus, Fm)
+    fd = (Fp.getArray() - Fm.getArray()) / (2 * eps)
+    scale = np.max(np.abs(Jdx.getArray()))
+    assert np.max(np.abs(fd - Jdx.getArray())) < 1e-5 * scale
+    sim.destroy()
+
+
+@pytest.mark.mpi
+@pytest.mark.slow
+def test_a_full_ring_closes_by_self_contact_at_the_half_rings_tau(tmp_path_factory):
+    world = MPI.COMM_WORLD
+    results = {}
+    for sym in ("half", "full"):
+        folder = world.bcast(str(tmp_path_factory.mktemp(sym)) if world.rank == 0 else None)
+        res = run(_scene(f"geometry.symmetry={sym}"), folder, world)
+        assert res.ok, res.reason
+        results[sym] = (res, folder)
+    half, full = results["half"][0].rows[-1], results["full"][0].rows[-1]
+    tolerance = _scene().load.closure_tolerance
+    assert np.isfinite(half["closure_tau"]) and full["furrow_closed"] == 1.0
+    assert abs(full["closure_tau"] - half["closure_tau"]) <= 2 * tolerance
+    assert full["self_contact_pairs"] > 0 and full["apical_crossings"] == 0
+    for key in ("h", "g"):  # the mirror plane against the contact's 0.01 um clearance
+        assert full[key] == pytest.approx(half[key], rel=1e-3)
+    # from the written fields: no step's apical surface crosses itself
+    if world.rank == 0:
+        written = read_run(results["full"][1])
+        times = written.solution.times()
+        assert len(times) == len(results["full"][0].rows)
+        for i in range(len(times)):
+            x = closed_order(written.section("apical", i), False).x[:, :2]
+            closed = np.vstack([x, x[:1]])
+            assert segment_crossings(closed[:-1], closed[1:]) == 0, times[i]

@@ -141,10 +141,17 @@ class Mesh(_Section):
 
 
 class Material(_Section):
-    """Neo-Hookean epithelium."""
+    """The epithelium's elasticity."""
 
     E: float = _field(1000.0, "Pa", "Young's modulus", gt=0)
     nu: float = _field(0.3, "-", "Poisson's ratio, in [0, 0.5)", ge=0, lt=0.5)
+    model: Literal["neo_hookean", "gent"] = _field(
+        "neo_hookean", "-", "strain energy: the paper's compressible Neo-Hookean, or a Gent solid with its small-strain "
+        "limit, which stiffens without bound as I1 - 3 approaches material.jm")
+    jm: float = _field(1.0, "-", "Gent's limit of I1 - 3 (material.model: gent); large is the Neo-Hookean", gt=0)
+    basal_tension: float = _field(
+        0.0, "Pa um", "surface tension of the basal surface (its cortex): an energy basal_tension x current basal area "
+        "(length per unit depth in 2D)", ge=0)
 
 
 class Active(_Section):

@@ -8,10 +8,12 @@ Owns, one module each:
 - ``meshing``: the structured shell and ring with every node's node-line indices, the cache;
 - ``body``: ``Body`` and ``load_body``, the dolfinx mesh with xi, e_n and the region weights;
 - ``active``: the local frame, the wedge, Fa per region, the tau schedule;
-- ``material``: the Neo-Hookean energy and stresses, the ``Material`` Protocol;
+- ``material``: the Neo-Hookean and Gent energies and stresses, the ``Material`` Protocol;
+- ``tension``: surface tensions as energies on the current area (the basal cortex);
 - ``yolk``: the yolk volume and its penalty or exact constraint (a ``solver`` Constraint);
 - ``vitelline``: the rigid obstacles behind the ``Obstacle`` Protocol;
 - ``contact``: the apical contact state and the null-space reduction (a ``solver`` Reduction);
+- ``self_contact``: a surface touching another part of itself (2D; an energy term of the problem);
 - ``probes``: a surface's nodes gathered on every rank, and its sections;
 - ``furrow``: h, g, closure and the cavity of a section (numpy only);
 - ``export``: the tagged mesh for other tools (XDMF, VTU, Gmsh, Abaqus);

@@ -1,8 +1,8 @@
-"""Material: the compressible Neo-Hookean epithelium, in the intermediate configuration.
+"""Material: the compressible epithelium, in the intermediate configuration.
 
-Owns the strain energy Psi(Fe) of the paper's equation (1) and the stresses derived from
-it with ``ufl.diff`` (first Piola-Kirchhoff and Cauchy), and the ``Material`` Protocol the
-model is written against. Plane strain in 2D: the
+Owns the strain energies Psi(Fe), the paper's Neo-Hookean (its equation (1)) and a Gent
+solid that stiffens as it strains, the stresses derived from them with ``ufl.diff`` (first
+Piola-Kirchhoff and Cauchy), and the ``Material`` Protocol the model is written against. Plane strain in 2D: the
 out-of-plane stretch is 1, so Fe:Fe gains 1 and det Fe is the in-plane determinant.
 """
 
@@ -27,6 +27,20 @@ class Material(Protocol):
 
 class MaterialParameterError(ValueError):
     """A material parameter outside its physical range."""
+
+
+def _first_piola(material, Fe):
+    Fv = ufl.variable(Fe)
+    return ufl.diff(material.strain_energy(Fv), Fv)
+
+
+def _plane_strain_zz(lmbda, Fe):
+    """The out-of-plane Cauchy stress of plane strain for an energy whose I1 part has no
+    out-of-plane stretch beyond 1: lambda ln Je / Je (zero in 3D, where it is inside sigma)."""
+    if ufl.shape(Fe)[0] == 3:
+        return 0 * ufl.det(Fe)
+    Je = ufl.det(Fe)
+    return lmbda * ufl.ln(Je) / Je
 
 
 @dataclass(frozen=True)
@@ -55,8 +69,7 @@ class NeoHookean:
         return self.mu / 2 * (I1 - 3) - self.mu * ufl.ln(Je) + self.lmbda / 2 * ufl.ln(Je) ** 2
 
     def first_piola(self, Fe: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
-        Fv = ufl.variable(Fe)
-        return ufl.diff(self.strain_energy(Fv), Fv)
+        return _first_piola(self, Fe)
 
     def cauchy_stress(self, Fe: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
         """In-plane Cauchy stress sigma = Je^-1 P Fe^T (the out-of-plane part: ``cauchy_zz``)."""
@@ -64,7 +77,40 @@ class NeoHookean:
 
     def cauchy_zz(self, Fe: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
         """Out-of-plane Cauchy stress of plane strain (zero in 3D, where it is inside sigma)."""
-        if ufl.shape(Fe)[0] == 3:
-            return 0 * ufl.det(Fe)
+        return _plane_strain_zz(self.lmbda, Fe)
+
+
+@dataclass(frozen=True)
+class Gent:
+    """Psi = -mu Jm/2 ln(1 - x/Jm) + lambda/2 (ln Je)^2, x = I1 - 3 - 2 ln Je.
+
+    x is the Neo-Hookean's distortional measure (its energy is mu/2 x + lambda/2 (ln Je)^2),
+    non-negative and of second order in the strain, so this Gent solid (Gent 1996, applied to
+    it) has the Neo-Hookean's small-strain limit for every ``jm``, tends to it as jm -> inf
+    (Psi = mu/2 x + mu x^2 / (4 Jm) + ...), and stiffens without bound as x approaches ``jm``:
+    a strain-stiffening solid, in which a crease does not nucleate when ``jm`` is small (Jin and
+    Suo, J. Mech. Phys. Solids 74:68, 2015). A state with x >= Jm has no energy (NaN): Newton
+    cuts the step. With I1 - 3 in place of x the small-strain limit would gain a bulk stiffness
+    of mu / Jm: the Gent of rubber, which is nearly incompressible, does not have to care."""
+
+    mu: Any
+    lmbda: Any
+    jm: Any
+
+    def strain_energy(self, Fe: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
+        d = ufl.shape(Fe)[0]
         Je = ufl.det(Fe)
-        return self.lmbda * ufl.ln(Je) / Je
+        x = ufl.inner(Fe, Fe) + (3 - d) - 3 - 2 * ufl.ln(Je)
+        return -self.mu * self.jm / 2 * ufl.ln(1 - x / self.jm) + self.lmbda / 2 * ufl.ln(Je) ** 2
+
+    def first_piola(self, Fe: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
+        return _first_piola(self, Fe)
+
+    def cauchy_stress(self, Fe: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
+        """In-plane Cauchy stress sigma = Je^-1 P Fe^T (the out-of-plane part: ``cauchy_zz``)."""
+        return self.first_piola(Fe) * Fe.T / ufl.det(Fe)
+
+    def cauchy_zz(self, Fe: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
+        """Out-of-plane Cauchy stress of plane strain: P = mu Jm/(Jm - x) (Fe - Fe^-T) + lambda ln Je Fe^-T,
+        whose distortional part vanishes for the out-of-plane stretch of 1, so it is the Neo-Hookean's."""
+        return _plane_strain_zz(self.lmbda, Fe)

@@ -34,10 +34,11 @@ from .active import ActiveStrain, ActiveStrainLimitError, Schedule, circumferent
 from .body import Body, load_body
 from .contact import ContactConstraints, PenaltyContact
 from .geometry import APICAL, BASAL, SYMMETRY_X, SYMMETRY_Z, MeshGenerationError, rigid_pins, ventral_angle
-from .material import Material, NeoHookean
+from .material import Gent, Material, NeoHookean
 from .probes import SurfaceProbe
 from .sections import NOT_TRUNK
 from .self_contact import SelfContact
+from .tension import surface_energy
 from .vitelline import MirrorPlane, membrane_for
 from .yolk import YolkConstraint
 
@@ -73,11 +74,17 @@ class Simulation:
         E, nu = scene.material.E, scene.material.nu
         mu, lmbda = NeoHookean.lame(E, nu)
         # energy / E: the Lame constants enter divided by E (see the module docstring)
-        self.material: Material = NeoHookean(fem.Constant(mesh, mu / E), fem.Constant(mesh, lmbda / E))
+        mat = scene.material
+        self.material: Material = (
+            Gent(fem.Constant(mesh, mu / E), fem.Constant(mesh, lmbda / E), fem.Constant(mesh, mat.jm))
+            if mat.model == "gent" else NeoHookean(fem.Constant(mesh, mu / E), fem.Constant(mesh, lmbda / E)))
         I = ufl.Identity(d)
         F = I + ufl.grad(self.u)
         self.Fe = F * self.active.tensor(inverse=True)
         energy = self.active.det() * self.material.strain_energy(self.Fe) * dx
+        if mat.basal_tension > 0:  # the basal cortex, per E as the rest of the energy
+            energy = energy + surface_energy(fem.Constant(mesh, mat.basal_tension / E), F,
+                                             self.ds(BASAL, metadata={"quadrature_degree": qdeg}))
         residual = ufl.derivative(energy, self.u, v)
 
         self.yolk: YolkConstraint | None = None

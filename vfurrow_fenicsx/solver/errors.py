@@ -22,7 +22,7 @@ STOPPED = -300
 
 REASONS = {
     -1: "the residual left its domain", -2: "too many residual evaluations", -3: "the linear solve failed",
-    -4: "a NaN or Inf in the residual (an inverted element, ln det F of a negative)",
+    -4: "a NaN or Inf in the residual (an inverted element, ln det F of a negative, or a Gent solid at its limit material.jm)",
     -5: "no convergence within snes_max_it iterations", -6: "the line search failed", -7: "an inner solve failed",
     -8: "a local minimum of |R| that is not a solution", -9: "|R| grew past snes_divergence_tolerance",
     -10: "the Jacobian left its domain", -11: "the trust region shrank to nothing",

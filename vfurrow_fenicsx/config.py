@@ -419,7 +419,8 @@ class SelfContact(_Section):
         "length each node carries, as vitelline.penalty", gt=0)
     depth: float | None = _field(
         None, "um", "deepest penetration that is still a contact (deeper, the node is behind another part of the "
-        "body); default half an element layer, thickness / (2 mesh.layers)", gt=0)
+        "body); default half an element layer, thickness / (2 mesh.layers), and at most 4 reference segments of the "
+        "surface", gt=0)
     clearance: float = _field(
         0.01, "um", "distance at which the penalty starts to push, so that surfaces pressed together stop this much "
         "less the penalty's penetration (about 1e-3 um) apart and never cross; a full ring's flanks are closed once "
@@ -614,11 +615,6 @@ class Scene(_Section):
             return ((["apical"] if self.geometry.symmetry == "full" and self.vitelline.closure else [])
                     + (["basal"] if self.mesh.layers > 1 else []))
         return {"none": [], "both": ["apical", "basal"]}.get(asked, [asked])
-
-    @property
-    def self_contact_depth(self) -> float:
-        """um: ``self_contact.depth``, or half an element layer."""
-        return self.self_contact.depth or self.geometry.thickness / (2 * self.mesh.layers)
 
     @property
     def has_contact(self) -> bool:

@@ -8,7 +8,7 @@ from mpi4py import MPI
 
 from vfurrow_fenicsx.config import load_scene
 from vfurrow_fenicsx.model.sections import closed_order, segment_crossings
-from vfurrow_fenicsx.model.self_contact import pair_terms
+from vfurrow_fenicsx.model.self_contact import find_pairs, pair_terms
 from vfurrow_fenicsx.model.simulation import Simulation
 from vfurrow_fenicsx.results import read_run
 from vfurrow_fenicsx.runs.runner import run
@@ -35,6 +35,87 @@ def test_the_pair_terms_are_the_derivatives_of_the_gap(sign):
     assert np.array_equal(H, H.T)
     # a rigid motion moves no gap: the gradient sums to zero over the three nodes
     assert np.abs(G.reshape(3, 2).sum(axis=0)).max() < 1e-14
+
+
+def _contact_terms(x, k, sign, depth, clearance):
+    """The self-contact energy's gradient and Hessian of the polyline x (open), from its pairs."""
+    n = len(x)
+    seg = np.arange(n - 1)
+    found = find_pairs(x, seg, seg + 1, sign, depth, clearance)
+    grad, hess = np.zeros(2 * n), np.zeros((2 * n, 2 * n))
+    if len(found.slave):
+        g, _, G, H = pair_terms(x[found.slave], x[found.a], x[found.b], sign)
+        for p, nodes in enumerate(zip(found.slave, found.a, found.b)):
+            dofs = np.concatenate([[2 * i, 2 * i + 1] for i in nodes])
+            grad[dofs] += k * (g[p] - clearance) * G[p]
+            hess[np.ix_(dofs, dofs)] += k * (np.outer(G[p], G[p]) + (g[p] - clearance) * H[p])
+    return found, grad, hess
+
+
+def _contact_energy(x, k, clearance):
+    n = len(x)
+    seg = np.arange(n - 1)
+    found = find_pairs(x, seg, seg + 1, -1.0, 2.0, clearance)
+    return float(np.sum(k / 2 * (found.gap - clearance) ** 2))
+
+
+def test_a_v_pressed_shut_never_crosses_and_its_contact_balances_the_load():
+    """A V of two flanks 1 um apart at the top, its left flank pressed onto the right one by a
+    load on each node against a tether, in 20 load steps solved by Newton with the contact's own
+    gradient and Hessian: no converged step crosses, each pair's forces sum to zero, the contact
+    carries the load less the tethers' share, the pressed nodes stop inside the clearance."""
+    depth_y = np.linspace(10.0, 0.0, 11)
+    # down the left flank, its nodes between the right flank's (a vertex pressed on a vertex
+    # has two segments of equal gap, where the energy has a kink)
+    left = np.stack([-0.5 * (depth_y - 0.3) / 10 - 1e-3, depth_y - 0.3], axis=1)[:-1]
+    right = np.stack([0.5 * depth_y[::-1] / 10 + 1e-3, depth_y[::-1]], axis=1)  # up the right one
+    X = np.vstack([left, [[0.0, -0.3]], right])  # the tip below both
+    n, free = len(X), np.arange(1, 10)  # the left flank's nodes but its top
+    k, tether, clearance, load = 1e3, 1.0, 0.01, 2.0  # unresisted, the load would move a node 2 um
+    fixed = np.concatenate([[2 * i, 2 * i + 1] for i in np.setdiff1d(np.arange(n), free)])
+    dofs = np.concatenate([[2 * i, 2 * i + 1] for i in free])
+    x = X.copy()
+    for step in range(1, 21):  # load steps, as the model's: each converged state is checked
+        f = np.zeros(2 * n)
+        f[2 * free] = load * step / 20  # towards the right flank
+        for _ in range(30):
+            found, grad, hess = _contact_terms(x, k, -1.0, 2.0, clearance)  # the tissue outside the V
+            r = grad + tether * (x - X).ravel() - f
+            r[fixed] = 0.0
+            if np.abs(r).max() < 1e-9:  # of loads of 0.1 to 2
+                break
+            move = np.zeros(2 * n)
+            move[dofs] = -np.linalg.solve(hess[np.ix_(dofs, dofs)] + tether * np.eye(len(dofs)), r[dofs])
+            # backtracking on the energy, as the model's SNES line search: a full step into a
+            # stiff penalty overshoots, and the active set then cycles
+            def energy(y, f=f):
+                return _contact_energy(y, k, clearance) + tether / 2 * np.sum((y - X) ** 2) - f @ y.ravel()
+
+            scale = 1.0
+            while energy(x + scale * move.reshape(-1, 2)) > energy(x) + 1e-4 * scale * (r @ move) and scale > 1e-6:
+                scale /= 2
+            x = x + scale * move.reshape(-1, 2)
+        assert np.abs(r).max() < 1e-9
+        assert segment_crossings(x[:-1], x[1:]) == 0, step  # no converged step passes through
+    assert len(found.slave) >= len(free)
+    # each pair's three forces sum to zero, so the whole contact does too
+    g, _, G, _ = pair_terms(x[found.slave], x[found.a], x[found.b], -1.0)
+    assert np.abs(G.reshape(-1, 3, 2).sum(axis=1)).max() < 1e-12
+    assert np.abs(grad.reshape(-1, 2).sum(axis=0)).max() < 1e-9
+    # the contact carries the load less the tethers' share, and presses the nodes to c - p / k
+    carried = -grad.reshape(-1, 2)[free].sum(axis=0)
+    assert carried[0] == pytest.approx(-(load * len(free) - tether * (x - X)[free, 0].sum()), rel=1e-8)
+    assert -carried[0] > 0.5 * load * len(free)  # most of it
+    gaps = g[np.isin(found.slave, free)]
+    assert np.all(gaps > 0) and np.all(gaps < clearance)
+    # the Hessian is the gradient's derivative (the pairs fixed by a small move)
+    rng = np.random.default_rng(1)
+    d = rng.normal(size=2 * n)
+    h = 1e-7
+    fd = (_contact_terms(x + h * d.reshape(-1, 2), k, -1.0, 2.0, clearance)[1]
+          - _contact_terms(x - h * d.reshape(-1, 2), k, -1.0, 2.0, clearance)[1]) / (2 * h)
+    assert np.abs(fd - hess @ d).max() < 1e-5 * np.abs(hess @ d).max()
+    assert np.array_equal(hess, hess.T)
 
 
 def test_the_auto_surfaces_follow_the_body():

@@ -55,21 +55,34 @@ FACING = 0.0
 #: how far past its ends (in units of its length) a segment still catches a node, so that a node
 #: pressing on a vertex between two segments is caught by one of them
 XI_MARGIN = 0.05
+#: the default depth is at most this many reference segments of the surface: the search's
+#: candidates grow with the depth (a full ring's single layer would otherwise search 16 um round
+#: every node, 6 ms a call), and a node a Newton step takes deeper than that through its surface
+#: is left to the crossing checks, which stop the run
+DEPTH_SEGMENTS = 4
 
 
 def pair_terms(xs: np.ndarray, xa: np.ndarray, xb: np.ndarray, sign: float):
     """g, xi, the gradient G (6,) and the Hessian H (6, 6) of g for node xs against segment
-    [xa, xb] whose outward normal is ``sign`` times the right-hand normal of b - a (2D)."""
+    [xa, xb] whose outward normal is ``sign`` times the right-hand normal of b - a (2D). Given
+    (P, 2) arrays, the P pairs at once: g, xi (P,), G (P, 6), H (P, 6, 6)."""
+    one = np.ndim(xs) == 1
+    xs, xa, xb = (np.atleast_2d(np.asarray(v, dtype=float)) for v in (xs, xa, xb))
     e = xb - xa
-    L = float(np.hypot(*e))
-    t = e / L
-    n = sign * np.array([t[1], -t[0]])
+    L = np.hypot(e[:, 0], e[:, 1])
+    t = e / L[:, None]
+    n = sign * np.stack([t[:, 1], -t[:, 0]], axis=1)
     r = xs - xa
-    xi, g = float(r @ t) / L, float(r @ n)
-    G = np.concatenate([n, -(1 - xi) * n, -xi * n])
-    Tv = np.concatenate([t, -(1 - xi) * t, -xi * t])
-    N0 = np.concatenate([np.zeros(2), -n, n])
-    H = -(np.outer(Tv, N0) + np.outer(N0, Tv) + (g / L) * np.outer(N0, N0)) / L
+    xi = np.einsum("ij,ij->i", r, t) / L
+    g = np.einsum("ij,ij->i", r, n)
+    w = np.stack([np.ones_like(xi), -(1 - xi), -xi], axis=1)  # the three nodes' weights
+    G = (w[:, :, None] * n[:, None, :]).reshape(-1, 6)
+    Tv = (w[:, :, None] * t[:, None, :]).reshape(-1, 6)
+    N0 = np.concatenate([np.zeros_like(n), -n, n], axis=1)
+    H = -(Tv[:, :, None] * N0[:, None, :] + N0[:, :, None] * Tv[:, None, :]
+          + (g / L)[:, None, None] * N0[:, :, None] * N0[:, None, :]) / L[:, None, None]
+    if one:
+        return float(g[0]), float(xi[0]), G[0], H[0]
     return g, xi, G, H
 
 
@@ -82,6 +95,55 @@ class SurfacePairs:
     b: np.ndarray
     gap: np.ndarray
     xi: np.ndarray
+
+
+def find_pairs(x: np.ndarray, seg_a: np.ndarray, seg_b: np.ndarray, sign: float, depth: float,
+               clearance: float) -> SurfacePairs:
+    """The active pairs of the polyline through ``x`` (N, 2) with segments [seg_a, seg_b]: every
+    node against the facing segments that are not its own, within ``depth`` behind and
+    ``clearance`` in front, the one of largest gap per node (numpy and scipy only; the search is
+    one k-d tree query of the segments' midpoints against the nodes, so it grows as N log N)."""
+    a, b = x[seg_a], x[seg_b]
+    e = b - a
+    L = np.linalg.norm(e, axis=1)
+    t_seg = e / L[:, None]
+    n_seg = sign * np.stack([t_seg[:, 1], -t_seg[:, 0]], axis=1)
+    reach = 0.5 * L + depth + 1e-9  # a node further from a segment's midpoint cannot be on it
+    near = cKDTree(0.5 * (a + b)).sparse_distance_matrix(cKDTree(x), float(reach.max()), output_type="ndarray")
+    j, s = near["i"].astype(np.int64), near["j"].astype(np.int64)
+    # the cheap tests first: most candidates are the segment's neighbours along a smooth
+    # surface, which lie beyond its ends (xi outside the segment)
+    r = x[s] - a[j]
+    xi = np.einsum("ij,ij->i", r, t_seg[j]) / L[j]
+    on = (xi >= -XI_MARGIN) & (xi <= 1 + XI_MARGIN)
+    j, s, r, xi = j[on], s[on], r[on], xi[on]
+    g = np.einsum("ij,ij->i", r, n_seg[j])
+    ia, ib = seg_a[j], seg_b[j]
+    on = (g < clearance) & (g > -depth) & (s != ia) & (s != ib)  # never the node's own segments
+    j, s, ia, ib, g, xi = j[on], s[on], ia[on], ib[on], g[on], xi[on]
+    # only a segment that faces the node: on a smooth surface the neighbours' normals are near
+    # its own (the node's normal: the mean of its segments'), across a fold or a closing furrow
+    # they are opposed (the V at the tip of a fold included)
+    n_node = np.zeros((len(s), 2))
+    before, after = _segments_of(s, seg_a, seg_b, len(x))
+    for k in (before, after):
+        has = k >= 0
+        n_node[has] += n_seg[k[has]]
+    facing = np.einsum("ij,ij->i", n_node, n_seg[j]) < FACING * np.linalg.norm(n_node, axis=1)
+    s, ia, ib, g, xi = s[facing], ia[facing], ib[facing], g[facing], xi[facing]
+    if len(s):  # each slave's least penetrated segment
+        k = np.lexsort((-g, s))
+        k = k[np.r_[True, s[k][1:] != s[k][:-1]]]
+        s, ia, ib, g, xi = s[k], ia[k], ib[k], g[k], xi[k]
+    return SurfacePairs(s, ia, ib, g, xi)
+
+
+def _segments_of(nodes: np.ndarray, seg_a: np.ndarray, seg_b: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The segment ending at and the one starting from each of ``nodes`` (-1 at an open end)."""
+    ending, starting = np.full(n, -1, dtype=np.int64), np.full(n, -1, dtype=np.int64)
+    ending[seg_b] = np.arange(len(seg_b))
+    starting[seg_a] = np.arange(len(seg_a))
+    return ending[nodes], starting[nodes]
 
 
 class SurfaceSelfContact:
@@ -113,80 +175,55 @@ class SurfaceSelfContact:
         seg = np.arange(n if closed else n - 1)
         self.seg_a, self.seg_b = seg, (seg + 1) % n
         self.n = n
+        self._last: tuple[np.ndarray, SurfacePairs] | None = None
 
     def pairs(self, x: np.ndarray) -> SurfacePairs:
-        """The active pairs at positions x (the same on every rank)."""
-        a, b = x[self.seg_a], x[self.seg_b]
-        e = b - a
-        L = np.linalg.norm(e, axis=1)
-        tree = cKDTree(x)
-        mids = 0.5 * (a + b)
-        near = tree.query_ball_point(mids, r=0.5 * L + self.depth + 1e-9)
-        slaves, segs = [], []
-        for j, found in enumerate(near):
-            if found:
-                slaves.append(np.asarray(found, dtype=np.int64))
-                segs.append(np.full(len(found), j, dtype=np.int64))
-        if not slaves:
-            return SurfacePairs(*(np.zeros(0, dtype=np.int64),) * 3, np.zeros(0), np.zeros(0))
-        s, j = np.concatenate(slaves), np.concatenate(segs)
-        ia, ib = self.seg_a[j], self.seg_b[j]
-        t_seg = e / L[:, None]
-        n_seg = self.sign * np.stack([t_seg[:, 1], -t_seg[:, 0]], axis=1)
-        # a node's normal: the mean of its segments' (an end of an open surface has one)
-        n_node = np.zeros_like(x)
-        np.add.at(n_node, self.seg_a, n_seg)
-        np.add.at(n_node, self.seg_b, n_seg)
-        n_node /= np.linalg.norm(n_node, axis=1)[:, None]
-        # never the node's own segments; otherwise only a segment that faces it: on a smooth
-        # surface the neighbours' normals are near its own, across a fold or a closing furrow
-        # they are opposed (the V at the tip of a fold included)
-        keep = (s != ia) & (s != ib) & (np.einsum("ij,ij->i", n_node[s], n_seg[j]) < FACING)
-        s, j, ia, ib = s[keep], j[keep], ia[keep], ib[keep]
-        t, nrm = t_seg[j], n_seg[j]
-        r = x[s] - a[j]
-        xi = np.einsum("ij,ij->i", r, t) / L[j]
-        g = np.einsum("ij,ij->i", r, nrm)
-        on = (xi >= -XI_MARGIN) & (xi <= 1 + XI_MARGIN) & (g < self.clearance) & (g > -self.depth)
-        s, ia, ib, g, xi = s[on], ia[on], ib[on], g[on], xi[on]
-        if len(s):  # each slave's least penetrated segment
-            k = np.lexsort((-g, s))
-            first = np.r_[True, s[k][1:] != s[k][:-1]]
-            k = k[first]
-            s, ia, ib, g, xi = s[k], ia[k], ib[k], g[k], xi[k]
-        return SurfacePairs(s, ia, ib, g, xi)
+        """The active pairs at positions x (the same on every rank); the last state's are kept, as
+        the Newton matrix is asked for at the state of the residual before it."""
+        if self._last is None or not np.array_equal(self._last[0], x):
+            self._last = (x.copy(), find_pairs(x, self.seg_a, self.seg_b, self.sign, self.depth, self.clearance))
+        return self._last[1]
+
+    def _terms(self, x: np.ndarray, found: SurfacePairs):
+        """The pairs that touch an owned node: their three nodes (P, 3), gap, G and H."""
+        nodes = np.stack([found.slave, found.a, found.b], axis=1)
+        mine = self.owned[nodes].any(axis=1)
+        nodes = nodes[mine]
+        g, _, G, H = pair_terms(x[nodes[:, 0]], x[nodes[:, 1]], x[nodes[:, 2]], self.sign)
+        return nodes, g, G, H
 
     def add_residual(self, x: np.ndarray, b: np.ndarray) -> SurfacePairs:
         found = self.pairs(x)
+        if not len(found.slave):
+            return found
+        nodes, g, G, _ = self._terms(x, found)
+        force = (self.spring[nodes[:, 0]] * (g - self.clearance))[:, None, None] * G.reshape(-1, 3, 2)
+        force *= self.free[nodes]
+        owned = self.owned[nodes]
         arr = b.reshape(-1, self.bs)
-        for s, ia, ib in zip(found.slave, found.a, found.b):
-            nodes = (s, ia, ib)
-            if not any(self.owned[i] for i in nodes):
-                continue
-            g, _, G, _ = pair_terms(x[s], x[ia], x[ib], self.sign)
-            force = self.spring[s] * (g - self.clearance) * G.reshape(3, 2)
-            for i, f in zip(nodes, force):
-                if self.owned[i]:
-                    arr[self.local_node[i], :2] += f * self.free[i]
+        np.add.at(arr[:, :2], self.local_node[nodes[owned]], force[owned])
         return found
 
     def add_jacobian(self, x: np.ndarray, K) -> int:
         found = self.pairs(x)
+        if not len(found.slave):
+            return 0
+        nodes, g, G, H = self._terms(x, found)
+        blocks = self.spring[nodes[:, 0], None, None] * (G[:, :, None] * G[:, None, :]
+                                                         + (g - self.clearance)[:, None, None] * H)
+        mask = self.free[nodes].reshape(-1, 6).astype(float)
+        blocks *= mask[:, :, None] * mask[:, None, :]
         added = 0
-        for s, ia, ib in zip(found.slave, found.a, found.b):
-            nodes = np.array([s, ia, ib])
-            rows = self.owned[nodes]
-            if not rows.any():
+        add = PETSc.InsertMode.ADD_VALUES
+        for nodes_p, block in zip(nodes, blocks):
+            cols = self.global_node[nodes_p].astype(PETSc.IntType)
+            owned = self.owned[nodes_p]
+            if owned.all():  # the usual case: the pair's three block rows at once
+                K.setValuesBlocked(cols, cols, block.ravel(), addv=add)
+                added += 3
                 continue
-            g, _, G, H = pair_terms(x[s], x[ia], x[ib], self.sign)
-            block = self.spring[s] * (np.outer(G, G) + (g - self.clearance) * H)
-            mask = np.concatenate([self.free[i] for i in nodes]).astype(float)
-            block *= np.outer(mask, mask)
-            for r, i in enumerate(nodes):
-                if not rows[r]:
-                    continue
-                K.setValuesBlocked([int(self.global_node[i])], [int(v) for v in self.global_node[nodes]],
-                                   block[2 * r: 2 * r + 2, :].ravel(), addv=PETSc.InsertMode.ADD_VALUES)
+            for r in np.flatnonzero(owned):  # each rank adds the rows it owns, and no other
+                K.setValuesBlocked(cols[r: r + 1], cols, block[2 * r: 2 * r + 2, :].ravel(), addv=add)
                 added += 1
         return added
 
@@ -195,7 +232,7 @@ class SelfContact:
     """The self-contact of the surfaces a scene asks for (an energy term of the bordered
     problem: :class:`~vfurrow_fenicsx.solver.reduction.EnergyTerm`)."""
 
-    def __init__(self, sim, bcs, surfaces: list[str], penalty: float, depth: float, clearance: float):
+    def __init__(self, sim, bcs, surfaces: list[str], penalty: float, depth: float | None, clearance: float):
         self.u = sim.u
         V = sim.V
         comm = V.mesh.comm
@@ -216,8 +253,13 @@ class SelfContact:
             # towards +x): the right-hand normal points out of the ring, out of the tissue
             # apically, into the tissue's inside (the yolk) basally
             outward = 1.0 if name == "apical" else -1.0
-            self.surfaces.append(SurfaceSelfContact(sim.u, probe, weights, locked[probe.nodes], full, outward,
-                                                    stiffness, depth, clearance))
+            surface = SurfaceSelfContact(sim.u, probe, weights, locked[probe.nodes], full, outward, stiffness,
+                                         depth or 0.0, clearance)
+            if depth is None:
+                segments = np.linalg.norm(surface.X[surface.seg_b] - surface.X[surface.seg_a], axis=1)
+                surface.depth = min(geo.thickness / (2 * sim.scene.mesh.layers),
+                                    DEPTH_SEGMENTS * float(np.median(segments)))
+            self.surfaces.append(surface)
         self.pairs: dict[str, SurfacePairs] = {}
         self._allowed = False
 

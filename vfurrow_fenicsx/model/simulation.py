@@ -105,7 +105,7 @@ class Simulation:
         self._check_sections()
         self.contact = self._contact(bcs)
         surfaces = scene.self_contact_surfaces
-        self.self_contact = (SelfContact(self, bcs, surfaces, scene.self_contact.penalty, scene.self_contact_depth,
+        self.self_contact = (SelfContact(self, bcs, surfaces, scene.self_contact.penalty, scene.self_contact.depth,
                                          scene.self_contact.clearance) if surfaces else None)
         self.problem = EquilibriumProblem(self.u, residual, jacobian, bcs, constraints,
                                           scene.solver.petsc_options, reduction=self.contact,

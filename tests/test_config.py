@@ -126,12 +126,18 @@ def _get(sc, dotted):
 def test_presets_set_their_keys_and_the_scenes_own_keys_win(tmp_path):
     from vfurrow_fenicsx.config import PRESETS, flatten
 
-    assert set(PRESETS) == {"fast", "default", "accurate", "paper"}
+    assert set(PRESETS) == {"fast", "default", "accurate", "paper", "converged"}
     assert PRESETS["paper"] == {2: {}, 3: {}}  # the paper's discretisation is the schema's own
     for name, by_dimension in PRESETS.items():
         for dimension in (2, 3):
+            if name == "converged" and dimension == 3:  # measured in 2D only
+                with pytest.raises(ConfigError, match="preset: converged is measured for 2D only, not for a 3D scene"):
+                    parse_scene({"preset": name, "geometry": {"dimension": dimension}})
+                continue
             assert by_dimension[dimension] or name == "paper", (name, dimension)
-            sc = parse_scene({"preset": name, "geometry": {"dimension": dimension}})
+            # layers need a smooth region border
+            border = {"border_width": 8.0} if flatten(by_dimension[dimension]).get("mesh.layers", 1) > 1 else {}
+            sc = parse_scene({"preset": name, "geometry": {"dimension": dimension, **border}})
             assert sc.preset == name
             for dotted, value in flatten(by_dimension[dimension]).items():
                 assert _get(sc, dotted) == value, (name, dimension, dotted)
@@ -146,7 +152,8 @@ def test_presets_set_their_keys_and_the_scenes_own_keys_win(tmp_path):
     assert sc.mesh.circumferential == sc.mesh.axial == 7.5 and not sc.mesh.graded
     assert load_scene(child, ["mesh.size_dorsal=15"]).mesh.graded  # unless it grades it itself
     assert load_scene(None, ["preset=accurate"]).preset == "accurate"
-    with pytest.raises(ConfigError, match="preset: unknown preset 'quick'; choose from fast, default, accurate, paper"):
+    with pytest.raises(ConfigError,
+                       match="preset: unknown preset 'quick'; choose from fast, default, accurate, paper, converged"):
         parse_scene({"preset": "quick"})
     with pytest.raises(ConfigError, match="preset: null is not a preset; choose from"):
         parse_scene({"preset": None})

@@ -545,6 +545,13 @@ PRESETS: dict[str, dict[int, dict[str, Any]]] = {
     # the paper's discretisation, for like-with-like comparisons: the schema's own keys (one Q1
     # layer of size 12, 19 load steps, the null-space membrane), +6.7 % in h/g in 3D
     "paper": {3: {}, 2: {}},
+    # through the thickness too (2026-12-23, docs/accuracy.md section 4b): Q2 with 4 layers, graded
+    # 1.5 to 6 um, within 0.25 % of the converged h, g and h/g of a scene with a basal cortex at 2.6
+    # times the default's run time; one Q1 layer (every other preset) is 7-11 % off there. 2D only: the 3D
+    # converged reference is not measured. Layers need geometry.border_width > 0, and without a
+    # basal cortex (material.basal_tension) the layered basal surface creases and the run stops
+    "converged": {2: {"mesh": {"degree": 2, "layers": 4, "size_circumferential": 1.5, "size_dorsal": 6.0},
+                      "load": {"steps": 5}, "vitelline": {"method": "penalty"}}},
 }
 DEFAULT_PRESET = "default"  # a scene that names no preset gets it: h, g, h/g within about 0.5 % (docs/accuracy.md)
 #: the preset keys that a scene's own ``mesh.size`` replaces: it sizes the mesh uniformly
@@ -555,7 +562,7 @@ class Scene(_Section):
     """A complete scene: every section with its defaults."""
 
     name: str = _field("scene", "-", "label of the scene, copied into run.json")
-    preset: Literal["fast", "default", "accurate", "paper"] = _field(
+    preset: Literal["fast", "default", "accurate", "paper", "converged"] = _field(
         DEFAULT_PRESET, "-", "a named speed/accuracy choice of discretisation keys (see the presets below and "
         "docs/accuracy.md); keys the scene sets itself win, and a scene's own mesh.size replaces the preset's mesh "
         "sizes; paper = the paper's discretisation (the schema's own keys)")
@@ -753,7 +760,10 @@ def with_preset(data: dict[str, Any]) -> dict[str, Any]:
     if isinstance(geometry, dict):
         dimension = geometry.get("dimension", dimension)
     # a wrong dimension (or geometry) is the schema's to report
-    keys = copy.deepcopy(PRESETS[name][dimension]) if dimension in (2, 3) else {}
+    if dimension in (2, 3) and dimension not in PRESETS[name]:
+        raise ConfigError(f"preset: {name} is measured for {' and '.join(f'{d}D' for d in PRESETS[name])} only, "
+                          f"not for a {dimension}D scene (docs/accuracy.md)")
+    keys = copy.deepcopy(PRESETS[name].get(dimension, {})) if dimension in (2, 3) else {}
     if isinstance(data.get("mesh"), dict) and "size" in data["mesh"] and "mesh" in keys:
         keys["mesh"] = {k: v for k, v in keys["mesh"].items() if k not in SIZE_KEYS}
     return {**merge(keys, data), "preset": name}

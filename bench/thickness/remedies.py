@@ -13,12 +13,14 @@ section), Newton iterations and wall time. The refinements (size 0.75, 8 layers)
     .venv/bin/python bench/thickness/remedies.py            # every case, about 15 min on 1 core
     .venv/bin/python bench/thickness/remedies.py --only tension
     .venv/bin/python bench/thickness/remedies.py --onset    # the compression as the crease comes
+    .venv/bin/python bench/thickness/remedies.py --presets  # the presets against the cortex's branch
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import statistics
 import sys
 import tempfile
 import time
@@ -61,6 +63,16 @@ CASES = {
 }
 
 
+#: every preset against the converged branch of a model with a basal cortex (0.03 E T): the same
+#: physics (the exponential wedge, an 8 um border), each preset's own discretisation
+CORTEX = ["active.wedge=exponential", "geometry.border_width=8", tension(0.03)]
+PRESET_CASES = [("reference: Q2, 8 layers, size 0.75", ["preset=paper", "mesh.degree=2", "mesh.layers=8",
+                                                        "mesh.size=0.75", *CORTEX])] + [
+    (f"preset {name}", [f"preset={name}", *CORTEX]) for name in ("fast", "default", "accurate", "paper", "converged")] + [
+    ("converged, graded 3 to 6 um", ["preset=converged", "mesh.size_circumferential=3", *CORTEX]),
+    ("converged, 2 layers", ["preset=converged", "mesh.layers=2", *CORTEX])]
+
+
 def least_basal_stretch(folder: str, step: int, theta: float) -> float:
     """The least ratio of current to reference basal segment length within 10 deg of ``theta``."""
     written = read_run(folder)
@@ -72,8 +84,8 @@ def least_basal_stretch(folder: str, step: int, theta: float) -> float:
     return float((np.linalg.norm(dx, axis=1) / np.linalg.norm(dX, axis=1))[near].min()) if near.any() else math.nan
 
 
-def one(label: str, overrides: list[str]) -> str:
-    sc = load_scene(CONFIG, [*LAYERED, *overrides])
+def one(label: str, overrides: list[str], base: list[str] = LAYERED) -> str:
+    sc = load_scene(CONFIG, [*base, *overrides])
     t = time.perf_counter()
     with tempfile.TemporaryDirectory() as folder:
         res = run(sc, folder, MPI.COMM_SELF)
@@ -100,13 +112,40 @@ def onset(size: float) -> list[str]:
     return rows
 
 
+def paired_cost(repeats: int = 4) -> str:
+    """The converged preset's run time against the default's on the cortex scene: each run in this
+    process (its mesh cached after the first), the two in turn, the median of the ratios."""
+    walls: dict[str, list[float]] = {"default": [], "converged": []}
+    for _ in range(repeats):
+        for name in walls:
+            sc = load_scene(CONFIG, [f"preset={name}", *CORTEX])
+            t = time.perf_counter()
+            with tempfile.TemporaryDirectory() as folder:
+                run(sc, folder, MPI.COMM_SELF)
+            walls[name].append(time.perf_counter() - t)
+    ratios = sorted(c / d for c, d in zip(walls["converged"], walls["default"]))
+    med = statistics.median
+    return (f"converged / default run time: median {med(ratios):.2f} ({ratios[0]:.2f}-{ratios[-1]:.2f}) over "
+            f"{repeats} pairs; medians {med(walls['converged']):.2f} s and {med(walls['default']):.2f} s")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--only", default=",".join(CASES), help=f"comma-separated groups of {', '.join(CASES)}")
     ap.add_argument("--onset", action="store_true", help="the basal compression step by step, without a remedy, "
                     "at sizes 6, 3 and 1.5 um, instead of the cases")
+    ap.add_argument("--presets", action="store_true", help="every preset against the converged branch with a "
+                    "basal cortex of 0.03 E T, instead of the cases")
     args = ap.parse_args()
     print(header("bench/thickness/remedies.py", "1 rank"))
+    if args.presets:
+        print("| case | ends at tau | h (um) | g (um) | basal kink (deg) | basal pairs | least basal stretch | "
+              "Newton its | wall (s) |")
+        print("|---|---|---|---|---|---|---|---|---|")
+        for label, overrides in PRESET_CASES:
+            print(one(label, overrides, base=[]), flush=True)
+        print(paired_cost(), flush=True)
+        return
     if args.onset:
         print("| size (um) | tau | basal kink (deg) | at theta (deg) | least basal stretch |")
         print("|---|---|---|---|---|")

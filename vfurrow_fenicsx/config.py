@@ -58,6 +58,11 @@ class Geometry(_Section):
     mesoderm_half_angle: float = _field(
         40.0, "deg", "angular half-width of the ventral mesoderm strip about the ventral midline; "
                      "0 = no mesoderm, the control: the whole trunk is ectoderm", ge=0, lt=180)
+    mesoderm_center: float = _field(
+        0.0, "deg", "angle of the mesoderm's centre line from the ventral midline, towards +x: the regions, every "
+        "activation profile, the graded mesh, the membrane's unilateral zone and the furrow's observables are centred "
+        "there, so a scene off the midline is the centred one turned about the body's axis (2D only; it runs on the "
+        "full ring)", gt=-180, le=180)
     cap_length: float = _field(
         75.0, "um", "axial length of each passive pole cap (anterior, posterior), measured from the pole", gt=0)
     border_width: float = _field(
@@ -70,6 +75,13 @@ class Geometry(_Section):
             raise ValueError(f"geometry.thickness: must be smaller than the radius {radius:g} um, got {self.thickness:g}")
         if self.dimension == 2 and self.symmetry == "quarter":
             raise ValueError("geometry.symmetry: quarter needs the AP axis; a 2D ring is full or half")
+        if self.mesoderm_center != 0 and self.dimension == 3:
+            raise ValueError("geometry.mesoderm_center: a mesoderm off the ventral midline is built for the 2D ring "
+                             "only (its full body closes by self-contact, which 3D has not)")
+        if self.mesoderm_center != 0 and self.symmetry in ("half", "quarter"):
+            raise ValueError(f"geometry.mesoderm_center: a mesoderm {self.mesoderm_center:g} deg off the ventral "
+                             f"midline is not mirror-symmetric about it: use geometry.symmetry full or auto, not "
+                             f"{self.symmetry}")
         if self.dimension == 3 and self.length <= self.diameter:
             raise ValueError("geometry.length: must exceed geometry.diameter (a prolate embryo)")
         if self.dimension == 3 and 2 * self.cap_length >= self.length:
@@ -394,7 +406,8 @@ class Vitelline(_Section):
         "apical area (each node's spring is that times the area it carries), so mirrored bodies and meshes of any size "
         "share one pressure law; the penetration is about pressure * thickness / (penalty * E)", gt=0)
     unilateral_half_angle: float = _field(
-        70.0, "deg", "apical nodes within this angle of the ventral midline (and in the caps) may detach; the rest is held "
+        70.0, "deg", "apical nodes within this angle of the mesoderm's centre line (the ventral midline unless "
+        "geometry.mesoderm_center; and in the caps) may detach; the rest is held "
             "(bilateral)",
         ge=0, le=180)
     unilateral_caps: bool = _field(True, "-", "the pole caps may detach from the membrane")
@@ -682,11 +695,15 @@ class Scene(_Section):
         return self
 
     def _smallest_body(self) -> tuple[str, str]:
-        """The body geometry.symmetry: auto picks, and why. Every scene is mirror-symmetric in x = 0
-        (the regions and the fields depend on |theta| only), so the full body is never needed; in
+        """The body geometry.symmetry: auto picks, and why. A scene is mirror-symmetric in x = 0
+        (the regions and the fields depend on |theta| only) unless its mesoderm is off the ventral
+        midline (``geometry.mesoderm_center``, 2D: then the full ring); in
         3D the mid-transverse plane z = 0 is a mirror unless an activation field's axial extent or
         onset is off-centre (the outline, the caps and the membrane are symmetric about it)."""
         if self.geometry.dimension == 2:
+            if self.geometry.mesoderm_center != 0:
+                return "full", (f"auto: the full ring (geometry.mesoderm_center = {self.geometry.mesoderm_center:g} "
+                                "deg: the scene is not mirror-symmetric about the ventral midline)")
             return "half", "auto: the half ring (every scene is mirror-symmetric about the ventral midline)"
         skewed = self.activation.z_skewed
         if skewed:

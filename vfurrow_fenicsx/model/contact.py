@@ -162,14 +162,12 @@ class ContactConstraints:
         total = None
         for _ in range(self.max_sweeps):
             rec = problem.solve()
-            total = rec if total is None else StepRecord(
-                rec.converged, rec.reason, total.iterations + rec.iterations, total.residuals + rec.residuals,
-                total.linear_solves + rec.linear_solves, total.wall + rec.wall)
+            total = rec if total is None else total.then(rec)
             if not rec.converged:
                 return total
             if self.update_active_set(problem.u, problem.b_u.getArray(readonly=True)).changes == 0:
                 return total
-        return StepRecord(False, ACTIVE_SET_UNSETTLED, total.iterations, total.residuals, total.linear_solves, total.wall)
+        return total.unsettled(ACTIVE_SET_UNSETTLED)
 
     # ---------------------------------------------------------------- reduction
     def _frame_data(self, x: np.ndarray):

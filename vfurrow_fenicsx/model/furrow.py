@@ -10,8 +10,9 @@ lips come from the continuous section, not from its nodes.
   vertex of a parabola through the lowest point and its neighbours), h = y(midline) -
   y(lips). g is the distance between the two lips.
 - furrow_closed: the two apical flanks meet, i.e. a flank point reaches the mirror plane, or,
-  in a full body, the apical self-contact presses one flank on the other (``touching``: the
-  contact's own test, at its clearance, as the mirror plane's is the plane);
+  in a full body with apical self-contact, that contact presses one flank on the other
+  (``touching``: the contact's own test, at its clearance, as the mirror plane's is the plane;
+  it alone decides there, for a body turned by its pin is off x = 0 by round-off);
   cavity_area: the area the closed flanks enclose with the mirror plane.
 
 The membrane is any :class:`~.vitelline.Obstacle` (its ``project`` gives the gaps).
@@ -26,9 +27,11 @@ import numpy as np
 from .sections import Section
 
 
-def furrow_shape(section: Section, membrane=None, tolerance: float = 0.0, touching: bool = False) -> dict[str, float]:
+def furrow_shape(section: Section, membrane=None, tolerance: float = 0.0, touching: bool | None = None) -> dict[str, float]:
     """h, g, h/g, closure and the cavity area of an apical section (docs/model.md, section 10);
-    ``touching``: the flanks of a full body press on each other (``model.self_contact``).
+    ``touching``: whether the flanks of a full body with apical self-contact press on each other
+    (``model.self_contact``), which then alone says whether the furrow is closed (None: a flank
+    point at the mirror plane x = 0 does, held there in a half body, crossed it in a full one).
 
     Without a membrane h is measured from the lips, the lowest points of the continuous
     curve either side of the midline; with one, h is the midline's distance below the
@@ -36,8 +39,8 @@ def furrow_shape(section: Section, membrane=None, tolerance: float = 0.0, touchi
     """
     sides = _sides(section)
     shape = _shape_of(section, sides, membrane, tolerance)
-    if touching:
-        shape["furrow_closed"] = 1.0
+    if touching is not None:  # the contact keeps the flanks off each other, and off x = 0 it is no test
+        shape["furrow_closed"] = float(touching)
     return shape
 
 

@@ -31,6 +31,24 @@ def ventral_angle(x, y):
     return np.arctan2(x, -y)
 
 
+def furrow_angle(geo: GeometryConfig, x, y):
+    """The angle about z from the mesoderm's centre line (``geometry.mesoderm_center`` from the
+    ventral midline) towards +x, in (-pi, pi]: what the regions, the activation profiles and the
+    membrane's unilateral zone are functions of (the ventral angle when the mesoderm is centred)."""
+    c = np.radians(geo.mesoderm_center)
+    theta = ventral_angle(x, y)
+    return theta if c == 0 else np.angle(np.exp(1j * (theta - c)))
+
+
+def turned(points: np.ndarray, angle: float) -> np.ndarray:
+    """Points (N, 3) turned about z by -``angle`` (rad, in the sense of ``ventral_angle``): a point
+    at that angle onto the ventral midline (a copy)."""
+    out = points.copy()
+    out[:, 0] = np.cos(angle) * points[:, 0] + np.sin(angle) * points[:, 1]
+    out[:, 1] = -np.sin(angle) * points[:, 0] + np.cos(angle) * points[:, 1]
+    return out
+
+
 class MeshGenerationError(RuntimeError):
     """The requested mesh cannot be built (for example an inverted element)."""
 
@@ -129,9 +147,10 @@ def outline_for(geo: GeometryConfig) -> Outline:
 
 
 def foot_points(geo: GeometryConfig, x: np.ndarray):
-    """(xi, normal, theta, foot r, foot z) of reference points x (shape (3, N))."""
+    """(xi, normal, theta, foot r, foot z) of reference points x (shape (3, N)); theta from the
+    mesoderm's centre line (``furrow_angle``)."""
     r = np.hypot(x[0], x[1])
-    theta = ventral_angle(x[0], x[1])
+    theta = furrow_angle(geo, x[0], x[1])
     e_r = np.stack([x[0], x[1]]) / np.maximum(r, 1e-300)
     if geo.dimension == 2:
         R = geo.diameter / 2
@@ -159,6 +178,8 @@ def rigid_pins(geo: GeometryConfig, membrane: str | None = None) -> list[tuple[t
     membrane's ``vitelline.surface`` (None without one).
     """
     R, a = geo.diameter / 2, geo.length / 2
+    if geo.dimension == 2 and geo.mesoderm_center != 0:  # the full ring of a mesoderm off the midline
+        return _ring_pins(geo, membrane)
     if membrane:
         # a surface of revolution (or the 2D circle) leaves only the rotation about z; a
         # mirror plane removes it, a full body holds the dorsal midline point in x
@@ -174,6 +195,33 @@ def rigid_pins(geo: GeometryConfig, membrane: str | None = None) -> list[tuple[t
     if geo.symmetry == "half":
         return [(post, (1, 2)), (ant, (1,))]
     return [(ant, (1,))]
+
+
+def ring_pin_angles(geo: GeometryConfig) -> tuple[float, float]:
+    """The ventral angles (rad) of the full ring's two pin points: the ends of the coordinate
+    axis through the centre (the y axis, ventral and dorsal midline, or the x axis) whose nearer
+    end is furthest from the mesoderm's centre line, the further end first. A pin point's
+    tangent is then a coordinate direction, so holding that component holds the rotation alone,
+    however far the point moves radially; the mesh has node lines there (``meshing``)."""
+    c = np.radians(geo.mesoderm_center)
+    away = lambda phi: abs(float(np.angle(np.exp(1j * (phi - c)))))  # noqa: E731
+    axes = [(np.pi, 0.0), (np.pi / 2, -np.pi / 2)]  # the y axis first: the centred mesoderm's
+    best = max(axes, key=lambda ends: min(away(ends[0]), away(ends[1])) + (1e-9 if ends[0] == np.pi else 0.0))
+    return best if away(best[0]) >= away(best[1]) else (best[1], best[0])
+
+
+def _ring_pins(geo: GeometryConfig, membrane: str | None):
+    """The full ring's minimal pin (see ``rigid_pins``) at ``ring_pin_angles``: the first point in
+    x and y and the second along its tangent without the membrane; with it, only the rotation,
+    the first point along its tangent (the membrane holds it radially)."""
+    R = geo.diameter / 2
+    # exactly on the axes: the mesh's node is placed there (sin and cos of multiples of pi/2)
+    first, second = ((R * float(np.round(np.sin(phi))), -R * float(np.round(np.cos(phi))), 0.0)
+                     for phi in ring_pin_angles(geo))
+    tangent = lambda point: (0,) if abs(point[1]) > abs(point[0]) else (1,)  # noqa: E731
+    if membrane:
+        return [] if membrane == "faceted" else [(first, tangent(first))]
+    return [(first, (0, 1)), (second, tangent(second))]
 
 
 def smoothstep(s: np.ndarray, width: float) -> np.ndarray:

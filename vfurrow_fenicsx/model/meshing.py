@@ -42,6 +42,7 @@ from .geometry import (
     MeshGenerationError,
     Outline,
     outline_for,
+    ring_pin_angles,
     ventral_angle,
 )
 from .sections import NOT_TRUNK
@@ -298,6 +299,8 @@ def _surface_blocks_3d(geo: GeometryConfig, msh: MeshConfig, outline: Outline, a
     deg = msh.degree
     a = geo.length / 2
     theta = circumferential_nodes(geo, msh, activation)
+    if geo.mesoderm_center != 0:
+        theta = node_lines_on_pins(geo, theta)
     n_theta = len(theta) - 1
     theta_r = _refine(theta, deg)
     phi_p = outline.phi_at_z(-a + geo.cap_length)
@@ -536,10 +539,14 @@ def build_ring_2d(geo: GeometryConfig, msh: MeshConfig, activation: ActivationCo
     deg, L = msh.degree, msh.layers
     R = geo.diameter / 2
     theta = circumferential_nodes(geo, msh, activation)
+    if geo.mesoderm_center != 0:
+        theta = node_lines_on_pins(geo, theta)
     n_theta = len(theta) - 1
     theta_r = _refine(theta, deg)
     radii = R - np.linspace(0.0, geo.thickness, L * deg + 1)
-    TH, RR = np.meshgrid(theta_r, radii, indexing="ij")
+    # the node lines are laid out about the mesoderm's centre line (theta = 0 here) and turned
+    # with it: the circumferential index 0 is that line
+    TH, RR = np.meshgrid(theta_r + np.radians(geo.mesoderm_center), radii, indexing="ij")
     xyz = np.stack([RR * np.sin(TH), -RR * np.cos(TH), np.zeros_like(TH)], axis=-1)
     ids = np.arange(TH.size).reshape(TH.shape)
     off = _local_offsets(_GMSH_TYPE[(2, deg)], deg)
@@ -561,6 +568,40 @@ def build_ring_2d(geo: GeometryConfig, msh: MeshConfig, activation: ActivationCo
     A, K_ = np.meshgrid(np.arange(n_circ + 1), np.arange(len(radii)), indexing="ij")
     structure = np.stack([np.where(A > n_circ // 2, A - n_circ, A), np.zeros_like(A), K_], axis=-1).reshape(-1, 3)
     return _finish(2, deg, xyz.reshape(-1, 3), structure, cells, cell_tags, msh.size, geo.symmetry, facet_specs)
+
+
+#: a node line moved onto a pin point takes up to this many neighbours either side along, linearly
+#: less each: the element sizes change by at most 1/(2 PIN_WARP) of their own
+PIN_WARP = 4
+
+
+def node_lines_on_pins(geo: GeometryConfig, theta: np.ndarray) -> np.ndarray:
+    """The node angles (about the mesoderm's centre line, [0, 2 pi], the last the first's periodic
+    copy) with a node line moved onto each of the full ring's pin points
+    (``geometry.ring_pin_angles``): the nearest one by at most half an element, its PIN_WARP
+    neighbours either side by linearly less (fewer next to the mesoderm's centre line or its
+    borders, which stay where they are)."""
+    n = len(theta) - 1
+    t = theta[:-1].copy()
+    c = np.radians(geo.mesoderm_center)
+    h = np.radians(geo.mesoderm_half_angle)
+    fixed = np.flatnonzero(np.isclose(np.abs(np.angle(np.exp(1j * t))), h, atol=1e-12) | np.isclose(t, 0.0))
+    for phi in ring_pin_angles(geo):
+        target = (phi - c) % (2 * np.pi)
+        k = int(np.argmin(np.abs(np.angle(np.exp(1j * (t - target))))))
+        shift = float(np.angle(np.exp(1j * (target - t[k]))))
+        # fewer neighbours where the centre line or a border is nearer than PIN_WARP lines
+        gap = int(np.min(np.minimum((fixed - k) % n, (k - fixed) % n))) if len(fixed) else PIN_WARP
+        warp = min(PIN_WARP, gap)
+        if warp < 2:
+            raise MeshGenerationError(
+                f"geometry.mesoderm_center: the pin point at {np.degrees(phi):g} deg from the ventral midline is "
+                "within an element of the mesoderm's centre or border; choose another centre or a finer mesh")
+        steps = np.arange(-warp + 1, warp)
+        t[(k + steps) % n] += shift * (1 - np.abs(steps) / warp)
+    if np.any(np.diff(np.concatenate([t, [t[0] + 2 * np.pi]])) <= 0):
+        raise MeshGenerationError("geometry.mesoderm_center: moving the node lines onto the pin points tangled them")
+    return np.concatenate([t, [t[0] + 2 * np.pi]])
 
 
 def build_arrays(geo: GeometryConfig, msh: MeshConfig, activation: ActivationConfig | None = None) -> ShellArrays:
@@ -642,6 +683,10 @@ def mesh_key(geo: GeometryConfig, msh: MeshConfig, activation: ActivationConfig 
     """Hash of every parameter the mesh depends on (same parameters, same cached mesh)."""
     g = geo.model_dump()
     g.pop("border_width")  # region weights, not the mesh
+    if g["mesoderm_center"] == 0:
+        g.pop("mesoderm_center")  # a centred mesoderm's mesh has the key it had before the key existed
+    else:
+        g["mesoderm_center"] = [g["mesoderm_center"], PIN_WARP]  # turned, its node lines moved onto the pins
     m = msh.model_dump()
     m.pop("quadrature_degree")
     m.pop("cache_dir", None)

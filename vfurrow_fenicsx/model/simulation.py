@@ -33,7 +33,7 @@ from .activation import ActivationFields
 from .active import ActiveStrain, ActiveStrainLimitError, Schedule, circumferential_frame
 from .body import Body, load_body
 from .contact import ContactConstraints, PenaltyContact
-from .geometry import APICAL, BASAL, SYMMETRY_X, SYMMETRY_Z, MeshGenerationError, rigid_pins, ventral_angle
+from .geometry import APICAL, BASAL, SYMMETRY_X, SYMMETRY_Z, MeshGenerationError, furrow_angle, rigid_pins
 from .material import Gent, Material, NeoHookean
 from .probes import SurfaceProbe
 from .sections import NOT_TRUNK
@@ -202,7 +202,7 @@ class Simulation:
         if vit.enabled:
             membrane = self.membrane = membrane_for(scene, self.apical.X)
         obstacles = [membrane] + ([MirrorPlane(0, d)] if closure else [])
-        theta = np.degrees(np.abs(ventral_angle(X[:, 0], X[:, 1])))
+        theta = np.degrees(np.abs(furrow_angle(self.scene.geometry, X[:, 0], X[:, 1])))
         # the pole caps are the nodes off the trunk's axial lines (the mesh's own structure: a
         # test of |z| against the cap border sorted the nodes on the border line by round-off)
         in_cap = self.body.node_structure(V)[nodes, 1] == NOT_TRUNK

@@ -29,7 +29,8 @@ import numpy as np
 from mpi4py import MPI
 
 from ..model.furrow import furrow_shape
-from ..model.sections import Folds, closed_order, enclosed_area, folds, segment_crossings
+from ..model.geometry import turned, ventral_angle
+from ..model.sections import Folds, Section, closed_order, enclosed_area, folds, segment_crossings
 from ..model.simulation import Simulation
 from ..solver.bordered import StepRecord
 
@@ -212,11 +213,35 @@ def _penetration(step):
     return sim.contact.max_penetration(sim.u) if sim.contact else float("nan")
 
 
+def observed_section(sim, probe) -> Section:
+    """The section of ``probe``'s surface at the observed cross-section, in the furrow's frame
+    (collective): with a mesoderm off the ventral midline (``geometry.mesoderm_center``) turned
+    so that its centre line is the midline, where h, g and the folds' angles are defined. The
+    current positions are turned by the current angle of the furrow's axis and shifted onto it,
+    for the full ring may move as a whole (its pin holds no more than the rigid motions, at
+    other points than the centred ring's); the reference positions by the centre's angle."""
+    geo = sim.scene.geometry
+    section = probe.section(sim.scene.output.cross_section_z, geo.length / 2, geo.dimension)
+    if geo.mesoderm_center == 0:
+        return section
+    apical = section if probe is sim.apical else sim.apical.section(sim.scene.output.cross_section_z,
+                                                                      geo.length / 2, geo.dimension)
+    # the furrow's axis: from the dorsal point of the centre line to its ventral point (both on
+    # the axis of the scene's mirror symmetry about it), however the pin let the ring move
+    centre = apical.x[np.argmin(np.abs(apical.circ))]
+    axis = centre - apical.x[np.argmax(apical.circ)]
+    angle = float(ventral_angle(axis[0], axis[1]))
+    x = turned(section.x, angle)
+    x[:, 0] -= turned(centre[None, :], angle)[0, 0]  # and shifted onto it (a ring without the membrane may move)
+    return Section(section.circ, x, turned(section.X, np.radians(geo.mesoderm_center)), section.mirrored)
+
+
 def furrow_at_section(sim) -> dict[str, float]:
     """h, g, h/g, closure and the cavity at the observed cross-section, for the current fields (collective)."""
     geo = sim.scene.geometry
-    section = sim.apical.section(sim.scene.output.cross_section_z, geo.length / 2, geo.dimension)
-    touching = sim.self_contact is not None and geo.symmetry == "full" and sim.self_contact.touching("apical")
+    section = observed_section(sim, sim.apical)
+    apical = sim.self_contact is not None and geo.symmetry == "full" and "apical" in sim.scene.self_contact_surfaces
+    touching = sim.self_contact.touching("apical") if apical else None
     return furrow_shape(section, sim.membrane, sim.scene.vitelline.tolerance, touching)
 
 
@@ -246,9 +271,7 @@ observable("cavity_area")(lambda step: _furrow(step)["cavity_area"])
 
 def _basal_folds(sim) -> Folds:
     """The basal section at the observed cross-section: its sharpest fold, where, and self-crossings."""
-    geo = sim.scene.geometry
-    section = sim.basal.section(sim.scene.output.cross_section_z, geo.length / 2, geo.dimension)
-    return folds(section, geo.symmetry != "full")
+    return folds(observed_section(sim, sim.basal), sim.scene.geometry.symmetry != "full")
 
 
 @observable("basal_kink")

@@ -170,6 +170,18 @@ class StepRecord:
     linear_solves: int
     wall: float
 
+    def then(self, later: StepRecord | None) -> StepRecord:
+        """This solve followed by ``later`` (an active-set sweep's): the later outcome, the sums."""
+        if later is None:
+            return self
+        return StepRecord(later.converged, later.reason, self.iterations + later.iterations,
+                          self.residuals + later.residuals, self.linear_solves + later.linear_solves,
+                          self.wall + later.wall)
+
+    def unsettled(self, reason: int) -> StepRecord:
+        """This record, failed with ``reason`` (its active set did not settle)."""
+        return StepRecord(False, reason, self.iterations, self.residuals, self.linear_solves, self.wall)
+
 
 class BorderedOperator:
     """MATPYTHON context: y = [K x_u + B x_l ; B^T x_u + D x_l]."""

@@ -1,6 +1,6 @@
 """The closure maps: run the map studies, time them and print each schedule reading's window.
 
-    .venv/bin/python bench/closure_map.py            # the four 2D maps (two at a time), about 3.5 min on 2 quiet cores
+    .venv/bin/python bench/closure_map.py            # the six 2D maps (two at a time), about 6 min on 2 quiet cores
     .venv/bin/python bench/closure_map.py --3d       # and the 3D maps (today's element, the paper's forms), --jobs 2
     .venv/bin/python bench/closure_map.py --table-only   # the table of folders already run
 
@@ -23,7 +23,8 @@ from vfurrow_fenicsx.post.report.cases import load_cases
 from vfurrow_fenicsx.post.report.closure_map import ENDINGS, map_table, rays
 
 ROOT = Path(__file__).resolve().parents[1]
-MAPS_2D = ["closure_map_2d", "closure_map_2d_paper", "closure_map_2d_paper_parent", "closure_map_2d_layers"]
+MAPS_2D = ["closure_map_2d", "closure_map_2d_paper", "closure_map_2d_paper_parent", "closure_map_2d_layers",
+           "closure_map_2d_cortex", "closure_map_2d_cortex_one_layer"]
 MAPS_3D = ["closure_map_3d", "closure_map_3d_paper"]
 
 

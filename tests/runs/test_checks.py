@@ -46,6 +46,8 @@ def test_a_surface_passing_through_itself_stops_the_run_with_its_remedy():
     assert [c.name for c in _failed(full, crossed)] == ["apical_crossings"]
     assert "larger self_contact.penalty" in _failed(full, crossed)[0].message(crossed)
     assert "without apical self-contact" in _failed(bare, crossed)[0].message(crossed)
+    half = scene(COARSE_2D)  # the mirror plane holds the flanks: an apical fold of its own side
+    assert "folds onto itself on the body's own side" in _failed(half, crossed)[0].message(crossed)
     pressed = {**SOUND, "self_penetration": 0.2}
     assert [c.name for c in _failed(full, pressed)] == ["self_penetration"]
     assert _failed(full, {**SOUND, "self_penetration": math.nan}) == []  # no node pressed

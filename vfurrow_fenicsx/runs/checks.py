@@ -160,12 +160,16 @@ def evaluate(scene, row: dict[str, Any]) -> list[Check]:
     at = f" at theta = {where:.1f} deg from the ventral midline" if math.isfinite(where) else ""
     checks.append(Check("basal_crossings", float(row.get("basal_crossings", 0.0)), 0.0,
                         why=f"the basal surface passes through itself{at}: " + crease))
+    if "apical" in scene.self_contact_surfaces:
+        apical = "the self-contact let a node through (a larger self_contact.penalty or smaller load steps)"
+    elif scene.geometry.symmetry == "full":
+        apical = ("its flanks met where nothing keeps them apart (a full body without apical self-contact: "
+                  "self_contact.surfaces)")
+    else:  # the mirror plane holds the flanks: the surface folds onto itself on the body's own side
+        apical = ("it folds onto itself on the body's own side (with mesh.layers > 1 the apical surface creases where "
+                  "it is compressed, at the mesoderm's border, as the basal one does: bench/thickness/README.md)")
     checks.append(Check("apical_crossings", float(row.get("apical_crossings", 0.0)), 0.0,
-                        why="the apical surface passes through itself: " + (
-                            "the self-contact let a node through (a larger self_contact.penalty or smaller load steps)"
-                            if "apical" in scene.self_contact_surfaces else
-                            "its flanks met where nothing keeps them apart (a full body without apical self-contact: "
-                            "self_contact.surfaces)")))
+                        why="the apical surface passes through itself: " + apical))
     if scene.has_contact:
         bound, why = penetration_bound(scene)
         checks.append(Check("max_penetration", float(row.get("max_penetration", math.nan)), bound, why=why))

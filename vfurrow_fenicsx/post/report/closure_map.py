@@ -86,15 +86,23 @@ def ending(case: Case) -> str:
 
 
 def model_name(case: Case) -> str:
-    """The model a ray belongs to, from its scene: the paper's forms, today's element, or layered/Q2."""
+    """The model a ray belongs to, from its scene: the paper's forms, today's element, or layered/Q2,
+    with a basal cortex or a Gent solid named."""
     a, m, g = case.scene.get("active", {}), case.scene.get("mesh", {}), case.scene.get("geometry", {})
+    mat = case.scene.get("material", {})
+    # the mechanics beyond the paper's, named after the element (a basal cortex, a Gent solid)
+    extra = (f", basal tension {mat['basal_tension']:g} Pa um" if mat.get("basal_tension") else "") + (
+        f", Gent jm {mat.get('jm', 1.0):g}" if mat.get("model") == "gent" else "")
     if a.get("shortening") == "paper":
-        return "the paper's forms" + (", parent-domain wedge" if a.get("frame") == "parent" else "")
+        return "the paper's forms" + (", parent-domain wedge" if a.get("frame") == "parent" else "") + extra
     layers, degree = int(m.get("layers", 1)), int(m.get("degree", 1))
     if layers == 1 and degree == 1:
+        if extra:  # not the shipped element's mechanics: say which wedge and border too
+            return (f"one Q1 layer, border {g.get('border_width', 0):g} um, {a.get('wedge', 'paper')} wedge"
+                    + extra)
         return "today's element: one Q1 layer"
     border = g.get("border_width", 0)
-    return f"{layers} Q{degree} layers, border {border:g} um, {a.get('wedge', 'paper')} wedge"
+    return f"{layers} Q{degree} layers, border {border:g} um, {a.get('wedge', 'paper')} wedge" + extra
 
 
 def rays(study: CaseSet) -> list[Ray]:

@@ -77,3 +77,41 @@ def assert_talk_ready(fig: Figure, png: Path, min_pixels: int = 400, min_bytes: 
     tol = 0.02
     assert box.x0 >= -tol and box.y0 >= -tol and box.x1 <= width + tol and box.y1 <= height + tol, (
         f"{png.name}: labels leave the canvas: {box.bounds} in a {width:g} x {height:g} in figure")
+
+
+def jacobian_mismatch(problem, direction: np.ndarray, eps: float) -> tuple[float, float]:
+    """At the problem's current state: the largest gap between J dx and the central difference of
+    the residual along ``direction`` (its Dirichlet rows zeroed), and the scale |J dx|_max."""
+    x = problem.x
+    a = direction.copy()
+    for bc in problem.bcs:
+        dofs = bc.dof_indices()[0]
+        a[dofs[dofs < problem.n_owned]] = 0.0
+    dx = x.duplicate()
+    dx.setArray(a)
+    Jdx = x.duplicate()
+    problem.J.mult(dx, Jdx)
+    plus, minus = x.copy(), x.copy()
+    plus.axpy(eps, dx)
+    minus.axpy(-eps, dx)
+    Fp, Fm = x.duplicate(), x.duplicate()
+    problem.snes_residual(None, plus, Fp)
+    problem.snes_residual(None, minus, Fm)
+    fd = (Fp.getArray() - Fm.getArray()) / (2 * eps)
+    return float(np.max(np.abs(fd - Jdx.getArray()))), float(np.max(np.abs(Jdx.getArray())))
+
+
+def written_crossings(folder, surface: str, mirror: bool) -> list[int]:
+    """For every written step of a run folder: how many pairs of segments of ``surface``'s section
+    cross, on the closed curve (``mirror``: a half body's image added). From the files, not from
+    the contact's own state."""
+    from vfurrow_fenicsx.model.sections import closed_order, segment_crossings
+    from vfurrow_fenicsx.results import read_run
+
+    written = read_run(folder)
+    counts = []
+    for i in range(len(written.solution.times())):
+        x = closed_order(written.section(surface, i), mirror).x[:, :2]
+        closed = np.vstack([x, x[:1]])
+        counts.append(segment_crossings(closed[:-1], closed[1:]))
+    return counts

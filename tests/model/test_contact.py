@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
-from conftest import COARSE_2D, COARSE_3D, scene
+from conftest import COARSE_2D, COARSE_3D, jacobian_mismatch, scene
 from vfurrow_fenicsx.model.simulation import Simulation
 from vfurrow_fenicsx.runs.runner import run
 
@@ -57,32 +57,16 @@ def test_reduced_jacobian_matches_finite_differences(base, extra):
     p.snes_jacobian(None, x, p.J, p.J)
     assert sim.contact.active
     rng = np.random.default_rng(0)
-    dx = x.duplicate()
     a = rng.normal(size=x.getLocalSize())
     c = sim.contact
     a[(c.nodes[:, None] * c.bs + np.arange(c.bs))[c.locked]] = 0.0
-    for bc in p.bcs:
-        dofs = bc.dof_indices()[0]
-        a[dofs[dofs < p.n_owned]] = 0.0
-    dx.setArray(a)
-    Jdx = x.duplicate()
-    p.J.mult(dx, Jdx)
-    eps = 1e-5
-    plus, minus = x.copy(), x.copy()
-    plus.axpy(eps, dx)
-    minus.axpy(-eps, dx)
-    Fp, Fm = x.duplicate(), x.duplicate()
-    p.snes_residual(None, plus, Fp)
-    p.snes_residual(None, minus, Fm)
-    fd = (Fp.getArray() - Fm.getArray()) / (2 * eps)
-    scale = np.max(np.abs(Jdx.getArray()))
-    assert np.max(np.abs(fd - Jdx.getArray())) < 1e-6 * scale
+    mismatch, scale = jacobian_mismatch(p, a, 1e-5)
+    assert mismatch < 1e-6 * scale
     # without the curvature term the match is lost: the term is really there
     p.snes_residual(None, x, p.F)
     c.curvature[:] = 0.0
     p.snes_jacobian(None, x, p.J, p.J)
-    p.J.mult(dx, Jdx)
-    assert np.max(np.abs(fd - Jdx.getArray())) > 1e-5 * scale
+    assert jacobian_mismatch(p, a, 1e-5)[0] > 1e-5 * scale
     p.destroy()
 
 

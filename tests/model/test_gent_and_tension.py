@@ -11,6 +11,7 @@ from dolfinx import fem
 from dolfinx import mesh as dmesh
 from mpi4py import MPI
 
+from conftest import written_crossings
 from vfurrow_fenicsx.config import load_scene
 from vfurrow_fenicsx.model.material import Gent, NeoHookean
 from vfurrow_fenicsx.model.simulation import Simulation
@@ -107,8 +108,6 @@ LAYERED = ["preset=paper", "mesh.size=6", "mesh.degree=2", "mesh.layers=4", "geo
 @pytest.mark.parametrize("remedy", [["material.basal_tension=960"], ["material.model=gent", "material.jm=0.3"]],
                          ids=["basal_tension", "gent"])
 def test_a_layered_ring_goes_past_its_former_crease_without_crossing_itself(tmp_path_factory, remedy):
-    from vfurrow_fenicsx.model.sections import closed_order, segment_crossings
-    from vfurrow_fenicsx.results import read_run
     from vfurrow_fenicsx.runs.runner import run
 
     world = MPI.COMM_WORLD
@@ -118,8 +117,4 @@ def test_a_layered_ring_goes_past_its_former_crease_without_crossing_itself(tmp_
     assert res.rows[-1]["tau"] == pytest.approx(1.3) and res.rows[-1]["h"] > 15.0
     assert all(r["basal_kink"] < 120 for r in res.rows)  # turned, not creased
     if world.rank == 0:  # from the written fields, every step, the mirror image included
-        written = read_run(folder)
-        for i in range(len(res.rows)):
-            x = closed_order(written.section("basal", i), True).x[:, :2]
-            closed = np.vstack([x, x[:1]])
-            assert segment_crossings(closed[:-1], closed[1:]) == 0
+        assert written_crossings(folder, "basal", True) == [0] * len(res.rows)

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
+from conftest import written_crossings
 from vfurrow_fenicsx.config import ConfigError, load_scene
 from vfurrow_fenicsx.model.geometry import rigid_pins, ring_pin_angles
-from vfurrow_fenicsx.model.sections import closed_order, segment_crossings
 from vfurrow_fenicsx.results import read_run
 from vfurrow_fenicsx.runs.runner import run
 
@@ -81,7 +81,4 @@ def test_an_off_midline_furrow_closes_by_self_contact_at_the_centred_rings_tau(t
         first = written.section("apical", 0)
         centre_line = first.X[np.flatnonzero(first.circ == 0)[0]]
         assert np.degrees(np.arctan2(centre_line[0], -centre_line[1])) == pytest.approx(20.0)  # the mesh is turned
-        for i in range(len(written.solution.times())):
-            x = closed_order(written.section("apical", i), False).x[:, :2]
-            closed = np.vstack([x, x[:1]])
-            assert segment_crossings(closed[:-1], closed[1:]) == 0, i
+        assert set(written_crossings(results[20][1], "apical", False)) == {0}

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
+from conftest import jacobian_mismatch, written_crossings
 from vfurrow_fenicsx.config import load_scene
-from vfurrow_fenicsx.model.sections import closed_order, segment_crossings
+from vfurrow_fenicsx.model.sections import segment_crossings
 from vfurrow_fenicsx.model.self_contact import find_pairs, pair_terms
 from vfurrow_fenicsx.model.simulation import Simulation
-from vfurrow_fenicsx.results import read_run
 from vfurrow_fenicsx.runs.runner import run
 
 # the paper's ring at size 6, alpha 2: its flanks meet at tau 1.668, before its located fold at 1.72
@@ -147,24 +147,10 @@ def test_the_jacobian_of_a_closed_full_ring_matches_finite_differences():
     pairs = sim.self_contact.pairs["apical"]
     for i in np.concatenate([pairs.slave, pairs.a, pairs.b]):
         a[surf.local_node[i] * 2: surf.local_node[i] * 2 + 2] = rng.normal(size=2)
-    for bc in p.bcs:
-        dofs = bc.dof_indices()[0]
-        a[dofs[dofs < p.n_owned]] = 0.0
     a[p.n_owned:] = 0.0
-    dx = x.duplicate()
-    dx.setArray(a)
-    Jdx = x.duplicate()
-    p.J.mult(dx, Jdx)
-    eps = 1e-7  # the gaps are 1e-5 um inside the clearance: the pairs must not change
-    plus, minus = x.copy(), x.copy()
-    plus.axpy(eps, dx)
-    minus.axpy(-eps, dx)
-    Fp, Fm = x.duplicate(), x.duplicate()
-    p.snes_residual(None, plus, Fp)
-    p.snes_residual(None, minus, Fm)
-    fd = (Fp.getArray() - Fm.getArray()) / (2 * eps)
-    scale = np.max(np.abs(Jdx.getArray()))
-    assert np.max(np.abs(fd - Jdx.getArray())) < 1e-5 * scale
+    # the gaps are 1e-5 um inside the clearance: a step of 1e-7 changes no pair
+    mismatch, scale = jacobian_mismatch(p, a, 1e-7)
+    assert mismatch < 1e-5 * scale
     sim.destroy()
 
 
@@ -187,10 +173,4 @@ def test_a_full_ring_closes_by_self_contact_at_the_half_rings_tau(tmp_path_facto
         assert full[key] == pytest.approx(half[key], rel=1e-3)
     # from the written fields: no step's apical surface crosses itself
     if world.rank == 0:
-        written = read_run(results["full"][1])
-        times = written.solution.times()
-        assert len(times) == len(results["full"][0].rows)
-        for i in range(len(times)):
-            x = closed_order(written.section("apical", i), False).x[:, :2]
-            closed = np.vstack([x, x[:1]])
-            assert segment_crossings(closed[:-1], closed[1:]) == 0, times[i]
+        assert written_crossings(results["full"][1], "apical", False) == [0] * len(results["full"][0].rows)

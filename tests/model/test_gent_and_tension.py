@@ -118,3 +118,18 @@ def test_a_layered_ring_goes_past_its_former_crease_without_crossing_itself(tmp_
     assert all(r["basal_kink"] < 120 for r in res.rows)  # turned, not creased
     if world.rank == 0:  # from the written fields, every step, the mirror image included
         assert written_crossings(folder, "basal", True) == [0] * len(res.rows)
+
+
+@pytest.mark.slow
+def test_the_shipped_continuum_scene_runs_to_tau_1_9_without_a_crease(tmp_path):
+    """configs/continuum_2d.yaml: the converged preset with the basal cortex (h 28.98 um, g 90.7 um
+    at tau 1.9, docs/accuracy.md section 4b), neither surface crossing itself."""
+    from vfurrow_fenicsx.runs.runner import run
+
+    res = run(load_scene("configs/continuum_2d.yaml"), tmp_path, MPI.COMM_SELF)
+    assert res.ok, res.reason
+    last = res.rows[-1]
+    assert last["tau"] == pytest.approx(1.9)
+    assert last["h"] == pytest.approx(28.98, rel=2e-3) and last["g"] == pytest.approx(90.7, rel=2e-3)
+    assert last["basal_kink"] < 120 and last["basal_crossings"] == 0 and last["apical_crossings"] == 0
+    assert written_crossings(tmp_path, "basal", True) == [0] * len(res.rows)

@@ -113,7 +113,21 @@ def _report(folders: list[str], output: str | None, case: str | None) -> int:
     return 0
 
 
+def _set_without_value(argv: list[str]) -> str:
+    """The message for ``--set KEY VALUE`` (two words, which argparse reports as an unrecognised
+    VALUE), or '' when every --set has its KEY=VALUE."""
+    for k, word in enumerate(argv[:-1]):
+        if word == "--set" and "=" not in argv[k + 1]:
+            key, value = argv[k + 1], argv[k + 2] if k + 2 < len(argv) and not argv[k + 2].startswith("-") else "VALUE"
+            return f"error: --set {key}: give KEY=VALUE as one word, e.g. --set {key}={value}\n"
+    return ""
+
+
 def main(argv: list[str] | None = None) -> int:
+    hint = _set_without_value(sys.argv[1:] if argv is None else list(argv))
+    if hint:
+        sys.stderr.write(hint)
+        return 2
     args = _parser().parse_args(argv)
     setup_logging(args.verbosity, "vfurrow_fenicsx.study" if args.command == "study" else None)
     if args.command == "study":

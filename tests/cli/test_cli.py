@@ -142,3 +142,15 @@ def test_the_faceted_membrane_is_warned_of(capsys):
     assert "bench/README.md, section 2" in warning and "Limitations" in warning
     assert capsys.readouterr().err == f"warning: {warning}\n"
     assert check_scene(load_scene("configs/smoke.yaml", ["vitelline.enabled=true"]), MPI.COMM_WORLD) == []
+
+
+def test_set_with_its_value_as_a_second_word_says_how_to_write_it(capsys):
+    assert main(["check", "configs/smoke.yaml", "--set", "active.alpha", "6"]) == 2
+    assert capsys.readouterr().err == "error: --set active.alpha: give KEY=VALUE as one word, e.g. --set active.alpha=6\n"
+    assert main(["check", "configs/smoke.yaml", "--set", "active.alpha=6"]) == 0
+
+
+def test_a_study_given_a_scene_file_says_to_run_it(capsys):
+    assert main(["study", "configs/smoke.yaml", "--output", "/nonexistent/never"]) == 2
+    err = capsys.readouterr().err
+    assert "geometry: unknown key" in err and "this looks like a scene file, run it with" in err

@@ -145,6 +145,22 @@ def test_a_failed_run_resumes_with_more_steps(tmp_path):
 
 # --------------------------------------------------------------------------- (c) what it refuses
 @pytest.mark.slow
+def test_a_completed_run_resumed_says_there_is_nothing_left_and_touches_nothing(tmp_path, capsys):
+    first = run(scene(COARSE_2D), tmp_path / "run", MPI.COMM_WORLD)
+    before = (first.folder / "run.json").read_text()
+    capsys.readouterr()
+    again = resume(first.folder, comm=MPI.COMM_WORLD)
+    assert again.status == "completed"
+    assert [(r["tau"], r["h"]) for r in again.rows] == [(r["tau"], r["h"]) for r in first.rows]
+    assert (first.folder / "run.json").read_text() == before  # no new session recorded
+    assert main(["run", "--resume", str(first.folder)]) == 0
+    out = capsys.readouterr().out
+    if MPI.COMM_WORLD.rank == 0:
+        assert "nothing to resume" in out and "resuming at step" not in out
+    longer = resume(first.folder, ["load.tau_end=0.8", "load.steps=4"], comm=MPI.COMM_WORLD)  # a later end goes on
+    assert longer.ok and longer.rows[-1]["tau"] == pytest.approx(0.8)
+
+
 def test_resume_refuses_anything_but_load_keys(tmp_path, capsys):
     folder = run(scene(COARSE_2D), tmp_path / "run", MPI.COMM_WORLD).folder
     before = (folder / "run.json").read_text()

@@ -479,5 +479,10 @@ def resume(folder: str | Path, overrides: list[str] | tuple[str, ...] = (), comm
                               f"{len(record.get('steps', []))}")
         if scene.load.tau_end < point.tau * (1 - 1e-12):
             raise ResumeError(f"load.tau_end = {scene.load.tau_end:g}: the run has already reached tau = {point.tau:.6g}")
+        if record.get("status") == "completed" and point.tau >= scene.load.tau_end * (1 - 1e-12):
+            # a later tau_end (load.tau_end=...) goes on; the same one has nothing left to do
+            logger.info("%s: the run completed at tau %.6g in %d steps: nothing to resume (a later load.tau_end "
+                        "goes on from there)", folder, point.tau, point.step)
+            return RunResult("completed", "", folder, list(point.rows), record)
         return Runner(scene, folder, comm, resume_from=ResumePoint(record, point, list(overrides)),
                       strict=strict).run()

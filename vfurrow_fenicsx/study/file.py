@@ -200,7 +200,10 @@ def load_study(path: str | Path) -> Study:
     data = read_yaml(p, "a study")
     unknown = [k for k in data if k not in STUDY_KEYS]
     if unknown:
-        raise ConfigError(f"{p}: {unknown[0]}: unknown key (a study has {', '.join(STUDY_KEYS)})")
+        sections = [k for k in unknown if k in Scene.model_fields]
+        hint = (f"; {sections[0]} is a section of a scene: this looks like a scene file, run it with "
+                f"'python -m vfurrow_fenicsx run {p}'" if sections else "")
+        raise ConfigError(f"{p}: {unknown[0]}: unknown key (a study has {', '.join(STUDY_KEYS)}){hint}")
     name = data.get("name", p.stem)
     if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9._+-]+", name):
         raise ConfigError(f"{p}: name: letters, digits and . _ + - only, got {name!r}")

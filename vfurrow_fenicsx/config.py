@@ -641,6 +641,22 @@ class Scene(_Section):
         """Whether apical nodes are held on an obstacle: the membrane, or the mirror plane of closure."""
         return self.vitelline.enabled or self.has_closure
 
+    def unused_keys(self) -> list[str]:
+        """Keys the scene sets itself (not its preset) to other than their defaults that nothing reads: the membrane's shape and
+        unilateral zone without the membrane, the contact's keys without any contact (a half
+        body's closure on the mirror plane reads method, penalty, tolerance and max_sweeps; the
+        self-contact's check reads tolerance)."""
+        vit = self.vitelline
+        unused = set()
+        if not vit.enabled:
+            unused |= {"surface", "unilateral_half_angle", "unilateral_caps"}
+        if not self.has_contact:
+            unused |= {"method", "penalty", "max_sweeps"} | (set() if self.self_contact_surfaces else {"tolerance"})
+        preset = flatten(PRESETS.get(self.preset, {}).get(self.geometry.dimension, {}))
+        # a key at its default (a base scene's spelt-out default) changes nothing either way
+        return [f"vitelline.{k}" for k, f in Vitelline.model_fields.items() if k in unused and k in vit.model_fields_set
+                and f"vitelline.{k}" not in preset and getattr(vit, k) != f.default]
+
     @model_validator(mode="after")
     def _check(self) -> Scene:
         cells = self.estimated_cells

@@ -154,3 +154,25 @@ def test_a_study_given_a_scene_file_says_to_run_it(capsys):
     assert main(["study", "configs/smoke.yaml", "--output", "/nonexistent/never"]) == 2
     err = capsys.readouterr().err
     assert "geometry: unknown key" in err and "this looks like a scene file, run it with" in err
+
+
+def test_membrane_keys_set_without_the_membrane_are_warned_of(capsys):
+    from mpi4py import MPI
+
+    from vfurrow_fenicsx.config import load_scene
+    from vfurrow_fenicsx.logs import setup_logging
+    from vfurrow_fenicsx.runs.runner import check_scene
+
+    setup_logging()
+    sc = load_scene("configs/cross_section_2d.yaml", ["vitelline.enabled=false", "vitelline.unilateral_half_angle=50"])
+    [warning] = check_scene(sc, MPI.COMM_WORLD)
+    assert warning == "vitelline.unilateral_half_angle: set, but unused: the scene has no membrane (vitelline.enabled: false)"
+    capsys.readouterr()
+    # the half ring's closure on the mirror plane reads the contact's keys; the preset's own are not named
+    assert load_scene("configs/cross_section_2d.yaml", ["vitelline.enabled=false", "vitelline.tolerance=0.02"]
+                      ).unused_keys() == []
+    none = load_scene("configs/alpha4.yaml", ["vitelline.enabled=false", "vitelline.closure=false",
+                                              "vitelline.penalty=1e3", "geometry.symmetry=full"])
+    assert none.unused_keys() == ["vitelline.penalty"]  # alpha4.yaml's own surface: bspline is the default
+    assert load_scene("configs/alpha4_no_vitelline.yaml").unused_keys() == []
+    assert check_scene(load_scene("configs/cross_section_2d.yaml"), MPI.COMM_WORLD) == []

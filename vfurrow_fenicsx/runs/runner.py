@@ -384,12 +384,17 @@ def petsc_option_warnings(scene: Scene, comm: MPI.Comm) -> list[str]:
 
 def check_scene(scene: Scene, comm: MPI.Comm, strict: bool = False) -> list[str]:
     """Before a run: a warning for each PETSc option PETSc does not read (``strict``: a
-    :class:`SolverOptionsError` with them all) and for each combination known to fail; the
-    warnings given (run.json keeps them)."""
+    :class:`SolverOptionsError` with them all), for each combination known to fail and for the
+    keys the scene sets that nothing reads; the warnings given (run.json keeps them)."""
     unread = petsc_option_warnings(scene, comm)
     if unread and strict:
         raise SolverOptionsError("\n".join(f"{line} (--strict)" for line in unread))
     warnings = unread + [warning for applies, warning in KNOWN_TO_FAIL if applies(scene)]
+    unused = scene.unused_keys()
+    if unused:
+        warnings.append(f"{', '.join(unused)}: set, but unused: the scene has "
+                        + ("no contact (vitelline.enabled false and no closure on a mirror plane)"
+                           if not scene.has_contact else "no membrane (vitelline.enabled: false)"))
     for line in warnings:
         logger.warning("%s", line)
     return warnings

@@ -23,6 +23,8 @@ def test_the_package_gives_the_library_functions():
     assert all(getattr(vf, name) is getattr(vf.api, name) for name in names)
     with pytest.raises(AttributeError):
         vf.no_such_name  # noqa: B018
+    # dir() lists the library though its calls are loaded on first use
+    assert set(vf.API) <= set(dir(vf)) and "annotations" not in dir(vf)
 
 
 def test_load_scene_from_a_file_a_mapping_and_a_preset():

@@ -56,3 +56,8 @@ def __getattr__(name: str):
 
         return getattr(api, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    # the library's calls are loaded on first use (__getattr__), so dir() names them itself
+    return sorted((set(globals()) - {"annotations"}) | set(API))

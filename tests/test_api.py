@@ -80,3 +80,26 @@ def test_the_demo_runs(tmp_path):
     assert (out / "h_over_g.png").stat().st_size > 10_000
     lines = [line for line in done.stdout.splitlines() if line.startswith("alpha")]
     assert len(lines) == 5 and all("completed" in line for line in lines)
+
+
+def test_log_to_console_shows_a_runs_progress(tmp_path, capsys):
+    import logging
+
+    from mpi4py import MPI
+
+    from conftest import COARSE_2D
+
+    package = logging.getLogger("vfurrow_fenicsx")
+    handlers, level = list(package.handlers), package.level
+    try:
+        vf.log_to_console()
+        vf.run(vf.load_scene("configs/cross_section_2d.yaml", COARSE_2D), tmp_path / "run")
+        out = capsys.readouterr().out
+        if MPI.COMM_WORLD.rank == 0:
+            assert "step   3  tau  0.6000" in out and "completed in" in out
+    finally:  # the other tests keep the logging they had
+        for handler in package.handlers:
+            if handler not in handlers:
+                package.removeHandler(handler)
+        package.setLevel(level)
+

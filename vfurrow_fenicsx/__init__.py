@@ -20,8 +20,8 @@ __version__ = "0.1.0"
 
 MIN_DOLFINX = (0, 11)
 
-API = ("load_scene", "run", "resume", "read_run", "load_study", "run_study", "RunResult", "RunFolder", "StudyResult",
-       "Scene", "Study", "ConfigError")
+API = ("load_scene", "run", "resume", "read_run", "load_study", "run_study", "log_to_console", "RunResult", "RunFolder",
+       "StudyResult", "Scene", "Study", "ConfigError")
 
 
 class DolfinxVersionError(ImportError):

@@ -4,6 +4,7 @@ Owns the public Python API, which the command line (``cli``) itself uses::
 
     import vfurrow_fenicsx as vf
 
+    vf.log_to_console()                             # progress on the console, as the command line's
     scene = vf.load_scene("configs/smoke.yaml", ["active.alpha=6"], preset="fast")
     scene = vf.load_scene({"geometry": {"dimension": 2}, "active": {"alpha": 4}})  # a mapping
     result = vf.run(scene, "results/a6")            # RunResult: status, reason, rows, record
@@ -30,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from .config import ConfigError, Scene, apply_override, parse_overridden, read_scene_data
+from .logs import setup_logging
 from .results import ResultsError, RunFolder, read_run
 from .runs.runner import INPUT_ERRORS, ResumeError, RunResult, resume, run
 from .study.file import Study, load_study
@@ -37,7 +39,15 @@ from .study.folder import SUMMARY, case_folder
 from .study.runner import run_study as _run_study_cases
 
 __all__ = ["ConfigError", "INPUT_ERRORS", "ResultsError", "ResumeError", "RunFolder", "RunResult", "Scene", "Study",
-           "StudyResult", "load_scene", "load_study", "read_run", "resume", "run", "run_study"]
+           "StudyResult", "load_scene", "load_study", "log_to_console", "read_run", "resume", "run", "run_study"]
+
+
+def log_to_console(verbosity: int = 0) -> None:
+    """Show the package's log on the console, as the command line does (rank 0 only): its
+    progress (each load step, the closure, the ending; 0), Newton's iterations too (1) or only
+    warnings and errors (-1). A library leaves logging to its caller, so without this call (or
+    a logging configuration of the caller's own) a run is silent but for its warnings."""
+    setup_logging(verbosity)
 
 
 def load_scene(source: str | Path | dict[str, Any] | None = None, overrides: list[str] | tuple[str, ...] = (),

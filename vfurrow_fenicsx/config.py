@@ -159,8 +159,10 @@ class Material(_Section):
     nu: float = _field(0.3, "-", "Poisson's ratio, in [0, 0.5)", ge=0, lt=0.5)
     model: Literal["neo_hookean", "gent"] = _field(
         "neo_hookean", "-", "strain energy: the paper's compressible Neo-Hookean, or a Gent solid with its small-strain "
-        "limit, which stiffens without bound as I1 - 3 approaches material.jm")
-    jm: float = _field(1.0, "-", "Gent's limit of I1 - 3 (material.model: gent); large is the Neo-Hookean", gt=0)
+        "limit, which stiffens without bound as the Neo-Hookean's distortional measure I1 - 3 - 2 ln Je approaches "
+        "material.jm")
+    jm: float = _field(1.0, "-", "Gent's limit of I1 - 3 - 2 ln Je (material.model: gent); large is the Neo-Hookean",
+                       gt=0)
     basal_tension: float = _field(
         0.0, "Pa um", "surface tension of the basal surface (its cortex): an energy basal_tension x current basal area "
         "(length per unit depth in 2D)", ge=0)

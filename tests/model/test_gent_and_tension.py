@@ -107,11 +107,11 @@ LAYERED = ["preset=paper", "mesh.size=6", "mesh.degree=2", "mesh.layers=4", "geo
 @pytest.mark.mpi
 @pytest.mark.parametrize("remedy", [["material.basal_tension=960"], ["material.model=gent", "material.jm=0.3"]],
                          ids=["basal_tension", "gent"])
-def test_a_layered_ring_goes_past_its_former_crease_without_crossing_itself(tmp_path_factory, remedy):
+def test_a_layered_ring_goes_past_its_former_crease_without_crossing_itself(shared_path, remedy):
     from vfurrow_fenicsx.runs.runner import run
 
     world = MPI.COMM_WORLD
-    folder = world.bcast(str(tmp_path_factory.mktemp("layered")) if world.rank == 0 else None)
+    folder = shared_path
     res = run(load_scene("configs/cross_section_2d.yaml", [*LAYERED, *remedy]), folder, world)
     assert res.ok, res.reason
     assert res.rows[-1]["tau"] == pytest.approx(1.3) and res.rows[-1]["h"] > 15.0

@@ -60,14 +60,14 @@ def test_without_the_membrane_an_off_midline_ring_is_the_centred_one_moved(tmp_p
 
 @pytest.mark.mpi
 @pytest.mark.slow
-def test_an_off_midline_furrow_closes_by_self_contact_at_the_centred_rings_tau(tmp_path_factory):
+def test_an_off_midline_furrow_closes_by_self_contact_at_the_centred_rings_tau(shared_path):
     # the contact's onset on a mesh that is not mirror-symmetric about the furrow needs the softer
     # penalty (docs/model.md section 9: at 1e4 Newton fails at the first contact)
     keys = ["geometry.symmetry=full", "self_contact.penalty=1e2", "load.tau_end=1.68", "load.steps=9"]
     world = MPI.COMM_WORLD
     results = {}
     for c in (0, 20):
-        folder = world.bcast(str(tmp_path_factory.mktemp(f"c{c}")) if world.rank == 0 else None)
+        folder = shared_path / f"c{c}"
         res = run(_scene(c, *keys), folder, world)
         assert res.ok, res.reason
         results[c] = (res.rows[-1], folder)

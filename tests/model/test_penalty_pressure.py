@@ -37,11 +37,11 @@ def test_a_nodes_spring_is_the_pressure_on_the_area_it_carries():
     sim.destroy()
 
 
-def _last_rows(tmp_path_factory, base, symmetries, method):
+def _last_rows(shared_path, base, symmetries, method):
     world = MPI.COMM_WORLD
     rows = {}
     for sym in symmetries:
-        folder = world.bcast(str(tmp_path_factory.mktemp(f"{method}_{sym}")) if world.rank == 0 else None)
+        folder = shared_path / f"{method}_{sym}"
         res = run(scene(base, f"geometry.symmetry={sym}", f"vitelline.method={method}"), folder, world)
         assert res.ok, res.reason
         rows[sym] = res.rows[-1]
@@ -50,8 +50,8 @@ def _last_rows(tmp_path_factory, base, symmetries, method):
 
 @pytest.mark.mpi
 @pytest.mark.parametrize("method", ["penalty", "nullspace"])
-def test_the_half_ring_gives_the_full_rings_answer(tmp_path_factory, method):
-    rows = _last_rows(tmp_path_factory, RING, ("half", "full"), method)
+def test_the_half_ring_gives_the_full_rings_answer(shared_path, method):
+    rows = _last_rows(shared_path, RING, ("half", "full"), method)
     assert rows["half"]["h"] > 10 and rows["half"]["contact_held"] > 0  # a furrow, and a membrane that holds it
     for key in COMPARED:
         assert rows["full"][key] == pytest.approx(rows["half"][key], rel=1e-9, abs=1e-9), key
@@ -59,8 +59,8 @@ def test_the_half_ring_gives_the_full_rings_answer(tmp_path_factory, method):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("method", ["penalty", "nullspace"])
-def test_quarter_and_half_bodies_give_the_full_bodys_answer(tmp_path_factory, method):
-    rows = _last_rows(tmp_path_factory, BODY, ("quarter", "half", "full"), method)
+def test_quarter_and_half_bodies_give_the_full_bodys_answer(shared_path, method):
+    rows = _last_rows(shared_path, BODY, ("quarter", "half", "full"), method)
     assert rows["full"]["h"] > 5
     for sym in ("quarter", "half"):
         for key in COMPARED:

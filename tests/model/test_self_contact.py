@@ -156,11 +156,11 @@ def test_the_jacobian_of_a_closed_full_ring_matches_finite_differences():
 
 @pytest.mark.mpi
 @pytest.mark.slow
-def test_a_full_ring_closes_by_self_contact_at_the_half_rings_tau(tmp_path_factory):
+def test_a_full_ring_closes_by_self_contact_at_the_half_rings_tau(shared_path):
     world = MPI.COMM_WORLD
     results = {}
     for sym in ("half", "full"):
-        folder = world.bcast(str(tmp_path_factory.mktemp(sym)) if world.rank == 0 else None)
+        folder = shared_path / sym
         res = run(_scene(f"geometry.symmetry={sym}"), folder, world)
         assert res.ok, res.reason
         results[sym] = (res, folder)

@@ -31,13 +31,18 @@ def ventral_angle(x, y):
     return np.arctan2(x, -y)
 
 
+def wrapped(angle):
+    """An angle (rad) brought into (-pi, pi]."""
+    return np.angle(np.exp(1j * np.asarray(angle)))
+
+
 def furrow_angle(geo: GeometryConfig, x, y):
     """The angle about z from the mesoderm's centre line (``geometry.mesoderm_center`` from the
     ventral midline) towards +x, in (-pi, pi]: what the regions, the activation profiles and the
     membrane's unilateral zone are functions of (the ventral angle when the mesoderm is centred)."""
     c = np.radians(geo.mesoderm_center)
     theta = ventral_angle(x, y)
-    return theta if c == 0 else np.angle(np.exp(1j * (theta - c)))
+    return theta if c == 0 else wrapped(theta - c)
 
 
 def turned(points: np.ndarray, angle: float) -> np.ndarray:
@@ -204,7 +209,7 @@ def ring_pin_angles(geo: GeometryConfig) -> tuple[float, float]:
     tangent is then a coordinate direction, so holding that component holds the rotation alone,
     however far the point moves radially; the mesh has node lines there (``meshing``)."""
     c = np.radians(geo.mesoderm_center)
-    away = lambda phi: abs(float(np.angle(np.exp(1j * (phi - c)))))  # noqa: E731
+    away = lambda phi: abs(float(wrapped(phi - c)))  # noqa: E731
     axes = [(np.pi, 0.0), (np.pi / 2, -np.pi / 2)]  # the y axis first: the centred mesoderm's
     best = max(axes, key=lambda ends: min(away(ends[0]), away(ends[1])) + (1e-9 if ends[0] == np.pi else 0.0))
     return best if away(best[0]) >= away(best[1]) else (best[1], best[0])

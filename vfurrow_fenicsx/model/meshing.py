@@ -44,6 +44,7 @@ from .geometry import (
     outline_for,
     ring_pin_angles,
     ventral_angle,
+    wrapped,
 )
 from .sections import NOT_TRUNK
 
@@ -299,8 +300,6 @@ def _surface_blocks_3d(geo: GeometryConfig, msh: MeshConfig, outline: Outline, a
     deg = msh.degree
     a = geo.length / 2
     theta = circumferential_nodes(geo, msh, activation)
-    if geo.mesoderm_center != 0:
-        theta = node_lines_on_pins(geo, theta)
     n_theta = len(theta) - 1
     theta_r = _refine(theta, deg)
     phi_p = outline.phi_at_z(-a + geo.cap_length)
@@ -585,11 +584,11 @@ def node_lines_on_pins(geo: GeometryConfig, theta: np.ndarray) -> np.ndarray:
     t = theta[:-1].copy()
     c = np.radians(geo.mesoderm_center)
     h = np.radians(geo.mesoderm_half_angle)
-    fixed = np.flatnonzero(np.isclose(np.abs(np.angle(np.exp(1j * t))), h, atol=1e-12) | np.isclose(t, 0.0))
+    fixed = np.flatnonzero(np.isclose(np.abs(wrapped(t)), h, atol=1e-12) | np.isclose(t, 0.0))
     for phi in ring_pin_angles(geo):
         target = (phi - c) % (2 * np.pi)
-        k = int(np.argmin(np.abs(np.angle(np.exp(1j * (t - target))))))
-        shift = float(np.angle(np.exp(1j * (target - t[k]))))
+        k = int(np.argmin(np.abs(wrapped(t - target))))
+        shift = float(wrapped(target - t[k]))
         # fewer neighbours where the centre line or a border is nearer than PIN_WARP lines
         gap = int(np.min(np.minimum((fixed - k) % n, (k - fixed) % n))) if len(fixed) else PIN_WARP
         warp = min(PIN_WARP, gap)

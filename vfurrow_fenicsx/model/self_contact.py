@@ -47,8 +47,6 @@ from dolfinx import fem
 from petsc4py import PETSc
 from scipy.spatial import cKDTree
 
-from .sections import segment_crossings
-
 #: a node is tested against a segment only where their normals are further apart than 90 deg:
 #: n_node . n_segment below this
 FACING = 0.0
@@ -151,11 +149,11 @@ class SurfaceSelfContact:
     their place in the displacement's dofs, on every rank."""
 
     def __init__(self, u: fem.Function, probe, weights_local: np.ndarray, locked_local: np.ndarray, closed: bool,
-                 outward: float, stiffness: float, depth: float, clearance: float):
+                 outward: float, stiffness: float, depth: float | None, half_layer: float, clearance: float):
         V = u.function_space
         comm = V.mesh.comm
         imap = V.dofmap.index_map
-        self.u, self.comm, self.bs = u, comm, V.dofmap.index_map_bs
+        self.bs = V.dofmap.index_map_bs
         self.probe = probe
         self.surface = probe.surface
         local_nodes = probe.nodes
@@ -170,11 +168,14 @@ class SurfaceSelfContact:
         self.local_node[self.owned] = np.concatenate(comm.allgather(local_nodes.astype(np.int64)))[order][self.owned]
         self.free = ~np.concatenate(comm.allgather(locked_local))[order]          # (N, 2) components without a Dirichlet row
         self.spring = stiffness * np.concatenate(comm.allgather(weights_local))[order]  # k_s per node
-        self.closed, self.sign, self.depth, self.clearance = closed, outward, depth, clearance
+        self.sign, self.clearance = outward, clearance
         n = len(order)
         seg = np.arange(n if closed else n - 1)
         self.seg_a, self.seg_b = seg, (seg + 1) % n
-        self.n = n
+        if depth is None:  # half an element layer, at most DEPTH_SEGMENTS of the surface's segments
+            segments = np.linalg.norm(self.X[self.seg_b] - self.X[self.seg_a], axis=1)
+            depth = min(half_layer, DEPTH_SEGMENTS * float(np.median(segments)))
+        self.depth = depth
         self._last: tuple[np.ndarray, SurfacePairs] | None = None
 
     def pairs(self, x: np.ndarray) -> SurfacePairs:
@@ -233,10 +234,7 @@ class SelfContact:
     problem: :class:`~vfurrow_fenicsx.solver.reduction.EnergyTerm`)."""
 
     def __init__(self, sim, bcs, surfaces: list[str], penalty: float, depth: float | None, clearance: float):
-        self.u = sim.u
         V = sim.V
-        comm = V.mesh.comm
-        self.comm = comm
         geo = sim.scene.geometry
         full = geo.symmetry == "full"
         stiffness = penalty / geo.thickness
@@ -253,13 +251,9 @@ class SelfContact:
             # towards +x): the right-hand normal points out of the ring, out of the tissue
             # apically, into the tissue's inside (the yolk) basally
             outward = 1.0 if name == "apical" else -1.0
-            surface = SurfaceSelfContact(sim.u, probe, weights, locked[probe.nodes], full, outward, stiffness,
-                                         depth or 0.0, clearance)
-            if depth is None:
-                segments = np.linalg.norm(surface.X[surface.seg_b] - surface.X[surface.seg_a], axis=1)
-                surface.depth = min(geo.thickness / (2 * sim.scene.mesh.layers),
-                                    DEPTH_SEGMENTS * float(np.median(segments)))
-            self.surfaces.append(surface)
+            self.surfaces.append(SurfaceSelfContact(sim.u, probe, weights, locked[probe.nodes], full, outward,
+                                                    stiffness, depth, geo.thickness / (2 * sim.scene.mesh.layers),
+                                                    clearance))
         self.pairs: dict[str, SurfacePairs] = {}
         self._allowed = False
 
@@ -290,12 +284,3 @@ class SelfContact:
         """um: how far the deepest active pair's node is past the surface it presses on (negative
         while the clearance keeps it off; NaN with no pair)."""
         return max((float(-p.gap.min()) for p in self.pairs.values() if len(p.gap)), default=float("nan"))
-
-    def crossings(self) -> dict[str, int]:
-        """Pairs of segments of each surface that cross at the current state (from the fields)."""
-        out = {}
-        for surface in self.surfaces:
-            x = self._positions(surface)
-            a, b = x[surface.seg_a], x[surface.seg_b]
-            out[surface.surface] = segment_crossings(a, b)
-        return out

@@ -176,7 +176,7 @@ def evaluate(scene, row: dict[str, Any]) -> list[Check]:
     if scene.self_contact_surfaces:
         bound = PENALTY_PENETRATION_FACTOR * scene.vitelline.tolerance
         pressed = float(row.get("self_penetration", math.nan))  # NaN: no node pressed on its surface
-        checks.append(Check("self_penetration", max(pressed, 0.0) if not math.isnan(pressed) else 0.0, bound,
+        checks.append(Check("self_penetration", pressed if pressed > 0 else 0.0, bound,
                             why=f"{PENALTY_PENETRATION_FACTOR:g} x vitelline.tolerance; raise self_contact.penalty "
                                 f"(now {scene.self_contact.penalty:g})"))
     return checks

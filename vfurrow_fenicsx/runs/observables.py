@@ -240,7 +240,7 @@ def furrow_at_section(sim) -> dict[str, float]:
     """h, g, h/g, closure and the cavity at the observed cross-section, for the current fields (collective)."""
     geo = sim.scene.geometry
     section = observed_section(sim, sim.apical)
-    apical = sim.self_contact is not None and geo.symmetry == "full" and "apical" in sim.scene.self_contact_surfaces
+    apical = geo.symmetry == "full" and "apical" in sim.scene.self_contact_surfaces
     touching = sim.self_contact.touching("apical") if apical else None
     return furrow_shape(section, sim.membrane, sim.scene.vitelline.tolerance, touching)
 

@@ -170,10 +170,8 @@ class StepRecord:
     linear_solves: int
     wall: float
 
-    def then(self, later: StepRecord | None) -> StepRecord:
+    def then(self, later: StepRecord) -> StepRecord:
         """This solve followed by ``later`` (an active-set sweep's): the later outcome, the sums."""
-        if later is None:
-            return self
         return StepRecord(later.converged, later.reason, self.iterations + later.iterations,
                           self.residuals + later.residuals, self.linear_solves + later.linear_solves,
                           self.wall + later.wall)

@@ -118,7 +118,7 @@ def search(sizes: list[int], repeats: int) -> list[str]:
             t = time.perf_counter()
             # the depth as a fixed number of node spacings, as the default (half a layer) is when
             # a mesh is refined through the thickness with it
-            found = self_contact.find_pairs(x, seg, (seg + 1) % n, -1.0, 4 * spacing, 0.01)
+            found = self_contact.find_pairs(x, np.stack([seg, (seg + 1) % n], axis=1), -1.0, 4 * spacing, 0.01)
             times.append(time.perf_counter() - t)
         med = statistics.median(times)
         rows.append(f"| {n:,} | {spacing:.4f} | {len(found.slave):,} | {med * 1e3:.1f} | {med / n * 1e6:.2f} |")

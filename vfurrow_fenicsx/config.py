@@ -422,13 +422,13 @@ class Vitelline(_Section):
 
 
 class SelfContact(_Section):
-    """Contact of the epithelium with itself (2D): the apical flanks of a full ring's furrow, the
-    basal surface at a crease (model/self_contact.py)."""
+    """Contact of the epithelium with itself: the apical flanks of a full body's furrow, the basal
+    surface at a crease (model/self_contact.py)."""
 
     surfaces: Literal["auto", "none", "apical", "basal", "both"] = _field(
         "auto", "-", "the surfaces that may touch themselves; auto: the apical surface of a full ring with "
         "vitelline.closure (its flanks meet where a half ring has its mirror plane) and the basal surface with "
-        "mesh.layers > 1 (where it creases); 2D only")
+        "mesh.layers > 1 (where it creases), in 2D; none in 3D, where a surface is named to have it")
     penalty: float = _field(
         1.0e4, "-", "penalty factor: contact pressure = penalty * E * penetration / thickness on the reference surface "
         "length each node carries, as vitelline.penalty", gt=0)
@@ -632,7 +632,7 @@ class Scene(_Section):
         """The surfaces in contact with themselves (``self_contact.surfaces``, auto resolved)."""
         asked = self.self_contact.surfaces
         if asked == "auto":
-            if self.geometry.dimension != 2:
+            if self.geometry.dimension != 2:  # 3D: asked for by name (its onset, docs/model.md section 9)
                 return []
             return ((["apical"] if self.geometry.symmetry == "full" and self.vitelline.closure else [])
                     + (["basal"] if self.mesh.layers > 1 else []))
@@ -705,9 +705,6 @@ class Scene(_Section):
         if self.geometry.symmetry == "auto":
             symmetry, self._body_reason = self._smallest_body()
             self.geometry.symmetry = symmetry
-        if self.geometry.dimension == 3 and self.self_contact.surfaces not in ("auto", "none"):
-            raise ValueError(f"self_contact.surfaces: self-contact is built for 2D rings only; a 3D body cannot have "
-                             f"{self.self_contact.surfaces!r} yet (none, or auto, which gives none in 3D)")
         if self.load.min_step > self.load.tau_end / self.load.steps:
             raise ValueError("load.min_step: must not exceed the nominal step tau_end / steps")
         return self

@@ -25,9 +25,10 @@ def _scene(*extra):
 def test_the_pair_terms_are_the_derivatives_of_the_gap(sign):
     rng = np.random.default_rng(3)
     z = np.array([0.3, -0.1, 0.0, 0.0, 1.0, 0.2]) + 0.02 * rng.standard_normal(6)
-    f = lambda z: pair_terms(z[:2], z[2:4], z[4:], sign)  # noqa: E731
-    g, xi, G, H = f(z)
-    assert 0 < xi < 1 and np.sign(g) == sign  # below the segment: outside for the right-hand normal (sign 1)
+    f = lambda z: pair_terms(z[:2], z[2:].reshape(2, 2), sign)  # noqa: E731
+    g, w, G, H = f(z)
+    # below the segment: outside for the right-hand normal (sign 1)
+    assert 0 < w[1] < 1 and w.sum() == pytest.approx(1) and np.sign(g) == sign
     h = 1e-6
     dG = np.array([(f(z + h * e)[0] - f(z - h * e)[0]) / (2 * h) for e in np.eye(6)])
     dH = np.array([(f(z + h * e)[2] - f(z - h * e)[2]) / (2 * h) for e in np.eye(6)])
@@ -41,11 +42,11 @@ def _contact_terms(x, k, sign, depth, clearance):
     """The self-contact energy's gradient and Hessian of the polyline x (open), from its pairs."""
     n = len(x)
     seg = np.arange(n - 1)
-    found = find_pairs(x, seg, seg + 1, sign, depth, clearance)
+    found = find_pairs(x, np.stack([seg, seg + 1], axis=1), sign, depth, clearance)
     grad, hess = np.zeros(2 * n), np.zeros((2 * n, 2 * n))
     if len(found.slave):
-        g, _, G, H = pair_terms(x[found.slave], x[found.a], x[found.b], sign)
-        for p, nodes in enumerate(zip(found.slave, found.a, found.b)):
+        g, _, G, H = pair_terms(x[found.slave], x[found.facet], sign)
+        for p, nodes in enumerate(np.concatenate([found.slave[:, None], found.facet], axis=1)):
             dofs = np.concatenate([[2 * i, 2 * i + 1] for i in nodes])
             grad[dofs] += k * (g[p] - clearance) * G[p]
             hess[np.ix_(dofs, dofs)] += k * (np.outer(G[p], G[p]) + (g[p] - clearance) * H[p])
@@ -55,7 +56,7 @@ def _contact_terms(x, k, sign, depth, clearance):
 def _contact_energy(x, k, clearance):
     n = len(x)
     seg = np.arange(n - 1)
-    found = find_pairs(x, seg, seg + 1, -1.0, 2.0, clearance)
+    found = find_pairs(x, np.stack([seg, seg + 1], axis=1), -1.0, 2.0, clearance)
     return float(np.sum(k / 2 * (found.gap - clearance) ** 2))
 
 
@@ -99,7 +100,7 @@ def test_a_v_pressed_shut_never_crosses_and_its_contact_balances_the_load():
         assert segment_crossings(x[:-1], x[1:]) == 0, step  # no converged step passes through
     assert len(found.slave) >= len(free)
     # each pair's three forces sum to zero, so the whole contact does too
-    g, _, G, _ = pair_terms(x[found.slave], x[found.a], x[found.b], -1.0)
+    g, _, G, _ = pair_terms(x[found.slave], x[found.facet], -1.0)
     assert np.abs(G.reshape(-1, 3, 2).sum(axis=1)).max() < 1e-12
     assert np.abs(grad.reshape(-1, 2).sum(axis=0)).max() < 1e-9
     # the contact carries the load less the tethers' share, and presses the nodes to c - p / k
@@ -125,9 +126,75 @@ def test_the_auto_surfaces_follow_the_body():
     assert _scene("geometry.symmetry=half", *layered).self_contact_surfaces == ["basal"]
     assert _scene("geometry.symmetry=full", *layered).self_contact_surfaces == ["apical", "basal"]
     assert _scene("geometry.symmetry=full", "self_contact.surfaces=none").self_contact_surfaces == []
-    from vfurrow_fenicsx.config import ConfigError
-    with pytest.raises(ConfigError, match="self_contact.surfaces: self-contact is built for 2D rings only"):
-        load_scene("configs/alpha4.yaml", ["self_contact.surfaces=apical"])
+    # 3D: only by name (its onset on a full body fails at the default penalty: docs/model.md section 9)
+    assert load_scene("configs/alpha4.yaml", ["geometry.symmetry=full"]).self_contact_surfaces == []
+    assert load_scene("configs/alpha4.yaml", ["self_contact.surfaces=apical"]).self_contact_surfaces == ["apical"]
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_the_triangle_pair_terms_are_the_derivatives_of_the_gap(sign):
+    rng = np.random.default_rng(5)
+    z = rng.standard_normal(12)
+    f = lambda z: pair_terms(z[:3], z[3:].reshape(3, 3), sign)  # noqa: E731
+    g, w, G, H = f(z)
+    h = 1e-6
+    dG = np.array([(f(z + h * e)[0] - f(z - h * e)[0]) / (2 * h) for e in np.eye(12)])
+    dH = np.array([(f(z + h * e)[2] - f(z - h * e)[2]) / (2 * h) for e in np.eye(12)])
+    assert np.abs(G - dG).max() < 1e-8 and np.abs(H - dH).max() < 1e-7
+    assert np.array_equal(H, H.T)
+    corners = z[3:].reshape(3, 3)
+    n = sign * np.cross(corners[1] - corners[0], corners[2] - corners[0])
+    n /= np.linalg.norm(n)
+    assert w @ corners == pytest.approx(z[:3] - g * n)  # w: the foot point's barycentric coordinates
+    assert G == pytest.approx(np.concatenate([n, -w[0] * n, -w[1] * n, -w[2] * n]))
+
+
+def test_a_3d_surface_folded_onto_itself_has_outward_triangles_and_exact_terms():
+    """The full 3D body's apical triangles point out of the tissue; with its -x half folded onto
+    its +x half a little inside it, every pair's residual and matrix are the derivatives of the
+    energy sum k_s (g - c)^2 / 2 (finite differences)."""
+    from petsc4py import PETSc
+    sim = Simulation(load_scene("configs/alpha4.yaml", ["geometry.symmetry=full", "mesh.size=20",
+                                                         "self_contact.surfaces=apical"]), MPI.COMM_SELF)
+    surf = sim.self_contact.surfaces[0]
+    X, F = surf.X, surf.facets
+    C = X[F]
+    N = np.cross(C[:, 1] - C[:, 0], C[:, 2] - C[:, 0])
+    assert np.all(np.einsum("ij,ij->i", N, C.mean(axis=1)) > 0)  # outward on a convex body
+    assert np.isin(np.arange(len(X)), F).all()
+    x = X.copy()
+    left = X[:, 0] < 0
+    x[left] = X[left] * [-1, 1, 1] * (1 - 1e-4)  # 0.009 um inside the other half
+    x += 1e-4 * np.random.default_rng(0).standard_normal(x.shape)
+    n = sim.V.dofmap.index_map.size_local * 3
+
+    def residual(y):
+        b = np.zeros(n)
+        surf.add_residual(y, b)
+        return b
+
+    def energy(y):
+        p = surf.pairs(y)
+        return 0.5 * np.sum(surf.spring[p.slave] * (p.gap - surf.clearance) ** 2)
+
+    found = surf.pairs(x)
+    assert len(found.slave) > len(X) / 2 and np.all(found.gap < 0)
+    K = PETSc.Mat().createAIJ([n, n], bsize=3, comm=MPI.COMM_SELF)
+    K.setUp()
+    K.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, False)
+    surf.add_jacobian(x, K)
+    K.assemble()
+    d = np.random.default_rng(1).standard_normal(x.shape)
+    dv = np.zeros(n)
+    dv.reshape(-1, 3)[surf.local_node] = d * surf.free
+    h = 1e-7
+    fd = (residual(x + h * d) - residual(x - h * d)) / (2 * h)
+    Kd = K.createVecLeft()
+    K.mult(PETSc.Vec().createWithArray(dv), Kd)
+    assert np.abs(fd - Kd.getArray()).max() < 1e-4 * np.abs(Kd.getArray()).max()
+    assert (energy(x + h * d) - energy(x - h * d)) / (2 * h) == pytest.approx(residual(x) @ dv, rel=1e-6)
+    K.destroy()
+    sim.destroy()
 
 
 @pytest.mark.slow
@@ -145,7 +212,7 @@ def test_the_jacobian_of_a_closed_full_ring_matches_finite_differences():
     a = 1e-3 * rng.normal(size=x.getLocalSize())
     surf = sim.self_contact.surfaces[0]
     pairs = sim.self_contact.pairs["apical"]
-    for i in np.concatenate([pairs.slave, pairs.a, pairs.b]):
+    for i in np.concatenate([pairs.slave, pairs.facet.ravel()]):
         a[surf.local_node[i] * 2: surf.local_node[i] * 2 + 2] = rng.normal(size=2)
     a[p.n_owned:] = 0.0
     # the gaps are 1e-5 um inside the clearance: a step of 1e-7 changes no pair

@@ -13,7 +13,7 @@ Owns, one module each:
 - ``yolk``: the yolk volume and its penalty or exact constraint (a ``solver`` Constraint);
 - ``vitelline``: the rigid obstacles behind the ``Obstacle`` Protocol;
 - ``contact``: the apical contact state and the null-space reduction (a ``solver`` Reduction);
-- ``self_contact``: a surface touching another part of itself (2D; an energy term of the problem);
+- ``self_contact``: a surface touching another part of itself (2D, and 3D by name; an energy term of the problem);
 - ``probes``: a surface's nodes gathered on every rank, and its sections;
 - ``furrow``: h, g, closure and the cavity of a section (numpy only);
 - ``export``: the tagged mesh for other tools (XDMF, VTU, Gmsh, Abaqus);

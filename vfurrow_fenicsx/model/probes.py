@@ -35,8 +35,10 @@ class SurfaceProbe:
         self.X = np.concatenate(comm.allgather(coords))
         self.structure = np.concatenate(comm.allgather(structure[self.nodes]))
 
-    def displacement(self) -> np.ndarray:
-        local = self.u.x.array.reshape(-1, self.bs)[self.nodes]
+    def displacement(self, values: np.ndarray | None = None) -> np.ndarray:
+        """The surface's displacement (N, 3), gathered: of u, or of ``values`` (a copy of u's
+        local array at another state)."""
+        local = (self.u.x.array if values is None else values).reshape(-1, self.bs)[self.nodes]
         u = np.concatenate(self.comm.allgather(local))
         if self.bs == 2:
             u = np.hstack([u, np.zeros((len(u), 1))])

@@ -1,41 +1,48 @@
-"""Self-contact: a surface of the epithelium touching another part of itself (2D).
+"""Self-contact: a surface of the epithelium touching another part of itself (2D and 3D).
 
 Owns the contact of the apical or basal surface with itself: the furrow's two apical flanks
-meeting in a full ring (a half ring has the mirror plane for that, ``model.contact``), and
-the basal surface folding onto itself at a crease (several element layers). One mechanism
-serves both: a two-pass node-to-segment penalty, as a pressure, on the polyline through the
-surface's nodes (Q2 midside nodes included).
+meeting in a full body (a half or quarter body has the mirror plane for that, ``model.contact``),
+and the basal surface folding onto itself at a crease (several element layers). One mechanism
+serves both, in 2D and 3D: a two-pass node-to-facet penalty, as a pressure, on the surface's
+nodes (Q2 midside nodes included) and its facets: in 2D the segments of the polyline through
+them, in 3D the triangles of each surface facet (a Q1 quadrilateral split into two, a Q2 one
+fanned from its centre node into eight).
 
-Every node s of the surface is tested against the segments [a, b] of the same surface that
-are not its own and that face it (the node's normal, the mean of its segments', and the
-segment's are more than 90 deg apart: on a smooth surface neighbours' normals are close, across
-a fold or a closing furrow they are opposed, up to the tip of the V). With
-t = (b - a) / L, the outward normal n (out of the tissue, fixed by the surface's orientation),
-xi = (x_s - a) . t / L and the gap g = (x_s - a) . n, the node presses on the segment where
--0.05 <= xi <= 1.05 and -depth < g < c (``self_contact.depth``: deeper is another part of the
-body, not a contact; c = ``self_contact.clearance``, 0.01 um). Of those segments a node takes
-the one of largest gap. Its energy is k_s (g - c)^2 / 2 with k_s = ``self_contact.penalty`` A_s / T, A_s the reference
-surface length the node carries (its lumped surface weight) and T the thickness, so the
-penalty is the same pressure law as the membrane's (``model.contact.PenaltyContact``):
-contact pressure = penalty E |g| / T. With G = dg/d(x_s, a, b) = (n, -(1 - xi) n, -xi n),
-T_v = (t, -(1 - xi) t, -xi t) and N_0 = (0, -n, n), the exact derivatives are
+Every node s of the surface is tested against the facets of the same surface that are not its
+own and that face it (the node's normal, the sum of its facets', and the facet's are more than
+90 deg apart: on a smooth surface neighbours' normals are close, across a fold or a closing
+furrow they are opposed, up to the tip of the V). With the facet's corners c_0 .. c_d-1, its
+outward normal n (out of the tissue: N = c_1 - c_0 turned to the right in 2D, (c_1 - c_0) x
+(c_2 - c_0) in 3D, n = N / |N|), the gap g = (x_s - c_0) . n and the barycentric coordinates w
+of the node's foot point on the facet's line or plane, the node presses on the facet where every
+w_k >= -0.05 and -depth < g < c (``self_contact.depth``: deeper is another part of the body, not
+a contact; c = ``self_contact.clearance``, 0.01 um). Of those facets a node takes the one of
+largest gap. Its energy is k_s (g - c)^2 / 2 with k_s = ``self_contact.penalty`` A_s / T, A_s
+the reference surface area (2D: length) the node carries (its lumped surface weight) and T the
+thickness, so the penalty is the same pressure law as the membrane's
+(``model.contact.PenaltyContact``): contact pressure = penalty E |g| / T. With r = x_s - c_0,
+its in-plane part r_t = r - g n, D_r = dr/dz, J = dN/dz (z the pair's coordinates: the node's,
+then the corners') and P = I - n n^T,
 
-    R += k_s (g - c) G,   K += k_s (G G^T + (g - c) H_g),
-    H_g = -(T_v N_0^T + N_0 T_v^T + (g / L) N_0 N_0^T) / L,
+    G = dg/dz = D_r^T n + J^T r_t / |N| = (n, -w_0 n, ..., -w_d-1 n),
+    H = d2g/dz2 = (D_r^T P J + J^T P D_r) / |N| - J^T (n r_t^T + r_t n^T + g P) J / |N|^2
+                  + (B + B^T) / |N|,
 
-the gradient and Hessian of the energy (``pair_terms`` gives g, G and H_g; tested against
-finite differences). The clearance is why a surface in contact does not cross itself: a penalty
-lets a node in by p T / (penalty E) (about 1e-3 um), so without it two flanks pressed together
-would overlap by that much; with it they stop c - p T / (penalty E) apart, and a crossing of
-the surface (``apical_crossings``, ``basal_crossings``) means the penalty was overcome.
-Both flanks are slaves in turn, so the forces are symmetric and the matrix a Hessian (the
-LDL^T factorisation stays valid). The pairs follow the current positions at every residual,
-as the membrane penalty's set does. Dirichlet components take no force.
+B the second derivative of N contracted with r_t (zero in 2D, where N is linear in the corners;
+in 3D r_t . (de_1 x de_2)). Then R += k_s (g - c) G and K += k_s (G G^T + (g - c) H): the
+gradient and Hessian of the energy (``pair_terms``, tested against finite differences). The
+clearance is why a surface in contact does not cross itself: a penalty lets a node in by
+p T / (penalty E) (about 1e-3 um), so without it two flanks pressed together would overlap by
+that much; with it they stop c - p T / (penalty E) apart, and a crossing of the surface
+(``apical_crossings``, ``basal_crossings``) means the penalty was overcome. Both flanks are
+slaves in turn, so the forces are symmetric and the matrix a Hessian (the LDL^T factorisation
+stays valid). The pairs follow the current positions at every residual, as the membrane
+penalty's set does. Dirichlet components take no force.
 
-Every rank holds the whole surface (it is a curve: a few thousand nodes), finds the same
-pairs and adds the rows it owns: the result does not depend on the rank count. The pairs
-couple nodes that the mesh does not, so the matrix gains entries (``add_jacobian`` allows
-them; the factorisation is then set up again).
+Every rank holds the whole surface (a curve of a few thousand nodes in 2D; in 3D the surface's
+nodes, tens of thousands), finds the same pairs and adds the rows it owns: the result does not
+depend on the rank count. The pairs couple nodes that the mesh does not, so the matrix gains
+entries (``add_jacobian`` allows them; the factorisation is then set up again).
 """
 
 from __future__ import annotations
@@ -47,134 +54,220 @@ from dolfinx import fem
 from petsc4py import PETSc
 from scipy.spatial import cKDTree
 
-#: a node is tested against a segment only where their normals are further apart than 90 deg:
-#: n_node . n_segment below this
+from .geometry import APICAL, BASAL
+
+#: a node is tested against a facet only where their normals are further apart than 90 deg:
+#: n_node . n_facet below this
 FACING = 0.0
-#: how far past its ends (in units of its length) a segment still catches a node, so that a node
-#: pressing on a vertex between two segments is caught by one of them
+#: how far outside a facet (in barycentric coordinates) it still catches a node, so that a node
+#: pressing on a vertex or an edge between facets is caught by one of them
 XI_MARGIN = 0.05
-#: the default depth is at most this many reference segments of the surface: the search's
+#: the default depth is at most this many reference facet edges of the surface: the search's
 #: candidates grow with the depth (a full ring's single layer would otherwise search 16 um round
 #: every node, 6 ms a call), and a node a Newton step takes deeper than that through its surface
 #: is left to the crossing checks, which stop the run
 DEPTH_SEGMENTS = 4
 
 
-def pair_terms(xs: np.ndarray, xa: np.ndarray, xb: np.ndarray, sign: float):
-    """g, xi, the gradient G (6,) and the Hessian H (6, 6) of g for node xs against segment
-    [xa, xb] whose outward normal is ``sign`` times the right-hand normal of b - a (2D). Given
-    (P, 2) arrays, the P pairs at once: g, xi (P,), G (P, 6), H (P, 6, 6)."""
+def _cross_matrix(v: np.ndarray) -> np.ndarray:
+    """[v]x for each row of v (P, 3): [v]x w = v x w."""
+    z = np.zeros(len(v))
+    return np.stack([np.stack([z, -v[:, 2], v[:, 1]], 1), np.stack([v[:, 2], z, -v[:, 0]], 1),
+                     np.stack([-v[:, 1], v[:, 0], z], 1)], axis=1)
+
+
+def _normals(C: np.ndarray, sign: float) -> np.ndarray:
+    """N (F, d), the unnormalised outward normal of each facet with corners C (F, d, d)."""
+    e1 = C[:, 1] - C[:, 0]
+    if C.shape[2] == 2:
+        return sign * np.stack([e1[:, 1], -e1[:, 0]], axis=1)
+    return sign * np.cross(e1, C[:, 2] - C[:, 0])
+
+
+def _barycentric(r: np.ndarray, C: np.ndarray) -> np.ndarray:
+    """w (P, d): the barycentric coordinates on each facet (corners C, (P, d, d)) of the foot point
+    of c_0 + r."""
+    E = np.swapaxes(C[:, 1:] - C[:, :1], 1, 2)  # (P, d, d - 1): the edges from c_0
+    gram = np.swapaxes(E, 1, 2) @ E
+    beta = np.linalg.solve(gram, np.einsum("pdi,pd->pi", E, r)[..., None])[..., 0]
+    return np.concatenate([1 - beta.sum(axis=1, keepdims=True), beta], axis=1)
+
+
+def pair_terms(xs: np.ndarray, corners: np.ndarray, sign: float):
+    """g, w, the gradient G and the Hessian H of g for node xs against the facet with ``corners``
+    (d, d): a segment in 2D, a triangle in 3D, whose outward normal is ``sign`` times N (module
+    docstring). Given (P, d) nodes and (P, d, d) corners, the P pairs at once: g (P,), w (P, d),
+    G (P, (d + 1) d), H (P, (d + 1) d, (d + 1) d)."""
     one = np.ndim(xs) == 1
-    xs, xa, xb = (np.atleast_2d(np.asarray(v, dtype=float)) for v in (xs, xa, xb))
-    e = xb - xa
-    L = np.hypot(e[:, 0], e[:, 1])
-    t = e / L[:, None]
-    n = sign * np.stack([t[:, 1], -t[:, 0]], axis=1)
-    r = xs - xa
-    xi = np.einsum("ij,ij->i", r, t) / L
+    xs = np.atleast_2d(np.asarray(xs, dtype=float))
+    C = np.asarray(corners, dtype=float).reshape(len(xs), -1, xs.shape[1])
+    P, k, d = C.shape
+    eye, Z = np.broadcast_to(np.eye(d), (P, d, d)), np.zeros((P, d, d))
+    if d == 2:
+        R = np.broadcast_to(sign * np.array([[0.0, 1.0], [-1.0, 0.0]]), (P, 2, 2))
+        J = np.concatenate([Z, -R, R], axis=2)
+    else:
+        X1, X2 = sign * _cross_matrix(C[:, 1] - C[:, 0]), sign * _cross_matrix(C[:, 2] - C[:, 0])
+        J = np.concatenate([Z, X2 - X1, -X2, X1], axis=2)
+    N = _normals(C, sign)
+    m = np.linalg.norm(N, axis=1)
+    n = N / m[:, None]
+    r = xs - C[:, 0]
     g = np.einsum("ij,ij->i", r, n)
-    w = np.stack([np.ones_like(xi), -(1 - xi), -xi], axis=1)  # the three nodes' weights
-    G = (w[:, :, None] * n[:, None, :]).reshape(-1, 6)
-    Tv = (w[:, :, None] * t[:, None, :]).reshape(-1, 6)
-    N0 = np.concatenate([np.zeros_like(n), -n, n], axis=1)
-    H = -(Tv[:, :, None] * N0[:, None, :] + N0[:, :, None] * Tv[:, None, :]
-          + (g / L)[:, None, None] * N0[:, :, None] * N0[:, None, :]) / L[:, None, None]
+    rt = r - g[:, None] * n
+    Dr = np.concatenate([eye, -eye] + [Z] * (k - 1), axis=2)
+    w = _barycentric(rt, C)
+    # D_r^T n + J^T r_t / |N|, in its exact form: the node moves the gap by n, each corner by -w_k n
+    G = np.concatenate([n[:, None, :], -w[:, :, None] * n[:, None, :]], axis=1).reshape(P, -1)
+    proj = eye - n[:, :, None] * n[:, None, :]
+    JT = np.swapaxes(J, 1, 2)
+    DPJ = np.swapaxes(Dr, 1, 2) @ proj @ J
+    nr = n[:, :, None] * rt[:, None, :]
+    H = ((DPJ + np.swapaxes(DPJ, 1, 2)) / m[:, None, None]
+         - JT @ (nr + np.swapaxes(nr, 1, 2) + g[:, None, None] * proj) @ J / (m ** 2)[:, None, None])
+    if d == 3:  # r_t . (de_1 x de_2) = de_1^T M de_2
+        E1 = np.concatenate([Z, -eye, eye, Z], axis=2)
+        E2 = np.concatenate([Z, -eye, Z, eye], axis=2)
+        B = np.swapaxes(E1, 1, 2) @ (-sign * _cross_matrix(rt)) @ E2
+        H = H + (B + np.swapaxes(B, 1, 2)) / m[:, None, None]
+    H = 0.5 * (H + np.swapaxes(H, 1, 2))  # symmetric to the last bit, as the matrix must be
     if one:
-        return float(g[0]), float(xi[0]), G[0], H[0]
-    return g, xi, G, H
+        return float(g[0]), w[0], G[0], H[0]
+    return g, w, G, H
 
 
 @dataclass
 class SurfacePairs:
-    """The active pairs of one surface at a state: slave node, segment's nodes, gap, xi (positions in the surface's order)."""
+    """The active pairs of one surface at a state: slave node, its facet's corners (P, d), gap
+    and the foot point's barycentric coordinates (positions in the surface's order)."""
 
     slave: np.ndarray
-    a: np.ndarray
-    b: np.ndarray
+    facet: np.ndarray
     gap: np.ndarray
-    xi: np.ndarray
+    w: np.ndarray
 
 
-def find_pairs(x: np.ndarray, seg_a: np.ndarray, seg_b: np.ndarray, sign: float, depth: float,
-               clearance: float) -> SurfacePairs:
-    """The active pairs of the polyline through ``x`` (N, 2) with segments [seg_a, seg_b]: every
-    node against the facing segments that are not its own, within ``depth`` behind and
-    ``clearance`` in front, the one of largest gap per node (numpy and scipy only; the search is
-    one k-d tree query of the segments' midpoints against the nodes, so it grows as N log N)."""
-    a, b = x[seg_a], x[seg_b]
-    e = b - a
-    L = np.linalg.norm(e, axis=1)
-    t_seg = e / L[:, None]
-    n_seg = sign * np.stack([t_seg[:, 1], -t_seg[:, 0]], axis=1)
-    reach = 0.5 * L + depth + 1e-9  # a node further from a segment's midpoint cannot be on it
-    near = cKDTree(0.5 * (a + b)).sparse_distance_matrix(cKDTree(x), float(reach.max()), output_type="ndarray")
+def find_pairs(x: np.ndarray, facets: np.ndarray, sign: float, depth: float, clearance: float) -> SurfacePairs:
+    """The active pairs of the surface through the nodes ``x`` (N, d) with ``facets`` (F, d), node
+    indices in x: every node against the facing facets that are not its own, within ``depth``
+    behind and ``clearance`` in front, the one of largest gap per node (numpy and scipy only; the
+    search is one k-d tree query of the facets' centroids against the nodes, so it grows as
+    N log N)."""
+    C = x[facets]
+    d = x.shape[1]
+    N = _normals(C, sign)
+    n_facet = N / np.linalg.norm(N, axis=1)[:, None]
+    centre = C.mean(axis=1)
+    reach = np.linalg.norm(C - centre[:, None], axis=2).max() + depth + 1e-9  # no node further is on a facet
+    near = cKDTree(centre).sparse_distance_matrix(cKDTree(x), float(reach), output_type="ndarray")
     j, s = near["i"].astype(np.int64), near["j"].astype(np.int64)
-    # the cheap tests first: most candidates are the segment's neighbours along a smooth
-    # surface, which lie beyond its ends (xi outside the segment)
-    r = x[s] - a[j]
-    xi = np.einsum("ij,ij->i", r, t_seg[j]) / L[j]
-    on = (xi >= -XI_MARGIN) & (xi <= 1 + XI_MARGIN)
-    j, s, r, xi = j[on], s[on], r[on], xi[on]
-    g = np.einsum("ij,ij->i", r, n_seg[j])
-    ia, ib = seg_a[j], seg_b[j]
-    on = (g < clearance) & (g > -depth) & (s != ia) & (s != ib)  # never the node's own segments
-    j, s, ia, ib, g, xi = j[on], s[on], ia[on], ib[on], g[on], xi[on]
-    # only a segment that faces the node: on a smooth surface the neighbours' normals are near
-    # its own (the node's normal: the mean of its segments'), across a fold or a closing furrow
+    # the cheap test first: most candidates are the facet's neighbours along a smooth surface,
+    # off the facet's plane a little and beyond its edges
+    r = x[s] - C[j, 0]
+    g = np.einsum("ij,ij->i", r, n_facet[j])
+    on = (g < clearance) & (g > -depth) & ~(facets[j] == s[:, None]).any(axis=1)  # never the node's own facets
+    j, s, r, g = j[on], s[on], r[on], g[on]
+    w = _barycentric(r - g[:, None] * n_facet[j], C[j])
+    on = (w >= -XI_MARGIN).all(axis=1)
+    j, s, g, w = j[on], s[on], g[on], w[on]
+    # only a facet that faces the node: on a smooth surface the neighbours' normals are near
+    # its own (the node's normal: the sum of its facets'), across a fold or a closing furrow
     # they are opposed (the V at the tip of a fold included)
-    n_node = np.zeros((len(s), 2))
-    before, after = _segments_of(s, seg_a, seg_b, len(x))
-    for k in (before, after):
-        has = k >= 0
-        n_node[has] += n_seg[k[has]]
-    facing = np.einsum("ij,ij->i", n_node, n_seg[j]) < FACING * np.linalg.norm(n_node, axis=1)
-    s, ia, ib, g, xi = s[facing], ia[facing], ib[facing], g[facing], xi[facing]
-    if len(s):  # each slave's least penetrated segment
+    n_node = np.zeros((len(x), d))
+    np.add.at(n_node, facets.ravel(), np.repeat(n_facet, facets.shape[1], axis=0))
+    facing = np.einsum("ij,ij->i", n_node[s], n_facet[j]) < FACING * np.linalg.norm(n_node[s], axis=1)
+    j, s, g, w = j[facing], s[facing], g[facing], w[facing]
+    if len(s):  # each slave's least penetrated facet
         k = np.lexsort((-g, s))
         k = k[np.r_[True, s[k][1:] != s[k][:-1]]]
-        s, ia, ib, g, xi = s[k], ia[k], ib[k], g[k], xi[k]
-    return SurfacePairs(s, ia, ib, g, xi)
+        j, s, g, w = j[k], s[k], g[k], w[k]
+    return SurfacePairs(s, facets[j], g, w)
 
 
-def _segments_of(nodes: np.ndarray, seg_a: np.ndarray, seg_b: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """The segment ending at and the one starting from each of ``nodes`` (-1 at an open end)."""
-    ending, starting = np.full(n, -1, dtype=np.int64), np.full(n, -1, dtype=np.int64)
-    ending[seg_b] = np.arange(len(seg_b))
-    starting[seg_a] = np.arange(len(seg_a))
-    return ending[nodes], starting[nodes]
+def surface_triangles(V, facet_tags, tag: int) -> np.ndarray:
+    """The triangles (F, 3) of the owned facets tagged ``tag`` of a 3D mesh, as global node
+    (block) indices of V, each turned so that (c_1 - c_0) x (c_2 - c_0) points out of its cell:
+    a Q1 quadrilateral is split into two, a Q2 one (nine nodes) fanned from its centre into eight.
+    The corners are ordered round the facet by angle, not by the element's node numbering."""
+    mesh = V.mesh
+    mesh.topology.create_connectivity(2, 3)
+    mesh.topology.create_connectivity(3, 2)
+    f2c, c2f = mesh.topology.connectivity(2, 3), mesh.topology.connectivity(3, 2)
+    facets = facet_tags.find(tag)
+    facets = facets[facets < mesh.topology.index_map(2).size_local]
+    layout = V.dofmap.dof_layout
+    X = V.tabulate_dof_coordinates()
+    glob = V.dofmap.index_map.local_to_global
+    triangles = []
+    for f in facets:
+        c = f2c.links(f)[0]
+        local = int(np.flatnonzero(c2f.links(c) == f)[0])
+        cell = V.dofmap.cell_dofs(c)
+        dofs = cell[np.asarray(layout.entity_closure_dofs(2, local))]
+        pts = X[dofs]
+        out = pts.mean(axis=0) - X[cell].mean(axis=0)
+        t1 = pts[0] - pts.mean(axis=0)
+        t1 -= (t1 @ out) / (out @ out) * out
+        t2 = np.cross(out, t1)
+        if len(dofs) == 9:  # the centre node, then the ring round it
+            centre = int(np.argmin(np.linalg.norm(pts - pts.mean(axis=0), axis=1)))
+            ring = np.delete(np.arange(9), centre)
+        else:
+            centre, ring = None, np.arange(len(dofs))
+        rel = pts[ring] - pts.mean(axis=0)
+        ring = ring[np.argsort(np.arctan2(rel @ t2, rel @ t1))]  # counterclockwise seen from outside
+        if centre is None:
+            tris = [(ring[0], ring[k], ring[k + 1]) for k in range(1, len(ring) - 1)]
+        else:
+            tris = [(centre, ring[k], ring[(k + 1) % len(ring)]) for k in range(len(ring))]
+        triangles.extend(dofs[list(t)] for t in tris)
+    local_tris = np.asarray(triangles, dtype=np.int32).reshape(-1, 3)
+    return glob(local_tris.ravel()).astype(np.int64).reshape(-1, 3)
 
 
 class SurfaceSelfContact:
-    """One surface's self-contact: its nodes in order round the section, their weights and
-    their place in the displacement's dofs, on every rank."""
+    """One surface's self-contact: its nodes (in order round the section in 2D), its facets,
+    the nodes' weights and their place in the displacement's dofs, on every rank."""
 
-    def __init__(self, u: fem.Function, probe, weights_local: np.ndarray, locked_local: np.ndarray, closed: bool,
-                 outward: float, stiffness: float, depth: float | None, half_layer: float, clearance: float):
+    def __init__(self, u: fem.Function, probe, weights_local: np.ndarray, locked_local: np.ndarray,
+                 triangles: np.ndarray | None, closed: bool, outward: float, stiffness: float, depth: float | None,
+                 half_layer: float, clearance: float):
         V = u.function_space
         comm = V.mesh.comm
         imap = V.dofmap.index_map
-        self.bs = V.dofmap.index_map_bs
+        self.bs = dim = V.dofmap.index_map_bs
         self.probe = probe
         self.surface = probe.surface
         local_nodes = probe.nodes
         glob = imap.local_to_global(local_nodes.astype(np.int32)).astype(np.int64)
         ranks = np.concatenate(comm.allgather(np.full(len(local_nodes), comm.rank, dtype=np.int32)))
-        order = np.argsort(probe.structure[:, 0], kind="stable")  # round the section, by circumferential index
+        # 2D: round the section, by circumferential index (the segments join neighbours)
+        order = np.argsort(probe.structure[:, 0], kind="stable") if dim == 2 else np.arange(len(ranks))
         self.order = order
-        self.X = probe.X[order][:, :2]
+        self.X = probe.X[order][:, :dim]
         self.global_node = np.concatenate(comm.allgather(glob))[order]
         self.owned = (ranks == comm.rank)[order]
         self.local_node = np.full(len(order), -1, dtype=np.int64)
         self.local_node[self.owned] = np.concatenate(comm.allgather(local_nodes.astype(np.int64)))[order][self.owned]
-        self.free = ~np.concatenate(comm.allgather(locked_local))[order]          # (N, 2) components without a Dirichlet row
+        self.free = ~np.concatenate(comm.allgather(locked_local))[order]          # (N, d) components without a Dirichlet row
         self.spring = stiffness * np.concatenate(comm.allgather(weights_local))[order]  # k_s per node
         self.sign, self.clearance = outward, clearance
         n = len(order)
-        seg = np.arange(n if closed else n - 1)
-        self.seg_a, self.seg_b = seg, (seg + 1) % n
-        if depth is None:  # half an element layer, at most DEPTH_SEGMENTS of the surface's segments
-            segments = np.linalg.norm(self.X[self.seg_b] - self.X[self.seg_a], axis=1)
-            depth = min(half_layer, DEPTH_SEGMENTS * float(np.median(segments)))
+        if dim == 2:
+            seg = np.arange(n if closed else n - 1)
+            self.facets = np.stack([seg, (seg + 1) % n], axis=1)
+        else:  # the triangles' global nodes as positions in the surface
+            by_global = np.argsort(self.global_node)
+            self.facets = by_global[np.searchsorted(self.global_node[by_global], triangles)]
+        # the reference axial span of each node's facets: a 3D section's flanks touch where a
+        # pair's node spans the section's z
+        z = probe.X[order][:, 2]
+        self.z_span = np.full((n, 2), [np.inf, -np.inf])
+        np.minimum.at(self.z_span[:, 0], self.facets.ravel(), np.repeat(z[self.facets].min(axis=1), dim))
+        np.maximum.at(self.z_span[:, 1], self.facets.ravel(), np.repeat(z[self.facets].max(axis=1), dim))
+        if depth is None:  # half an element layer, at most DEPTH_SEGMENTS of the surface's facet edges
+            edges = np.linalg.norm(self.X[self.facets[:, 1]] - self.X[self.facets[:, 0]], axis=1)
+            depth = min(half_layer, DEPTH_SEGMENTS * float(np.median(edges)))
         self.depth = depth
         self._last: tuple[np.ndarray, SurfacePairs] | None = None
 
@@ -182,15 +275,15 @@ class SurfaceSelfContact:
         """The active pairs at positions x (the same on every rank); the last state's are kept, as
         the Newton matrix is asked for at the state of the residual before it."""
         if self._last is None or not np.array_equal(self._last[0], x):
-            self._last = (x.copy(), find_pairs(x, self.seg_a, self.seg_b, self.sign, self.depth, self.clearance))
+            self._last = (x.copy(), find_pairs(x, self.facets, self.sign, self.depth, self.clearance))
         return self._last[1]
 
     def _terms(self, x: np.ndarray, found: SurfacePairs):
-        """The pairs that touch an owned node: their three nodes (P, 3), gap, G and H."""
-        nodes = np.stack([found.slave, found.a, found.b], axis=1)
+        """The pairs that touch an owned node: their d + 1 nodes (P, d + 1), gap, G and H."""
+        nodes = np.concatenate([found.slave[:, None], found.facet], axis=1)
         mine = self.owned[nodes].any(axis=1)
         nodes = nodes[mine]
-        g, _, G, H = pair_terms(x[nodes[:, 0]], x[nodes[:, 1]], x[nodes[:, 2]], self.sign)
+        g, _, G, H = pair_terms(x[nodes[:, 0]], x[nodes[:, 1:]], self.sign)
         return nodes, g, G, H
 
     def add_residual(self, x: np.ndarray, b: np.ndarray) -> SurfacePairs:
@@ -198,11 +291,11 @@ class SurfaceSelfContact:
         if not len(found.slave):
             return found
         nodes, g, G, _ = self._terms(x, found)
-        force = (self.spring[nodes[:, 0]] * (g - self.clearance))[:, None, None] * G.reshape(-1, 3, 2)
+        d = self.bs
+        force = (self.spring[nodes[:, 0]] * (g - self.clearance))[:, None, None] * G.reshape(len(g), -1, d)
         force *= self.free[nodes]
         owned = self.owned[nodes]
-        arr = b.reshape(-1, self.bs)
-        np.add.at(arr[:, :2], self.local_node[nodes[owned]], force[owned])
+        np.add.at(b.reshape(-1, d), self.local_node[nodes[owned]], force[owned])
         return found
 
     def add_jacobian(self, x: np.ndarray, K) -> int:
@@ -210,21 +303,22 @@ class SurfaceSelfContact:
         if not len(found.slave):
             return 0
         nodes, g, G, H = self._terms(x, found)
+        d = self.bs
         blocks = self.spring[nodes[:, 0], None, None] * (G[:, :, None] * G[:, None, :]
                                                          + (g - self.clearance)[:, None, None] * H)
-        mask = self.free[nodes].reshape(-1, 6).astype(float)
+        mask = self.free[nodes].reshape(len(g), -1).astype(float)
         blocks *= mask[:, :, None] * mask[:, None, :]
         added = 0
         add = PETSc.InsertMode.ADD_VALUES
         for nodes_p, block in zip(nodes, blocks):
             cols = self.global_node[nodes_p].astype(PETSc.IntType)
             owned = self.owned[nodes_p]
-            if owned.all():  # the usual case: the pair's three block rows at once
+            if owned.all():  # the usual case: the pair's block rows at once
                 K.setValuesBlocked(cols, cols, block.ravel(), addv=add)
-                added += 3
+                added += len(nodes_p)
                 continue
             for r in np.flatnonzero(owned):  # each rank adds the rows it owns, and no other
-                K.setValuesBlocked(cols[r: r + 1], cols, block[2 * r: 2 * r + 2, :].ravel(), addv=add)
+                K.setValuesBlocked(cols[r: r + 1], cols, block[d * r: d * r + d, :].ravel(), addv=add)
                 added += 1
         return added
 
@@ -247,18 +341,24 @@ class SelfContact:
         for name in surfaces:
             probe = sim.apical if name == "apical" else sim.basal
             weights = sim.surface_weights(name, probe.nodes)
-            # the nodes run counterclockwise (circumferential index from the ventral midline
-            # towards +x): the right-hand normal points out of the ring, out of the tissue
-            # apically, into the tissue's inside (the yolk) basally
-            outward = 1.0 if name == "apical" else -1.0
-            self.surfaces.append(SurfaceSelfContact(sim.u, probe, weights, locked[probe.nodes], full, outward,
-                                                    stiffness, depth, geo.thickness / (2 * sim.scene.mesh.layers),
-                                                    clearance))
+            if geo.dimension == 2:
+                # the nodes run counterclockwise (circumferential index from the ventral midline
+                # towards +x): the right-hand normal points out of the ring, out of the tissue
+                # apically, into the tissue's inside (the yolk) basally
+                triangles, outward = None, 1.0 if name == "apical" else -1.0
+            else:  # each triangle turned out of its cell: out of the tissue on both surfaces
+                tag = APICAL if name == "apical" else BASAL
+                triangles = np.concatenate(sim.comm.allgather(surface_triangles(V, sim.body.facet_tags, tag)))
+                outward = 1.0
+            self.surfaces.append(SurfaceSelfContact(sim.u, probe, weights, locked[probe.nodes], triangles, full,
+                                                    outward, stiffness, depth,
+                                                    geo.thickness / (2 * sim.scene.mesh.layers), clearance))
+        self.thickness = geo.thickness
         self.pairs: dict[str, SurfacePairs] = {}
         self._allowed = False
 
     def _positions(self, surface: SurfaceSelfContact) -> np.ndarray:
-        return surface.X + surface.probe.displacement()[surface.order, :2]
+        return surface.X + surface.probe.displacement()[surface.order, :surface.bs]
 
     def add_residual(self, u, b: np.ndarray) -> None:
         for surface in self.surfaces:
@@ -272,9 +372,34 @@ class SelfContact:
             surface.add_jacobian(self._positions(surface), K)
         K.assemble()
 
-    def touching(self, surface: str) -> bool:
-        """Whether a node of ``surface`` presses on another part of it at the current fields."""
-        return any(len(c.pairs(self._positions(c)).slave) for c in self.surfaces if c.surface == surface)
+    def admissible(self, u, start: np.ndarray) -> bool:
+        """Whether no node passed through its surface during the solve from the displacement
+        ``start`` (u's values when it began): a node now behind a facing facet by more than the
+        contact's depth (and less than the thickness), where the penalty no longer sees it, that
+        was not that far behind it at the start (a Newton iterate that jumped the contact). A
+        node that was already behind it is the body's own fold (the wall of a furrow behind its
+        lip), not a crossing."""
+        for c in self.surfaces:
+            behind = find_pairs(self._positions(c), c.facets, c.sign, self.thickness, -c.depth)
+            if not len(behind.slave):
+                continue
+            x0 = c.X + c.probe.displacement(start)[c.order, :c.bs]
+            g0, _, _, _ = pair_terms(x0[behind.slave], x0[behind.facet], c.sign)
+            if np.any(g0 > -c.depth):
+                return False
+        return True
+
+    def touching(self, surface: str, z: float | None = None) -> bool:
+        """Whether a node of ``surface`` presses on another part of it at the current fields (3D:
+        at the reference axial position ``z``, a node whose facets span it)."""
+        for c in self.surfaces:
+            if c.surface == surface:
+                slave = c.pairs(self._positions(c)).slave
+                if z is None and len(slave):
+                    return True
+                if z is not None and np.any((c.z_span[slave, 0] <= z) & (z <= c.z_span[slave, 1])):
+                    return True
+        return False
 
     def counts(self) -> int:
         """Active pairs over the surfaces (the same on every rank)."""

@@ -241,7 +241,9 @@ def furrow_at_section(sim) -> dict[str, float]:
     geo = sim.scene.geometry
     section = observed_section(sim, sim.apical)
     apical = geo.symmetry == "full" and "apical" in sim.scene.self_contact_surfaces
-    touching = sim.self_contact.touching("apical") if apical else None
+    # 3D: the flanks touch at the section where a pressing node's facets span its reference z
+    z = float(np.mean(section.X[:, 2])) if geo.dimension == 3 else None
+    touching = sim.self_contact.touching("apical", z) if apical else None
     return furrow_shape(section, sim.membrane, sim.scene.vitelline.tolerance, touching)
 
 

@@ -50,7 +50,7 @@ from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from .errors import CALLBACK_FAILED, STOPPED, CallbackError, SolverOptionsError
+from .errors import CALLBACK_FAILED, INADMISSIBLE, STOPPED, CallbackError, SolverOptionsError
 from .nullspace import orthonormal_copies, rigid_body_modes
 from .reduction import Constraint, EnergyTerm, IdentityReduction, Reduction
 
@@ -511,6 +511,7 @@ class EquilibriumProblem:
         self.callback_error = None
         self._stopped = False
         self.read_fields(self.x)
+        start = self.u.x.array.copy() if self.terms else None
         t0 = time.perf_counter()
         try:
             self.snes.solve(None, self.x)
@@ -525,6 +526,8 @@ class EquilibriumProblem:
         self.write_fields(self.x)
         if self._stopped:
             reason = STOPPED
+        elif reason > 0 and not all(term.admissible(self.u, start) for term in self.terms):
+            reason = INADMISSIBLE  # the step is cut as a failed one is
         return StepRecord(reason > 0, int(reason), int(self.snes.getIterationNumber()),
                           list(self._history), self.linear_solves, wall)
 

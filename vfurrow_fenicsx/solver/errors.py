@@ -2,7 +2,8 @@
 
 Owns the solver's exceptions (the scene's PETSc options refused, a load step that failed
 even at the smallest step, a bug inside a SNES callback), the reason codes of a step whose
-contact sweeps did not settle and of a solve stopped from outside, and :func:`internal_error_reason`, the one formatter of
+contact sweeps did not settle, of a solve stopped from outside and of one that converged to a state
+the model refuses, and :func:`internal_error_reason`, the one formatter of
 where an exception was raised that the run and the study use for a run stopped by a bug.
 """
 
@@ -19,6 +20,10 @@ CALLBACK_FAILED = -100
 STOPPED = -300
 """``StepRecord.reason`` of a solve ended from outside (``EquilibriumProblem.stop_requested``): no failure."""
 
+INADMISSIBLE = -400
+"""``StepRecord.reason`` of a solve that converged to a state an energy term refuses
+(``EnergyTerm.admissible``: a surface through itself): failed, so that the step is cut."""
+
 
 REASONS = {
     -1: "the residual left its domain", -2: "too many residual evaluations", -3: "the linear solve failed",
@@ -29,6 +34,8 @@ REASONS = {
     CALLBACK_FAILED: "PETSc stopped inside a callback (e.g. the factorisation failed)",
     ACTIVE_SET_UNSETTLED: "the contact active set did not settle",
     STOPPED: "the solve was stopped from outside (a signal)",
+    INADMISSIBLE: "it converged with a surface through itself (a node behind a facing part of its surface, past "
+                  "self_contact.depth)",
 }
 """SNES's reasons for a failed solve (and the two of this package), in words."""
 

@@ -65,6 +65,11 @@ class EnergyTerm(Protocol):
     def add_jacobian(self, u: fem.Function, K: Any) -> None:
         """Add the term's Hessian to the assembled K (owned rows; K assembled again on return)."""
 
+    def admissible(self, u: fem.Function, start: np.ndarray) -> bool:
+        """Whether the converged state is one the term allows, reached from ``start`` (a copy of
+        u's local values when the solve began); the same answer on every rank. A residual of zero
+        does not prove that no surface passed through itself."""
+
 
 class Constraint(Protocol):
     """One global constraint c(u, lambda) = 0 with its multiplier, bordering the displacement block.

@@ -16,9 +16,12 @@ Owns the public Python API, which the command line (``cli``) itself uses::
 
 Every function raises :class:`ConfigError` (or another of ``INPUT_ERRORS``: also a folder
 another process writes into, or one holding another scene's completed run unless
-``run(..., overwrite=True)``) for input that cannot be run, and returns a failed result, never
-raises, for a run that fails; a run that SIGTERM, SIGINT or SIGHUP stopped returns status
-``interrupted`` with ``signal`` (a script's loop should stop on it). Under MPI, call them on
+``run(..., overwrite=True)``) for input that cannot be run, and returns a result, never
+raises, for a run that does not complete: status ``stopped`` at a located limit of the model
+(``result.stopped``; its record's ``limit`` names it), ``failed`` (``result.failed``), or
+``interrupted`` with ``signal`` when SIGTERM, SIGINT or SIGHUP stopped it (a script's loop
+should stop on it); ``result.exit_status`` is the command line's (README.md, "Statuses and exit
+codes"). Under MPI, call them on
 every rank (``mpirun -n N python script.py``).
 """
 
@@ -33,7 +36,7 @@ from typing import Any
 from .config import ConfigError, Scene, apply_override, parse_overridden, read_scene_data
 from .logs import setup_logging
 from .results import ResultsError, RunFolder, read_run
-from .runs.runner import INPUT_ERRORS, ResumeError, RunResult, resume, run
+from .runs.runner import COMPLETED, EXIT_STATUS, INPUT_ERRORS, STOPPED, ResumeError, RunResult, resume, run
 from .study.file import Study, load_study
 from .study.folder import SUMMARY, case_folder
 from .study.runner import run_study as _run_study_cases
@@ -69,7 +72,8 @@ def load_scene(source: str | Path | dict[str, Any] | None = None, overrides: lis
 
 @dataclass
 class StudyResult:
-    """A study's outcome: its exit status (0 when every case completed), the study and its folder."""
+    """A study's outcome: its exit status (0 when every case completed, 3 when every case completed
+    or stopped at the model's limit, 1 when any failed, 128 + N for signal N), the study and its folder."""
 
     status: int
     study: Study
@@ -77,7 +81,18 @@ class StudyResult:
 
     @property
     def ok(self) -> bool:
-        return self.status == 0
+        """Every case completed."""
+        return self.status == EXIT_STATUS[COMPLETED]
+
+    @property
+    def finished(self) -> bool:
+        """Every case completed or stopped at the model's limit: none failed, none was interrupted."""
+        return self.status in (EXIT_STATUS[COMPLETED], EXIT_STATUS[STOPPED])
+
+    def statuses(self) -> dict[str, str]:
+        """Each case's status by case id, as summary.csv says it (``completed``, ``stopped``, ``failed``,
+        ``interrupted``, or ``missing`` for a case not run)."""
+        return {row["case"]: row["status"] for row in self.summary()}
 
     def summary(self) -> list[dict[str, str]]:
         """summary.csv: one row per case (text, as written; numbers through ``results.number``)."""

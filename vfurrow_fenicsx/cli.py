@@ -3,8 +3,11 @@
 ``run --resume DIR [--set load.KEY=VALUE ...]`` goes on with an interrupted or failed run
 (``api.resume``); any other key is bad input.
 
-Owns argument parsing and exit codes: 0 success, 1 a run that failed (solver or model
-limit, or an internal error; its results up to the last converged step are kept), 2 bad
+Owns argument parsing and turning results into exit codes, whose values ``runs.runner``
+defines with the statuses (``EXIT_STATUS``, ``EXIT_INPUT``, ``study_exit_status``; the table in
+README.md, "Statuses and exit codes"): 0 completed, 3 stopped at a located limit of the model
+(the reason said as a warning), 1 a run that failed (the solver, a broken invariant, or an
+internal error; its results up to the last converged step are kept), 2 bad
 input (one message naming the key, never a traceback; ``runs.runner.INPUT_ERRORS``; a
 folder another process writes into, or one holding another scene's completed run without
 ``--overwrite``), 128 + N a run or study ended by signal N (SIGTERM, SIGINT, SIGHUP;
@@ -68,7 +71,8 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("study", help="YAML study file")
     s.add_argument("--jobs", type=int, metavar="N", help="run N cases side by side, each as its own process")
     s.add_argument("--resume", action="store_true",
-                   help="skip completed cases; resume interrupted ones from their checkpoints; rerun failed and missing ones")
+                   help="skip completed and stopped cases; resume interrupted ones from their checkpoints; "
+                        "rerun failed and missing ones")
     s.add_argument("--list", action="store_true", help="print the cases (id and overrides), one per line")
     s.add_argument("--case", metavar="K", help="run only case K (index or id) in this process, then update summary.csv")
     s.add_argument("--output", metavar="DIR", help="study folder (default: results/<study name>)")
@@ -178,21 +182,23 @@ def _mesh(scene, folder: Path, formats: list[str]) -> None:
 
 
 def _exit_status(call) -> int:
-    """0, or 2 for input the mesher or PETSc refuses (ResumeError is a ConfigError), 1 for a
-    run that failed, 128 + N for one interrupted by signal N; ``call`` returns a RunResult, or
-    None for a command without one."""
-    from .runs.interrupts import exit_status
-    from .runs.runner import INPUT_ERRORS
+    """The run's exit status (``RunResult.exit_status``: 0 completed, 3 stopped, 1 failed, 128 + N
+    interrupted by signal N), 0 for a command without a RunResult (``call`` returns None), or 2
+    for input the mesher or PETSc refuses (ResumeError is a ConfigError)."""
+    from .runs.runner import EXIT_INPUT, INPUT_ERRORS
 
     try:
         result = call()
     except INPUT_ERRORS as err:  # the input, not a failed run
         _error(err)
-        return 2
-    if result is not None and not result.ok:
+        return EXIT_INPUT
+    if result is None:
+        return 0
+    if result.stopped:  # the model's limit, not an error: one warning line with the reason
+        logger.warning("stopped: %s", result.reason)
+    elif not result.ok:
         _error(result.reason)
-        return exit_status(result.signal) if result.signal else 1
-    return 0
+    return result.exit_status
 
 
 def _resume(folder: str, overrides: list[str], strict: bool) -> int:

@@ -209,7 +209,8 @@ def test_a_multi_layer_ring_stops_at_its_crease(tmp_path, layers, size):
                                                            f"mesh.layers={layers}", "geometry.border_width=8",
                                                            "active.wedge=exponential"]),
               tmp_path, MPI.COMM_WORLD)
-    assert res.status == "failed" and res.rows[-1]["tau"] < 1.9
+    assert res.status == "stopped" and res.rows[-1]["tau"] < 1.9  # the model's limit, not a failure
+    assert res.record["limit"].startswith("a crease of the basal surface")
     last = res.rows[-1]
     assert 40 < last["basal_kink_theta"] < 50  # the ectoderm side of the 45 deg mesoderm border
     assert last["basal_kink"] > 90 and last["basal_crossings"] == 0

@@ -131,11 +131,12 @@ def test_paper_wedge_stops_at_its_limit(tmp_path, capsys):
     # for in steps of 0.5 the cells' corners invert first (at tau 1.25, the node check)
     argv = ["run", "configs/smoke.yaml", "--output", str(tmp_path), "--set", "active.rate_ac=1.0",
             "--set", "load.tau_end=2.0", "--set", "load.steps=2"]
-    assert main(argv) == 1
+    assert main(argv) == 3  # stopped at the model's limit, not failed
     err = capsys.readouterr().err
     assert "det Fa" in err and "model's limit" in err and "tau = 2" in err
     record = json.loads((tmp_path / "run.json").read_text())
-    assert record["status"] == "failed" and "det Fa" in record["reason"]
+    assert record["status"] == "stopped" and "det Fa" in record["reason"] and record["limit"] == "det Fa <= 0 (the wedge)"
+    assert record["reason"].endswith("The run stopped before the flanks closed.")
     rows = (tmp_path / "observables.csv").read_text().splitlines()
     assert record["converged_steps"] == len(rows) - 1 >= 1
     assert float(rows[-1].split(",")[1]) == pytest.approx(1.0)  # everything up to tau = 1 is kept

@@ -57,7 +57,7 @@ def test_a_small_map_is_drawn_from_its_study(tmp_path):
         # the coarse ring's corners fold before its flanks meet: the map's drawing, not that, is tested here
         "set: [active.rate_norm=1, load.tau_end=1.6, load.steps=8, load.stop_at_closure=true, load.check_node_det_F=false]\n"
         "sweep: {active.alpha: [1, 4, inf]}\n")
-    assert run_study(load_study(study_file), tmp_path / "out") in (0, 1)
+    assert run_study(load_study(study_file), tmp_path / "out") in (0, 1, 3)  # 3: a ray stopped at its fold
     cases = load_cases([tmp_path / "out"])
     found = rays(cases)
     assert len(found) == 3 and {r.model for r in found} == {"today's element: one Q1 layer"}

@@ -1,6 +1,7 @@
 """The per-step invariants (checks.py): each check passes on a sound step, fails on a forced
 violation with a one-line reason naming the check, the value and the bound, and stops the run
-cleanly (status failed, exit status 1, the converged steps before it kept and readable)."""
+cleanly (status failed, exit status 1, the converged steps before it kept and readable; a check
+that marks the model's limit, a node fold, ends it stopped, exit status 3)."""
 
 import csv
 import json
@@ -77,18 +78,37 @@ def test_each_check_fails_on_its_violation_alone(key, bad):
     assert f"{checks.volume_bound(sc)[0]:.3g}" in message or key != "yolk_volume_error"
 
 
+def test_the_checks_that_mark_the_models_limit_raise_a_model_limit():
+    """A node fold, and the basal surface through itself with no basal self-contact to hold it, are
+    the model's limit (the run ends stopped, by the exception's type); every other check a failure."""
+    from vfurrow_fenicsx.solver.errors import ModelLimit
+
+    half = scene(COARSE_2D)  # one layer, a half ring: no self-contact
+    held = scene(COARSE_2D, "mesh.layers=2", "geometry.border_width=8")  # its basal surface has self-contact
+    assert held.self_contact_surfaces == ["basal"]
+    for sc, row, limit in ((half, {**SOUND, "min_det_F_nodes": -0.01}, checks.NODE_FOLD),
+                           (half, {**SOUND, "basal_crossings": 2.0}, checks.BASAL_THROUGH_ITSELF),
+                           (held, {**SOUND, "basal_crossings": 2.0}, None),
+                           (half, {**SOUND, "min_det_F": -0.01}, None),
+                           (half, {**SOUND, "apical_crossings": 2.0}, None)):
+        with pytest.raises(checks.InvariantError) as caught:
+            checks.after_step(sc, row)
+        assert isinstance(caught.value, ModelLimit) == (limit is not None), row
+        assert limit is None or caught.value.what == limit
+
+
 def test_the_bounds_are_inclusive_to_round_off():
     sc = scene(COARSE_2D, *MEMBRANE)
     assert _failed(sc, {**SOUND, "max_penetration": 0.01, "yolk_volume_error": -1e-6}) == []
     assert [c.name for c in _failed(sc, {**SOUND, "max_penetration": 0.0100001})] == ["max_penetration"]
 
 
-def _assert_clean_stop(res, folder, check: str, kept: int):
-    """Failed on ``check``, with ``kept`` converged steps in every file."""
-    assert res.status == "failed" and res.reason.startswith(f"check {check} failed at tau = ") and "\n" not in res.reason
+def _assert_clean_stop(res, folder, check: str, kept: int, status: str = "failed"):
+    """Failed (or ``status``) on ``check``, with ``kept`` converged steps in every file."""
+    assert res.status == status and res.reason.startswith(f"check {check} failed at tau = ") and "\n" not in res.reason
     assert len(res.rows) == kept
     record = json.loads((folder / "run.json").read_text())
-    assert record["status"] == "failed" and record["reason"] == res.reason
+    assert record["status"] == status and record["reason"] == res.reason
     assert record["converged_steps"] == kept == len(record["steps"])
     assert record["tau_reached"] == (res.rows[-1]["tau"] if kept else 0.0)
     if kept:
@@ -125,12 +145,15 @@ def test_an_inverted_element_stops_the_run_and_keeps_the_steps_before(shared_pat
 def test_a_cell_inverted_at_its_corners_stops_the_run(shared_path, capsys):
     """The paper's wedge, Q1, one layer, to tau 2.4: det F turns negative at the apical corners in
     the step to tau 2.1 while every quadrature point stays well above 0; the node check refuses
-    that step and bisects it, and the run stops at the located fold (between 1.969 and 1.978)."""
+    that step and bisects it, and the run stops at the located fold (between 1.969 and 1.978): the
+    model's limit, status stopped, exit status 3, not a failure."""
     sets = [*COARSE_2D, "load.tau_end=2.4", "load.steps=8", "load.min_step=0.01", "active.wedge=paper"]
     res = run(scene(sets), shared_path / "run", MPI.COMM_WORLD)
-    _assert_clean_stop(res, shared_path / "run", "min_det_F_nodes", kept=8)
+    _assert_clean_stop(res, shared_path / "run", "min_det_F_nodes", kept=8, status="stopped")
+    assert res.stopped and not res.ok and res.exit_status == 3 and res.record["limit"] == checks.NODE_FOLD
     assert "at tau = 1.97812 (step 9): min_det_F_nodes = -0.00" in res.reason and "load.tau_end" in res.reason
-    assert res.reason.endswith("Located between tau = 1.96875 (the last step kept) and 1.97812.")
+    assert res.reason.endswith("Located between tau = 1.96875 (the last step kept) and 1.97812. "
+                               "The run stopped before the flanks closed.")
     assert [a["tau"] for a in res.record["failed_attempts"] if a["reason"] == "refused"][0] == pytest.approx(2.1)
     nodes = [r["min_det_F_nodes"] for r in res.rows]
     assert all(r["min_det_F"] > 0.3 for r in res.rows) and 0 < nodes[-1] < 0.1
@@ -138,10 +161,10 @@ def test_a_cell_inverted_at_its_corners_stops_the_run(shared_path, capsys):
     assert nodes == sorted(nodes, reverse=True)
     capsys.readouterr()
     argv = ["run", "configs/smoke.yaml", *[a for s in sets for a in ("--set", s)], "--output", str(shared_path / "cli"), "-q"]
-    assert main(argv) == 1
+    assert main(argv) == 3
     err = capsys.readouterr().err.strip().splitlines()
     if MPI.COMM_WORLD.rank == 0:
-        assert len(err) == 1 and err[0].startswith("error: check min_det_F_nodes failed at tau = 1.97812")
+        assert len(err) == 1 and err[0].startswith("warning: stopped: check min_det_F_nodes failed at tau = 1.97812")
 
 
 def test_an_unsolved_exact_yolk_constraint_stops_the_run(tmp_path, break_observable):

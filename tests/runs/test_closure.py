@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import pytest
 from mpi4py import MPI
@@ -74,11 +75,12 @@ def test_a_ray_whose_cells_fold_first_ends_at_the_located_fold_whatever_the_step
     load step; before, the run ended at the step before the fold, a whole step early."""
     coarse, fine = _ray(tmp_path / "coarse", "load.steps=8"), _ray(tmp_path / "fine", "load.steps=40")
     for res in (coarse, fine):
-        assert not res.ok and res.reason.startswith("check min_det_F_nodes failed") and "Located between" in res.reason
+        assert res.stopped and res.reason.startswith("check min_det_F_nodes failed") and "Located between" in res.reason
+        assert res.reason.endswith("The run stopped before the flanks closed.")
         assert math.isnan(res.rows[-1]["closure_tau"]) and all(r["min_det_F_nodes"] > 0 for r in res.rows)
         assert any(a["reason"] == "refused" for a in res.record["failed_attempts"])
-    located = coarse.reason.split("Located between tau = ")[1].rstrip(".")
-    lo, hi = (float(x) for x in located.split(" (the last step kept) and "))
+    located = re.search(r"Located between tau = ([0-9.]+) \(the last step kept\) and ([0-9.]+)\.", coarse.reason)
+    lo, hi = float(located[1]), float(located[2])
     assert hi - lo <= 0.02 and coarse.rows[-1]["tau"] == pytest.approx(lo)
     assert abs(coarse.rows[-1]["tau"] - fine.rows[-1]["tau"]) <= 0.02
 

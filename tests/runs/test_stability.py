@@ -185,23 +185,24 @@ def test_the_coarsest_usable_mesh(tmp_path, reference):
 def test_the_wedges_beyond_their_limits_stop_cleanly(tmp_path, capsys):
     """tau to 3.5: the cells' apical corners invert between tau 1.95 and 1.96 with the paper's wedge
     (2.25-2.26 with the exponential one; the folding step is bisected) while the quadrature points
-    stay above 0.29: exit 1, the converged steps kept, readable by ``plot``."""
+    stay above 0.29: stopped at the model's limit (exit 3), the converged steps kept, readable by ``plot``."""
     out = tmp_path / "run"
     capsys.readouterr()
     sets = [a for k in [*PAPER, "load.tau_end=3.5", "load.steps=35"] for a in ("--set", k)]
     code = main(["run", BASE, *sets, "--output", str(out), "-q"])
-    assert code == 1
+    assert code == 3
     if MPI.COMM_WORLD.rank == 0:
         err = capsys.readouterr().err.strip().splitlines()
-        assert len(err) == 1 and err[0].startswith("error: check min_det_F_nodes failed at tau = 1.9625 (step 21)")
+        assert len(err) == 1 and err[0].startswith("warning: stopped: check min_det_F_nodes failed at tau = 1.9625 (step 21)")
         assert "1 - omega_ac is negative" in err[0] and err[0].endswith("Located between tau = 1.95 (the last step "
-                                                                       "kept) and 1.9625.")
+                                                                       "kept) and 1.9625. The run stopped after the "
+                                                                       "flanks closed (closure_tau 1.881).")
     record = json.loads((out / "run.json").read_text())
-    assert record["status"] == "failed" and record["converged_steps"] == 20
+    assert record["status"] == "stopped" and record["converged_steps"] == 20
     assert record["tau_reached"] == pytest.approx(1.95)
     assert main(["plot", str(out), "--output", str(tmp_path / "plot_")]) == 0
     res = run(load_scene(BASE, [*PAPER, "active.wedge=exponential", "load.tau_end=3.5", "load.steps=35", "output.xdmf=false"]),
               tmp_path / "exp", MPI.COMM_WORLD)
-    assert res.status == "failed" and res.reason.startswith("check min_det_F_nodes failed at tau = 2.2625 (step 24)")
+    assert res.status == "stopped" and res.reason.startswith("check min_det_F_nodes failed at tau = 2.2625 (step 24)")
     assert len(res.rows) == 23 and res.rows[-1]["tau"] == pytest.approx(2.25)
     assert all(r["min_det_F"] > 0.29 for r in res.rows)

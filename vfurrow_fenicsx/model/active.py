@@ -22,11 +22,15 @@ import numpy as np
 import ufl
 from dolfinx import fem
 
+from ..solver.errors import ModelLimit
 from .activation import ActivationFields
 
 
-class ActiveStrainLimitError(RuntimeError):
-    """det Fa <= 0 somewhere: the model's limit for this wedge and layering, not a solver failure."""
+class ActiveStrainLimitError(ModelLimit):
+    """det Fa <= 0 somewhere (or the paper's shortening at omega_el = 1), found before the step
+    is tried: the model's limit for this wedge and layering, not a solver failure."""
+
+    what = "det Fa <= 0 (the wedge)"
 
 
 @dataclass

@@ -324,22 +324,23 @@ class Simulation:
         shortening also its thickness stretch 1 - omega_el > 0 (its determinant stays 1)."""
         self.apply_tau(tau)
         w_ac, w_el = self.schedule.omegas(tau)
-        for expr, reason in self._active_limits():
+        for expr, what, reason in self._active_limits():
             m = self.quadrature_min(expr)
             if m <= 0:
-                raise ActiveStrainLimitError(reason(m, tau, w_ac, w_el))
+                raise ActiveStrainLimitError(reason(m, tau, w_ac, w_el), what)
 
     def _active_limits(self):
-        """(an expression that must stay positive, the reason when it does not) of the scene's active forms."""
+        """(an expression that must stay positive, the limit's name, the reason when it does not) of
+        the scene's active forms."""
         active = self.scene.active
         limits = []
         if active.shortening == "paper" and active.ectoderm:
-            limits.append((self.thickness_stretch, lambda m, tau, w_ac, w_el: (
+            limits.append((self.thickness_stretch, "1 - omega_el <= 0 (the paper's shortening)", lambda m, tau, w_ac, w_el: (
                 f"the ectoderm's thickness stretch 1 - omega_el = {m:.3g} <= 0 at tau = {tau:.4g} (omega_el = "
                 f"{w_el:.4g}): the paper's shortening J_el(-omega_el) ends at omega_el = 1. This is the model's "
                 "limit for active.shortening: paper, not a solver failure; use active.shortening: inverse, or end "
                 "the run earlier (load.tau_end).")))
-        limits.append((self.det_Fa, lambda m, tau, w_ac, w_el: (
+        limits.append((self.det_Fa, ActiveStrainLimitError.what, lambda m, tau, w_ac, w_el: (
             f"det Fa = {m:.3g} <= 0 at tau = {tau:.4g} (omega_ac = {w_ac:.4g}, omega_el = {w_el:.4g}): "
             f"the '{active.wedge}' wedge 1 + omega_ac xi turns negative at a quadrature point. "
             "This is the model's limit for this wedge, mesh.layers and quadrature, not a solver failure; "

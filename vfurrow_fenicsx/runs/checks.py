@@ -4,9 +4,12 @@ Owns what every converged load step must satisfy before it is recorded, the boun
 check for a scene, the step observer that applies them, and :class:`InvariantError`, which the run
 (``runner.Runner``) treats as a clean failure
 (status ``failed``, a one-line reason, exit status 1 on the command line, every earlier step
-kept). A converged Newton solve is not enough: a step may converge to a state that is not an
-answer of the model, and nothing else would stop it. The checks, on the step's observables
-row (``observables.py``), are:
+kept); a check that marks a located limit of the model (a cell folded at a node, the basal
+surface through itself with no basal self-contact to hold it) raises :class:`InvariantLimit`
+instead, a :class:`~vfurrow_fenicsx.solver.errors.ModelLimit`: status ``stopped``, exit status 3.
+:func:`crease_limit` makes the same of a Newton failure right after a creasing step. A converged
+Newton solve is not enough: a step may converge to a state that is not an answer of the model,
+and nothing else would stop it. The checks, on the step's observables row (``observables.py``), are:
 
 - ``min_det_F``: det F > 0 at every volume quadrature point (no inverted material where the
   energy is integrated).
@@ -61,6 +64,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..model.sections import FOLD_ARC
+from ..solver.errors import ModelLimit
 
 #: largest relative yolk volume error of a converged step with the exact multiplier
 LAGRANGE_VOLUME_ERROR = 1.0e-6
@@ -77,6 +81,21 @@ class InvariantError(RuntimeError):
     """A converged step that breaks one of the run's invariants; the run stops (status failed)."""
 
 
+class InvariantLimit(InvariantError, ModelLimit):
+    """A converged step past a located limit of the model (:attr:`Check.limit`): status stopped."""
+
+
+class BasalCrease(ModelLimit):
+    """Newton failed right after a step whose basal surface was creasing (:func:`crease_limit`)."""
+
+    what = "a crease of the basal surface"
+
+
+#: the limits the checks name (run.json's ``limit``)
+NODE_FOLD = "a node fold (det F <= 0 at an element node)"
+BASAL_THROUGH_ITSELF = "a crease of the basal surface (it passes through itself)"
+
+
 @dataclass(frozen=True)
 class Check:
     """One invariant of one step: its column, value and bound (a lower bound for ``min_det_F``)."""
@@ -86,6 +105,7 @@ class Check:
     bound: float
     lower: bool = False  # True: value must exceed bound; False: |value| must not exceed it
     why: str = ""
+    limit: str = ""      # the model's limit a failure of this check marks ('' = a failure: an invariant broke)
 
     @property
     def ok(self) -> bool:
@@ -139,7 +159,7 @@ def node_inversion_reason(scene, row: dict[str, Any]) -> str:
 
 def node_check(scene, value: float, row: dict[str, Any]) -> Check:
     """The check of det F at the element nodes, for its least value at a step (its row: tau, step, omegas)."""
-    return Check("min_det_F_nodes", value, 0.0, lower=True, why=node_inversion_reason(scene, row))
+    return Check("min_det_F_nodes", value, 0.0, lower=True, why=node_inversion_reason(scene, row), limit=NODE_FOLD)
 
 
 def evaluate(scene, row: dict[str, Any]) -> list[Check]:
@@ -159,7 +179,8 @@ def evaluate(scene, row: dict[str, Any]) -> list[Check]:
     where = float(row.get("basal_kink_theta", math.nan))
     at = f" at theta = {where:.1f} deg from the ventral midline" if math.isfinite(where) else ""
     checks.append(Check("basal_crossings", float(row.get("basal_crossings", 0.0)), 0.0,
-                        why=f"the basal surface passes through itself{at}: " + crease))
+                        why=f"the basal surface passes through itself{at}: " + crease,
+                        limit="" if "basal" in scene.self_contact_surfaces else BASAL_THROUGH_ITSELF))
     if "apical" in scene.self_contact_surfaces:
         apical = "the self-contact let a node through (a larger self_contact.penalty or smaller load steps)"
     elif scene.geometry.symmetry == "full":
@@ -183,9 +204,12 @@ def evaluate(scene, row: dict[str, Any]) -> list[Check]:
 
 
 def after_step(scene, row: dict[str, Any]) -> None:
-    """Raise :class:`InvariantError` for the first check the step's row fails."""
+    """Raise :class:`InvariantError` for the first check the step's row fails
+    (:class:`InvariantLimit` for a check that marks the model's limit)."""
     for check in evaluate(scene, row):
         if not check.ok:
+            if check.limit:
+                raise InvariantLimit(check.message(row), check.limit)
             raise InvariantError(check.message(row))
 
 
@@ -203,6 +227,13 @@ def crease_hint(scene, row: dict[str, Any] | None) -> str:
             f"(at tau = {row['tau']:.4g}, the last converged step, it turns by {row['basal_kink']:.0f} deg within "
             f"{FOLD_ARC:g} um): with mesh.layers > 1 the model has no solution past a crease: {why}. This is the "
             "model's limit, not a solver failure. ")
+
+
+def crease_limit(scene, row: dict[str, Any] | None, err: Exception) -> BasalCrease | None:
+    """A Newton failure ``err`` right after a creasing step (:func:`crease_hint`) as the model's
+    limit, its reason the crease first, then how Newton met it; None if the step was not creasing."""
+    hint = crease_hint(scene, row)
+    return BasalCrease(hint + str(err)) if hint else None
 
 
 class StepChecks:

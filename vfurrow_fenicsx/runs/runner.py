@@ -5,11 +5,14 @@ the load stepper that steps it, the step observers it notifies after every conve
 (in order: the observables, the closure locator, the checks, the output, the checkpoint, the
 progress line), the
 run's record from start to finish (through its writer, ``output.RunWriter``), what the run
-returns (:class:`RunResult`), :func:`run` and :func:`resume`, and which exceptions are the
+returns (:class:`RunResult`), :func:`run` and :func:`resume`, the statuses a run ends with and
+their exit statuses (:data:`STATUSES`, :data:`EXIT_STATUS`), which exceptions are the
 input's fault rather than a failed run (:data:`INPUT_ERRORS`), and the warnings before a run
 (:func:`check_scene`: unread PETSc options, :data:`KNOWN_TO_FAIL`). A run holds its folder's lock
 (``lock``) and ends on a signal where a failure would (``interrupts``): status
-``interrupted``, the last converged step checkpointed and written. The simulation does not know
+``interrupted``, the last converged step checkpointed and written. A run that reaches a located
+limit of the model (a :class:`~vfurrow_fenicsx.solver.errors.ModelLimit`) ends ``stopped``,
+told apart from ``failed`` by the exception's type, never by its text. The simulation does not know
 its runner: the observers read the model, and the model is never written into.
 
 Resuming is "load, then step on": the scene is run.json's (a resume may change ``load.*``
@@ -37,12 +40,11 @@ from typing import Any, Protocol
 from mpi4py import MPI
 
 from ..config import ConfigError, Scene, apply_override, default_petsc_options, parse_scene
-from ..model.active import ActiveStrainLimitError
 from ..model.geometry import MeshGenerationError
 from ..model.simulation import Simulation
 from ..solver.bordered import StepRecord, unread_options
-from ..solver.errors import SolverDivergedError, SolverOptionsError, internal_error_reason, reason_text
-from ..solver.stepping import SteppingInterrupted, StepRejected, StopStepping
+from ..solver.errors import ModelLimit, SolverDivergedError, SolverOptionsError, internal_error_reason, reason_text
+from ..solver.stepping import SteppingInterrupted, StopStepping
 from . import checkpoint as ckpt
 from . import checks, interrupts, lock
 from .closure import ClosureLocator
@@ -61,11 +63,51 @@ options that PETSc refuses, a mesh that cannot be built. A resume that cannot be
 one that holds another scene's completed run (:class:`FolderTakenError`) are config errors."""
 
 
+COMPLETED, STOPPED, FAILED, INTERRUPTED = "completed", "stopped", "failed", "interrupted"
+STATUSES = {
+    COMPLETED: "the run reached load.tau_end (or load.stop_at_closure ended it where the flanks closed)",
+    STOPPED: "the run reached a located limit of the model (a node fold, det Fa <= 0, a crease of the basal "
+             "surface); the reason says which, where, and whether after or before the flanks closed",
+    FAILED: "the solver (Newton or the contact active set, after the step cuts), a broken invariant, or a bug "
+            "in the code",
+    INTERRUPTED: "a signal (SIGTERM, SIGINT, SIGHUP) ended the run at its last converged step",
+}
+"""The statuses a run ends with (run.json, summary.csv, :attr:`RunResult.status`), and what each means.
+While it runs, run.json says ``running``; a study's summary says ``missing`` for a case not run."""
+
+EXIT_INPUT = 2
+"""The exit status of bad input (:data:`INPUT_ERRORS`): nothing was run."""
+EXIT_STATUS = {COMPLETED: 0, FAILED: 1, STOPPED: 3}
+"""The command line's exit status of a run by its status; ``interrupted`` by signal N: 128 + N
+(``interrupts.exit_status``). A study's is :func:`study_exit_status` of its cases'."""
+
+
+def exit_status(status: str, signum: int = 0) -> int:
+    """The exit status of a run that ended with ``status`` (``signum``: the signal that interrupted it)."""
+    if signum:
+        return interrupts.exit_status(signum)
+    return EXIT_STATUS.get(status, EXIT_STATUS[FAILED])
+
+
+def study_exit_status(statuses: list[str], signum: int = 0) -> int:
+    """The exit status of a study (or of the cases of one job array task) from its cases' statuses:
+    128 + N when signal N stopped it, 0 when every case completed, 3 when every case completed or
+    stopped at the model's limit (none failed), else 1 (a case failed, was interrupted or is missing)."""
+    if signum:
+        return interrupts.exit_status(signum)
+    if all(s == COMPLETED for s in statuses):
+        return EXIT_STATUS[COMPLETED]
+    if all(s in (COMPLETED, STOPPED) for s in statuses):
+        return EXIT_STATUS[STOPPED]
+    return EXIT_STATUS[FAILED]
+
+
 @dataclass
 class RunResult:
-    """What a run returns: its status (``completed``, ``failed``, or ``interrupted`` by
-    ``signal``, its number), the reason of a failure or an interruption, its folder, every
-    converged step's observables and the run's record (run.json)."""
+    """What a run returns: its status (:data:`STATUSES`: ``completed``, ``stopped`` at the
+    model's limit, ``failed``, or ``interrupted`` by ``signal``, its number), the reason of a
+    stop, a failure or an interruption, its folder, every converged step's observables and the
+    run's record (run.json; a stopped run's ``limit`` names the limit)."""
 
     status: str
     reason: str
@@ -76,7 +118,30 @@ class RunResult:
 
     @property
     def ok(self) -> bool:
-        return self.status == "completed"
+        """The run reached load.tau_end (status ``completed``)."""
+        return self.status == COMPLETED
+
+    @property
+    def completed(self) -> bool:
+        return self.status == COMPLETED
+
+    @property
+    def stopped(self) -> bool:
+        """The run ended at a located limit of the model (``limit`` in its record), not by a failure."""
+        return self.status == STOPPED
+
+    @property
+    def failed(self) -> bool:
+        return self.status == FAILED
+
+    @property
+    def interrupted(self) -> bool:
+        return self.status == INTERRUPTED
+
+    @property
+    def exit_status(self) -> int:
+        """The command line's exit status for this run (:data:`EXIT_STATUS`)."""
+        return exit_status(self.status, self.signal)
 
 
 @dataclass
@@ -102,7 +167,7 @@ class ResumeError(ConfigError):
 
 
 class FolderTakenError(ConfigError):
-    """The output folder holds another scene's completed run (bad input: exit 2; ``overwrite`` replaces it)."""
+    """The output folder holds another scene's completed or stopped run (bad input: exit 2; ``overwrite`` replaces it)."""
 
 
 @dataclass
@@ -149,6 +214,7 @@ class Runner:
             # the flanks close before a cell folds (docs/model.md, section 10)
             self.stepper.accept = self.refuse_a_fold
             self.stepper.locate_to = scene.load.closure_tolerance
+            self.stepper.refused_as = checks.NODE_FOLD
         if resume_from is not None:
             self.stepper.earlier_failures = resume_from.checkpoint.failed_attempts
         self.observers: list[StepObserver] = [
@@ -212,7 +278,7 @@ class Runner:
         load_before = record.get("scene", {}).get("load")
         record.update(status="running", reason="", scene=scene.to_dict(), steps=record.get("steps", [])[: point.step],
                       failed_attempts=record.get("failed_attempts", [])[: point.failed_attempts])
-        for key in ("traceback", "wall_time", "converged_steps", "tau_reached", "signal"):
+        for key in ("traceback", "wall_time", "converged_steps", "tau_reached", "signal", "limit"):
             record.pop(key, None)
         entry = {"when": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
                  "from_step": point.step, "from_tau": point.tau, "set": list(resume.overrides),
@@ -288,7 +354,7 @@ class Runner:
     def run(self) -> RunResult:
         """Step to load.tau_end; see :func:`run` for what it returns."""
         record, writer, rows = self.record, self.writer, self.rows
-        status, reason, signum = "completed", "", 0
+        status, reason, signum = COMPLETED, "", 0
         with interrupts.catching(), writer.log_file():
             if self._opening:
                 logger.info(*self._opening)  # a resumed run says so in its run.log too
@@ -296,24 +362,28 @@ class Runner:
                 self.stepper.run(**self._start)
             except SteppingInterrupted as err:  # a signal: the run ends at its last converged step
                 signum = int(err.cause)
-                status, reason = "interrupted", (f"interrupted by {interrupts.name(signum)} at tau = {err.tau:.6g}; "
+                status, reason = INTERRUPTED, (f"interrupted by {interrupts.name(signum)} at tau = {err.tau:.6g}; "
                                                  f"run --resume {self.folder} goes on from there")
                 record["signal"] = interrupts.name(signum)
                 writer.write_unwritten()
                 logger.info("run %s", reason)
-            except (SolverDivergedError, ActiveStrainLimitError, checks.InvariantError, StepRejected) as err:
-                status, reason = "failed", str(err)  # the command line says it as its error line
-                if isinstance(err, SolverDivergedError):  # the model's limit first, then how Newton met it
-                    reason = checks.crease_hint(self.scene, rows[-1] if rows else None) + reason
+            except (SolverDivergedError, ModelLimit, checks.InvariantError) as err:
+                if isinstance(err, SolverDivergedError):  # after a creasing step: the crease, then how Newton met it
+                    err = checks.crease_limit(self.scene, rows[-1] if rows else None, err) or err
+                if isinstance(err, ModelLimit):  # by its type, never by its text
+                    status, reason = STOPPED, f"{err} {_closure_said(rows)}"
+                    record["limit"] = err.what
+                else:
+                    status, reason = FAILED, str(err)  # the command line says it as its error line
                 writer.write_unwritten()
-                logger.info("run failed: %s", reason)
+                logger.info("run %s: %s", "stopped at the model's limit" if status == STOPPED else "failed", reason)
             except Exception as err:  # a bug: stop at once, say where, keep the traceback
-                status, reason = "failed", internal_error_reason(err)
+                status, reason = FAILED, internal_error_reason(err)
                 record["traceback"] = getattr(err, "traceback", None) or traceback.format_exc()
                 logger.info("run stopped: %s", reason)
                 logger.error("%s\n%s", reason, record["traceback"], extra={"file_only": True})
             except BaseException as err:  # a KeyboardInterrupt raised by hand: record it, then let it go on
-                status, reason = "interrupted", f"interrupted ({type(err).__name__})"
+                status, reason = INTERRUPTED, f"interrupted ({type(err).__name__})"
                 raise
             finally:
                 record.update(status=status, reason=reason, wall_time=self.elapsed(),
@@ -323,6 +393,14 @@ class Runner:
                 self.sim.destroy()
         logger.info("%s in %.1f s: %s", status, record["wall_time"], self.folder)
         return RunResult(status, reason, self.folder, rows, record, signum)
+
+
+def _closure_said(rows: list[dict[str, float]]) -> str:
+    """Whether the flanks had closed before the run stopped at the model's limit, in one sentence."""
+    closed = rows[-1].get("closure_tau", math.nan) if rows else math.nan
+    if math.isfinite(closed):
+        return f"The run stopped after the flanks closed (closure_tau {closed:.4g})."
+    return "The run stopped before the flanks closed."
 
 
 class _StopAtClosure:
@@ -404,9 +482,11 @@ def run(scene: Scene, output_dir: str | Path | None = None, comm: MPI.Comm = MPI
         overwrite: bool = False, strict: bool = False) -> RunResult:
     """Run a scene to load.tau_end; results go to ``output_dir`` (default ``output.dir``).
 
-    Returns a :class:`RunResult` with status ``completed``, ``failed`` (and the reason) or
-    ``interrupted`` (SIGTERM, SIGINT, SIGHUP: ``interrupts``); a failed or interrupted run keeps
-    everything up to its last converged step, its fields included. A bug (an exception that
+    Returns a :class:`RunResult` with status ``completed``, ``stopped`` (a located limit of the
+    model: the reason says which, where, and whether the flanks had closed; run.json's ``limit``
+    names it), ``failed`` (and the reason) or ``interrupted`` (SIGTERM, SIGINT, SIGHUP:
+    ``interrupts``); a stopped, failed or interrupted run keeps everything up to its last
+    converged step, its fields included. A bug (an exception that
     is not a solver failure or the model's limit) also fails the run at once, with a
     one-line reason naming where it happened and the traceback in ``run.json`` and
     ``run.log``. Progress goes to the ``vfurrow_fenicsx`` logger (and to ``run.log``). After
@@ -436,8 +516,8 @@ def _refuse_another_scene(folder: Path, scene: Scene, comm) -> None:
         except RecordError:
             earlier = {}
         name = (earlier.get("scene") or {}).get("name")
-        if earlier.get("status") == "completed" and name != scene.name:
-            why = (f"{folder} holds a completed run of scene {name!r}, not {scene.name!r}; "
+        if earlier.get("status") in (COMPLETED, STOPPED) and name != scene.name:
+            why = (f"{folder} holds a {earlier['status']} run of scene {name!r}, not {scene.name!r}; "
                    "give another output folder, or --overwrite to replace it")
     why = comm.bcast(why, root=0)
     if why:
@@ -465,7 +545,9 @@ def resume(folder: str | Path, overrides: list[str] | tuple[str, ...] = (), comm
            strict: bool = False) -> RunResult:
     """Go on with the run in ``folder`` from its last converged step (``checkpoint.h5``), to
     load.tau_end, with the scene of its run.json and ``load.*`` overrides (more steps, a smaller
-    min_step, a later tau_end); on any number of ranks. Returns the whole run's
+    min_step, a later tau_end); on any number of ranks. A completed run at its tau_end, and a
+    stopped one without overrides, have nothing to resume: their result is returned as it is.
+    Returns the whole run's
     :class:`~vfurrow_fenicsx.simulation.RunResult` (the earlier rows included); raises
     :class:`ResumeError` (a :class:`~vfurrow_fenicsx.config.ConfigError`) for a folder that
     cannot be resumed or an override that is not a load key."""
@@ -484,10 +566,16 @@ def resume(folder: str | Path, overrides: list[str] | tuple[str, ...] = (), comm
                               f"{len(record.get('steps', []))}")
         if scene.load.tau_end < point.tau * (1 - 1e-12):
             raise ResumeError(f"load.tau_end = {scene.load.tau_end:g}: the run has already reached tau = {point.tau:.6g}")
-        if record.get("status") == "completed" and point.tau >= scene.load.tau_end * (1 - 1e-12):
+        if record.get("status") == COMPLETED and point.tau >= scene.load.tau_end * (1 - 1e-12):
             # a later tau_end (load.tau_end=...) goes on; the same one has nothing left to do
             logger.info("%s: the run completed at tau %.6g in %d steps: nothing to resume (a later load.tau_end "
                         "goes on from there)", folder, point.tau, point.step)
-            return RunResult("completed", "", folder, list(point.rows), record)
+            return RunResult(COMPLETED, "", folder, list(point.rows), record)
+        if record.get("status") == STOPPED and not overrides:
+            # the same scene stops at the same limit again; a load.* override may not
+            logger.info("%s: the run stopped at the model's limit (%s) at tau %.6g: nothing to resume (the same scene "
+                        "stops there again; a load.* override, e.g. load.check_node_det_F=false, goes on from its "
+                        "last converged step)", folder, record.get("limit", "?"), point.tau)
+            return RunResult(STOPPED, str(record.get("reason") or ""), folder, list(point.rows), record)
         return Runner(scene, folder, comm, resume_from=ResumePoint(record, point, list(overrides)),
                       strict=strict).run()

@@ -1,7 +1,8 @@
 """Solver errors: what a failed or refused solve raises, and the one-line reason of a bug.
 
 Owns the solver's exceptions (the scene's PETSc options refused, a load step that failed
-even at the smallest step, a bug inside a SNES callback), the reason codes of a step whose
+even at the smallest step, a bug inside a SNES callback), :class:`ModelLimit`, the base of
+every located limit of the model (a run that reaches one ends ``stopped``, not ``failed``), the reason codes of a step whose
 contact sweeps did not settle and of a solve stopped from outside, and :func:`internal_error_reason`, the one formatter of
 where an exception was raised that the run and the study use for a run stopped by a bug.
 """
@@ -42,6 +43,22 @@ def reason_text(reason: int) -> str:
 class SolverOptionsError(ValueError):
     """PETSc refused the scene's solver options."""
 
+
+
+class ModelLimit(RuntimeError):
+    """The run reached a located limit of the model, not a failure of the solver or the code: a
+    cell folded at a node (the stepper's located fold), det Fa <= 0 (the wedge), the paper's
+    shortening at omega_el = 1, a crease of the basal surface. The message says which and where;
+    ``what`` names the limit in a few words (run.json's ``limit``). A run that raises one ends
+    with status ``stopped`` (``runs.runner``): the runner classifies by this type, never by the
+    message's text. Going on needs another scene, not another solve."""
+
+    what = "the model's limit"
+
+    def __init__(self, message: str, what: str | None = None):
+        super().__init__(message)
+        if what is not None:
+            self.what = what
 
 
 class SolverDivergedError(RuntimeError):

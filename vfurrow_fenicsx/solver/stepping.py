@@ -16,16 +16,17 @@ from typing import Any, Protocol
 import numpy as np
 
 from .bordered import EquilibriumProblem, StepRecord
-from .errors import ACTIVE_SET_UNSETTLED, SolverDivergedError, reason_text
+from .errors import ACTIVE_SET_UNSETTLED, ModelLimit, SolverDivergedError, reason_text
 
 
 class StopStepping(Exception):
     """Raised by ``on_step`` to end the stepping at the step just converged (not a failure)."""
 
 
-class StepRejected(Exception):
+class StepRejected(ModelLimit):
     """A converged step that ``LoadStepper.accept`` refused, cut until it could be cut no further:
-    the model's limit, located between the last step kept and the smallest step refused."""
+    the model's limit, located between the last step kept and the smallest step refused (its
+    ``what``: ``LoadStepper.refused_as``)."""
 
 
 class SteppingInterrupted(Exception):
@@ -107,6 +108,7 @@ class LoadStepper:
     on_attempt: Callable[[float, StepRecord], None] = lambda tau, rec: None
     accept: Callable[[float, StepRecord], str | None] = lambda tau, rec: None
     locate_to: float = 0.01  # a refused step ends the stepping once it is bracketed this closely (in tau)
+    refused_as: str = "a step the model refused"  # the limit ``accept`` tests for, in a few words
     interrupted: Callable[[], Any] = lambda: None
     failures: list[tuple[float, StepRecord]] = field(default_factory=list)
     earlier_failures: int = 0
@@ -165,7 +167,7 @@ class LoadStepper:
                 refused = target
                 if refused - tau <= 2 * self.locate_to or dtau < self.min_step or cuts > self.max_cuts:
                     raise StepRejected(f"{rejection} Located between tau = {tau:.6g} (the last step kept) and "
-                                       f"{refused:.6g}.")
+                                       f"{refused:.6g}.", self.refused_as)
                 continue
             if dtau < self.min_step or cuts > self.max_cuts:
                 what = ("the contact active set did not settle" if record.reason == ACTIVE_SET_UNSETTLED

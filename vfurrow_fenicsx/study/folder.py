@@ -182,15 +182,23 @@ def adopt_legacy_cases(study: Study, out: Path) -> list[str]:
     return adopted
 
 
-def is_done(case: Case, out: Path) -> bool:
-    """Whether the case folder holds a completed run of this case's scene (``--resume``)."""
+DONE = ("completed", "stopped")
+"""The statuses ``--resume`` skips (``runs.runner.STATUSES``): tau_end reached, or a located limit
+of the model that the same scene reaches again. A record of an earlier version that says
+``failed`` for such a limit runs again: the word is read, never the reason."""
+
+
+def is_done(case: Case, out: Path) -> str:
+    """The status of a finished run of this case's scene in its folder (:data:`DONE`; ``--resume``
+    skips it), else ''."""
     record = read_record(case_folder(out, case)) or None
-    if record is None or record.get("status") != "completed":
-        return False
+    if record is None or record.get("status") not in DONE:
+        return ""
     if not _same_scene(record, case, out):
-        logger.warning("case %s: completed with another scene (the study changed); running it again", case.id)
-        return False
-    return True
+        logger.warning("case %s: %s with another scene (the study changed); running it again", case.id,
+                       record["status"])
+        return ""
+    return str(record["status"])
 
 
 INTERRUPTED = ("interrupted", "the case's process exited")  # reasons of a failed run stopped from outside

@@ -3,8 +3,9 @@
 Owns running one case into its folder (from the start, or going on from its checkpoint),
 recording a case whose set-up failed or whose process died, the case command line of
 ``--jobs`` (each ``[mpirun -n ranks] python -m vfurrow_fenicsx study STUDY --case K``), the
-progress lines, ``--strict``'s check of every case's PETSc options before any case runs, and
-:func:`run_study`. A failed case is recorded and never stops a study; while a case runs, every
+progress lines and the closing count of the cases by status, ``--strict``'s check of every
+case's PETSc options before any case runs, and :func:`run_study`. A failed case (or one stopped
+at the model's limit) is recorded and never stops a study; while a case runs, every
 warning names it (``logs.naming_case``). A signal (``runs.interrupts``) does stop a study: the
 running cases end ``interrupted`` (``--jobs``: each process is sent SIGTERM), ``--resume`` goes on
 with them, and the exit status is 128 + its number. A whole study holds its folder's lock
@@ -31,7 +32,18 @@ from ..logs import naming_case
 from ..results import read_record
 from ..runs import interrupts, lock
 from ..runs.output import RunWriter, versions, write_record
-from ..runs.runner import INPUT_ERRORS, ResumeError, petsc_option_warnings, run
+from ..runs.runner import (
+    COMPLETED,
+    EXIT_STATUS,
+    FAILED,
+    INPUT_ERRORS,
+    STATUSES,
+    STOPPED,
+    ResumeError,
+    petsc_option_warnings,
+    run,
+    study_exit_status,
+)
 from ..runs.runner import resume as resume_run
 from ..solver.errors import SolverOptionsError, internal_error_reason
 from .file import Case, Study
@@ -82,7 +94,7 @@ def _record_setup_failure(folder: Path, scene: Scene, comm, err: Exception, wall
     known = isinstance(err, INPUT_ERRORS)
     reason = str(err) if known else internal_error_reason(err)
     writer = RunWriter(folder, comm, write_xdmf=False)
-    writer.record.update(status="failed", reason=reason, scene=scene.to_dict(), versions=versions(),
+    writer.record.update(status=FAILED, reason=reason, scene=scene.to_dict(), versions=versions(),
                          mpi_size=comm.size, wall_time=wall, converged_steps=0,
                          tau_reached=0.0, steps=[], failed_attempts=[])
     if not known:
@@ -91,7 +103,7 @@ def _record_setup_failure(folder: Path, scene: Scene, comm, err: Exception, wall
     with writer.log_file():
         logger.error("set-up failed: %s\n%s", reason, writer.record.get("traceback", ""), extra={"file_only": True})
     writer.close()
-    return "failed", reason
+    return FAILED, reason
 
 
 def _progress(k: int, n: int, case: Case, status: str, seconds: float, started: float) -> None:
@@ -111,7 +123,7 @@ def _run_here(study: Study, todo: list[Case], out: Path, comm, resume: bool = Fa
             write_summary(study, out)
         comm.barrier()
         _progress(k, len(todo), case, status, time.perf_counter() - t0, started)
-        if status != "completed":
+        if status != COMPLETED:
             logger.warning("case %s %s: %s", case.id, status, reason)
 
 
@@ -132,13 +144,13 @@ def _record_crash(case: Case, out: Path, returncode: int, output: str) -> str:
     """A case process that died without finishing its record: say so in its run.json."""
     folder = case_folder(out, case)
     record = read_record(folder) or {"scene": case_scene(case, out).to_dict(), "steps": [], "failed_attempts": []}
-    if record.get("status") in ("completed", "failed", "interrupted"):
+    if record.get("status") in STATUSES:
         return record["status"]
     last = next((line for line in reversed(output.strip().splitlines()) if line.strip()), "no output")
-    record.update(status="failed", reason=f"the case's process exited with status {returncode}: {last.strip()}")
+    record.update(status=FAILED, reason=f"the case's process exited with status {returncode}: {last.strip()}")
     folder.mkdir(parents=True, exist_ok=True)
     write_record(folder, record)
-    return "failed"
+    return FAILED
 
 
 def _run_processes(study: Study, todo: list[Case], out: Path, jobs: int, resume: bool = False) -> None:
@@ -163,14 +175,14 @@ def _run_processes(study: Study, todo: list[Case], out: Path, jobs: int, resume:
                 log.close()
                 if output.strip():
                     logger.debug("case %s said:\n%s", case.id, output.rstrip())
-                if proc.returncode not in (0, 1):
+                if proc.returncode not in EXIT_STATUS.values():  # a run's own: its record says how it ended
                     _record_crash(case, out, proc.returncode, output)
                 record = read_record(case_folder(out, case))
                 status = str(record.get("status", "missing"))
                 write_summary(study, out)
                 finished += 1
                 _progress(finished, len(todo), case, status, time.perf_counter() - t0, started)
-                if status != "completed":
+                if status != COMPLETED:
                     logger.warning("case %s %s: %s", case.id, status, record.get("reason", ""))
     finally:
         # interrupted: SIGTERM ends each case still running at its last converged step
@@ -201,8 +213,10 @@ def check_options_strictly(cases: list[Case], comm) -> None:
 
 def run_study(study: Study, out: Path, jobs: int | None = None, resume: bool = False, case: str | None = None,
               strict: bool = False) -> int:
-    """Run a study (or one case of it) into ``out``; the exit status: 0 when every case (the one
-    case) completed, 1 when any failed, 128 + N when signal N stopped it. Raises
+    """Run a study (or one case of it) into ``out``; the exit status
+    (``runs.runner.study_exit_status``): 0 when every case (the one case) completed, 3 when every
+    case completed or stopped at the model's limit, 1 when any failed (or was interrupted on its
+    own, or is missing), 128 + N when signal N stopped it. Raises
     :class:`ConfigError` for bad input (``lock.FolderBusyError`` for a study folder another
     study writes into; with ``strict``, :class:`SolverOptionsError` for PETSc options PETSc does
     not read)."""
@@ -225,12 +239,21 @@ def run_study(study: Study, out: Path, jobs: int | None = None, resume: bool = F
     return status
 
 
-def _stopped_by(comm) -> int:
-    """The exit status of a study a signal stopped (128 + N), else 0; collective."""
+def _signal(comm) -> int:
+    """The signal that stopped the study (0: none), said as a warning; collective."""
     signum = interrupts.pending(comm)
     if signum:
         logger.warning("study interrupted by %s; run it again with --resume to go on", interrupts.name(signum))
-    return interrupts.exit_status(signum) if signum else 0
+    return signum
+
+
+def count_statuses(statuses: list[str]) -> str:
+    """'11 completed, 3 stopped at the model's limit': how many cases ended each way, in the order
+    of ``runs.runner.STATUSES`` and then any other (``missing``, ``running``); none left out but zeros."""
+    words = {STOPPED: "stopped at the model's limit"}
+    order = [*STATUSES, *sorted(set(statuses) - set(STATUSES))]
+    counts = [(s, statuses.count(s)) for s in order]
+    return ", ".join(f"{n} {words.get(s, s)}" for s, n in counts if n) or "no cases"
 
 
 def _run_one(study: Study, one: Case, out: Path, comm, resume: bool) -> int:
@@ -240,18 +263,18 @@ def _run_one(study: Study, one: Case, out: Path, comm, resume: bool) -> int:
     done = comm.bcast(is_done(one, out) if resume and comm.rank == 0 else False, root=0)
     t0 = time.perf_counter()
     if done:
-        status = "completed"
-        logger.info("%s completed before: skipped", one.id)
+        status = done
+        logger.info("%s %s before: skipped", one.id, status)
     else:
         with naming_case(one.id):
             status, reason = run_case(one, out, comm, resume)
         logger.info("%s %s in %.1f s", one.id, status, time.perf_counter() - t0)
-        if status != "completed":
+        if status != COMPLETED:
             logger.warning("case %s %s: %s", one.id, status, reason)
     if comm.rank == 0:
         write_summary(study, out)
     comm.barrier()
-    return _stopped_by(comm) or (0 if status == "completed" else 1)
+    return study_exit_status([status], _signal(comm))
 
 
 def _run_all(study: Study, out: Path, comm, jobs: int | None, resume: bool) -> int:
@@ -266,7 +289,7 @@ def _run_all(study: Study, out: Path, comm, jobs: int | None, resume: bool) -> i
     how = (f"{jobs or 1} at a time as processes of {study.ranks} rank(s)" if subprocesses
            else f"one after another in this process on {comm.size} rank(s)")
     logger.info("study %s: %d cases%s; running %d%s, %s -> %s", study.name, len(study.cases),
-                f" ({skipped} completed before, skipped)" if skipped else "", len(todo),
+                f" ({skipped} completed or stopped before, skipped)" if skipped else "", len(todo),
                 f" ({going_on} interrupted: resumed from their checkpoints)" if going_on else "", how, out)
     t0 = time.perf_counter()
     if comm.rank == 0:
@@ -281,7 +304,6 @@ def _run_all(study: Study, out: Path, comm, jobs: int | None, resume: bool) -> i
         if comm.rank == 0:
             statuses = write_summary(study, out)
     statuses = comm.bcast(statuses, root=0)
-    failed = sum(s != "completed" for s in statuses)
-    logger.info("study %s: %d of %d cases completed, %d not, in %.1f s -> %s", study.name,
-                len(statuses) - failed, len(statuses), failed, time.perf_counter() - t0, out / "summary.csv")
-    return _stopped_by(comm) or (0 if failed == 0 else 1)
+    logger.info("study %s: %d cases: %s, in %.1f s -> %s", study.name, len(statuses), count_statuses(statuses),
+                time.perf_counter() - t0, out / "summary.csv")
+    return study_exit_status(statuses, _signal(comm))

@@ -80,15 +80,20 @@ def summary_table(study: CaseSet, out: Path) -> str:
         name = f"[{c.id}]({link})" if link else c.id
         closed = c.final("furrow_closed")
         lines.append("| " + " | ".join([
-            name, *[c.value(k) for k in study.keys], c.status,
+            name, *[c.value(k) for k in study.keys], c.status_text,
             _cell(c.final("h"), ".1f"), _cell(c.final("g"), ".1f"), _cell(c.final("h_over_g"), ".3f"),
             ("yes" if closed > 0 else "no") if math.isfinite(closed) else "-",
             _cell(c.closure_tau, ".3g"), _cell(c.final("yolk_pressure"), ".1f"),
             _cell(number(c.row.get("wall_time")), ".1f")]) + " |")
-    failed = [c for c in study.cases if c.status not in ("completed", "") and c.row.get("reason")]
+    stopped = [c for c in study.cases if c.status == "stopped" and c.row.get("reason")]
+    if stopped:
+        lines += ["", "Cases stopped at the model's limit (not a failure):", ""] + [
+            f"- {c.id}: {c.row['reason']}" for c in stopped]
+    failed = [c for c in study.cases if c.status not in ("completed", "stopped", "") and c.row.get("reason")]
     if failed:
         lines += ["", "Cases that did not complete:", ""] + [f"- {c.id}: {c.row['reason']}" for c in failed]
     return "\n".join(lines)
+
 
 
 FIGURES: list[tuple[str, str, Callable]] = [

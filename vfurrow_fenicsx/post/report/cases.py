@@ -118,6 +118,17 @@ class Case:
         return self.row.get("status") or self.record.get("status", "") or "not run"
 
     @property
+    def status_text(self) -> str:
+        """The status as the report's table says it: the run's word, and for a run stopped at the
+        model's limit which limit (run.json's ``limit``) and whether the flanks had closed before
+        it: "closed, then stopped: a node fold (...)". A record of an earlier version says
+        ``failed`` for such a limit, and so does its case: the word is read, never the reason."""
+        if self.status != "stopped":
+            return self.status
+        limit = str(self.record.get("limit") or "the model's limit")
+        return f"closed, then stopped: {limit}" if math.isfinite(self.closure_tau) else f"stopped: {limit}"
+
+    @property
     def closed(self) -> bool:
         c = self.final("furrow_closed")
         return c > 0 if math.isfinite(c) else math.isfinite(self.closure_tau)

@@ -4,8 +4,9 @@ Owns the mangling (seeded: the same seed gives the same cases) and the rule a ca
 
 - bad input ends with exit status 2 and one line on stderr, ``error: ...``, naming the problem
   (the key or the file the case mangled, where it mangled one);
-- a scene that is still valid after its mangling may run instead: exit status 0, or 1 with one
-  error line (a run that failed cleanly); never another status, never a traceback;
+- a scene that is still valid after its mangling may run instead: exit status 0, 1 with one
+  error line (a run that failed cleanly) or 3 with one ``warning: stopped: ...`` line (a located
+  limit of the model); never another status, never a traceback;
 - nothing is written outside the case's output folder (each case runs in a fresh working folder
   holding a copy of configs/, which is compared before and after; meshes go to the cache of
   ``VFURROW_MESH_CACHE``, outside it).
@@ -274,8 +275,11 @@ class Outcome:
         errors = [line for line in lines if line.startswith("error: ")]
         if "Traceback" in self.stderr:
             bad.append("a traceback")
-        if self.status not in (0, 1, 2):
+        if self.status not in (0, 1, 2, 3):
             bad.append(f"exit status {self.status}")
+        if self.status == 3 and (self.command != "run" or errors or not any(
+                line.startswith("warning: stopped: ") for line in lines)):
+            bad.append("status 3 (stopped at the model's limit) without its one warning line")
         if self.status == 2 and not (len(errors) == 1 and errors[0] == lines[-1]):
             bad.append(f"status 2 with {len(errors)} error lines")
         if self.status == 1 and (self.command == "check" or len(errors) != 1 or "internal error" in self.stderr):

@@ -6,8 +6,9 @@ in one process), then prints one table per study, one row per case: the setting,
 the reason's first words, tau reached, converged steps, step cuts (failed attempts), Newton
 iterations, final h, and over the converged steps the smallest det F, the largest |yolk volume
 error| and the largest penetration. A failed case is expected in this matrix: what the script
-checks is that every case either completed or stopped cleanly (status failed with a one-line
-reason, every converged step readable), and it exits 1 when one did not.
+checks is that every case either completed or ended cleanly (status stopped at the model's
+limit or failed, with a one-line reason, every converged step readable), and it exits 1 when
+one did not.
 
     .venv/bin/python bench/stability.py                          # all of them -> results/stability/<study>/
     .venv/bin/python bench/stability.py --only 2d,locking_2d     # stability_2d.yaml and stability_locking_2d.yaml
@@ -76,9 +77,9 @@ def clean_stop(folder: Path, record: dict, observed: list[dict[str, str]]) -> li
     """What is wrong with a case's folder as a clean stop (or a clean finish); [] when nothing."""
     problems = []
     status, reason = record.get("status"), str(record.get("reason") or "")
-    if status not in ("completed", "failed"):
+    if status not in ("completed", "stopped", "failed"):
         problems.append(f"status {status!r}")
-    if status == "failed" and (not reason or "\n" in reason):
+    if status in ("stopped", "failed") and (not reason or "\n" in reason):
         problems.append("the reason is not one line")
     if status == "failed" and reason.startswith("internal error"):
         problems.append("an internal error, not a clean stop")
@@ -174,7 +175,7 @@ def main() -> int:
                 rc = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT, cwd=ROOT).returncode
             print(f"\n## {study.name}: {len(study.cases)} cases in {time.perf_counter() - t0:.0f} s "
                   f"(study exit status {rc}; log {out / 'stability.log'})")
-            if rc not in (0, 1):
+            if rc not in (0, 1, 3):  # 3: every case completed or stopped at the model's limit
                 problems.append(f"{study.name}: the study exited with status {rc}")
         else:
             print(f"\n## {study.name}: {len(study.cases)} cases ({out})")

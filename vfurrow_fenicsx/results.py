@@ -1,6 +1,6 @@
 """Results: a run folder read back from its files alone, without dolfinx.
 
-Owns reading what a run leaves (``runs.output`` names the files and writes them): the
+Owns reading what a run leaves (``runs.files`` names the files, ``runs.output`` writes them): the
 observables as arrays (``observables.csv``), the record (``run.json``), the written solution
 (``solution.xdmf`` + ``.h5`` through h5py, with ``solution_structure.npy``) and the material
 sections built from it exactly as the observables build theirs (``model.sections``). It also
@@ -27,9 +27,9 @@ from typing import Any
 import numpy as np
 
 from .model.sections import Section, SectionError, material_section
-from .runs.observables import CLOSURE_TAU, first_closure, yolk_section_labels
-from .runs.output import OBSERVABLES_CSV, SOLUTION, SOLUTION_STRUCTURE, RecordError
-from .runs.output import read_record as read_run_record
+from .runs.columns import CLOSURE_TAU, first_closure, yolk_section_labels
+from .runs.files import OBSERVABLES_CSV, SOLUTION, SOLUTION_STRUCTURE, RecordError
+from .runs.files import read_record as read_run_record
 
 
 class ResultsError(ValueError):
@@ -93,7 +93,7 @@ def closure_tau(observables: dict[str, Any] | list[dict[str, Any]]) -> float:
     """The run's closure tau: the first converged step with furrow_closed = 1 (NaN if none).
 
     Taken from the rows' own ``closure_tau`` column, the run's record of it; a folder written
-    before that column existed gets the same rule (``runs.observables.first_closure``) applied to
+    before that column existed gets the same rule (``runs.columns.first_closure``) applied to
     its ``furrow_closed`` column. Takes the arrays of :func:`read_observables` or rows of text."""
     if isinstance(observables, list):
         if not observables:

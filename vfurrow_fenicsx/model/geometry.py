@@ -4,8 +4,9 @@ This module owns the meridian outline of the body of revolution (and its closest
 projection), the region and surface tags (mesoderm, ectoderm, anterior, posterior; apical,
 basal, symmetry planes), the foot points that give the through-thickness coordinate xi
 (-1 apical, +1 basal) and the outward shell normal, the smooth region border, and the
-minimal pin against rigid-body modes. numpy and scipy only: the dolfinx body built on it is
-``body``'s.
+minimal pin against rigid-body modes. numpy and scipy only, and scipy only where an outline is
+built, so that the figures (``post``) take the angles and tags from here with numpy alone; the
+dolfinx body built on it is ``body``'s.
 
 Coordinates (um): z is the anterior-posterior axis (posterior pole at z = -length/2),
 the ventral midline is the direction -y, and theta is the angle about z measured from the
@@ -16,7 +17,6 @@ and z = 0 (mid-transverse).
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from ..config import Geometry as GeometryConfig
 
@@ -73,6 +73,8 @@ class Outline:
         pts = self.point(phi)
         seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
         self._phi_table, self._s_table = phi, np.concatenate([[0.0], np.cumsum(seg)])
+        from scipy.spatial import cKDTree  # here, not at the top: the figures use this module's angles without scipy
+
         self._tree = cKDTree(pts)
 
     def rho(self, phi: np.ndarray) -> np.ndarray:

@@ -41,7 +41,7 @@ from matplotlib.ticker import FuncFormatter, MaxNLocator
 
 from ..model.sections import Section
 from ..results import MissingData, Solution, closure_tau, number, read_run, yolk_sections
-from ..runs.output import PLOTS
+from ..runs.files import PLOTS
 from .section_drawing import axes_grid, closure_points, draw_section, drawn_section, region_legend
 
 logger = logging.getLogger(__name__)

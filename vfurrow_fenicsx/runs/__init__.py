@@ -2,12 +2,14 @@
 
 Owns, one module each:
 
-- ``observables``: the registry of per-step observables (the ``Observable`` Protocol), the
-  names of the yolk section columns, the rule of closure_tau, and the step observer that
-  owns tau, the per-step cache and the closure state;
+- ``files``: the run folder's file names and the one writer and reader of run.json
+  (standard library only: the readers of a finished run use it without the solver);
+- ``columns``: the names of the section columns and of closure_tau, and closure_tau's rule
+  (standard library only, likewise);
+- ``observables``: the registry of per-step observables (the ``Observable`` Protocol) and the
+  step observer that owns tau, the per-step cache and the closure state;
 - ``checks``: the per-step invariants and their step observer;
-- ``output``: the run folder's file names, the one writer and reader of run.json, the
-  writer of observables.csv, the fields and run.log (a step observer);
+- ``output``: the writer of observables.csv, run.json, the fields and run.log (a step observer);
 - ``series``: the layout of the XDMF series (every field on one grid per written step, the
   nodes and cells in the mesh file's order, gathered to rank 0), cutting it back for a resume;
 - ``checkpoint``: the ``checkpoint.h5`` format and its step observer;
@@ -21,5 +23,6 @@ Owns, one module each:
   before a run (PETSc options PETSc does not read, combinations known to fail).
 
 Imports: ``model``, ``solver`` and ``config``. Nothing here reads a finished run back
-(``results``) or knows studies, figures or the command line.
+(``results``) or knows studies, figures or the command line. ``files`` and ``columns`` import
+nothing at all of this package: ``results`` takes them without the rest of the layer.
 """

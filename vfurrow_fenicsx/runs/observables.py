@@ -1,27 +1,26 @@
 """Observables: the numbers recorded per converged load step, and the observer that records them.
 
 Owns the registry of observables (``OBSERVABLES``: column name -> :class:`Observable`, a
-function of the observed step, in column order), the names of the yolk section columns,
-the rule of ``closure_tau``, and :class:`StepObservables`, the step observer that owns
-what the observables keep: the tau of the step, the per-step cache (the section, the yolk
-volume, the contact counts are computed once for all the columns that use them) and the
-run state that lasts across steps (the closure tau; a checkpoint keeps it). Every value is
-computed collectively, so all ranks hold the same numbers; adding one is one function and
-one ``@observable`` line.
+function of the observed step, in column order) and :class:`StepObservables`, the step
+observer that owns what the observables keep: the tau of the step, the per-step cache (the
+section, the yolk volume, the contact counts are computed once for all the columns that use
+them) and the run state that lasts across steps (the closure tau; a checkpoint keeps it).
+Every value is computed collectively, so all ranks hold the same numbers; adding one is one
+function and one ``@observable`` line.
 
-The definitions of h, g, closure and the cavity are ``model.furrow``'s; the sections are
+The names of the section columns and the rule of ``closure_tau`` are ``columns``' (standard
+library only, so that a finished run's readers share them without the solver). The
+definitions of h, g, closure and the cavity are ``model.furrow``'s; the sections are
 ``model.sections``' (built from the mesh's structured node indices, the one definition the
 figures use too). ``closure_tau`` is the tau of the first converged step with
 ``furrow_closed`` = 1 (NaN before), which ``closure.ClosureLocator`` then locates inside that
-step; ``cavity_area`` the area the closed flanks enclose with
-the mirror plane.
+step; ``cavity_area`` the area the closed flanks enclose with the mirror plane.
 """
 
 from __future__ import annotations
 
 import math
-import re
-from collections.abc import Callable, Iterable
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
@@ -33,6 +32,8 @@ from ..model.geometry import turned, ventral_angle
 from ..model.sections import Folds, Section, closed_order, enclosed_area, folds, segment_crossings
 from ..model.simulation import Simulation
 from ..solver.bordered import StepRecord
+from .columns import CLOSURE_TAU, first_closure, furrow_depth_column, section_z_column, yolk_area_column
+from .columns import yolk_section_labels as yolk_section_labels  # re-exported: its home before ``columns``
 
 
 @dataclass
@@ -68,35 +69,6 @@ def observable(name: str):
         OBSERVABLES[name] = fn
         return fn
     return register
-
-
-def first_closure(taus: Iterable[float], closed: Iterable[float]) -> float:
-    """The rule of closure_tau: the tau of the first step with furrow_closed = 1, NaN if none."""
-    return next((float(t) for t, c in zip(taus, closed) if c == 1.0), math.nan)
-
-
-def yolk_area_column(s: float) -> str:
-    """The column of the yolk area at the material section s um from the posterior pole."""
-    return f"yolk_area_{s:g}"
-
-
-def section_z_column(s: float) -> str:
-    """The column of the axial position of the material section s (um from the posterior pole)."""
-    return f"section_z_{s:g}"
-
-
-def furrow_depth_column(s: float) -> str:
-    """The column of the furrow depth h at the material section s (um from the posterior pole): the
-    depth along the body, which a furrow that spreads from mid-trunk (an activation onset) makes
-    vary."""
-    return f"h_{s:g}"
-
-
-def yolk_section_labels(columns: Iterable[str]) -> list[str]:
-    """The labels s of the yolk_area_<s> / section_z_<s> column pairs among ``columns``, by increasing s."""
-    columns = list(columns)
-    found = [m.group(1) for c in columns if (m := re.fullmatch(r"yolk_area_(.+)", c)) and f"section_z_{m.group(1)}" in columns]
-    return sorted(found, key=float)
 
 
 # --------------------------------------------------------------------- the registry
@@ -251,9 +223,6 @@ def _furrow(step) -> dict[str, float]:
 
 for _name in ("h", "g", "h_over_g", "furrow_closed"):
     observable(_name)(lambda step, _name=_name: _furrow(step)[_name])
-
-
-CLOSURE_TAU = "closure_tau"
 
 
 @observable(CLOSURE_TAU)

@@ -1,18 +1,20 @@
 """Output: what a run leaves in its folder, written as the run goes.
 
-Owns the names of ``solution.xdmf`` (+ ``.h5``: displacement, regions, omega_ac, omega_el, von
-Mises and circumferential Cauchy stress, det Fe, the contact fields; one grid per written
-step, time = tau, laid out by ``series``), ``solution_structure.npy`` (the mesh's node-line
-indices of the .h5's nodes, for sections drawn afterwards), ``observables.csv`` (one row per
-converged step, flushed at once), ``run.json`` (status, scene, versions, sizes, timings, SNES
-histories; rewritten after every step, so a run that dies leaves a truthful record) and
-``run.log`` (the run's log messages, tracebacks included). Rank 0 writes them all; the
-fields are gathered to it collectively (``series``).
+Owns writing what a run leaves: ``solution.xdmf`` (+ ``.h5``: displacement, regions,
+omega_ac, omega_el, von Mises and circumferential Cauchy stress, det Fe, the contact fields;
+one grid per written step, time = tau, laid out by ``series``), ``solution_structure.npy``
+(the mesh's node-line indices of the .h5's nodes, for sections drawn afterwards),
+``observables.csv`` (one row per converged step, flushed at once), ``run.json`` (status,
+scene, versions, sizes, timings, SNES histories; rewritten after every step, so a run that
+dies leaves a truthful record) and ``run.log`` (the run's log messages, tracebacks
+included). Rank 0 writes them all; the fields are gathered to it collectively (``series``).
 
-The file names of a run folder are declared here once (``RUN_RECORD``, ``OBSERVABLES_CSV``,
-``RUN_LOG``, ``SOLUTION``, ``SOLUTION_STRUCTURE``); ``write_record`` is the one writer of
-run.json, and :class:`RunWriter` is the step observer that writes a converged step (its
-row, its fields when due, its record) and holds the run's rows.
+The file names of a run folder and run.json's one writer and reader (``write_record``,
+``read_record``) are ``files``' (standard library only, for the readers without the solver),
+and are also importable from here; :class:`RunWriter` is the step observer that writes a
+converged step (its row, its fields when due, its record) and holds the run's rows;
+:func:`clear_earlier_run` removes what an earlier run left; :func:`versions` the stack's
+versions for the record.
 
 A resumed run (``runner``) reopens the folder: ``observables.csv`` rewritten with the
 checkpoint's rows, then appended; ``run.log`` appended; the XDMF series cut back to the
@@ -25,9 +27,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
-import json
 import logging
-import math
 import os
 import platform
 import shutil
@@ -37,16 +37,12 @@ from typing import Any
 
 import numpy as np
 
+from .files import OBSERVABLES_CSV, PLOTS, RESUMED_SERIES, RUN_LOG, RUN_RECORD, SOLUTION, SOLUTION_STRUCTURE, write_record
+from .files import RecordError as RecordError  # re-exported (as the next two): their home before ``files``
+from .files import read_record as read_record
+from .files import structure_name as structure_name
 from .memory import peak_memory
 from .series import FieldSeries
-
-RUN_RECORD = "run.json"
-OBSERVABLES_CSV = "observables.csv"
-RUN_LOG = "run.log"
-SOLUTION = "solution.xdmf"
-SOLUTION_STRUCTURE = "solution_structure.npy"
-PLOTS = "plots"  # the run's figures (``post.plots``), drawn from the files above
-RESUMED_SERIES = "solution_resumed_*"  # a resumed run's own XDMF series (+ .h5, _structure.npy)
 
 
 def clear_earlier_run(folder: Path, also: tuple[str, ...] = ()) -> None:
@@ -61,39 +57,6 @@ def clear_earlier_run(folder: Path, also: tuple[str, ...] = ()) -> None:
     for path in [*(folder / n for n in names), *folder.glob(RESUMED_SERIES)]:
         path.unlink(missing_ok=True)
     shutil.rmtree(folder / PLOTS, ignore_errors=True)
-
-
-def structure_name(xdmf: str) -> str:
-    """The node-structure file that goes with an XDMF series (``solution_structure.npy``)."""
-    return xdmf.replace(".xdmf", "_structure.npy")
-
-
-def write_record(folder: Path, record: dict[str, Any]) -> None:
-    """``folder/run.json`` anew (atomically: a reader sees the old record or the new one).
-    The one writer of run.json; non-finite floats become null, "inf" and "-inf"."""
-    folder = Path(folder)
-    tmp = folder / f".{RUN_RECORD}.{os.getpid()}.tmp"
-    tmp.write_text(json.dumps(_clean(record), indent=2))
-    tmp.replace(folder / RUN_RECORD)
-
-
-class RecordError(ValueError):
-    """A folder without a readable run record."""
-
-
-def read_record(folder: Path, with_scene: bool = True) -> dict[str, Any]:
-    """``folder/run.json``, the run's record; :class:`RecordError` if it is missing, unreadable
-    or not a mapping, or (``with_scene``) has no scene. The one reader of run.json."""
-    path = Path(folder) / RUN_RECORD
-    try:
-        record = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise RecordError(f"{folder}: no {RUN_RECORD}, not a run folder") from None
-    except (OSError, ValueError) as err:
-        raise RecordError(f"{path}: unreadable ({err})") from None
-    if not isinstance(record, dict) or (with_scene and not isinstance(record.get("scene"), dict)):
-        raise RecordError(f"{path}: not a run's record (no scene)")
-    return record
 
 
 def versions() -> dict[str, str]:
@@ -140,16 +103,6 @@ def versions() -> dict[str, str]:
             ]
         },
     }
-
-
-def _clean(value: Any) -> Any:
-    if isinstance(value, float) and not math.isfinite(value):
-        return None if math.isnan(value) else ("inf" if value > 0 else "-inf")
-    if isinstance(value, dict):
-        return {k: _clean(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_clean(v) for v in value]
-    return value
 
 
 class RunWriter:

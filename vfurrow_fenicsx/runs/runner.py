@@ -47,9 +47,10 @@ from . import checkpoint as ckpt
 from . import checks, interrupts, lock
 from .closure import ClosureLocator
 from .collective import read_on_rank0
+from .files import SOLUTION, RecordError, read_record, structure_name
 from .memory import reset_peak_memory
 from .observables import StepObservables
-from .output import SOLUTION, RecordError, RunWriter, clear_earlier_run, read_record, structure_name, versions
+from .output import RunWriter, clear_earlier_run, versions
 from .series import same_mesh, truncate_series
 
 logger = logging.getLogger(__name__)

@@ -30,7 +30,8 @@ from ..config import ConfigError, Scene
 from ..logs import naming_case
 from ..results import read_record
 from ..runs import interrupts, lock
-from ..runs.output import RunWriter, versions, write_record
+from ..runs.files import write_record
+from ..runs.output import RunWriter, versions
 from ..runs.runner import INPUT_ERRORS, ResumeError, petsc_option_warnings, run
 from ..runs.runner import resume as resume_run
 from ..solver.errors import SolverOptionsError, internal_error_reason

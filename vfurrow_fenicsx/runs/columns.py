@@ -1,0 +1,48 @@
+"""Columns: the names of observables.csv's columns that readers of a run look for, and the
+rule of closure_tau.
+
+Owns ``CLOSURE_TAU`` (the column's name), :func:`first_closure` (the rule: the tau of the
+first converged step with furrow_closed = 1, NaN if none), the names of the per-section
+columns (``yolk_area_<s>``, ``section_z_<s>``, ``h_<s>``: s in um from the posterior pole)
+and :func:`yolk_section_labels`, which finds the sections among a row's columns. The
+observables (``observables``) write these columns during a run; ``results`` reads them back.
+
+Standard library only (no dolfinx, MPI or numpy), so reading a run needs no solver.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Iterable
+
+CLOSURE_TAU = "closure_tau"
+
+
+def first_closure(taus: Iterable[float], closed: Iterable[float]) -> float:
+    """The rule of closure_tau: the tau of the first step with furrow_closed = 1, NaN if none."""
+    return next((float(t) for t, c in zip(taus, closed) if c == 1.0), math.nan)
+
+
+def yolk_area_column(s: float) -> str:
+    """The column of the yolk area at the material section s um from the posterior pole."""
+    return f"yolk_area_{s:g}"
+
+
+def section_z_column(s: float) -> str:
+    """The column of the axial position of the material section s (um from the posterior pole)."""
+    return f"section_z_{s:g}"
+
+
+def furrow_depth_column(s: float) -> str:
+    """The column of the furrow depth h at the material section s (um from the posterior pole): the
+    depth along the body, which a furrow that spreads from mid-trunk (an activation onset) makes
+    vary."""
+    return f"h_{s:g}"
+
+
+def yolk_section_labels(columns: Iterable[str]) -> list[str]:
+    """The labels s of the yolk_area_<s> / section_z_<s> column pairs among ``columns``, by increasing s."""
+    columns = list(columns)
+    found = [m.group(1) for c in columns if (m := re.fullmatch(r"yolk_area_(.+)", c)) and f"section_z_{m.group(1)}" in columns]
+    return sorted(found, key=float)

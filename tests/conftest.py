@@ -9,7 +9,7 @@ import pytest
 from matplotlib.figure import Figure
 from matplotlib.image import imread
 
-import vfurrow_fenicsx  # noqa: F401 - imports dolfinx_solver ahead of dolfinx
+import vfurrow_fenicsx.solver  # noqa: F401 - the gate: dolfinx_solver ahead of the dolfinx the tests import
 from vfurrow_fenicsx.config import load_scene
 
 # the paper's discretisation (the schema's own keys: 19 steps unless set, the null-space membrane),

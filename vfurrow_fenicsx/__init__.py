@@ -3,11 +3,15 @@
 The library (``api``) is reachable from the package itself: ``vfurrow_fenicsx.load_scene``,
 ``run``, ``resume``, ``read_run``, ``load_study`` and ``run_study`` (imported on first use).
 
-Importing the package imports ``dolfinx_solver`` (when present) ahead of dolfinx, as the
-PyPI wheel requires, and refuses a dolfinx older than ``MIN_DOLFINX`` with a clear message
-(:func:`check_dolfinx`). ``MIN_DOLFINX`` is the one statement of the version the code is
-written and tested for; pyproject.toml's ``dolfinx-solver-real`` range starts there too (a
-test checks the two agree).
+Importing the package imports no dolfinx, PETSc, MPI, gmsh or scipy: a finished run or study
+is read and drawn (``results``, ``study``'s reading side, ``post``, the commands ``plot`` and
+``report``) with numpy, h5py, matplotlib, pyyaml and pydantic alone. The solver layer
+(``solver``, which everything that imports dolfinx imports first) calls :func:`check_dolfinx`
+when it is first imported: it imports ``dolfinx_solver`` (when present) ahead of dolfinx, as
+the PyPI wheel requires, and refuses a dolfinx older than ``MIN_DOLFINX`` with a clear message.
+``MIN_DOLFINX`` is the one statement of the version the code is written and tested for;
+pyproject.toml's ``dolfinx-solver-real`` range (the ``solver`` extra) starts there too (a test
+checks the two agree). ``DOLFINX_VERSION`` is the checked version, found on first use.
 
 The layout (README.md, "Layout"): ``config`` -> ``solver`` -> ``model`` -> ``runs`` ->
 ``results`` -> ``study`` / ``post`` -> ``api`` -> ``cli``; a module imports only from the
@@ -47,17 +51,18 @@ def check_dolfinx(version: str | None = None) -> str:
     return version
 
 
-DOLFINX_VERSION = check_dolfinx()
-
-
 def __getattr__(name: str):
     if name in API:
         from . import api
 
         return getattr(api, name)
+    if name == "DOLFINX_VERSION":  # the solver layer checks it when first imported
+        from .solver import DOLFINX_VERSION
+
+        return DOLFINX_VERSION
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def __dir__() -> list[str]:
     # the library's calls are loaded on first use (__getattr__), so dir() names them itself
-    return sorted((set(globals()) - {"annotations"}) | set(API))
+    return sorted((set(globals()) - {"annotations"}) | set(API) | {"DOLFINX_VERSION"})

@@ -16,6 +16,10 @@ fields gives today's forms exactly.
 
 from __future__ import annotations
 
+from .. import solver  # noqa: F401 - first: dolfinx_solver ahead of dolfinx, its version checked (the gate)
+
+# isort: split
+
 import numpy as np
 import ufl
 from dolfinx import fem

@@ -15,6 +15,10 @@ magnitude is the schedule's omega, or its activation field's local value (``acti
 
 from __future__ import annotations
 
+from .. import solver  # noqa: F401 - first: dolfinx_solver ahead of dolfinx, its version checked (the gate)
+
+# isort: split
+
 import math
 from dataclasses import dataclass
 

@@ -10,6 +10,10 @@ geometry's degree (how such a space's values are put on the mesh's nodes).
 
 from __future__ import annotations
 
+from .. import solver  # noqa: F401 - first: dolfinx_solver ahead of dolfinx, its version checked (the gate)
+
+# isort: split
+
 from dataclasses import dataclass
 
 import numpy as np

@@ -22,6 +22,10 @@ every Jacobian, so T is always evaluated where it is exact.
 
 from __future__ import annotations
 
+from .. import solver  # noqa: F401 - first: dolfinx_solver ahead of dolfinx, its version checked (the gate)
+
+# isort: split
+
 from dataclasses import dataclass
 
 import numpy as np

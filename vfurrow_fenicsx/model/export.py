@@ -251,6 +251,10 @@ def write_mesh(scene, folder, formats, comm=None) -> list[Path]:
 def write_mesh_xdmf(scene, folder, comm=None) -> Path:
     """``folder/mesh.xdmf``: the mesh as dolfinx reads it, with the cell tags ``regions`` and
     the facet tags ``surfaces`` (collective)."""
+    from .. import solver  # noqa: F401 - first: dolfinx_solver ahead of dolfinx, its version checked (the gate)
+
+    # isort: split
+
     from dolfinx import io
     from mpi4py import MPI
 

@@ -12,6 +12,10 @@ parameters), read back quietly."""
 
 from __future__ import annotations
 
+from .. import solver  # noqa: F401 - first: dolfinx_solver ahead of dolfinx, its version checked (the gate)
+
+# isort: split
+
 import hashlib
 import json
 import os

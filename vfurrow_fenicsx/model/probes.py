@@ -9,6 +9,10 @@ computed from them (the observables, the contact set-up) is the same on every ra
 
 from __future__ import annotations
 
+from .. import solver  # noqa: F401 - first: dolfinx_solver ahead of dolfinx, its version checked (the gate)
+
+# isort: split
+
 import numpy as np
 from dolfinx import fem
 from mpi4py import MPI

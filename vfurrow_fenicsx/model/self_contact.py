@@ -40,6 +40,10 @@ them; the factorisation is then set up again).
 
 from __future__ import annotations
 
+from .. import solver  # noqa: F401 - first: dolfinx_solver ahead of dolfinx, its version checked (the gate)
+
+# isort: split
+
 from dataclasses import dataclass
 
 import numpy as np

@@ -15,6 +15,10 @@ construction, as the paper observes (section 3.3).
 
 from __future__ import annotations
 
+from .. import solver  # noqa: F401 - first: dolfinx_solver ahead of dolfinx, its version checked (the gate)
+
+# isort: split
+
 import logging
 import math
 import time

@@ -16,6 +16,10 @@ the bordered Newton matrix.
 
 from __future__ import annotations
 
+from .. import solver  # noqa: F401 - first: dolfinx_solver ahead of dolfinx, its version checked (the gate)
+
+# isort: split
+
 import ufl
 from dolfinx import fem
 

@@ -25,6 +25,10 @@ run's (``series.same_mesh``, whatever the rank count), else in a new
 
 from __future__ import annotations
 
+from .. import solver  # noqa: F401 - first: dolfinx_solver ahead of dolfinx, its version checked (the gate)
+
+# isort: split
+
 import contextlib
 import csv
 import logging

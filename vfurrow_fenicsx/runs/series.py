@@ -30,6 +30,10 @@ tells whether a series' mesh is this run's.
 
 from __future__ import annotations
 
+from .. import solver  # noqa: F401 - first: dolfinx_solver ahead of dolfinx, its version checked (the gate)
+
+# isort: split
+
 import os
 import xml.etree.ElementTree as ET
 from pathlib import Path

@@ -11,6 +11,17 @@ Owns, one module each:
   (``unread_options``) and PETSc's refusal in one line;
 - ``stepping``: ``LoadStepper`` with step cuts, ``SolverState``, the ``SteppedModel`` Protocol.
 
-Imports: nothing of this package but ``config`` (today: nothing; dolfinx, PETSc and numpy besides). The model
-(``model``) builds on it; nothing here knows the model, the run or the output.
+Importing it is the gate to dolfinx: it calls the package's ``check_dolfinx`` (``dolfinx_solver``
+ahead of dolfinx, as the PyPI wheel requires; a dolfinx older than ``MIN_DOLFINX`` refused) and
+keeps the version as ``DOLFINX_VERSION``. Every module of the package that imports dolfinx,
+PETSc or gmsh outside this folder imports ``solver`` first (``tests/test_layers.py`` checks it);
+the readers of a finished run (``results``, ``study``'s reading side, ``post``) never import it.
+
+Imports: nothing of this package but ``config`` and the package's version check (today: no
+``config``; dolfinx, PETSc and numpy besides). The model (``model``) builds on it; nothing here
+knows the model, the run or the output.
 """
+
+from .. import check_dolfinx
+
+DOLFINX_VERSION = check_dolfinx()

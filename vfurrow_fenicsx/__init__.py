@@ -52,6 +52,10 @@ def check_dolfinx(version: str | None = None) -> str:
 
 
 def __getattr__(name: str):
+    if name in ("read_run", "RunFolder"):  # api's own, from its source: reading a run imports no config (pydantic)
+        from . import results
+
+        return getattr(results, name)
     if name in API:
         from . import api
 

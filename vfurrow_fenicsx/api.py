@@ -20,6 +20,11 @@ another process writes into, or one holding another scene's completed run unless
 raises, for a run that fails; a run that SIGTERM, SIGINT or SIGHUP stopped returns status
 ``interrupted`` with ``signal`` (a script's loop should stop on it). Under MPI, call them on
 every rank (``mpirun -n N python script.py``).
+
+Reading needs no solver: ``read_run``, ``load_study``, ``load_scene`` and a ``StudyResult``'s
+``summary`` and ``runs`` work with the reading set alone (numpy, h5py, matplotlib, pyyaml,
+pydantic); ``run``, ``resume``, ``run_study`` (and ``RunResult``, ``ResumeError``,
+``INPUT_ERRORS``) import ``runs.runner``, and with it dolfinx, on first use.
 """
 
 from __future__ import annotations
@@ -28,18 +33,35 @@ import copy
 import csv
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .config import ConfigError, Scene, apply_override, parse_overridden, read_scene_data
 from .logs import setup_logging
 from .results import ResultsError, RunFolder, read_run
-from .runs.runner import INPUT_ERRORS, ResumeError, RunResult, resume, run
 from .study.file import Study, load_study
 from .study.folder import SUMMARY, case_folder
-from .study.runner import run_study as _run_study_cases
+
+if TYPE_CHECKING:  # at run time from __getattr__, on first use
+    from .runs.runner import INPUT_ERRORS, ResumeError, RunResult, resume, run
 
 __all__ = ["ConfigError", "INPUT_ERRORS", "ResultsError", "ResumeError", "RunFolder", "RunResult", "Scene", "Study",
            "StudyResult", "load_scene", "load_study", "log_to_console", "read_run", "resume", "run", "run_study"]
+
+RUNNER = ("INPUT_ERRORS", "ResumeError", "RunResult", "resume", "run")
+"""``runs.runner``'s names the library gives as its own, imported on first use: reading a run or
+a study (``read_run``, ``load_study``, ``StudyResult``) needs no solver."""
+
+
+def __getattr__(name: str):
+    if name in RUNNER:
+        from .runs import runner
+
+        return getattr(runner, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(RUNNER))
 
 
 def log_to_console(verbosity: int = 0) -> None:
@@ -101,8 +123,10 @@ def run_study(study: str | Path | Study, output: str | Path | None = None, jobs:
     ``results/<study name>``): every case, or only ``case`` (index or id); ``jobs`` cases side
     by side as processes; ``resume`` skips completed cases and goes on with interrupted ones;
     ``strict``: PETSc options that PETSc does not read stop the study before any case runs."""
+    from .study.runner import run_study as run_cases  # the solver, only when cases are run
+
     if not isinstance(study, Study):
         study = load_study(study)
     folder = Path(output or f"results/{study.name}")
-    status = _run_study_cases(study, folder, jobs, resume, None if case is None else str(case), strict)
+    status = run_cases(study, folder, jobs, resume, None if case is None else str(case), strict)
     return StudyResult(status, study, folder)

@@ -11,8 +11,12 @@ folder another process writes into, or one holding another scene's completed run
 ``runs.interrupts``). Every
 command is a call of the library (``api``) or of ``post``; the console logging is ``logs``'.
 Works the same under ``mpirun -n N``: every rank computes the same messages and only rank 0
-shows them. A study shows one line per case on the console (``-q`` none, ``-v`` everything);
-each case's run.log keeps its full log at any verbosity.
+shows them. The solver (dolfinx, PETSc, MPI, gmsh) is imported only by the commands that need
+it (``run``, ``mesh``, ``study`` but ``--list``, ``version``); ``plot``, ``report``, ``check``
+and ``schema-doc`` work with the reading set alone, and a command that needs a solver the
+install lacks exits 2 with one line saying so. A study shows one line per case on the
+console (``-q`` none, ``-v`` everything); each case's run.log keeps its full log at any
+verbosity.
 """
 
 from __future__ import annotations
@@ -23,7 +27,7 @@ import sys
 from pathlib import Path
 
 from .config import ConfigError, schema_markdown
-from .logs import setup_logging
+from .logs import setup_logging, world_rank
 
 
 class _Parser(argparse.ArgumentParser):
@@ -113,6 +117,20 @@ def _report(folders: list[str], output: str | None, case: str | None) -> int:
     return 0
 
 
+def _solver_missing(args) -> str:
+    """'' when the command needs no solver (plot, report, check, schema-doc, study --list) or
+    the solver layer imports (dolfinx_solver ahead of dolfinx, its version checked), else the
+    message saying why it does not (dolfinx, PETSc, MPI or gmsh missing, or a dolfinx too old)."""
+    if args.command in ("plot", "report", "check", "schema-doc") or (args.command == "study" and args.list):
+        return ""
+    try:
+        from . import solver  # noqa: F401 - the gate to dolfinx
+    except ImportError as err:
+        return (f"{args.command}: this needs the solver, which does not import here ({err}); install it with "
+                "'make install', or pip install 'vfurrow_fenicsx[solver]'")
+    return ""
+
+
 def _set_without_value(argv: list[str]) -> str:
     """The message for ``--set KEY VALUE`` (two words, which argparse reports as an unrecognised
     VALUE), or '' when every --set has its KEY=VALUE."""
@@ -130,6 +148,10 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     args = _parser().parse_args(argv)
     setup_logging(args.verbosity, "vfurrow_fenicsx.study" if args.command == "study" else None)
+    missing = _solver_missing(args)
+    if missing:
+        _error(missing)
+        return 2
     if args.command == "study":
         return _study(args)
     if args.command == "plot":
@@ -210,6 +232,9 @@ def _study(args) -> int:
             _stdout("".join(f"{c.id}\t{' '.join(c.assignments)}".rstrip() + "\n" for c in study.cases))
             return 0
         return api.run_study(study, args.output, args.jobs, args.resume, args.case, args.strict).status
+    except ConfigError as err:  # first: --list needs no runner, whose INPUT_ERRORS import the solver
+        _error(err)
+        return 2
     except api.INPUT_ERRORS as err:
         _error(err)
         return 2
@@ -224,8 +249,6 @@ def _error(message) -> None:
 
 def _stdout(text: str) -> None:
     """A command's result (not a log message): written once, by rank 0."""
-    from mpi4py import MPI
-
-    if MPI.COMM_WORLD.rank == 0:
+    if world_rank() == 0:
         sys.stdout.write(text)
         sys.stdout.flush()

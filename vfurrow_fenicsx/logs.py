@@ -6,7 +6,8 @@ warnings and errors on stderr as ``error: ...`` lines. ``-v`` adds per-Newton-it
 detail, ``-q`` keeps only warnings and errors. Records marked ``file_only`` (tracebacks) go to
 the run's ``run.log`` and never to the console. The command line sets it up; a Python user
 may call :func:`setup_logging` too. While a study runs a case (:func:`naming_case`), every
-warning and error names the case.
+warning and error names the case. It also owns which rank this process is for whoever speaks
+or draws once (:func:`world_rank`: 0 where mpi4py is not installed, a reading-only install).
 """
 
 from __future__ import annotations
@@ -16,6 +17,16 @@ import logging
 import sys
 
 logger = logging.getLogger("vfurrow_fenicsx")
+
+
+def world_rank() -> int:
+    """This process's rank in MPI's COMM_WORLD; 0 without mpi4py (an install for reading and
+    drawing results only: one process)."""
+    try:
+        from mpi4py import MPI
+    except ImportError:
+        return 0
+    return MPI.COMM_WORLD.rank
 
 
 class _RankZeroConsole(logging.Filter):
@@ -65,9 +76,7 @@ def setup_logging(verbosity: int = 0, progress_from: str | None = None) -> None:
     runs' run.log) and the console's progress shows only that logger's messages (none when
     quiet, everything at verbosity 1).
     """
-    from mpi4py import MPI
-
-    rank = MPI.COMM_WORLD.rank
+    rank = world_rank()
     for handler in [h for h in logger.handlers if getattr(h, "vfurrow_console", False)]:
         logger.removeHandler(handler)
     progress = _Console("stdout")

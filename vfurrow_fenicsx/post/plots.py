@@ -39,6 +39,7 @@ from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 from matplotlib.ticker import FuncFormatter, MaxNLocator
 
+from ..logs import world_rank
 from ..model.sections import Section
 from ..results import MissingData, Solution, closure_tau, number, read_run, yolk_sections
 from ..runs.files import PLOTS
@@ -327,11 +328,7 @@ def plot_run(folder: str | Path, output: str | Path | None = None, comm=None) ->
     run = read_run(folder)
     folder = run.folder
     obs = run.observables
-    if comm is None:
-        from mpi4py import MPI
-
-        comm = MPI.COMM_WORLD
-    if comm.rank != 0:
+    if (comm.rank if comm is not None else world_rank()) != 0:
         return []
     record = run.record
     scene = run.scene

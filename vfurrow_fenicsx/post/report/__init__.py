@@ -50,6 +50,7 @@ from pathlib import Path
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from ...logs import world_rank
 from ...results import MissingData, number
 from .alpha import closed_window, figure_alpha, figure_window, window_table
 from .cases import Case, CaseSet, ReportError, load_cases, reference_case
@@ -120,11 +121,7 @@ def write_report(folders: list[str | Path], output: str | Path | None = None, ca
     """
     study = load_cases(list(folders))
     ref = reference_case(study, case)
-    if comm is None:
-        from mpi4py import MPI
-
-        comm = MPI.COMM_WORLD
-    if comm.rank != 0:
+    if (comm.rank if comm is not None else world_rank()) != 0:
         return []
     out = Path(output) if output is not None else study.sources[0] / "report"
     out.mkdir(parents=True, exist_ok=True)

@@ -25,15 +25,15 @@ $(VENV)/.installed: requirements.lock pyproject.toml
 	$(VPY) -m pip install --upgrade pip && \
 	$(VPY) -m pip install --require-hashes -r requirements.lock && \
 	$(VPY) -m pip install --no-deps -e . && \
-	$(VPY) -c "import vfurrow_fenicsx, dolfinx; print('dolfinx', dolfinx.__version__)" && \
+	$(VPY) -c "from vfurrow_fenicsx.solver import DOLFINX_VERSION; print('dolfinx', DOLFINX_VERSION)" && \
 	touch $@
 
-# requirements.lock from pyproject.toml's ranges (with the test extra): always the newest
-# releases the ranges allow, pinned with the sha256 of every file of each release.
+# requirements.lock from pyproject.toml's ranges (with the solver and test extras): always the
+# newest releases the ranges allow, pinned with the sha256 of every file of each release.
 lock:
 	@test -x $(VPY) || { py=$$(sh .ci/find_python.sh) && $$py -m venv $(VENV); } || exit 1
 	@$(VPY) -m uv --version 2>/dev/null | grep -qx 'uv $(UV_VERSION)' || $(VPY) -m pip install 'uv==$(UV_VERSION)'
-	$(VPY) -m uv pip compile pyproject.toml --extra test $(LOCK_TARGET) --upgrade --generate-hashes \
+	$(VPY) -m uv pip compile pyproject.toml --extra solver --extra test $(LOCK_TARGET) --upgrade --generate-hashes \
 	    --custom-compile-command 'make lock' --output-file requirements.lock >/dev/null
 	sed -i '2a # For CPython 3.12 on Linux x86_64 (glibc >= 2.36) only; `make install` installs exactly this.' requirements.lock
 	sed -i "3a # Resolved from pyproject.toml sha256 $$(sha256sum pyproject.toml | cut -c1-64)" requirements.lock

@@ -45,14 +45,15 @@ def test_refuses_an_old_dolfinx(monkeypatch):
 
 
 def test_one_minimum_dolfinx():
-    """pyproject.toml's dolfinx-solver-real range starts at the version the code checks for."""
+    """pyproject.toml's dolfinx-solver-real range (the solver extra) starts at the version the code checks for."""
     import re
     import tomllib
     from pathlib import Path
 
     import vfurrow_fenicsx
 
-    deps = tomllib.loads((Path(__file__).parents[2] / "pyproject.toml").read_text())["project"]["dependencies"]
+    project = tomllib.loads((Path(__file__).parents[2] / "pyproject.toml").read_text())["project"]
+    deps = [*project["dependencies"], *project["optional-dependencies"]["solver"]]
     spec = next(d for d in deps if d.startswith("dolfinx-solver-real"))
     low = tuple(int(v) for v in re.search(r">=\s*(\d+)\.(\d+)", spec).groups())
     assert low == vfurrow_fenicsx.MIN_DOLFINX

@@ -8,7 +8,7 @@ leave PETSc's vectors locked and the attempt counted as a failed step. The run a
 and at every Newton iteration; the ranks agree by an allreduce, so a signal that reached one
 rank only (``kill`` of one pid; mpirun forwards SIGINT and SIGTERM to every rank) stops them
 all at the same point. The exit status of an interrupted command is 128 + the signal's number
-(:func:`exit_status`).
+(``statuses.signal_exit_status``).
 """
 
 from __future__ import annotations
@@ -67,8 +67,3 @@ def name(signum: int) -> str:
         return signal.Signals(signum).name
     except ValueError:
         return f"signal {signum}"
-
-
-def exit_status(signum: int) -> int:
-    """The shell's convention for a command ended by a signal: 128 + its number."""
-    return 128 + int(signum)

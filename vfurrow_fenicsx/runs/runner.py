@@ -49,10 +49,22 @@ from . import checkpoint as ckpt
 from . import checks, interrupts, lock
 from .closure import ClosureLocator
 from .collective import read_on_rank0
+from .files import SOLUTION, RecordError, read_record, structure_name
 from .memory import reset_peak_memory
 from .observables import StepObservables
-from .output import SOLUTION, RecordError, RunWriter, clear_earlier_run, read_record, structure_name, versions
+from .output import RunWriter, clear_earlier_run, versions
 from .series import same_mesh, truncate_series
+from .statuses import (  # noqa: F401 - EXIT_INPUT, STATUSES, study_exit_status: re-exported
+    COMPLETED,
+    EXIT_INPUT,
+    EXIT_STATUS,
+    FAILED,
+    INTERRUPTED,
+    STATUSES,
+    STOPPED,
+    exit_status,
+    study_exit_status,
+)
 
 logger = logging.getLogger(__name__)
 
@@ -61,45 +73,6 @@ INPUT_ERRORS = (ConfigError, SolverOptionsError, MeshGenerationError)
 options that PETSc refuses, a mesh that cannot be built. A resume that cannot be made
 (:class:`ResumeError`), a folder another process writes into (``lock.FolderBusyError``) and
 one that holds another scene's completed run (:class:`FolderTakenError`) are config errors."""
-
-
-COMPLETED, STOPPED, FAILED, INTERRUPTED = "completed", "stopped", "failed", "interrupted"
-STATUSES = {
-    COMPLETED: "the run reached load.tau_end (or load.stop_at_closure ended it where the flanks closed)",
-    STOPPED: "the run reached a located limit of the model (a node fold, det Fa <= 0, a crease of the basal "
-             "surface); the reason says which, where, and whether after or before the flanks closed",
-    FAILED: "the solver (Newton or the contact active set, after the step cuts), a broken invariant, or a bug "
-            "in the code",
-    INTERRUPTED: "a signal (SIGTERM, SIGINT, SIGHUP) ended the run at its last converged step",
-}
-"""The statuses a run ends with (run.json, summary.csv, :attr:`RunResult.status`), and what each means.
-While it runs, run.json says ``running``; a study's summary says ``missing`` for a case not run."""
-
-EXIT_INPUT = 2
-"""The exit status of bad input (:data:`INPUT_ERRORS`): nothing was run."""
-EXIT_STATUS = {COMPLETED: 0, FAILED: 1, STOPPED: 3}
-"""The command line's exit status of a run by its status; ``interrupted`` by signal N: 128 + N
-(``interrupts.exit_status``). A study's is :func:`study_exit_status` of its cases'."""
-
-
-def exit_status(status: str, signum: int = 0) -> int:
-    """The exit status of a run that ended with ``status`` (``signum``: the signal that interrupted it)."""
-    if signum:
-        return interrupts.exit_status(signum)
-    return EXIT_STATUS.get(status, EXIT_STATUS[FAILED])
-
-
-def study_exit_status(statuses: list[str], signum: int = 0) -> int:
-    """The exit status of a study (or of the cases of one job array task) from its cases' statuses:
-    128 + N when signal N stopped it, 0 when every case completed, 3 when every case completed or
-    stopped at the model's limit (none failed), else 1 (a case failed, was interrupted or is missing)."""
-    if signum:
-        return interrupts.exit_status(signum)
-    if all(s == COMPLETED for s in statuses):
-        return EXIT_STATUS[COMPLETED]
-    if all(s in (COMPLETED, STOPPED) for s in statuses):
-        return EXIT_STATUS[STOPPED]
-    return EXIT_STATUS[FAILED]
 
 
 @dataclass

@@ -28,6 +28,7 @@ import yaml
 
 from ..config import Scene
 from ..results import closure_tau, read_record, read_rows
+from ..runs.statuses import COMPLETED, STOPPED
 from .file import LEGACY_ID, Case, Study, format_value
 
 logger = logging.getLogger(__name__)
@@ -164,7 +165,7 @@ def adopt_legacy_cases(study: Study, out: Path) -> list[str]:
     for folder in legacy:
         record = read_record(folder) or None
         match = None
-        if record is not None and record.get("status") == "completed":
+        if record is not None and record.get("status") == COMPLETED:
             match = next((c for c in study.cases if _same_scene(record, c, out)), None)
         target = case_folder(out, match) if match is not None else None
         if target is None or target.exists():
@@ -182,8 +183,8 @@ def adopt_legacy_cases(study: Study, out: Path) -> list[str]:
     return adopted
 
 
-DONE = ("completed", "stopped")
-"""The statuses ``--resume`` skips (``runs.runner.STATUSES``): tau_end reached, or a located limit
+DONE = (COMPLETED, STOPPED)
+"""The statuses ``--resume`` skips (``runs.statuses.STATUSES``): tau_end reached, or a located limit
 of the model that the same scene reaches again. A record of an earlier version that says
 ``failed`` for such a limit runs again: the word is read, never the reason."""
 

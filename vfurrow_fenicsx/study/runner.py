@@ -31,7 +31,8 @@ from ..config import ConfigError, Scene
 from ..logs import naming_case
 from ..results import read_record
 from ..runs import interrupts, lock
-from ..runs.output import RunWriter, versions, write_record
+from ..runs.files import write_record
+from ..runs.output import RunWriter, versions
 from ..runs.runner import (
     COMPLETED,
     EXIT_STATUS,

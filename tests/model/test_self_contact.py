@@ -241,3 +241,12 @@ def test_a_full_ring_closes_by_self_contact_at_the_half_rings_tau(shared_path):
     # from the written fields: no step's apical surface crosses itself
     if world.rank == 0:
         assert written_crossings(results["full"][1], "apical", False) == [0] * len(results["full"][0].rows)
+
+
+def test_no_pairs_give_empty_terms_in_2d_and_3d():
+    """A rank whose owned nodes touch no pair asks for the terms of none (it must not raise while
+    the other ranks assemble theirs: a rank-local error inside SNES stops the ranks apart)."""
+    for d in (2, 3):
+        g, w, G, H = pair_terms(np.zeros((0, d)), np.zeros((0, d, d)), 1.0)
+        assert g.shape == (0,) and w.shape == (0, d) and G.shape == (0, (d + 1) * d) and H.shape == (0, (d + 1) * d,
+                                                                                                    (d + 1) * d)

@@ -104,7 +104,8 @@ def pair_terms(xs: np.ndarray, corners: np.ndarray, sign: float):
     G (P, (d + 1) d), H (P, (d + 1) d, (d + 1) d)."""
     one = np.ndim(xs) == 1
     xs = np.atleast_2d(np.asarray(xs, dtype=float))
-    C = np.asarray(corners, dtype=float).reshape(len(xs), -1, xs.shape[1])
+    d = xs.shape[1]
+    C = np.asarray(corners, dtype=float).reshape(len(xs), d, d)  # d corners: none is a size-0 array too
     P, k, d = C.shape
     eye, Z = np.broadcast_to(np.eye(d), (P, d, d)), np.zeros((P, d, d))
     if d == 2:
@@ -122,7 +123,7 @@ def pair_terms(xs: np.ndarray, corners: np.ndarray, sign: float):
     Dr = np.concatenate([eye, -eye] + [Z] * (k - 1), axis=2)
     w = _barycentric(rt, C)
     # D_r^T n + J^T r_t / |N|, in its exact form: the node moves the gap by n, each corner by -w_k n
-    G = np.concatenate([n[:, None, :], -w[:, :, None] * n[:, None, :]], axis=1).reshape(P, -1)
+    G = np.concatenate([n[:, None, :], -w[:, :, None] * n[:, None, :]], axis=1).reshape(P, (k + 1) * d)
     proj = eye - n[:, :, None] * n[:, None, :]
     JT = np.swapaxes(J, 1, 2)
     DPJ = np.swapaxes(Dr, 1, 2) @ proj @ J

@@ -460,6 +460,10 @@ class Load(_Section):
     stop_at_closure: bool = _field(
         False, "-", "end the run (completed) at the step where the flanks first meet, once closure_tau is located "
         "(a ray of the closure map needs nothing beyond it)")
+    predictor: Literal["none", "secant"] = _field(
+        "none", "-", "the first Newton iterate of a load step: none = the last converged state; secant = extrapolated "
+        "from the last two converged states (the displacement and the multipliers, in proportion to the steps; the "
+        "contact's active set as it is)")
 
 
 def default_petsc_options() -> dict[str, Any]:

@@ -239,7 +239,8 @@ class Simulation:
     def stepper(self, on_step=lambda tau, rec: None, on_attempt=lambda tau, rec: None) -> LoadStepper:
         """The scene's load stepping of this model (``load.*``), calling back per step."""
         load = self.scene.load
-        return LoadStepper(self, load.tau_end, load.steps, load.min_step, load.max_cuts, on_step, on_attempt)
+        return LoadStepper(self, load.tau_end, load.steps, load.min_step, load.max_cuts, on_step, on_attempt,
+                           predictor=load.predictor)
 
     def destroy(self) -> None:
         """Free the PETSc objects of the problem and the contact."""

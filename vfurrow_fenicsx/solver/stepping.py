@@ -58,6 +58,15 @@ class SolverState:
             c.multiplier.value = value
         problem.reduction.restore_state(self.reduction)
 
+    def extrapolate(self, earlier: SolverState, tau: float, problem: EquilibriumProblem) -> None:
+        """Put the problem at the secant prediction at ``tau`` from ``earlier`` through this state:
+        u + (tau - this tau) / (this tau - earlier tau) (u - earlier u), the multipliers alike;
+        the reduction's state stays this one's."""
+        r = (tau - self.tau) / (self.tau - earlier.tau)
+        problem.u.x.array[:] = self.u + r * (self.u - earlier.u)
+        for c, now, before in zip(problem.constraints, self.multipliers, earlier.multipliers):
+            c.multiplier.value = now + r * (now - before)
+
 
 class SteppedModel(Protocol):
     """What the load stepper drives: a model with a load, its limits and one load step.
@@ -110,6 +119,7 @@ class LoadStepper:
     locate_to: float = 0.01  # a refused step ends the stepping once it is bracketed this closely (in tau)
     refused_as: str = "a step the model refused"  # the limit ``accept`` tests for, in a few words
     interrupted: Callable[[], Any] = lambda: None
+    predictor: str = "none"  # "secant": each attempt starts from the extrapolation of the last two converged states
     failures: list[tuple[float, StepRecord]] = field(default_factory=list)
     earlier_failures: int = 0
     tau: float = 0.0
@@ -128,6 +138,7 @@ class LoadStepper:
         self.tau, self.dtau, self.cuts = tau, dtau, cuts
         self.model.problem.stop_requested = lambda: bool(self.interrupted())
         refused = math.inf  # the least tau of a step ``accept`` refused: the model's validity ends before it
+        earlier: SolverState | None = None
         while tau < self.tau_end - 1e-12 * self.tau_end:
             self._unless_interrupted(tau)
             # never step over a point of the nominal grid: after cuts the run still
@@ -144,6 +155,8 @@ class LoadStepper:
             model.check_active_limit(target)
             state = SolverState.save(model.problem, tau)
             model.apply_tau(target)
+            if self.predictor == "secant" and earlier is not None:
+                state.extrapolate(earlier, target, model.problem)
             record = model.solve_step()
             rejection = self.accept(target, record) if record.converged else None
             if not record.converged or rejection:
@@ -152,6 +165,7 @@ class LoadStepper:
                 self._unless_interrupted(tau)
             self.on_attempt(target, record)
             if record.converged and not rejection:
+                earlier = state  # the secant's other end (the state just left; none across a resume)
                 tau, cuts, dtau = target, 0, min(nominal, 1.5 * dtau)
                 self.tau, self.dtau, self.cuts = tau, dtau, cuts
                 try:

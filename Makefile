@@ -28,12 +28,14 @@ $(VENV)/.installed: requirements.lock pyproject.toml
 	$(VPY) -c "from vfurrow_fenicsx.solver import DOLFINX_VERSION; print('dolfinx', DOLFINX_VERSION)" && \
 	touch $@
 
-# requirements.lock from pyproject.toml's ranges (with the solver and test extras): always the
+# requirements.lock from pyproject.toml's ranges (with the solver, test and docs extras): always the
 # newest releases the ranges allow, pinned with the sha256 of every file of each release.
+# `make lock UPGRADE=` keeps every pin the lock has and resolves only what is new (an added extra).
+UPGRADE ?= --upgrade
 lock:
 	@test -x $(VPY) || { py=$$(sh .ci/find_python.sh) && $$py -m venv $(VENV); } || exit 1
 	@$(VPY) -m uv --version 2>/dev/null | grep -qx 'uv $(UV_VERSION)' || $(VPY) -m pip install 'uv==$(UV_VERSION)'
-	$(VPY) -m uv pip compile pyproject.toml --extra solver --extra test $(LOCK_TARGET) --upgrade --generate-hashes \
+	$(VPY) -m uv pip compile pyproject.toml --extra solver --extra test --extra docs $(LOCK_TARGET) $(UPGRADE) --generate-hashes \
 	    --custom-compile-command 'make lock' --output-file requirements.lock >/dev/null
 	sed -i '2a # For CPython 3.12 on Linux x86_64 (glibc >= 2.36) only; `make install` installs exactly this.' requirements.lock
 	sed -i "3a # Resolved from pyproject.toml sha256 $$(sha256sum pyproject.toml | cut -c1-64)" requirements.lock

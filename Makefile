@@ -12,7 +12,7 @@ UV_VERSION  ?= 0.13.15
 # dolfinx-solver-real wheel needs manylinux_2_34; this machine's Debian 12 has 2.36).
 LOCK_TARGET := --python-version 3.12 --python-platform x86_64-manylinux_2_36
 
-.PHONY: install lock lint test test-fast test-serial test-mpi run docs clean
+.PHONY: install lock lint test test-fast test-serial test-mpi run docs site clean
 
 install: $(VENV)/.installed
 
@@ -43,7 +43,8 @@ lock:
 lint:
 	$(VPY) -m ruff check vfurrow_fenicsx tests bench meshes demos scripts
 
-test: lint test-serial test-mpi
+# the suite, then the documentation site (about a minute: its demos run coarse scenes)
+test: lint test-serial test-mpi site
 
 test-serial:
 	$(VPY) -m pytest -q tests
@@ -58,8 +59,17 @@ test-mpi:
 run:
 	$(VENV)/bin/mpirun -n $(NP) $(VPY) -m vfurrow_fenicsx run $(CONFIG) --output results/$$(basename $(CONFIG) .yaml) $(ARGS)
 
+# docs/config.md anew from the schema (tests/test_config.py fails when it is stale), then the site
 docs:
 	$(VPY) -m vfurrow_fenicsx schema-doc > docs/config.md
+	$(MAKE) site
+
+# The documentation site, build/site/index.html: Sphinx over docs/ (MyST pages, the demos of
+# demos/ executed, the API from the docstrings), every warning an error; -E reads every page
+# afresh, so the demos always run the code as it is.
+site:
+	$(VPY) -m sphinx -E -W --keep-going -q -b html docs build/site
+	@echo "the site: build/site/index.html"
 
 clean:
-	rm -rf results .pytest_cache meshes/cache
+	rm -rf results .pytest_cache meshes/cache build/site

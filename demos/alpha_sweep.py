@@ -31,7 +31,10 @@ import vfurrow_fenicsx as vf
 
 rank0 = MPI.COMM_WORLD.rank == 0  # every rank runs; rank 0 speaks and draws
 
-output = Path(sys.argv[1] if len(sys.argv) > 1 else "results/demo_alpha_sweep")
+# the output folder: the script's argument; on the documentation site, executed as a notebook
+# (whose sys.argv is the kernel's), results/ of the folder it runs in
+args = [] if "ipykernel" in sys.modules else sys.argv[1:]
+output = Path(args[0] if args else "results/demo_alpha_sweep")
 
 # %% [markdown]
 # ## The scene
@@ -87,3 +90,7 @@ ax.grid(alpha=0.3)
 FigureCanvasAgg(fig)
 fig.savefig(output / "h_over_g.png", dpi=120)
 print(f"wrote {output / 'h_over_g.png'}")
+if "ipykernel" in sys.modules:  # the site's page shows it
+    from IPython.display import Image, display
+
+    display(Image(filename=str(output / "h_over_g.png")))

@@ -1,4 +1,4 @@
-"""The README's ParaView recipe as a pvpython script: a run's solution.xdmf, warped by its
+"""The user guide's ParaView recipe (docs/guide/outputs.md) as a pvpython script: a run's solution.xdmf, warped by its
 displacement and coloured on the warped body, saved as one screenshot per colouring.
 
     pvpython scripts/paraview_warp.py results/alpha4/solution.xdmf /tmp/alpha4

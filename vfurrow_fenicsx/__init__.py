@@ -13,7 +13,7 @@ the PyPI wheel requires, and refuses a dolfinx older than ``MIN_DOLFINX`` with a
 pyproject.toml's ``dolfinx-solver-real`` range (the ``solver`` extra) starts there too (a test
 checks the two agree). ``DOLFINX_VERSION`` is the checked version, found on first use.
 
-The layout (README.md, "Layout"): ``config`` -> ``solver`` -> ``model`` -> ``runs`` ->
+The layout (docs/guide/layout.md): ``config`` -> ``solver`` -> ``model`` -> ``runs`` ->
 ``results`` -> ``study`` / ``post`` -> ``api`` -> ``cli``; a module imports only from the
 layers before its own.
 """

@@ -20,8 +20,8 @@ another process writes into, or one holding another scene's completed run unless
 raises, for a run that does not complete: status ``stopped`` at a located limit of the model
 (``result.stopped``; its record's ``limit`` names it), ``failed`` (``result.failed``), or
 ``interrupted`` with ``signal`` when SIGTERM, SIGINT or SIGHUP stopped it (a script's loop
-should stop on it); ``result.exit_status`` is the command line's (README.md, "Statuses and exit
-codes"). Under MPI, call them on
+should stop on it); ``result.exit_status`` is the command line's (docs/guide/running.md, "Statuses
+and exit codes"). Under MPI, call them on
 every rank (``mpirun -n N python script.py``).
 
 Reading needs no solver: ``read_run``, ``load_study``, ``load_scene`` and a ``StudyResult``'s

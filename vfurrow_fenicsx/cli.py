@@ -5,7 +5,7 @@
 
 Owns argument parsing and turning results into exit codes, whose values ``runs.runner``
 defines with the statuses (``EXIT_STATUS``, ``EXIT_INPUT``, ``study_exit_status``; the table in
-README.md, "Statuses and exit codes"): 0 completed, 3 stopped at a located limit of the model
+docs/guide/running.md, "Statuses and exit codes"): 0 completed, 3 stopped at a located limit of the model
 (the reason said as a warning), 1 a run that failed (the solver, a broken invariant, or an
 internal error; its results up to the last converged step are kept), 2 bad
 input (one message naming the key, never a traceback; ``runs.runner.INPUT_ERRORS``; a

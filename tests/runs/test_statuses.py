@@ -1,6 +1,6 @@
 """Run statuses that mean one thing each: completed, stopped (a located limit of the model),
 failed (the solver or the code), interrupted (a signal); their exit statuses from real runs on
-the command line, a study that mixes them, and README.md's one table checked against the code.
+the command line, a study that mixes them, and the user guide's one table (docs/guide/running.md) checked against the code.
 A signal's (interrupted, 128 + N) is tests/runs/test_reliability.py's, section 1."""
 
 from __future__ import annotations
@@ -54,9 +54,9 @@ def _summary(folder: Path) -> list[dict[str, str]]:
 
 # --------------------------------------------------------------------------- the one table
 def _table() -> dict[str, list[str]]:
-    """README.md's "Statuses and exit codes" table: status -> its cells (without the backticks)."""
-    text = (ROOT / "README.md").read_text()
-    section = text.split("### Statuses and exit codes", 1)[1].split("\n#", 1)[0]
+    """docs/guide/running.md's "Statuses and exit codes" table: status -> its cells (without the backticks)."""
+    text = (ROOT / "docs" / "guide" / "running.md").read_text()
+    section = text.split("\n## Statuses and exit codes\n", 1)[1].split("\n#", 1)[0]
     rows = [line for line in section.splitlines() if line.startswith("| ")][1:]  # the head left out
     cells = [[c.strip() for c in row.strip("|").split("|")] for row in rows]
     return {c[0].strip("`"): c[1:] for c in cells}
@@ -66,7 +66,7 @@ def _leading_number(cell: str) -> str:
     return re.match(r"(128 \+ N|\d+)", cell)[1]
 
 
-def test_the_readme_table_is_the_codes():
+def test_the_guide_table_is_the_codes():
     table = _table()
     assert set(table) == {*STATUSES, "(bad input)"}  # every status, once, and nothing else
     for status in (COMPLETED, STOPPED, FAILED):

@@ -3,7 +3,7 @@
 Owns the four statuses of a run (:data:`STATUSES`: ``completed``, ``stopped`` at a located limit
 of the model, ``failed``, ``interrupted``), the command line's exit status of each
 (:data:`EXIT_STATUS`, :data:`EXIT_INPUT`, :func:`exit_status`) and of a study from its cases'
-(:func:`study_exit_status`). README.md's table "Statuses and exit codes" is checked against them.
+(:func:`study_exit_status`). The user guide's table "Statuses and exit codes" (docs/guide/running.md) is checked against them.
 
 Standard library only: the readers of a finished run or study (``api.StudyResult``, ``study``,
 ``post``) take the words from here on a machine without the solver.

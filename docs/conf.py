@@ -46,11 +46,13 @@ html_title = f"vfurrow_fenicsx {release}"
 html_static_path: list[str] = []
 
 # --------------------------------------------------------------------------- repository paths
-# The pages name one another as repository paths in code, `docs/accuracy.md` (as they read in
-# a checkout). A code literal that names a page of the site becomes a link to it; any other
+# The pages name one another as repository paths in code, `docs/accuracy.md` or
+# `demos/embryo_3d.py` (as they read in a checkout). A code literal that names a page of the
+# site becomes a link to it (a Markdown link to a demo would not do: MyST follows the docs/demos
+# link out of docs/ and finds no page there); any other
 # repository path (`bench/README.md`, `configs/alpha4.yaml`) stays literal text: the site has
 # no repository browser to link to, and the path is where the file is in a checkout.
-PAGE = re.compile(r"docs/([\w/-]+)\.md")
+PAGE = re.compile(r"docs/(?P<page>[\w/-]+)\.md|(?P<demo>demos/[\w-]+)\.py")
 
 
 def _inside_a_link(node: nodes.Node) -> bool:
@@ -66,9 +68,10 @@ def link_page_paths(app, doctree: nodes.document) -> None:
     found = app.env.found_docs
     for literal in list(doctree.findall(nodes.literal)):
         match = PAGE.fullmatch(literal.astext())
-        if not match or match[1] not in found or _inside_a_link(literal):
+        docname = match and (match["page"] or match["demo"])
+        if not docname or docname not in found or _inside_a_link(literal):
             continue
-        xref = addnodes.pending_xref("", refdomain="std", reftype="doc", reftarget="/" + match[1], refexplicit=True,
+        xref = addnodes.pending_xref("", refdomain="std", reftype="doc", reftarget="/" + docname, refexplicit=True,
                                      refdoc=app.env.docname)
         literal.replace_self(xref)
         xref += literal

@@ -57,8 +57,9 @@ def test_the_figures_the_pages_show_are_there():
 
 
 def test_every_page_named_as_a_repository_path_exists():
-    """`docs/model.md` in the text is a link on the site (docs/conf.py): it must name a page."""
-    named = {m[1] for source in [*SOURCES, *DEMOS] for m in re.finditer(r"`(docs/[\w/.-]+\.md)`", source.read_text())}
+    """`docs/model.md` and `demos/NAME.py` in the text are links on the site (docs/conf.py): each must name a page."""
+    named = {m[1] for source in [*SOURCES, *DEMOS]
+             for m in re.finditer(r"`(docs/[\w/.-]+\.md|demos/[\w-]+\.py)`", source.read_text())}
     assert named and not {n for n in named if not (ROOT / n).is_file()}
 
 

@@ -12,7 +12,7 @@ UV_VERSION  ?= 0.13.15
 # dolfinx-solver-real wheel needs manylinux_2_34; this machine's Debian 12 has 2.36).
 LOCK_TARGET := --python-version 3.12 --python-platform x86_64-manylinux_2_36
 
-.PHONY: install lock lint test test-fast test-serial test-mpi run docs clean
+.PHONY: install lock lint test test-fast test-serial test-mpi run docs results results-3d docs-check clean
 
 install: $(VENV)/.installed
 
@@ -58,6 +58,20 @@ run:
 
 docs:
 	$(VPY) -m vfurrow_fenicsx schema-doc > docs/config.md
+
+# The numbers of docs/results.md from their studies (docs/values/tables.yaml names them; scripts/docs_values.py):
+# each study run afresh into results/studies/<name>, its values kept in docs/values/<name>.yaml, its
+# figures drawn into docs/figures, the generated tables written again. `results`: the 2D studies (about
+# 2.5 min on 2 shared cores); `results-3d`: the 3D ones, on request (about 15 min; their figures need
+# the 2D folders too). `docs-check`: a generated table edited by hand (tests/test_docs_values.py too).
+results:
+	$(VPY) -P scripts/docs_values.py run 2d
+
+results-3d: results
+	$(VPY) -P scripts/docs_values.py run 3d
+
+docs-check:
+	$(VPY) -P scripts/docs_values.py check
 
 clean:
 	rm -rf results .pytest_cache meshes/cache

@@ -1,0 +1,67 @@
+# The documented values of docs/results.md: which study makes each table and figure, how close a
+# fresh run must come, and where each table sits. Written by hand; scripts/docs_values.py reads it
+# (its docstring says how), docs/values/<study>.yaml hold the values it wrote from each study's
+# last full run, and tests/test_docs_values.py reruns the 2D studies' test cases against them.
+
+# make: which target runs the study (`make results`: 2d, minutes; `make results-3d`: 3d, on request).
+# test: the cases (labels: a case id without its hash) the test reruns; "all", or none for a 3D study.
+# keys: the swept keys kept with each case (the tables find cases by them).
+studies:
+  constriction_profile_2d:
+    file: configs/studies/constriction_profile_2d.yaml
+    make: 2d
+    keys: [activation.constriction.half_width]
+    test: all
+  alpha_2d:
+    file: configs/studies/alpha_2d.yaml
+    make: 2d
+    keys: [active.alpha]
+    test: [active.alpha=1, active.alpha=4, active.alpha=inf]
+  alpha_2d_rate_sum:
+    file: configs/studies/alpha_2d_rate_sum.yaml
+    make: 2d
+    keys: [active.alpha]
+    test: [active.alpha=0, active.alpha=5, active.alpha=inf]
+
+# The columns of summary.csv kept for each case, and the test's tolerances (absolute) for those it
+# compares: the closure is located to load.closure_tolerance (0.01 in tau), so is a fold's step.
+columns: [tau, closure_tau, h, g, h_over_g, yolk_pressure, furrow_closed]
+tolerances:
+  tau: 0.01
+  closure_tau: 0.01
+  h: 0.1
+  g: 0.2
+  h_over_g: 0.002
+  yolk_pressure: 0.5
+heads:
+  tau: tau
+  closure_tau: closure tau
+  h: h (um)
+  g: g (um)
+  h_over_g: h/g
+  yolk_pressure: yolk pressure (Pa)
+
+tables:
+  constriction_profile_2d:
+    doc: docs/results.md
+    make: make results
+    columns:
+      - {head: half width (cells), value: label}
+      - {head: status, column: status}
+      - {head: tau reached, column: tau, format: .3f}
+      - {head: h (um), column: h, format: .1f}
+      - {head: g (um), column: g, format: .1f}
+      - {head: h/g, column: h_over_g, format: .3f}
+      - {head: closure tau, column: closure_tau, format: .3f}
+    rows:
+      - {label: "3", study: constriction_profile_2d, case: activation.constriction.half_width=3}
+      - {label: "4", study: constriction_profile_2d, case: activation.constriction.half_width=4}
+      - {label: "5", study: constriction_profile_2d, case: activation.constriction.half_width=5}
+      - {label: "6", study: constriction_profile_2d, case: activation.constriction.half_width=6}
+      - {label: "8", study: constriction_profile_2d, case: activation.constriction.half_width=8}
+      - {label: "12", study: constriction_profile_2d, case: activation.constriction.half_width=12}
+      - {label: "uniform (no field; alpha_2d at alpha 4)", study: alpha_2d, case: active.alpha=4}
+
+# docs/figures/<name>: the report of which studies (results/studies/<study>), which of its files.
+figures:
+  constriction_profile_2d.png: {make: 2d, studies: [constriction_profile_2d], file: sections.png}

@@ -22,6 +22,21 @@ studies:
     make: 2d
     keys: [active.alpha]
     test: [active.alpha=0, active.alpha=5, active.alpha=inf]
+  alpha_3d:
+    file: configs/studies/alpha_3d.yaml
+    make: 3d
+    jobs: 2
+    keys: [active.alpha]
+  alpha_3d_rate_sum:
+    file: configs/studies/alpha_3d_rate_sum.yaml
+    make: 3d
+    jobs: 2
+    keys: [active.alpha]
+  constraints:
+    file: configs/studies/constraints.yaml
+    make: 3d
+    jobs: 2
+    keys: []
 
 # The columns of summary.csv kept for each case, and the test's tolerances (absolute) for those it
 # compares: the closure is located to load.closure_tolerance (0.01 in tau), so is a fold's step.
@@ -44,7 +59,7 @@ heads:
 tables:
   constriction_profile_2d:
     doc: docs/results.md
-    make: make results
+    make: "`make results`"
     columns:
       - {head: half width (cells), value: label}
       - {head: status, column: status}
@@ -61,7 +76,35 @@ tables:
       - {label: "8", study: constriction_profile_2d, case: activation.constriction.half_width=8}
       - {label: "12", study: constriction_profile_2d, case: activation.constriction.half_width=12}
       - {label: "uniform (no field; alpha_2d at alpha 4)", study: alpha_2d, case: active.alpha=4}
+  alpha_window:
+    doc: docs/results.md
+    make: "`make results-3d` (its 2D rows: `make results`)"
+    layout: series
+    head: alpha
+    key: active.alpha
+    cases: [0, 1, 2, 3, 4, 5, 6, 8, 12, inf]
+    note: "Closure tau: located by bisection to 0.01 in tau (`-`: the flanks did not meet); * the run
+      stopped at the model's limit (a node fold) before tau 1.9, † it failed (Newton), the value
+      at its last converged step."
+    rows:
+      - {label: "3D, rate_ac: closure tau", study: alpha_3d, column: closure_tau, format: .2f}
+      - {label: "3D, rate_ac: h (um)", study: alpha_3d, column: h, format: .1f}
+      - {label: "3D, rate_ac: g (um)", study: alpha_3d, column: g, format: .1f}
+      - {label: "2D, rate_ac: closure tau", study: alpha_2d, column: closure_tau, format: .2f}
+      - {label: "2D, rate_ac: h/g", study: alpha_2d, column: h_over_g, format: .3f}
+      - {label: "2D, rate_sum: closure tau", study: alpha_2d_rate_sum, column: closure_tau, format: .2f}
+      - {label: "2D, rate_sum: h/g", study: alpha_2d_rate_sum, column: h_over_g, format: .3f}
 
 # docs/figures/<name>: the report of which studies (results/studies/<study>), which of its files.
 figures:
   constriction_profile_2d.png: {make: 2d, studies: [constriction_profile_2d], file: sections.png}
+  window_alpha_fixed_rate_ac.png: {make: 3d, studies: [alpha_3d, alpha_2d], file: window.png}
+  window_alpha_rate_sum.png: {make: 3d, studies: [alpha_3d_rate_sum, alpha_2d_rate_sum], file: window.png}
+  alpha_fixed_rate_ac.png: {make: 3d, studies: [alpha_3d, alpha_2d], file: alpha.png}
+  alpha_rate_sum.png: {make: 3d, studies: [alpha_3d_rate_sum, alpha_2d_rate_sum], file: alpha.png}
+  sections_alpha_rate_sum.png: {make: 3d, studies: [alpha_3d_rate_sum, alpha_2d_rate_sum], file: sections.png}
+  sections_alpha_fixed_rate_ac.png: {make: 3d, studies: [alpha_3d, alpha_2d], file: sections.png}
+  section_2d_3d.png: {make: 3d, studies: [alpha_3d, alpha_2d], file: section_2d_3d.png}
+  sections_constraints.png: {make: 3d, studies: [constraints], file: sections.png}
+  yolk_sections.png: {make: 3d, studies: [constraints], file: yolk_sections.png}
+  stress_yolk_fraction.png: {make: 3d, studies: [constraints], file: stress.png}

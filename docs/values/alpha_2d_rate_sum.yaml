@@ -1,8 +1,8 @@
-# Written by scripts/docs_values.py from a full run of configs/studies/alpha_2d_rate_sum.yaml (2026-12-23 17:43 UTC); not by hand:
+# Written by scripts/docs_values.py from a full run of configs/studies/alpha_2d_rate_sum.yaml (2026-12-23 18:02 UTC); not by hand:
 # run the study again (make results / make results-3d). tests/test_docs_values.py reruns the
 # 2D studies' test cases and compares them with these values.
 study: configs/studies/alpha_2d_rate_sum.yaml
-run: 2026-12-23 17:43 UTC
+run: 2026-12-23 18:02 UTC
 counts:
   failed: 1
   completed: 12

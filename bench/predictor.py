@@ -40,16 +40,16 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=2)
     args = ap.parse_args()
     print(header("bench/predictor.py", "1 rank"))
-    print("| scene | predictor | status | Newton iterations | cuts | wall (s, median) | h (um) | g (um) | closure tau |")
+    print("| scene | predictor | status | Newton iterations | failed attempts | wall (s, median) | h (um) | g (um) | closure tau |")
     print("|---|---|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
-        for label, (config, keys) in SCENES.items():
+        for i, (label, (config, keys)) in enumerate(SCENES.items()):
             walls: dict[str, list[float]] = {"none": [], "secant": []}
             last = {}
             for k in range(args.repeats):
                 for predictor in walls:
                     scene = load_scene(CONFIGS / config, [*keys, f"load.predictor={predictor}", "output.xdmf=false"])
-                    res = run(scene, Path(tmp) / f"{predictor}{k}", MPI.COMM_SELF)
+                    res = run(scene, Path(tmp) / f"{i}-{predictor}{k}", MPI.COMM_SELF)
                     walls[predictor].append(float(res.record["wall_time"]))
                     last[predictor] = res
             for predictor, res in last.items():

@@ -250,3 +250,18 @@ def test_no_pairs_give_empty_terms_in_2d_and_3d():
         g, w, G, H = pair_terms(np.zeros((0, d)), np.zeros((0, d, d)), 1.0)
         assert g.shape == (0,) and w.shape == (0, d) and G.shape == (0, (d + 1) * d) and H.shape == (0, (d + 1) * d,
                                                                                                     (d + 1) * d)
+
+
+def test_a_rank_without_pairs_of_its_own_adds_nothing_and_does_not_raise():
+    """The residual and matrix of pairs that touch no owned node: none, and no error (a rank-local
+    error inside SNES leaves the other ranks waiting)."""
+    sim = Simulation(_scene("geometry.symmetry=full"), MPI.COMM_SELF)
+    surf = sim.self_contact.surfaces[0]
+    x = surf.X.copy()
+    found = surf.pairs(x)
+    surf.owned[:] = False  # as on a rank that owns none of the pairs' nodes
+    surf._last = (x.copy(), type(found)(np.array([0]), np.array([[2, 3]]), np.array([-0.1]), np.array([[0.5, 0.5]])))
+    b = np.zeros(len(sim.u.x.array))
+    surf.add_residual(x, b)
+    assert not b.any()
+    sim.destroy()

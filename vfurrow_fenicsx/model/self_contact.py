@@ -297,7 +297,7 @@ class SurfaceSelfContact:
             return found
         nodes, g, G, _ = self._terms(x, found)
         d = self.bs
-        force = (self.spring[nodes[:, 0]] * (g - self.clearance))[:, None, None] * G.reshape(len(g), -1, d)
+        force = (self.spring[nodes[:, 0]] * (g - self.clearance))[:, None, None] * G.reshape(len(g), d + 1, d)
         force *= self.free[nodes]
         owned = self.owned[nodes]
         np.add.at(b.reshape(-1, d), self.local_node[nodes[owned]], force[owned])
@@ -311,7 +311,7 @@ class SurfaceSelfContact:
         d = self.bs
         blocks = self.spring[nodes[:, 0], None, None] * (G[:, :, None] * G[:, None, :]
                                                          + (g - self.clearance)[:, None, None] * H)
-        mask = self.free[nodes].reshape(len(g), -1).astype(float)
+        mask = self.free[nodes].reshape(len(g), (d + 1) * d).astype(float)
         blocks *= mask[:, :, None] * mask[:, None, :]
         added = 0
         add = PETSc.InsertMode.ADD_VALUES

@@ -40,7 +40,8 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=2)
     args = ap.parse_args()
     print(header("bench/predictor.py", "1 rank"))
-    print("| scene | predictor | status | Newton iterations | failed attempts | wall (s, median) | h (um) | g (um) | closure tau |")
+    print("| scene | predictor | status | Newton iterations | failed attempts | wall (s, median) | h (um) | g (um) "
+          "| closure tau |")
     print("|---|---|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
         for i, (label, (config, keys)) in enumerate(SCENES.items()):

@@ -3,7 +3,7 @@
 Runs a ladder of meshes of the reference scene ``configs/alpha4.yaml`` (Q1 by default,
 ``mesh.size`` from 9 down to 1.6 um: about 12k to 360k dofs) with a short load (``load.tau_end``
 0.1 in one step, no XDMF: 15 to 37 Newton iterations over the contact sweeps), for each linear
-solver (``lu``: the default MUMPS options of ``vfurrow_fenicsx/config.py``; ``gamg``: CG + GAMG
+solver (``lu``: the default MUMPS options of ``vfurrow_fenicsx/config/schema.py``; ``gamg``: CG + GAMG
 with the rigid body modes, ``ksp_rtol`` 1e-10, since with 1e-8 Newton stalls once contact holds)
 and rank count. Every point is its own one-case study (written to ``OUT/studies/``) run by the
 study runner as its own process, ``[mpirun -n R] python -m vfurrow_fenicsx study FILE --case 0

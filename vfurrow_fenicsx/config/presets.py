@@ -1,0 +1,74 @@
+"""The named presets: measured discretisation choices (``PRESETS``, ``DEFAULT_PRESET``), the mesh
+sizes a scene's own ``mesh.size`` replaces (``SIZE_KEYS``), and putting a scene's preset under
+its own keys (:func:`with_preset`)."""
+
+from __future__ import annotations
+
+import copy
+from typing import Any
+
+from .mappings import merge
+from .schema import ConfigError, Geometry
+
+# preset name -> dimension -> the keys it sets, chosen from the measurements of docs/accuracy.md
+# (bench/accuracy.py): the error of h/g against the converged one-layer reference at tau 1.9 is
+# about 0.6 % (fast), 0.1 % (default) and 0.3 % or less (accurate) in 3D and 2D. Fewer load steps
+# and the penalty membrane change no result there (to 1e-4) and halve the Newton iterations;
+# the furrow varies fast round the body and slowly along it, so the circumferential size is the
+# one that counts. accurate keeps the exact contact and the 19 steps the finest 2D mesh needs
+# to settle the closure's active set.
+PRESETS: dict[str, dict[int, dict[str, Any]]] = {
+    # graded too (2026-12-18): 4 um over the furrow to 12 um dorsally, h/g +0.6 % with h and g within
+    # 1.5 %, at 1.16 times the dofs of 8 um uniform (h/g +2.2 %) and its time; 2D 3 to 6 um, +0.4 %
+    "fast": {3: {"mesh": {"size_circumferential": 4.0, "size_axial": 24.0, "size_dorsal": 12.0}, "load": {"steps": 5},
+                 "vitelline": {"method": "penalty"}},
+             2: {"mesh": {"size_circumferential": 3.0, "size_dorsal": 6.0}, "load": {"steps": 5},
+                 "vitelline": {"method": "penalty"}}},
+    # graded round the body (docs/accuracy.md, section 6): 2.25 um over the furrow growing to 8 um
+    # dorsally gives h/g within 0.03 % (h, g within 0.5 %) at the dofs of a uniform 4 um mesh
+    "default": {3: {"mesh": {"size_circumferential": 2.25, "size_axial": 16.0, "size_dorsal": 8.0},
+                    "load": {"steps": 5}, "vitelline": {"method": "penalty"}},
+                2: {"mesh": {"size_circumferential": 0.75, "size_dorsal": 3.0}, "load": {"steps": 5},
+                    "vitelline": {"method": "penalty"}}},
+    # uniform: a coarser dorsal mesh lowers h and g together (by 0.3-0.4 % at 1.5 um graded to 4-6 um,
+    # docs/accuracy.md section 6), and h and g each are what this preset is for
+    "accurate": {3: {"mesh": {"size_circumferential": 2.25, "size_axial": 12.0}},
+                 2: {"mesh": {"size_circumferential": 0.375}}},
+    # the paper's discretisation, for like-with-like comparisons: the schema's own keys (one Q1
+    # layer of size 12, 19 load steps, the null-space membrane), +6.7 % in h/g in 3D
+    "paper": {3: {}, 2: {}},
+    # through the thickness too (2026-12-23, docs/accuracy.md section 4b): Q2 with 4 layers, graded
+    # 1.5 to 6 um, within 0.25 % of the converged h, g and h/g of a scene with a basal cortex at 2.6
+    # times the default's run time; one Q1 layer (every other preset) is 7-11 % off there. 2D only: the 3D
+    # converged reference is not measured. Layers need geometry.border_width > 0, and without a
+    # basal cortex (material.basal_tension) the layered basal surface creases and the run stops
+    "converged": {2: {"mesh": {"degree": 2, "layers": 4, "size_circumferential": 1.5, "size_dorsal": 6.0},
+                      "load": {"steps": 5}, "vitelline": {"method": "penalty"}}},
+}
+DEFAULT_PRESET = "default"  # a scene that names no preset gets it: h, g, h/g within about 0.5 % (docs/accuracy.md)
+#: the preset keys that a scene's own ``mesh.size`` replaces: it sizes the mesh uniformly
+SIZE_KEYS = ("size_circumferential", "size_axial", "size_dorsal")
+
+
+def with_preset(data: dict[str, Any]) -> dict[str, Any]:
+    """The scene mapping with its ``preset``'s keys under it: a key the scene sets (itself, in a
+    base scene or by --set) wins over the preset's, and a scene that sets ``mesh.size`` takes no
+    mesh size from the preset (its mesh is uniform at that size unless it grades it itself).
+    A scene without ``preset`` gets ``DEFAULT_PRESET``."""
+    name = data.get("preset", DEFAULT_PRESET)
+    if name is None:
+        raise ConfigError(f"preset: null is not a preset; choose from {', '.join(PRESETS)} (paper: the paper's "
+                          "discretisation, the schema's own keys)")
+    if not isinstance(name, str) or name not in PRESETS:
+        raise ConfigError(f"preset: unknown preset {name!r}; choose from {', '.join(PRESETS)}")
+    geometry, dimension = data.get("geometry"), Geometry.model_fields["dimension"].default
+    if isinstance(geometry, dict):
+        dimension = geometry.get("dimension", dimension)
+    # a wrong dimension (or geometry) is the schema's to report
+    if dimension in (2, 3) and dimension not in PRESETS[name]:
+        raise ConfigError(f"preset: {name} is measured for {' and '.join(f'{d}D' for d in PRESETS[name])} only, "
+                          f"not for a {dimension}D scene (docs/accuracy.md)")
+    keys = copy.deepcopy(PRESETS[name].get(dimension, {})) if dimension in (2, 3) else {}
+    if isinstance(data.get("mesh"), dict) and "size" in data["mesh"] and "mesh" in keys:
+        keys["mesh"] = {k: v for k, v in keys["mesh"].items() if k not in SIZE_KEYS}
+    return {**merge(keys, data), "preset": name}

@@ -24,9 +24,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
-from scipy.spatial import cKDTree
 
 from ..config import Activation as ActivationConfig
 from ..config import Geometry as GeometryConfig
@@ -377,6 +374,12 @@ def _extrude_block(points: np.ndarray, normals: np.ndarray, geo: GeometryConfig,
 
 def _merge_nodes(xyz: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
     """(label per input node, the first input node of each merged node)."""
+    # here, not at the top: scipy's sparse and spatial packages take about 0.4 s to import, and a
+    # run whose mesh is cached never merges nodes (bench/README.md section 12)
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+
     tree = cKDTree(xyz)
     pairs = tree.query_pairs(tol, output_type="ndarray")
     n = len(xyz)

@@ -56,7 +56,6 @@ from dataclasses import dataclass
 import numpy as np
 from dolfinx import fem
 from petsc4py import PETSc
-from scipy.spatial import cKDTree
 
 from .geometry import APICAL, BASAL
 
@@ -163,6 +162,10 @@ def find_pairs(x: np.ndarray, facets: np.ndarray, sign: float, depth: float, cle
     n_facet = N / np.linalg.norm(N, axis=1)[:, None]
     centre = C.mean(axis=1)
     reach = np.linalg.norm(C - centre[:, None], axis=2).max() + depth + 1e-9  # no node further is on a facet
+    # here, not at the top: scipy.spatial takes about 0.15 s to import, and a scene without
+    # self-contact never searches (bench/README.md section 12)
+    from scipy.spatial import cKDTree
+
     near = cKDTree(centre).sparse_distance_matrix(cKDTree(x), float(reach), output_type="ndarray")
     j, s = near["i"].astype(np.int64), near["j"].astype(np.int64)
     # the cheap test first: most candidates are the facet's neighbours along a smooth surface,

@@ -24,8 +24,6 @@ from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
-from scipy.interpolate import make_interp_spline
-from scipy.spatial import cKDTree
 
 from .geometry import outline_for, ventral_angle
 
@@ -90,6 +88,11 @@ class MeridianCurve:
         self.t_nodes = t / t[-1]
         # tangents at the poles point along +r / -r: the surface closes smoothly there
         L = self.length
+        # here, not at the top: scipy's interpolate and spatial packages take about 0.4 s to import,
+        # and only the 3D B-spline membrane needs them (bench/README.md section 12)
+        from scipy.interpolate import make_interp_spline
+        from scipy.spatial import cKDTree
+
         self.spline = make_interp_spline(self.t_nodes, points, k=3,
                                          bc_type=([(1, np.array([L, 0.0]))], [(1, np.array([-L, 0.0]))]))
         self.d1, self.d2 = self.spline.derivative(1), self.spline.derivative(2)

@@ -245,3 +245,41 @@ def test_the_commands_plot_and_report_without_the_solver(folders, tmp_path):
     # a command that runs the solver says, in one line, that this install has none
     ran = _blocked(tmp_path, "-m", "vfurrow_fenicsx", "run", str(ROOT / "configs" / "smoke.yaml"), "--output", "x")
     assert ran.returncode == 2 and "needs the solver" in ran.stderr and "Traceback" not in ran.stderr, ran.stderr
+
+
+NO_SCIPY_PACKAGES = """
+import sys
+
+
+class NoScipyPackages:
+    def find_spec(self, name, path=None, target=None):
+        if name.split(".")[:2] in (["scipy", "sparse"], ["scipy", "spatial"], ["scipy", "interpolate"]):
+            raise ModuleNotFoundError(f"No module named {name!r} (blocked)", name=name)
+        return None
+
+
+sys.meta_path.insert(0, NoScipyPackages())
+"""
+
+
+@pytest.mark.slow
+def test_a_2d_run_of_a_cached_mesh_imports_none_of_scipys_packages(tmp_path):
+    """scipy's sparse, spatial and interpolate packages are imported where a scene needs them (a
+    mesh generated, the 3D B-spline membrane, self-contact's search), not by every run: a 2D run
+    with the membrane, on a mesh already cached, runs with them blocked (bench/README.md section 12)."""
+    (tmp_path / "ring.yaml").write_text("vitelline:\n  enabled: true\n")
+    args = ["-m", "vfurrow_fenicsx", "run", "ring.yaml", "-q",
+            *(a for kv in COARSE_2D for a in ("--set", kv))]
+    env = {**os.environ, "VFURROW_MESH_CACHE": str(tmp_path / "cache"),
+           "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    made = subprocess.run([sys.executable, *args, "--output", "made"], capture_output=True, text=True, env=env,
+                          cwd=tmp_path, timeout=600)
+    assert made.returncode == 0, made.stderr  # the mesh generated (scipy's sparse graph and k-d tree) and cached
+    site = tmp_path / "no_scipy_packages"
+    site.mkdir()
+    (site / "sitecustomize.py").write_text(NO_SCIPY_PACKAGES)
+    env["PYTHONPATH"] = os.pathsep.join([str(site), env["PYTHONPATH"]])
+    ran = subprocess.run([sys.executable, *args, "--output", "cached"], capture_output=True, text=True, env=env,
+                         cwd=tmp_path, timeout=600)
+    assert ran.returncode == 0, ran.stderr
+    assert read_run(tmp_path / "cached").observables["h"].tolist() == read_run(tmp_path / "made").observables["h"].tolist()

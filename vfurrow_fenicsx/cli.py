@@ -62,7 +62,8 @@ def _parser() -> argparse.ArgumentParser:
             s.add_argument("--resume", metavar="DIR",
                            help="go on with the run in DIR from its last converged step (checkpoint.h5), in DIR")
             s.add_argument("--overwrite", action="store_true",
-                           help="replace a completed run of another scene in the output folder")
+                           help="replace a completed or stopped run of another resolved scene (another value of a key that "
+                                "changes results) in the output folder")
             s.add_argument("--strict", action="store_true", help=STRICT_HELP)
         if name != "check":
             s.add_argument("--output", help="output folder (default: output.dir of the scene)")

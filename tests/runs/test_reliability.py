@@ -251,7 +251,7 @@ def test_another_scenes_completed_run_is_not_overwritten_silently(tmp_path, caps
     capsys.readouterr()
     assert main(["run", str(other), *sets, "--output", str(folder), "-q"]) == 2
     (line,) = capsys.readouterr().err.strip().splitlines()
-    assert "holds a completed run of scene 'smoke', not 'other'" in line and "--overwrite" in line
+    assert "holds a completed run of another scene (name: 'smoke' -> 'other')" in line and "--overwrite" in line
     assert json.loads((folder / "run.json").read_text())["scene"]["name"] == "smoke"  # untouched
     assert main(["run", str(other), *sets, "--set", "output.xdmf=false", "--output", str(folder), "-q", "--overwrite"]) == 0
     assert json.loads((folder / "run.json").read_text())["scene"]["name"] == "other"
@@ -259,6 +259,32 @@ def test_another_scenes_completed_run_is_not_overwritten_silently(tmp_path, caps
     assert not (folder / "plots").exists() and not (folder / "solution.xdmf").exists()
     assert (folder / "notes.txt").read_text() == "mine"
     assert main(["run", str(other), *sets, "--output", str(folder), "-q"]) == 0  # the same scene again: no question
+
+
+@serial_only
+def test_another_resolved_scene_of_the_same_name_needs_overwrite(tmp_path, capsys):
+    """Not only another name: any key that changes results (active.alpha, a preset's mesh) is another
+    scene; the keys that say only where and how much is written (output.dir, output.xdmf) are not."""
+    folder = tmp_path / "run"
+    sets = _sets([*COARSE_2D, "load.steps=1", "load.tau_end=0.2"])
+    assert main(["run", "configs/smoke.yaml", *sets, "--output", str(folder), "-q"]) == 0
+    first = json.loads((folder / "run.json").read_text())["scene"]
+    capsys.readouterr()
+    assert main(["run", "configs/smoke.yaml", *sets, "--set", "active.alpha=8", "--output", str(folder), "-q"]) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert f"holds a completed run of another scene (active.alpha: {first['active']['alpha']!r} -> 8.0)" in line
+    assert "pass --overwrite to replace it, or another --output folder" in line
+    assert json.loads((folder / "run.json").read_text())["scene"] == first  # untouched
+    assert main(["run", "configs/smoke.yaml", *sets, "--set", "preset=fast", "--set", "mesh.size=16",
+                 "--output", str(folder), "-q"]) == 2
+    line = capsys.readouterr().err
+    assert "preset: 'paper' -> 'fast'" in line and "mesh.size: 12.0 -> 16.0" in line
+    # the same scene again, written elsewhere-named and without the series: no question, as before
+    assert main(["run", "configs/smoke.yaml", *sets, "--set", "output.dir=results/elsewhere", "--set",
+                 "output.xdmf=false", "--output", str(folder), "-q"]) == 0
+    assert main(["run", "configs/smoke.yaml", *sets, "--set", "active.alpha=8", "--output", str(folder), "-q",
+                 "--overwrite"]) == 0
+    assert json.loads((folder / "run.json").read_text())["scene"]["active"]["alpha"] == 8.0
 
 
 # --------------------------------------------------------------------------- 5. fields kept on failure

@@ -468,7 +468,9 @@ def run(scene: Scene, output_dir: str | Path | None = None, comm: MPI.Comm = MPI
 
     The run holds the folder's lock (``lock``) from start to end: a folder another process
     writes into raises ``lock.FolderBusyError``; one that holds a completed run of another
-    scene (another ``name``) raises :class:`FolderTakenError` unless ``overwrite``. What an
+    scene (any key of the resolved scene that changes results, ``name`` included:
+    :func:`scene_differences`) raises :class:`FolderTakenError` unless ``overwrite``; the same
+    scene again reruns. What an
     earlier run left there is removed before the first step. PETSc options that PETSc does not
     read are a warning before the first step (``strict``: an input error, before anything is
     written).
@@ -481,17 +483,44 @@ def run(scene: Scene, output_dir: str | Path | None = None, comm: MPI.Comm = MPI
         return Runner(scene, folder, comm, warnings=warnings).run()
 
 
+#: scene keys that say where and how much of the same results are written, not what is computed:
+#: a rerun that changes only these (e.g. another ``--output`` folder named in the scene, or no
+#: XDMF series) is the same run again, as a rerun of the same scene is
+RESULT_NEUTRAL_KEYS = ("output.dir", "output.xdmf", "output.every")
+
+
+def scene_differences(earlier: dict[str, Any], scene: dict[str, Any], limit: int | None = None) -> list[str]:
+    """The dotted keys whose values differ between two resolved scenes (run.json's ``scene``, a
+    :meth:`Scene.to_dict`), as ``key: old -> new`` in the schema's order (``name`` included: the
+    record's label), the :data:`RESULT_NEUTRAL_KEYS` left out; a key one of them lacks (a record
+    written before the key existed) is ``(not recorded)``."""
+    from ..config import flatten
+
+    old, new = flatten(earlier), flatten(scene)
+    missing = "(not recorded)"
+    out = []
+    for key in dict.fromkeys([*new, *old]):
+        if key in RESULT_NEUTRAL_KEYS or old.get(key, missing) == new.get(key, missing):
+            continue
+        out.append(f"{key}: {old.get(key, missing)!r} -> {new.get(key, missing)!r}")
+    return out[:limit] if limit else out
+
+
 def _refuse_another_scene(folder: Path, scene: Scene, comm) -> None:
+    """A completed or stopped run of another resolved scene (any key that changes results, its
+    name included) is not replaced without ``overwrite``; the same scene again reruns as it is."""
     why = None
     if comm.rank == 0:
         try:
             earlier = read_record(folder)
         except RecordError:
             earlier = {}
-        name = (earlier.get("scene") or {}).get("name")
-        if earlier.get("status") in (COMPLETED, STOPPED) and name != scene.name:
-            why = (f"{folder} holds a {earlier['status']} run of scene {name!r}, not {scene.name!r}; "
-                   "give another output folder, or --overwrite to replace it")
+        if earlier.get("status") in (COMPLETED, STOPPED):
+            differ = scene_differences(earlier.get("scene") or {}, scene.to_dict())
+            if differ:
+                more = f" and {len(differ) - 3} more" if len(differ) > 3 else ""
+                why = (f"{folder} holds a {earlier['status']} run of another scene ({'; '.join(differ[:3])}{more}); "
+                       "pass --overwrite to replace it, or another --output folder")
     why = comm.bcast(why, root=0)
     if why:
         raise FolderTakenError(why)

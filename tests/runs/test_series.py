@@ -114,9 +114,43 @@ def _colours(png: Path) -> tuple[tuple[int, int], int, float]:
     return Image.open(png).size, len(colours), 1 - counts.max() / counts.sum()
 
 
+def _script_regions() -> dict[int, tuple[str, tuple[float, float, float]]]:
+    """The script's REGIONS table, read from its source (it runs under pvpython, not here)."""
+    import ast
+
+    tree = ast.parse((ROOT / "scripts/paraview_warp.py").read_text())
+    (node,) = [n for n in tree.body if isinstance(n, ast.Assign) and getattr(n.targets[0], "id", "") == "REGIONS"]
+    return ast.literal_eval(node.value)
+
+
+def test_the_paraview_recipe_names_the_regions_of_the_model():
+    from vfurrow_fenicsx.model.geometry import ANTERIOR, CELL_REGIONS, POSTERIOR
+
+    assert {tag: name for tag, (name, _) in _script_regions().items()} == {t: n for n, t in CELL_REGIONS.items()}
+    source = (ROOT / "scripts/paraview_warp.py").read_text()
+    assert f"ANTERIOR, POSTERIOR = {ANTERIOR}, {POSTERIOR}" in source
+
+
+def _region_pixels(png: Path) -> dict[str, float]:
+    """Region name -> the fraction of the image's pixels of its colour's hue (shaded: any brightness)."""
+    import colorsys
+
+    from PIL import Image
+
+    rgb = np.asarray(Image.open(png).convert("RGB"), dtype=float).reshape(-1, 3) / 255
+    hsv = np.array([colorsys.rgb_to_hsv(*c) for c in np.unique(rgb, axis=0)])
+    colours, counts = np.unique(rgb, axis=0, return_counts=True)
+    out = {}
+    for name, colour in _script_regions().values():
+        hue, sat, _ = colorsys.rgb_to_hsv(*colour)
+        near = (np.abs((hsv[:, 0] - hue + 0.5) % 1 - 0.5) < 0.03) & (hsv[:, 1] > 0.5 * sat)
+        out[name] = counts[near].sum() / counts.sum()
+    return out
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("base", [COARSE_3D, COARSE_2D])
-def test_the_paraview_recipe_shows_the_warped_body_coloured(tmp_path, base, pvpython):
+def test_the_paraview_recipe_shows_the_whole_warped_embryo_coloured(tmp_path, base, pvpython):
     command, env = pvpython
     folder = _serial_run(tmp_path, base)
     prefix = tmp_path / "shot"
@@ -130,11 +164,45 @@ def test_the_paraview_recipe_shows_the_warped_body_coloured(tmp_path, base, pvpy
     X = read_solution(folder).X
     reference = np.ravel([[X[:, i].min(), X[:, i].max()] for i in range(3)])
     assert np.abs(np.array(summary["bounds"]) - reference).max() > 0.1  # the body shown is the warped one
-    for name in ("region", "von_mises"):
+    # the whole embryo, mirrored as run.json's body says: x (and in 3D z) both sides of 0
+    record = json.loads((folder / "run.json").read_text())
+    assert summary["symmetry"] == record["body"]["symmetry"] == ("quarter" if base is COARSE_3D else "half")
+    assert summary["reflections"] == (["X", "Z"] if base is COARSE_3D else ["X"])
+    whole = summary["whole_bounds"]
+    assert whole[0] == pytest.approx(-whole[1]) and whole[0] < -80
+    if base is COARSE_3D:
+        assert whole[4] == pytest.approx(-whole[5]) and whole[4] < -240
+        assert summary["section_z"] == pytest.approx(233 - 250)  # the reference's 233 um from the posterior pole
+    names = ["region", "von_mises"] + (["region_section", "von_mises_section"] if base is COARSE_3D else [])
+    assert summary["written"] == [f"{prefix}_{name}.png" for name in names]
+    for name in names:
         size, colours, body = _colours(Path(f"{prefix}_{name}.png"))
         assert size == (400, 300)
         assert colours > 20, f"{name}: {colours} colours"  # the shaded body and the colour bar, not a blank view
         assert 0.05 < body < 0.9, f"{name}: the body covers {body:.0%} of the view"
+    # categories: from the ventral side the mesoderm between the ectoderm, in 3D the two caps at the ends
+    seen = {name: share for name, share in _region_pixels(Path(f"{prefix}_region.png")).items() if share > 0.005}
+    expected = {"mesoderm", "ectoderm"} | ({"anterior", "posterior"} if base is COARSE_3D else set())
+    assert set(seen) == expected, seen
+    if base is COARSE_3D:  # the section: the ring of mesoderm and ectoderm, no cap
+        seen = _region_pixels(Path(f"{prefix}_region_section.png"))
+        assert seen["mesoderm"] > 0.005 and seen["ectoderm"] > 0.005, seen
+
+
+def test_the_paraview_recipe_without_a_display_says_what_to_install(tmp_path):
+    """No DISPLAY: an X-only ParaView (Debian's) is refused before the first render, which would
+    die of SIGSEGV; an EGL or OSMesa build renders offscreen."""
+    if shutil.which("pvpython") is None:
+        pytest.skip("pvpython not found: install Debian's paraview (apt-get install paraview)")
+    folder = _serial_run(tmp_path, COARSE_2D)
+    env = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
+    done = subprocess.run(["pvpython", ROOT / "scripts/paraview_warp.py", folder / "solution.xdmf", tmp_path / "shot"],
+                          capture_output=True, text=True, timeout=300, env=env, stdin=subprocess.DEVNULL)
+    assert done.returncode in (0, 2), done.stderr[-2000:]
+    if done.returncode == 2:
+        (line,) = done.stderr.strip().splitlines()
+        assert "DISPLAY is not set" in line and "xvfb-run -a" in line and "apt-get install xvfb" in line
+        assert not list(tmp_path.glob("shot*"))
 
 
 @pytest.mark.slow

@@ -829,6 +829,15 @@ def _schema_section(path: list[str]) -> type[BaseModel] | None:
     return model
 
 
+def unit_of(dotted: str) -> str:
+    """The schema's unit of a dotted scene key (``um``, ``Pa``, ``-``), from its field's metadata;
+    '' for a key the schema does not know (or one inside a free mapping such as petsc_options)."""
+    parts = dotted.split(".")
+    section = _schema_section(parts[:-1])
+    field = section.model_fields.get(parts[-1]) if section is not None else None
+    return "" if field is None else str((field.json_schema_extra or {}).get("unit", ""))
+
+
 def apply_override(data: dict[str, Any], assignment: str) -> None:
     """Apply one ``KEY=VALUE`` override in place; VALUE is parsed as YAML and typed by the schema."""
     if "=" not in assignment:

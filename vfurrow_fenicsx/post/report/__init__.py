@@ -10,8 +10,8 @@ from them with ``model.sections``; nothing is recomputed with dolfinx.
 
 One module each: ``cases`` (the cases and the reference case), ``drawing`` (what several
 figures share), ``figures`` (sections, 2D against 3D, yolk sections, stress), ``alpha``
-(figure 9 and the closed-alpha window), ``closure_map`` (the map of rays in the activation
-plane) and ``embryo`` (figure 5); this module writes report.md.
+(figure 9 and the closed-alpha window), ``sweep`` (against any other swept key),
+``closure_map`` (the map of rays in the activation plane) and ``embryo`` (figure 5); this module writes report.md.
 
 Figures (PNG and PDF, each only when the folders hold its data; otherwise a log line and a
 note in report.md):
@@ -22,6 +22,9 @@ note in report.md):
 - ``section_2d_3d``: a 2D ring and a 3D section at the same alpha on one axes (figure 8).
 - ``alpha``: h/g against alpha per dimension, filled markers where the furrow closed, alpha
   = inf at its own tick; h and g against alpha with the alpha = inf limits (figure 9).
+- ``sweep``: h/g, h, g and the closure tau against each swept key but alpha (a line plot
+  against a numeric key, its unit from the schema), a curve per set of the other swept values;
+  closed, open, closed-then-stopped and failed cases marked apart.
 - ``window``: where the furrow closes in each alpha sweep, against the paper's closed window.
 - ``closure_map``: the rays of a closure-map study in the (omega_ac, omega_el) plane, one panel
   per model, 2D and 3D on the same axes: h/g along them, the closure boundary, why each ray
@@ -36,6 +39,8 @@ note in report.md):
 
 The reference case (figures 5 and 10) is ``--case`` when given, else the 3D case closest to
 the paper's reference scene (alpha = 4, f = 0, yolk, membrane and ectodermal pushing on).
+Figures name cases by their swept values with units (``CaseSet.case_title``), never by the hash
+of a study case id.
 """
 
 from __future__ import annotations
@@ -58,6 +63,7 @@ from .closure_map import figure_closure_map, map_table
 from .drawing import DPI
 from .embryo import figure_embryo
 from .figures import figure_2d_3d, figure_sections, figure_stress, figure_yolk
+from .sweep import figure_sweep
 
 __all__ = ["Case", "CaseSet", "ReportError", "closed_window", "load_cases", "reference_case", "summary_table",
            "write_report"]
@@ -101,11 +107,12 @@ FIGURES: list[tuple[str, str, Callable]] = [
     ("sections", "Final cross-sections", lambda s, ref: figure_sections(s)),
     ("section_2d_3d", "2D against 3D", lambda s, ref: figure_2d_3d(s)),
     ("alpha", "The furrow against alpha", lambda s, ref: figure_alpha(s)),
+    ("sweep", "The furrow against the swept keys", lambda s, ref: figure_sweep(s)),
     ("window", "Where the furrow closes", lambda s, ref: figure_window(s)),
     ("closure_map", "The closure map", lambda s, ref: figure_closure_map(s)),
-    ("yolk_sections", "Yolk flow along the body", lambda s, ref: figure_yolk(ref)),
+    ("yolk_sections", "Yolk flow along the body", lambda s, ref: figure_yolk(ref, s.case_title(ref))),
     ("stress", "Circumferential stress and the yolk volume", lambda s, ref: figure_stress(s)),
-    ("embryo_3d", "The embryo in 3D", lambda s, ref: figure_embryo(ref)),
+    ("embryo_3d", "The embryo in 3D", lambda s, ref: figure_embryo(ref, s.case_title(ref))),
 ]
 
 

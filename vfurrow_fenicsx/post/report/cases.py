@@ -13,6 +13,7 @@ from __future__ import annotations
 import csv
 import logging
 import math
+import re
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -20,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from ...config import flatten
+from ...config import flatten, unit_of
 from ...results import MissingData, ResultsError, Solution, number, read_observables, read_record, read_solution
 from ...results import closure_tau as run_closure_tau
 
@@ -152,12 +153,33 @@ class CaseSet:
     title: str
 
     def label(self, case: Case) -> str:
-        """The case's swept values that set it apart (key = value), else its id."""
+        """The case's swept values that set it apart (key = value unit), else its name (no hash id)."""
         parts = self._apart(case)
         mixed = len({c.dimension for c in self.cases}) > 1
-        name = case.scene.get("name") if len(self.cases) == 1 else None
-        text = ", ".join(parts) if parts else (name if name and name != "scene" else case.id)
+        text = ", ".join(parts) if parts else self.name(case)
         return f"{case.dimension}D, {text}" if mixed and case.dimension else text
+
+    def case_title(self, case: Case) -> str:
+        """What a figure of one case is titled by: every swept key's value (key = value unit; the
+        dimension as 2D / 3D), else its name; never the case id's hash."""
+        parts = [self.setting_text(k, case.value(k)) for k in self.keys
+                 if k != "geometry.dimension" and case.value(k) != ""]
+        where = f"{case.dimension}D" if case.dimension else ""
+        return ", ".join([p for p in (where, *parts) if p]) if parts else ", ".join(
+            p for p in (where, self.name(case)) if p)
+
+    def name(self, case: Case) -> str:
+        """The case's readable name: its scene's name (a study case's without the study's prefix) or
+        folder, without the hash of a study case id (``base_8a48232c`` -> ``the base scene``)."""
+        name = str(case.scene.get("name") or "")
+        text = name.split("/")[-1] if name and name != "scene" else case.id.split("/")[-1]
+        text = HASH_TAIL.sub("", text)
+        return "the base scene" if text == "base" else text
+
+    def setting_text(self, key: str, value: str) -> str:
+        """``key = value unit`` as a title says it (the short key; no unit for a pure number)."""
+        unit = unit_of(key)
+        return f"{self.short(key)} = {value}" + (f" {unit}" if unit not in ("", "-") and value != "" else "")
 
     def _apart(self, case: Case) -> list[str]:
         """``key = value`` of the keys whose value sets the case apart from most cases."""
@@ -168,7 +190,7 @@ class CaseSet:
                 continue
             mode = max(set(values), key=values.count)
             if 2 * values.count(mode) <= len(values) or case.value(key) != mode:
-                parts.append(f"{self.short(key)} = {case.value(key)}")
+                parts.append(self.setting_text(key, case.value(key)))
         return parts
 
     def differing_keys(self) -> list[str]:
@@ -194,6 +216,7 @@ class CaseSet:
 
 
 NOT_SETTINGS = {"name", "output.dir", "mesh.cache_dir"}  # differ between any two folders
+HASH_TAIL = re.compile(r"_[0-9a-f]{8}$")  # a study case id's scene hash (study.file.case_id)
 
 
 def _summary_rows(folder: Path) -> tuple[list[str], list[dict[str, str]]]:

@@ -176,8 +176,9 @@ def time_picks(times: list[float]) -> list[int | None]:
     return picks if last > 0 else [None, last]
 
 
-def figure_embryo(case: Case) -> tuple[Figure, str]:
-    """Paper figure 5: ventral view and cut-away at tau = 0, about 1.2 and the last time."""
+def figure_embryo(case: Case, title: str | None = None) -> tuple[Figure, str]:
+    """Paper figure 5: ventral view and cut-away at tau = 0, about 1.2 and the last time; ``title``
+    names the case (``CaseSet.case_title``: its swept values), else its id."""
     if case.dimension != 3:
         raise MissingData(f"case {case.id} is not 3D")
     sol, scene = case.solution(), case.scene
@@ -216,8 +217,9 @@ def figure_embryo(case: Case) -> tuple[Figure, str]:
             ax.set_title(f"{where}\ntau = {tau:.3g}, omega_ac = {w:.3g}", fontsize="small")
     handles = [Patch(color=c, label=n) for n, c in REGIONS.values()] + [Patch(color=YOLK, label="yolk (cut face)")]
     fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize="small", frameon=False)
-    fig.suptitle(f"Case {case.id}: the embryo's apical surface, coloured by region (paper figure 5)")
-    caption = (f"Case {case.id}: the apical surface seen from the ventral side (top) and cut away at the observed "
+    title = title or case.id
+    fig.suptitle(f"{title}: the embryo's apical surface, coloured by region (paper figure 5)")
+    caption = (f"{title}: the apical surface seen from the ventral side (top) and cut away at the observed "
                "section, seen from the anterior (bottom; tissue by region, yolk grey), at tau = 0, about 1.2 and the "
                "last written time; a half (quarter) body is mirrored (paper figure 5). Drawn with matplotlib's mplot3d "
                "(painter's algorithm: an occasional face may be drawn in the wrong order).")

@@ -18,6 +18,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
+from ...model.geometry import ventral_angle
 from ...model.sections import SectionError, enclosed_area, material_section
 from ...results import MissingData, Solution, yolk_sections
 from ..plots import TAU_LABEL, draw_yolk_sections
@@ -25,6 +26,7 @@ from ..section_drawing import (
     YOLK,
     DrawnSection,
     axes_grid,
+    cell_corners,
     cell_field,
     closure_points,
     cut_cells,
@@ -71,9 +73,9 @@ def figure_sections(study: CaseSet) -> tuple[Figure, str]:
         # three short lines: one line of h, g and the state ran into the next panel's title
         ax.set_title(f"{textwrap.fill(study.label(case), 44)}\n{_hg_text(case)}\n{state}", fontsize="small",
                      color="C3" if closed else "k", fontweight="bold" if closed else "normal")
-        if case.status != "completed":
-            ax.text(0.02, 0.02, f"{case.status} at tau = {d.tau:.3g}", transform=ax.transAxes, fontsize="x-small",
-                    color="C3")
+        if case.status != "completed":  # "closed, then stopped: <limit>" for a run that closed, then stopped
+            ax.text(0.02, 0.02, textwrap.fill(f"{case.status_text} at tau = {d.tau:.3g}", 48), transform=ax.transAxes,
+                    fontsize="x-small", color="C3")
         for spine in ax.spines.values():
             spine.set_color("C3" if closed else "0.6")
             spine.set_linewidth(1.6 if closed else 0.8)
@@ -126,7 +128,7 @@ def figure_2d_3d(study: CaseSet) -> tuple[Figure, str]:
         d = drawn_section(case.solution(), case.scene)
         what = "2D ring" if dim == 2 else f"3D section at {float(case.scene['output']['cross_section_z']):g} um"
         handles += draw_section(ax, d, membrane=False, colour=colour, fill=fill, lw=1.4 if dim == 2 else 1.0,
-                                 label=f"{what} ({case.id}), tau = {d.tau:.3g}: {_hg_text(case)}, "
+                                 label=f"{what} ({study.case_title(case)}), tau = {d.tau:.3g}: {_hg_text(case)}, "
                                        f"{'closed' if case.closed else 'open'}")
         if dim == 3 and case.scene.get("vitelline", {}).get("enabled"):
             r = np.vstack([d.reference, d.reference[:1]])
@@ -143,8 +145,9 @@ def figure_2d_3d(study: CaseSet) -> tuple[Figure, str]:
     return fig, caption
 
 
-def figure_yolk(case: Case) -> tuple[Figure, str]:
-    """Paper figure 10: section locations, yolk areas and section distances against tau."""
+def figure_yolk(case: Case, title: str | None = None) -> tuple[Figure, str]:
+    """Paper figure 10: section locations, yolk areas and section distances against tau; ``title``
+    names the case (``CaseSet.case_title``), else its id."""
     obs = case.obs
     sections = yolk_sections(obs) if obs is not None else []
     if not sections:
@@ -196,8 +199,9 @@ def figure_yolk(case: Case) -> tuple[Figure, str]:
         ax.set_xlabel(TAU_LABEL)
         ax.grid(alpha=0.3)
         ax.legend(fontsize="small", ncols=2)
-    fig.suptitle(f"Yolk along the body, case {case.id} (paper figure 10)")
-    caption = (f"Case {case.id}: (a) where the material sections lie; (b) the yolk area in each section "
+    title = title or case.id
+    fig.suptitle(f"Yolk along the body, {title} (paper figure 10)")
+    caption = (f"{title}: (a) where the material sections lie; (b) the yolk area in each section "
                f"{'as the change from tau = 0' if relative else ''}; (c) the axial distances between neighbouring "
                "sections, against tau (paper figure 10).")
     return fig, caption
@@ -277,21 +281,21 @@ def figure_stress(study: CaseSet) -> tuple[Figure, str]:
     fig = Figure(figsize=(12, 5.6 if comparable else 5.2), layout="constrained")
     axes = fig.subplots(1, 2 if comparable else 1, squeeze=False)[0]
     lines = []
-    order = np.argsort(base[3])
-    for k, (case, sol, cells, angles, sigma) in enumerate(data):
-        o = np.argsort(angles)
-        ang, val = _thickness_mean(angles[o], sigma[cells][o])
-        lines.append(axes[0].step(ang, val, where="mid", color=f"C{k}", lw=1.4,
-                                  label=f"f = {_f_text(case)} ({case.id}), tau = {sol.times()[-1]:.3g}")[0])
+    dim = int(base[0].scene["geometry"]["dimension"])
+    for k, (case, sol, cells, _, sigma) in enumerate(data):
+        # a cell field jumps by about 150 Pa between neighbouring mesoderm cells: drawn averaged to the nodes
+        ang, val = section_nodal_mean(sol, dim, cells, sigma[cells])
+        lines.append(axes[0].plot(ang, val, "-", color=f"C{k}", lw=1.4,
+                                  label=f"f = {_f_text(case)}, tau = {sol.times()[-1]:.3g}")[0])  # f names the case
         if comparable and case is not base[0]:
-            ang, diff = _thickness_mean(base[3][order], (sigma - base[4])[base[2]][order])
-            axes[1].step(ang, diff, where="mid", color=f"C{k}", lw=1.4, label=f"f = {_f_text(case)}")
+            ang, diff = section_nodal_mean(base[1], dim, base[2], (sigma - base[4])[base[2]])
+            axes[1].plot(ang, diff, "-", color=f"C{k}", lw=1.4, label=f"f = {_f_text(case)}")
     axes[0].axhline(0, color="0.5", lw=0.6)
-    axes[0].set_ylabel("circumferential Cauchy stress sigma_tt (Pa)")
+    axes[0].set_ylabel("sigma_tt (Pa), cell values averaged to the section's nodes")
     axes[0].set_title(f"Along the section ({_where(base[0])}), last written time", fontsize="medium")
     if comparable:
         axes[1].axhline(0, color="0.5", lw=0.6)
-        axes[1].set_ylabel(f"sigma_tt(f) - sigma_tt(f = {_f(base[0]):g}) (Pa)")
+        axes[1].set_ylabel(f"sigma_tt(f) - sigma_tt(f = {_f(base[0]):g}) (Pa), node-averaged")
         axes[1].set_title("Change against the reference volume", fontsize="medium")
     # one legend below both panels (a curve's colour is its f in each): inside, it covered the curves
     fig.legend(handles=lines, loc="outside lower center", ncols=min(len(lines), 3), fontsize="small", frameon=False)
@@ -300,16 +304,34 @@ def figure_stress(study: CaseSet) -> tuple[Figure, str]:
         ax.grid(alpha=0.3)
     fig.suptitle("Circumferential stress for yolk volume (1 + f) V0 (paper section 3.2)")
     text = stress_changes(data, base, comparable)
-    caption = ("The circumferential Cauchy stress sigma_tt (a cell field) in the cells cut by the section, against "
-               "their reference angle from the ventral midline (a thickness mean where there are several layers), one "
+    caption = ("The circumferential Cauchy stress sigma_tt in the cells cut by the section, smoothed: the cell "
+               "field (one value per element, which jumps between neighbouring elements: by about 150 Pa in the "
+               "mesoderm of the reference scene) averaged to the cells' nodes, each node the mean of the cut cells "
+               "around it, then over the nodes at one reference angle from the ventral midline (the layers, the "
+               "cut's two faces); one "
                f"line per yolk volume fraction f; right: its change against f = {_f(base[0]):g}.\n\n{text}")
     return fig, caption
 
 
-def _thickness_mean(angles: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Average the cells at the same angle (the layers of one column)."""
-    keys, inverse = np.unique(np.round(angles, 6), return_inverse=True)
+def _thickness_mean(angles: np.ndarray, values: np.ndarray, decimals: int = 6) -> tuple[np.ndarray, np.ndarray]:
+    """Average the values at the same angle (the layers of one column), by increasing angle."""
+    keys, inverse = np.unique(np.round(angles, decimals), return_inverse=True)
     return keys, np.bincount(inverse, values) / np.bincount(inverse)
+
+
+def section_nodal_mean(sol: Solution, dimension: int, cells: np.ndarray,
+                       values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Cell values (one per cut cell, ``values[k]`` of ``cells[k]``) smoothed for drawing: averaged
+    to the cells' corner nodes (each node the mean of the cut cells that hold it), then over the
+    nodes at one reference angle from the ventral midline (through the thickness, and the two faces
+    of a 3D cut). (angles in degrees, increasing; values)."""
+    corners = cell_corners(sol, dimension)[cells]
+    nodes, inverse = np.unique(corners, return_inverse=True)
+    inverse = inverse.reshape(corners.shape).ravel()
+    nodal = (np.bincount(inverse, np.repeat(np.asarray(values, dtype=float), corners.shape[1]), len(nodes))
+             / np.bincount(inverse, minlength=len(nodes)))
+    X = sol.X[nodes]
+    return _thickness_mean(np.degrees(ventral_angle(X[:, 0], X[:, 1])), nodal, decimals=3)
 
 
 def stress_changes(data, base, comparable: bool) -> str:

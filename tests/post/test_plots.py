@@ -97,3 +97,24 @@ def test_written_times_first_thirds_last():
     assert written_indices(1) == [0]
     assert written_indices(3) == [0, 1, 2]
     assert written_indices(19) == [0, 6, 12, 18]
+
+
+@pytest.mark.slow
+def test_the_section_title_fits_the_figure(tmp_path, saved):
+    """A 3D section's title (where, the mirror image, the half body, a study case's long name) was
+    clipped at both sides of the two-panel figure: wrapped, its window extent lies inside the figure's."""
+    from conftest import COARSE_3D, scene
+
+    if MPI.COMM_WORLD.size > 1:
+        pytest.skip("a serial run")
+    name = "closure_map_3d_cortex_one_layer/active.alpha=1.19175_yolk.volume_fraction=0.025_9a949759"
+    assert run(scene(COARSE_3D, f"name={name}"), tmp_path / "run", MPI.COMM_SELF).ok
+    plot_run(tmp_path / "run")
+    fig = saved["section.png"]
+    renderer = fig.canvas.get_renderer()
+    title = fig._suptitle.get_window_extent(renderer)
+    inside = fig.bbox
+    assert inside.x0 <= title.x0 and title.x1 <= inside.x1 and inside.y0 <= title.y0 and title.y1 <= inside.y1, (
+        title, inside)
+    assert name in fig._suptitle.get_text().replace("\n", " ") or name.split("/")[0] in fig._suptitle.get_text()
+    assert_talk_ready(fig, tmp_path / "run" / "plots" / "section.png")

@@ -29,6 +29,7 @@ raises :class:`~vfurrow_fenicsx.results.ResultsError`. The drawing of the yolk s
 from __future__ import annotations
 
 import logging
+import textwrap
 from collections.abc import Callable
 from pathlib import Path
 
@@ -218,7 +219,11 @@ def plot_section(sol: Solution, scene: dict, path: Path) -> Path:
         ax.set_aspect("equal")
         ax.grid(alpha=0.3)
     region_legend(fig, {int(r) for d in drawn for r in np.unique(d.regions)}, membrane, closed)
-    fig.suptitle(_section_title(scene, sol.section(scene, "apical"), scene["geometry"]["symmetry"] != "full"))
+    # wrapped to the figure's width: one line of the section, the body and a study case's name ran
+    # past both sides of the two-panel figure
+    title = _section_title(scene, sol.section(scene, "apical"), scene["geometry"]["symmetry"] != "full")
+    width = int(fig.get_figwidth() * 10)  # characters of the medium font (10 pt) per line, with room to spare
+    fig.suptitle("\n".join(textwrap.fill(line, width) for line in title.splitlines()), fontsize="medium")
     return _save(fig, path)
 
 

@@ -60,7 +60,8 @@ def test_half_and_full_bodies_agree(tmp_path):
         rows = {}
         for sym in ("full", "half"):
             sc = scene(base, f"geometry.symmetry={sym}", "load.tau_end=1.2", "load.steps=4")
-            rows[sym] = run(sc, tmp_path / sym, MPI.COMM_WORLD).rows[-1]
+            # a folder per scene: a run over another scene's completed one is refused (FolderTakenError)
+            rows[sym] = run(sc, tmp_path / f"{sc.geometry.dimension}d_{sym}", MPI.COMM_WORLD).rows[-1]
         assert rows["half"]["h"] > 1 and rows["half"]["g"] > 10  # a furrow to measure
         for key in ("h", "g", "h_over_g", "yolk_volume", "yolk_pressure", "min_det_F", "min_det_Fe", "omega_ac"):
             scale = 2.0 if key == "yolk_volume" else 1.0

@@ -25,7 +25,7 @@ from .files import load_scene, read_scene_data, read_yaml, resolve_base
 from .mappings import flatten, merge
 from .overrides import apply_override, parse_overridden, set_key
 from .presets import DEFAULT_PRESET, PRESETS, SIZE_KEYS, with_preset
-from .scene import STUDY_FILE_KEYS, Scene, parse_scene, schema_section, unknown_key
+from .scene import STUDY_FILE_KEYS, Scene, parse_scene, schema_section, unit_of, unknown_key
 from .schema import (
     MAX_CELLS,
     MAX_MESH_SIZE,
@@ -53,5 +53,5 @@ __all__ = [
     "Output", "Scene", "Section", "SelfContact", "Solver", "Vitelline", "Yolk",
     "apply_override", "default_petsc_options", "field", "flatten", "load_scene", "merge", "parse_overridden",
     "parse_scene", "read_scene_data", "read_yaml", "resolve_base", "schema_markdown", "schema_section",
-    "set_key", "unknown_key", "with_preset",
+    "set_key", "unit_of", "unknown_key", "with_preset",
 ]

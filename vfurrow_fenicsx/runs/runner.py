@@ -485,8 +485,9 @@ def run(scene: Scene, output_dir: str | Path | None = None, comm: MPI.Comm = MPI
 
 #: scene keys that say where and how much of the same results are written, not what is computed:
 #: a rerun that changes only these (e.g. another ``--output`` folder named in the scene, or no
-#: XDMF series) is the same run again, as a rerun of the same scene is
-RESULT_NEUTRAL_KEYS = ("output.dir", "output.xdmf", "output.every")
+#: XDMF series, another mesh cache folder: study.file.scene_hash ignores it too) is the same run
+#: again, as a rerun of the same scene is
+RESULT_NEUTRAL_KEYS = ("output.dir", "output.xdmf", "output.every", "mesh.cache_dir")
 
 
 def scene_differences(earlier: dict[str, Any], scene: dict[str, Any], limit: int | None = None) -> list[str]:

@@ -113,12 +113,14 @@ class StudyResult:
         return self.status in (EXIT_STATUS[COMPLETED], EXIT_STATUS[STOPPED])
 
     def statuses(self) -> dict[str, str]:
-        """Each case's status by case id, as summary.csv says it (``completed``, ``stopped``, ``failed``,
-        ``interrupted``, or ``missing`` for a case not run)."""
-        return {row["case"]: row["status"] for row in self.summary()}
+        """The status of each case of :attr:`study` by case id, as summary.csv says it (``completed``,
+        ``stopped``, ``failed``, ``interrupted``, or ``missing`` for a case not run)."""
+        ids = {case.id for case in self.study.cases}
+        return {row["case"]: row["status"] for row in self.summary() if row["case"] in ids}
 
     def summary(self) -> list[dict[str, str]]:
-        """summary.csv: one row per case (text, as written; numbers through ``results.number``)."""
+        """summary.csv: one row per case (text, as written; numbers through ``results.number``); for a
+        study of some of its file's cases, a row for every case of the file."""
         with open(self.folder / SUMMARY, newline="") as f:
             return list(csv.DictReader(f))
 
@@ -135,7 +137,8 @@ class StudyResult:
 
 def run_study(study: str | Path | Study, output: str | Path | None = None, jobs: int | None = None,
               resume: bool = False, case: str | int | None = None, strict: bool = False) -> StudyResult:
-    """Run a study file (or a loaded :class:`Study`) into ``output`` (default
+    """Run a study file (or a loaded :class:`Study`, which may hold only some of its cases:
+    ``dataclasses.replace(study, cases=study.cases[3:5])``) into ``output`` (default
     ``results/<study name>``): every case, or only ``case`` (index or id); ``jobs`` cases side
     by side as processes; ``resume`` skips completed cases and goes on with interrupted ones;
     ``strict``: PETSc options that PETSc does not read stop the study before any case runs."""

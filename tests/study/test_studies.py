@@ -2,6 +2,7 @@
 --case, failures recorded, --resume and --jobs, on tiny 2D cases (tau 0.4 in 2 steps)."""
 
 import csv
+import dataclasses
 import json
 import math
 import re
@@ -11,6 +12,7 @@ import pytest
 import yaml
 from mpi4py import MPI
 
+import vfurrow_fenicsx as vf
 from conftest import COARSE_2D
 from vfurrow_fenicsx.cli import main
 from vfurrow_fenicsx.config import ConfigError, load_scene
@@ -289,6 +291,40 @@ def test_case_runs_one_case_and_updates_the_summary(shared_path):
     assert main(["study", str(path), "--case", "0", "--output", str(out)]) == 0
     assert [r["status"] for r in _summary(out)] == ["completed", "completed"]
     assert main(["study", str(path), "--case", "7", "--output", str(out)]) == 2
+
+
+@pytest.mark.mpi
+@pytest.mark.slow
+def test_a_study_of_some_of_its_cases_runs_them_and_lists_every_case(shared_path):
+    """A slice or a filter of ``study.cases`` runs as a study: its cases found by id, not by their
+    index in the whole study (which is past the end of a slice); the exit status is theirs, the
+    summary lists the file's every case."""
+    path = _tiny_study(shared_path, {"active.alpha": [2, 5, 8]})
+    out = shared_path / "out"
+    whole = load_study(path)
+    some = dataclasses.replace(whole, cases=whole.cases[1:])  # indices 1 and 2 at positions 0 and 1
+    result = vf.run_study(some, out)
+    assert result.status == 0 and result.ok
+    assert result.statuses() == {c.id: "completed" for c in whole.cases[1:]}  # this study's cases only
+    rows = _summary(out)
+    assert [r["case"] for r in rows] == [c.id for c in whole.cases]
+    assert [r["status"] for r in rows] == ["missing", "completed", "completed"]
+    assert json.loads((out / "cases" / whole.cases[2].id / "run.json").read_text())["scene"]["active"]["alpha"] == 8
+    assert set(result.runs()) == {c.id for c in whole.cases[1:]}
+
+    assert some.case("2") is some.cases[1] and some.case(whole.cases[1].id) is some.cases[0]  # the index, not the place
+    with pytest.raises(ConfigError, match=r"--case 0: no such case .*\(indices 1, 2, or an id"):
+        some.case(0)
+    # --case of the slice: the case of that index; the summary still lists all three
+    assert vf.run_study(some, out, case=2, resume=True).status == 0
+    assert [r["status"] for r in _summary(out)] == ["missing", "completed", "completed"]
+
+    first = dataclasses.replace(whole, cases=[c for c in whole.cases if c.overrides["active.alpha"] < 3])
+    if MPI.COMM_WORLD.size == 1:  # --jobs: its own processes, each finding its case by id in the file
+        assert vf.run_study(first, out, jobs=1).status == 0
+    else:
+        assert vf.run_study(first, out).status == 0
+    assert [r["status"] for r in _summary(out)] == ["completed"] * 3
 
 
 @pytest.mark.slow

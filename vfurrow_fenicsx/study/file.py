@@ -60,15 +60,16 @@ class Study:
     ranks: int
 
     def case(self, key: str | int) -> Case:
-        """A case by index (``3``, ``003``) or id; :class:`ConfigError` when there is none."""
+        """A case by index (``3``, ``003``: its place in the file's sweep, also in a study that holds
+        only some of the cases) or id; :class:`ConfigError` when there is none."""
         text = str(key).strip()
         for case in self.cases:
-            if text == case.id:
+            if text == case.id or (text.isdigit() and int(text) == case.index):
                 return case
-        if text.isdigit() and int(text) < len(self.cases):
-            return self.cases[int(text)]
-        raise ConfigError(f"--case {text}: no such case in {self.path} (indices 0 to {len(self.cases) - 1}, "
-                          "or an id from --list)")
+        indices = [c.index for c in self.cases]
+        which = (f"0 to {len(indices) - 1}" if indices == list(range(len(indices)))
+                 else ", ".join(map(str, indices)) or "none")
+        raise ConfigError(f"--case {text}: no such case in {self.path} (indices {which}, or an id from --list)")
 
 
 def format_value(value: Any) -> str:

@@ -26,10 +26,10 @@ from typing import Any
 
 import yaml
 
-from ..config import Scene
+from ..config import ConfigError, Scene
 from ..results import closure_tau, read_record, read_rows
 from ..runs.statuses import COMPLETED, STOPPED
-from .file import LEGACY_ID, Case, Study, format_value
+from .file import LEGACY_ID, Case, Study, expand_sweep, format_value, load_study
 
 logger = logging.getLogger(__name__)
 
@@ -68,6 +68,22 @@ def prepare(study: Study, out: Path) -> None:
     target = Path(out) / "study.yaml"
     if not target.is_file() or target.read_text() != text:
         write_text(target, text)
+
+
+def listed_study(study: Study, out: Path) -> Study:
+    """The study whose cases summary.csv lists: ``study`` itself, or, when it holds only some of the
+    cases of its study file (``dataclasses.replace(study, cases=study.cases[3:5])``), the whole
+    study of ``DIR/study.yaml`` (written by :func:`prepare`), so that the other cases keep their rows
+    (``missing`` where they never ran), as with ``--case``. A study with a case its file does not
+    make (a case changed in memory) lists its own cases."""
+    if len(expand_sweep(study.source.get("sweep"))) == len(study.cases):
+        return study
+    try:
+        whole = load_study(Path(out) / "study.yaml")
+    except ConfigError:
+        return study
+    ids = {c.id for c in whole.cases}
+    return whole if all(c.id in ids for c in study.cases) else study
 
 
 @contextlib.contextmanager

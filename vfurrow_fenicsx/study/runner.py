@@ -48,7 +48,7 @@ from ..runs.runner import (
 from ..runs.runner import resume as resume_run
 from ..solver.errors import SolverOptionsError, internal_error_reason
 from .file import Case, Study
-from .folder import SCENE_COPY, case_folder, case_scene, is_done, is_resumable, prepare, write_summary, write_text
+from .folder import SCENE_COPY, case_folder, case_scene, is_done, is_resumable, listed_study, prepare, write_summary, write_text
 
 logger = logging.getLogger(__name__)
 
@@ -112,7 +112,7 @@ def _progress(k: int, n: int, case: Case, status: str, seconds: float, started: 
     logger.info("[%d/%d] %s %s in %.1f s; about %.0f s left", k, n, case.id, status, seconds, elapsed / k * (n - k))
 
 
-def _run_here(study: Study, todo: list[Case], out: Path, comm, resume: bool = False) -> None:
+def _run_here(listed: Study | None, todo: list[Case], out: Path, comm, resume: bool = False) -> None:
     started = time.perf_counter()
     for k, case in enumerate(todo, 1):
         if interrupts.pending(comm):
@@ -121,7 +121,7 @@ def _run_here(study: Study, todo: list[Case], out: Path, comm, resume: bool = Fa
         with naming_case(case.id):
             status, reason = run_case(case, out, comm, resume)
         if comm.rank == 0:
-            write_summary(study, out)
+            write_summary(listed, out)
         comm.barrier()
         _progress(k, len(todo), case, status, time.perf_counter() - t0, started)
         if status != COMPLETED:
@@ -154,7 +154,7 @@ def _record_crash(case: Case, out: Path, returncode: int, output: str) -> str:
     return FAILED
 
 
-def _run_processes(study: Study, todo: list[Case], out: Path, jobs: int, resume: bool = False) -> None:
+def _run_processes(study: Study, listed: Study, todo: list[Case], out: Path, jobs: int, resume: bool = False) -> None:
     started = time.perf_counter()
     pending: deque[Case] = deque(todo)
     running: dict[subprocess.Popen, tuple[Case, float, Any]] = {}
@@ -180,7 +180,7 @@ def _run_processes(study: Study, todo: list[Case], out: Path, jobs: int, resume:
                     _record_crash(case, out, proc.returncode, output)
                 record = read_record(case_folder(out, case))
                 status = str(record.get("status", "missing"))
-                write_summary(study, out)
+                write_summary(listed, out)
                 finished += 1
                 _progress(finished, len(todo), case, status, time.perf_counter() - t0, started)
                 if status != COMPLETED:
@@ -217,7 +217,9 @@ def run_study(study: Study, out: Path, jobs: int | None = None, resume: bool = F
     """Run a study (or one case of it) into ``out``; the exit status
     (``runs.runner.study_exit_status``): 0 when every case (the one case) completed, 3 when every
     case completed or stopped at the model's limit, 1 when any failed (or was interrupted on its
-    own, or is missing), 128 + N when signal N stopped it. Raises
+    own, or is missing), 128 + N when signal N stopped it. ``study`` may hold only some of its
+    file's cases (``dataclasses.replace(study, cases=...)``): those run, the exit status is
+    theirs, and summary.csv lists every case of the file (:func:`listed_study`). Raises
     :class:`ConfigError` for bad input (``lock.FolderBusyError`` for a study folder another
     study writes into; with ``strict``, :class:`SolverOptionsError` for PETSc options PETSc does
     not read)."""
@@ -260,6 +262,7 @@ def count_statuses(statuses: list[str]) -> str:
 def _run_one(study: Study, one: Case, out: Path, comm, resume: bool) -> int:
     if comm.rank == 0:
         prepare(study, out)
+        listed = listed_study(study, out)
     comm.barrier()
     done = comm.bcast(is_done(one, out) if resume and comm.rank == 0 else False, root=0)
     t0 = time.perf_counter()
@@ -273,37 +276,43 @@ def _run_one(study: Study, one: Case, out: Path, comm, resume: bool) -> int:
         if status != COMPLETED:
             logger.warning("case %s %s: %s", one.id, status, reason)
     if comm.rank == 0:
-        write_summary(study, out)
+        write_summary(listed, out)
     comm.barrier()
     return study_exit_status([status], _signal(comm))
 
 
 def _run_all(study: Study, out: Path, comm, jobs: int | None, resume: bool) -> int:
+    listed = None
     if comm.rank == 0:
         prepare(study, out)
+        listed = listed_study(study, out)
     comm.barrier()
-    indices = [c.index for c in study.cases if not (resume and is_done(c, out))] if comm.rank == 0 else None
-    todo = [study.cases[i] for i in comm.bcast(indices, root=0)]
+    # by id: a study of some of its file's cases holds them at other positions than their indices
+    ids = set(comm.bcast([c.id for c in study.cases if not (resume and is_done(c, out))] if comm.rank == 0 else None,
+                         root=0))
+    todo = [c for c in study.cases if c.id in ids]
     skipped = len(study.cases) - len(todo)
     going_on = comm.bcast(sum(is_resumable(c, out) for c in todo) if resume and comm.rank == 0 else 0, root=0)
     subprocesses = jobs is not None or (study.ranks > 1 and comm.size == 1)
     how = (f"{jobs or 1} at a time as processes of {study.ranks} rank(s)" if subprocesses
            else f"one after another in this process on {comm.size} rank(s)")
-    logger.info("study %s: %d cases%s; running %d%s, %s -> %s", study.name, len(study.cases),
+    some = comm.bcast(f" of {len(listed.cases)}" if comm.rank == 0 and listed is not study else "", root=0)
+    logger.info("study %s: %d%s cases%s; running %d%s, %s -> %s", study.name, len(study.cases), some,
                 f" ({skipped} completed or stopped before, skipped)" if skipped else "", len(todo),
                 f" ({going_on} interrupted: resumed from their checkpoints)" if going_on else "", how, out)
     t0 = time.perf_counter()
     if comm.rank == 0:
-        write_summary(study, out)
+        write_summary(listed, out)
     statuses = None
     try:
         if subprocesses:
-            _run_processes(study, todo, out, jobs or 1, resume)
+            _run_processes(study, listed, todo, out, jobs or 1, resume)
         else:
-            _run_here(study, todo, out, comm, resume)
+            _run_here(listed, todo, out, comm, resume)
     finally:  # interrupted too: the summary says what there is
         if comm.rank == 0:
-            statuses = write_summary(study, out)
+            by_id = dict(zip([c.id for c in listed.cases], write_summary(listed, out)))
+            statuses = [by_id[c.id] for c in study.cases]  # this study's cases only, not the others listed
     statuses = comm.bcast(statuses, root=0)
     logger.info("study %s: %d cases: %s, in %.1f s -> %s", study.name, len(statuses), count_statuses(statuses),
                 time.perf_counter() - t0, out / "summary.csv")

@@ -44,6 +44,7 @@ from scipy.spatial import cKDTree
 
 from vfurrow_fenicsx.model.sections import SectionError, closed_order
 from vfurrow_fenicsx.results import ResultsError, read_record, read_solution
+from vfurrow_fenicsx.runs.statuses import COMPLETED
 
 ROOT = Path(__file__).resolve().parent.parent
 STUDIES = ("3d", "2d", "3d_circumferential", "3d_presets", "3d_graded", "2d_graded", "3d_thickness", "2d_thickness",
@@ -101,7 +102,7 @@ class Case:
 
     @property
     def completed(self) -> bool:
-        return self.row.get("status") == "completed"
+        return self.row.get("status") == COMPLETED
 
     def scene_mesh(self, key: str, default: float = math.nan) -> float:
         """A ``mesh`` key of the case's resolved scene (run.json)."""

@@ -33,6 +33,7 @@ from petsc4py import PETSc
 from vfurrow_fenicsx.config import load_scene
 from vfurrow_fenicsx.model.simulation import Simulation
 from vfurrow_fenicsx.runs.runner import run
+from vfurrow_fenicsx.runs.statuses import COMPLETED
 
 ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 ap.add_argument("--config", default="configs/alpha4.yaml")
@@ -99,7 +100,7 @@ if 1 in parts:
         say(f"  {r['label']:12s}{r['status']:>10s}{r['steps']:6d}{r['solves']:7d}{r['its']:5d}{r['med']:5.0f}"
             f"{r['max']:5d}{r['cuts']:5d}{r['changes']:8d}{r['pen']:10.2e}{r['h']:7.2f}{r['g']:7.2f}{r['wall']:8.1f}")
     for r in runs.values():
-        if r["status"] != "completed":
+        if r["status"] != COMPLETED:
             say(f"  {r['label']}: stopped after tau = {r['tau']:.4g}: {r['reason']}")
         for a in r["failed"]:  # a plateau (last norms equal) is a stall; an oscillation would be chatter
             res = np.array(a["residuals"][-10:])

@@ -50,6 +50,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from vfurrow_fenicsx.runs.statuses import COMPLETED, MISSING  # the standard library only
+
 # The script itself imports neither dolfinx nor mpi4py (no MPI in the process that starts
 # mpirun); a point's mesh is built and counted in a subprocess (MESH).
 ROOT = Path(__file__).resolve().parent.parent
@@ -275,7 +277,7 @@ def fit(x: list[float], y: list[float]) -> tuple[float, float]:
 
 def extrapolate(points: list[dict], key: str, dofs: float, top: int = 3) -> float:
     """``key`` at ``dofs`` from the power law through the largest ``top`` completed points."""
-    done = [p for p in points if p["status"] == "completed" and math.isfinite(p[key])]
+    done = [p for p in points if p["status"] == COMPLETED and math.isfinite(p[key])]
     done = sorted(done, key=lambda p: p["dofs"])[-top:]
     if len(done) < 2:
         return math.nan
@@ -293,7 +295,7 @@ def table_rows(points: list[dict]) -> list[dict[str, str]]:
     rows = []
     for p in points:
         one = serial.get((p["solver"], p["degree"], p["size"]))
-        speed = one["per_it"] / p["per_it"] if p["ranks"] > 1 and one and p["status"] == one["status"] == "completed" \
+        speed = one["per_it"] / p["per_it"] if p["ranks"] > 1 and one and p["status"] == one["status"] == COMPLETED \
             else math.nan
         its = "+".join(map(str, p["per_step"])) + (f"={p['iterations']}" if len(p["per_step"]) > 1 else "")
         rows.append({"solver": p["solver"], "ranks": str(p["ranks"]), "Q": str(p["degree"]), "size": f"{p['size']:g}",
@@ -316,7 +318,7 @@ def text_table(rows: list[dict[str, str]]) -> str:
 def series(points: list[dict]) -> dict[tuple[str, int, int], list[dict]]:
     out: dict[tuple[str, int, int], list[dict]] = {}
     for p in points:
-        if p["status"] == "completed":
+        if p["status"] == COMPLETED:
             out.setdefault((p["solver"], p["ranks"], p["degree"]), []).append(p)
     return {k: sorted(v, key=lambda p: p["dofs"]) for k, v in out.items()}
 
@@ -491,11 +493,11 @@ def main() -> int:
                 else:
                     (folder / "cost_growth.log.new").unlink(missing_ok=True)
                 p = read_point(out, solver, ranks, args.degree, size)
-                state = p["status"] if p else "missing"
+                state = p["status"] if p else MISSING
                 print(f"  {point_name(solver, ranks, args.degree, size)}: {dofs} dofs, {state} in {seconds:.0f} s"
                       + (f", {p['iterations']} Newton its, {p['per_it']:.3f} s/it, {p['total_mb']:.0f} MiB" if p else "")
                       + (f"; {stopped}" if stopped else "") + (f" (exit {rc})" if rc not in (0,) else ""), flush=True)
-                if stopped or state != "completed":
+                if stopped or state != COMPLETED:
                     skipped.add((solver, ranks))
             p = read_point(out, solver, ranks, args.degree, size)
             if p is not None:
@@ -511,7 +513,7 @@ def main() -> int:
           "CG its: mean (max) Krylov iterations per linear solve; cpu share: the process tree's CPU seconds over "
           "(wall x ranks), 1 = a core per rank all the time (MPI ranks busy-wait, so it overstates work)\n")
     print(text_table(table_rows(points)))
-    failed = [p for p in points if p["status"] != "completed"]
+    failed = [p for p in points if p["status"] != COMPLETED]
     for p in failed:
         print(f"  not completed: {point_name(p['solver'], p['ranks'], p['degree'], p['size'])}: {p['reason']}")
     print_fits(fits(points, args.fit_from))

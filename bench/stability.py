@@ -33,6 +33,7 @@ import sys
 import time
 from pathlib import Path
 
+from vfurrow_fenicsx.runs.statuses import COMPLETED, FAILED, MISSING, STOPPED
 from vfurrow_fenicsx.study.file import load_study
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -77,17 +78,17 @@ def clean_stop(folder: Path, record: dict, observed: list[dict[str, str]]) -> li
     """What is wrong with a case's folder as a clean stop (or a clean finish); [] when nothing."""
     problems = []
     status, reason = record.get("status"), str(record.get("reason") or "")
-    if status not in ("completed", "stopped", "failed"):
+    if status not in (COMPLETED, STOPPED, FAILED):
         problems.append(f"status {status!r}")
-    if status in ("stopped", "failed") and (not reason or "\n" in reason):
+    if status in (STOPPED, FAILED) and (not reason or "\n" in reason):
         problems.append("the reason is not one line")
-    if status == "failed" and reason.startswith("internal error"):
+    if status == FAILED and reason.startswith("internal error"):
         problems.append("an internal error, not a clean stop")
     if len(observed) != int(record.get("converged_steps", -1)) or len(observed) != len(record.get("steps", [])):
         problems.append(f"{len(observed)} rows in observables.csv against {record.get('converged_steps')} converged steps")
     if observed and abs(_float(observed[-1]["tau"]) - _float(record.get("tau_reached"))) > 1e-9:
         problems.append("the last row is not tau_reached")
-    if status == "completed" and abs(_float(record.get("tau_reached")) - record["scene"]["load"]["tau_end"]) > 1e-9:
+    if status == COMPLETED and abs(_float(record.get("tau_reached")) - record["scene"]["load"]["tau_end"]) > 1e-9:
         problems.append("completed short of tau_end")
     return problems
 
@@ -111,7 +112,7 @@ def table(study_file: Path, out: Path) -> tuple[list[dict[str, str]], list[str]]
         }
         rows.append({
             "setting": setting(s, study.keys),
-            "status": record.get("status", "missing"),
+            "status": record.get("status", MISSING),
             "reason": reason_head(str(record.get("reason") or "")),
             "tau": f"{_float(record.get('tau_reached')):.4g}",
             "steps": str(record.get("converged_steps", "")),

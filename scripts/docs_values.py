@@ -41,6 +41,8 @@ from typing import Any
 
 import yaml
 
+from vfurrow_fenicsx.runs.statuses import FAILED, STOPPED, count_statuses
+
 ROOT = Path(__file__).resolve().parents[1]
 VALUES = ROOT / "docs" / "values"
 SPEC = VALUES / "tables.yaml"
@@ -101,11 +103,8 @@ def read_folder(spec: dict[str, Any], name: str, folder: Path) -> dict[str, Any]
 
 def counts_text(counts: dict[str, int]) -> str:
     """"14 cases: 11 completed, 3 stopped at the model's limit", as the study runner says it."""
-    words = {"completed": "completed", "stopped": "stopped at the model's limit", "failed": "failed",
-             "interrupted": "interrupted", "missing": "missing"}
-    n = sum(counts.values())
-    parts = [f"{counts[s]} {w}" for s, w in words.items() if counts.get(s)]
-    return f"{n} cases: " + ", ".join(parts)
+    statuses = [s for s, n in counts.items() for _ in range(n)]
+    return f"{len(statuses)} cases: " + count_statuses(statuses)
 
 
 def values_path(name: str, values: Path = VALUES) -> Path:
@@ -141,7 +140,7 @@ def find_case(data: dict[str, Any], name: str, where: dict[str, Any] | str) -> d
 def cell(entry: dict[str, Any], what: str, fmt: str | None) -> str:
     if what == "status":
         status = entry["status"]
-        if status == "stopped" and entry.get("limit"):
+        if status == STOPPED and entry.get("limit"):
             limit = str(entry["limit"]).split(" (")[0]
             closed = entry.get("closure_tau") is not None
             return f"{'closed, then ' if closed else ''}stopped: {limit}"
@@ -188,7 +187,7 @@ def render_table(spec: dict[str, Any], name: str, values: Path = VALUES) -> list
                 entry = find_case(data, row["study"], {key: h})
                 text = cell(entry, row["column"], row.get("format"))
                 if row["column"] != "status" and text != MISSING:
-                    text += {"stopped": "*", "failed": "†"}.get(entry["status"], "")
+                    text += {STOPPED: "*", FAILED: "†"}.get(entry["status"], "")
                 cells.append(text)
             lines.append(f"| {row['label']} | " + " | ".join(cells) + " |")
     tol = spec["tolerances"]

@@ -30,6 +30,7 @@ from .model.sections import Section, SectionError, material_section
 from .runs.columns import CLOSURE_TAU, first_closure, yolk_section_labels
 from .runs.files import OBSERVABLES_CSV, SOLUTION, SOLUTION_STRUCTURE, RecordError
 from .runs.files import read_record as read_run_record
+from .runs.statuses import MISSING
 
 
 class ResultsError(ValueError):
@@ -226,7 +227,7 @@ class RunFolder:
 
     @property
     def status(self) -> str:
-        return str(self.record.get("status", "missing"))
+        return str(self.record.get("status", MISSING))
 
     @property
     def closure_tau(self) -> float:

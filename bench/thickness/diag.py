@@ -35,6 +35,7 @@ from dolfinx import fem  # noqa: E402
 
 import vfurrow_fenicsx as vf  # noqa: E402
 from vfurrow_fenicsx.runs.runner import Runner  # noqa: E402
+from vfurrow_fenicsx.runs.statuses import COMPLETED  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENE_2D = ROOT / "configs" / "cross_section_2d.yaml"
@@ -213,7 +214,7 @@ def run_case(overrides, out, eig: bool = False, scene=SCENE_2D, quiet=True) -> d
 
 def short(s: dict) -> str:
     keys = " ".join(o.split(".")[-1] for o in s["overrides"])
-    fin = f"h {s['h']:.3f} g {s['g']:.3f} h/g {s['h_over_g']:.4f}" if s["status"] == "completed" else s["reason"][:60]
+    fin = f"h {s['h']:.3f} g {s['g']:.3f} h/g {s['h_over_g']:.4f}" if s["status"] == COMPLETED else s["reason"][:60]
     loc = ""
     if "theta_minF" in s:
         loc = (f" minF@({s['theta_minF']:.1f}deg, xi {s['xi_minF']:+.2f}, chi_m {s['chi_m_minF']:.2f}) "

@@ -29,6 +29,8 @@ sys.path.insert(0, str(HERE))
 
 import diag  # noqa: E402
 
+from vfurrow_fenicsx.runs.statuses import COMPLETED, FAILED  # noqa: E402
+
 EXP = "active.wedge=exponential"
 
 
@@ -110,7 +112,7 @@ def case(sets, root: Path, fresh: bool, scene=diag.SCENE_2D) -> dict:
     f = _index(root).get(frozenset(sets)) if not fresh else None
     if f is not None and f.exists():
         s = json.loads(f.read_text())
-        if "basal_loop_area" in s or s.get("status") != "completed":
+        if "basal_loop_area" in s or s.get("status") != COMPLETED:
             return s
     s = diag.run_case(sets, folder, scene=scene)
     print("   ", diag.short(s), flush=True)
@@ -130,21 +132,21 @@ def label(s):
 
 def valid(s) -> str:
     """completed on a physical branch (no basal self-crossing at the last step)?"""
-    if s["status"] != "completed":
+    if s["status"] != COMPLETED:
         return "failed"
     return "VALID" if s.get("basal_crossings", 0) == 0 else "self-crossing"
 
 
 def row_main(s):
     reason = s["reason"]
-    if s["status"] == "failed":
+    if s["status"] == FAILED:
         reason = reason.split(" at tau")[0].replace("Newton failed ", "Newton ")
     return [label(s), valid(s), fmt(s["tau"], ".4g"), reason[:28], fmt(s["min_det_F"], ".3f"),
             fmt(s.get("det_Fe_there"), ".3f"), f"{s.get('theta_minF', math.nan):.1f}/{s.get('xi_minF', math.nan):+.2f}",
             fmt(s.get("basal_kink_deg"), ".0f"), fmt(s.get("basal_kappa_max"), ".2f"),
             f"{s.get('basal_crossings', '?')}/{fmt(s.get('basal_loop_area'), '.1f') or '?'}",
-            fmt(s["h"], ".3f") if s["status"] == "completed" else "", fmt(s["g"], ".2f") if s["status"] == "completed" else "",
-            fmt(s["h_over_g"], ".4f") if s["status"] == "completed" else "", str(s["dofs"]), fmt(s["wall_time"], ".1f")]
+            fmt(s["h"], ".3f") if s["status"] == COMPLETED else "", fmt(s["g"], ".2f") if s["status"] == COMPLETED else "",
+            fmt(s["h_over_g"], ".4f") if s["status"] == COMPLETED else "", str(s["dofs"]), fmt(s["wall_time"], ".1f")]
 
 
 HEAD_MAIN = ["case", "status", "tau reached", "reason", "min det F", "det Fe there", "theta/xi of min det F",

@@ -5,6 +5,7 @@ A signal's (interrupted, 128 + N) is tests/runs/test_reliability.py's, section 1
 
 from __future__ import annotations
 
+import ast
 import csv
 import json
 import re
@@ -19,19 +20,21 @@ import vfurrow_fenicsx as vf
 from conftest import COARSE_2D
 from vfurrow_fenicsx.cli import main
 from vfurrow_fenicsx.runs import checks
-from vfurrow_fenicsx.runs.runner import (
+from vfurrow_fenicsx.runs.statuses import (
     COMPLETED,
     EXIT_INPUT,
     EXIT_STATUS,
     FAILED,
     INTERRUPTED,
+    MISSING,
+    RUNNING,
     STATUSES,
     STOPPED,
+    count_statuses,
     exit_status,
-    resume,
     study_exit_status,
 )
-from vfurrow_fenicsx.study.runner import count_statuses
+from vfurrow_fenicsx.runs.runner import resume
 
 ROOT = Path(__file__).resolve().parents[2]
 # the paper's alpha study's case alpha = 2 at the default preset: the flanks close (tau 1.67), then a
@@ -78,6 +81,40 @@ def test_the_guide_table_is_the_codes():
         assert _leading_number(table[status][2]) == str(study_exit_status([COMPLETED, status])), status
     assert _leading_number(table[INTERRUPTED][2]) == "128 + N"
     assert len(set(EXIT_STATUS.values()) | {EXIT_INPUT}) == 4 and all(v < 128 for v in EXIT_STATUS.values())
+
+
+def _status_literals(path: Path) -> list[str]:
+    """``status == "completed"``, ``.get("status", "missing")``: a status word spelt out where a
+    status is compared or defaulted, not taken from runs.statuses."""
+    words = {*STATUSES, RUNNING, MISSING}
+    tree = ast.parse(path.read_text())
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Compare):
+            operands = [node.left, *node.comparators]
+        elif isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and node.func.attr == "get" \
+                and node.args and isinstance(node.args[0], ast.Constant) and node.args[0].value == "status":
+            operands = node.args[1:]
+        elif isinstance(node, ast.keyword) and node.arg == "status":
+            operands = [node.value]
+        else:
+            continue
+        for operand in operands:
+            items = operand.elts if isinstance(operand, (ast.Tuple, ast.List, ast.Set)) else [operand]
+            found += [f"{path.relative_to(ROOT)}:{node.lineno} {item.value!r}" for item in items
+                      if isinstance(item, ast.Constant) and item.value in words]
+    return found
+
+
+def test_the_status_words_have_one_owner():
+    """Every module but runs/statuses.py (and the scripts that use the package) names a status by
+    its constant: a word spelt differently in one place would be a status of its own."""
+    owner = ROOT / "vfurrow_fenicsx" / "runs" / "statuses.py"
+    # load_step.py compares two trees' packages and imports neither
+    paths = [p for folder in ("vfurrow_fenicsx", "scripts", "bench", "demos") for p in sorted((ROOT / folder).rglob("*.py"))
+             if p != owner and p.name != "load_step.py"]
+    assert [hit for p in paths for hit in _status_literals(p)] == []
+    assert _status_literals(Path(__file__)) != []  # the check finds them: this file spells them out
 
 
 def test_a_study_counts_its_cases_apart_and_exits_by_the_worst():

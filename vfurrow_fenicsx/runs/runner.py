@@ -60,6 +60,7 @@ from .statuses import (  # noqa: F401 - EXIT_INPUT, STATUSES, study_exit_status:
     EXIT_STATUS,
     FAILED,
     INTERRUPTED,
+    RUNNING,
     STATUSES,
     STOPPED,
     exit_status,
@@ -216,7 +217,7 @@ class Runner:
         writer = self._new_writer()
         if scene.output.xdmf:
             writer.write_structure(sim.body.structure)
-        writer.record.update(status="running", reason="", scene=scene.to_dict(), versions=versions(),
+        writer.record.update(status=RUNNING, reason="", scene=scene.to_dict(), versions=versions(),
                              body={"symmetry": scene.geometry.symmetry, "reason": scene.body_reason},
                              mpi_size=comm.size, dofs=sim.dofs,
                              cells=sim.mesh.topology.index_map(sim.mesh.topology.dim).size_global,
@@ -249,7 +250,7 @@ class Runner:
         writer.rewrite_rows(point.rows)
         record = copy.deepcopy(resume.record)
         load_before = record.get("scene", {}).get("load")
-        record.update(status="running", reason="", scene=scene.to_dict(), steps=record.get("steps", [])[: point.step],
+        record.update(status=RUNNING, reason="", scene=scene.to_dict(), steps=record.get("steps", [])[: point.step],
                       failed_attempts=record.get("failed_attempts", [])[: point.failed_attempts])
         for key in ("traceback", "wall_time", "converged_steps", "tau_reached", "signal", "limit"):
             record.pop(key, None)
@@ -349,7 +350,7 @@ class Runner:
                 else:
                     status, reason = FAILED, str(err)  # the command line says it as its error line
                 writer.write_unwritten()
-                logger.info("run %s: %s", "stopped at the model's limit" if status == STOPPED else "failed", reason)
+                logger.info("run %s: %s", "stopped at the model's limit" if status == STOPPED else FAILED, reason)
             except Exception as err:  # a bug: stop at once, say where, keep the traceback
                 status, reason = FAILED, internal_error_reason(err)
                 record["traceback"] = getattr(err, "traceback", None) or traceback.format_exc()

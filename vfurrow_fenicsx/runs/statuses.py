@@ -1,9 +1,11 @@
 """Statuses: the words a run ends with and the exit statuses they give.
 
 Owns the four statuses of a run (:data:`STATUSES`: ``completed``, ``stopped`` at a located limit
-of the model, ``failed``, ``interrupted``), the command line's exit status of each
+of the model, ``failed``, ``interrupted``), the words of a run not ended (:data:`RUNNING`) or never
+run (:data:`MISSING`), the command line's exit status of each
 (:data:`EXIT_STATUS`, :data:`EXIT_INPUT`, :func:`exit_status`) and of a study from its cases'
-(:func:`study_exit_status`). The user guide's table "Statuses and exit codes" (docs/guide/running.md) is checked against them.
+(:func:`study_exit_status`), and how a study counts them (:func:`count_statuses`). The user
+guide's table "Statuses and exit codes" (docs/guide/running.md) is checked against them.
 
 Standard library only: the readers of a finished run or study (``api.StudyResult``, ``study``,
 ``post``) take the words from here on a machine without the solver.
@@ -27,7 +29,12 @@ STATUSES = {
     INTERRUPTED: "a signal (SIGTERM, SIGINT, SIGHUP) ended the run at its last converged step",
 }
 """The statuses a run ends with (run.json, summary.csv, :attr:`RunResult.status`), and what each means.
-While it runs, run.json says ``running``; a study's summary says ``missing`` for a case not run."""
+While it runs, run.json says :data:`RUNNING`; a study's summary says :data:`MISSING` for a case not run."""
+
+RUNNING = "running"
+"""run.json's status while the run runs (and of a run killed without a word: ``--resume`` goes on with it)."""
+MISSING = "missing"
+"""The status of a case with no run.json (summary.csv, the report), or of a run folder whose run.json has none."""
 
 EXIT_INPUT = 2
 """The exit status of bad input (``runs.runner.INPUT_ERRORS``): nothing was run."""
@@ -41,6 +48,15 @@ def exit_status(status: str, signum: int = 0) -> int:
     if signum:
         return signal_exit_status(signum)
     return EXIT_STATUS.get(status, EXIT_STATUS[FAILED])
+
+
+def count_statuses(statuses: list[str]) -> str:
+    """'11 completed, 3 stopped at the model's limit': how many cases ended each way, in the order
+    of :data:`STATUSES` and then any other (:data:`MISSING`, :data:`RUNNING`); none left out but zeros."""
+    words = {STOPPED: "stopped at the model's limit"}
+    order = [*STATUSES, *sorted(set(statuses) - set(STATUSES))]
+    counts = [(s, statuses.count(s)) for s in order]
+    return ", ".join(f"{n} {words.get(s, s)}" for s, n in counts if n) or "no cases"
 
 
 def study_exit_status(statuses: list[str], signum: int = 0) -> int:

@@ -28,7 +28,7 @@ import yaml
 
 from ..config import ConfigError, Scene
 from ..results import closure_tau, read_record, read_rows
-from ..runs.statuses import COMPLETED, STOPPED
+from ..runs.statuses import COMPLETED, FAILED, INTERRUPTED, MISSING, RUNNING, STOPPED
 from .file import LEGACY_ID, Case, Study, expand_sweep, format_value, load_study
 
 logger = logging.getLogger(__name__)
@@ -120,7 +120,7 @@ def summary_rows(study: Study, out: Path) -> tuple[list[str], list[dict[str, str
         row = {"case": case.id, "folder": str(folder.relative_to(out))}
         row.update({k: format_value(case.overrides[k]) for k in study.keys if k in case.overrides})
         if record is None:
-            row["status"] = "missing"
+            row["status"] = MISSING
         else:
             row.update(status=str(record.get("status", "unknown")),
                        reason=" ".join(str(record.get("reason") or "").split()),
@@ -218,7 +218,7 @@ def is_done(case: Case, out: Path) -> str:
     return str(record["status"])
 
 
-INTERRUPTED = ("interrupted", "the case's process exited")  # reasons of a failed run stopped from outside
+STOPPED_FROM_OUTSIDE = ("interrupted", "the case's process exited")  # reasons of a failed run stopped from outside
 
 
 def is_resumable(case: Case, out: Path) -> bool:
@@ -231,7 +231,7 @@ def is_resumable(case: Case, out: Path) -> bool:
     if record is None or not (folder / "checkpoint.h5").is_file():
         return False
     status, reason = record.get("status"), str(record.get("reason") or "")
-    if not (status in ("running", "interrupted") or (status == "failed" and reason.startswith(INTERRUPTED))):
+    if not (status in (RUNNING, INTERRUPTED) or (status == FAILED and reason.startswith(STOPPED_FROM_OUTSIDE))):
         return False
     return _same_scene(record, case, out)
 

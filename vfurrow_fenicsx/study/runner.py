@@ -33,19 +33,17 @@ from ..results import read_record
 from ..runs import interrupts, lock
 from ..runs.files import write_record
 from ..runs.output import RunWriter, versions
-from ..runs.runner import (
+from ..runs.runner import INPUT_ERRORS, ResumeError, petsc_option_warnings, run
+from ..runs.runner import resume as resume_run
+from ..runs.statuses import (  # noqa: F401 - count_statuses: re-exported
     COMPLETED,
     EXIT_STATUS,
     FAILED,
-    INPUT_ERRORS,
+    MISSING,
     STATUSES,
-    STOPPED,
-    ResumeError,
-    petsc_option_warnings,
-    run,
+    count_statuses,
     study_exit_status,
 )
-from ..runs.runner import resume as resume_run
 from ..solver.errors import SolverOptionsError, internal_error_reason
 from .file import Case, Study
 from .folder import SCENE_COPY, case_folder, case_scene, is_done, is_resumable, listed_study, prepare, write_summary, write_text
@@ -179,7 +177,7 @@ def _run_processes(study: Study, listed: Study, todo: list[Case], out: Path, job
                 if proc.returncode not in EXIT_STATUS.values():  # a run's own: its record says how it ended
                     _record_crash(case, out, proc.returncode, output)
                 record = read_record(case_folder(out, case))
-                status = str(record.get("status", "missing"))
+                status = str(record.get("status", MISSING))
                 write_summary(listed, out)
                 finished += 1
                 _progress(finished, len(todo), case, status, time.perf_counter() - t0, started)
@@ -248,15 +246,6 @@ def _signal(comm) -> int:
     if signum:
         logger.warning("study interrupted by %s; run it again with --resume to go on", interrupts.name(signum))
     return signum
-
-
-def count_statuses(statuses: list[str]) -> str:
-    """'11 completed, 3 stopped at the model's limit': how many cases ended each way, in the order
-    of ``runs.runner.STATUSES`` and then any other (``missing``, ``running``); none left out but zeros."""
-    words = {STOPPED: "stopped at the model's limit"}
-    order = [*STATUSES, *sorted(set(statuses) - set(STATUSES))]
-    counts = [(s, statuses.count(s)) for s in order]
-    return ", ".join(f"{n} {words.get(s, s)}" for s, n in counts if n) or "no cases"
 
 
 def _run_one(study: Study, one: Case, out: Path, comm, resume: bool) -> int:

@@ -57,6 +57,7 @@ from matplotlib.figure import Figure
 
 from ...logs import world_rank
 from ...results import MissingData, number
+from ...runs.statuses import COMPLETED, MISSING, STOPPED
 from .alpha import closed_window, figure_alpha, figure_window, window_table
 from .cases import Case, CaseSet, ReportError, load_cases, reference_case
 from .closure_map import figure_closure_map, map_table
@@ -92,11 +93,11 @@ def summary_table(study: CaseSet, out: Path) -> str:
             ("yes" if closed > 0 else "no") if math.isfinite(closed) else "-",
             _cell(c.closure_tau, ".3g"), _cell(c.final("yolk_pressure"), ".1f"),
             _cell(number(c.row.get("wall_time")), ".1f")]) + " |")
-    stopped = [c for c in study.cases if c.status == "stopped" and c.row.get("reason")]
+    stopped = [c for c in study.cases if c.status == STOPPED and c.row.get("reason")]
     if stopped:
         lines += ["", "Cases stopped at the model's limit (not a failure):", ""] + [
             f"- {c.id}: {c.row['reason']}" for c in stopped]
-    failed = [c for c in study.cases if c.status not in ("completed", "stopped", "") and c.row.get("reason")]
+    failed = [c for c in study.cases if c.status not in (COMPLETED, STOPPED, MISSING) and c.row.get("reason")]
     if failed:
         lines += ["", "Cases that did not complete:", ""] + [f"- {c.id}: {c.row['reason']}" for c in failed]
     return "\n".join(lines)

@@ -15,6 +15,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from ...results import MissingData
+from ...runs.statuses import COMPLETED, MISSING
 from .cases import Case, CaseSet
 from .drawing import alpha_text, clip_outliers
 
@@ -80,7 +81,7 @@ def figure_alpha(study: CaseSet) -> tuple[Figure, str]:
             ax_r.plot(xpos(c.alpha), c.final("h_over_g"), marker, ms=7, mfc=face, mec=colour, mew=1.3, zorder=3)
             ax_hg.plot(xpos(c.alpha), c.final("h"), marker, ms=6, mfc=face, mec=colour, mew=1.2, zorder=3)
             ax_hg.plot(xpos(c.alpha), c.final("g"), "^", ms=6, mfc=face, mec=colour, mew=1.2, zorder=3)
-            if c.status != "completed":
+            if c.status != COMPLETED:
                 failed_any = True
                 for ax, v in ((ax_r, c.final("h_over_g")), (ax_hg, c.final("h")), (ax_hg, c.final("g"))):
                     ax.plot(xpos(c.alpha), v, "x", color="C3", ms=9, zorder=4)
@@ -127,7 +128,7 @@ def window_rows(study: CaseSet) -> dict[str, list[Case]]:
     others = [k for k in study.keys if k not in ("active.alpha", "active.rate_el", "geometry.dimension")]
     groups: dict[tuple, list[Case]] = {}
     for case in study.cases:
-        if case.dimension is not None and not math.isnan(case.alpha) and case.status != "not run":
+        if case.dimension is not None and not math.isnan(case.alpha) and case.status != MISSING:
             groups.setdefault((case.dimension, *(case.value(k) for k in others)), []).append(case)
     groups = {k: v for k, v in groups.items() if len({c.alpha for c in v}) > 1}
 
@@ -193,7 +194,7 @@ def figure_window(study: CaseSet) -> tuple[Figure, str]:
                            else "0.2", edgecolors="k", linewidths=0.6, zorder=3)
             else:
                 ax.scatter(x, i, s=170, marker="s", facecolors="white", edgecolors="0.45", linewidths=0.8, zorder=3)
-            if c.status != "completed":
+            if c.status != COMPLETED:
                 ax.scatter(x, i, s=60, marker="x", color="C3", zorder=4)
         text, paper = closed_window(cases)
         ax.text(len(alphas) - 0.3, i, f"  closed: {text}{'  (the paper)' if paper else ''}", va="center",

@@ -24,6 +24,7 @@ import yaml
 from ...config import flatten, unit_of
 from ...results import MissingData, ResultsError, Solution, number, read_observables, read_record, read_solution
 from ...results import closure_tau as run_closure_tau
+from ...runs.statuses import COMPLETED, MISSING, STOPPED
 
 logger = logging.getLogger(__name__)
 
@@ -116,7 +117,7 @@ class Case:
 
     @property
     def status(self) -> str:
-        return self.row.get("status") or self.record.get("status", "") or "not run"
+        return self.row.get("status") or self.record.get("status", "") or MISSING
 
     @property
     def status_text(self) -> str:
@@ -124,7 +125,7 @@ class Case:
         model's limit which limit (run.json's ``limit``) and whether the flanks had closed before
         it: "closed, then stopped: a node fold (...)". A record of an earlier version says
         ``failed`` for such a limit, and so does its case: the word is read, never the reason."""
-        if self.status != "stopped":
+        if self.status != STOPPED:
             return self.status
         limit = str(self.record.get("limit") or "the model's limit")
         return f"closed, then stopped: {limit}" if math.isfinite(self.closure_tau) else f"stopped: {limit}"
@@ -292,7 +293,7 @@ def reference_case(study: CaseSet, wanted: str | None = None) -> Case:
         s = case.scene
         return (case.dimension == 3, case.alpha == 4.0, s.get("yolk", {}).get("volume_fraction") == 0,
                 bool(s.get("vitelline", {}).get("enabled")), bool(s.get("yolk", {}).get("enabled")),
-                bool(s.get("active", {}).get("ectoderm")), case.status == "completed")
+                bool(s.get("active", {}).get("ectoderm")), case.status == COMPLETED)
 
     return max(runs, key=score) if runs else study.cases[0]
 

@@ -24,6 +24,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from ...results import MissingData
+from ...runs.statuses import COMPLETED
 from .cases import Case, CaseSet
 
 PAPER_POINT = (1.14, 0.285)
@@ -71,7 +72,7 @@ def ending(case: Case) -> str:
     """How a ray's run ended: closed, open at its end, the model's limit, a broken invariant or a solver failure."""
     if math.isfinite(case.closure_tau):
         return "closed"
-    if case.status == "completed":
+    if case.status == COMPLETED:
         return "open"
     reason = str(case.record.get("reason") or case.row.get("reason") or "")
     if "basal surface" in reason:

@@ -21,6 +21,7 @@ from matplotlib.patches import Patch
 from ...model.geometry import ventral_angle
 from ...model.sections import SectionError, enclosed_area, material_section
 from ...results import MissingData, Solution, yolk_sections
+from ...runs.statuses import COMPLETED
 from ..plots import TAU_LABEL, draw_yolk_sections
 from ..section_drawing import (
     YOLK,
@@ -73,7 +74,7 @@ def figure_sections(study: CaseSet) -> tuple[Figure, str]:
         # three short lines: one line of h, g and the state ran into the next panel's title
         ax.set_title(f"{textwrap.fill(study.label(case), 44)}\n{_hg_text(case)}\n{state}", fontsize="small",
                      color="C3" if closed else "k", fontweight="bold" if closed else "normal")
-        if case.status != "completed":  # "closed, then stopped: <limit>" for a run that closed, then stopped
+        if case.status != COMPLETED:  # "closed, then stopped: <limit>" for a run that closed, then stopped
             ax.text(0.02, 0.02, textwrap.fill(f"{case.status_text} at tau = {d.tau:.3g}", 48), transform=ax.transAxes,
                     fontsize="x-small", color="C3")
         for spine in ax.spines.values():

@@ -15,6 +15,7 @@ from matplotlib.lines import Line2D
 
 from ...config import unit_of
 from ...results import MissingData, number
+from ...runs.statuses import COMPLETED, FAILED, MISSING, STOPPED
 from .cases import Case, CaseSet
 
 #: keys drawn elsewhere or that go with another: alpha (figure 9), its derived rate, the dimension (a curve each)
@@ -32,7 +33,7 @@ def sweeps(study: CaseSet) -> dict[str, dict[str, list[Case]]]:
         others = [k for k in study.keys if k not in (key, "active.rate_el")]
         groups: dict[tuple, list[Case]] = {}
         for case in study.cases:
-            if case.value(key) == "" or case.status in ("not run", "missing"):
+            if case.value(key) == "" or case.status == MISSING:
                 continue
             groups.setdefault(tuple(case.value(k) for k in others), []).append(case)
         groups = {g: cs for g, cs in groups.items() if len({c.value(key) for c in cs}) > 1}
@@ -81,15 +82,15 @@ def figure_sweep(study: CaseSet) -> tuple[Figure, str]:
                 for c, xi, yi in zip(cases, x, y):
                     if not math.isfinite(yi):
                         continue
-                    stopped = c.status == "stopped"
+                    stopped = c.status == STOPPED
                     marker = "D" if stopped else "o"
                     ax.plot(xi, yi, marker, ms=7, mfc=colour if c.closed else "white", mec=colour, mew=1.3, zorder=3)
                     marks.add("closed" if c.closed else "open")
                     if stopped:
-                        marks.add("closed, then stopped" if math.isfinite(c.closure_tau) else "stopped")
-                    elif c.status != "completed":
+                        marks.add("closed, then stopped" if math.isfinite(c.closure_tau) else STOPPED)
+                    elif c.status != COMPLETED:
                         ax.plot(xi, yi, "x", color="C3", ms=9, zorder=4)
-                        marks.add("failed")
+                        marks.add(FAILED)
             if not any(math.isfinite(_value(c, name)) for cs in found[key].values() for c in cs):
                 ax.text(0.5, 0.5, "no case closed" if name == "closure_tau" else f"no {short}",
                         transform=ax.transAxes, ha="center", va="center", color="0.4")
@@ -109,9 +110,9 @@ def figure_sweep(study: CaseSet) -> tuple[Figure, str]:
     if "closed, then stopped" in marks:
         handles.append(Line2D([], [], ls="", marker="D", mfc="0.3", mec="0.3",
                               label="closed, then stopped at the model's limit"))
-    if "stopped" in marks:
+    if STOPPED in marks:
         handles.append(Line2D([], [], ls="", marker="D", mfc="white", mec="0.3", label="stopped at the model's limit"))
-    if "failed" in marks:
+    if FAILED in marks:
         handles.append(Line2D([], [], ls="", marker="x", color="C3", label="failed (did not reach tau_end)"))
     fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize="small", frameon=False)
     fig.suptitle(f"{study.title}: the furrow against {', '.join(keys)} at the last converged step")

@@ -20,6 +20,7 @@ import vfurrow_fenicsx as vf
 from conftest import COARSE_2D
 from vfurrow_fenicsx.cli import main
 from vfurrow_fenicsx.runs import checks
+from vfurrow_fenicsx.runs.runner import resume
 from vfurrow_fenicsx.runs.statuses import (
     COMPLETED,
     EXIT_INPUT,
@@ -34,7 +35,6 @@ from vfurrow_fenicsx.runs.statuses import (
     exit_status,
     study_exit_status,
 )
-from vfurrow_fenicsx.runs.runner import resume
 
 ROOT = Path(__file__).resolve().parents[2]
 # the paper's alpha study's case alpha = 2 at the default preset: the flanks close (tau 1.67), then a

@@ -247,6 +247,35 @@ def test_the_commands_plot_and_report_without_the_solver(folders, tmp_path):
     assert ran.returncode == 2 and "needs the solver" in ran.stderr and "Traceback" not in ran.stderr, ran.stderr
 
 
+def _lines(text: str) -> dict[str, str]:
+    return dict(line.split(": ", 1) for line in text.splitlines() if ": " in line)
+
+
+def test_version_says_whether_the_solver_is_installed(tmp_path):
+    """``version`` in a reading-only install: this package's and the reading set's versions and
+    one line saying the solver is not installed, exit 0; with the solver, its versions."""
+    import dolfinx
+    import mpi4py
+    import petsc4py
+
+    reading = _blocked(tmp_path, "-m", "vfurrow_fenicsx", "version")
+    assert reading.returncode == 0 and reading.stderr == "", reading.stderr
+    said = _lines(reading.stdout)
+    assert said["vfurrow_fenicsx"] == vfurrow_fenicsx.__version__ and said["numpy"] == np.__version__
+    assert {"python", "h5py", "matplotlib", "pyyaml", "pydantic"} <= set(said)
+    assert said["solver"].startswith("not installed (dolfinx, petsc4py, mpi4py: ") and "make install" in said["solver"]
+    assert not {"dolfinx", "petsc", "petsc4py", "mpi", "mpi4py", "gmsh", "scipy"} & set(said)
+
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    full = subprocess.run([sys.executable, "-m", "vfurrow_fenicsx", "version"], capture_output=True, text=True,
+                          env=env, cwd=tmp_path, timeout=600)
+    assert full.returncode == 0, full.stderr
+    said = _lines(full.stdout)
+    assert said["vfurrow_fenicsx"] == vfurrow_fenicsx.__version__ and "solver" not in said
+    assert (said["dolfinx"], said["petsc4py"], said["mpi4py"]) == (dolfinx.__version__, petsc4py.__version__,
+                                                                  mpi4py.__version__)
+
+
 NO_SCIPY_PACKAGES = """
 import sys
 

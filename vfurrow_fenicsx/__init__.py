@@ -9,6 +9,8 @@ is read and drawn (``results``, ``study``'s reading side, ``post``, the commands
 (``solver``, which everything that imports dolfinx imports first) calls :func:`check_dolfinx`
 when it is first imported: it imports ``dolfinx_solver`` (when present) ahead of dolfinx, as
 the PyPI wheel requires, and refuses a dolfinx older than ``MIN_DOLFINX`` with a clear message.
+The versions an install has (``reading_versions``: this package's, Python's and the reading
+set's, :data:`READING_SET`; the solver's are ``runs.output.versions``) are said by ``version``.
 ``MIN_DOLFINX`` is the one statement of the version the code is written and tested for;
 pyproject.toml's ``dolfinx-solver-real`` range (the ``solver`` extra) starts there too (a test
 checks the two agree). ``DOLFINX_VERSION`` is the checked version, found on first use.
@@ -49,6 +51,39 @@ def check_dolfinx(version: str | None = None) -> str:
             f"vfurrow_fenicsx needs dolfinx >= {'.'.join(map(str, MIN_DOLFINX))}, found {version} "
             "(Debian's python3-dolfinx is too old); run 'make install' to get the PyPI wheel")
     return version
+
+
+READING_SET = (("numpy", "numpy"), ("h5py", "h5py"), ("matplotlib", "matplotlib"), ("yaml", "pyyaml"),
+               ("pydantic", "pydantic"))
+"""The reading set (module, distribution): what reading and drawing runs and studies need, the
+dependencies of a plain ``pip install`` (pyproject.toml); the solver is the extra ``solver``."""
+
+
+def package_version(module: str, distribution: str) -> str:
+    """The module's ``__version__``, else its distribution's, else "not installed"."""
+    import importlib
+    import importlib.metadata
+
+    try:
+        found = getattr(importlib.import_module(module), "__version__", None)
+        if found:
+            return str(found)
+    except Exception:  # missing or broken: the metadata may still know
+        pass
+    try:
+        return importlib.metadata.version(distribution)
+    except importlib.metadata.PackageNotFoundError:
+        return "not installed"
+
+
+def reading_versions() -> dict[str, str]:
+    """This package's version, Python's, the platform and the reading set's versions: what
+    ``version`` says in any install (the solver's, ``runs.output.versions``, only where it imports)."""
+    import platform
+    import sys
+
+    return {"vfurrow_fenicsx": __version__, "python": sys.version.split()[0], "platform": platform.platform(),
+            **{distribution: package_version(module, distribution) for module, distribution in READING_SET}}
 
 
 def __getattr__(name: str):

@@ -15,9 +15,9 @@ folder another process writes into, or one holding another scene's completed run
 command is a call of the library (``api``) or of ``post``; the console logging is ``logs``'.
 Works the same under ``mpirun -n N``: every rank computes the same messages and only rank 0
 shows them. The solver (dolfinx, PETSc, MPI, gmsh) is imported only by the commands that need
-it (``run``, ``mesh``, ``study`` but ``--list``, ``version``); ``plot``, ``report``, ``check``
-and ``schema-doc`` work with the reading set alone, and a command that needs a solver the
-install lacks exits 2 with one line saying so. A study shows one line per case on the
+it (``run``, ``mesh``, ``study`` but ``--list``); ``plot``, ``report``, ``check``
+and ``schema-doc`` work with the reading set alone, ``version`` says which of the two an install
+has, and a command that needs a solver the install lacks exits 2 with one line saying so. A study shows one line per case on the
 console (``-q`` none, ``-v`` everything); each case's run.log keeps its full log at any
 verbosity.
 """
@@ -123,17 +123,38 @@ def _report(folders: list[str], output: str | None, case: str | None) -> int:
 
 
 def _solver_missing(args) -> str:
-    """'' when the command needs no solver (plot, report, check, schema-doc, study --list) or
+    """'' when the command needs no solver (plot, report, check, schema-doc, version, study --list) or
     the solver layer imports (dolfinx_solver ahead of dolfinx, its version checked), else the
     message saying why it does not (dolfinx, PETSc, MPI or gmsh missing, or a dolfinx too old)."""
-    if args.command in ("plot", "report", "check", "schema-doc") or (args.command == "study" and args.list):
+    if args.command in ("plot", "report", "check", "schema-doc", "version") or (args.command == "study" and args.list):
         return ""
     try:
         from . import solver  # noqa: F401 - the gate to dolfinx
     except ImportError as err:
-        return (f"{args.command}: this needs the solver, which does not import here ({err}); install it with "
-                "'make install', or pip install 'vfurrow_fenicsx[solver]'")
+        return f"{args.command}: this needs the solver, which does not import here ({err}); {INSTALL_SOLVER}"
     return ""
+
+
+INSTALL_SOLVER = "install it with 'make install', or pip install 'vfurrow_fenicsx[solver]'"
+
+
+def _version() -> int:
+    """``version``: every package's version where the solver imports; else the reading set's and
+    one line saying the solver is not installed (exit 0 both ways: a reading-only install is one)."""
+    from . import reading_versions
+
+    try:
+        from . import solver  # noqa: F401 - the gate to dolfinx
+    except ImportError as err:
+        found = {**reading_versions(),
+                 "solver": f"not installed (dolfinx, petsc4py, mpi4py: {err}); run, mesh and study need it: "
+                           f"{INSTALL_SOLVER}"}
+    else:
+        from .runs.output import versions
+
+        found = versions()
+    _stdout("".join(f"{k}: {v}\n" for k, v in found.items()))
+    return 0
 
 
 def _set_without_value(argv: list[str]) -> str:
@@ -164,10 +185,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "report":
         return _report(args.folders, args.output, args.case)
     if args.command == "version":
-        from .runs.output import versions
-
-        _stdout("".join(f"{k}: {v}\n" for k, v in versions().items()))
-        return 0
+        return _version()
     if args.command == "schema-doc":
         sys.stdout.write(schema_markdown())
         return 0

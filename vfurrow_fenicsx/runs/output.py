@@ -33,9 +33,7 @@ import contextlib
 import csv
 import logging
 import os
-import platform
 import shutil
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -64,39 +62,22 @@ def clear_earlier_run(folder: Path, also: tuple[str, ...] = ()) -> None:
 
 
 def versions() -> dict[str, str]:
-    import importlib
-    import importlib.metadata
-
+    """The stack's versions for run.json and ``version``: :func:`vfurrow_fenicsx.reading_versions`,
+    then dolfinx, PETSc, MPI and the solver's other packages."""
     import dolfinx
     from mpi4py import MPI
     from petsc4py import PETSc
 
-    from .. import __version__
-
-    def package(module: str, distribution: str) -> str:
-        """The module's __version__, else its distribution's, else "not installed"."""
-        try:
-            found = getattr(importlib.import_module(module), "__version__", None)
-            if found:
-                return str(found)
-        except Exception:  # missing or broken: the metadata may still know
-            pass
-        try:
-            return importlib.metadata.version(distribution)
-        except importlib.metadata.PackageNotFoundError:
-            return "not installed"
+    from .. import package_version, reading_versions
 
     return {
-        "vfurrow_fenicsx": __version__,
+        **reading_versions(),
         "dolfinx": dolfinx.__version__,
         "petsc": ".".join(map(str, PETSc.Sys.getVersion())),
         "mpi": MPI.Get_library_version().strip().splitlines()[0],
-        "python": sys.version.split()[0],
-        "platform": platform.platform(),
         **{
-            module: package(module, distribution)
+            module: package_version(module, distribution)
             for module, distribution in [
-                ("numpy", "numpy"),
                 ("scipy", "scipy"),
                 ("gmsh", "gmsh"),
                 ("basix", "fenics-basix"),

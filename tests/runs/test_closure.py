@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import json
 import math
 import re
 
 import pytest
 from mpi4py import MPI
 
+import vfurrow_fenicsx as vf
 from conftest import COARSE_2D, scene
 from vfurrow_fenicsx.runs.runner import resume, run
 
@@ -60,8 +62,29 @@ def test_a_ray_stops_where_the_flanks_close(tmp_path):
     """load.stop_at_closure ends the run (completed) at the closing step, written as its last."""
     res = run(scene(CLOSES, "load.steps=8", "load.stop_at_closure=true"), tmp_path, MPI.COMM_WORLD)
     assert res.ok and res.rows[-1]["tau"] == pytest.approx(1.4) and len(res.rows) == 7
-    assert "the flanks closed" in res.record["stopped"] and res.record["tau_reached"] == pytest.approx(1.4)
+    assert res.record["ended_before_tau_end"].startswith("the flanks closed (closure_tau 1.2")
+    assert res.record["tau_reached"] == pytest.approx(1.4)
     assert (tmp_path / "solution.xdmf").read_text().count('Value="1.4') >= 1  # the fields of the last step
+    written = json.loads((tmp_path / "run.json").read_text())
+    assert "stopped" not in written and "stopped" not in written["closure_bisection"]  # not a status: no status's word
+    assert written["closure_bisection"]["ended_early"] is None  # the bracket reached its tolerance
+
+    # the same record as versions before 2026-12-24 wrote it: read back under today's names
+    old = json.loads(json.dumps(written))
+    old["stopped"] = old.pop("ended_before_tau_end")
+    old["closure_bisection"]["stopped"] = old["closure_bisection"].pop("ended_early")
+    old_folder = tmp_path / "old"
+    if MPI.COMM_WORLD.rank == 0:
+        old_folder.mkdir()
+        (old_folder / "run.json").write_text(json.dumps(old))
+    MPI.COMM_WORLD.barrier()
+    record = vf.read_run(old_folder).record
+    assert record["ended_before_tau_end"] == written["ended_before_tau_end"] and "stopped" not in record
+    assert record["closure_bisection"] == written["closure_bisection"] and record["status"] == "completed"
+
+    # going on past the closure: the run reaches tau_end, and its record no longer says it ended before
+    more = resume(tmp_path, ["load.stop_at_closure=false"])
+    assert more.ok and more.record["tau_reached"] == pytest.approx(1.6) and "ended_before_tau_end" not in more.record
 
 
 def _ray(folder, *sets):
@@ -94,7 +117,7 @@ def test_a_ray_that_closes_inside_its_folding_step_closes(tmp_path):
         "preset=paper", "mesh.size=6", "active.alpha=3.17159", "active.rate_norm=1", "load.tau_end=2.5", "load.steps=25",
         "load.stop_at_closure=true", "output.xdmf=false"])
     res = run(sc, tmp_path, MPI.COMM_WORLD)
-    assert res.ok and "the flanks closed" in res.record["stopped"]
+    assert res.ok and "the flanks closed" in res.record["ended_before_tau_end"]
     assert res.rows[-1]["closure_tau"] == pytest.approx(1.131, abs=0.011)
     assert [a["tau"] for a in res.record["failed_attempts"] if a["reason"] == "refused"] == [pytest.approx(1.2)]
     assert all(r["min_det_F_nodes"] > 0 for r in res.rows)

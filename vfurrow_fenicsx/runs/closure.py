@@ -48,7 +48,7 @@ class ClosureLocator:
         sim = self.sim
         after = SolverState.save(sim.problem, tau)
         lo, hi, base = self.before.tau, tau, self.before
-        solves, iterations, stopped = 0, 0, ""
+        solves, iterations, ended_early = 0, 0, ""
         try:
             while hi - lo > 2 * self.tolerance:
                 mid = 0.5 * (lo + hi)
@@ -57,7 +57,7 @@ class ClosureLocator:
                 record = sim.solve_step()
                 solves, iterations = solves + 1, iterations + record.iterations
                 if not record.converged:
-                    stopped = f"the solve at tau = {mid:.6g} failed ({reason_text(record.reason)})"
+                    ended_early = f"the solve at tau = {mid:.6g} failed ({reason_text(record.reason)})"
                     break
                 if furrow_at_section(sim)["furrow_closed"] == 1.0:
                     hi = mid
@@ -68,7 +68,7 @@ class ClosureLocator:
             sim.apply_tau(tau)
         located = 0.5 * (lo + hi)
         self.record["closure_bisection"] = {"bracket": [lo, hi], "closure_tau": located, "solves": solves,
-                                            "iterations": iterations, "stopped": stopped or None}
+                                            "iterations": iterations, "ended_early": ended_early or None}
         logger.info("  closure located at tau %.4f (between %.4f and %.4f, %d solves%s)", located, lo, hi, solves,
-                    f"; {stopped}" if stopped else "")
+                    f"; {ended_early}" if ended_early else "")
         return located

@@ -5,7 +5,8 @@ Owns the file names of a run folder (``RUN_RECORD``, ``OBSERVABLES_CSV``, ``RUN_
 ``RESUMED_SERIES``), the structure file that goes with a series (:func:`structure_name`) and
 the format of run.json: :func:`write_record` is its one writer (non-finite floats as null,
 "inf", "-inf"), :func:`read_record` its one reader (:class:`RecordError` when it is missing
-or not a run's record). What is written into them, and when, is ``output``'s.
+or not a run's record; the keys of earlier versions read under today's names, :data:`RENAMED`).
+What is written into them, and when, is ``output``'s.
 
 Standard library only (no dolfinx, MPI or numpy): the readers of a finished run
 (``results``, ``study``, ``post``) take these names from here on a machine without the solver.
@@ -46,9 +47,34 @@ class RecordError(ValueError):
     """A folder without a readable run record."""
 
 
+RENAMED = {
+    (): {"stopped": "ended_before_tau_end"},
+    ("closure_bisection",): {"stopped": "ended_early"},
+}
+"""run.json's keys renamed since they were first written, by where they sit (the keys above them):
+earlier version's name -> today's. ``stopped`` was both: the reason a completed run ended before
+load.tau_end (load.stop_at_closure), and why a closure bisection ended before its tolerance; the
+word is a status's (``runs.statuses.STOPPED``), which neither is."""
+
+
+def _renamed(record: dict[str, Any]) -> dict[str, Any]:
+    """A record of an earlier version with today's key names (a key of today's name wins)."""
+    for where, names in RENAMED.items():
+        place = record
+        for key in where:
+            place = place.get(key) if isinstance(place, dict) else None
+        if isinstance(place, dict):
+            for old, new in names.items():
+                if old in place:
+                    value = place.pop(old)
+                    place.setdefault(new, value)
+    return record
+
+
 def read_record(folder: Path, with_scene: bool = True) -> dict[str, Any]:
-    """``folder/run.json``, the run's record; :class:`RecordError` if it is missing, unreadable
-    or not a mapping, or (``with_scene``) has no scene. The one reader of run.json."""
+    """``folder/run.json``, the run's record, its keys of earlier versions under today's names
+    (:data:`RENAMED`); :class:`RecordError` if it is missing, unreadable or not a mapping, or
+    (``with_scene``) has no scene. The one reader of run.json."""
     path = Path(folder) / RUN_RECORD
     try:
         record = json.loads(path.read_text())
@@ -58,7 +84,7 @@ def read_record(folder: Path, with_scene: bool = True) -> dict[str, Any]:
         raise RecordError(f"{path}: unreadable ({err})") from None
     if not isinstance(record, dict) or (with_scene and not isinstance(record.get("scene"), dict)):
         raise RecordError(f"{path}: not a run's record (no scene)")
-    return record
+    return _renamed(record) if isinstance(record, dict) else record
 
 
 def _clean(value: Any) -> Any:

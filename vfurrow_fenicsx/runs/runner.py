@@ -252,7 +252,7 @@ class Runner:
         load_before = record.get("scene", {}).get("load")
         record.update(status=RUNNING, reason="", scene=scene.to_dict(), steps=record.get("steps", [])[: point.step],
                       failed_attempts=record.get("failed_attempts", [])[: point.failed_attempts])
-        for key in ("traceback", "wall_time", "converged_steps", "tau_reached", "signal", "limit"):
+        for key in ("traceback", "wall_time", "converged_steps", "tau_reached", "signal", "limit", "ended_before_tau_end"):
             record.pop(key, None)
         entry = {"when": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
                  "from_step": point.step, "from_tau": point.tau, "set": list(resume.overrides),
@@ -295,7 +295,7 @@ class Runner:
         for observer in self.observers:
             observer.on_step(step)
         if step.stop:
-            self.record["stopped"] = step.stop
+            self.record["ended_before_tau_end"] = step.stop
             self.writer.write_record()
             logger.info("  stopping: %s", step.stop)
             raise StopStepping(step.stop)

@@ -16,11 +16,13 @@ from .schema import (
     Activation,
     Active,
     ConfigError,
+    Forces,
     Geometry,
     Load,
     Material,
     Mesh,
     Output,
+    SceneFields,
     Section,
     SelfContact,
     Solver,
@@ -43,6 +45,7 @@ class Scene(Section):
     material: Material = Field(default_factory=Material)
     active: Active = Field(default_factory=Active)
     activation: Activation = Field(default_factory=Activation)
+    forces: Forces = Field(default_factory=Forces)
     yolk: Yolk = Field(default_factory=Yolk)
     vitelline: Vitelline = Field(default_factory=Vitelline)
     self_contact: SelfContact = Field(default_factory=SelfContact)
@@ -56,6 +59,11 @@ class Scene(Section):
         """Whether the furrow's flanks close against the mirror plane (``vitelline.closure`` in a
         half or quarter body; a full body has no mirror plane)."""
         return self.vitelline.closure and self.geometry.symmetry != "full"
+
+    @property
+    def varying_fields(self) -> SceneFields:
+        """Every field of the scene that varies over the body: the activation's and the acting forces'."""
+        return SceneFields(activation=self.activation, forces=self.forces)
 
     @property
     def estimated_cells(self) -> float:
@@ -78,7 +86,7 @@ class Scene(Section):
         # the length over which the sizes grow back, at most the trunk's
         ramp = min((far - fine) / rate, g.length - 2 * g.cap_length)
         rows = 0.0
-        for f, _ in self.activation.trunk_edges(g):
+        for f, _ in self.varying_fields.trunk_edges(g):
             zone = f.axial_edge + 2 * m.fine_margin
             growing = math.log1p(rate * ramp / fine) / rate  # int_0^ramp dd / (fine + rate d)
             rows += max(0.0, zone / fine + 2 * growing - (zone + 2 * ramp) / far)
@@ -150,14 +158,21 @@ class Scene(Section):
                     trunk_end = g.length - g.cap_length
                     raise ValueError(f"{key}: {s:g} um is not in the trunk ({g.cap_length:g} to {trunk_end:g} um)")
         if self.geometry.dimension == 2:
-            for name, f in self.activation.fields().items():
+            for key, f in self.varying_fields.fields().items():
                 if f.axial:
-                    raise ValueError(f"activation.{name}: a 2D ring has no axis; axial_from, axial_to and "
+                    raise ValueError(f"{key}: a 2D ring has no axis; axial_from, axial_to and "
                                      "onset_speed are 3D keys")
-        skewed = self.activation.z_skewed
+        basal = self.forces.basal_tension
+        least = self.material.basal_tension + min(basal.magnitude * basal.largest_factor, 0.0)
+        if least < 0:
+            raise ValueError(f"forces.basal_tension.magnitude: {basal.magnitude:g} Pa um relaxes the basal cortex "
+                             f"below zero (material.basal_tension = {self.material.basal_tension:g} Pa um, the "
+                             f"field's largest factor {basal.largest_factor:g}): a negative surface tension has no "
+                             "least energy; relax it by at most the passive tension")
+        skewed = self.varying_fields.z_skewed
         if self.geometry.dimension == 3 and self.geometry.symmetry == "quarter" and skewed:
             raise ValueError(f"geometry.symmetry: the quarter body mirrors the embryo about the middle of the egg "
-                             f"(z = 0), but activation.{', activation.'.join(skewed)} is not symmetric about it (its "
+                             f"(z = 0), but {', '.join(skewed)} is not symmetric about it (its "
                              "axial extent or onset); use half, or auto")
         if self.geometry.symmetry == "auto":
             symmetry, self._body_reason = self._smallest_body()
@@ -170,16 +185,16 @@ class Scene(Section):
         """The body geometry.symmetry: auto picks, and why. A scene is mirror-symmetric in x = 0
         (the regions and the fields depend on |theta| only) unless its mesoderm is off the ventral
         midline (``geometry.mesoderm_center``, 2D: then the full ring); in
-        3D the mid-transverse plane z = 0 is a mirror unless an activation field's axial extent or
-        onset is off-centre (the outline, the caps and the membrane are symmetric about it)."""
+        3D the mid-transverse plane z = 0 is a mirror unless an activation or force field's axial
+        extent or onset is off-centre (the outline, the caps and the membrane are symmetric about it)."""
         if self.geometry.dimension == 2:
             if self.geometry.mesoderm_center != 0:
                 return "full", (f"auto: the full ring (geometry.mesoderm_center = {self.geometry.mesoderm_center:g} "
                                 "deg: the scene is not mirror-symmetric about the ventral midline)")
             return "half", "auto: the half ring (every scene is mirror-symmetric about the ventral midline)"
-        skewed = self.activation.z_skewed
+        skewed = self.varying_fields.z_skewed
         if skewed:
-            return "half", (f"auto: the half body (activation.{', activation.'.join(skewed)}: the axial extent or the "
+            return "half", (f"auto: the half body ({', '.join(skewed)}: the axial extent or the "
                             "onset is not symmetric about the middle of the egg, so z = 0 is no mirror plane)")
         return "quarter", ("auto: the quarter body (the scene is mirror-symmetric about the ventral midline and about "
                            "the middle of the egg, z = 0)")

@@ -7,6 +7,7 @@ them is :class:`~.scene.Scene`. Imports nothing of the package."""
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from typing import Any, ClassVar, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
@@ -41,8 +42,9 @@ class Geometry(Section):
     dimension: Literal[2, 3] = field(3, "-", "3 for the embryo shell, 2 for the plane-strain cross-section ring")
     symmetry: Literal["auto", "full", "half", "quarter"] = field(
         "auto", "-", "body simulated: full, half (left-right mirror x=0) or quarter (also the mid-transverse plane z=0; 3D "
-        "only); auto = the smallest body the scene's symmetries allow (the quarter body in 3D unless an activation field "
-        "is not symmetric about the middle of the egg, then the half body; the half ring in 2D), recorded in run.json")
+        "only); auto = the smallest body the scene's symmetries allow (the quarter body in 3D unless an activation or "
+        "force field is not symmetric about the middle of the egg, then the half body; the half ring in 2D), recorded in "
+        "run.json")
     length: float = field(500.0, "um", "anterior-posterior length of the embryo (apical surface)", gt=0)
     diameter: float = field(180.0, "um", "diameter of the widest cross-section (apical surface)", gt=0)
     thickness: float = field(32.0, "um", "thickness of the epithelium (apical to basal)", gt=0)
@@ -166,7 +168,8 @@ class Material(Section):
 
 
 class Active(Section):
-    """Imposed active cell shape changes and their pseudo-time schedule."""
+    """Imposed active cell shape changes and their pseudo-time schedule (alpha: 0 with rate_el: 0 and
+    ectoderm: false switches them all off, for a scene driven by ``forces`` alone)."""
 
     alpha: float = field(4.0, "-", "ratio omega_ac / omega_el; 0 = no apical constriction, inf = no elongation", ge=0,
                           allow_inf_nan=True)
@@ -284,16 +287,17 @@ class ActivationField(Section):
         None, "um | cells, -", "table: (distance from the ventral midline, factor) pairs, distances increasing from 0, "
         "factors >= 0")
     axial_from: float = field(
-        0.0, "-", "3D: where the strain starts along the body, as a fraction of the egg length from the posterior pole "
-        "(0 = the whole trunk, as without a field)", ge=0, le=1)
-    axial_to: float = field(1.0, "-", "3D: where the strain ends along the body (fraction of the egg length from the "
-                             "posterior pole)", ge=0, le=1)
+        0.0, "-", "3D: where the strain (or force) starts along the body, as a fraction of the egg length from the "
+        "posterior pole (0 = the whole trunk, as without a field)", ge=0, le=1)
+    axial_to: float = field(1.0, "-", "3D: where the strain (or force) ends along the body (fraction of the egg length "
+                             "from the posterior pole)", ge=0, le=1)
     axial_edge: float = field(20.0, "um", "3D: width of the smooth (C1) edge of the axial extent", gt=0)
     onset_position: float = field(
-        0.5, "-", "3D: where the strain starts first, as a fraction of the egg length from the posterior pole", ge=0, le=1)
+        0.5, "-", "3D: where the strain (or force) starts first, as a fraction of the egg length from the posterior "
+        "pole", ge=0, le=1)
     onset_speed: float | None = field(
         None, "1/tau", "3D: how fast the onset spreads from onset_position, in egg lengths per unit tau (the onset at "
-        "axial fraction p is |p - onset_position| / onset_speed); null = the strain starts everywhere at tau = 0",
+        "axial fraction p is |p - onset_position| / onset_speed); null = it starts everywhere at tau = 0",
         gt=0)
 
     @field_validator("table")
@@ -342,8 +346,48 @@ class ActivationField(Section):
         """A distance of this field's unit in um."""
         return value * self.cell_width if self.unit == "cells" else value
 
+    @property
+    def largest_factor(self) -> float:
+        """The most the profile's factor reaches: 1 on the midline, or the table's largest factor."""
+        return max(p[1] for p in self.table) if self.profile == "table" else 1.0
 
-class Activation(Section):
+
+class FieldSet(Section):
+    """A section of alike fields (``ITEM`` names one), one per name of ``NAMES``."""
+
+    NAMES: ClassVar[tuple[str, ...]] = ()
+    ITEM: ClassVar[str] = "field"
+
+    def fields(self) -> dict[str, ActivationField]:
+        """The fields that vary over the body or in their onset, by name (a uniform one is no field)."""
+        return {name: f for name in self.NAMES if not (f := getattr(self, name)).is_uniform}
+
+    @property
+    def z_skewed(self) -> list[str]:
+        """The fields whose axial extent or onset is not symmetric about the middle of the egg."""
+        return [name for name, f in self.fields().items() if not f.z_symmetric]
+
+    def trunk_edges(self, geo: Geometry) -> list[tuple[ActivationField, float]]:
+        """The edges of the fields' axial extents whose smooth span reaches into the trunk (:func:`trunk_edges`)."""
+        return trunk_edges(self.fields().values(), geo)
+
+
+def trunk_edges(fields: Iterable[ActivationField], geo: Geometry) -> list[tuple[ActivationField, float]]:
+    """The edges of the fields' axial extents whose smooth span (axial_edge wide, centred on
+    axial_from or axial_to) reaches into the trunk: (field, position in um from the posterior
+    pole). What a mesh graded along the body refines; an edge inside a pole cap is not one."""
+    if geo.dimension != 3:
+        return []
+    edges = []
+    for f in fields:
+        for end, partial in ((f.axial_from, f.axial_from > 0), (f.axial_to, f.axial_to < 1)):
+            at = end * geo.length
+            if partial and geo.cap_length < at + f.axial_edge / 2 and at - f.axial_edge / 2 < geo.length - geo.cap_length:
+                edges.append((f, at))
+    return edges
+
+
+class Activation(FieldSet):
     """Activation fields: where on the body and from when each active strain acts (uniform in its
     region from tau = 0 by default)."""
 
@@ -351,31 +395,80 @@ class Activation(Section):
     elongation: ActivationField = Field(default_factory=ActivationField)
     shortening: ActivationField = Field(default_factory=ActivationField)
 
-    STRAINS: ClassVar[tuple[str, ...]] = ("constriction", "elongation", "shortening")
+    NAMES: ClassVar[tuple[str, ...]] = ("constriction", "elongation", "shortening")
     ITEM: ClassVar[str] = "strain"  # the reference's name for one subsection
 
+
+class ForceField(ActivationField):
+    """One active force: its magnitude, where it acts (a region, and within it the factor of an
+    activation field: a profile of the distance from the ventral midline times an axial extent) and
+    how it grows (from its onset, linearly to its magnitude, then held). The force there is
+    magnitude * region weight * factor * min(rate * (tau - onset), 1), 0 before the onset, and
+    enters the energy divided by E, as every energy does (docs/model.md section 12)."""
+
+    magnitude: float = field(
+        0.0, "Pa um | Pa", "the force where its factor and ramp are 1 (0 = off): a surface tension in Pa um for "
+        "apical_tension and basal_tension (the basal one a signed change of material.basal_tension, the passive "
+        "cortex: negative is basal relaxation), a stress in Pa for lateral_stress; apical_tension and lateral_stress "
+        "contract (>= 0)")
+    rate: float = field(
+        1.0, "1/tau", "the ramp's slope: the force grows as min(rate (tau - onset), 1), its full magnitude from "
+        "tau = onset + 1/rate on", gt=0)
+    region: Literal["mesoderm", "ectoderm", "trunk", "all"] = field(
+        "mesoderm", "-", "the region weight it acts within: the mesoderm's, the ectoderm's, the trunk's (both) or 1 "
+        "(the caps too)")
+
+
+class Forces(FieldSet):
+    """Active forces, contractile tensions and stresses that drive the model beside (or instead of)
+    the active strains, each an energy (docs/model.md section 12): apical_tension on the apical
+    surface (energy tension x current apical area), basal_tension on the basal surface (added to
+    material.basal_tension), lateral_stress along the shell's reference normal e_n (energy stress x
+    the current length |F e_n| of the apico-basal fibre, per reference volume). Off by default."""
+
+    apical_tension: ForceField = Field(default_factory=ForceField)
+    basal_tension: ForceField = Field(default_factory=ForceField)
+    lateral_stress: ForceField = Field(default_factory=ForceField)
+
+    NAMES: ClassVar[tuple[str, ...]] = ("apical_tension", "basal_tension", "lateral_stress")
+    ITEM: ClassVar[str] = "force"
+    CONTRACTILE: ClassVar[tuple[str, ...]] = ("apical_tension", "lateral_stress")
+
+    def acting(self) -> dict[str, ForceField]:
+        """The forces with a magnitude, by name."""
+        return {name: f for name in self.NAMES if (f := getattr(self, name)).magnitude != 0}
+
     def fields(self) -> dict[str, ActivationField]:
-        """The strains whose field is not uniform, by name."""
-        return {name: f for name in self.STRAINS if not (f := getattr(self, name)).is_uniform}
+        """The acting forces whose field varies over the body or in its onset, by name."""
+        return {name: f for name, f in self.acting().items() if not f.is_uniform}
+
+    @model_validator(mode="after")
+    def _check(self) -> Forces:
+        for name in self.CONTRACTILE:
+            if getattr(self, name).magnitude < 0:
+                raise ValueError(f"forces.{name}.magnitude: a contractile force is >= 0, got "
+                                 f"{getattr(self, name).magnitude:g} (a negative one would lengthen without bound "
+                                 "what it acts on)")
+        return self
+
+
+class SceneFields:
+    """Every field of a scene that varies over the body (the activation's and the forces'), by its
+    dotted key: what a graded mesh refines for and what decides the body's symmetry."""
+
+    def __init__(self, **sets: FieldSet):
+        self._fields = {f"{section}.{name}": f for section, s in sets.items() for name, f in s.fields().items()}
+
+    def fields(self) -> dict[str, ActivationField]:
+        return dict(self._fields)
 
     @property
     def z_skewed(self) -> list[str]:
-        """The strains whose field (its axial extent or onset) is not symmetric about the middle of the egg."""
-        return [name for name, f in self.fields().items() if not f.z_symmetric]
+        """The dotted keys of the fields not symmetric about the middle of the egg."""
+        return [key for key, f in self._fields.items() if not f.z_symmetric]
 
     def trunk_edges(self, geo: Geometry) -> list[tuple[ActivationField, float]]:
-        """The edges of the fields' axial extents whose smooth span (axial_edge wide, centred on
-        axial_from or axial_to) reaches into the trunk: (field, position in um from the posterior
-        pole). What a mesh graded along the body refines; an edge inside a pole cap is not one."""
-        if geo.dimension != 3:
-            return []
-        edges = []
-        for f in self.fields().values():
-            for end, partial in ((f.axial_from, f.axial_from > 0), (f.axial_to, f.axial_to < 1)):
-                at = end * geo.length
-                if partial and geo.cap_length < at + f.axial_edge / 2 and at - f.axial_edge / 2 < geo.length - geo.cap_length:
-                    edges.append((f, at))
-        return edges
+        return trunk_edges(self._fields.values(), geo)
 
 
 class Yolk(Section):

@@ -1,11 +1,13 @@
-"""Activation fields: where on the reference body and from when each active strain acts.
+"""Activation fields: where on the reference body and from when each active strain or force acts.
 
 Owns the evaluation of a :class:`~vfurrow_fenicsx.config.ActivationField` on the reference body:
 its factor (a profile of the distance from the ventral midline times a smooth axial extent) and
 its onset in pseudo-time, both interpolated as Lagrange fields of the mesh's degree, and the
-local magnitude of the strain they give as a UFL expression:
+local magnitudes they give as UFL expressions: a strain's grows without end, a force's ramps to
+its magnitude and holds (``model.forces``),
 
-    omega(X, tau) = factor(X) * rate * max(tau - onset(X), 0).
+    omega(X, tau) = factor(X) * rate * max(tau - onset(X), 0),
+    ramp(X, tau)  = factor(X) * min(rate * max(tau - onset(X), 0), 1).
 
 The distance from the ventral midline is the reference apical arclength s = |theta| r_foot of the
 point's foot on the apical surface, the measure the mesoderm's smooth border uses; the axial
@@ -85,7 +87,7 @@ def onset(field: ActivationField, geo: GeometryConfig, z_foot: np.ndarray) -> np
 
 
 class ActivationFields:
-    """The scene's non-uniform activation fields on one mesh: per strain a factor and an onset field."""
+    """The non-uniform fields of a set of strains or forces on one mesh: per name a factor and an onset field."""
 
     def __init__(self, mesh, geo: GeometryConfig, fields: dict[str, ActivationField]):
         self.fields = fields
@@ -116,7 +118,19 @@ class ActivationFields:
             return omega
         if name not in self.onset:
             return self.factor[name] * omega
-        return self.factor[name] * rate * ufl.max_value(self.tau - self.onset[name], 0.0)
+        return self.factor[name] * rate * self.elapsed(name)
+
+    def elapsed(self, name: str):
+        """The pseudo-time since field ``name`` started here: tau - onset, 0 before it (tau without an onset)."""
+        if name not in self.onset:
+            return self.tau
+        return ufl.max_value(self.tau - self.onset[name], 0.0)
+
+    def ramp(self, name: str, rate: float):
+        """factor x min(rate x elapsed, 1): a force's share of its magnitude here, growing from the
+        onset and held from onset + 1/rate on (the factor 1 where ``name`` has no field)."""
+        ramp = ufl.min_value(rate * self.elapsed(name), 1.0)
+        return self.factor[name] * ramp if name in self.factor else ramp
 
     def output_fields(self) -> list[fem.Function]:
         """The factor and onset fields, written once with the mesh for ParaView."""

@@ -19,11 +19,10 @@ from dataclasses import dataclass
 import numpy as np
 from dolfinx import fem
 
-from ..config import Activation as ActivationConfig
 from ..config import Geometry as GeometryConfig
 from ..config import Mesh as MeshConfig
 from .geometry import ECTODERM, MESODERM, foot_points, smoothstep
-from .meshing import cached_msh, read_msh, read_structure
+from .meshing import VaryingFields, cached_msh, read_msh, read_structure
 
 
 @dataclass
@@ -76,9 +75,9 @@ def _last_foot_points(geo: GeometryConfig):
     return feet
 
 
-def load_body(geo: GeometryConfig, msh: MeshConfig, comm, activation: ActivationConfig | None = None) -> Body:
+def load_body(geo: GeometryConfig, msh: MeshConfig, comm, activation: VaryingFields | None = None) -> Body:
     """Build (or reuse) the scene's mesh and the model's geometric fields on ``comm`` (a graded
-    mesh keeps its fine zone where ``activation`` varies)."""
+    mesh keeps its fine zone where the fields of ``activation`` vary: the scene's ``varying_fields``)."""
     path = cached_msh(geo, msh, comm, activation)
     data = read_msh(path, comm, geo.dimension)
     mesh, cell_tags, facet_tags = data.mesh, data.cell_tags, data.facet_tags

@@ -261,7 +261,7 @@ def write_mesh_xdmf(scene, folder, comm=None) -> Path:
     from .body import load_body
 
     comm = comm or MPI.COMM_WORLD
-    body = load_body(scene.geometry, scene.mesh, comm, scene.activation)
+    body = load_body(scene.geometry, scene.mesh, comm, scene.varying_fields)
     folder = Path(folder)
     if comm.rank == 0:
         folder.mkdir(parents=True, exist_ok=True)
@@ -297,7 +297,7 @@ def export_mesh(scene, folder, formats, comm=None) -> list[Path]:
         from .meshing import build_arrays
 
         try:
-            arrays = build_arrays(scene.geometry, scene.mesh, scene.activation)
+            arrays = build_arrays(scene.geometry, scene.mesh, scene.varying_fields)
             folder.mkdir(parents=True, exist_ok=True)
             for fmt in formats:
                 path = folder / f"mesh.{fmt}"

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..config import Activation as ActivationConfig
+from ..config import FieldSet, SceneFields
 from ..config import Geometry as GeometryConfig
 from ..config import Mesh as MeshConfig
 from .activation import variation_extent
@@ -48,6 +48,8 @@ from .geometry import (
     wrapped,
 )
 from .sections import NOT_TRUNK
+
+VaryingFields = FieldSet | SceneFields  # the fields a graded mesh refines for (activation's, forces')
 
 # Gmsh element types by (topological dimension, degree)
 _GMSH_TYPE = {(3, 1): 5, (3, 2): 12, (2, 1): 3, (2, 2): 10, (1, 1): 1, (1, 2): 8}
@@ -103,7 +105,7 @@ def theta_nodes(geo: GeometryConfig, n_theta: int) -> tuple[np.ndarray, int]:
     return theta, n_meso
 
 
-def fine_extent(geo: GeometryConfig, msh: MeshConfig, activation: ActivationConfig | None) -> float:
+def fine_extent(geo: GeometryConfig, msh: MeshConfig, activation: VaryingFields | None) -> float:
     """The reference arclength (um) from the ventral midline over which a graded mesh keeps its
     fine size: the mesoderm with its border, the slopes of the activation profiles, and
     ``mesh.fine_margin`` beyond the furthest of them (the flanks the furrow pulls in)."""
@@ -115,7 +117,7 @@ def fine_extent(geo: GeometryConfig, msh: MeshConfig, activation: ActivationConf
     return extent + msh.fine_margin
 
 
-def axial_fine_zones(geo: GeometryConfig, msh: MeshConfig, activation: ActivationConfig | None) -> list[list[float]]:
+def axial_fine_zones(geo: GeometryConfig, msh: MeshConfig, activation: VaryingFields | None) -> list[list[float]]:
     """The stretches of the body, in um from the posterior pole along the axis, over which a graded
     mesh refines along the body to ``mesh.size_axial_edge``: each edge of an activation field's
     axial extent that reaches into the trunk (``Activation.trunk_edges``: where the strain varies
@@ -138,7 +140,7 @@ def axial_fine_zones(geo: GeometryConfig, msh: MeshConfig, activation: Activatio
 
 
 def trunk_arclengths(geo: GeometryConfig, msh: MeshConfig, outline: Outline, s_p: float, s_a: float,
-                     activation: ActivationConfig | None) -> np.ndarray:
+                     activation: VaryingFields | None) -> np.ndarray:
     """Meridian arclengths of the trunk's node lines from s_p to s_a: an even count, uniform at
     ``mesh.size_axial``, or, over the ``axial_fine_zones``, ``mesh.size_axial_edge`` growing by
     ``mesh.growth`` per element back to it. The lines are mirror-symmetric about the middle of the
@@ -228,7 +230,7 @@ def _refine(values: np.ndarray, degree: int) -> np.ndarray:
     return out
 
 
-def circumferential_nodes(geo: GeometryConfig, msh: MeshConfig, activation: ActivationConfig | None) -> np.ndarray:
+def circumferential_nodes(geo: GeometryConfig, msh: MeshConfig, activation: VaryingFields | None) -> np.ndarray:
     """Angles of the node lines round the body, [0, 2 pi]: uniform (``theta_nodes``, a multiple
     of 8 elements) or graded (``graded_theta_nodes``, when ``mesh.size_dorsal`` grades them, fine
     over the ``fine_extent`` of the scene's activation)."""
@@ -296,7 +298,7 @@ def _graded_cap_square(theta_r: np.ndarray, deg: int, c: float) -> tuple[np.ndar
     return edge, square
 
 
-def _surface_blocks_3d(geo: GeometryConfig, msh: MeshConfig, outline: Outline, activation: ActivationConfig | None):
+def _surface_blocks_3d(geo: GeometryConfig, msh: MeshConfig, outline: Outline, activation: VaryingFields | None):
     """Structured quad blocks of the apical surface: (points (na, nb, 3), tag grid or None)."""
     deg = msh.degree
     a = geo.length / 2
@@ -498,7 +500,7 @@ def _keep(symmetry: str):
         if planes else np.ones(len(centroid), bool)
 
 
-def build_shell_3d(geo: GeometryConfig, msh: MeshConfig, activation: ActivationConfig | None = None) -> ShellArrays:
+def build_shell_3d(geo: GeometryConfig, msh: MeshConfig, activation: VaryingFields | None = None) -> ShellArrays:
     outline = outline_for(geo)
     blocks = _surface_blocks_3d(geo, msh, outline, activation)
     h = np.radians(geo.mesoderm_half_angle)
@@ -541,7 +543,7 @@ def build_shell_3d(geo: GeometryConfig, msh: MeshConfig, activation: ActivationC
                    np.concatenate(tags_all).astype(np.int32), msh.size, geo.symmetry, facet_specs)
 
 
-def build_ring_2d(geo: GeometryConfig, msh: MeshConfig, activation: ActivationConfig | None = None) -> ShellArrays:
+def build_ring_2d(geo: GeometryConfig, msh: MeshConfig, activation: VaryingFields | None = None) -> ShellArrays:
     deg, L = msh.degree, msh.layers
     R = geo.diameter / 2
     theta = circumferential_nodes(geo, msh, activation)
@@ -610,7 +612,7 @@ def node_lines_on_pins(geo: GeometryConfig, theta: np.ndarray) -> np.ndarray:
     return np.concatenate([t, [t[0] + 2 * np.pi]])
 
 
-def build_arrays(geo: GeometryConfig, msh: MeshConfig, activation: ActivationConfig | None = None) -> ShellArrays:
+def build_arrays(geo: GeometryConfig, msh: MeshConfig, activation: VaryingFields | None = None) -> ShellArrays:
     """The tagged mesh of a scene's body; ``activation`` places the fine zone of a graded mesh."""
     try:
         return (build_shell_3d if geo.dimension == 3 else build_ring_2d)(geo, msh, activation)
@@ -685,7 +687,7 @@ def write_msh(arrays: ShellArrays, path: Path) -> None:
     gmsh.model.remove()
 
 
-def mesh_key(geo: GeometryConfig, msh: MeshConfig, activation: ActivationConfig | None = None) -> str:
+def mesh_key(geo: GeometryConfig, msh: MeshConfig, activation: VaryingFields | None = None) -> str:
     """Hash of every parameter the mesh depends on (same parameters, same cached mesh)."""
     g = geo.model_dump()
     g.pop("border_width")  # region weights, not the mesh
@@ -716,7 +718,7 @@ def structure_path(msh_path: Path) -> Path:
     return msh_path.with_suffix(".structure.npy")
 
 
-def cached_msh(geo: GeometryConfig, msh: MeshConfig, comm, activation: ActivationConfig | None = None) -> Path:
+def cached_msh(geo: GeometryConfig, msh: MeshConfig, comm, activation: VaryingFields | None = None) -> Path:
     """Path of the scene's .msh file (and its structure file), generated on rank 0 when not cached."""
     cache = Path(os.environ.get("VFURROW_MESH_CACHE", msh.cache_dir))
     path = cache / f"{'shell3d' if geo.dimension == 3 else 'ring2d'}_{mesh_key(geo, msh, activation)}.msh"

@@ -1,7 +1,7 @@
 """Simulation: a scene assembled into forms and fields, and one load step of it.
 
 Owns the assembly of the model from a :class:`~vfurrow_fenicsx.config.Scene` (body,
-active strain, material, yolk, boundary conditions, contact, the SNES problem) and what
+active strain, material, active forces, yolk, boundary conditions, contact, the SNES problem) and what
 the stepping asks of it: the det Fa limit check before a step, one load step (with its
 active-set sweeps), the output fields after it, and minima over the quadrature points.
 Nothing here is global: every object hangs off one :class:`Simulation`. The run (its
@@ -37,12 +37,12 @@ from .activation import ActivationFields
 from .active import ActiveStrain, ActiveStrainLimitError, Schedule, circumferential_frame
 from .body import Body, load_body
 from .contact import ContactConstraints, PenaltyContact
+from .forces import ActiveForces
 from .geometry import APICAL, BASAL, SYMMETRY_X, SYMMETRY_Z, MeshGenerationError, furrow_angle, rigid_pins
 from .material import Gent, Material, NeoHookean
 from .probes import SurfaceProbe
 from .sections import NOT_TRUNK
 from .self_contact import SelfContact
-from .tension import surface_energy
 from .vitelline import MirrorPlane, membrane_for
 from .yolk import YolkConstraint
 
@@ -56,7 +56,7 @@ class Simulation:
         self.scene, self.comm = scene, comm
         geo, msh = scene.geometry, scene.mesh
         t0 = time.perf_counter()
-        self.body: Body = load_body(geo, msh, comm, scene.activation)
+        self.body: Body = load_body(geo, msh, comm, scene.varying_fields)
         mesh = self.body.mesh
         self.mesh = mesh
         d = geo.dimension
@@ -86,9 +86,14 @@ class Simulation:
         F = I + ufl.grad(self.u)
         self.Fe = F * self.active.tensor(inverse=True)
         energy = self.active.det() * self.material.strain_energy(self.Fe) * dx
-        if mat.basal_tension > 0:  # the basal cortex, per E as the rest of the energy
-            energy = energy + surface_energy(fem.Constant(mesh, mat.basal_tension / E), F,
-                                             self.ds(BASAL, metadata={"quadrature_degree": qdeg}))
+        # the active forces and the passive basal cortex, per E as the rest of the energy
+        self.forces = ActiveForces(mesh, geo, scene.forces, E, mat.basal_tension, self.body.chi_meso,
+                                   self.body.chi_ecto, e_n)
+        facets = {"quadrature_degree": qdeg}
+        work = self.forces.energy(F, dx, self.ds(APICAL, metadata=facets), self.ds(BASAL, metadata=facets))
+        if work is not None:
+            energy = energy + work
+        self.energy = energy  # the elastic and the forces' energy over E (the yolk's constraint aside)
         residual = ufl.derivative(energy, self.u, v)
 
         self.yolk: YolkConstraint | None = None
@@ -271,6 +276,8 @@ class Simulation:
             "sigma_circumferential": ufl.dot(e_t, sigma * e_t),
             "det_Fe": self.det_Fe,
         }
+        for name in self.forces.acting:  # Pa um (tensions) or Pa (the lateral stress), at the cell midpoints
+            exprs[name] = E * (self.forces.basal_tension() if name == "basal_tension" else self.forces.local(name))
         mid = D0.element.interpolation_points
         self._dg_fields = []
         region = fem.Function(D0, name="region")
@@ -285,7 +292,7 @@ class Simulation:
             Q = fem.functionspace(mesh, ("Lagrange", self.scene.mesh.degree))
             self._contact_fields = [fem.Function(Q, name=n) for n in ("contact_status", "contact_gap", "contact_reaction")]
         fields = self.activation.output_fields() if self.activation is not None else []
-        return [self.u, region] + [f for f, _ in self._dg_fields] + self._contact_fields + fields
+        return [self.u, region] + [f for f, _ in self._dg_fields] + self._contact_fields + fields + self.forces.output_fields()
 
     def update_output_fields(self) -> None:
         for f, expr in self._dg_fields:
@@ -323,6 +330,7 @@ class Simulation:
 
     def apply_tau(self, tau: float) -> None:
         self.active.set_tau(self.schedule, tau)
+        self.forces.set_tau(tau)
 
     def check_active_limit(self, tau: float) -> None:
         """det Fa > 0 at every quadrature point, before the step is tried; with the paper's

@@ -82,6 +82,17 @@ def _omega_el(step):
     return float(step.sim.active.omega_el.value)
 
 
+def _force(name: str) -> Observable:
+    """The force ``name`` at the step where its factor is 1 (``ActiveForces.nominal``): Pa um or Pa."""
+    def value(step):
+        return step.sim.forces.nominal(name, step.tau)
+    return value
+
+
+for _name in ("apical_tension", "basal_tension", "lateral_stress"):
+    observable(_name)(_force(_name))
+
+
 def _volume(step) -> float:
     """The yolk volume at this step, assembled once for all the columns that use it."""
     return step.cached("yolk_volume", lambda sim: sim.yolk.volume())

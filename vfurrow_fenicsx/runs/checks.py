@@ -152,9 +152,13 @@ def node_inversion_reason(scene, row: dict[str, Any]) -> str:
     # near omega_ac = 1 the paper's wedge is the cause; far below it (elongation-dominated rays) it is not
     wedge = ("; the paper's wedge asks for it: its apical det Fa = 1 - omega_ac is negative past omega_ac = 1"
              if scene.active.wedge == "paper" and w_ac >= WEDGE_FOLD_OMEGA else "")
-    return (f"an element inverted at a node at omega_ac = {w_ac:.3g}, omega_el = {w_el:.3g}: its cell would be drawn "
-            f"folded although its quadrature points are not{wedge}. This is the model's "
-            "limit for this wedge and mesh (docs/stability.md), not a solver failure: end the run earlier (load.tau_end)")
+    acting = scene.forces.acting()
+    forces = "".join(f", {name} = {float(row.get(name, math.nan)):.4g} Pa{' um' if 'tension' in name else ''}"
+                     for name in acting)
+    what = "wedge, forces and mesh" if acting else "wedge and mesh"
+    return (f"an element inverted at a node at omega_ac = {w_ac:.3g}, omega_el = {w_el:.3g}{forces}: its cell would "
+            f"be drawn folded although its quadrature points are not{wedge}. This is the model's "
+            f"limit for this {what} (docs/stability.md), not a solver failure: end the run earlier (load.tau_end)")
 
 
 def node_check(scene, value: float, row: dict[str, Any]) -> Check:
@@ -175,7 +179,11 @@ def evaluate(scene, row: dict[str, Any]) -> list[Check]:
                "steps)") if "basal" in scene.self_contact_surfaces else
               ("the basal surface creases: its layers resolve a fold that the model cannot follow without basal "
                "self-contact (self_contact.surfaces); this is the model's limit for mesh.layers > 1 "
-               "(bench/thickness/README.md), not a solver failure"))
+               "(bench/thickness/README.md), not a solver failure") if scene.mesh.layers > 1 else
+              # one layer creases too where forces pull a region border (docs/results.md, section 11)
+              ("the basal surface creases: it folds where the model cannot follow without basal self-contact "
+               "(self_contact.surfaces); this is the model's limit for this scene's strains or forces on this mesh, not a "
+               "solver failure"))
     where = float(row.get("basal_kink_theta", math.nan))
     at = f" at theta = {where:.1f} deg from the ventral midline" if math.isfinite(where) else ""
     checks.append(Check("basal_crossings", float(row.get("basal_crossings", 0.0)), 0.0,

@@ -221,3 +221,14 @@ def test_the_forces_schema_refuses_what_has_no_energy_minimum_and_keys_without_m
     sc = load_scene(None, ["forces.apical_tension.magnitude=5", "forces.apical_tension.axial_to=0.6"])
     assert sc.geometry.symmetry == "half" and "forces.apical_tension" in sc.body_reason
     assert load_scene(None, ["forces.apical_tension.axial_to=0.6"]).geometry.symmetry == "quarter"  # not acting
+
+
+@pytest.mark.slow
+def test_the_shipped_force_driven_scene_gives_its_documented_furrow(tmp_path):
+    """configs/force_2d.yaml: an open furrow h 18.4 um, g 101.1 um at tau 1 (docs/guide/scenes.md)."""
+    res = run(load_scene("configs/force_2d.yaml", ["output.xdmf=false"]), tmp_path, MPI.COMM_SELF)
+    assert res.ok, res.reason
+    last = res.rows[-1]
+    assert last["tau"] == pytest.approx(1.0) and last["apical_tension"] == pytest.approx(30000.0)
+    assert last["h"] == pytest.approx(18.45, abs=0.05) and last["g"] == pytest.approx(101.1, abs=0.1)
+    assert last["furrow_closed"] == 0.0 and last["omega_ac"] == last["omega_el"] == 0.0

@@ -22,6 +22,12 @@ studies:
     make: 2d
     keys: [active.alpha]
     test: [active.alpha=0, active.alpha=5, active.alpha=inf]
+  force_closure_2d:
+    file: configs/studies/force_closure_2d.yaml
+    make: 2d
+    keys: [active.rate_el, forces.apical_tension.magnitude]
+    test: [active.rate_el=0_forces.apical_tension.magnitude=30000, active.rate_el=0_forces.apical_tension.magnitude=80000,
+           active.rate_el=0.285_forces.apical_tension.magnitude=40000]
   alpha_3d:
     file: configs/studies/alpha_3d.yaml
     make: 3d
@@ -40,10 +46,11 @@ studies:
 
 # The columns of summary.csv kept for each case, and the test's tolerances (absolute) for those it
 # compares: the closure is located to load.closure_tolerance (0.01 in tau), so is a fold's step.
-columns: [tau, closure_tau, h, g, h_over_g, yolk_pressure, furrow_closed]
+columns: [tau, closure_tau, h, g, h_over_g, yolk_pressure, furrow_closed, apical_tension]
 tolerances:
   tau: 0.01
   closure_tau: 0.01
+  apical_tension: 500
   h: 0.1
   g: 0.2
   h_over_g: 0.002
@@ -55,6 +62,7 @@ heads:
   g: g (um)
   h_over_g: h/g
   yolk_pressure: yolk pressure (Pa)
+  apical_tension: tension reached (Pa um)
 
 tables:
   constriction_profile_2d:
@@ -76,6 +84,48 @@ tables:
       - {label: "8", study: constriction_profile_2d, case: activation.constriction.half_width=8}
       - {label: "12", study: constriction_profile_2d, case: activation.constriction.half_width=12}
       - {label: "uniform (no field; alpha_2d at alpha 4)", study: alpha_2d, case: active.alpha=4}
+  force_closure_2d:
+    doc: docs/results.md
+    make: "`make results`"
+    columns:
+      - {head: "apical tension T (Pa um)", value: label}
+      - {head: status, column: status}
+      - {head: tau reached, column: tau, format: .3f}
+      - {head: tension reached (Pa um), column: apical_tension, format: .0f}
+      - {head: h (um), column: h, format: .1f}
+      - {head: g (um), column: g, format: .1f}
+      - {head: h/g, column: h_over_g, format: .3f}
+      - {head: closure tau, column: closure_tau, format: .3f}
+    rows:
+      - {label: "10000", study: force_closure_2d, case: active.rate_el=0_forces.apical_tension.magnitude=10000}
+      - {label: "20000", study: force_closure_2d, case: active.rate_el=0_forces.apical_tension.magnitude=20000}
+      - {label: "30000", study: force_closure_2d, case: active.rate_el=0_forces.apical_tension.magnitude=30000}
+      - {label: "40000", study: force_closure_2d, case: active.rate_el=0_forces.apical_tension.magnitude=40000}
+      - {label: "60000", study: force_closure_2d, case: active.rate_el=0_forces.apical_tension.magnitude=60000}
+      - {label: "80000", study: force_closure_2d, case: active.rate_el=0_forces.apical_tension.magnitude=80000}
+      - {label: "120000", study: force_closure_2d, case: active.rate_el=0_forces.apical_tension.magnitude=120000}
+      - {label: "160000", study: force_closure_2d, case: active.rate_el=0_forces.apical_tension.magnitude=160000}
+  force_closure_2d_elongation:
+    doc: docs/results.md
+    make: "`make results`"
+    columns:
+      - {head: "apical tension T (Pa um)", value: label}
+      - {head: status, column: status}
+      - {head: tau reached, column: tau, format: .3f}
+      - {head: tension reached (Pa um), column: apical_tension, format: .0f}
+      - {head: h (um), column: h, format: .1f}
+      - {head: g (um), column: g, format: .1f}
+      - {head: h/g, column: h_over_g, format: .3f}
+      - {head: closure tau, column: closure_tau, format: .3f}
+    rows:
+      - {label: "10000", study: force_closure_2d, case: active.rate_el=0.285_forces.apical_tension.magnitude=10000}
+      - {label: "20000", study: force_closure_2d, case: active.rate_el=0.285_forces.apical_tension.magnitude=20000}
+      - {label: "30000", study: force_closure_2d, case: active.rate_el=0.285_forces.apical_tension.magnitude=30000}
+      - {label: "40000", study: force_closure_2d, case: active.rate_el=0.285_forces.apical_tension.magnitude=40000}
+      - {label: "60000", study: force_closure_2d, case: active.rate_el=0.285_forces.apical_tension.magnitude=60000}
+      - {label: "80000", study: force_closure_2d, case: active.rate_el=0.285_forces.apical_tension.magnitude=80000}
+      - {label: "120000", study: force_closure_2d, case: active.rate_el=0.285_forces.apical_tension.magnitude=120000}
+      - {label: "160000", study: force_closure_2d, case: active.rate_el=0.285_forces.apical_tension.magnitude=160000}
   alpha_window:
     doc: docs/results.md
     make: "`make results-3d` (its 2D rows: `make results`)"
@@ -98,6 +148,7 @@ tables:
 # docs/figures/<name>: the report of which studies (results/studies/<study>), which of its files.
 figures:
   constriction_profile_2d.png: {make: 2d, studies: [constriction_profile_2d], file: sections.png}
+  force_closure_2d.png: {make: 2d, studies: [force_closure_2d], file: sections.png}
   window_alpha_fixed_rate_ac.png: {make: 3d, studies: [alpha_3d, alpha_2d], file: window.png}
   window_alpha_rate_sum.png: {make: 3d, studies: [alpha_3d_rate_sum, alpha_2d_rate_sum], file: window.png}
   alpha_fixed_rate_ac.png: {make: 3d, studies: [alpha_3d, alpha_2d], file: alpha.png}

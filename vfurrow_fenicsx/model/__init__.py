@@ -9,7 +9,9 @@ Owns, one module each:
 - ``body``: ``Body`` and ``load_body``, the dolfinx mesh with xi, e_n and the region weights;
 - ``active``: the local frame, the wedge, Fa per region, the tau schedule;
 - ``material``: the Neo-Hookean and Gent energies and stresses, the ``Material`` Protocol;
-- ``tension``: surface tensions as energies on the current area (the basal cortex);
+- ``tension``: a surface tension's energy on the current area (Nanson);
+- ``forces``: the active forces (apical and basal tensions, the lateral stress) and the passive
+  basal cortex as energies, from activation fields;
 - ``yolk``: the yolk volume and its penalty or exact constraint (a ``solver`` Constraint);
 - ``vitelline``: the rigid obstacles behind the ``Obstacle`` Protocol;
 - ``contact``: the apical contact state and the null-space reduction (a ``solver`` Reduction);

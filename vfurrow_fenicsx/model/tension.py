@@ -1,7 +1,8 @@
 """Surface tensions: energies on the current area of a face of the epithelium.
 
-Owns the basal cortex (``material.basal_tension``, gamma in Pa um): an energy gamma x the
-current area of the basal surface (its length per unit depth in 2D). A tension is the energy's
+Owns the form of a surface tension: an energy gamma x the current area of a surface (its length
+per unit depth in 2D), as the basal cortex (``material.basal_tension``, gamma in Pa um) and the
+active apical and basal tensions (``model.forces``) use it. A tension is the energy's
 derivative with respect to the area, so the term is a UFL energy and its residual and Newton
 matrix come from ``ufl.derivative``: the matrix stays a Hessian. The current area element is
 Nanson's, da = J |F^-T N| dA, with the total deformation gradient F (the cortex lies on the

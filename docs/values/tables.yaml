@@ -28,6 +28,27 @@ studies:
     keys: [active.rate_el, forces.apical_tension.magnitude]
     test: [active.rate_el=0_forces.apical_tension.magnitude=30000, active.rate_el=0_forces.apical_tension.magnitude=80000,
            active.rate_el=0.285_forces.apical_tension.magnitude=40000]
+  force_profiles_2d:
+    file: configs/studies/force_profiles_2d.yaml
+    make: 2d
+    keys: [forces.apical_tension.profile, forces.apical_tension.half_width, forces.apical_tension.width, forces.apical_tension.magnitude]
+    test: [forces.apical_tension.magnitude=15000, forces.apical_tension.profile=gaussian_forces.apical_tension.width=20_forces.apical_tension.magnitud]
+  force_profiles_2d_ramp:
+    file: configs/studies/force_profiles_2d_ramp.yaml
+    make: 2d
+    keys: [forces.apical_tension.profile, forces.apical_tension.half_width, forces.apical_tension.width, forces.apical_tension.magnitude]
+    test: [forces.apical_tension.profile=gaussian_forces.apical_tension.width=20_forces.apical_tension.magnitud]
+  force_basal_relaxation_2d:
+    file: configs/studies/force_basal_relaxation_2d.yaml
+    make: 2d
+    keys: [material.basal_tension, forces.basal_tension.magnitude, active.rate_el]
+    test: [material.basal_tension=10000_forces.basal_tension.magnitude=-5000,
+           active.rate_el=0.285_activation.elongation.profile=table_activation.elongation.table=-0-0-1-0]
+  force_lateral_map_2d:
+    file: configs/studies/force_lateral_map_2d.yaml
+    make: 2d
+    keys: [forces.apical_tension.magnitude, forces.lateral_stress.magnitude]
+    test: [forces.apical_tension.magnitude=30000_forces.lateral_stress.magnitude=1500]
   alpha_3d:
     file: configs/studies/alpha_3d.yaml
     make: 3d
@@ -46,11 +67,13 @@ studies:
 
 # The columns of summary.csv kept for each case, and the test's tolerances (absolute) for those it
 # compares: the closure is located to load.closure_tolerance (0.01 in tau), so is a fold's step.
-columns: [tau, closure_tau, h, g, h_over_g, yolk_pressure, furrow_closed, apical_tension]
+columns: [tau, closure_tau, h, g, h_over_g, yolk_pressure, furrow_closed, apical_tension, basal_tension, lateral_stress]
 tolerances:
   tau: 0.01
   closure_tau: 0.01
   apical_tension: 500
+  basal_tension: 500
+  lateral_stress: 50
   h: 0.1
   g: 0.2
   h_over_g: 0.002
@@ -63,6 +86,8 @@ heads:
   h_over_g: h/g
   yolk_pressure: yolk pressure (Pa)
   apical_tension: tension reached (Pa um)
+  basal_tension: basal tension reached (Pa um)
+  lateral_stress: lateral stress reached (Pa)
 
 tables:
   constriction_profile_2d:
@@ -126,6 +151,91 @@ tables:
       - {label: "80000", study: force_closure_2d, case: active.rate_el=0.285_forces.apical_tension.magnitude=80000}
       - {label: "120000", study: force_closure_2d, case: active.rate_el=0.285_forces.apical_tension.magnitude=120000}
       - {label: "160000", study: force_closure_2d, case: active.rate_el=0.285_forces.apical_tension.magnitude=160000}
+  force_profiles_2d:
+    doc: docs/results.md
+    make: "`make results`"
+    columns:
+      - {head: profile, value: label}
+      - {head: midline tension T0 (Pa um), column: forces.apical_tension.magnitude}
+      - {head: status, column: status}
+      - {head: tau reached, column: tau, format: .3f}
+      - {head: midline tension reached (Pa um), column: apical_tension, format: .0f}
+      - {head: h (um), column: h, format: .1f}
+      - {head: g (um), column: g, format: .1f}
+      - {head: h/g, column: h_over_g, format: .3f}
+      - {head: closure tau, column: closure_tau, format: .3f}
+    rows:
+      - {label: "uniform", study: force_profiles_2d, case: forces.apical_tension.magnitude=15000}
+      - {label: "sigmoid, half width 45 um", study: force_profiles_2d, case: forces.apical_tension.profile=sigmoid_forces.apical_tension.half_width=45_forces.apical_tension.stee}
+      - {label: "sigmoid, half width 30 um", study: force_profiles_2d, case: forces.apical_tension.profile=sigmoid_forces.apical_tension.half_width=30_forces.apical_tension.stee}
+      - {label: "gaussian, width 45 um", study: force_profiles_2d, case: forces.apical_tension.profile=gaussian_forces.apical_tension.width=45_forces.apical_tension.magnitud}
+      - {label: "gaussian, width 30 um", study: force_profiles_2d, case: forces.apical_tension.profile=gaussian_forces.apical_tension.width=30_forces.apical_tension.magnitud}
+      - {label: "gaussian, width 20 um", study: force_profiles_2d, case: forces.apical_tension.profile=gaussian_forces.apical_tension.width=20_forces.apical_tension.magnitud}
+  force_profiles_2d_ramp:
+    doc: docs/results.md
+    make: "`make results`"
+    columns:
+      - {head: profile, value: label}
+      - {head: midline tension T0 (Pa um), column: forces.apical_tension.magnitude}
+      - {head: status, column: status}
+      - {head: tau reached, column: tau, format: .3f}
+      - {head: midline tension reached (Pa um), column: apical_tension, format: .0f}
+      - {head: h (um), column: h, format: .1f}
+      - {head: g (um), column: g, format: .1f}
+      - {head: h/g, column: h_over_g, format: .3f}
+      - {head: closure tau, column: closure_tau, format: .3f}
+    rows:
+      - {label: "uniform", study: force_profiles_2d_ramp, case: forces.apical_tension.magnitude=120000}
+      - {label: "sigmoid, half width 45 um", study: force_profiles_2d_ramp, case: forces.apical_tension.profile=sigmoid_forces.apical_tension.half_width=45_forces.apical_tension.stee}
+      - {label: "sigmoid, half width 30 um", study: force_profiles_2d_ramp, case: forces.apical_tension.profile=sigmoid_forces.apical_tension.half_width=30_forces.apical_tension.stee}
+      - {label: "gaussian, width 45 um", study: force_profiles_2d_ramp, case: forces.apical_tension.profile=gaussian_forces.apical_tension.width=45_forces.apical_tension.magnitud}
+      - {label: "gaussian, width 30 um", study: force_profiles_2d_ramp, case: forces.apical_tension.profile=gaussian_forces.apical_tension.width=30_forces.apical_tension.magnitud}
+      - {label: "gaussian, width 20 um", study: force_profiles_2d_ramp, case: forces.apical_tension.profile=gaussian_forces.apical_tension.width=20_forces.apical_tension.magnitud}
+  force_basal_relaxation_2d:
+    doc: docs/results.md
+    make: "`make results`"
+    columns:
+      - {head: case, value: label}
+      - {head: status, column: status}
+      - {head: tau reached, column: tau, format: .3f}
+      - {head: mesoderm's basal tension reached (Pa um), column: basal_tension, format: .0f}
+      - {head: h (um), column: h, format: .1f}
+      - {head: g (um), column: g, format: .1f}
+      - {head: h/g, column: h_over_g, format: .3f}
+      - {head: closure tau, column: closure_tau, format: .3f}
+    rows:
+      - {label: "passive ectoderm, no cortex (force_2d)", study: force_basal_relaxation_2d, case: base}
+      - {label: "cortex 960", study: force_basal_relaxation_2d, case: material.basal_tension=960}
+      - {label: "cortex 960, mesoderm relaxed by 960", study: force_basal_relaxation_2d, case: material.basal_tension=960_forces.basal_tension.magnitude=-960}
+      - {label: "cortex 10000", study: force_basal_relaxation_2d, case: material.basal_tension=10000}
+      - {label: "cortex 10000, mesoderm relaxed by 5000", study: force_basal_relaxation_2d, case: material.basal_tension=10000_forces.basal_tension.magnitude=-5000}
+      - {label: "cortex 10000, mesoderm relaxed by 10000", study: force_basal_relaxation_2d, case: material.basal_tension=10000_forces.basal_tension.magnitude=-10000}
+      - {label: "the paper's ectodermal shortening (rate_el 0.285), no elongation", study: force_basal_relaxation_2d, case: active.rate_el=0.285_activation.elongation.profile=table_activation.elongation.table=-0-0-1-0}
+      - {label: "the same, with cortex 10000 relaxed by 10000", study: force_basal_relaxation_2d, case: active.rate_el=0.285_activation.elongation.profile=table_activation.elongation.table=-0-0-1-0-_mater}
+      - {label: "the paper's shortening and elongation (rate_el 0.285)", study: force_basal_relaxation_2d, case: active.rate_el=0.285}
+  force_lateral_map_2d:
+    doc: docs/results.md
+    make: "`make results`"
+    columns:
+      - {head: "apical tension T (Pa um), lateral stress s (Pa)", value: label}
+      - {head: status, column: status}
+      - {head: tau reached, column: tau, format: .3f}
+      - {head: tension reached (Pa um), column: apical_tension, format: .0f}
+      - {head: lateral stress reached (Pa), column: lateral_stress, format: .0f}
+      - {head: h (um), column: h, format: .1f}
+      - {head: g (um), column: g, format: .1f}
+      - {head: h/g, column: h_over_g, format: .3f}
+      - {head: closure tau, column: closure_tau, format: .3f}
+    rows:
+      - {label: "15000, 0", study: force_lateral_map_2d, case: forces.apical_tension.magnitude=15000_forces.lateral_stress.magnitude=0}
+      - {label: "15000, 1500", study: force_lateral_map_2d, case: forces.apical_tension.magnitude=15000_forces.lateral_stress.magnitude=1500}
+      - {label: "15000, 3000", study: force_lateral_map_2d, case: forces.apical_tension.magnitude=15000_forces.lateral_stress.magnitude=3000}
+      - {label: "30000, 0", study: force_lateral_map_2d, case: forces.apical_tension.magnitude=30000_forces.lateral_stress.magnitude=0}
+      - {label: "30000, 1500", study: force_lateral_map_2d, case: forces.apical_tension.magnitude=30000_forces.lateral_stress.magnitude=1500}
+      - {label: "30000, 3000", study: force_lateral_map_2d, case: forces.apical_tension.magnitude=30000_forces.lateral_stress.magnitude=3000}
+      - {label: "45000, 0", study: force_lateral_map_2d, case: forces.apical_tension.magnitude=45000_forces.lateral_stress.magnitude=0}
+      - {label: "45000, 1500", study: force_lateral_map_2d, case: forces.apical_tension.magnitude=45000_forces.lateral_stress.magnitude=1500}
+      - {label: "45000, 3000", study: force_lateral_map_2d, case: forces.apical_tension.magnitude=45000_forces.lateral_stress.magnitude=3000}
   alpha_window:
     doc: docs/results.md
     make: "`make results-3d` (its 2D rows: `make results`)"
@@ -149,6 +259,10 @@ tables:
 figures:
   constriction_profile_2d.png: {make: 2d, studies: [constriction_profile_2d], file: sections.png}
   force_closure_2d.png: {make: 2d, studies: [force_closure_2d], file: sections.png}
+  force_profiles_2d.png: {make: 2d, studies: [force_profiles_2d], file: sections.png}
+  force_profiles_2d_ramp.png: {make: 2d, studies: [force_profiles_2d_ramp], file: sections.png}
+  force_basal_relaxation_2d.png: {make: 2d, studies: [force_basal_relaxation_2d], file: sections.png}
+  force_lateral_map_2d.png: {make: 2d, studies: [force_lateral_map_2d], file: sections.png}
   window_alpha_fixed_rate_ac.png: {make: 3d, studies: [alpha_3d, alpha_2d], file: window.png}
   window_alpha_rate_sum.png: {make: 3d, studies: [alpha_3d_rate_sum, alpha_2d_rate_sum], file: window.png}
   alpha_fixed_rate_ac.png: {make: 3d, studies: [alpha_3d, alpha_2d], file: alpha.png}

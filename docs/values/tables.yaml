@@ -49,6 +49,11 @@ studies:
     make: 2d
     keys: [forces.apical_tension.magnitude, forces.lateral_stress.magnitude]
     test: [forces.apical_tension.magnitude=30000_forces.lateral_stress.magnitude=1500]
+  force_profiles_2d_resolution:
+    file: configs/studies/force_profiles_2d_resolution.yaml
+    make: 2d
+    keys: [forces.apical_tension.width, mesh.size_circumferential]
+    test: [forces.apical_tension.width=20_forces.apical_tension.magnitude=301302_mesh.size_circumferential=1.5]
   alpha_3d:
     file: configs/studies/alpha_3d.yaml
     make: 3d
@@ -236,6 +241,23 @@ tables:
       - {label: "45000, 0", study: force_lateral_map_2d, case: forces.apical_tension.magnitude=45000_forces.lateral_stress.magnitude=0}
       - {label: "45000, 1500", study: force_lateral_map_2d, case: forces.apical_tension.magnitude=45000_forces.lateral_stress.magnitude=1500}
       - {label: "45000, 3000", study: force_lateral_map_2d, case: forces.apical_tension.magnitude=45000_forces.lateral_stress.magnitude=3000}
+  force_profiles_2d_resolution:
+    doc: docs/results.md
+    make: "`make results`"
+    columns:
+      - {head: "profile, edge length round the mesoderm", value: label}
+      - {head: status, column: status}
+      - {head: tau reached, column: tau, format: .4f}
+      - {head: h (um), column: h, format: .2f}
+      - {head: g (um), column: g, format: .2f}
+      - {head: h/g, column: h_over_g, format: .3f}
+    rows:
+      - {label: "gaussian 30 um, 1.5 um", study: force_profiles_2d_resolution, case: forces.apical_tension.width=30_forces.apical_tension.magnitude=208067_mesh.size_circumferential=1.5}
+      - {label: "gaussian 30 um, 0.75 um", study: force_profiles_2d_resolution, case: forces.apical_tension.width=30_forces.apical_tension.magnitude=208067_mesh.size_circumferential=0.75}
+      - {label: "gaussian 30 um, 0.375 um", study: force_profiles_2d_resolution, case: forces.apical_tension.width=30_forces.apical_tension.magnitude=208067_mesh.size_circumferential=0.37}
+      - {label: "gaussian 20 um, 1.5 um", study: force_profiles_2d_resolution, case: forces.apical_tension.width=20_forces.apical_tension.magnitude=301302_mesh.size_circumferential=1.5}
+      - {label: "gaussian 20 um, 0.75 um", study: force_profiles_2d_resolution, case: forces.apical_tension.width=20_forces.apical_tension.magnitude=301302_mesh.size_circumferential=0.75}
+      - {label: "gaussian 20 um, 0.375 um", study: force_profiles_2d_resolution, case: forces.apical_tension.width=20_forces.apical_tension.magnitude=301302_mesh.size_circumferential=0.37}
   alpha_window:
     doc: docs/results.md
     make: "`make results-3d` (its 2D rows: `make results`)"

@@ -76,7 +76,7 @@ def share(label: str, overrides: list[str]) -> str:
     bisections and the failed attempts included)."""
     sc = load_scene(CONFIG, overrides)
     with (tempfile.TemporaryDirectory() as folder, Timed(EquilibriumProblem, ["solve"]) as solves,
-          Timed(self_contact.SelfContact, ["add_residual", "add_jacobian"]) as contact):
+          Timed(self_contact.SelfContact, ["add_residual", "add_jacobian", "step_fraction"]) as contact):
         res = run(sc, folder, MPI.COMM_SELF)
     its = sum(r["newton_iterations"] for r in res.rows)
     pairs = max(r["self_contact_pairs"] for r in res.rows)

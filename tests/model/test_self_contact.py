@@ -9,7 +9,7 @@ from mpi4py import MPI
 from conftest import jacobian_mismatch, written_crossings
 from vfurrow_fenicsx.config import load_scene
 from vfurrow_fenicsx.model.sections import segment_crossings
-from vfurrow_fenicsx.model.self_contact import find_pairs, pair_terms
+from vfurrow_fenicsx.model.self_contact import SHARE_KEPT, find_pairs, pair_terms, step_fraction
 from vfurrow_fenicsx.model.simulation import Simulation
 from vfurrow_fenicsx.runs.runner import run
 
@@ -129,6 +129,51 @@ def test_the_auto_surfaces_follow_the_body():
     # 3D: only by name (its onset on a full body fails at the default penalty: docs/model.md section 9)
     assert load_scene("configs/alpha4.yaml", ["geometry.symmetry=full"]).self_contact_surfaces == []
     assert load_scene("configs/alpha4.yaml", ["self_contact.surfaces=apical"]).self_contact_surfaces == ["apical"]
+
+
+def _tent():
+    """A flat surface of two triangles in the plane z = 0 (normal +z) and a node above it, 1 um
+    up, whose own two-triangle patch faces down at it (normal -z): the nodes and the facets."""
+    x = np.array([[0, 0, 0], [2, 0, 0], [2, 2, 0], [0, 2, 0],  # the lower surface
+                  [1, 1, 1], [3, 1, 1.5], [1, 3, 1.5]], dtype=float)  # the node and its patch above
+    facets = np.array([[0, 1, 2], [0, 2, 3], [4, 6, 5]])
+    return x, facets
+
+
+def test_a_step_through_a_facet_is_cut_where_the_node_keeps_its_share_of_the_gap():
+    """A Newton step that would take a node from 1 um in front of a facet to 1 um behind it is cut
+    where the node keeps SHARE_KEPT of its gap; a node already in contact may go half its way to
+    the contact's depth; a step beside the facet, or away from it, is whole."""
+    x0, facets = _tent()
+    depth, clearance = 1.0, 0.01
+    through = x0.copy()
+    through[4, 2] = -1.0  # the node straight down through the lower surface
+    assert step_fraction(x0, through, facets, 1.0, depth, clearance) == pytest.approx(
+        (1 - SHARE_KEPT) / 2, abs=1e-4)
+    # the same move of the lower surface up through the node: the same fraction (the gap is relative)
+    up = x0.copy()
+    up[:4, 2] = 2.0
+    assert step_fraction(x0, up, facets, 1.0, depth, clearance) == pytest.approx((1 - SHARE_KEPT) / 2, abs=1e-4)
+    beside = x0.copy()
+    beside[4] = [6.0, 1.0, -1.0]  # down past the surface's edge, 3 um to the side of it
+    assert step_fraction(x0, beside, facets, 1.0, depth, clearance) == 1.0
+    away = x0.copy()
+    away[4, 2] = 3.0
+    assert step_fraction(x0, away, facets, 1.0, depth, clearance) == 1.0
+    pressed = x0.copy()
+    pressed[4, 2] = 0.005  # inside the clearance: in contact
+    deeper = pressed.copy()
+    deeper[4, 2] = -0.995
+    t = step_fraction(pressed, deeper, facets, 1.0, depth, clearance)
+    assert pressed[4, 2] - t * 1.0 == pytest.approx(0.5 * (0.005 - depth), abs=1e-4)
+
+
+def test_a_step_through_a_segment_is_cut_in_2d_as_in_3d():
+    x0 = np.array([[0.0, 0.0], [2.0, 0.0], [1.0, 1.0], [3.0, 1.5]])
+    facets = np.array([[0, 1], [3, 2]])  # normal of (0, 1): -y for sign 1, turned: +y with sign -1
+    x1 = x0.copy()
+    x1[2, 1] = -1.0
+    assert step_fraction(x0, x1, facets, -1.0, 1.0, 0.01) == pytest.approx((1 - SHARE_KEPT) / 2, abs=1e-4)
 
 
 @pytest.mark.parametrize("sign", [1.0, -1.0])

@@ -39,6 +39,18 @@ slaves in turn, so the forces are symmetric and the matrix a Hessian (the LDL^T 
 stays valid). The pairs follow the current positions at every residual, as the membrane
 penalty's set does. Dirichlet components take no force.
 
+A penalty sees a node only once it is within the clearance, so Newton's step, made with a matrix
+that holds no pair for a node still in front of a facet, can take it through the facet in one
+iteration (on the coarse 3D full body, 0.3-0.6 um on the first contact, then lines of nodes 15 um
+deep, where the largest gap picks a facet tilted 56 deg from the wall's normal and the pair pushes
+the lips sideways). So each Newton step is shortened before it is taken (``step_fraction``, the
+solver's line-search pre-check): along the straight move from the iterate to Newton's, no node in
+front of a facing facet comes nearer than SHARE_KEPT of its gap, and no node in contact goes more
+than half its way to the depth (the gap along the move is bisected where it ends below that
+floor, and counts where the node's foot is then on the facet, within STEP_MARGIN). A node then
+meets the surface inside the clearance, on the facet in front of it, as continuous collision
+detection in barrier methods has it (IPC), without the barrier.
+
 Every rank holds the whole surface (a curve of a few thousand nodes in 2D; in 3D the surface's
 nodes, tens of thousands), finds the same pairs and adds the rows it owns: the result does not
 depend on the rank count. The pairs couple nodes that the mesh does not, so the matrix gains
@@ -70,6 +82,12 @@ XI_MARGIN = 0.05
 #: every node, 6 ms a call), and a node a Newton step takes deeper than that through its surface
 #: is left to the crossing checks, which stop the run
 DEPTH_SEGMENTS = 4
+#: a Newton step keeps a node in front of a facet at least this share of its gap
+SHARE_KEPT = 0.2
+#: the foot's margin outside a facet within which a step's crossing of its plane counts
+STEP_MARGIN = 0.25
+#: bisections of a crossing move: t to 2^-16
+BISECTIONS = 16
 
 
 def _cross_matrix(v: np.ndarray) -> np.ndarray:
@@ -151,6 +169,17 @@ class SurfacePairs:
     w: np.ndarray
 
 
+def _near(x: np.ndarray, facets: np.ndarray, reach: float) -> tuple[np.ndarray, np.ndarray]:
+    """The facets j and nodes s (indices in x) whose centroid and node are within ``reach``: one
+    k-d tree query, so the candidates grow as N log N."""
+    # here, not at the top: scipy.spatial takes about 0.15 s to import, and a scene without
+    # self-contact never searches (bench/README.md section 12)
+    from scipy.spatial import cKDTree
+
+    near = cKDTree(x[facets].mean(axis=1)).sparse_distance_matrix(cKDTree(x), float(reach), output_type="ndarray")
+    return near["i"].astype(np.int64), near["j"].astype(np.int64)
+
+
 def find_pairs(x: np.ndarray, facets: np.ndarray, sign: float, depth: float, clearance: float) -> SurfacePairs:
     """The active pairs of the surface through the nodes ``x`` (N, d) with ``facets`` (F, d), node
     indices in x: every node against the facing facets that are not its own, within ``depth``
@@ -163,12 +192,7 @@ def find_pairs(x: np.ndarray, facets: np.ndarray, sign: float, depth: float, cle
     n_facet = N / np.linalg.norm(N, axis=1)[:, None]
     centre = C.mean(axis=1)
     reach = np.linalg.norm(C - centre[:, None], axis=2).max() + depth + 1e-9  # no node further is on a facet
-    # here, not at the top: scipy.spatial takes about 0.15 s to import, and a scene without
-    # self-contact never searches (bench/README.md section 12)
-    from scipy.spatial import cKDTree
-
-    near = cKDTree(centre).sparse_distance_matrix(cKDTree(x), float(reach), output_type="ndarray")
-    j, s = near["i"].astype(np.int64), near["j"].astype(np.int64)
+    j, s = _near(x, facets, reach)
     # the cheap test first: most candidates are the facet's neighbours along a smooth surface,
     # off the facet's plane a little and beyond its edges
     r = x[s] - C[j, 0]
@@ -190,6 +214,59 @@ def find_pairs(x: np.ndarray, facets: np.ndarray, sign: float, depth: float, cle
         k = k[np.r_[True, s[k][1:] != s[k][:-1]]]
         j, s, g, w = j[k], s[k], g[k], w[k]
     return SurfacePairs(s, facets[j], g, w)
+
+
+def _gaps(xs: np.ndarray, C: np.ndarray, sign: float) -> np.ndarray:
+    """g (P,) of nodes xs (P, d) against facets of corners C (P, d, d)."""
+    N = _normals(C, sign)
+    return np.einsum("ij,ij->i", xs - C[:, 0], N) / np.linalg.norm(N, axis=1)
+
+
+def step_fraction(x0: np.ndarray, x1: np.ndarray, facets: np.ndarray, sign: float, depth: float,
+                  clearance: float) -> float:
+    """The largest fraction t in (0, 1] of the move from positions x0 to x1 (N, d) along which no
+    node of the surface crosses a facing facet of it: a node in front of a facet (gap above the
+    clearance) keeps at least SHARE_KEPT of its gap, a node in contact goes at most half its way
+    to the contact's depth. The gap along the straight move is bisected where it ends below that
+    floor, and counts only where the node's foot is then on the facet (within STEP_MARGIN)."""
+    d = x0.shape[1]
+    dx = x1 - x0
+    C0 = x0[facets]
+    centre = C0.mean(axis=1)
+    reach = np.linalg.norm(C0 - centre[:, None], axis=2).max() + depth + 1e-9
+    # the candidates near at either end of the move, (facet, node) as one integer each (a node
+    # that would sweep past a facet from far off to far behind is the crossing checks' to find)
+    n = len(x0)
+    code = np.unique(np.concatenate([j * n + s for j, s in (_near(x, facets, reach) for x in (x0, x1))]))
+    j, s = code // n, code % n
+    keep = ~(facets[j] == s[:, None]).any(axis=1)
+    j, s = j[keep], s[keep]
+    g0 = _gaps(x0[s], C0[j], sign)
+    g1 = _gaps(x1[s], x1[facets[j]], sign)
+    floor = np.where(g0 > clearance, SHARE_KEPT * g0, 0.5 * (g0 - depth))
+    cross = (g0 > -depth) & (g1 < floor)
+    j, s, floor = j[cross], s[cross], floor[cross]
+    if len(s):  # only a facet that faces the node (as find_pairs)
+        N0 = _normals(C0, sign)
+        n0 = N0 / np.linalg.norm(N0, axis=1)[:, None]
+        n_node = np.zeros((len(x0), d))
+        np.add.at(n_node, facets.ravel(), np.repeat(n0, facets.shape[1], axis=0))
+        facing = np.einsum("ij,ij->i", n_node[s], n0[j]) < FACING * np.linalg.norm(n_node[s], axis=1)
+        j, s, floor = j[facing], s[facing], floor[facing]
+    if not len(s):
+        return 1.0
+    lo, hi = np.zeros(len(s)), np.ones(len(s))
+    for _ in range(BISECTIONS):
+        t = 0.5 * (lo + hi)
+        below = _gaps(x0[s] + t[:, None] * dx[s], C0[j] + t[:, None, None] * dx[facets[j]], sign) < floor
+        hi = np.where(below, t, hi)
+        lo = np.where(below, lo, t)
+    xs, C = x0[s] + lo[:, None] * dx[s], C0[j] + lo[:, None, None] * dx[facets[j]]
+    g = _gaps(xs, C, sign)
+    N = _normals(C, sign)
+    w = _barycentric(xs - C[:, 0] - g[:, None] * N / np.linalg.norm(N, axis=1)[:, None], C)
+    on = (w >= -STEP_MARGIN).all(axis=1)
+    return float(lo[on].min()) if on.any() else 1.0
 
 
 def surface_triangles(V, facet_tags, tag: int) -> np.ndarray:
@@ -396,6 +473,15 @@ class SelfContact:
             if np.any(g0 > -c.depth):
                 return False
         return True
+
+    def step_fraction(self, u, trial: np.ndarray) -> float:
+        """The largest fraction of the move from u to the displacement ``trial`` (u's local
+        values at a Newton step's end) along which no surface passes through itself."""
+        t = 1.0
+        for c in self.surfaces:
+            x1 = c.X + c.probe.displacement(trial)[c.order, :c.bs]
+            t = min(t, step_fraction(self._positions(c), x1, c.facets, c.sign, c.depth, c.clearance))
+        return t
 
     def touching(self, surface: str, z: float | None = None) -> bool:
         """Whether a node of ``surface`` presses on another part of it at the current fields (3D:

@@ -329,6 +329,9 @@ class EquilibriumProblem:
         self.snes.setFunction(self.snes_residual, self.F)
         self.snes.setJacobian(self.snes_jacobian, self.J, self.J)
         self.snes.setUpdate(self.snes_update)
+        if self.terms:
+            self._trial_x = self.x.duplicate()
+            self.snes.setLineSearchPreCheck(self.snes_precheck)
         outer = self.snes.getKSP()
         outer.setOptionsPrefix(self.prefix + "bordered_")
         outer.setType("preonly")
@@ -434,6 +437,19 @@ class EquilibriumProblem:
         self.reduction.rebase(self.u, a[: self.n_owned])
         self._fields_x = a.copy()  # the same fields, now at q = 0 from the new base
 
+    @_callback("step limit")
+    def snes_precheck(self, x, y) -> None:
+        """Before the line search: shorten the Newton step y (x - y is the next iterate) to the
+        share of it along which every energy term allows the state (no surface through itself)."""
+        self._trial_x.waxpy(-1.0, y, x)
+        self.write_fields(self._trial_x)
+        trial = self.u.x.array.copy()
+        self.write_fields(x)
+        t = min(term.step_fraction(self.u, trial) for term in self.terms)
+        if t < 1.0:
+            logger.debug("      step shortened to %.3g of Newton's", t)
+            y.scale(t)
+
     @_callback("Jacobian")
     def snes_jacobian(self, snes, x, J, P) -> None:
         """SNES Jacobian: K assembled and reduced, the borders reduced, the linear solver set up."""
@@ -534,7 +550,7 @@ class EquilibriumProblem:
     def destroy(self) -> None:
         """Free the PETSc objects this problem made (safe to call twice, and on a problem whose
         construction failed half-way); the one place they are freed."""
-        names = ("snes", "ksp", "J", "K", "x", "F", "b_u", "_xu", "_yu", "_near_nullspace")
+        names = ("snes", "ksp", "J", "K", "x", "F", "b_u", "_xu", "_yu", "_trial_x", "_near_nullspace")
         lists = ("borders", "_borders_store", "_kinv_b", "rigid_modes", "_reduced_modes")
         for obj in [getattr(self, n, None) for n in names] + [o for n in lists for o in getattr(self, n, [])]:
             if obj is not None:

@@ -26,10 +26,10 @@ from typing import Any
 
 import yaml
 
-from ..config import Scene
+from ..config import ConfigError, Scene
 from ..results import closure_tau, read_record, read_rows
-from ..runs.statuses import COMPLETED, STOPPED
-from .file import LEGACY_ID, Case, Study, format_value
+from ..runs.statuses import COMPLETED, FAILED, INTERRUPTED, MISSING, RUNNING, STOPPED
+from .file import LEGACY_ID, Case, Study, expand_sweep, format_value, load_study
 
 logger = logging.getLogger(__name__)
 
@@ -70,6 +70,22 @@ def prepare(study: Study, out: Path) -> None:
         write_text(target, text)
 
 
+def listed_study(study: Study, out: Path) -> Study:
+    """The study whose cases summary.csv lists: ``study`` itself, or, when it holds only some of the
+    cases of its study file (``dataclasses.replace(study, cases=study.cases[3:5])``), the whole
+    study of ``DIR/study.yaml`` (written by :func:`prepare`), so that the other cases keep their rows
+    (``missing`` where they never ran), as with ``--case``. A study with a case its file does not
+    make (a case changed in memory) lists its own cases."""
+    if len(expand_sweep(study.source.get("sweep"))) == len(study.cases):
+        return study
+    try:
+        whole = load_study(Path(out) / "study.yaml")
+    except ConfigError:
+        return study
+    ids = {c.id for c in whole.cases}
+    return whole if all(c.id in ids for c in study.cases) else study
+
+
 @contextlib.contextmanager
 def _locked(folder: Path):
     """An exclusive lock on the study folder while the summary is rebuilt (processes of a job array).
@@ -104,7 +120,7 @@ def summary_rows(study: Study, out: Path) -> tuple[list[str], list[dict[str, str
         row = {"case": case.id, "folder": str(folder.relative_to(out))}
         row.update({k: format_value(case.overrides[k]) for k in study.keys if k in case.overrides})
         if record is None:
-            row["status"] = "missing"
+            row["status"] = MISSING
         else:
             row.update(status=str(record.get("status", "unknown")),
                        reason=" ".join(str(record.get("reason") or "").split()),
@@ -202,7 +218,7 @@ def is_done(case: Case, out: Path) -> str:
     return str(record["status"])
 
 
-INTERRUPTED = ("interrupted", "the case's process exited")  # reasons of a failed run stopped from outside
+STOPPED_FROM_OUTSIDE = ("interrupted", "the case's process exited")  # reasons of a failed run stopped from outside
 
 
 def is_resumable(case: Case, out: Path) -> bool:
@@ -215,7 +231,7 @@ def is_resumable(case: Case, out: Path) -> bool:
     if record is None or not (folder / "checkpoint.h5").is_file():
         return False
     status, reason = record.get("status"), str(record.get("reason") or "")
-    if not (status in ("running", "interrupted") or (status == "failed" and reason.startswith(INTERRUPTED))):
+    if not (status in (RUNNING, INTERRUPTED) or (status == FAILED and reason.startswith(STOPPED_FROM_OUTSIDE))):
         return False
     return _same_scene(record, case, out)
 

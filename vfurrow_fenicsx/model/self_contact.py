@@ -233,12 +233,10 @@ def step_fraction(x0: np.ndarray, x1: np.ndarray, facets: np.ndarray, sign: floa
     dx = x1 - x0
     C0 = x0[facets]
     centre = C0.mean(axis=1)
-    reach = np.linalg.norm(C0 - centre[:, None], axis=2).max() + depth + 1e-9
-    # the candidates near at either end of the move, (facet, node) as one integer each (a node
-    # that would sweep past a facet from far off to far behind is the crossing checks' to find)
-    n = len(x0)
-    code = np.unique(np.concatenate([j * n + s for j, s in (_near(x, facets, reach) for x in (x0, x1))]))
-    j, s = code // n, code % n
+    # a node that crosses a facet within the depth is this near its centroid then, and a node
+    # and a centroid each move at most max |dx|: one search at the start finds every candidate
+    move = float(np.sqrt((dx ** 2).sum(axis=1).max(initial=0.0)))
+    j, s = _near(x0, facets, np.linalg.norm(C0 - centre[:, None], axis=2).max() + depth + 2 * move + 1e-9)
     keep = ~(facets[j] == s[:, None]).any(axis=1)
     j, s = j[keep], s[keep]
     g0 = _gaps(x0[s], C0[j], sign)

@@ -38,6 +38,7 @@ import functools
 import itertools
 import logging
 import re
+import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -50,7 +51,7 @@ from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from .errors import CALLBACK_FAILED, INADMISSIBLE, STOPPED, CallbackError, SolverOptionsError
+from .errors import ABORTED, CALLBACK_FAILED, INADMISSIBLE, STOPPED, CallbackError, SolverOptionsError
 from .nullspace import orthonormal_copies, rigid_body_modes
 from .reduction import Constraint, EnergyTerm, IdentityReduction, Reduction
 
@@ -154,9 +155,22 @@ def _callback(where: str):
                 problem = getattr(self, "p", self)
                 if problem.callback_error is None:
                     problem.callback_error = CallbackError(where, exc)
+                if problem.comm.size > 1:
+                    _abort(problem.comm, problem.callback_error)
                 raise
         return guarded
     return wrap
+
+
+def _abort(comm: MPI.Comm, error: CallbackError) -> None:
+    """End every rank of a parallel run at a bug inside a callback. The other ranks are inside
+    PETSc's solve, in a collective operation this rank will never join, and nothing can tell them
+    (they would wait for ever): the job is aborted, the steps converged before it kept."""
+    sys.stderr.write(f"rank {comm.rank}: {error}\n{error.traceback}"
+                     f"rank {comm.rank}: the other ranks wait inside PETSc's solve for this one, so the job is "
+                     f"aborted (exit status {ABORTED}); the run's folder keeps its steps converged before\n")
+    sys.stderr.flush()
+    comm.Abort(ABORTED)
 
 
 @dataclass

@@ -4,7 +4,8 @@ Owns the solver's exceptions (the scene's PETSc options refused, a load step tha
 even at the smallest step, a bug inside a SNES callback), :class:`ModelLimit`, the base of
 every located limit of the model (a run that reaches one ends ``stopped``, not ``failed``), the
 reason codes of a step whose contact sweeps did not settle, of a solve stopped from outside and
-of one that converged to a state the model refuses, and :func:`internal_error_reason`, the one
+of one that converged to a state the model refuses, the exit status of a parallel job
+aborted at a bug inside a callback, and :func:`internal_error_reason`, the one
 formatter of
 where an exception was raised that the run and the study use for a run stopped by a bug.
 """
@@ -25,6 +26,10 @@ STOPPED = -300
 INADMISSIBLE = -400
 """``StepRecord.reason`` of a solve that converged to a state an energy term refuses
 (``EnergyTerm.admissible``: a surface through itself): failed, so that the step is cut."""
+
+ABORTED = 70
+"""The exit status of a parallel job aborted at a bug inside a SNES callback on one of its ranks
+(the others wait inside PETSc's solve for it and cannot be told)."""
 
 
 REASONS = {

@@ -46,8 +46,8 @@ deep, where the largest gap picks a facet tilted 56 deg from the wall's normal a
 the lips sideways). So each Newton step is shortened before it is taken (``step_fraction``, the
 solver's line-search pre-check): along the straight move from the iterate to Newton's, no node in
 front of a facing facet comes nearer than SHARE_KEPT of its gap, and no node in contact goes more
-than half its way to the depth (the gap along the move is bisected where it ends below that
-floor, and counts where the node's foot is then on the facet, within STEP_MARGIN). A node then
+than half its way to the depth (where the chord of the gap between the move's ends meets that
+floor, counted where the node's foot is then on the facet, within STEP_MARGIN). A node then
 meets the surface inside the clearance, on the facet in front of it, as continuous collision
 detection in barrier methods has it (IPC), without the barrier.
 
@@ -86,8 +86,6 @@ DEPTH_SEGMENTS = 4
 SHARE_KEPT = 0.2
 #: the foot's margin outside a facet within which a step's crossing of its plane counts
 STEP_MARGIN = 0.25
-#: bisections of a crossing move: t to 2^-16
-BISECTIONS = 16
 
 
 def _cross_matrix(v: np.ndarray) -> np.ndarray:
@@ -227,8 +225,8 @@ def step_fraction(x0: np.ndarray, x1: np.ndarray, facets: np.ndarray, sign: floa
     """The largest fraction t in (0, 1] of the move from positions x0 to x1 (N, d) along which no
     node of the surface crosses a facing facet of it: a node in front of a facet (gap above the
     clearance) keeps at least SHARE_KEPT of its gap, a node in contact goes at most half its way
-    to the contact's depth. The gap along the straight move is bisected where it ends below that
-    floor, and counts only where the node's foot is then on the facet (within STEP_MARGIN)."""
+    to the contact's depth. The share is where the chord of the gap between the move's ends meets
+    that floor, and counts only where the node's foot is then on the facet (within STEP_MARGIN)."""
     d = x0.shape[1]
     dx = x1 - x0
     C0 = x0[facets]
@@ -243,28 +241,27 @@ def step_fraction(x0: np.ndarray, x1: np.ndarray, facets: np.ndarray, sign: floa
     g1 = _gaps(x1[s], x1[facets[j]], sign)
     floor = np.where(g0 > clearance, SHARE_KEPT * g0, 0.5 * (g0 - depth))
     cross = (g0 > -depth) & (g1 < floor)
-    j, s, floor = j[cross], s[cross], floor[cross]
+    j, s, g0, g1, floor = j[cross], s[cross], g0[cross], g1[cross], floor[cross]
     if len(s):  # only a facet that faces the node (as find_pairs)
         N0 = _normals(C0, sign)
         n0 = N0 / np.linalg.norm(N0, axis=1)[:, None]
         n_node = np.zeros((len(x0), d))
         np.add.at(n_node, facets.ravel(), np.repeat(n0, facets.shape[1], axis=0))
         facing = np.einsum("ij,ij->i", n_node[s], n0[j]) < FACING * np.linalg.norm(n_node[s], axis=1)
-        j, s, floor = j[facing], s[facing], floor[facing]
+        j, s, g0, g1, floor = j[facing], s[facing], g0[facing], g1[facing], floor[facing]
     if not len(s):
         return 1.0
-    lo, hi = np.zeros(len(s)), np.ones(len(s))
-    for _ in range(BISECTIONS):
-        t = 0.5 * (lo + hi)
-        below = _gaps(x0[s] + t[:, None] * dx[s], C0[j] + t[:, None, None] * dx[facets[j]], sign) < floor
-        hi = np.where(below, t, hi)
-        lo = np.where(below, lo, t)
-    xs, C = x0[s] + lo[:, None] * dx[s], C0[j] + lo[:, None, None] * dx[facets[j]]
-    g = _gaps(xs, C, sign)
+    # where the gap reaches its floor, between its ends: the gap along a straight move is a ratio
+    # of polynomials in t, and a Newton step near contact is short against the facets, so the
+    # chord serves (a step ended below the floor is shortened again at the next iteration)
+    t = (g0 - floor) / (g0 - g1)
+    xs, C = x0[s] + t[:, None] * dx[s], C0[j] + t[:, None, None] * dx[facets[j]]
     N = _normals(C, sign)
-    w = _barycentric(xs - C[:, 0] - g[:, None] * N / np.linalg.norm(N, axis=1)[:, None], C)
+    n = N / np.linalg.norm(N, axis=1)[:, None]
+    r = xs - C[:, 0]
+    w = _barycentric(r - np.einsum("ij,ij->i", r, n)[:, None] * n, C)
     on = (w >= -STEP_MARGIN).all(axis=1)
-    return float(lo[on].min()) if on.any() else 1.0
+    return float(t[on].min()) if on.any() else 1.0
 
 
 def surface_triangles(V, facet_tags, tag: int) -> np.ndarray:

@@ -38,6 +38,7 @@ import functools
 import itertools
 import logging
 import re
+import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -50,7 +51,7 @@ from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from .errors import CALLBACK_FAILED, INADMISSIBLE, STOPPED, CallbackError, SolverOptionsError
+from .errors import ABORTED, CALLBACK_FAILED, INADMISSIBLE, STOPPED, CallbackError, SolverOptionsError
 from .nullspace import orthonormal_copies, rigid_body_modes
 from .reduction import Constraint, EnergyTerm, IdentityReduction, Reduction
 
@@ -154,9 +155,22 @@ def _callback(where: str):
                 problem = getattr(self, "p", self)
                 if problem.callback_error is None:
                     problem.callback_error = CallbackError(where, exc)
+                if problem.comm.size > 1:
+                    _abort(problem.comm, problem.callback_error)
                 raise
         return guarded
     return wrap
+
+
+def _abort(comm: MPI.Comm, error: CallbackError) -> None:
+    """End every rank of a parallel run at a bug inside a callback. The other ranks are inside
+    PETSc's solve, in a collective operation this rank will never join, and nothing can tell them
+    (they would wait for ever): the job is aborted, the steps converged before it kept."""
+    sys.stderr.write(f"rank {comm.rank}: {error}\n{error.traceback}"
+                     f"rank {comm.rank}: the other ranks wait inside PETSc's solve for this one, so the job is "
+                     f"aborted (exit status {ABORTED}); the run's folder keeps its steps converged before\n")
+    sys.stderr.flush()
+    comm.Abort(ABORTED)
 
 
 @dataclass
@@ -329,6 +343,9 @@ class EquilibriumProblem:
         self.snes.setFunction(self.snes_residual, self.F)
         self.snes.setJacobian(self.snes_jacobian, self.J, self.J)
         self.snes.setUpdate(self.snes_update)
+        if self.terms:
+            self._trial_x = self.x.duplicate()
+            self.snes.setLineSearchPreCheck(self.snes_precheck)
         outer = self.snes.getKSP()
         outer.setOptionsPrefix(self.prefix + "bordered_")
         outer.setType("preonly")
@@ -434,6 +451,19 @@ class EquilibriumProblem:
         self.reduction.rebase(self.u, a[: self.n_owned])
         self._fields_x = a.copy()  # the same fields, now at q = 0 from the new base
 
+    @_callback("step limit")
+    def snes_precheck(self, x, y) -> None:
+        """Before the line search: shorten the Newton step y (x - y is the next iterate) to the
+        share of it along which every energy term allows the state (no surface through itself)."""
+        self._trial_x.waxpy(-1.0, y, x)
+        self.write_fields(self._trial_x)
+        trial = self.u.x.array.copy()
+        self.write_fields(x)
+        t = min(term.step_fraction(self.u, trial) for term in self.terms)
+        if t < 1.0:
+            logger.debug("      step shortened to %.3g of Newton's", t)
+            y.scale(t)
+
     @_callback("Jacobian")
     def snes_jacobian(self, snes, x, J, P) -> None:
         """SNES Jacobian: K assembled and reduced, the borders reduced, the linear solver set up."""
@@ -534,7 +564,7 @@ class EquilibriumProblem:
     def destroy(self) -> None:
         """Free the PETSc objects this problem made (safe to call twice, and on a problem whose
         construction failed half-way); the one place they are freed."""
-        names = ("snes", "ksp", "J", "K", "x", "F", "b_u", "_xu", "_yu", "_near_nullspace")
+        names = ("snes", "ksp", "J", "K", "x", "F", "b_u", "_xu", "_yu", "_trial_x", "_near_nullspace")
         lists = ("borders", "_borders_store", "_kinv_b", "rigid_modes", "_reduced_modes")
         for obj in [getattr(self, n, None) for n in names] + [o for n in lists for o in getattr(self, n, [])]:
             if obj is not None:

@@ -232,3 +232,15 @@ def test_the_shipped_force_driven_scene_gives_its_documented_furrow(tmp_path):
     assert last["tau"] == pytest.approx(1.0) and last["apical_tension"] == pytest.approx(30000.0)
     assert last["h"] == pytest.approx(18.45, abs=0.05) and last["g"] == pytest.approx(101.1, abs=0.1)
     assert last["furrow_closed"] == 0.0 and last["omega_ac"] == last["omega_el"] == 0.0
+
+
+@pytest.mark.slow
+def test_a_fold_under_a_graded_tension_names_the_tension_it_folded_at(tmp_path):
+    """The reason of a run stopped at a located node fold says the forces at the refused step
+    (it said 'apical_tension = nan Pa um': the refused step's row had no force columns)."""
+    sc = load_scene("configs/force_2d.yaml", ["load.steps=20", "forces.apical_tension.profile=gaussian",
+                                               "forces.apical_tension.width=20", "forces.apical_tension.magnitude=301302"])
+    res = run(sc, tmp_path / "run", MPI.COMM_SELF)
+    assert res.stopped, res.reason
+    reached = float(res.reason.split("apical_tension = ")[1].split(" Pa um")[0])
+    assert 0 < reached <= 301302 * sc.load.tau_end

@@ -311,6 +311,8 @@ class Runner:
             return None
         row = {"tau": tau, "step": len(self.rows) + 1, "omega_ac": float(sim.active.omega_ac.value),
                "omega_el": float(sim.active.omega_el.value)}
+        # the forces at the refused step, as its row would have them (the reason names them)
+        row.update({name: sim.forces.nominal(name, tau) for name in sim.forces.acting})
         check = checks.node_check(self.scene, value, row)
         self.record["failed_attempts"].append({"tau": tau, "reason": "refused", "reason_text": check.message(row)})
         # info, not a warning: bisecting towards the fold is how its place is found, not a trouble

@@ -1,8 +1,9 @@
-"""The secant predictor (``load.predictor``, issue 25 part 3): Newton iterations, step cuts and
-wall time of each scene started from the last converged state (``none``) and from the secant
-extrapolation of the last two (``secant``), with the answers both give.
+"""The predictors (``load.predictor``, issue 25 part 3): Newton iterations, step cuts and wall
+time of each scene started from the last converged state (``none``), from the secant
+extrapolation of the last two (``secant``) and from the last moved along the path's tangent
+with the last factorisation (``tangent``), with the answers they give.
 
-Each scene runs ``--repeats`` times per predictor, the two alternating (A, B, A, B ...), on one
+Each scene runs ``--repeats`` times per predictor, the three alternating (A, B, C, A, B, C ...), on one
 rank; the iterations and cuts are the same every time, the wall time is quoted as the median and
 the ratio of the medians (the machine is shared: compare within one run).
 
@@ -45,7 +46,7 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
         for i, (label, (config, keys)) in enumerate(SCENES.items()):
-            walls: dict[str, list[float]] = {"none": [], "secant": []}
+            walls: dict[str, list[float]] = {"none": [], "secant": [], "tangent": []}
             last = {}
             for k in range(args.repeats):
                 for predictor in walls:
@@ -60,8 +61,9 @@ def main() -> None:
                 end = rows[-1]
                 print(f"| {label} | {predictor} | {res.status} | {its} | {cuts} | {statistics.median(walls[predictor]):.2f} "
                       f"| {end['h']:.4f} | {end['g']:.4f} | {end['closure_tau']:.4f} |")
-            ratio = statistics.median(walls["secant"]) / statistics.median(walls["none"])
-            print(f"| {label} | secant / none | | | | {ratio:.2f} | | | |")
+            for predictor in ("secant", "tangent"):
+                ratio = statistics.median(walls[predictor]) / statistics.median(walls["none"])
+                print(f"| {label} | {predictor} / none | | | | {ratio:.2f} | | | |")
 
 
 if __name__ == "__main__":

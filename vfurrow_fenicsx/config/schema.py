@@ -550,10 +550,11 @@ class Load(Section):
     stop_at_closure: bool = field(
         False, "-", "end the run (completed) at the step where the flanks first meet, once closure_tau is located "
         "(a ray of the closure map needs nothing beyond it)")
-    predictor: Literal["none", "secant"] = field(
+    predictor: Literal["none", "secant", "tangent"] = field(
         "none", "-", "the first Newton iterate of a load step: none = the last converged state; secant = extrapolated "
         "from the last two converged states (the displacement and the multipliers, in proportion to the steps; the "
-        "contact's active set as it is)")
+        "contact's active set as it is); tangent = the last converged state moved along the path's tangent, "
+        "u - K^-1 R(u, tau_new), one back-solve with the factorisation Newton made last (no new one)")
 
 
 def default_petsc_options() -> dict[str, Any]:

@@ -298,6 +298,7 @@ class EquilibriumProblem:
         self._xl = np.zeros(self.n_extra)
         self._kinv_b = [b.duplicate() for b in self.borders]  # K^-1 B, once per Jacobian
         self._kinv_b_ready, self._schur = False, None
+        self._factorised = False  # a Jacobian set up in the linear solver (predict needs one)
         self.linear_solves = 0
         self.callback_error: CallbackError | None = None
         # polled collectively at every Newton iteration; True ends the solve there (reason STOPPED)
@@ -484,6 +485,7 @@ class EquilibriumProblem:
         if self.rigid_modes:
             self._set_near_nullspace()
         self._kinv_b_ready = False
+        self._factorised = True
         self.ksp.setOperators(self.Kr)
         with self.options():  # a new factorisation reads its solver's options (MUMPS's ICNTL)
             self.ksp.setUp()
@@ -534,6 +536,29 @@ class EquilibriumProblem:
         return float(self.snes.getTolerances()[1])
 
     # ------------------------------------------------------------------ one solve
+    def predict(self) -> None:
+        """Move the fields along the path's tangent to the load just set: from the converged state
+        x of the last load, x - J^-1 F(x, new load), J the bordered matrix Newton factorised
+        last (at its last iterate, next to x). As F(x, old load) = 0, F(x, new load) is the
+        load's increment of the residual, so this is the tangent dx/dtau = -J^-1 dF/dtau times
+        the step, the derivative taken over the step (a chord): one back-solve per
+        constraint's border already made, no assembly of J and no factorisation. Self-contact's
+        step limit shortens it as it does a Newton step. Nothing happens before a first
+        factorisation."""
+        if not self._factorised:
+            return
+        self.read_fields(self.x)
+        self.snes_residual(None, self.x, self.F)
+        step = self.F.duplicate()
+        try:
+            BorderedSchurPC(self).apply(None, self.F, step)
+            if self.terms:
+                self.snes_precheck(self.x, step)
+            self.x.axpy(-1.0, step)
+        finally:
+            step.destroy()
+        self.write_fields(self.x)
+
     def solve(self) -> StepRecord:
         """Newton from the current fields; on return the fields hold the last iterate."""
         self._history = []

@@ -119,7 +119,7 @@ class LoadStepper:
     locate_to: float = 0.01  # a refused step ends the stepping once it is bracketed this closely (in tau)
     refused_as: str = "a step the model refused"  # the limit ``accept`` tests for, in a few words
     interrupted: Callable[[], Any] = lambda: None
-    predictor: str = "none"  # "secant": each attempt starts from the extrapolation of the last two converged states
+    predictor: str = "none"  # "secant": from the extrapolation of the last two converged states; "tangent": EquilibriumProblem.predict
     failures: list[tuple[float, StepRecord]] = field(default_factory=list)
     earlier_failures: int = 0
     tau: float = 0.0
@@ -157,6 +157,8 @@ class LoadStepper:
             model.apply_tau(target)
             if self.predictor == "secant" and earlier is not None:
                 state.extrapolate(earlier, target, model.problem)
+            elif self.predictor == "tangent" and earlier is not None:
+                model.problem.predict()
             record = model.solve_step()
             rejection = self.accept(target, record) if record.converged else None
             if not record.converged or rejection:

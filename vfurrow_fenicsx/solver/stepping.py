@@ -119,7 +119,8 @@ class LoadStepper:
     locate_to: float = 0.01  # a refused step ends the stepping once it is bracketed this closely (in tau)
     refused_as: str = "a step the model refused"  # the limit ``accept`` tests for, in a few words
     interrupted: Callable[[], Any] = lambda: None
-    predictor: str = "none"  # "secant": from the extrapolation of the last two converged states; "tangent": EquilibriumProblem.predict
+    # "secant": from the extrapolation of the last two converged states; "tangent": EquilibriumProblem.predict
+    predictor: str = "none"
     failures: list[tuple[float, StepRecord]] = field(default_factory=list)
     earlier_failures: int = 0
     tau: float = 0.0

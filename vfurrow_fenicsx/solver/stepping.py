@@ -158,7 +158,8 @@ class LoadStepper:
             model.apply_tau(target)
             if self.predictor == "secant" and earlier is not None:
                 state.extrapolate(earlier, target, model.problem)
-            elif self.predictor == "tangent" and earlier is not None:
+            elif self.predictor == "tangent" and earlier is not None and cuts == 0:
+                # after a failed attempt the last factorisation is of its iterates, not of this state
                 model.problem.predict()
             record = model.solve_step()
             rejection = self.accept(target, record) if record.converged else None

@@ -43,11 +43,12 @@ lock:
 lint:
 	$(VPY) -m ruff check vfurrow_fenicsx tests bench meshes demos scripts
 
-# the suite, then the documentation site (about a minute: its demos run coarse scenes)
+# the suite (its 15 slowest tests named: the budget is 20 minutes on 2 cores), then the
+# documentation site (about a minute: its demos run coarse scenes)
 test: lint test-serial test-mpi site
 
 test-serial:
-	$(VPY) -m pytest -q tests
+	$(VPY) -m pytest -q --durations=15 tests
 
 # the inner loop: everything but the full runs (marked slow), serially
 test-fast:

@@ -1,8 +1,8 @@
-# Written by scripts/docs_values.py from a full run of configs/studies/alpha_2d.yaml (2026-12-23 17:54 UTC, 167 s with --jobs 1); not by hand:
+# Written by scripts/docs_values.py from a full run of configs/studies/alpha_2d.yaml (2026-12-23 21:27 UTC, 50 s with --jobs 1); not by hand:
 # run the study again (make results / make results-3d). tests/test_docs_values.py reruns the
 # 2D studies' test cases and compares them with these values.
 study: configs/studies/alpha_2d.yaml
-run: 2026-12-23 17:54 UTC, 167 s with --jobs 1
+run: 2026-12-23 21:27 UTC, 50 s with --jobs 1
 counts:
   completed: 11
   stopped: 3
@@ -18,6 +18,7 @@ cases:
     h_over_g: 0.0758771
     yolk_pressure: -64.1886
     furrow_closed: 0.0
+    apical_tension: 0.0
   active.alpha=1:
     active.alpha: '1'
     status: stopped
@@ -29,6 +30,7 @@ cases:
     h_over_g: 7.1369
     yolk_pressure: -20.4436
     furrow_closed: 1.0
+    apical_tension: 0.0
   active.alpha=2:
     active.alpha: '2'
     status: stopped
@@ -40,6 +42,7 @@ cases:
     h_over_g: 0.771308
     yolk_pressure: 41.9412
     furrow_closed: 1.0
+    apical_tension: 0.0
   active.alpha=3:
     active.alpha: '3'
     status: stopped
@@ -51,6 +54,7 @@ cases:
     h_over_g: 0.579709
     yolk_pressure: 59.4898
     furrow_closed: 1.0
+    apical_tension: 0.0
   active.alpha=4:
     active.alpha: '4'
     status: completed
@@ -62,6 +66,7 @@ cases:
     h_over_g: 0.509528
     yolk_pressure: 77.4053
     furrow_closed: 1.0
+    apical_tension: 0.0
   active.alpha=5:
     active.alpha: '5'
     status: completed
@@ -73,6 +78,7 @@ cases:
     h_over_g: 0.456644
     yolk_pressure: 92.2707
     furrow_closed: 0.0
+    apical_tension: 0.0
   active.alpha=6:
     active.alpha: '6'
     status: completed
@@ -84,6 +90,7 @@ cases:
     h_over_g: 0.411419
     yolk_pressure: 102.377
     furrow_closed: 0.0
+    apical_tension: 0.0
   active.alpha=7:
     active.alpha: '7'
     status: completed
@@ -95,6 +102,7 @@ cases:
     h_over_g: 0.372675
     yolk_pressure: 111.019
     furrow_closed: 0.0
+    apical_tension: 0.0
   active.alpha=8:
     active.alpha: '8'
     status: completed
@@ -106,6 +114,7 @@ cases:
     h_over_g: 0.349397
     yolk_pressure: 116.758
     furrow_closed: 0.0
+    apical_tension: 0.0
   active.alpha=9:
     active.alpha: '9'
     status: completed
@@ -117,6 +126,7 @@ cases:
     h_over_g: 0.333739
     yolk_pressure: 120.741
     furrow_closed: 0.0
+    apical_tension: 0.0
   active.alpha=10:
     active.alpha: '10'
     status: completed
@@ -128,6 +138,7 @@ cases:
     h_over_g: 0.321144
     yolk_pressure: 123.605
     furrow_closed: 0.0
+    apical_tension: 0.0
   active.alpha=11:
     active.alpha: '11'
     status: completed
@@ -139,6 +150,7 @@ cases:
     h_over_g: 0.310278
     yolk_pressure: 125.719
     furrow_closed: 0.0
+    apical_tension: 0.0
   active.alpha=12:
     active.alpha: '12'
     status: completed
@@ -150,6 +162,7 @@ cases:
     h_over_g: 0.300718
     yolk_pressure: 127.311
     furrow_closed: 0.0
+    apical_tension: 0.0
   active.alpha=inf:
     active.alpha: inf
     status: completed
@@ -161,3 +174,4 @@ cases:
     h_over_g: 0.161533
     yolk_pressure: 133.95
     furrow_closed: 0.0
+    apical_tension: 0.0

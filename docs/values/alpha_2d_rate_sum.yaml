@@ -1,8 +1,8 @@
-# Written by scripts/docs_values.py from a full run of configs/studies/alpha_2d_rate_sum.yaml (2026-12-23 18:02 UTC); not by hand:
+# Written by scripts/docs_values.py from a full run of configs/studies/alpha_2d_rate_sum.yaml (2026-12-23 21:27 UTC, 47 s with --jobs 1); not by hand:
 # run the study again (make results / make results-3d). tests/test_docs_values.py reruns the
 # 2D studies' test cases and compares them with these values.
 study: configs/studies/alpha_2d_rate_sum.yaml
-run: 2026-12-23 18:02 UTC
+run: 2026-12-23 21:27 UTC, 47 s with --jobs 1
 counts:
   failed: 1
   completed: 12
@@ -19,6 +19,7 @@ cases:
     h_over_g: 0.181799
     yolk_pressure: -26.0585
     furrow_closed: 0.0
+    apical_tension: 0.0
   active.alpha=1:
     active.alpha: '1'
     status: completed
@@ -30,6 +31,7 @@ cases:
     h_over_g: 1.89445
     yolk_pressure: 28.7006
     furrow_closed: 1.0
+    apical_tension: 0.0
   active.alpha=2:
     active.alpha: '2'
     status: completed
@@ -41,6 +43,7 @@ cases:
     h_over_g: 0.71746
     yolk_pressure: 47.6523
     furrow_closed: 0.0
+    apical_tension: 0.0
   active.alpha=3:
     active.alpha: '3'
     status: completed
@@ -52,6 +55,7 @@ cases:
     h_over_g: 0.570892
     yolk_pressure: 61.9328
     furrow_closed: 1.0
+    apical_tension: 0.0
   active.alpha=4:
     active.alpha: '4'
     status: completed
@@ -63,6 +67,7 @@ cases:
     h_over_g: 0.509528
     yolk_pressure: 77.4053
     furrow_closed: 1.0
+    apical_tension: 0.0
   active.alpha=5:
     active.alpha: '5'
     status: completed
@@ -74,6 +79,7 @@ cases:
     h_over_g: 0.470295
     yolk_pressure: 91.1349
     furrow_closed: 1.0
+    apical_tension: 0.0
   active.alpha=6:
     active.alpha: '6'
     status: completed
@@ -85,6 +91,7 @@ cases:
     h_over_g: 0.454192
     yolk_pressure: 101.052
     furrow_closed: 1.0
+    apical_tension: 0.0
   active.alpha=7:
     active.alpha: '7'
     status: completed
@@ -96,6 +103,7 @@ cases:
     h_over_g: 0.439017
     yolk_pressure: 108.737
     furrow_closed: 0.0
+    apical_tension: 0.0
   active.alpha=8:
     active.alpha: '8'
     status: completed
@@ -107,6 +115,7 @@ cases:
     h_over_g: 0.426323
     yolk_pressure: 115.163
     furrow_closed: 0.0
+    apical_tension: 0.0
   active.alpha=9:
     active.alpha: '9'
     status: completed
@@ -118,6 +127,7 @@ cases:
     h_over_g: 0.410343
     yolk_pressure: 121.509
     furrow_closed: 0.0
+    apical_tension: 0.0
   active.alpha=10:
     active.alpha: '10'
     status: completed
@@ -129,6 +139,7 @@ cases:
     h_over_g: 0.397839
     yolk_pressure: 126.745
     furrow_closed: 0.0
+    apical_tension: 0.0
   active.alpha=11:
     active.alpha: '11'
     status: completed
@@ -140,6 +151,7 @@ cases:
     h_over_g: 0.38784
     yolk_pressure: 131.144
     furrow_closed: 0.0
+    apical_tension: 0.0
   active.alpha=12:
     active.alpha: '12'
     status: completed
@@ -151,6 +163,7 @@ cases:
     h_over_g: 0.37969
     yolk_pressure: 134.894
     furrow_closed: 0.0
+    apical_tension: 0.0
   active.alpha=inf:
     active.alpha: inf
     status: stopped
@@ -162,3 +175,4 @@ cases:
     h_over_g: 0.268709
     yolk_pressure: 175.046
     furrow_closed: 0.0
+    apical_tension: 0.0

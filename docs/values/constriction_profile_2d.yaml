@@ -1,8 +1,8 @@
-# Written by scripts/docs_values.py from a full run of configs/studies/constriction_profile_2d.yaml (2026-12-23 17:54 UTC, 92 s with --jobs 1); not by hand:
+# Written by scripts/docs_values.py from a full run of configs/studies/constriction_profile_2d.yaml (2026-12-23 21:27 UTC, 22 s with --jobs 1); not by hand:
 # run the study again (make results / make results-3d). tests/test_docs_values.py reruns the
 # 2D studies' test cases and compares them with these values.
 study: configs/studies/constriction_profile_2d.yaml
-run: 2026-12-23 17:54 UTC, 92 s with --jobs 1
+run: 2026-12-23 21:27 UTC, 22 s with --jobs 1
 counts:
   stopped: 5
   completed: 1
@@ -18,6 +18,7 @@ cases:
     h_over_g: 0.274208
     yolk_pressure: 11.3587
     furrow_closed: 0.0
+    apical_tension: 0.0
   activation.constriction.half_width=4:
     activation.constriction.half_width: '4'
     status: stopped
@@ -29,6 +30,7 @@ cases:
     h_over_g: 0.300615
     yolk_pressure: 22.8411
     furrow_closed: 0.0
+    apical_tension: 0.0
   activation.constriction.half_width=5:
     activation.constriction.half_width: '5'
     status: stopped
@@ -40,6 +42,7 @@ cases:
     h_over_g: 0.328688
     yolk_pressure: 34.8151
     furrow_closed: 0.0
+    apical_tension: 0.0
   activation.constriction.half_width=6:
     activation.constriction.half_width: '6'
     status: stopped
@@ -51,6 +54,7 @@ cases:
     h_over_g: 0.356509
     yolk_pressure: 45.8848
     furrow_closed: 0.0
+    apical_tension: 0.0
   activation.constriction.half_width=8:
     activation.constriction.half_width: '8'
     status: stopped
@@ -62,6 +66,7 @@ cases:
     h_over_g: 0.437177
     yolk_pressure: 61.7296
     furrow_closed: 0.0
+    apical_tension: 0.0
   activation.constriction.half_width=12:
     activation.constriction.half_width: '12'
     status: completed
@@ -73,3 +78,4 @@ cases:
     h_over_g: 0.492911
     yolk_pressure: 75.6722
     furrow_closed: 1.0
+    apical_tension: 0.0

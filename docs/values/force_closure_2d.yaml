@@ -1,8 +1,8 @@
-# Written by scripts/docs_values.py from a full run of configs/studies/force_closure_2d.yaml (2026-12-23 20:57 UTC); not by hand:
+# Written by scripts/docs_values.py from a full run of configs/studies/force_closure_2d.yaml (2026-12-23 21:27 UTC, 49 s with --jobs 1); not by hand:
 # run the study again (make results / make results-3d). tests/test_docs_values.py reruns the
 # 2D studies' test cases and compares them with these values.
 study: configs/studies/force_closure_2d.yaml
-run: 2026-12-23 20:57 UTC
+run: 2026-12-23 21:27 UTC, 49 s with --jobs 1
 counts:
   completed: 8
   stopped: 8

@@ -1,8 +1,8 @@
-# Written by scripts/docs_values.py from a full run of configs/studies/alpha_3d.yaml (2026-12-23 17:50 UTC); not by hand:
+# Written by scripts/docs_values.py from a full run of configs/studies/alpha_3d.yaml (2026-12-23 21:31 UTC, 203 s with --jobs 2); not by hand:
 # run the study again (make results / make results-3d). tests/test_docs_values.py reruns the
 # 2D studies' test cases and compares them with these values.
 study: configs/studies/alpha_3d.yaml
-run: 2026-12-23 17:50 UTC
+run: 2026-12-23 21:31 UTC, 203 s with --jobs 2
 counts:
   completed: 11
   stopped: 3
@@ -18,6 +18,7 @@ cases:
     h_over_g: 0.0705117
     yolk_pressure: -68.1521
     furrow_closed: 0.0
+    apical_tension: 0.0
   active.alpha=1:
     active.alpha: '1'
     status: stopped
@@ -29,6 +30,7 @@ cases:
     h_over_g: 2.67706
     yolk_pressure: 24.8343
     furrow_closed: 1.0
+    apical_tension: 0.0
   active.alpha=2:
     active.alpha: '2'
     status: stopped
@@ -40,6 +42,7 @@ cases:
     h_over_g: 0.662874
     yolk_pressure: 27.4043
     furrow_closed: 1.0
+    apical_tension: 0.0
   active.alpha=3:
     active.alpha: '3'
     status: stopped
@@ -51,6 +54,7 @@ cases:
     h_over_g: 0.548107
     yolk_pressure: 46.948
     furrow_closed: 1.0
+    apical_tension: 0.0
   active.alpha=4:
     active.alpha: '4'
     status: completed
@@ -62,6 +66,7 @@ cases:
     h_over_g: 0.485889
     yolk_pressure: 64.7516
     furrow_closed: 0.0
+    apical_tension: 0.0
   active.alpha=5:
     active.alpha: '5'
     status: completed
@@ -73,6 +78,7 @@ cases:
     h_over_g: 0.454825
     yolk_pressure: 75.6727
     furrow_closed: 0.0
+    apical_tension: 0.0
   active.alpha=6:
     active.alpha: '6'
     status: completed
@@ -84,6 +90,7 @@ cases:
     h_over_g: 0.412944
     yolk_pressure: 84.547
     furrow_closed: 0.0
+    apical_tension: 0.0
   active.alpha=7:
     active.alpha: '7'
     status: completed
@@ -95,6 +102,7 @@ cases:
     h_over_g: 0.378565
     yolk_pressure: 92.3187
     furrow_closed: 0.0
+    apical_tension: 0.0
   active.alpha=8:
     active.alpha: '8'
     status: completed
@@ -106,6 +114,7 @@ cases:
     h_over_g: 0.353307
     yolk_pressure: 97.9272
     furrow_closed: 0.0
+    apical_tension: 0.0
   active.alpha=9:
     active.alpha: '9'
     status: completed
@@ -117,6 +126,7 @@ cases:
     h_over_g: 0.333954
     yolk_pressure: 102.075
     furrow_closed: 0.0
+    apical_tension: 0.0
   active.alpha=10:
     active.alpha: '10'
     status: completed
@@ -128,6 +138,7 @@ cases:
     h_over_g: 0.318616
     yolk_pressure: 105.222
     furrow_closed: 0.0
+    apical_tension: 0.0
   active.alpha=11:
     active.alpha: '11'
     status: completed
@@ -139,6 +150,7 @@ cases:
     h_over_g: 0.306121
     yolk_pressure: 107.667
     furrow_closed: 0.0
+    apical_tension: 0.0
   active.alpha=12:
     active.alpha: '12'
     status: completed
@@ -150,6 +162,7 @@ cases:
     h_over_g: 0.295711
     yolk_pressure: 109.606
     furrow_closed: 0.0
+    apical_tension: 0.0
   active.alpha=inf:
     active.alpha: inf
     status: completed
@@ -161,3 +174,4 @@ cases:
     h_over_g: 0.179438
     yolk_pressure: 117.973
     furrow_closed: 0.0
+    apical_tension: 0.0

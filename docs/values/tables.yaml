@@ -140,10 +140,32 @@ tables:
       - {label: "3D, rate_ac: closure tau", study: alpha_3d, column: closure_tau, format: .2f}
       - {label: "3D, rate_ac: h (um)", study: alpha_3d, column: h, format: .1f}
       - {label: "3D, rate_ac: g (um)", study: alpha_3d, column: g, format: .1f}
+      - {label: "3D, rate_sum: closure tau", study: alpha_3d_rate_sum, column: closure_tau, format: .2f}
+      - {label: "3D, rate_sum: h (um)", study: alpha_3d_rate_sum, column: h, format: .1f}
+      - {label: "3D, rate_sum: g (um)", study: alpha_3d_rate_sum, column: g, format: .1f}
       - {label: "2D, rate_ac: closure tau", study: alpha_2d, column: closure_tau, format: .2f}
       - {label: "2D, rate_ac: h/g", study: alpha_2d, column: h_over_g, format: .3f}
       - {label: "2D, rate_sum: closure tau", study: alpha_2d_rate_sum, column: closure_tau, format: .2f}
       - {label: "2D, rate_sum: h/g", study: alpha_2d_rate_sum, column: h_over_g, format: .3f}
+  constraints:
+    doc: docs/results.md
+    make: "`make results-3d`"
+    columns:
+      - {head: scene, value: label}
+      - {head: status, column: status}
+      - {head: tau reached, column: tau, format: .3f}
+      - {head: h (um), column: h, format: .1f}
+      - {head: g (um), column: g, format: .1f}
+      - {head: h/g, column: h_over_g, format: .3f}
+      - {head: yolk pressure (Pa), column: yolk_pressure, format: .1f}
+      - {head: closure tau, column: closure_tau, format: .3f}
+    rows:
+      - {label: reference, study: constraints, case: base}
+      - {label: no vitelline membrane, study: constraints, case: vitelline.enabled=false}
+      - {label: no yolk, study: constraints, case: yolk.enabled=false}
+      - {label: no ectodermal pushing, study: constraints, case: active.ectoderm=false}
+      - {label: f = -0.025, study: constraints, case: yolk.volume_fraction=-0.025}
+      - {label: f = +0.025, study: constraints, case: yolk.volume_fraction=0.025}
 
 # docs/figures/<name>: the report of which studies (results/studies/<study>), which of its files.
 figures:

@@ -1,5 +1,6 @@
 """What the benchmark scripts share: the lines they print first (the script, the time, the host,
-its CPU, the ranks and the load) and the arguments of a script that times one scene."""
+its CPU, the ranks and the load), the arguments of a script that times one scene, and the source
+tree of a variant that a script times against another (``source_tree``)."""
 
 from __future__ import annotations
 
@@ -8,6 +9,9 @@ import datetime
 import os
 import platform
 import statistics
+import subprocess
+import sys
+from pathlib import Path
 
 
 def cpu_model() -> str:
@@ -40,3 +44,21 @@ def paired(a: list[float], b: list[float]) -> str:
     """The ratios a_i / b_i of runs timed side by side: their median (min-max)."""
     ratios = sorted(x / y for x, y in zip(a, b))
     return f"{statistics.median(ratios):.2f} ({ratios[0]:.2f}-{ratios[-1]:.2f})"
+
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def source_tree(spec: str, scratch: Path, label: str) -> Path:
+    """A folder whose ``vfurrow_fenicsx/`` is the variant's package."""
+    if spec.startswith("git:"):
+        dest = scratch / f"src_{label}"
+        dest.mkdir()
+        archive = subprocess.run(["git", "-C", str(ROOT), "archive", spec[4:], "vfurrow_fenicsx"],
+                                 check=True, capture_output=True).stdout
+        subprocess.run(["tar", "-x", "-C", str(dest)], input=archive, check=True)
+        return dest
+    path = Path(spec).resolve()
+    if not (path / "vfurrow_fenicsx" / "__init__.py").exists():
+        sys.exit(f"{spec}: no vfurrow_fenicsx/ package there")
+    return path

@@ -31,26 +31,7 @@ import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def source_tree(spec: str, scratch: Path, label: str) -> Path:
-    """A folder whose ``vfurrow_fenicsx/`` is the variant's package."""
-    if spec.startswith("git:"):
-        dest = scratch / f"src_{label}"
-        dest.mkdir()
-        archive = subprocess.run(["git", "-C", str(ROOT), "archive", spec[4:], "vfurrow_fenicsx"],
-                                 check=True, capture_output=True).stdout
-        subprocess.run(["tar", "-x", "-C", str(dest)], input=archive, check=True)
-        return dest
-    path = Path(spec).resolve()
-    if not (path / "vfurrow_fenicsx" / "__init__.py").exists():
-        sys.exit(f"{spec}: no vfurrow_fenicsx/ package there")
-    return path
-
-
-def load() -> str:
-    return " ".join(open("/proc/loadavg").read().split()[:3])
+from common import ROOT, load, source_tree
 
 
 def one_run(src: Path, overrides: list[str], out: Path, nproc: int, config: Path) -> dict:

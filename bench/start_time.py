@@ -28,29 +28,13 @@ import tempfile
 import time
 from pathlib import Path
 
-from common import header, load, paired
+from common import ROOT, header, load, paired, source_tree
 
-ROOT = Path(__file__).resolve().parents[1]
 # the module-level imports of a run, timed inside the process (its exit, MPI's finalisation, left out)
 IMPORTS = """import time
 t0 = time.perf_counter()
 import vfurrow_fenicsx.cli, vfurrow_fenicsx.runs.runner
 print(time.perf_counter() - t0)"""
-
-
-def source_tree(spec: str, scratch: Path, label: str) -> Path:
-    """A folder whose ``vfurrow_fenicsx/`` is the variant's package."""
-    if spec.startswith("git:"):
-        dest = scratch / f"src_{label}"
-        dest.mkdir()
-        archive = subprocess.run(["git", "-C", str(ROOT), "archive", spec[4:], "vfurrow_fenicsx"],
-                                 check=True, capture_output=True).stdout
-        subprocess.run(["tar", "-x", "-C", str(dest)], input=archive, check=True)
-        return dest
-    path = Path(spec).resolve()
-    if not (path / "vfurrow_fenicsx" / "__init__.py").exists():
-        sys.exit(f"{spec}: no vfurrow_fenicsx/ package there")
-    return path
 
 
 def environment(tree: Path, cache: Path) -> dict[str, str]:

@@ -1,4 +1,5 @@
-"""Shared helpers: coarse scenes that run in seconds; checks that a figure is ready for a talk."""
+"""Shared helpers: coarse scenes that run in seconds; checks that a figure is ready for a talk; a
+matrix's asymmetry; a passive ring's radius under a load (the Lame checks)."""
 
 from __future__ import annotations
 
@@ -8,9 +9,11 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 from matplotlib.image import imread
+from mpi4py import MPI
 
 import vfurrow_fenicsx.solver  # noqa: F401 - the gate: dolfinx_solver ahead of the dolfinx the tests import
 from vfurrow_fenicsx.config import load_scene
+from vfurrow_fenicsx.model.simulation import Simulation
 
 # the paper's discretisation (the schema's own keys: 19 steps unless set, the null-space membrane),
 # coarse; the default preset's penalty membrane is tested where a test names it
@@ -99,6 +102,37 @@ def jacobian_mismatch(problem, direction: np.ndarray, eps: float) -> tuple[float
     problem.snes_residual(None, minus, Fm)
     fd = (Fp.getArray() - Fm.getArray()) / (2 * eps)
     return float(np.max(np.abs(fd - Jdx.getArray()))), float(np.max(np.abs(Jdx.getArray())))
+
+
+def matrix_asymmetry(K) -> float:
+    """|K^T - K| / |K| (Frobenius) of an assembled PETSc matrix."""
+    T = K.copy()
+    T.transpose()
+    T.axpy(-1.0, K)
+    ratio = T.norm() / K.norm()
+    T.destroy()
+    return ratio
+
+
+# a passive 2D ring (no mesoderm, no yolk) of two Q2 layers, loaded in one step
+PASSIVE_RING = ["preset=paper", "mesh.degree=2", "mesh.layers=2", "mesh.size=12", "active.ectoderm=false",
+                "yolk.enabled=false", "load.steps=1"]
+
+
+def passive_ring_radius(surface: str, *overrides: str) -> tuple[float, float, float]:
+    """The mean current radius of the ``surface`` ("apical" or "basal") of PASSIVE_RING with
+    ``overrides``, solved at its load.tau_end, and the ring's inner and outer radii a, b."""
+    sc = load_scene("configs/no_mesoderm_2d.yaml", [*PASSIVE_RING, *overrides])
+    sim = Simulation(sc, MPI.COMM_WORLD)
+    try:
+        sim.apply_tau(sc.load.tau_end)
+        assert sim.solve_step().converged
+        probe = sim.apical if surface == "apical" else sim.basal
+        x = probe.X[:, :2] + probe.displacement()[:, :2]
+        b = sc.geometry.diameter / 2
+        return float(np.mean(np.hypot(*x.T))), b - sc.geometry.thickness, b
+    finally:
+        sim.destroy()
 
 
 def written_crossings(folder, surface: str, mirror: bool) -> list[int]:

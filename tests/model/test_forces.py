@@ -13,7 +13,7 @@ import ufl
 from dolfinx import fem
 from mpi4py import MPI
 
-from conftest import COARSE_2D, COARSE_3D, jacobian_mismatch, scene
+from conftest import COARSE_2D, COARSE_3D, jacobian_mismatch, matrix_asymmetry, passive_ring_radius, scene
 from vfurrow_fenicsx.config import ConfigError, load_scene
 from vfurrow_fenicsx.model.geometry import APICAL
 from vfurrow_fenicsx.model.material import NeoHookean
@@ -63,15 +63,6 @@ def test_the_jacobian_of_each_force_matches_finite_differences(base, name):
     sim.destroy()
 
 
-def _asymmetry(K) -> float:
-    T = K.copy()
-    T.transpose()
-    T.axpy(-1.0, K)
-    ratio = T.norm() / K.norm()
-    T.destroy()
-    return ratio
-
-
 @pytest.mark.parametrize("base", [COARSE_2D, COARSE_3D], ids=["2d", "3d"])
 def test_the_newton_matrix_with_every_force_is_symmetric(base):
     """With the membrane's null-space reduction too: the forces keep K a Hessian (LDL^T stays valid)."""
@@ -81,27 +72,14 @@ def test_the_newton_matrix_with_every_force_is_symmetric(base):
     p = sim.problem
     p.snes_jacobian(p.snes, p.x, p.J, p.J)
     assert sim.contact.counts()[0] > 0
-    assert _asymmetry(p.Kr) < 1e-13
+    assert matrix_asymmetry(p.Kr) < 1e-13
     sim.destroy()
-
-
-PASSIVE = ["preset=paper", "mesh.degree=2", "mesh.layers=2", "mesh.size=12", "active.ectoderm=false",
-           "yolk.enabled=false", "load.tau_end=1", "load.steps=1"]
 
 
 def _apical_radius(tension: float) -> tuple[float, float, float]:
     """The mean apical radius of a passive 2D ring under a uniform apical tension all round, and its a, b."""
-    sc = load_scene("configs/no_mesoderm_2d.yaml", [*PASSIVE, f"forces.apical_tension.magnitude={tension}",
-                                                    "forces.apical_tension.region=all"])
-    sim = Simulation(sc, MPI.COMM_WORLD)
-    try:
-        sim.apply_tau(sc.load.tau_end)
-        assert sim.solve_step().converged
-        x = sim.apical.X[:, :2] + sim.apical.displacement()[:, :2]
-        b = sc.geometry.diameter / 2
-        return float(np.mean(np.hypot(*x.T))), b - sc.geometry.thickness, b
-    finally:
-        sim.destroy()
+    return passive_ring_radius("apical", "load.tau_end=1", f"forces.apical_tension.magnitude={tension}",
+                               "forces.apical_tension.region=all")
 
 
 def test_a_uniform_apical_tension_pulls_a_passive_ring_in_as_the_lame_solution_says():

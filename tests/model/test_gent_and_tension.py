@@ -11,10 +11,9 @@ from dolfinx import fem
 from dolfinx import mesh as dmesh
 from mpi4py import MPI
 
-from conftest import written_crossings
+from conftest import passive_ring_radius, written_crossings
 from vfurrow_fenicsx.config import load_scene
 from vfurrow_fenicsx.model.material import Gent, NeoHookean
-from vfurrow_fenicsx.model.simulation import Simulation
 
 MU, LMBDA = NeoHookean.lame(1.0, 0.3)
 F2 = np.array([[1.2, 0.1], [-0.05, 0.85]])
@@ -69,22 +68,9 @@ def test_a_gent_solid_stiffens_as_it_strains():
     assert stress(gent, 1.5) == pytest.approx(5.84 * stress(neo, 1.5), rel=1e-2)
 
 
-PASSIVE = ["preset=paper", "mesh.degree=2", "mesh.layers=2", "mesh.size=12", "active.ectoderm=false",
-           "yolk.enabled=false", "load.tau_end=0.1", "load.steps=1"]
-
-
 def _basal_radius(gamma: float) -> tuple[float, float, float]:
     """The mean basal radius of a passive 2D ring under a basal tension gamma, and its a, b."""
-    sc = load_scene("configs/no_mesoderm_2d.yaml", [*PASSIVE, f"material.basal_tension={gamma}"])
-    sim = Simulation(sc, MPI.COMM_WORLD)
-    try:
-        sim.apply_tau(sc.load.tau_end)
-        assert sim.solve_step().converged
-        x = sim.basal.X[:, :2] + sim.basal.displacement()[:, :2]
-        b = sc.geometry.diameter / 2
-        return float(np.mean(np.hypot(*x.T))), b - sc.geometry.thickness, b
-    finally:
-        sim.destroy()
+    return passive_ring_radius("basal", "load.tau_end=0.1", f"material.basal_tension={gamma}")
 
 
 def test_a_basal_tension_pulls_a_passive_ring_in_as_the_lame_solution_says():

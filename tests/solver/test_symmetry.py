@@ -7,7 +7,7 @@ LDL^T (``pc_type: cholesky``), relies on it; it gives LU's answer."""
 import pytest
 from mpi4py import MPI
 
-from conftest import COARSE_2D, COARSE_3D, scene
+from conftest import COARSE_2D, COARSE_3D, matrix_asymmetry, scene
 from vfurrow_fenicsx.model.simulation import Simulation
 from vfurrow_fenicsx.runs.runner import run
 
@@ -19,15 +19,6 @@ SCENES = {
     "3d-two-layers-penalty-yolk": (COARSE_3D, ["mesh.layers=2", "geometry.border_width=20", "yolk.method=penalty"]),
     "2d-nullspace-membrane-Q2": (COARSE_2D, [*CONTACT, "mesh.degree=2"]),
 }
-
-
-def _asymmetry(K) -> float:
-    T = K.copy()
-    T.transpose()
-    T.axpy(-1.0, K)
-    ratio = T.norm() / K.norm()
-    T.destroy()
-    return ratio
 
 
 @pytest.mark.mpi
@@ -42,7 +33,7 @@ def test_the_reduced_newton_matrix_is_symmetric(name):
     def check(tau, record):
         p.snes_jacobian(p.snes, p.x, p.J, p.J)  # K and its reduction at the converged point
         held = sim.contact.counts()[0] if sim.contact is not None else 0
-        seen.append((tau, held, _asymmetry(p.Kr)))
+        seen.append((tau, held, matrix_asymmetry(p.Kr)))
 
     try:
         sim.stepper(on_step=check).run()

@@ -469,13 +469,13 @@ class SelfContact:
                 return False
         return True
 
-    def step_fraction(self, u, trial: np.ndarray) -> float:
-        """The largest fraction of the move from u to the displacement ``trial`` (u's local
-        values at a Newton step's end) along which no surface passes through itself."""
+    def step_fraction(self, start: np.ndarray, trial: np.ndarray) -> float:
+        """The largest fraction of the move from the displacement ``start`` to ``trial`` (u's local
+        values at a Newton step's two ends) along which no surface passes through itself."""
         t = 1.0
         for c in self.surfaces:
-            x1 = c.X + c.probe.displacement(trial)[c.order, :c.bs]
-            t = min(t, step_fraction(self._positions(c), x1, c.facets, c.sign, c.depth, c.clearance))
+            x0, x1 = (c.X + c.probe.displacement(v)[c.order, :c.bs] for v in (start, trial))
+            t = min(t, step_fraction(x0, x1, c.facets, c.sign, c.depth, c.clearance))
         return t
 
     def touching(self, surface: str, z: float | None = None) -> bool:

@@ -456,11 +456,13 @@ class EquilibriumProblem:
     def snes_precheck(self, x, y) -> None:
         """Before the line search: shorten the Newton step y (x - y is the next iterate) to the
         share of it along which every energy term allows the state (no surface through itself)."""
+        self.write_fields(x)  # where SNES is (a repeat: no work)
+        start = self.u.x.array.copy()
         self._trial_x.waxpy(-1.0, y, x)
+        # the fields stay at the trial: the line search's residual at x - t y writes them again
+        # unless t = 1, when they are already there
         self.write_fields(self._trial_x)
-        trial = self.u.x.array.copy()
-        self.write_fields(x)
-        t = min(term.step_fraction(self.u, trial) for term in self.terms)
+        t = min(term.step_fraction(start, self.u.x.array) for term in self.terms)
         if t < 1.0:
             logger.debug("      step shortened to %.3g of Newton's", t)
             y.scale(t)

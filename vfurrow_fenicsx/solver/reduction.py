@@ -65,10 +65,10 @@ class EnergyTerm(Protocol):
     def add_jacobian(self, u: fem.Function, K: Any) -> None:
         """Add the term's Hessian to the assembled K (owned rows; K assembled again on return)."""
 
-    def step_fraction(self, u: fem.Function, trial: np.ndarray) -> float:
-        """The largest share in (0, 1] of a Newton step from u to ``trial`` (u's local values at
-        the step's end) that the term allows, the same on every rank: a surface that would pass
-        through itself is stopped in front of it, where the term can still see it."""
+    def step_fraction(self, start: np.ndarray, trial: np.ndarray) -> float:
+        """The largest share in (0, 1] of a Newton step from ``start`` to ``trial`` (u's local
+        values at the step's two ends) that the term allows, the same on every rank: a surface
+        that would pass through itself is stopped in front of it, where the term can still see it."""
 
     def admissible(self, u: fem.Function, start: np.ndarray) -> bool:
         """Whether the converged state is one the term allows, reached from ``start`` (a copy of

@@ -3,15 +3,19 @@
 # region border (needed for more than one layer), nu = 0.3, 0.45, 0.49, 0.499, for Q1 with 1,
 # 3 and 8 layers and Q2 with 1, 2 and 4 layers. Locking shows as an error of the one-layer Q1
 # against the finest (Q2, four layers) that grows with nu, and that layers through the thickness
-# remove only slowly. 24 cases, about 40 s in one process.
+# remove only slowly. Each with the volumetric energy on the full rule and on the reduced one
+# (material.volumetric: reduced, issue 24), and nu = 0.4999 too: 60 cases, about 5 min in one
+# process.
 base: ../cross_section_2d.yaml
 set: ["preset=paper", "mesh.size=3", "geometry.border_width=10", "load.tau_end=1.0", "load.steps=10", "output.xdmf=false"]
 sweep:
   - product:
       mesh.degree: [1]
       mesh.layers: [1, 3, 8]
-      material.nu: [0.3, 0.45, 0.49, 0.499]
+      material.volumetric: [full, reduced]
+      material.nu: [0.3, 0.45, 0.49, 0.499, 0.4999]
   - product:
       mesh.degree: [2]
       mesh.layers: [1, 2, 4]
-      material.nu: [0.3, 0.45, 0.49, 0.499]
+      material.volumetric: [full, reduced]
+      material.nu: [0.3, 0.45, 0.49, 0.499, 0.4999]

@@ -165,6 +165,11 @@ class Material(Section):
     basal_tension: float = field(
         0.0, "Pa um", "surface tension of the basal surface (its cortex): an energy basal_tension x current basal area "
         "(length per unit depth in 2D)", ge=0)
+    volumetric: Literal["full", "reduced"] = field(
+        "full", "-", "quadrature of the volumetric energy lambda/2 (ln Je)^2: full = the volume forms' rule "
+        "(mesh.quadrature_degree), reduced = one point per direction fewer than the element needs (Q1: its centre, Q2: "
+        "2-point Gauss): selective reduced integration, the mixed displacement-pressure element with a discontinuous "
+        "pressure condensed out (Q1-P0, Q2-Q1disc), which does not lock as nu -> 0.5")
 
 
 class Active(Section):

@@ -1,9 +1,11 @@
 """Material: the compressible epithelium, in the intermediate configuration.
 
 Owns the strain energies Psi(Fe), the paper's Neo-Hookean (its equation (1)) and a Gent
-solid that stiffens as it strains, the stresses derived from them with ``ufl.diff`` (first
-Piola-Kirchhoff and Cauchy), and the ``Material`` Protocol the model is written against. Plane strain in 2D: the
-out-of-plane stretch is 1, so Fe:Fe gains 1 and det Fe is the in-plane determinant.
+solid that stiffens as it strains, each the sum of a distortional part and the volumetric part
+lambda/2 (ln Je)^2 (which the model may integrate with a reduced rule: ``model.simulation``), the
+stresses derived from them with ``ufl.diff`` (first Piola-Kirchhoff and Cauchy), and the
+``Material`` Protocol the model is written against. Plane strain in 2D: the out-of-plane stretch
+is 1, so Fe:Fe gains 1 and det Fe is the in-plane determinant.
 """
 
 from __future__ import annotations
@@ -15,8 +17,14 @@ import ufl
 
 
 class Material(Protocol):
-    """What the model asks of a material: the energy per unit intermediate volume of Fe and
-    the Cauchy stress derived from it (in-plane, and the out-of-plane part of plane strain)."""
+    """What the model asks of a material: the energy per unit intermediate volume of Fe, split
+    into its distortional part and the volumetric part that carries lambda (the one that locks
+    as nu -> 1/2), their sum, and the Cauchy stress derived from it (in-plane, and the
+    out-of-plane part of plane strain)."""
+
+    def distortional_energy(self, Fe: ufl.core.expr.Expr) -> ufl.core.expr.Expr: ...
+
+    def volumetric_energy(self, Fe: ufl.core.expr.Expr) -> ufl.core.expr.Expr: ...
 
     def strain_energy(self, Fe: ufl.core.expr.Expr) -> ufl.core.expr.Expr: ...
 
@@ -32,6 +40,10 @@ class MaterialParameterError(ValueError):
 def _first_piola(material, Fe):
     Fv = ufl.variable(Fe)
     return ufl.diff(material.strain_energy(Fv), Fv)
+
+
+def _volumetric(lmbda, Fe):
+    return lmbda / 2 * ufl.ln(ufl.det(Fe)) ** 2
 
 
 def _plane_strain_zz(lmbda, Fe):
@@ -62,11 +74,17 @@ class NeoHookean:
             raise MaterialParameterError(f"material.nu: must be in [0, 0.5), got {nu}")
         return E / (2 * (1 + nu)), E * nu / ((1 + nu) * (1 - 2 * nu))
 
-    def strain_energy(self, Fe: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
+    def distortional_energy(self, Fe: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
+        """mu/2 (Fe:Fe - 3) - mu ln Je: zero stress at Fe = I, and of order mu in a volume change."""
         d = ufl.shape(Fe)[0]
-        Je = ufl.det(Fe)
         I1 = ufl.inner(Fe, Fe) + (3 - d)  # plane strain: the out-of-plane stretch is 1
-        return self.mu / 2 * (I1 - 3) - self.mu * ufl.ln(Je) + self.lmbda / 2 * ufl.ln(Je) ** 2
+        return self.mu / 2 * (I1 - 3) - self.mu * ufl.ln(ufl.det(Fe))
+
+    def volumetric_energy(self, Fe: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
+        return _volumetric(self.lmbda, Fe)
+
+    def strain_energy(self, Fe: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
+        return self.distortional_energy(Fe) + self.volumetric_energy(Fe)
 
     def first_piola(self, Fe: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
         return _first_piola(self, Fe)
@@ -97,11 +115,16 @@ class Gent:
     lmbda: Any
     jm: Any
 
-    def strain_energy(self, Fe: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
+    def distortional_energy(self, Fe: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
         d = ufl.shape(Fe)[0]
-        Je = ufl.det(Fe)
-        x = ufl.inner(Fe, Fe) + (3 - d) - 3 - 2 * ufl.ln(Je)
-        return -self.mu * self.jm / 2 * ufl.ln(1 - x / self.jm) + self.lmbda / 2 * ufl.ln(Je) ** 2
+        x = ufl.inner(Fe, Fe) + (3 - d) - 3 - 2 * ufl.ln(ufl.det(Fe))
+        return -self.mu * self.jm / 2 * ufl.ln(1 - x / self.jm)
+
+    def volumetric_energy(self, Fe: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
+        return _volumetric(self.lmbda, Fe)
+
+    def strain_energy(self, Fe: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
+        return self.distortional_energy(Fe) + self.volumetric_energy(Fe)
 
     def first_piola(self, Fe: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
         return _first_piola(self, Fe)

@@ -85,7 +85,16 @@ class Simulation:
         I = ufl.Identity(d)
         F = I + ufl.grad(self.u)
         self.Fe = F * self.active.tensor(inverse=True)
-        energy = self.active.det() * self.material.strain_energy(self.Fe) * dx
+        if mat.volumetric == "reduced":
+            # the volumetric part on the rule one point per direction short of the element's: the
+            # mixed element with a discontinuous pressure of one degree less, its pressure
+            # condensed out (Malkus and Hughes 1978), so that nu -> 1/2 does not lock; the
+            # distortional part keeps the full rule, which leaves no spurious zero-energy mode
+            dx_volumetric = ufl.Measure("dx", domain=mesh, metadata={"quadrature_degree": 2 * (deg - 1)})
+            energy = (self.active.det() * self.material.distortional_energy(self.Fe) * dx
+                      + self.active.det() * self.material.volumetric_energy(self.Fe) * dx_volumetric)
+        else:
+            energy = self.active.det() * self.material.strain_energy(self.Fe) * dx
         # the active forces and the passive basal cortex, per E as the rest of the energy
         self.forces = ActiveForces(mesh, geo, scene.forces, E, mat.basal_tension, self.body.chi_meso,
                                    self.body.chi_ecto, e_n)

@@ -1,0 +1,83 @@
+"""Cells that keep their volume (issue 24, part 2): the volumetric energy on a reduced rule
+(``material.volumetric: reduced``, model/simulation.py). A thick ring pulled in by a basal
+tension at nu = 0.4999 against the Lame solution (incompressible: u = B / r), which the full rule
+locks out of and the reduced one converges to at second order; the split energy equals the
+whole; the Newton matrix stays a Hessian and matches finite differences, in 2D and 3D."""
+
+import numpy as np
+import pytest
+import ufl
+from mpi4py import MPI
+
+from conftest import COARSE_2D, COARSE_3D, jacobian_mismatch, matrix_asymmetry, passive_ring_radius, scene
+from vfurrow_fenicsx.model.material import Gent, NeoHookean
+from vfurrow_fenicsx.model.simulation import Simulation
+
+E, GAMMA = 1000.0, 5.0  # gamma / (E T) = 1.6e-4: the linear regime
+
+
+def _lame_error(nu: float, volumetric: str, degree: int, size: float, layers: int) -> float:
+    """The relative error of a passive ring's basal displacement under the basal tension GAMMA
+    against the Lame solution of a thick ring with the Laplace traction GAMMA / a on its inner face."""
+    setting = [f"mesh.degree={degree}", f"mesh.size={size}", f"mesh.layers={layers}", f"material.nu={nu}",
+               f"material.volumetric={volumetric}", "load.tau_end=0.1"]
+    r0, a, b = passive_ring_radius("basal", *setting)
+    r, _, _ = passive_ring_radius("basal", *setting, f"material.basal_tension={GAMMA}")
+    mu, lmbda = np.array(NeoHookean.lame(1.0, nu)) * E
+    u_a = -GAMMA * a**2 / (2 * (lmbda + mu) * (b**2 - a**2)) - GAMMA * b**2 / (2 * mu * (b**2 - a**2))
+    return (r - r0) / u_a - 1
+
+
+def test_the_full_rule_locks_a_nearly_incompressible_ring_and_the_reduced_one_converges_at_second_order():
+    levels = [(12, 1), (6, 2), (3, 4)]  # the element halved round the ring and through it
+    full = [_lame_error(0.4999, "full", 1, size, layers) for size, layers in levels]
+    reduced = [_lame_error(0.4999, "reduced", 1, size, layers) for size, layers in levels]
+    # locked: 1 to 15 % of the displacement, whatever the mesh (-0.987, -0.956, -0.847)
+    assert all(e < -0.8 for e in full)
+    # unlocked: -3.0, -0.86, -0.23 %, the observed order about 1.9
+    assert abs(reduced[0]) < 0.035
+    orders = np.log2(np.abs(reduced[:-1]) / np.abs(reduced[1:]))
+    assert np.all(orders > 1.7), orders
+    # Q2: one layer locks by 69 %, unlocked within 0.11 % (the nonlinear regime's 1e-4 beyond)
+    assert _lame_error(0.4999, "full", 2, 12, 1) < -0.6
+    assert abs(_lame_error(0.4999, "reduced", 2, 12, 1)) < 1.5e-3
+
+
+def test_a_compressible_ring_is_unchanged_in_the_limit_of_refinement():
+    """At nu = 0.3 the rule is a discretisation choice: both converge to the same Lame solution."""
+    full, reduced = (_lame_error(0.3, v, 2, 6, 2) for v in ("full", "reduced"))
+    assert abs(full) < 5e-4 and abs(reduced) < 5e-4
+
+
+@pytest.mark.parametrize("material", [NeoHookean(0.4, 1.2), Gent(0.4, 1.2, 0.7)], ids=["neo_hookean", "gent"])
+def test_the_energy_is_its_distortional_and_volumetric_parts(material):
+    from dolfinx import fem
+    from dolfinx import mesh as dmesh
+
+    msh = dmesh.create_unit_square(MPI.COMM_WORLD, 1, 1)
+    Fe = ufl.as_matrix([[1.2, 0.1], [-0.05, 0.85]])
+    dx = ufl.dx(domain=msh, metadata={"quadrature_degree": 0})
+    whole, parts = (MPI.COMM_WORLD.allreduce(fem.assemble_scalar(fem.form(e * dx))) for e in (
+        material.strain_energy(Fe), material.distortional_energy(Fe) + material.volumetric_energy(Fe)))
+    lnJ = np.log(np.linalg.det([[1.2, 0.1], [-0.05, 0.85]]))
+    volumetric = MPI.COMM_WORLD.allreduce(fem.assemble_scalar(fem.form(material.volumetric_energy(Fe) * dx)))
+    assert whole == pytest.approx(parts, rel=1e-14)
+    assert volumetric == pytest.approx(1.2 / 2 * lnJ**2, rel=1e-14)
+
+
+@pytest.mark.parametrize("base", [COARSE_2D, COARSE_3D], ids=["2d", "3d"])
+def test_the_reduced_rule_keeps_the_newton_matrix_the_hessian(base):
+    """Symmetric, and the derivative of the residual (finite differences), at a deformed state
+    with the yolk's multiplier, at nu = 0.499."""
+    sc = scene(base, "material.volumetric=reduced", "material.nu=0.499", "yolk.enabled=true")
+    sim = Simulation(sc, MPI.COMM_SELF)
+    assert sim.stepper().run() == pytest.approx(sc.load.tau_end)
+    p = sim.problem
+    p.snes_residual(None, p.x, p.F)
+    p.snes_jacobian(None, p.x, p.J, p.J)
+    assert matrix_asymmetry(p.K) < 1e-13
+    a = np.random.default_rng(3).normal(size=p.x.getLocalSize())
+    a[p.n_owned:] = 0.0  # the yolk's multiplier
+    mismatch, scale = jacobian_mismatch(p, a, 1e-7)
+    assert mismatch < 1e-6 * scale, (mismatch, scale)
+    sim.destroy()

@@ -81,3 +81,26 @@ def test_the_reduced_rule_keeps_the_newton_matrix_the_hessian(base):
     mismatch, scale = jacobian_mismatch(p, a, 1e-7)
     assert mismatch < 1e-6 * scale, (mismatch, scale)
     sim.destroy()
+
+
+def test_cells_and_yolk_that_keep_their_volume_cannot_invaginate_inside_a_tight_membrane():
+    """2D: the apical curve encloses the tissue and the yolk, of constant area when det F = 1 and
+    the yolk is exact, and starts on the vitelline circle of that area, which it cannot cross: it
+    stays the circle. Without the membrane the same apical tension makes a furrow at every nu."""
+    from vfurrow_fenicsx.config import load_scene
+
+    def furthest_in(nu, *overrides):
+        """How far the apical surface has moved in from its circle at the end (um)."""
+        sc = load_scene("configs/force_2d.yaml", ["preset=paper", "mesh.size=12", "load.tau_end=0.4",
+                                                  "load.steps=4", f"material.nu={nu}", "material.volumetric=reduced",
+                                                  *overrides])
+        sim = Simulation(sc, MPI.COMM_SELF)
+        assert sim.stepper().run() == pytest.approx(0.4)
+        x = sim.apical.X[:, :2] + sim.apical.displacement()[:, :2]
+        inward = sc.geometry.diameter / 2 - np.hypot(*x.T).min()
+        sim.destroy()
+        return inward
+
+    assert furthest_in(0.4999) < 1e-6  # the circle, to round-off (the null-space membrane): 1e-14
+    assert furthest_in(0.3) > 5.0  # compressible: the same tension makes a furrow
+    assert furthest_in(0.4999, "vitelline.enabled=false") > 5.0

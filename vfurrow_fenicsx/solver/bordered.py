@@ -553,13 +553,31 @@ class EquilibriumProblem:
         self.snes_residual(None, self.x, self.F)
         step = self.F.duplicate()
         try:
-            BorderedSchurPC(self).apply(None, self.F, step)
+            self.back_solve(self.F, step)
             if self.terms:
                 self.snes_precheck(self.x, step)
             self.x.axpy(-1.0, step)
         finally:
             step.destroy()
         self.write_fields(self.x)
+
+    def linearise(self) -> None:
+        """Assemble and factorise the bordered matrix at the current fields, as a Newton iteration
+        there would (the reduction rebased at them first). SNES's last factorisation is of the
+        iterate before the converged one: an adjoint wants the matrix of the converged state."""
+        self.read_fields(self.x)
+        self.snes_residual(None, self.x, self.F)
+        self.snes_jacobian(None, self.x, self.J, self.J)
+
+    def back_solve(self, rhs: PETSc.Vec, out: PETSc.Vec) -> None:
+        """out = J^-1 rhs with the bordered matrix factorised last (a Newton vector's layout: the
+        reduced displacement block, then the constraints' unknowns): the block elimination of a
+        Newton step, so the yolk's multiplier, the contact's reduction and the pins are J's own. J
+        is symmetric (a Hessian), so this is the adjoint solve J^T out = rhs too. One back-solve
+        with K per call once the borders' K^-1 B are made (once per factorisation)."""
+        if not self._factorised:
+            raise RuntimeError("back_solve before any factorisation (linearise first)")
+        BorderedSchurPC(self).apply(None, rhs, out)
 
     def solve(self) -> StepRecord:
         """Newton from the current fields; on return the fields hold the last iterate."""

@@ -50,6 +50,15 @@ class ActiveForces:
     def set_tau(self, tau: float) -> None:
         self.fields.set_tau(tau)
 
+    def magnitude_constant(self, name: str) -> fem.Constant:
+        """The Constant of the acting force ``name``'s magnitude over E (a sensitivity moves it)."""
+        return self._magnitude[name]
+
+    @property
+    def passive_constant(self) -> fem.Constant:
+        """The Constant of the passive basal cortex's tension over E."""
+        return self._passive
+
     def local(self, name: str):
         """The force ``name`` over E at each point (a UFL expression): magnitude x weight x ramp."""
         f = self.acting[name]

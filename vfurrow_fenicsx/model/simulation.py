@@ -69,6 +69,7 @@ class Simulation:
         self.ds = ufl.Measure("ds", domain=mesh, subdomain_data=self.body.facet_tags)
 
         self.schedule = Schedule(*scene.active.rates)
+        self.tau = 0.0
         e_t, e_n = circumferential_frame(mesh, self.body.normal)
         fields = scene.activation.fields()
         self.activation = ActivationFields(mesh, geo, fields) if fields else None
@@ -329,6 +330,7 @@ class Simulation:
         return self.comm.allreduce(float(values.min()) if values.size else math.inf, op=MPI.MIN)
 
     def apply_tau(self, tau: float) -> None:
+        self.tau = tau  # the load the forms are at (a sensitivity that changes the schedule re-applies it)
         self.active.set_tau(self.schedule, tau)
         self.forces.set_tau(tau)
 

@@ -1,6 +1,6 @@
 """Files: the names of what a run leaves in its folder, and run.json's one writer and reader.
 
-Owns the file names of a run folder (``RUN_RECORD``, ``OBSERVABLES_CSV``, ``RUN_LOG``,
+Owns the file names of a run folder (``RUN_RECORD``, ``OBSERVABLES_CSV``, ``RUN_LOG``, ``SENSITIVITIES_CSV``,
 ``SOLUTION`` and its ``.h5``, ``SOLUTION_STRUCTURE``, ``PLOTS``, the resumed series'
 ``RESUMED_SERIES``), the structure file that goes with a series (:func:`structure_name`) and
 the format of run.json: :func:`write_record` is its one writer (non-finite floats as null,
@@ -23,6 +23,7 @@ from typing import Any
 RUN_RECORD = "run.json"
 OBSERVABLES_CSV = "observables.csv"
 RUN_LOG = "run.log"
+SENSITIVITIES_CSV = "sensitivities.csv"  # ``sensitivity``'s derivatives of a step's observables
 SOLUTION = "solution.xdmf"
 SOLUTION_STRUCTURE = "solution_structure.npy"
 PLOTS = "plots"  # the run's figures (``post.plots``), drawn from the files above

@@ -1,0 +1,669 @@
+"""Sensitivities: the derivatives of a converged step's observables with respect to the scene's
+continuous keys, by one adjoint solve per observable (issue 25, part 1; docs/sensitivities.md).
+
+Owns the parameters a sensitivity can be taken with respect to (``PARAMETERS``: a scene key and
+how it moves the assembled residual of a live model at a fixed state), the observables it can be
+taken of (``SENSITIVE``: h, g, h_over_g, yolk_pressure, each with its value and its gradient in
+the displacement and the multipliers), the adjoint computation at the model's current state
+(:func:`sensitivities`), the differentiability checks, and :func:`sensitivity`, which rebuilds a
+finished run's model from its folder and writes ``sensitivities.csv``.
+
+At a converged step F(x, p) = 0 (F the bordered Newton residual: the reduced displacement rows,
+then the constraints' rows), so dJ/dp = dJ/dp|_x - a . dF/dp with J^T a = dJ/dx, J the bordered
+Newton matrix at the converged state (``EquilibriumProblem.linearise``; symmetric, so the adjoint
+solve is ``back_solve``, with the yolk's multiplier, the contact's reduction and the pins its own).
+dF/dp is a central difference of the assembled residual at fixed x (assembly only, no solve):
+the ``method`` column says so. The keys that move the mesh (thickness, radius, ...) would need a
+shape derivative and are refused with a message saying so.
+
+Not differentiable, and said so in the ``differentiable`` and ``note`` columns rather than
+trusted: a step where the contact's active set changes within the check's step (``CHECK_STEP``
+of each key, to first order along the tangent dx/dp), where the observable's own definition
+kinks within it (a lip moving to the next node: the linearised difference disagrees with the
+adjoint), no furrow (h = 0 is a clamp), the closure step (the flanks first meet inside it) and
+the last step before a located limit of the model (a stopped run).
+"""
+
+from __future__ import annotations
+
+import csv
+import logging
+import math
+import time
+import weakref
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Any
+
+import numpy as np
+from dolfinx.fem import petsc as fem_petsc
+from mpi4py import MPI
+
+from ..config import ConfigError, Scene, apply_override, parse_scene
+from ..model.active import Schedule
+from ..model.contact import PenaltyContact
+from ..model.furrow import furrow_shape
+from ..model.material import NeoHookean
+from ..model.sections import NOT_TRUNK, Section, material_section
+from ..model.simulation import Simulation
+from ..solver.stepping import SolverState, StopStepping
+from . import checkpoint as ckpt
+from .collective import read_on_rank0
+from .columns import SENSITIVITY_COLUMNS
+from .files import SENSITIVITIES_CSV, RecordError, read_record
+from .observables import observed_section
+from .statuses import STOPPED
+
+logger = logging.getLogger(__name__)
+
+RESIDUAL_STEP = 1e-6
+"""The relative step of the central difference of the residual in a parameter (absolute where the
+parameter is 0): the residual is smooth in every parameter here, so the error is round-off."""
+
+CHECK_STEP = 1e-3
+"""The relative step (absolute at 0) of the differentiability checks: a contact status that flips,
+or an observable whose definition kinks, within p (1 +- CHECK_STEP) makes the answer not
+differentiable there (a finite difference of that size would straddle the kink)."""
+
+DISPLACEMENT_STEP = 1e-5
+"""um: the central difference of the furrow's shape in one section point's position (the shape is a
+cheap function of the gathered section; far below the membrane's detachment threshold)."""
+
+METHOD = "adjoint; dR/dp: central difference of the residual at fixed u"
+
+GEOMETRIC = ("geometry.", "mesh.")
+"""Key prefixes that move the reference body: a shape derivative, not computed here."""
+
+
+class SensitivityError(ConfigError):
+    """A folder, key or step a sensitivity cannot be taken of (bad input: exit status 2)."""
+
+
+# ----------------------------------------------------------------------- parameters
+@dataclass
+class Parameter:
+    """A scene key and how to move it in a live model at a fixed state.
+
+    ``applies(sim)`` is None where the key enters this model's forms, else why it does not;
+    ``move(sim, value)`` puts the model at ``value`` (the residual assembled next sees it).
+    """
+
+    key: str
+    applies: Callable[[Simulation], str | None]
+    move: Callable[[Simulation, float], None]
+
+
+def _scene_value(scene: Scene, key: str) -> Any:
+    value: Any = scene.to_dict()
+    for part in key.split("."):
+        value = value[part]
+    return value
+
+
+def _rates_move(key: str):
+    """The schedule of ``key`` at a value: the scene re-resolved (alpha, rate_ac, ... -> the two rates)."""
+    def move(sim: Simulation, value: float) -> None:
+        data = sim.scene.to_dict()
+        apply_override(data, f"{key}={value!r}")
+        sim.schedule = Schedule(*parse_scene(data).active.rates)
+        sim.active.set_tau(sim.schedule, sim.tau)
+    return move
+
+
+def _rates_apply(key: str):
+    def applies(sim: Simulation) -> str | None:
+        if sim.activation is not None:
+            return "the activation fields take the rates at build time"
+        value = _scene_value(sim.scene, key)
+        if value is None:
+            return "null (it follows from the other rates)"
+        if key == "active.alpha" and (value == 0 or math.isinf(float(value))):
+            return f"alpha = {value}: an end of its range"
+        return None
+    return applies
+
+
+def _move_nu(sim: Simulation, value: float) -> None:
+    mu, lmbda = NeoHookean.lame(1.0, value)  # the energy is over E: mu/E and lambda/E depend on nu alone
+    sim.material.mu.value, sim.material.lmbda.value = mu, lmbda
+
+
+def _move_E(sim: Simulation, value: float) -> None:
+    # the energy is over E: only what is given in Pa (the forces, the cortex) moves with E, and the
+    # yolk pressure's unit
+    forces = sim.forces
+    for name, f in forces.acting.items():
+        forces.magnitude_constant(name).value = f.magnitude / value
+    forces.passive_constant.value = forces.passive_basal / value
+    if sim.yolk is not None:
+        sim.yolk.E = value
+
+
+def _move_force(name: str):
+    def move(sim: Simulation, value: float) -> None:
+        sim.forces.magnitude_constant(name).value = value / sim.scene.material.E
+    return move
+
+
+def _force_applies(name: str):
+    def applies(sim: Simulation) -> str | None:
+        return None if name in sim.forces.acting else "the force does not act (magnitude 0: no term in the forms)"
+    return applies
+
+
+def _move_cortex(sim: Simulation, value: float) -> None:
+    sim.forces.passive_constant.value = value / sim.scene.material.E
+
+
+def _move_volume_fraction(sim: Simulation, value: float) -> None:
+    sim.yolk.target = (1 + value) * sim.yolk.V0
+
+
+def _move_yolk_penalty(sim: Simulation, value: float) -> None:
+    sim.yolk.compliance = sim.yolk.V0 / value
+
+
+_SPRING_PER_PENALTY: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _move_membrane_penalty(sim: Simulation, value: float) -> None:
+    contact = sim.contact
+    if contact not in _SPRING_PER_PENALTY:  # each node's spring per unit penalty, from the scene's own
+        _SPRING_PER_PENALTY[contact] = contact.stiffness / sim.scene.vitelline.penalty
+    contact.stiffness = _SPRING_PER_PENALTY[contact] * value
+
+
+def _always(sim: Simulation) -> str | None:
+    return None
+
+
+def _with_yolk(sim: Simulation) -> str | None:
+    return None if sim.yolk is not None else "the scene has no yolk"
+
+
+def _with_yolk_penalty(sim: Simulation) -> str | None:
+    if sim.yolk is None:
+        return "the scene has no yolk"
+    return None if sim.yolk.compliance > 0 else "yolk.method: lagrange (no penalty)"
+
+
+def _with_membrane_penalty(sim: Simulation) -> str | None:
+    return None if isinstance(sim.contact, PenaltyContact) and sim.membrane is not None else \
+        "no penalty membrane (vitelline.method: nullspace, or no membrane)"
+
+
+def _with_cortex(sim: Simulation) -> str | None:
+    return None if sim.scene.material.basal_tension > 0 else "0: the cortex has no term in the forms"
+
+
+PARAMETERS: dict[str, Parameter] = {}
+
+
+def _parameter(key: str, applies, move) -> None:
+    PARAMETERS[key] = Parameter(key, applies, move)
+
+
+for _key in ("active.alpha", "active.rate_ac", "active.rate_el", "active.rate_sum", "active.rate_norm"):
+    _parameter(_key, _rates_apply(_key), _rates_move(_key))
+_parameter("material.E", _always, _move_E)
+_parameter("material.nu", _always, _move_nu)
+_parameter("material.basal_tension", _with_cortex, _move_cortex)
+_parameter("yolk.volume_fraction", _with_yolk, _move_volume_fraction)
+_parameter("yolk.penalty", _with_yolk_penalty, _move_yolk_penalty)
+_parameter("vitelline.penalty", _with_membrane_penalty, _move_membrane_penalty)
+for _name in ("apical_tension", "basal_tension", "lateral_stress"):
+    _parameter(f"forces.{_name}.magnitude", _force_applies(_name), _move_force(_name))
+
+
+def resolve_keys(sim: Simulation, keys: Sequence[str] | None) -> list[str]:
+    """The keys to differentiate by: ``keys`` (each checked), or every key that enters this model's
+    forms. :class:`SensitivityError` names a key that cannot be, and why."""
+    if not keys:
+        return [k for k, p in PARAMETERS.items() if p.applies(sim) is None]
+    out = []
+    for key in keys:
+        if key.startswith(GEOMETRIC):
+            raise SensitivityError(f"--keys {key}: it moves the reference body, which needs a shape derivative "
+                                   "(not computed here); vary it in a study for a finite difference of full runs")
+        if key not in PARAMETERS:
+            raise SensitivityError(f"--keys {key}: no sensitivity with respect to it; choose from "
+                                   f"{', '.join(PARAMETERS)}")
+        why = PARAMETERS[key].applies(sim)
+        if why is not None:
+            raise SensitivityError(f"--keys {key}: it does not enter this scene's forms ({why})")
+        out.append(key)
+    return out
+
+
+# ----------------------------------------------------------------------- observables
+@dataclass
+class Sensitive:
+    """An observable a sensitivity can be taken of: its value (collective) and its gradient at the
+    current state, (dJ/du on this rank's owned displacement dofs, dJ/dlambda per constraint)."""
+
+    name: str
+    value: Callable[[Simulation], float]
+    gradient: Callable[[Simulation], tuple[np.ndarray, np.ndarray]]
+    applies: Callable[[Simulation], str | None] = lambda sim: None
+
+
+class _GivenSection:
+    """A probe whose section is the one given (the observed section's frame is taken from it)."""
+
+    def __init__(self, section: Section):
+        self.given = section
+
+    def section(self, s_ref: float, half_length: float, dimension: int) -> Section:
+        return self.given
+
+
+def _shape_of(sim: Simulation, section: Section) -> dict[str, float]:
+    """h, g, h/g of a raw apical section (the material line, before the furrow's frame), on this rank alone."""
+    probe = _GivenSection(section)
+    shim = SimpleNamespace(scene=sim.scene, apical=probe)
+    return furrow_shape(observed_section(shim, probe), sim.membrane, sim.scene.vitelline.tolerance)
+
+
+def _raw_section(sim: Simulation) -> Section:
+    geo = sim.scene.geometry
+    return sim.apical.section(sim.scene.output.cross_section_z, geo.length / 2, geo.dimension)  # collective
+
+
+def _line_weights(sim: Simulation) -> list[tuple[np.ndarray, float]]:
+    """The section as a linear map of the apical positions: x_s(c) = sum over the trunk's axial
+    node lines L of w_L x(the node of line L on circumferential line c). Each (nodes of L, w_L) with
+    w_L != 0, found by the section of L's indicator (the map is linear, the weights a partition of
+    unity); in 2D the section is the whole surface, one line of weight 1."""
+    probe, geo = sim.apical, sim.scene.geometry
+    if geo.dimension == 2:
+        return [(np.arange(len(probe.X)), 1.0)]
+    axial = probe.structure[:, 1]
+    out = []
+    for line in np.unique(axial[axial != NOT_TRUNK]):
+        on = axial == line
+        indicator = np.zeros((len(probe.X), 3))
+        indicator[on, 0] = 1.0
+        w = material_section(probe.X, indicator, probe.structure, probe.surface, sim.scene.output.cross_section_z,
+                             geo.length / 2, geo.dimension, probe.degree).x[:, 0]
+        if np.any(w != 0):
+            out.append((np.flatnonzero(on), float(w.max(initial=0.0) or w.min())))
+    return out
+
+
+def _owned_slice(sim: Simulation) -> tuple[int, int]:
+    """Where this rank's owned apical nodes sit in the probe's gathered arrays."""
+    sizes = sim.comm.allgather(len(sim.apical.nodes))
+    start = int(sum(sizes[: sim.comm.rank]))
+    return start, start + sizes[sim.comm.rank]
+
+
+def _furrow_gradient(name: str):
+    def gradient(sim: Simulation) -> tuple[np.ndarray, np.ndarray]:
+        """dJ/du: a central difference of the shape in each section point's position (numpy only, the
+        same on every rank), then through the section's linear map to the apical nodes."""
+        bs = sim.V.dofmap.index_map_bs
+        raw = _raw_section(sim)
+        x = raw.x
+        G = np.zeros_like(x)
+        J0 = _shape_of(sim, raw)[name]
+        for i in range(len(x)):
+            # h and g depend on a few points only (the midline's, the lips' neighbours): a point whose
+            # move leaves J bitwise the same is not one of them
+            keep = x[i, :bs].copy()
+            x[i, :bs] += DISPLACEMENT_STEP
+            unmoved = _shape_of(sim, raw)[name] == J0
+            x[i, :bs] = keep
+            if unmoved:
+                continue
+            for c in range(bs):
+                keep = x[i, c]
+                x[i, c] = keep + DISPLACEMENT_STEP
+                plus = _shape_of(sim, raw)[name]
+                x[i, c] = keep - DISPLACEMENT_STEP
+                minus = _shape_of(sim, raw)[name]
+                x[i, c] = keep
+                G[i, c] = (plus - minus) / (2 * DISPLACEMENT_STEP)
+        if raw.mirrored:  # a quarter body's section is the mirror image of its own nodes' line
+            G[:, 2] *= -1
+        point_of = {int(c): i for i, c in enumerate(raw.circ)}
+        circ = sim.apical.structure[:, 0]
+        dU = np.zeros((len(sim.apical.X), 3))
+        for nodes, w in _line_weights(sim):
+            rows = [point_of.get(int(c), -1) for c in circ[nodes]]
+            keep = np.array([r >= 0 for r in rows], dtype=bool)
+            dU[nodes[keep]] += w * G[np.array(rows)[keep]]
+        du = np.zeros(sim.V.dofmap.index_map.size_local * bs)
+        start, end = _owned_slice(sim)
+        du.reshape(-1, bs)[sim.apical.nodes] = dU[start:end, :bs]
+        return du, np.zeros(sim.problem.n_extra)
+    return gradient
+
+
+def _furrow_value(name: str):
+    def value(sim: Simulation) -> float:
+        return float(_shape_of(sim, _raw_section(sim))[name])
+    return value
+
+
+def _yolk_index(sim: Simulation) -> int:
+    return sim.problem.constraints.index(sim.yolk)
+
+
+def _pressure_value(sim: Simulation) -> float:
+    return sim.yolk.pressure(float(sim.yolk.multiplier.value))
+
+
+def _pressure_gradient(sim: Simulation) -> tuple[np.ndarray, np.ndarray]:
+    dl = np.zeros(sim.problem.n_extra)
+    dl[_yolk_index(sim)] = sim.yolk.pressure(1.0)  # linear in the scaled unknown
+    return np.zeros(sim.V.dofmap.index_map.size_local * sim.V.dofmap.index_map_bs), dl
+
+
+SENSITIVE: dict[str, Sensitive] = {
+    name: Sensitive(name, _furrow_value(name), _furrow_gradient(name)) for name in ("h", "g", "h_over_g")}
+SENSITIVE["yolk_pressure"] = Sensitive("yolk_pressure", _pressure_value, _pressure_gradient, _with_yolk)
+
+
+def resolve_observables(sim: Simulation, names: Sequence[str] | None) -> list[str]:
+    """The observables to differentiate: ``names`` (each checked), or every one this model has."""
+    if not names:
+        return [n for n, o in SENSITIVE.items() if o.applies(sim) is None]
+    for name in names:
+        if name not in SENSITIVE:
+            raise SensitivityError(f"observable {name}: no sensitivity of it; choose from {', '.join(SENSITIVE)}")
+        why = SENSITIVE[name].applies(sim)
+        if why is not None:
+            raise SensitivityError(f"observable {name}: {why}")
+    return list(names)
+
+
+# ----------------------------------------------------------------------- the adjoint
+@dataclass
+class Timings:
+    """s: the parts of one sensitivity computation (for bench/sensitivity.py)."""
+
+    linearise: float = 0.0       # the bordered matrix assembled and factorised at the state
+    residual_steps: float = 0.0  # dF/dp of every key (central differences of the residual)
+    adjoint: dict[str, float] = field(default_factory=dict)  # per observable: dJ/dx and its back-solve
+    checks: float = 0.0          # the differentiability checks (tangents and perturbed residuals)
+
+
+def _step_of(p: float, relative: float) -> float:
+    return relative * abs(p) if p != 0 else relative
+
+
+def _newton_vector(sim: Simulation, du: np.ndarray, dl: np.ndarray):
+    """The Newton-layout vector of a gradient in the displacement dofs and the multipliers: the
+    displacement part reduced (T^T: the contact's frames; held normals and Dirichlet rows zero)."""
+    problem = sim.problem
+    vec = problem.b_u.duplicate()
+    out = problem.b_u.duplicate()
+    try:
+        vec.getArray()[:] = du
+        fem_petsc.set_bc(vec, problem.bcs, alpha=0.0)
+        reduced = problem.reduction.reduce_vector(vec, out)
+        x = problem.x.duplicate()
+        problem.join(reduced.getArray(readonly=True), dl, x)
+        return x
+    finally:
+        vec.destroy()
+        out.destroy()
+
+
+def _residual_at(sim: Simulation) -> np.ndarray:
+    """F at the problem's Newton vector x and the model's current parameters (local array copy)."""
+    problem = sim.problem
+    problem.snes_residual(None, problem.x, problem.F)
+    return problem.F.getArray(readonly=True).copy()
+
+
+def residual_derivative(sim: Simulation, key: str) -> np.ndarray:
+    """dF/dp of ``key`` at the problem's x: a central difference of the assembled residual (local array)."""
+    p0 = float(_scene_value(sim.scene, key))
+    h = _step_of(p0, RESIDUAL_STEP)
+    move = PARAMETERS[key].move
+    try:
+        move(sim, p0 + h)
+        plus = _residual_at(sim)
+        move(sim, p0 - h)
+        minus = _residual_at(sim)
+    finally:
+        move(sim, p0)
+    return (plus - minus) / (2 * h)
+
+
+def _explicit(sim: Simulation, key: str, observable: Sensitive) -> float:
+    """dJ/dp at fixed state (the yolk pressure's unit E; 0 for the furrow's shape)."""
+    p0 = float(_scene_value(sim.scene, key))
+    h = _step_of(p0, RESIDUAL_STEP)
+    move = PARAMETERS[key].move
+    try:
+        move(sim, p0 + h)
+        plus = observable.value(sim)
+        move(sim, p0 - h)
+        minus = observable.value(sim)
+    finally:
+        move(sim, p0)
+    return (plus - minus) / (2 * h)
+
+
+def _dot(sim: Simulation, a: np.ndarray, b: np.ndarray) -> float:
+    return sim.comm.allreduce(float(np.dot(a, b)))
+
+
+def sensitivities(sim: Simulation, keys: Sequence[str] | None = None, observables: Sequence[str] | None = None,
+                  step_notes: Sequence[str] = (), check: bool = True) -> tuple[list[dict[str, Any]], Timings]:
+    """The rows of ``sensitivities.csv`` at the model's current state, which must be converged
+    (collective): every observable of ``observables`` (default: all the model has) by every key of
+    ``keys`` (default: every key that enters its forms). ``step_notes`` (why the step itself is not
+    differentiable: the closure step, a located limit) mark every row; ``check`` runs the per-key
+    differentiability checks (the contact's active set and the observable's kinks, CHECK_STEP)."""
+    keys = resolve_keys(sim, keys)
+    names = resolve_observables(sim, observables)
+    problem = sim.problem
+    timings = Timings()
+    t0 = time.perf_counter()
+    problem.linearise()  # J at the converged state: Newton's last factorisation is of the iterate before
+    timings.linearise = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    dF = {key: residual_derivative(sim, key) for key in keys}
+    _residual_at(sim)  # the reduction's last residual back at the scene's parameters
+    timings.residual_steps = time.perf_counter() - t0
+    values = {name: SENSITIVE[name].value(sim) for name in names}
+    derivatives: dict[str, dict[str, float]] = {}
+    adjoint = problem.x.duplicate()
+    try:
+        for name in names:
+            t0 = time.perf_counter()
+            obs = SENSITIVE[name]
+            rhs = _newton_vector(sim, *obs.gradient(sim))
+            try:
+                problem.back_solve(rhs, adjoint)
+            finally:
+                rhs.destroy()
+            a = adjoint.getArray(readonly=True).copy()
+            timings.adjoint[name] = time.perf_counter() - t0
+            derivatives[name] = {key: _explicit(sim, key, obs) - _dot(sim, a, dF[key]) for key in keys}
+    finally:
+        adjoint.destroy()
+    t0 = time.perf_counter()
+    notes = {key: [] for key in keys}
+    kinked: dict[tuple[str, str], str] = {}
+    if check:
+        for key in keys:
+            flips, moved = _check_key(sim, key, dF[key], names)
+            if flips:
+                notes[key].append(flips)
+            for name, (plus, minus, step) in moved.items():
+                linear = (plus - minus) / (2 * step)
+                exact = derivatives[name][key]
+                scale = abs(exact) + 1e-9 * abs(values[name]) / step + 1e-12
+                if abs(linear - exact) > 1e-3 * scale:
+                    kinked[(name, key)] = (f"{name} kinks within p (1 +- {CHECK_STEP:g}): the linearised difference "
+                                           f"{linear:.6g} against {exact:.6g}")
+    timings.checks = time.perf_counter() - t0
+    shape = _shape_of(sim, _raw_section(sim)) if set(names) & {"h", "g", "h_over_g"} else {}
+    no_furrow = bool(shape) and (shape["h"] <= 0 or shape["g"] <= 0)
+    rows = []
+    for name in names:
+        J = values[name]
+        for key in keys:
+            p = float(_scene_value(sim.scene, key))
+            d = derivatives[name][key]
+            why = list(step_notes) + notes[key] + ([kinked[(name, key)]] if (name, key) in kinked else [])
+            if no_furrow and name in ("h", "g", "h_over_g"):
+                why.append("no furrow at this step (h = 0 or g = 0 is a clamp)")
+            rows.append({"observable": name, "key": key, "value": p, "dJ_dp": d,
+                         "normalised": p / J * d if J != 0 else math.nan, "method": METHOD,
+                         "differentiable": not why, "observable_value": J, "note": "; ".join(why)})
+    return rows, timings
+
+
+def _check_key(sim: Simulation, key: str, dF: np.ndarray, names: Sequence[str]) -> tuple[str, dict]:
+    """The state moved along its tangent dx/dp = -J^-1 dF/dp by +- CHECK_STEP of p (and p with it):
+    whether the contact's active set would change there (a note, '' if not), and each observable's
+    values at both ends with the step (the caller compares their difference with the adjoint's)."""
+    problem = sim.problem
+    p0 = float(_scene_value(sim.scene, key))
+    h = _step_of(p0, CHECK_STEP)
+    move = PARAMETERS[key].move
+    rhs, tangent = problem.x.duplicate(), problem.x.duplicate()
+    problem.read_fields(problem.x)
+    x0 = problem.x.getArray(readonly=True).copy()
+    state = SolverState.save(problem, sim.tau)
+    flips, values = [], {name: [] for name in names}
+    try:
+        rhs.getArray()[:] = dF
+        problem.back_solve(rhs, tangent)  # -dx/dp
+        t = tangent.getArray(readonly=True).copy()
+        for sign in (1.0, -1.0):
+            problem.x.getArray()[:] = x0 - sign * h * t
+            problem.write_fields(problem.x)
+            move(sim, p0 + sign * h)
+            for name in names:
+                values[name].append(SENSITIVE[name].value(sim))
+            if sim.contact is not None:
+                problem.assemble_residual()
+                sim.contact.changes_in_step = 0
+                report = sim.contact.update_active_set(sim.u, problem.b_u.getArray(readonly=True))
+                changed = report.changes if not isinstance(sim.contact, PenaltyContact) else sim.contact.changes_in_step
+                if changed:
+                    flips.append(f"{changed} contact status{'es' if changed > 1 else ''} flip at p {'+' if sign > 0 else '-'}"
+                                 f" {CHECK_STEP:g} |p|")
+            state.restore(problem)
+            problem.read_fields(problem.x)  # the contact's frames at the state again (the same T)
+            move(sim, p0)
+    finally:
+        move(sim, p0)
+        state.restore(problem)
+        problem.read_fields(problem.x)
+        rhs.destroy()
+        tangent.destroy()
+    return "; ".join(flips), {name: (v[0], v[1], h) for name, v in values.items()}
+
+
+# ----------------------------------------------------------------------- a run's folder
+@dataclass
+class SensitivityResult:
+    """What :func:`sensitivity` returns: the rows written, the step and its tau, the file, the timings."""
+
+    rows: list[dict[str, Any]]
+    step: int
+    tau: float
+    path: Path
+    timings: Timings
+    newton: float  # s: the re-converging solve at the state (its iterations are ``iterations``)
+    iterations: int
+
+
+def _step_notes(record: dict[str, Any], rows: list[dict[str, Any]], step: int) -> list[str]:
+    """Why the step itself is not differentiable: the closure step, the last step before a located limit."""
+    notes = []
+    closed = [float(r.get("furrow_closed", 0.0)) == 1.0 for r in rows[:step]]
+    if closed and closed[-1] and (len(closed) == 1 or not closed[-2]):
+        notes.append("the closure step (the flanks first meet within it: closure_tau is a located switch)")
+    if record.get("status") == STOPPED and step == len(record.get("steps", rows)):
+        notes.append(f"the last step before a located limit of the model ({record.get('limit', 'stopped')})")
+    return notes
+
+
+def _read_folder(folder: Path, comm) -> tuple[dict[str, Any], ckpt.Checkpoint]:
+    record = read_on_rank0(comm, lambda: read_record(folder), RecordError, SensitivityError)
+    try:
+        point = ckpt.load(folder, comm)
+    except ckpt.CheckpointError as err:
+        raise SensitivityError(f"{folder}: no state to take sensitivities at: {err}") from None
+    return record, point
+
+
+def _to_step(sim: Simulation, step: int) -> float:
+    """Step the scene from tau = 0 to its ``step``-th converged step (the checkpoint keeps the last
+    one only): the same load steps and cuts as the run, on this machine. Its tau."""
+    reached = []
+
+    def on_step(tau, rec):
+        reached.append(tau)
+        if len(reached) == step:
+            raise StopStepping
+
+    sim.stepper(on_step=on_step).run()
+    if len(reached) != step:
+        raise SensitivityError(f"step {step}: the scene converged {len(reached)} steps when stepped again")
+    return reached[-1]
+
+
+def sensitivity(folder: str | Path, keys: Sequence[str] | None = None, step: int | None = None,
+                observables: Sequence[str] | None = None, comm: MPI.Comm = MPI.COMM_WORLD,
+                write: bool = True) -> SensitivityResult:
+    """The sensitivities of the run in ``folder`` at its last converged step (``step``: any earlier
+    one, 1-based as observables.csv's ``step``), written to ``folder/sensitivities.csv`` (collective).
+
+    The model is rebuilt from run.json's scene and put at the checkpoint's state (an earlier step is
+    stepped to again from tau = 0), then converged once more at it (no Newton iteration where the
+    state is converged), so that the adjoint is of the state's own matrix. Raises
+    :class:`SensitivityError` (bad input) for a folder without a record or a checkpoint, a step it
+    has not, or a key or observable that cannot be differentiated."""
+    folder = Path(folder)
+    record, point = _read_folder(folder, comm)
+    scene = parse_scene(record["scene"])
+    last = point.step
+    step = last if step is None else int(step)
+    if not 1 <= step <= last:
+        raise SensitivityError(f"--step {step}: the run's checkpoint is at step {last} (steps 1 to {last} may be asked for)")
+    sim = Simulation(scene, comm)
+    try:
+        resolve_keys(sim, keys)
+        resolve_observables(sim, observables)
+        if step == last:
+            ckpt.restore(point, sim)
+            tau = point.tau
+        else:
+            tau = _to_step(sim, step)
+        t0 = time.perf_counter()
+        rec = sim.solve_step()
+        newton = time.perf_counter() - t0
+        if not rec.converged:
+            raise SensitivityError(f"{folder}: the state at step {step} (tau = {tau:.6g}) does not converge again")
+        rows, timings = sensitivities(sim, keys, observables, _step_notes(record, point.rows, step))
+    finally:
+        sim.destroy()
+    path = folder / SENSITIVITIES_CSV
+    for row in rows:
+        row["step"], row["tau"] = step, tau
+    if write and comm.rank == 0:
+        write_csv(path, rows)
+    comm.barrier()
+    logger.info("sensitivities of %d observables by %d keys at step %d (tau = %.6g) -> %s",
+                len({r["observable"] for r in rows}), len({r["key"] for r in rows}), step, tau, path)
+    return SensitivityResult(rows, step, tau, path, timings, newton, rec.iterations)
+
+
+def write_csv(path: Path, rows: list[dict[str, Any]]) -> None:
+    """``sensitivities.csv``: one row per observable and key, in ``SENSITIVITY_COLUMNS``' order."""
+    with open(path, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(SENSITIVITY_COLUMNS))
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in row.items()})

@@ -1,7 +1,7 @@
 """vfurrow_fenicsx: a FEniCSx model of ventral furrow invagination in the Drosophila embryo.
 
 The library (``api``) is reachable from the package itself: ``vfurrow_fenicsx.load_scene``,
-``run``, ``resume``, ``read_run``, ``load_study`` and ``run_study`` (imported on first use).
+``run``, ``resume``, ``read_run``, ``load_study``, ``run_study`` and ``sensitivity`` (imported on first use).
 
 Importing the package imports no dolfinx, PETSc, MPI, gmsh or scipy: a finished run or study
 is read and drawn (``results``, ``study``'s reading side, ``post``, the commands ``plot`` and
@@ -26,8 +26,8 @@ __version__ = "0.1.0"
 
 MIN_DOLFINX = (0, 11)
 
-API = ("load_scene", "run", "resume", "read_run", "load_study", "run_study", "log_to_console", "RunResult", "RunFolder",
-       "StudyResult", "Scene", "Study", "ConfigError")
+API = ("load_scene", "run", "resume", "read_run", "load_study", "run_study", "sensitivity", "log_to_console", "RunResult",
+       "RunFolder", "StudyResult", "SensitivityResult", "Scene", "Study", "ConfigError")
 
 
 class DolfinxVersionError(ImportError):

@@ -13,6 +13,8 @@ Owns the public Python API, which the command line (``cli``) itself uses::
     folder.observables["h_over_g"], folder.closure_tau, folder.section("apical")
     study = vf.run_study("configs/studies/alpha_2d.yaml", "results/alpha_2d")
     study.ok, study.summary()[0]["h_over_g"], study.runs()
+    sens = vf.sensitivity("results/a6", ["active.alpha", "material.nu"])  # -> results/a6/sensitivities.csv
+    sens.rows[0]["dJ_dp"], sens.rows[0]["normalised"], sens.rows[0]["differentiable"]
 
 Every function raises :class:`ConfigError` (or another of ``INPUT_ERRORS``: also a folder
 another process writes into, or one holding another scene's completed run unless
@@ -27,7 +29,8 @@ every rank (``mpirun -n N python script.py``).
 Reading needs no solver: ``read_run``, ``load_study``, ``load_scene`` and a ``StudyResult``'s
 ``summary`` and ``runs`` work with the reading set alone (numpy, h5py, matplotlib, pyyaml,
 pydantic); ``run``, ``resume``, ``run_study`` (and ``RunResult``, ``ResumeError``,
-``INPUT_ERRORS``) import ``runs.runner``, and with it dolfinx, on first use.
+``INPUT_ERRORS``) import ``runs.runner``, and with it dolfinx, on first use; ``sensitivity``
+(and ``SensitivityResult``, ``SensitivityError``) import ``runs.sensitivity`` likewise.
 """
 
 from __future__ import annotations
@@ -47,13 +50,18 @@ from .study.folder import SUMMARY, case_folder
 
 if TYPE_CHECKING:  # at run time from __getattr__, on first use
     from .runs.runner import INPUT_ERRORS, ResumeError, RunResult, resume, run
+    from .runs.sensitivity import SensitivityError, SensitivityResult, sensitivity
 
-__all__ = ["ConfigError", "INPUT_ERRORS", "ResultsError", "ResumeError", "RunFolder", "RunResult", "Scene", "Study",
-           "StudyResult", "load_scene", "load_study", "log_to_console", "read_run", "resume", "run", "run_study"]
+__all__ = ["ConfigError", "INPUT_ERRORS", "ResultsError", "ResumeError", "RunFolder", "RunResult", "Scene",
+           "SensitivityError", "SensitivityResult", "Study", "StudyResult", "load_scene", "load_study", "log_to_console",
+           "read_run", "resume", "run", "run_study", "sensitivity"]
 
 RUNNER = ("INPUT_ERRORS", "ResumeError", "RunResult", "resume", "run")
 """``runs.runner``'s names the library gives as its own, imported on first use: reading a run or
 a study (``read_run``, ``load_study``, ``StudyResult``) needs no solver."""
+
+SENSITIVITY = ("SensitivityError", "SensitivityResult", "sensitivity")
+"""``runs.sensitivity``'s names the library gives as its own, imported on first use (the solver)."""
 
 
 def __getattr__(name: str):
@@ -61,11 +69,15 @@ def __getattr__(name: str):
         from .runs import runner
 
         return getattr(runner, name)
+    if name in SENSITIVITY:
+        from .runs import sensitivity
+
+        return getattr(sensitivity, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(RUNNER))
+    return sorted(set(globals()) | set(RUNNER) | set(SENSITIVITY))
 
 
 def log_to_console(verbosity: int = 0) -> None:

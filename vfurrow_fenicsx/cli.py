@@ -1,7 +1,9 @@
-"""Command line: ``python -m vfurrow_fenicsx {run,mesh,check,study,plot,report,version,schema-doc}``.
+"""Command line: ``python -m vfurrow_fenicsx {run,mesh,check,study,sensitivity,plot,report,version,schema-doc}``.
 
 ``run --resume DIR [--set load.KEY=VALUE ...]`` goes on with an interrupted or failed run
-(``api.resume``); any other key is bad input.
+(``api.resume``); any other key is bad input. ``sensitivity RUN_FOLDER [--keys ...] [--step N]``
+writes the run's ``sensitivities.csv`` (``api.sensitivity``); a folder without a checkpoint, or a
+key that cannot be differentiated, is bad input.
 
 Owns argument parsing and turning results into exit codes, whose values ``runs.runner``
 defines with the statuses (``EXIT_STATUS``, ``EXIT_INPUT``, ``study_exit_status``; the table in
@@ -15,7 +17,7 @@ folder another process writes into, or one holding another scene's completed run
 command is a call of the library (``api``) or of ``post``; the console logging is ``logs``'.
 Works the same under ``mpirun -n N``: every rank computes the same messages and only rank 0
 shows them. The solver (dolfinx, PETSc, MPI, gmsh) is imported only by the commands that need
-it (``run``, ``mesh``, ``study`` but ``--list``); ``plot``, ``report``, ``check``
+it (``run``, ``mesh``, ``study`` but ``--list``, ``sensitivity``); ``plot``, ``report``, ``check``
 and ``schema-doc`` work with the reading set alone, ``version`` says which of the two an install
 has, and a command that needs a solver the install lacks exits 2 with one line saying so. A study shows one line per case on the
 console (``-q`` none, ``-v`` everything); each case's run.log keeps its full log at any
@@ -82,6 +84,15 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--case", metavar="K", help="run only case K (index or id) in this process, then update summary.csv")
     s.add_argument("--output", metavar="DIR", help="study folder (default: results/<study name>)")
     s.add_argument("--strict", action="store_true", help=STRICT_HELP)
+    s = sub.add_parser("sensitivity", parents=[talk],
+                       help="dJ/dp of a finished run's observables by one adjoint solve each -> RUN_FOLDER/sensitivities.csv")
+    s.add_argument("folder", metavar="RUN_FOLDER", help="output folder of a run (its run.json and checkpoint.h5)")
+    s.add_argument("--keys", nargs="+", metavar="KEY",
+                   help="scene keys to differentiate by (default: every continuous key that enters the scene's forms)")
+    s.add_argument("--observables", nargs="+", metavar="NAME", help="h, g, h_over_g, yolk_pressure (default: all)")
+    s.add_argument("--step", type=int, metavar="N",
+                   help="the converged step (observables.csv's step; default the last, the checkpoint's; an earlier "
+                        "one is stepped to again)")
     s = sub.add_parser("plot", help="draw PNG figures of a results folder", parents=[talk])
     s.add_argument("results", help="output folder of a run")
     s.add_argument("--output", metavar="FILE_PREFIX", help="path prefix of the PNGs (default: RESULTS/plots/)")
@@ -189,6 +200,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "schema-doc":
         sys.stdout.write(schema_markdown())
         return 0
+    if args.command == "sensitivity":
+        return _sensitivity(args)
     if args.command == "run" and (args.resume is None) == (args.config is None):
         _error("run: give a scene file or --resume DIR (not both)")
         return 2
@@ -246,6 +259,16 @@ def _resume(folder: str, overrides: list[str], strict: bool) -> int:
     from . import api
 
     return _exit_status(lambda: api.resume(folder, overrides, strict=strict))
+
+
+def _sensitivity(args) -> int:
+    from . import api
+
+    def call() -> None:
+        result = api.sensitivity(args.folder, args.keys, args.step, args.observables)
+        logger.info("wrote %s (step %d, tau %.6g: %d rows)", result.path, result.step, result.tau, len(result.rows))
+
+    return _exit_status(call)
 
 
 def _study(args) -> int:

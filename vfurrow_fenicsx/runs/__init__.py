@@ -14,6 +14,8 @@ Owns, one module each:
   nodes and cells in the mesh file's order, gathered to rank 0), cutting it back for a resume;
 - ``checkpoint``: the ``checkpoint.h5`` format and its step observer;
 - ``closure``: the closure point located inside its step (a step observer);
+- ``sensitivity``: dJ/dp of a converged step's observables by one adjoint solve each, and a run
+  folder's ``sensitivities.csv``;
 - ``collective``: a file read on rank 0 and its value or error given to every rank;
 - ``memory``: the run's peak memory;
 - ``interrupts``: SIGTERM, SIGINT and SIGHUP noted, and asked for collectively;

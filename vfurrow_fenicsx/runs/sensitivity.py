@@ -67,6 +67,11 @@ CHECK_STEP = 1e-3
 or an observable whose definition kinks, within p (1 +- CHECK_STEP) makes the answer not
 differentiable there (a finite difference of that size would straddle the kink)."""
 
+KINK_FLOOR = 1e-8
+"""The relative accuracy of an observable at a linearised state: a linearised difference within it
+of the adjoint's (plus 1e-3 of it) shows no kink. Slopes below KINK_FLOOR / CHECK_STEP in the
+normalised form are not checked."""
+
 DISPLACEMENT_STEP = 1e-5
 """um: the central difference of the furrow's shape in one section point's position (the shape is a
 cheap function of the gathered section; far below the membrane's detachment threshold)."""
@@ -87,12 +92,18 @@ class Parameter:
     """A scene key and how to move it in a live model at a fixed state.
 
     ``applies(sim)`` is None where the key enters this model's forms, else why it does not;
-    ``move(sim, value)`` puts the model at ``value`` (the residual assembled next sees it).
+    ``move(sim, value)`` puts the model at ``value`` (the residual assembled next sees it);
+    ``scale``: the size the relative steps are of where the value is 0.
     """
 
     key: str
     applies: Callable[[Simulation], str | None]
     move: Callable[[Simulation, float], None]
+    scale: float = 1.0
+
+    def step(self, p: float, relative: float) -> float:
+        """The step of a difference in p: ``relative`` of |p|, or of ``scale`` at p = 0."""
+        return relative * (abs(p) if p != 0 else self.scale)
 
 
 def _scene_value(scene: Scene, key: str) -> Any:
@@ -201,8 +212,8 @@ def _with_cortex(sim: Simulation) -> str | None:
 PARAMETERS: dict[str, Parameter] = {}
 
 
-def _parameter(key: str, applies, move) -> None:
-    PARAMETERS[key] = Parameter(key, applies, move)
+def _parameter(key: str, applies, move, scale: float = 1.0) -> None:
+    PARAMETERS[key] = Parameter(key, applies, move, scale)
 
 
 for _key in ("active.alpha", "active.rate_ac", "active.rate_el", "active.rate_sum", "active.rate_norm"):
@@ -210,7 +221,7 @@ for _key in ("active.alpha", "active.rate_ac", "active.rate_el", "active.rate_su
 _parameter("material.E", _always, _move_E)
 _parameter("material.nu", _always, _move_nu)
 _parameter("material.basal_tension", _with_cortex, _move_cortex)
-_parameter("yolk.volume_fraction", _with_yolk, _move_volume_fraction)
+_parameter("yolk.volume_fraction", _with_yolk, _move_volume_fraction, 0.01)  # the paper's f reaches 0.025
 _parameter("yolk.penalty", _with_yolk_penalty, _move_yolk_penalty)
 _parameter("vitelline.penalty", _with_membrane_penalty, _move_membrane_penalty)
 for _name in ("apical_tension", "basal_tension", "lateral_stress"):
@@ -390,10 +401,6 @@ class Timings:
     checks: float = 0.0          # the differentiability checks (tangents and perturbed residuals)
 
 
-def _step_of(p: float, relative: float) -> float:
-    return relative * abs(p) if p != 0 else relative
-
-
 def _newton_vector(sim: Simulation, du: np.ndarray, dl: np.ndarray):
     """The Newton-layout vector of a gradient in the displacement dofs and the multipliers: the
     displacement part reduced (T^T: the contact's frames; held normals and Dirichlet rows zero)."""
@@ -422,7 +429,7 @@ def _residual_at(sim: Simulation) -> np.ndarray:
 def residual_derivative(sim: Simulation, key: str) -> np.ndarray:
     """dF/dp of ``key`` at the problem's x: a central difference of the assembled residual (local array)."""
     p0 = float(_scene_value(sim.scene, key))
-    h = _step_of(p0, RESIDUAL_STEP)
+    h = PARAMETERS[key].step(p0, RESIDUAL_STEP)
     move = PARAMETERS[key].move
     try:
         move(sim, p0 + h)
@@ -437,7 +444,7 @@ def residual_derivative(sim: Simulation, key: str) -> np.ndarray:
 def _explicit(sim: Simulation, key: str, observable: Sensitive) -> float:
     """dJ/dp at fixed state (the yolk pressure's unit E; 0 for the furrow's shape)."""
     p0 = float(_scene_value(sim.scene, key))
-    h = _step_of(p0, RESIDUAL_STEP)
+    h = PARAMETERS[key].step(p0, RESIDUAL_STEP)
     move = PARAMETERS[key].move
     try:
         move(sim, p0 + h)
@@ -499,8 +506,9 @@ def sensitivities(sim: Simulation, keys: Sequence[str] | None = None, observable
             for name, (plus, minus, step) in moved.items():
                 linear = (plus - minus) / (2 * step)
                 exact = derivatives[name][key]
-                scale = abs(exact) + 1e-9 * abs(values[name]) / step + 1e-12
-                if abs(linear - exact) > 1e-3 * scale:
+                # a kink changes the slope by O(1) within the step; the floor is J's own round-off
+                # over the step (the membrane's projection, a back-solve through penalty springs)
+                if abs(linear - exact) > 1e-3 * abs(exact) + KINK_FLOOR * abs(values[name]) / step + 1e-12:
                     kinked[(name, key)] = (f"{name} kinks within p (1 +- {CHECK_STEP:g}): the linearised difference "
                                            f"{linear:.6g} against {exact:.6g}")
     timings.checks = time.perf_counter() - t0
@@ -516,7 +524,7 @@ def sensitivities(sim: Simulation, keys: Sequence[str] | None = None, observable
             if no_furrow and name in ("h", "g", "h_over_g"):
                 why.append("no furrow at this step (h = 0 or g = 0 is a clamp)")
             rows.append({"observable": name, "key": key, "value": p, "dJ_dp": d,
-                         "normalised": p / J * d if J != 0 else math.nan, "method": METHOD,
+                         "normalised": p / J * d + 0.0 if J != 0 else math.nan, "method": METHOD,
                          "differentiable": not why, "observable_value": J, "note": "; ".join(why)})
     return rows, timings
 
@@ -527,8 +535,16 @@ def _check_key(sim: Simulation, key: str, dF: np.ndarray, names: Sequence[str]) 
     values at both ends with the step (the caller compares their difference with the adjoint's)."""
     problem = sim.problem
     p0 = float(_scene_value(sim.scene, key))
-    h = _step_of(p0, CHECK_STEP)
+    h = PARAMETERS[key].step(p0, CHECK_STEP)
     move = PARAMETERS[key].move
+    try:
+        for end in (p0 + h, p0 - h):
+            move(sim, end)
+    except ValueError as err:  # a material's or the scene's range (nu < 0.5, a positive rate)
+        move(sim, p0)
+        return f"p +- {CHECK_STEP:g} |p| leaves the key's range ({err})", {}
+    finally:
+        move(sim, p0)
     rhs, tangent = problem.x.duplicate(), problem.x.duplicate()
     problem.read_fields(problem.x)
     x0 = problem.x.getArray(readonly=True).copy()
@@ -655,7 +671,7 @@ def sensitivity(folder: str | Path, keys: Sequence[str] | None = None, step: int
     if write and comm.rank == 0:
         write_csv(path, rows)
     comm.barrier()
-    logger.info("sensitivities of %d observables by %d keys at step %d (tau = %.6g) -> %s",
+    logger.debug("sensitivities of %d observables by %d keys at step %d (tau = %.6g) -> %s",
                 len({r["observable"] for r in rows}), len({r["key"] for r in rows}), step, tau, path)
     return SensitivityResult(rows, step, tau, path, timings, newton, rec.iterations)
 

@@ -1,0 +1,156 @@
+"""Sensitivities (issue 25, part 1): every adjoint dJ/dp against a central difference of full runs,
+the non-differentiable points said as such, 1 and 2 ranks alike, the CLI's sensitivities.csv."""
+
+from __future__ import annotations
+
+import csv
+import shutil
+
+import pytest
+from mpi4py import MPI
+
+from conftest import COARSE_2D, COARSE_3D, scene
+from vfurrow_fenicsx.cli import main
+from vfurrow_fenicsx.runs import sensitivity as sens
+from vfurrow_fenicsx.runs.columns import SENSITIVITY_COLUMNS
+from vfurrow_fenicsx.runs.runner import run
+
+MEMBRANE = ["vitelline.enabled=true", "output.xdmf=false"]  # the membrane, the mirror plane's closure and the yolk
+
+
+def _finite_differences(base, overrides, keys, values, tmp_path, rel=1e-4):
+    """dJ/dp of the last step's observables by central differences of full runs (p +- rel |p|)."""
+    out = {}
+    for key in keys:
+        p = values[key]
+        h = rel * abs(p) if p else rel
+        ends = []
+        for v in (p + h, p - h):
+            folder = tmp_path / "fd"
+            shutil.rmtree(folder, ignore_errors=True)
+            res = run(scene(base, *overrides, f"{key}={v!r}"), folder, MPI.COMM_SELF)
+            assert res.ok, res.reason
+            ends.append(res.rows[-1])
+        out[key] = {name: (ends[0][name] - ends[1][name]) / (2 * h) for name in sens.SENSITIVE}
+    return out
+
+
+def _check_against_full_runs(base, overrides, tmp_path):
+    res = run(scene(base, *overrides), tmp_path / "run", MPI.COMM_SELF)
+    assert res.ok, res.reason
+    result = sens.sensitivity(tmp_path / "run", comm=MPI.COMM_SELF)
+    values = {r["key"]: r["value"] for r in result.rows}
+    assert result.step == len(res.rows) and result.iterations == 0  # the checkpoint's state is converged
+    fd = _finite_differences(base, overrides, sorted(values), values, tmp_path)
+    assert {r["observable"] for r in result.rows} == set(sens.SENSITIVE)
+    for r in result.rows:
+        assert r["differentiable"], r
+        assert r["observable_value"] == pytest.approx(res.rows[-1][r["observable"]], rel=1e-10)
+        expected = fd[r["key"]][r["observable"]]
+        assert r["dJ_dp"] == pytest.approx(expected, rel=1e-4, abs=1e-9 * abs(r["observable_value"]) / r["value"]
+                                           if r["value"] else 1e-12), (r["observable"], r["key"])
+    return result
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("method", ["nullspace", "penalty"])
+def test_every_sensitivity_matches_full_runs_in_2d(tmp_path, method):
+    result = _check_against_full_runs(COARSE_2D, [*MEMBRANE, f"vitelline.method={method}"], tmp_path)
+    keys = {r["key"] for r in result.rows}
+    assert {"active.alpha", "active.rate_ac", "material.E", "material.nu", "yolk.volume_fraction"} <= keys
+    assert ("vitelline.penalty" in keys) == (method == "penalty")
+    by = {(r["observable"], r["key"]): r for r in result.rows}
+    # the shape does not depend on E (the energy is over E), the pressure is in Pa: (E/p_y) dp_y/dE = 1
+    assert by[("h", "material.E")]["dJ_dp"] == 0.0
+    assert by[("yolk_pressure", "material.E")]["normalised"] == pytest.approx(1.0, rel=1e-8)
+
+
+@pytest.mark.slow
+def test_every_sensitivity_matches_full_runs_in_3d(tmp_path):
+    _check_against_full_runs(COARSE_3D, MEMBRANE, tmp_path)
+
+
+@pytest.mark.slow
+def test_a_contact_status_that_flips_within_the_step_is_not_differentiable(tmp_path, monkeypatch):
+    run(scene(COARSE_2D, *MEMBRANE), tmp_path, MPI.COMM_SELF)
+    smooth = sens.sensitivity(tmp_path, ["active.rate_ac"], comm=MPI.COMM_SELF, write=False)
+    assert all(r["differentiable"] for r in smooth.rows)
+    # half the rate less, and a lip node the membrane would have to pull is released: the active set
+    # changes within that step (0.2 of it changes none)
+    monkeypatch.setattr(sens, "CHECK_STEP", 0.5)
+    rate = sens.sensitivity(tmp_path, ["active.rate_ac"], comm=MPI.COMM_SELF, write=False).rows
+    assert not any(r["differentiable"] for r in rate)
+    assert all("1 contact status flip at p - 0.5 |p|" in r["note"] for r in rate)
+    monkeypatch.setattr(sens, "CHECK_STEP", 0.9)  # 0.3 +- 0.27 is no Poisson ratio
+    nu = sens.sensitivity(tmp_path, ["material.nu"], comm=MPI.COMM_SELF, write=False).rows
+    assert not any(r["differentiable"] for r in nu) and all("leaves the key's range" in r["note"] for r in nu)
+    for a, b in zip(smooth.rows, rate):  # the number is the same; what it is worth is said
+        assert a["dJ_dp"] == b["dJ_dp"]
+
+
+@pytest.mark.slow
+def test_no_furrow_is_a_clamp_and_an_earlier_step_is_stepped_to_again(tmp_path):
+    res = run(scene(COARSE_2D, "output.xdmf=false"), tmp_path, MPI.COMM_SELF)  # no membrane: h = 0 until step 3
+    assert res.rows[0]["h"] == 0
+    first = sens.sensitivity(tmp_path, ["material.nu"], step=1, comm=MPI.COMM_SELF, write=False)
+    assert first.tau == pytest.approx(res.rows[0]["tau"], rel=1e-12)
+    by = {r["observable"]: r for r in first.rows}
+    assert by["yolk_pressure"]["observable_value"] == pytest.approx(res.rows[0]["yolk_pressure"], rel=1e-9)
+    assert by["yolk_pressure"]["differentiable"]
+    for name in ("h", "g", "h_over_g"):
+        assert not by[name]["differentiable"] and "no furrow" in by[name]["note"]
+
+
+def test_the_closure_step_and_a_located_limit_are_not_differentiable():
+    rows = [{"furrow_closed": 0.0}, {"furrow_closed": 1.0}, {"furrow_closed": 1.0}]
+    assert "closure step" in " ".join(sens._step_notes({"status": "completed"}, rows, 2))
+    assert sens._step_notes({"status": "completed"}, rows, 3) == []
+    notes = sens._step_notes({"status": "stopped", "limit": "a node fold", "steps": rows}, rows, 3)
+    assert len(notes) == 1 and "a node fold" in notes[0]
+
+
+@pytest.mark.slow
+def test_cli_writes_sensitivities_csv(tmp_path, capsys):
+    run(scene(COARSE_2D, *MEMBRANE), tmp_path / "run", MPI.COMM_SELF)
+    assert main(["sensitivity", str(tmp_path / "run"), "--keys", "active.alpha", "material.nu", "--step", "2"]) == 0
+    with open(tmp_path / "run" / "sensitivities.csv", newline="") as f:
+        reader = csv.DictReader(f)
+        rows = list(reader)
+    assert tuple(reader.fieldnames) == SENSITIVITY_COLUMNS
+    assert len(rows) == 2 * len(sens.SENSITIVE) and {r["key"] for r in rows} == {"active.alpha", "material.nu"}
+    assert {r["step"] for r in rows} == {"2"} and all(r["differentiable"] == "True" for r in rows)
+    h = next(r for r in rows if r["observable"] == "h" and r["key"] == "active.alpha")
+    p, J, d = float(h["value"]), float(h["observable_value"]), float(h["dJ_dp"])
+    assert p == 4.0 and float(h["normalised"]) == pytest.approx(p / J * d, rel=1e-12) and d < 0
+    assert "central difference of the residual" in h["method"]
+
+
+def test_cli_refuses_a_folder_without_a_checkpoint_and_a_shape_key(tmp_path, capsys):
+    folder = tmp_path / "run"
+    run(scene(COARSE_2D, "output.xdmf=false", "load.steps=1", "load.tau_end=0.1"), folder, MPI.COMM_SELF)
+    assert main(["sensitivity", str(folder), "--keys", "geometry.thickness"]) == 2
+    assert "shape derivative" in capsys.readouterr().err
+    (folder / "checkpoint.h5").unlink()
+    assert main(["sensitivity", str(folder)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: {folder}: no state to take sensitivities at: no checkpoint.h5") and len(err.splitlines()) == 1
+
+
+@pytest.mark.mpi
+@pytest.mark.parametrize("base", [COARSE_2D, COARSE_3D], ids=["2d", "3d"])
+def test_two_ranks_give_the_serial_sensitivities(tmp_path_factory, base):
+    if MPI.COMM_WORLD.size == 1:
+        pytest.skip("compares a parallel sensitivity with a serial one: run under mpirun -n 2")
+    world = MPI.COMM_WORLD
+    sc = scene(base, *MEMBRANE)
+    folder = tmp_path_factory.mktemp("world") if world.rank == 0 else None
+    folder = world.bcast(str(folder) if folder else None, root=0)
+    run(sc, folder, world)
+    parallel = sens.sensitivity(folder, comm=world).rows
+    alone = tmp_path_factory.mktemp(f"self{world.rank}")
+    run(sc, alone, MPI.COMM_SELF)
+    serial = sens.sensitivity(alone, comm=MPI.COMM_SELF).rows
+    assert [(r["observable"], r["key"]) for r in parallel] == [(r["observable"], r["key"]) for r in serial]
+    for p, s in zip(parallel, serial):
+        assert p["dJ_dp"] == pytest.approx(s["dJ_dp"], rel=1e-7, abs=1e-9), (p["observable"], p["key"])
+        assert p["differentiable"] == s["differentiable"]

@@ -37,7 +37,7 @@ MAY_IMPORT_HEAVY = {
               "model.material", "model.meshing", "model.probes", "model.self_contact", "model.simulation",
               "model.tension", "model.vitelline", "model.yolk"},
     "runs": {"runs.checkpoint", "runs.interrupts", "runs.lock", "runs.memory", "runs.observables", "runs.output",
-             "runs.runner", "runs.series"},
+             "runs.runner", "runs.sensitivity", "runs.series"},
     "study": {"study.runner"},
     "logs": {"logs"},  # mpi4py, where it is installed (world_rank: 0 without it)
 }

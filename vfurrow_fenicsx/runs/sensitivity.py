@@ -38,7 +38,6 @@ from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
-from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
 
 from ..config import ConfigError, Scene, apply_override, parse_scene
@@ -401,24 +400,6 @@ class Timings:
     checks: float = 0.0          # the differentiability checks (tangents and perturbed residuals)
 
 
-def _newton_vector(sim: Simulation, du: np.ndarray, dl: np.ndarray):
-    """The Newton-layout vector of a gradient in the displacement dofs and the multipliers: the
-    displacement part reduced (T^T: the contact's frames; held normals and Dirichlet rows zero)."""
-    problem = sim.problem
-    vec = problem.b_u.duplicate()
-    out = problem.b_u.duplicate()
-    try:
-        vec.getArray()[:] = du
-        fem_petsc.set_bc(vec, problem.bcs, alpha=0.0)
-        reduced = problem.reduction.reduce_vector(vec, out)
-        x = problem.x.duplicate()
-        problem.join(reduced.getArray(readonly=True), dl, x)
-        return x
-    finally:
-        vec.destroy()
-        out.destroy()
-
-
 def _residual_at(sim: Simulation) -> np.ndarray:
     """F at the problem's Newton vector x and the model's current parameters (local array copy)."""
     problem = sim.problem
@@ -485,7 +466,7 @@ def sensitivities(sim: Simulation, keys: Sequence[str] | None = None, observable
         for name in names:
             t0 = time.perf_counter()
             obs = SENSITIVE[name]
-            rhs = _newton_vector(sim, *obs.gradient(sim))
+            rhs = problem.newton_vector(*obs.gradient(sim))
             try:
                 problem.back_solve(rhs, adjoint)
             finally:

@@ -569,6 +569,22 @@ class EquilibriumProblem:
         self.snes_residual(None, self.x, self.F)
         self.snes_jacobian(None, self.x, self.J, self.J)
 
+    def newton_vector(self, du: np.ndarray, dl: Sequence[float]) -> PETSc.Vec:
+        """A new Newton-layout vector of a gradient in the displacement dofs (owned, unreduced) and the
+        constraints' unknowns: the Dirichlet rows zeroed, the displacement part reduced (T^T, the
+        locked rows zero), as the borders are. The caller destroys it."""
+        vec, out = self.b_u.duplicate(), self.b_u.duplicate()
+        try:
+            vec.getArray()[:] = du
+            fem_petsc.set_bc(vec, self.bcs, alpha=0.0)
+            reduced = self.reduction.reduce_vector(vec, out)
+            x = self.x.duplicate()
+            self.join(reduced.getArray(readonly=True), list(dl), x)
+            return x
+        finally:
+            vec.destroy()
+            out.destroy()
+
     def back_solve(self, rhs: PETSc.Vec, out: PETSc.Vec) -> None:
         """out = J^-1 rhs with the bordered matrix factorised last (a Newton vector's layout: the
         reduced displacement block, then the constraints' unknowns): the block elimination of a

@@ -53,11 +53,14 @@ def _check_against_full_runs(base, overrides, tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("method", ["nullspace", "penalty"])
-def test_every_sensitivity_matches_full_runs_in_2d(tmp_path, method):
-    result = _check_against_full_runs(COARSE_2D, [*MEMBRANE, f"vitelline.method={method}"], tmp_path)
+@pytest.mark.parametrize("method, rates", [("nullspace", "active.rate_ac=0.6"), ("penalty", "active.rate_ac=0.6"),
+                                           ("nullspace", "active.rate_sum=0.75")])
+def test_every_sensitivity_matches_full_runs_in_2d(tmp_path, method, rates):
+    result = _check_against_full_runs(COARSE_2D, [*MEMBRANE, f"vitelline.method={method}", rates], tmp_path)
     keys = {r["key"] for r in result.rows}
-    assert {"active.alpha", "active.rate_ac", "material.E", "material.nu", "yolk.volume_fraction"} <= keys
+    rate = rates.split("=")[0]  # rate_sum and alpha give rate_ac: it is no key of its own then
+    assert {"active.alpha", rate, "material.E", "material.nu", "yolk.volume_fraction"} <= keys
+    assert ("active.rate_ac" in keys) == (rate == "active.rate_ac")
     assert ("vitelline.penalty" in keys) == (method == "penalty")
     by = {(r["observable"], r["key"]): r for r in result.rows}
     # the shape does not depend on E (the energy is over E), the pressure is in Pa: (E/p_y) dp_y/dE = 1

@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 from mpi4py import MPI
 
-from ..config import ConfigError, Scene, apply_override, parse_scene
+from ..config import ConfigError, Scene, parse_scene
 from ..model.active import Schedule
 from ..model.contact import PenaltyContact
 from ..model.furrow import furrow_shape
@@ -113,24 +113,41 @@ def _scene_value(scene: Scene, key: str) -> Any:
 
 
 def _rates_move(key: str):
-    """The schedule of ``key`` at a value: the scene re-resolved (alpha, rate_ac, ... -> the two rates)."""
+    """The schedule of ``key`` at a value: the scene's ``active`` section validated again with the key
+    moved and the rates it derives left out (alpha and rate_sum give rate_ac and rate_el, ...)."""
+    field_name = key.split(".", 1)[1]
+
     def move(sim: Simulation, value: float) -> None:
-        data = sim.scene.to_dict()
-        apply_override(data, f"{key}={value!r}")
-        sim.schedule = Schedule(*parse_scene(data).active.rates)
+        active = sim.scene.active
+        data = active.model_dump()
+        if data["rate_sum"] is not None or data["rate_norm"] is not None:
+            data.pop("rate_ac")
+            data.pop("rate_el")
+        elif field_name == "alpha":
+            data.pop("rate_el")  # alpha moves it: rate_el = rate_ac / alpha
+        data[field_name] = value
+        sim.schedule = Schedule(*type(active).model_validate(data).rates)
         sim.active.set_tau(sim.schedule, sim.tau)
     return move
 
 
 def _rates_apply(key: str):
+    field_name = key.split(".", 1)[1]
+
     def applies(sim: Simulation) -> str | None:
+        active = sim.scene.active
         if sim.activation is not None:
             return "the activation fields take the rates at build time"
-        value = _scene_value(sim.scene, key)
+        value = getattr(active, field_name)
         if value is None:
             return "null (it follows from the other rates)"
-        if key == "active.alpha" and (value == 0 or math.isinf(float(value))):
+        split = active.rate_sum is not None or active.rate_norm is not None
+        if field_name == "alpha" and (value == 0 or math.isinf(float(value))):
             return f"alpha = {value}: an end of its range"
+        if field_name == "rate_ac" and split:
+            return "it follows from alpha and rate_sum or rate_norm"
+        if field_name == "rate_el" and active.alpha != 0:
+            return "it follows from rate_ac and alpha"
         return None
     return applies
 
@@ -309,6 +326,30 @@ def _owned_slice(sim: Simulation) -> tuple[int, int]:
     return start, start + sizes[sim.comm.rank]
 
 
+def _points_that_move(sim: Simulation, raw: Section, name: str, bs: int) -> list[int]:
+    """The section points whose move changes the observable: h and g depend on a few only (the
+    midline's, the lips' neighbours). Points are moved in groups, halved where J changes: a group
+    whose move leaves J bitwise the same holds none of them (a change that cancels exactly over a
+    group is not met with floats), so O(k log n) evaluations find the k of n."""
+    x = raw.x
+    J0 = _shape_of(sim, raw)[name]
+    found: list[int] = []
+    todo = [np.arange(len(x))]
+    while todo:
+        group = todo.pop()
+        keep = x[group, :bs].copy()
+        x[group, :bs] += DISPLACEMENT_STEP * (1.0 + np.arange(len(group)))[:, None] / len(group)
+        moved = _shape_of(sim, raw)[name] != J0
+        x[group, :bs] = keep
+        if not moved:
+            continue
+        if len(group) == 1:
+            found.append(int(group[0]))
+        else:
+            todo.extend([group[: len(group) // 2], group[len(group) // 2:]])
+    return sorted(found)
+
+
 def _furrow_gradient(name: str):
     def gradient(sim: Simulation) -> tuple[np.ndarray, np.ndarray]:
         """dJ/du: a central difference of the shape in each section point's position (numpy only, the
@@ -317,16 +358,7 @@ def _furrow_gradient(name: str):
         raw = _raw_section(sim)
         x = raw.x
         G = np.zeros_like(x)
-        J0 = _shape_of(sim, raw)[name]
-        for i in range(len(x)):
-            # h and g depend on a few points only (the midline's, the lips' neighbours): a point whose
-            # move leaves J bitwise the same is not one of them
-            keep = x[i, :bs].copy()
-            x[i, :bs] += DISPLACEMENT_STEP
-            unmoved = _shape_of(sim, raw)[name] == J0
-            x[i, :bs] = keep
-            if unmoved:
-                continue
+        for i in _points_that_move(sim, raw, name, bs):
             for c in range(bs):
                 keep = x[i, c]
                 x[i, c] = keep + DISPLACEMENT_STEP

@@ -40,12 +40,13 @@ def _check_against_full_runs(base, overrides, tmp_path):
     assert res.ok, res.reason
     result = sens.sensitivity(tmp_path / "run", comm=MPI.COMM_SELF)
     values = {r["key"]: r["value"] for r in result.rows}
-    assert result.step == len(res.rows) and result.iterations == 0  # the checkpoint's state is converged
+    # the checkpoint's state is converged (to snes_rtol: a last iteration may take it to snes_atol)
+    assert result.step == len(res.rows) and result.iterations <= 1
     fd = _finite_differences(base, overrides, sorted(values), values, tmp_path)
     assert {r["observable"] for r in result.rows} == set(sens.SENSITIVE)
     for r in result.rows:
         assert r["differentiable"], r
-        assert r["observable_value"] == pytest.approx(res.rows[-1][r["observable"]], rel=1e-10)
+        assert r["observable_value"] == pytest.approx(res.rows[-1][r["observable"]], rel=1e-8)
         expected = fd[r["key"]][r["observable"]]
         assert r["dJ_dp"] == pytest.approx(expected, rel=1e-4, abs=1e-9 * abs(r["observable_value"]) / r["value"]
                                            if r["value"] else 1e-12), (r["observable"], r["key"])
@@ -66,6 +67,16 @@ def test_every_sensitivity_matches_full_runs_in_2d(tmp_path, method, rates):
     # the shape does not depend on E (the energy is over E), the pressure is in Pa: (E/p_y) dp_y/dE = 1
     assert by[("h", "material.E")]["dJ_dp"] == 0.0
     assert by[("yolk_pressure", "material.E")]["normalised"] == pytest.approx(1.0, rel=1e-8)
+
+
+@pytest.mark.slow
+def test_a_force_and_E_in_2d(tmp_path):
+    """With an apical tension the shape depends on tension / E: (E/J) dJ/dE = -(T/J) dJ/dT."""
+    result = _check_against_full_runs(COARSE_2D, [*MEMBRANE, "forces.apical_tension.magnitude=3000"], tmp_path)
+    by = {(r["observable"], r["key"]): r for r in result.rows}
+    for name in ("h", "g", "h_over_g"):
+        tension = by[(name, "forces.apical_tension.magnitude")]["normalised"]
+        assert tension != 0 and by[(name, "material.E")]["normalised"] == pytest.approx(-tension, rel=1e-6)
 
 
 @pytest.mark.slow

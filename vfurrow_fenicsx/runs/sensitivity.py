@@ -92,13 +92,16 @@ class Parameter:
 
     ``applies(sim)`` is None where the key enters this model's forms, else why it does not;
     ``move(sim, value)`` puts the model at ``value`` (the residual assembled next sees it);
-    ``scale``: the size the relative steps are of where the value is 0.
+    ``scale``: the size the relative steps are of where the value is 0; ``in_residual(sim)``: False
+    where the key cannot move the residual (E without a force in Pa: the energy is over E), so
+    that dF/dp = 0 needs no assembly.
     """
 
     key: str
     applies: Callable[[Simulation], str | None]
     move: Callable[[Simulation, float], None]
     scale: float = 1.0
+    in_residual: Callable[[Simulation], bool] = lambda sim: True
 
     def step(self, p: float, relative: float) -> float:
         """The step of a difference in p: ``relative`` of |p|, or of ``scale`` at p = 0."""
@@ -228,13 +231,14 @@ def _with_cortex(sim: Simulation) -> str | None:
 PARAMETERS: dict[str, Parameter] = {}
 
 
-def _parameter(key: str, applies, move, scale: float = 1.0) -> None:
-    PARAMETERS[key] = Parameter(key, applies, move, scale)
+def _parameter(key: str, applies, move, scale: float = 1.0, in_residual=lambda sim: True) -> None:
+    PARAMETERS[key] = Parameter(key, applies, move, scale, in_residual)
 
 
 for _key in ("active.alpha", "active.rate_ac", "active.rate_el", "active.rate_sum", "active.rate_norm"):
     _parameter(_key, _rates_apply(_key), _rates_move(_key))
-_parameter("material.E", _always, _move_E)
+_parameter("material.E", _always, _move_E,
+           in_residual=lambda sim: bool(sim.forces.acting) or sim.scene.material.basal_tension > 0)
 _parameter("material.nu", _always, _move_nu)
 _parameter("material.basal_tension", _with_cortex, _move_cortex)
 _parameter("yolk.volume_fraction", _with_yolk, _move_volume_fraction, 0.01)  # the paper's f reaches 0.025
@@ -441,6 +445,8 @@ def _residual_at(sim: Simulation) -> np.ndarray:
 
 def residual_derivative(sim: Simulation, key: str) -> np.ndarray:
     """dF/dp of ``key`` at the problem's x: a central difference of the assembled residual (local array)."""
+    if not PARAMETERS[key].in_residual(sim):
+        return np.zeros(sim.problem.F.getLocalSize())
     p0 = float(_scene_value(sim.scene, key))
     h = PARAMETERS[key].step(p0, RESIDUAL_STEP)
     move = PARAMETERS[key].move

@@ -74,7 +74,7 @@ def main() -> None:
     for label, (config, keys) in SCENES.items():
         runs = [one(config, keys, args.observable) for _ in range(args.repeats)]
 
-        def med(name):
+        def med(name, runs=runs):
             return 1e3 * statistics.median(r[name] for r in runs)
 
         r0 = runs[0]

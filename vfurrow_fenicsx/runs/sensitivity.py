@@ -319,7 +319,7 @@ def _line_weights(sim: Simulation) -> list[tuple[np.ndarray, float]]:
         w = material_section(probe.X, indicator, probe.structure, probe.surface, sim.scene.output.cross_section_z,
                              geo.length / 2, geo.dimension, probe.degree).x[:, 0]
         if np.any(w != 0):
-            out.append((np.flatnonzero(on), float(w.max(initial=0.0) or w.min())))
+            out.append((np.flatnonzero(on), float(w[np.argmax(np.abs(w))])))  # one weight per line (Q2's may be < 0)
     return out
 
 

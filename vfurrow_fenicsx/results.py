@@ -5,7 +5,8 @@ observables as arrays (``observables.csv``), the record (``run.json``), the writ
 (``solution.xdmf`` + ``.h5`` through h5py, with ``solution_structure.npy``) and the material
 sections built from it exactly as the observables build theirs (``model.sections``). It also
 owns, once, how the figures and the studies read a number from these files (:func:`number`),
-a run's closure tau (:func:`closure_tau`) and its yolk section columns. ``post`` (figures,
+a run's closure tau (:func:`closure_tau`), its yolk section columns and its sensitivities
+(``sensitivities.csv``, :func:`read_sensitivities`). ``post`` (figures,
 report) and ``study`` read runs through this module only.
 
 ``read_run(folder)`` gives a :class:`RunFolder`; ``read_observables``, ``read_record`` and
@@ -27,8 +28,8 @@ from typing import Any
 import numpy as np
 
 from .model.sections import Section, SectionError, material_section
-from .runs.columns import CLOSURE_TAU, first_closure, yolk_section_labels
-from .runs.files import OBSERVABLES_CSV, SOLUTION, SOLUTION_STRUCTURE, RecordError
+from .runs.columns import CLOSURE_TAU, SENSITIVITY_COLUMNS, first_closure, yolk_section_labels
+from .runs.files import OBSERVABLES_CSV, SENSITIVITIES_CSV, SOLUTION, SOLUTION_STRUCTURE, RecordError
 from .runs.files import read_record as read_run_record
 from .runs.statuses import MISSING
 
@@ -88,6 +89,37 @@ def read_record(folder: str | Path) -> dict:
         return read_run_record(Path(folder), with_scene=False)
     except RecordError:
         return {}
+
+
+@dataclass(frozen=True)
+class SensitivityRow:
+    """One row of sensitivities.csv: dJ/dp of observable J with respect to key p at a step."""
+
+    step: int
+    tau: float
+    observable: str
+    key: str
+    value: float
+    dJ_dp: float
+    normalised: float           # (p / J) dJ/dp
+    method: str
+    differentiable: bool
+    note: str
+
+
+def read_sensitivities(folder: str | Path) -> list[SensitivityRow]:
+    """sensitivities.csv (``sensitivity``'s output) as rows; :class:`MissingData` if the folder has none."""
+    path = Path(folder) / SENSITIVITIES_CSV
+    if not path.is_file():
+        raise MissingData(f"no {SENSITIVITIES_CSV} in {folder} (run `sensitivity` on the folder first)")
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    missing = set(SENSITIVITY_COLUMNS) - set(rows[0] if rows else SENSITIVITY_COLUMNS)
+    if missing:
+        raise MissingData(f"{path} lacks the columns {', '.join(sorted(missing))}")
+    return [SensitivityRow(int(number(r["step"])), number(r["tau"]), r["observable"], r["key"], number(r["value"]),
+                           number(r["dJ_dp"]), number(r["normalised"]), r["method"],
+                           number(r["differentiable"]) == 1.0, r.get("note") or "") for r in rows]
 
 
 def closure_tau(observables: dict[str, Any] | list[dict[str, Any]]) -> float:

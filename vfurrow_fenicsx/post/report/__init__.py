@@ -11,7 +11,8 @@ from them with ``model.sections``; nothing is recomputed with dolfinx.
 One module each: ``cases`` (the cases and the reference case), ``drawing`` (what several
 figures share), ``figures`` (sections, 2D against 3D, yolk sections, stress), ``alpha``
 (figure 9 and the closed-alpha window), ``sweep`` (against any other swept key),
-``closure_map`` (the map of rays in the activation plane) and ``embryo`` (figure 5); this module writes report.md.
+``closure_map`` (the map of rays in the activation plane), ``embryo`` (figure 5) and
+``sensitivities`` (the tornado chart of sensitivities.csv); this module writes report.md.
 
 Figures (PNG and PDF, each only when the folders hold its data; otherwise a log line and a
 note in report.md):
@@ -36,6 +37,9 @@ note in report.md):
 - ``embryo_3d``: a ventral view and a cut-away at the section at tau = 0, about 1.2 and the
   last written time, coloured by region (figure 5), drawn with matplotlib's mplot3d
   (painter's algorithm over the apical quads; no OpenGL) for the reference case.
+- ``sensitivities``: the tornado chart of a case's ``sensitivities.csv`` (the reference case's,
+  else the first case that has one): (p/J) dJ/dp per key, a panel per observable, the rows that
+  are not differentiable there hatched.
 
 The reference case (figures 5 and 10) is ``--case`` when given, else the 3D case closest to
 the paper's reference scene (alpha = 4, f = 0, yolk, membrane and ectodermal pushing on).
@@ -64,6 +68,7 @@ from .closure_map import figure_closure_map, map_table
 from .drawing import DPI
 from .embryo import figure_embryo
 from .figures import figure_2d_3d, figure_sections, figure_stress, figure_yolk
+from .sensitivities import figure_sensitivities
 from .sweep import figure_sweep
 
 __all__ = ["Case", "CaseSet", "ReportError", "closed_window", "load_cases", "reference_case", "summary_table",
@@ -114,6 +119,7 @@ FIGURES: list[tuple[str, str, Callable]] = [
     ("yolk_sections", "Yolk flow along the body", lambda s, ref: figure_yolk(ref, s.case_title(ref))),
     ("stress", "Circumferential stress and the yolk volume", lambda s, ref: figure_stress(s)),
     ("embryo_3d", "The embryo in 3D", lambda s, ref: figure_embryo(ref, s.case_title(ref))),
+    ("sensitivities", "Sensitivities", figure_sensitivities),
 ]
 
 

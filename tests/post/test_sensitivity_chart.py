@@ -1,0 +1,58 @@
+"""The report's tornado chart of sensitivities.csv (post/report/sensitivities.py) and its reader
+(results.read_sensitivities): the bars are the file's normalised sensitivities, sorted by size,
+the rows the file calls not differentiable hatched; a folder without the file is left out with a
+line saying how to make it."""
+
+import csv
+
+import pytest
+from matplotlib.patches import Rectangle
+from mpi4py import MPI
+
+from conftest import COARSE_2D, assert_talk_ready, scene
+from vfurrow_fenicsx.post.report import write_report
+from vfurrow_fenicsx.results import MissingData, read_sensitivities
+from vfurrow_fenicsx.runs.runner import run
+from vfurrow_fenicsx.runs.sensitivity import sensitivity
+
+
+@pytest.fixture(scope="module")
+def folder(tmp_path_factory):
+    out = tmp_path_factory.mktemp("run")
+    assert run(scene(COARSE_2D, "load.tau_end=0.9"), out, MPI.COMM_SELF).ok
+    return out
+
+
+def test_a_run_without_sensitivities_reports_how_to_make_them(folder, tmp_path):
+    with pytest.raises(MissingData, match="run `sensitivity"):
+        read_sensitivities(folder)
+    write_report([folder], tmp_path)
+    assert "(`sensitivities`): no case has a sensitivities.csv (run `sensitivity RUN_FOLDER` first)" in (
+        tmp_path / "report.md").read_text()
+
+
+def test_the_tornado_chart_draws_the_file_s_normalised_sensitivities(folder, tmp_path, saved):
+    sensitivity(folder, keys=["active.alpha", "active.rate_ac", "material.nu"], comm=MPI.COMM_SELF)
+    rows = read_sensitivities(folder)
+    with open(folder / "sensitivities.csv", newline="") as f:
+        assert len(rows) == len(list(csv.DictReader(f))) == 4 * 3  # h, g, h/g, yolk pressure x 3 keys
+    # mark one row not differentiable, as a contact flip would
+    text = (folder / "sensitivities.csv").read_text().splitlines()
+    head = text[0].split(",")
+    first = text[1].split(",")
+    first[head.index("differentiable")] = "False"
+    (folder / "sensitivities.csv").write_text("\n".join([text[0], ",".join(first), *text[2:]]) + "\n")
+    write_report([folder], tmp_path)
+    fig = saved["sensitivities.png"]
+    assert_talk_ready(fig, tmp_path / "sensitivities.png")
+    axes = fig.axes
+    assert [ax.get_title().split(" at ")[0] for ax in axes] == ["h (depth)", "g (opening)", "h/g", "yolk pressure"]
+    for ax, name in zip(axes, ("h", "g", "h_over_g", "yolk_pressure")):
+        bars = [p for p in ax.patches if isinstance(p, Rectangle)]
+        widths = [b.get_width() for b in bars]
+        assert sorted(widths, key=abs) == widths  # the largest on top
+        mine = {r.key: r for r in rows if r.observable == name}
+        assert sorted(widths) == pytest.approx(sorted(r.normalised for r in mine.values()))
+        hatched = [b for b in bars if b.get_hatch()]
+        assert len(hatched) == sum(not r.differentiable for r in read_sensitivities(folder) if r.observable == name)
+    assert "Hatched: not differentiable there" in (tmp_path / "report.md").read_text()

@@ -1,0 +1,70 @@
+"""The sensitivities' tornado chart: which scene keys move each observable most, from sensitivities.csv.
+
+Owns choosing the cases whose folders hold a ``sensitivities.csv`` (``sensitivity`` wrote it)
+and drawing them: one panel per observable, one bar per key, the normalised sensitivity
+(p / J) dJ/dp (the percentage change of J per percent of p), sorted by its size (a key at p = 0, which has
+no relative change, is labelled with its raw dJ/dp); a hatched bar
+is a row the sensitivity itself says is not differentiable there (its note in the caption).
+One case's chart (the reference case when it has the file, else the first that does), so the
+bars are one state's.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from ...results import MissingData, SensitivityRow, read_sensitivities
+from .cases import Case, CaseSet
+
+OBSERVABLE_TITLES = {"h": "h (depth)", "g": "g (opening)", "h_over_g": "h/g", "yolk_pressure": "yolk pressure"}
+
+
+def _chosen(study: CaseSet, ref: Case) -> tuple[Case, list[SensitivityRow]]:
+    for case in [ref, *(c for c in study.cases if c is not ref)]:
+        try:
+            return case, read_sensitivities(case.folder)
+        except MissingData:
+            continue
+    raise MissingData("no case has a sensitivities.csv (run `sensitivity RUN_FOLDER` first)")
+
+
+def figure_sensitivities(study: CaseSet, ref: Case) -> tuple[Figure, str]:
+    """The tornado chart of one case's sensitivities: a panel per observable."""
+    case, rows = _chosen(study, ref)
+    observables = list(dict.fromkeys(r.observable for r in rows))
+    fig = Figure(figsize=(4.2 * len(observables) + 1.5, 0.45 * len({r.key for r in rows}) + 2.4), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(1, len(observables), squeeze=False)[0])
+    notes: dict[str, str] = {}
+    for ax, name in zip(axes, observables):
+        mine = sorted((r for r in rows if r.observable == name and math.isfinite(r.normalised)),
+                      key=lambda r: abs(r.normalised))
+        y = np.arange(len(mine))
+        values = [r.normalised for r in mine]
+        colours = ["C0" if v >= 0 else "C3" for v in values]
+        bars = ax.barh(y, values, color=colours, edgecolor="k", linewidth=0.5)
+        for bar, r in zip(bars, mine):
+            if not r.differentiable:
+                bar.set_hatch("///")
+                bar.set_alpha(0.55)
+                notes.setdefault(r.note, r.key)
+        for k, r in enumerate(mine):
+            if r.value == 0 and r.dJ_dp != 0:  # no relative change of p at p = 0: the raw derivative instead
+                ax.annotate(f"p = 0: dJ/dp = {r.dJ_dp:.3g}", (0, k), xytext=(4, 0), textcoords="offset points",
+                            va="center", fontsize="x-small", color="0.25")
+        ax.set_yticks(y, [r.key for r in mine], fontsize="small")
+        ax.axvline(0, color="k", lw=0.8)
+        ax.set_xlabel("(p / J) dJ/dp (-)")
+        tau = mine[0].tau if mine else math.nan
+        ax.set_title(f"{OBSERVABLE_TITLES.get(name, name)} at tau {tau:.3g}", fontsize="medium")
+        ax.grid(axis="x", alpha=0.3)
+    fig.suptitle(f"Sensitivities of {study.case_title(case)}")
+    caption = ("Each bar is the normalised sensitivity (p/J) dJ/dp of the panel's observable to one scene key at the "
+               "step `sensitivity` was taken (blue: J grows with p, red: it falls), by one adjoint solve per "
+               "observable (docs/sensitivities.md); a 1 % change of p moves J by about the bar's value in %.")
+    if notes:
+        caption += " Hatched: not differentiable there (" + "; ".join(
+            f"{key} and others: {note}" for note, key in notes.items()) + ")."
+    return fig, caption

@@ -88,9 +88,11 @@ def test_report_of_a_study(study, tmp_path, capsys, saved):
         assert f"| {float(row['h']):.1f} | {float(row['g']):.1f} | {float(row['h_over_g']):.3f} |" in line
     assert "| 004_not_run | 2 | 6 | 0 | missing | - |" in text
     assert "f = +0.025 against f = 0" in text  # the stress change in the text
-    # every figure is drawn but the closure map: its 2D rays go in two directions only (alpha 4, inf)
+    # every figure is drawn but the closure map (its 2D rays go in two directions only: alpha 4, inf)
+    # and the sensitivities (no case has a sensitivities.csv)
     not_drawn = [line for line in text.split("## Figures not drawn")[-1].splitlines() if line.startswith("- ")]
-    assert len(not_drawn) == 1 and not_drawn[0].startswith("- The closure map (`closure_map`): no rays")
+    assert len(not_drawn) == 2 and not_drawn[0].startswith("- The closure map (`closure_map`): no rays")
+    assert not_drawn[1].startswith("- Sensitivities (`sensitivities`): no case has a sensitivities.csv")
     # the 2D cases at alpha 4 and inf are an alpha sweep: its closed window, against the paper's 4-5
     closed = "4" if float(rows["001_2d_alpha=4"]["furrow_closed"]) > 0 else "none"
     assert "| alpha sweep | closed at alpha | the paper's window |" in text

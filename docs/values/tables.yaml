@@ -49,6 +49,11 @@ studies:
     make: 2d
     keys: [forces.apical_tension.magnitude, forces.lateral_stress.magnitude]
     test: [forces.apical_tension.magnitude=30000_forces.lateral_stress.magnitude=1500]
+  force_closure_map_2d:
+    file: configs/studies/force_closure_map_2d.yaml
+    make: 2d
+    keys: [forces.apical_tension.magnitude, forces.lateral_stress.magnitude]
+    test: [forces.apical_tension.magnitude=51962_forces.lateral_stress.magnitude=3000]
   force_profiles_2d_resolution:
     file: configs/studies/force_profiles_2d_resolution.yaml
     make: 2d
@@ -241,6 +246,29 @@ tables:
       - {label: "45000, 0", study: force_lateral_map_2d, case: forces.apical_tension.magnitude=45000_forces.lateral_stress.magnitude=0}
       - {label: "45000, 1500", study: force_lateral_map_2d, case: forces.apical_tension.magnitude=45000_forces.lateral_stress.magnitude=1500}
       - {label: "45000, 3000", study: force_lateral_map_2d, case: forces.apical_tension.magnitude=45000_forces.lateral_stress.magnitude=3000}
+  force_closure_map_2d:
+    doc: docs/results.md
+    make: "`make results`"
+    columns:
+      - {head: "ray: T (Pa um), s (Pa) at tau 1", value: label}
+      - {head: status, column: status}
+      - {head: tau reached, column: tau, format: .3f}
+      - {head: tension reached (Pa um), column: apical_tension, format: .0f}
+      - {head: lateral stress reached (Pa), column: lateral_stress, format: .0f}
+      - {head: h (um), column: h, format: .1f}
+      - {head: g (um), column: g, format: .1f}
+      - {head: h/g, column: h_over_g, format: .3f}
+      - {head: closure tau, column: closure_tau, format: .3f}
+    rows:
+      - {label: "60000, 0", study: force_closure_map_2d, case: forces.apical_tension.magnitude=60000_forces.lateral_stress.magnitude=0}
+      - {label: "59088, 1042", study: force_closure_map_2d, case: forces.apical_tension.magnitude=59088_forces.lateral_stress.magnitude=1042}
+      - {label: "56382, 2052", study: force_closure_map_2d, case: forces.apical_tension.magnitude=56382_forces.lateral_stress.magnitude=2052}
+      - {label: "51962, 3000", study: force_closure_map_2d, case: forces.apical_tension.magnitude=51962_forces.lateral_stress.magnitude=3000}
+      - {label: "45963, 3857", study: force_closure_map_2d, case: forces.apical_tension.magnitude=45963_forces.lateral_stress.magnitude=3857}
+      - {label: "38567, 4596", study: force_closure_map_2d, case: forces.apical_tension.magnitude=38567_forces.lateral_stress.magnitude=4596}
+      - {label: "30000, 5196", study: force_closure_map_2d, case: forces.apical_tension.magnitude=30000_forces.lateral_stress.magnitude=5196}
+      - {label: "15529, 5796", study: force_closure_map_2d, case: forces.apical_tension.magnitude=15529_forces.lateral_stress.magnitude=5796}
+      - {label: "0, 6000", study: force_closure_map_2d, case: forces.apical_tension.magnitude=0_forces.lateral_stress.magnitude=6000}
   force_profiles_2d_resolution:
     doc: docs/results.md
     make: "`make results`"
@@ -307,6 +335,7 @@ figures:
   force_profiles_2d_ramp.png: {make: 2d, studies: [force_profiles_2d_ramp], file: sections.png}
   force_basal_relaxation_2d.png: {make: 2d, studies: [force_basal_relaxation_2d], file: sections.png}
   force_lateral_map_2d.png: {make: 2d, studies: [force_lateral_map_2d], file: sections.png}
+  force_closure_map_2d.png: {make: 2d, studies: [force_closure_map_2d], file: closure_map.png}
   window_alpha_fixed_rate_ac.png: {make: 3d, studies: [alpha_3d, alpha_2d], file: window.png}
   window_alpha_rate_sum.png: {make: 3d, studies: [alpha_3d_rate_sum, alpha_2d_rate_sum], file: window.png}
   alpha_fixed_rate_ac.png: {make: 3d, studies: [alpha_3d, alpha_2d], file: alpha.png}

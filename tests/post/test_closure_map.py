@@ -75,3 +75,45 @@ def test_cases_at_one_alpha_are_no_map():
     same = [_ray(4.0, 1.2, 1.2), _ray(4.0, 1.3, 1.3), _ray(4.0, 1.1, 1.1)]
     assert groups(same) == {}
     assert list(groups([*same, _ray(1.0, 1.0, 1.0), _ray(2.0, 1.1, 1.1)])) == [("m", 2)]
+
+
+def test_a_case_s_plane_is_the_one_whose_loads_it_moves():
+    from vfurrow_fenicsx.post.report.closure_map import PLANES, plane_of
+
+    zeros, ramp = np.zeros(3), np.array([0.1, 0.2, 0.3])
+    strains = {"omega_ac": ramp, "omega_el": 0.25 * ramp, "apical_tension": zeros, "lateral_stress": zeros}
+    forces = {"omega_ac": zeros, "omega_el": zeros, "apical_tension": 1e4 * ramp, "lateral_stress": zeros}
+    assert plane_of(strains) is PLANES[0] and plane_of(forces) is PLANES[1]
+    assert plane_of({**forces, "apical_tension": zeros}) is None  # a passive run is no ray
+    assert plane_of({"omega_ac": zeros}) is None
+
+
+def _force_ray(tension: float, stress: float, closure: float, reached: float, ending: str) -> Ray:
+    from vfurrow_fenicsx.post.report.closure_map import PLANES
+
+    tau = np.linspace(0.0, reached, 5)
+    alpha = tension / stress if stress else math.inf
+    return Ray("m, driven by forces", 2, alpha, (tension, stress), tension * tau, stress * tau, 0.1 * tau, closure,
+               reached, ending, PLANES[1])
+
+
+def test_a_map_of_the_forces_plane_is_drawn_on_its_own_axes_and_tabulated(monkeypatch):
+    """Three force rays: one closes, one creases, one stays open; no schedule lines, no paper point;
+    report.md's force table gives the forces where each closed or ended."""
+    from vfurrow_fenicsx.post.report import closure_map
+
+    found = [_force_ray(40000, 0, math.nan, 0.9, "crease"), _force_ray(30000, 3000, 0.8, 0.8, "closed"),
+             _force_ray(0, 6000, math.nan, 1.0, "open")]
+    monkeypatch.setattr(closure_map, "rays", lambda study: found)
+    study = type("Study", (), {"title": "forces"})()
+    assert closure_map.map_table(study) == ""  # no schedule reading on the forces' plane
+    table = closure_map.force_map_table(study).splitlines()
+    assert table[0].startswith("| model | dim | apical tension (Pa um) per tau | lateral stress (Pa) per tau |")
+    assert table[2] == "| m, driven by forces | 2D | 4e+04 | 0 | the basal surface creased | 3.6e+04 | 0 | 0.090 |"
+    assert table[3] == "| m, driven by forces | 2D | 3e+04 | 3000 | the flanks closed | 2.4e+04 | 2400 | 0.080 |"
+    fig, caption = closure_map.figure_closure_map(study)
+    ax = fig.axes[0]
+    assert ax.get_xlabel() == "apical tension (Pa um)" and ax.get_ylabel() == "lateral stress (Pa)"
+    assert ax.get_xlim()[1] == pytest.approx(1.05 * 36000) and ax.get_ylim()[1] == pytest.approx(1.05 * 6000)
+    assert "the paper's alpha = 4 point" not in [t.get_text() for t in fig.legends[0].get_texts()]
+    assert "schedule" not in caption

@@ -27,9 +27,10 @@ note in report.md):
   against a numeric key, its unit from the schema), a curve per set of the other swept values;
   closed, open, closed-then-stopped and failed cases marked apart.
 - ``window``: where the furrow closes in each alpha sweep, against the paper's closed window.
-- ``closure_map``: the rays of a closure-map study in the (omega_ac, omega_el) plane, one panel
-  per model, 2D and 3D on the same axes: h/g along them, the closure boundary, why each ray
-  ended, the paper's point and the schedule lines; report.md gets each reading's window.
+- ``closure_map``: the rays of a closure-map study in the (omega_ac, omega_el) plane, or in the
+  (apical tension, lateral stress) plane of a force-driven scene, one panel per model, 2D and 3D
+  on the same axes: h/g along them, the closure boundary, why each ray ended, the paper's point
+  and the schedule lines (strains); report.md gets each reading's window, or each force ray's end.
 - ``yolk_sections``: where the material sections lie, their yolk areas and the distances
   between them against tau, for the reference case (figure 10).
 - ``stress``: the circumferential Cauchy stress along the section for the cases that differ
@@ -64,7 +65,7 @@ from ...results import MissingData, number
 from ...runs.statuses import COMPLETED, MISSING, STOPPED
 from .alpha import closed_window, figure_alpha, figure_window, window_table
 from .cases import Case, CaseSet, ReportError, load_cases, reference_case
-from .closure_map import figure_closure_map, map_table
+from .closure_map import figure_closure_map, force_map_table, map_table
 from .drawing import DPI
 from .embryo import figure_embryo
 from .figures import figure_2d_3d, figure_sections, figure_stress, figure_yolk
@@ -177,6 +178,11 @@ def write_report(folders: list[str | Path], output: str | Path | None = None, ca
                  "Read off the map: the alphas whose ray has closed when it crosses the reading's line "
                  "(fixed rate_ac: omega_ac = 1.14; fixed sum: omega_ac + omega_el = 1.425; fixed rate_el: "
                  "omega_el = 0.285, each the paper's tau 1.9 at alpha = 4).", "", readings, ""]
+    force_rays = force_map_table(study)
+    if force_rays:
+        text += ["## The closure map in the plane of the forces", "",
+                 "Each ray of the (apical tension, lateral stress) plane: its forces per unit tau, where it closed "
+                 "(the forces at the located closure) or ended and why, and h/g at its end.", "", force_rays, ""]
     text += ["## Figures", "", *parts]
     if skipped:
         text += ["## Figures not drawn", "", *skipped, ""]

@@ -1,14 +1,18 @@
-"""The closure map: which activations close the furrow, over the (omega_ac, omega_el) plane.
+"""The closure map: which activations close the furrow, over the (omega_ac, omega_el) plane, or
+over the plane of the active forces (apical tension, lateral stress).
 
-Owns reading a study of rays (cases that run at a fixed alpha: a ray of the plane through the
-origin, with ``active.rate_norm`` = 1 tau is the distance along it) as :class:`Ray` objects,
+Owns the planes a map can be drawn in (:data:`PLANES`: the imposed strains', and the forces'
+for the force-driven scenes of ``forces``), reading a study of rays (cases that run at a fixed
+ratio of the plane's two loads, alpha = omega_ac / omega_el or tension / stress: a ray of the
+plane through the origin; with ``active.rate_norm`` = 1 tau is the distance along a strain ray,
+and a force ray is its forces' ramp) as :class:`Ray` objects,
 how a ray ended (:func:`ending`), the closure boundary through the rays' closure points, the
 window that each reading of the paper's schedule gives (:func:`schedule_window`: the alphas
 whose ray has closed by the time it crosses the reading's line), and the map figure: one panel
 per model (the paper's forms, today's element, a model converged through the thickness; the
 scene keys say which), 2D and 3D on the same axes, the rays coloured by h/g with its iso-lines,
 the closure boundary, the rays' ends marked by why they ended, the paper's alpha = 4 point and
-the three schedule lines.
+the three schedule lines (the strains' plane only), and report.md's tables of them.
 
 The paper gives its magnitudes at alpha = 4 only (omega_ac = 1.14, omega_el = 0.285 at tau
 1.9); the three readings of its sweep keep one of them fixed (:data:`SCHEDULES`).
@@ -43,20 +47,43 @@ ENDINGS = {"closed": "the flanks closed", "open": "open at its end", "limit": "t
 
 
 @dataclass(frozen=True)
+class Plane:
+    """A plane of two loads that a map's rays run in: the observables' columns of its axes."""
+
+    name: str
+    x: str
+    y: str
+    x_label: str
+    y_label: str
+    paper: bool                         # the paper's point and schedule lines belong here
+
+
+PLANES = (
+    Plane("strains", "omega_ac", "omega_el", "omega_ac (apical constriction)", "omega_el (apico-basal elongation)",
+          True),
+    Plane("forces", "apical_tension", "lateral_stress", "apical tension (Pa um)", "lateral stress (Pa)", False),
+)
+"""The imposed active strains' plane, then the active forces' (a case whose strains are all zero)."""
+STRAINS = PLANES[0]
+
+
+@dataclass(frozen=True)
 class Ray:
-    """One case read as a ray: its direction, its path (omega and h/g per converged step), where
-    its flanks first met (closure_tau, NaN if never), how far it got and why it ended."""
+    """One case read as a ray: its direction, its path (the plane's two loads and h/g per converged
+    step), where its flanks first met (closure_tau, NaN if never), how far it got and why it ended.
+    ``alpha`` is the ratio of the two loads' rates (x / y: omega_ac / omega_el on the strains' plane)."""
 
     model: str
     dimension: int
     alpha: float
-    direction: tuple[float, float]      # (d omega_ac, d omega_el) per unit tau
-    omega_ac: np.ndarray
-    omega_el: np.ndarray
+    direction: tuple[float, float]      # (dx, dy) per unit tau
+    x: np.ndarray
+    y: np.ndarray
     h_over_g: np.ndarray
     closure_tau: float
     tau_reached: float
     ending: str                         # a key of ENDINGS
+    plane: Plane = STRAINS
 
     def at(self, tau: float) -> tuple[float, float]:
         return self.direction[0] * tau, self.direction[1] * tau
@@ -106,17 +133,33 @@ def model_name(case: Case) -> str:
     return f"{layers} Q{degree} layers, border {border:g} um, {a.get('wedge', 'paper')} wedge" + extra
 
 
+def plane_of(obs: dict[str, np.ndarray]) -> Plane | None:
+    """The plane a case's loads lie in: the first of :data:`PLANES` whose columns it has and moves."""
+    for plane in PLANES:
+        if plane.x in obs and plane.y in obs and (np.any(obs[plane.x] != 0) or np.any(obs[plane.y] != 0)):
+            return plane
+    return None
+
+
 def rays(study: CaseSet) -> list[Ray]:
-    """The cases that ran as rays (their observables have omega_ac and omega_el)."""
+    """The cases that ran as rays (their observables move the loads of one of :data:`PLANES`)."""
     out = []
     for case in study.cases:
         obs = case.obs
-        if obs is None or case.dimension is None or "omega_ac" not in obs or not len(obs["tau"]):
+        if obs is None or case.dimension is None or not len(obs.get("tau", [])):
             continue
-        tau, w_ac, w_el = obs["tau"], obs["omega_ac"], obs["omega_el"]
-        speed = (float(w_ac[-1] / tau[-1]), float(w_el[-1] / tau[-1])) if tau[-1] > 0 else (0.0, 0.0)
-        out.append(Ray(model_name(case), case.dimension, case.alpha, speed, np.r_[0.0, w_ac], np.r_[0.0, w_el],
-                       np.r_[0.0, obs["h_over_g"]], case.closure_tau, float(tau[-1]), ending(case)))
+        plane = plane_of(obs)
+        if plane is None:
+            continue
+        tau, x, y = obs["tau"], obs[plane.x], obs[plane.y]
+        speed = (float(x[-1] / tau[-1]), float(y[-1] / tau[-1])) if tau[-1] > 0 else (0.0, 0.0)
+        if plane is STRAINS:
+            alpha, model = case.alpha, model_name(case)
+        else:  # the ratio of the forces' rates, as alpha is of the strains'
+            alpha = speed[0] / speed[1] if speed[1] else math.inf
+            model = f"{model_name(case)}, driven by {plane.name}"
+        out.append(Ray(model, case.dimension, alpha, speed, np.r_[0.0, x], np.r_[0.0, y],
+                       np.r_[0.0, obs["h_over_g"]], case.closure_tau, float(tau[-1]), ending(case), plane))
     return out
 
 
@@ -171,8 +214,8 @@ def groups(all_rays: list[Ray]) -> dict[tuple[str, int], list[Ray]]:
 
 
 def map_table(study: CaseSet) -> str:
-    """report.md's table: per model and dimension, the closed window along each schedule line."""
-    found = groups(rays(study))
+    """report.md's table: per model and dimension on the strains' plane, the closed window along each schedule line."""
+    found = {k: g for k, g in groups(rays(study)).items() if g[0].plane.paper}
     if not found:
         return ""
     lines = ["| model | dim | rays | " + " | ".join(f"closed along {name}" for name in SCHEDULES) + " |",
@@ -189,6 +232,24 @@ def map_table(study: CaseSet) -> str:
     return "\n".join(lines)
 
 
+def force_map_table(study: CaseSet) -> str:
+    """report.md's table of the rays on the forces' plane: each ray's direction, where it closed
+    (the forces there) or ended and why, and h/g at its end."""
+    found = {k: g for k, g in groups(rays(study)).items() if not g[0].plane.paper}
+    if not found:
+        return ""
+    plane = PLANES[1]
+    lines = [f"| model | dim | {plane.x_label} per tau | {plane.y_label} per tau | ending | {plane.x_label} there | "
+             f"{plane.y_label} there | h/g at the end |", "|---|---|---|---|---|---|---|---|"]
+    for (model, dim), group in sorted(found.items()):
+        for ray in sorted(group, key=lambda r: -r.alpha):
+            tau = ray.closure_tau if ray.ending == "closed" else ray.tau_reached
+            x, y = ray.at(tau)
+            lines.append(f"| {model} | {dim}D | {ray.direction[0]:.4g} | {ray.direction[1]:.4g} | {ENDINGS[ray.ending]} | "
+                         f"{x:.4g} | {y:.4g} | {ray.h_over_g[-1]:.3f} |")
+    return "\n".join(lines)
+
+
 MARKERS = {"closed": ("X", "k"), "open": ("o", "0.55"), "limit": ("^", "C3"), "folded": ("s", "C5"),
            "crease": ("v", "C4"), "check": ("D", "C1"),
            "failed": ("x", "C3")}
@@ -202,41 +263,56 @@ def figure_closure_map(study: CaseSet) -> tuple[Figure, str]:
 
     found = groups(rays(study))
     if not found:
-        raise MissingData("no rays (cases of one model at three or more alphas, with omega_ac and omega_el)")
+        raise MissingData("no rays (cases of one model in three or more directions of the strains' or the forces' "
+                          "plane)")
     models = sorted({m for m, _ in found})
+    plane = {m: next(g[0].plane for (mm, _), g in found.items() if mm == m) for m in models}
+    one_plane = len({p.name for p in plane.values()}) == 1
     fig = Figure(figsize=(max(9.0, 5.2 * len(models) + 1.2), 6.2), layout="constrained")
-    axes = np.atleast_1d(fig.subplots(1, len(models), sharex=True, sharey=True, squeeze=False)[0])
+    axes = np.atleast_1d(fig.subplots(1, len(models), sharex=one_plane, sharey=one_plane, squeeze=False)[0])
     norm, colours = Normalize(0.0, 1.0), colormaps["viridis"]
-    top = max(max(float(r.omega_ac.max()), float(r.omega_el.max())) for g in found.values() for r in g)
     for ax, model in zip(axes, models):
+        p = plane[model]
+        mine = [r for (m, _), g in found.items() if m == model for r in g]
+        if p.paper:  # omega_ac and omega_el on one scale, as the schedule lines need
+            top = max(max(float(r.x.max()), float(r.y.max())) for g in found.values() for r in g if g[0].plane.paper)
+            x_top = y_top = top
+        else:
+            x_top, y_top = (max(float(getattr(r, a).max()) for r in mine) or 1.0 for a in ("x", "y"))
         for dim, style in ((2, "-"), (3, "--")):
             group = found.get((model, dim))
             if not group:
                 continue
             _draw_group(ax, group, style, norm, colours)
-        _draw_schedules(ax, top)
-        ax.plot(*PAPER_POINT, marker="*", ms=14, color="C1", mec="k", zorder=6, ls="")
+        if p.paper:
+            _draw_schedules(ax, x_top)
+            ax.plot(*PAPER_POINT, marker="*", ms=14, color="C1", mec="k", zorder=6, ls="")
+            ax.set_aspect("equal")
         ax.set_title(model, fontsize="medium")
-        ax.set_xlabel("omega_ac (apical constriction)")
-        ax.set_xlim(0, 1.05 * top)
-        ax.set_ylim(0, 1.05 * top)
-        ax.set_aspect("equal")
+        ax.set_xlabel(p.x_label)
+        ax.set_ylabel(p.y_label)
+        ax.set_xlim(0, 1.05 * x_top)
+        ax.set_ylim(0, 1.05 * y_top)
         ax.grid(alpha=0.25)
-    axes[0].set_ylabel("omega_el (apico-basal elongation)")
     fig.colorbar(ScalarMappable(norm, colours), ax=list(axes), label="h/g along the ray", shrink=0.85)
     handles = [Line2D([], [], color="0.3", ls="-", label="2D ray"), Line2D([], [], color="0.3", ls="--", label="3D ray"),
-               Line2D([], [], color="k", lw=2, label="closure boundary"),
-               Line2D([], [], ls="", marker="*", ms=12, color="C1", mec="k", label="the paper's alpha = 4 point")]
+               Line2D([], [], color="k", lw=2, label="closure boundary")]
+    strains = any(p.paper for p in plane.values())
+    if strains:
+        handles.append(Line2D([], [], ls="", marker="*", ms=12, color="C1", mec="k", label="the paper's alpha = 4 point"))
     handles += [Line2D([], [], ls="", marker=m, color=c, label=ENDINGS[k]) for k, (m, c) in MARKERS.items()]
     fig.legend(handles=handles, loc="outside lower center", ncols=min(5, 2 + len(models)), fontsize="small", frameon=False)
     fig.suptitle(f"{study.title}: the closure map")
-    caption = ("A run at fixed alpha is a ray of the (omega_ac, omega_el) plane; its points are the converged steps, "
-               "coloured by h/g, with iso-lines of h/g (2D solid, 3D dashed). Each ray ends where the flanks closed "
-               "(black X, at the located closure tau; joined by the closure boundary), where it stayed open to its "
-               "end, or where the run ended (the model's limit, a broken invariant, a solver failure). The star is the "
-               "paper's alpha = 4 point at tau 1.9; the grey lines are the three readings of its schedule (fixed "
-               "rate_ac: omega_ac = 1.14; fixed sum: omega_ac + omega_el = 1.425; fixed rate_el: omega_el = 0.285), "
-               "along which the window of each reading is read off (report.md's table).")
+    caption = ("A run at a fixed ratio of the plane's two loads is a ray through the origin (of the (omega_ac, "
+               "omega_el) plane at fixed alpha; of the (apical tension, lateral stress) plane for the force-driven "
+               "scenes); its points are the converged steps, coloured by h/g, with iso-lines of h/g (2D solid, 3D "
+               "dashed). Each ray ends where the flanks closed (black X, at the located closure tau; joined by the "
+               "closure boundary), where it stayed open to its end, or where the run ended (the model's limit, a "
+               "broken invariant, a solver failure).")
+    if strains:
+        caption += (" The star is the paper's alpha = 4 point at tau 1.9; the grey lines are the three readings of its "
+                    "schedule (fixed rate_ac: omega_ac = 1.14; fixed sum: omega_ac + omega_el = 1.425; fixed rate_el: "
+                    "omega_el = 0.285), along which the window of each reading is read off (report.md's table).")
     return fig, caption
 
 
@@ -244,12 +320,12 @@ def _draw_group(ax, group: list[Ray], style: str, norm, colours) -> None:
     group = sorted(group, key=lambda r: r.alpha)
     points = []
     for ray in group:
-        ax.plot(ray.omega_ac, ray.omega_el, style, color="0.75", lw=0.7, zorder=1)
-        ax.scatter(ray.omega_ac[1:], ray.omega_el[1:], c=ray.h_over_g[1:], cmap=colours, norm=norm, s=9, zorder=2,
+        ax.plot(ray.x, ray.y, style, color="0.75", lw=0.7, zorder=1)
+        ax.scatter(ray.x[1:], ray.y[1:], c=ray.h_over_g[1:], cmap=colours, norm=norm, s=9, zorder=2,
                    edgecolors="none")
-        points += list(zip(ray.omega_ac, ray.omega_el, ray.h_over_g))
+        points += list(zip(ray.x, ray.y, ray.h_over_g))
         marker, colour = MARKERS[ray.ending]
-        end = ray.at(ray.closure_tau) if ray.ending == "closed" else (ray.omega_ac[-1], ray.omega_el[-1])
+        end = ray.at(ray.closure_tau) if ray.ending == "closed" else (ray.x[-1], ray.y[-1])
         ax.plot(*end, marker=marker, color=colour, ms=7 if ray.ending == "closed" else 5, ls="", zorder=5)
     closure = [ray.at(ray.closure_tau) for ray in group if ray.ending == "closed"]
     if len(closure) > 1:

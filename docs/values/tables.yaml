@@ -69,6 +69,10 @@ studies:
     make: 3d
     jobs: 2
     keys: [active.alpha]
+  force_closure_map_3d:
+    file: configs/studies/force_closure_map_3d.yaml
+    make: 3d
+    keys: [forces.apical_tension.magnitude, forces.lateral_stress.magnitude]
   constraints:
     file: configs/studies/constraints.yaml
     make: 3d
@@ -269,6 +273,25 @@ tables:
       - {label: "30000, 5196", study: force_closure_map_2d, case: forces.apical_tension.magnitude=30000_forces.lateral_stress.magnitude=5196}
       - {label: "15529, 5796", study: force_closure_map_2d, case: forces.apical_tension.magnitude=15529_forces.lateral_stress.magnitude=5796}
       - {label: "0, 6000", study: force_closure_map_2d, case: forces.apical_tension.magnitude=0_forces.lateral_stress.magnitude=6000}
+  force_closure_map_3d:
+    doc: docs/results.md
+    make: "`make results-3d`"
+    columns:
+      - {head: "ray: T (Pa um), s (Pa) at tau 1", value: label}
+      - {head: status, column: status}
+      - {head: tau reached, column: tau, format: .3f}
+      - {head: tension reached (Pa um), column: apical_tension, format: .0f}
+      - {head: lateral stress reached (Pa), column: lateral_stress, format: .0f}
+      - {head: h (um), column: h, format: .1f}
+      - {head: g (um), column: g, format: .1f}
+      - {head: h/g, column: h_over_g, format: .3f}
+      - {head: closure tau, column: closure_tau, format: .3f}
+    rows:
+      - {label: "40000, 0", study: force_closure_map_3d, case: forces.apical_tension.magnitude=40000_forces.lateral_stress.magnitude=0}
+      - {label: "34641, 3000", study: force_closure_map_3d, case: forces.apical_tension.magnitude=34641_forces.lateral_stress.magnitude=3000}
+      - {label: "25712, 4596", study: force_closure_map_3d, case: forces.apical_tension.magnitude=25712_forces.lateral_stress.magnitude=4596}
+      - {label: "13681, 5638", study: force_closure_map_3d, case: forces.apical_tension.magnitude=13681_forces.lateral_stress.magnitude=5638}
+      - {label: "0, 6000", study: force_closure_map_3d, case: forces.apical_tension.magnitude=0_forces.lateral_stress.magnitude=6000}
   force_profiles_2d_resolution:
     doc: docs/results.md
     make: "`make results`"
@@ -336,6 +359,7 @@ figures:
   force_basal_relaxation_2d.png: {make: 2d, studies: [force_basal_relaxation_2d], file: sections.png}
   force_lateral_map_2d.png: {make: 2d, studies: [force_lateral_map_2d], file: sections.png}
   force_closure_map_2d.png: {make: 2d, studies: [force_closure_map_2d], file: closure_map.png}
+  force_closure_map_3d.png: {make: 3d, studies: [force_closure_map_3d], file: closure_map.png}
   window_alpha_fixed_rate_ac.png: {make: 3d, studies: [alpha_3d, alpha_2d], file: window.png}
   window_alpha_rate_sum.png: {make: 3d, studies: [alpha_3d_rate_sum, alpha_2d_rate_sum], file: window.png}
   alpha_fixed_rate_ac.png: {make: 3d, studies: [alpha_3d, alpha_2d], file: alpha.png}

@@ -180,6 +180,9 @@ def test_a_step_through_a_segment_is_cut_in_2d_as_in_3d():
 def test_the_triangle_pair_terms_are_the_derivatives_of_the_gap(sign):
     rng = np.random.default_rng(5)
     z = rng.standard_normal(12)
+    corners = z[3:].reshape(3, 3)
+    # the node over the triangle's inside, on either side: there the gap is the plane's
+    z[:3] = corners.mean(axis=0) + 0.7 * np.cross(corners[1] - corners[0], corners[2] - corners[0])
     f = lambda z: pair_terms(z[:3], z[3:].reshape(3, 3), sign)  # noqa: E731
     g, w, G, H = f(z)
     h = 1e-6
@@ -187,11 +190,85 @@ def test_the_triangle_pair_terms_are_the_derivatives_of_the_gap(sign):
     dH = np.array([(f(z + h * e)[2] - f(z - h * e)[2]) / (2 * h) for e in np.eye(12)])
     assert np.abs(G - dG).max() < 1e-8 and np.abs(H - dH).max() < 1e-7
     assert np.array_equal(H, H.T)
-    corners = z[3:].reshape(3, 3)
     n = sign * np.cross(corners[1] - corners[0], corners[2] - corners[0])
     n /= np.linalg.norm(n)
     assert w @ corners == pytest.approx(z[:3] - g * n)  # w: the foot point's barycentric coordinates
     assert G == pytest.approx(np.concatenate([n, -w[0] * n, -w[1] * n, -w[2] * n]))
+
+
+def _pyramid():
+    """A low pyramid of four triangles round an apex 0.3 um above a 2 um square (their normals
+    up), and a node above it whose own triangle faces down at it: the nodes and the facets."""
+    x = np.array([[1, 1, 0.3], [0, 0, 0], [2, 0, 0], [2, 2, 0], [0, 2, 0],  # the apex, the square
+                  [1, 1, 1.0], [3, 1, 1.5], [1, 3, 1.5]], dtype=float)  # the node and its triangle
+    facets = np.array([[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 4, 1], [5, 7, 6]])
+    return x, facets
+
+
+def test_a_node_over_edges_and_a_vertex_has_the_distance_to_the_closest_point_and_exact_terms():
+    """A node pressing near the apex of a pyramid, where its foot leaves each facet (the full 3D
+    body's lip nodes switched facets there, so Newton cycled): its gap is its distance to the
+    surface, so no more than its move from point to point (1-Lipschitz: no jump between facets),
+    whether its closest point is on a facet's inside, an edge or the apex; the terms of each kind
+    are the derivatives of the gap (finite differences)."""
+    x, facets = _pyramid()
+    # the surface near the apex, sampled 1.5 nm apart: the nearest sample is the distance to it
+    u = np.stack(np.meshgrid(*[np.linspace(0, 0.2, 141)] * 2), axis=-1).reshape(-1, 2)
+    surface = np.concatenate([x[a] + u[:, :1] * (x[b] - x[a]) + u[:, 1:] * (x[c] - x[a]) for a, b, c in facets[:4]])
+    grid = np.linspace(0.9, 1.1, 11)
+    gaps, kinds = np.full((11, 11), np.nan), set()
+    for i, px in enumerate(grid):
+        for j, py in enumerate(grid):
+            x[5] = [px, py, 0.33]
+            found = find_pairs(x, facets, 1.0, 0.5, 0.1)
+            p = np.flatnonzero(found.slave == 5)  # (the apex may press on the node's triangle too)
+            assert len(p) == 1
+            gaps[i, j] = g = found.gap[p[0]]
+            assert 0 <= np.linalg.norm(surface - x[5], axis=1).min() - g < 2e-3
+            kinds.add(int((found.w[p[0]] > 0).sum()))
+            if (i % 3, j % 3) == (1, 1):  # the terms of the pair, against finite differences
+                z = np.concatenate([x[5], x[found.facet[p[0]]].ravel()])
+                f = lambda z: pair_terms(z[:3], z[3:].reshape(3, 3), 1.0)  # noqa: E731
+                h = 1e-6
+                dG = np.array([(f(z + h * e)[0] - f(z - h * e)[0]) / (2 * h) for e in np.eye(12)])
+                dH = np.array([(f(z + h * e)[2] - f(z - h * e)[2]) / (2 * h) for e in np.eye(12)])
+                _, _, G, H = f(z)
+                assert np.abs(G - dG).max() < 1e-8 and np.abs(H - dH).max() < 1e-6 * max(1.0, np.abs(H).max())
+                assert np.array_equal(H, H.T)
+                assert np.abs(G.reshape(4, 3).sum(axis=0)).max() < 1e-14  # a rigid move moves no gap
+    assert kinds == {1, 2, 3}  # the apex, an edge and a facet's inside, all met
+    step = grid[1] - grid[0]
+    assert np.abs(np.diff(gaps, axis=0)).max() <= step and np.abs(np.diff(gaps, axis=1)).max() <= step
+    assert gaps.min() == pytest.approx(0.03, abs=1e-12)  # over the apex: 0.03 um above it
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_beyond_a_facets_edges_the_terms_are_those_of_the_distance_to_its_edge_or_vertex(d):
+    """Nodes in front of a segment's or triangle's plane, their foot off it: g is the distance to
+    the facet's closest point (no less than to any point of it) and its gradient and Hessian are
+    exact; behind the plane the gap stays the plane's."""
+    rng = np.random.default_rng(7)
+    t = np.linspace(0, 1, 2001)
+    for _ in range(40):
+        C = rng.standard_normal((d, d))
+        xs = rng.standard_normal(d) * 2
+        z = np.concatenate([xs, C.ravel()])
+        f = lambda z: pair_terms(z[:d], z[d:].reshape(d, d), 1.0)  # noqa: E731
+        g, w, G, H = f(z)
+        n = np.cross(C[1] - C[0], C[2] - C[0]) if d == 3 else np.array([C[1, 1] - C[0, 1], C[0, 0] - C[1, 0]])
+        plane = (xs - C[0]) @ n / np.linalg.norm(n)
+        if plane <= 0:
+            assert g == pytest.approx(plane)
+            continue
+        pts = (C[0] + t[:, None] * (C[1] - C[0]) if d == 2 else
+               np.concatenate([C[0] + a * (C[1] - C[0]) + b * (C[2] - C[0])
+                               for a in t[::40] for b in t[::40] if a + b <= 1]).reshape(-1, 3))
+        assert g <= np.linalg.norm(pts - xs, axis=1).min() + 1e-12
+        assert np.linalg.norm(xs - w @ C) == pytest.approx(g) and np.all(w >= 0)
+        h = 1e-6
+        dG = np.array([(f(z + h * e)[0] - f(z - h * e)[0]) / (2 * h) for e in np.eye(len(z))])
+        dH = np.array([(f(z + h * e)[2] - f(z - h * e)[2]) / (2 * h) for e in np.eye(len(z))])
+        assert np.abs(G - dG).max() < 1e-7 and np.abs(H - dH).max() < 1e-6 * max(1.0, np.abs(H).max())
 
 
 def test_a_3d_surface_folded_onto_itself_has_outward_triangles_and_exact_terms():

@@ -13,43 +13,60 @@ own and that face it (the node's normal, the sum of its facets', and the facet's
 90 deg apart: on a smooth surface neighbours' normals are close, across a fold or a closing
 furrow they are opposed, up to the tip of the V). With the facet's corners c_0 .. c_d-1, its
 outward normal n (out of the tissue: N = c_1 - c_0 turned to the right in 2D, (c_1 - c_0) x
-(c_2 - c_0) in 3D, n = N / |N|), the gap g = (x_s - c_0) . n and the barycentric coordinates w
-of the node's foot point on the facet's line or plane, the node presses on the facet where every
-w_k >= -0.05 and -depth < g < c (``self_contact.depth``: deeper is another part of the body, not
-a contact; c = ``self_contact.clearance``, 0.01 um). Of those facets a node takes the one of
-largest gap. Its energy is k_s (g - c)^2 / 2 with k_s = ``self_contact.penalty`` A_s / T, A_s
+(c_2 - c_0) in 3D, n = N / |N|), the gap is the node's distance to the facet's closest point
+(``pair_terms``): where the node's foot on the facet's plane is on the facet (barycentric
+coordinates w_k >= 0), g = (x_s - c_0) . n; where it is off the facet and the node is in front of
+the plane, the distance to the closest edge (3D) or vertex, so that a node's gap does not jump
+when its foot passes from one facet to the next. (Each facet's gap along its own plane, which
+this replaced, differs between two facets that meet at an angle: a node pressing near their
+common edge or vertex switched between them from one Newton iterate to the next, and Newton
+cycled: on the coarse full 3D body at tau 1.31, node 611 between two triangles sharing a
+vertex, gaps 0.0095 and 0.0076 um.) Behind the plane the gap stays the plane's, within
+XI_MARGIN of the facet (whether a node behind a plane and beyond its facet's edges is inside the
+body is for the neighbouring facets to say). The node presses on the facet where
+-depth < g < c (``self_contact.depth``: deeper is another part of the body, not a contact;
+c = ``self_contact.clearance``, 0.01 um). Of those facets a node takes the closest one it is in
+front of (the distance to the surface, continuous across the facets' edges: two facets that share
+the closest edge or vertex give it the same distance), or, if it is behind all of them, the least
+penetrated. Its energy is k_s (g - c)^2 / 2 with k_s = ``self_contact.penalty`` A_s / T, A_s
 the reference surface area (2D: length) the node carries (its lumped surface weight) and T the
 thickness, so the penalty is the same pressure law as the membrane's
 (``model.contact.PenaltyContact``): contact pressure = penalty E |g| / T. With r = x_s - c_0,
-its in-plane part r_t = r - g n, D_r = dr/dz, J = dN/dz (z the pair's coordinates: the node's,
-then the corners') and P = I - n n^T,
+on the facet's inside, with its in-plane part r_t = r - g n, D_r = dr/dz, J = dN/dz (z the
+pair's coordinates: the node's, then the corners') and P = I - n n^T,
 
     G = dg/dz = D_r^T n + J^T r_t / |N| = (n, -w_0 n, ..., -w_d-1 n),
     H = d2g/dz2 = (D_r^T P J + J^T P D_r) / |N| - J^T (n r_t^T + r_t n^T + g P) J / |N|^2
                   + (B + B^T) / |N|,
 
 B the second derivative of N contracted with r_t (zero in 2D, where N is linear in the corners;
-in 3D r_t . (de_1 x de_2)). Then R += k_s (g - c) G and K += k_s (G G^T + (g - c) H): the
-gradient and Hessian of the energy (``pair_terms``, tested against finite differences). The
-clearance is why a surface in contact does not cross itself: a penalty lets a node in by
-p T / (penalty E) (about 1e-3 um), so without it two flanks pressed together would overlap by
-that much; with it they stop c - p T / (penalty E) apart, and a crossing of the surface
-(``apical_crossings``, ``basal_crossings``) means the penalty was overcome. Both flanks are
-slaves in turn, so the forces are symmetric and the matrix a Hessian (the LDL^T factorisation
-stays valid). The pairs follow the current positions at every residual, as the membrane
-penalty's set does. Dirichlet components take no force.
+in 3D r_t . (de_1 x de_2)). Beyond the facet's edges, the distance g = |q| to the line through
+the feature's m points a_k (an edge, m = 2, or a vertex, m = 1), q = x_s - sum_k w_k a_k with
+the foot's w minimising |q|: with e = q / g, M = [I, -w_0 I, ..], P = I - e e^T, the feature's
+edges E from a_0, U = M^T E and V = (dM/dw_1)^T e, the envelope theorem gives G = M^T e (again
+(e, -w_k e)) and, the foot moving with z, H = M^T P M / g - (U - g V) (E^T E)^-1 (U - g V)^T / g
+(a vertex: H = M^T P M / g); the rows of the facet's other corners are zero. Then R += k_s (g -
+c) G and K += k_s (G G^T + (g - c) H): the gradient and Hessian of the energy (``pair_terms``,
+tested against finite differences). The clearance is why a surface in contact does not cross
+itself: a penalty lets a node in by p T / (penalty E) (about 1e-3 um), so without it two flanks
+pressed together would overlap by that much; with it they stop c - p T / (penalty E) apart, and
+a crossing of the surface (``apical_crossings``, ``basal_crossings``) means the penalty was
+overcome. Both flanks are slaves in turn, so the forces are symmetric and the matrix a Hessian
+(the LDL^T factorisation stays valid). The pairs follow the current positions at every residual,
+as the membrane penalty's set does. Dirichlet components take no force.
 
 A penalty sees a node only once it is within the clearance, so Newton's step, made with a matrix
 that holds no pair for a node still in front of a facet, can take it through the facet in one
-iteration (on the coarse 3D full body, 0.3-0.6 um on the first contact, then lines of nodes 15 um
-deep, where the largest gap picks a facet tilted 56 deg from the wall's normal and the pair pushes
-the lips sideways). So each Newton step is shortened before it is taken (``step_fraction``, the
-solver's line-search pre-check): along the straight move from the iterate to Newton's, no node in
-front of a facing facet comes nearer than SHARE_KEPT of its gap, and no node in contact goes more
-than half its way to the depth (where the chord of the gap between the move's ends meets that
-floor, counted where the node's foot is then on the facet, within STEP_MARGIN). A node then
-meets the surface inside the clearance, on the facet in front of it, as continuous collision
-detection in barrier methods has it (IPC), without the barrier.
+iteration (on the coarse 3D full body, 0.3-0.6 um on the first contact, then lines of nodes 15
+um deep, where the largest plane gap, the rule before the closest point, picked a facet tilted
+56 deg from the wall's normal and the pair pushed the lips sideways). So each Newton step is
+shortened before it is taken (``step_fraction``, the solver's line-search pre-check): along the
+straight move from the iterate to Newton's, no node in front of a facing facet comes nearer than
+SHARE_KEPT of its gap, and no node in contact goes more than half its way to the depth (where
+the chord of the gap between the move's ends meets that floor, counted where the node's foot is
+then on the facet, within STEP_MARGIN). A node then meets the surface inside the clearance, on
+the facet in front of it, as continuous collision detection in barrier methods has it (IPC),
+without the barrier.
 
 Every rank holds the whole surface (a curve of a few thousand nodes in 2D; in 3D the surface's
 nodes, tens of thousands), finds the same pairs and adds the rows it owns: the result does not
@@ -74,8 +91,8 @@ from .geometry import APICAL, BASAL
 #: a node is tested against a facet only where their normals are further apart than 90 deg:
 #: n_node . n_facet below this
 FACING = 0.0
-#: how far outside a facet (in barycentric coordinates) it still catches a node, so that a node
-#: pressing on a vertex or an edge between facets is caught by one of them
+#: how far outside a facet (in barycentric coordinates) a node behind its plane is still taken
+#: as behind it (in front of the plane, a node beyond the facet's edges has the distance to them)
 XI_MARGIN = 0.05
 #: the default depth is at most this many reference facet edges of the surface: the search's
 #: candidates grow with the depth (a full ring's single layer would otherwise search 16 um round
@@ -112,15 +129,9 @@ def _barycentric(r: np.ndarray, C: np.ndarray) -> np.ndarray:
     return np.concatenate([1 - beta.sum(axis=1, keepdims=True), beta], axis=1)
 
 
-def pair_terms(xs: np.ndarray, corners: np.ndarray, sign: float):
-    """g, w, the gradient G and the Hessian H of g for node xs against the facet with ``corners``
-    (d, d): a segment in 2D, a triangle in 3D, whose outward normal is ``sign`` times N (module
-    docstring). Given (P, d) nodes and (P, d, d) corners, the P pairs at once: g (P,), w (P, d),
-    G (P, (d + 1) d), H (P, (d + 1) d, (d + 1) d)."""
-    one = np.ndim(xs) == 1
-    xs = np.atleast_2d(np.asarray(xs, dtype=float))
-    d = xs.shape[1]
-    C = np.asarray(corners, dtype=float).reshape(len(xs), d, d)  # d corners: none is a size-0 array too
+def _plane_terms(xs: np.ndarray, C: np.ndarray, sign: float):
+    """g, w, G and H of the gap along the facet's normal (its plane's), for (P, d) nodes against
+    facets of (P, d, d) corners: the closest-feature gap where the foot is on the facet."""
     P, k, d = C.shape
     eye, Z = np.broadcast_to(np.eye(d), (P, d, d)), np.zeros((P, d, d))
     if d == 2:
@@ -150,6 +161,93 @@ def pair_terms(xs: np.ndarray, corners: np.ndarray, sign: float):
         E2 = np.concatenate([Z, -eye, Z, eye], axis=2)
         B = np.swapaxes(E1, 1, 2) @ (-sign * _cross_matrix(rt)) @ E2
         H = H + (B + np.swapaxes(B, 1, 2)) / m[:, None, None]
+    return g, w, G, H
+
+
+
+def _feature_terms(xs: np.ndarray, A: np.ndarray):
+    """|q|, the foot's coordinates beta on the feature, the gradient and the Hessian of the
+    distance |q| from nodes xs (P, d) to the closest point of the line through the m points A
+    (P, m, d) (m = 1: a vertex, 2: an edge), z = (x_s, a_0 .. a_m-1): with M = [I, -w_0 I, ..],
+    e = q / |q|, P = I - e e^T, E the feature's edges from a_0, U = M^T E and V = (dM/dbeta)^T e,
+    G = M^T e and H = M^T P M / |q| - (U - |q| V) (E^T E)^-1 (U - |q| V)^T / |q| (the envelope
+    theorem with the foot's move: its derivation is in the module docstring)."""
+    P, m, d = A.shape
+    eye = np.broadcast_to(np.eye(d), (P, d, d))
+    r = xs - A[:, 0]
+    if m == 1:
+        w = np.ones((P, 1))
+        q = r
+    else:
+        E = A[:, 1] - A[:, 0]
+        t = np.einsum("ij,ij->i", r, E) / np.einsum("ij,ij->i", E, E)
+        w = np.stack([1 - t, t], axis=1)
+        q = r - t[:, None] * E
+    dist = np.linalg.norm(q, axis=1)
+    e = q / dist[:, None]
+    M = np.concatenate([eye] + [-w[:, k, None, None] * eye for k in range(m)], axis=2)  # (P, d, (m + 1) d)
+    G = np.einsum("pdi,pd->pi", M, e)
+    proj = eye - e[:, :, None] * e[:, None, :]
+    H = np.swapaxes(M, 1, 2) @ proj @ M / dist[:, None, None]
+    if m == 2:
+        U = np.einsum("pdi,pd->pi", M, E)
+        V = np.concatenate([np.zeros((P, d)), e, -e], axis=1)  # dM/dt = [0, I, -I]
+        W = U - dist[:, None] * V
+        H = H - W[:, :, None] * W[:, None, :] / (dist * np.einsum("ij,ij->i", E, E))[:, None, None]
+    return dist, w, G, H
+
+
+def pair_terms(xs: np.ndarray, corners: np.ndarray, sign: float):
+    """g, w, the gradient G and the Hessian H of g for node xs against the facet with ``corners``
+    (d, d): a segment in 2D, a triangle in 3D, whose outward normal is ``sign`` times N (module
+    docstring). In front of the facet's plane g is the distance to the facet's closest point: its
+    gap along the normal where the foot is on the facet, beyond an edge or a vertex the distance
+    to that edge or vertex, so that g and its gradient are continuous across the facet's edges.
+    Behind the plane g is the plane's gap (whether a node behind the plane and beyond the facet's
+    edges is behind the surface is the neighbouring facets' to say: :func:`find_pairs` takes such
+    a pair only within XI_MARGIN of the facet). w are the closest point's (or the foot's)
+    barycentric coordinates (zero off its feature). Given (P, d) nodes and (P, d, d) corners, the
+    P pairs at once: g (P,), w (P, d), G (P, (d + 1) d), H (P, (d + 1) d, (d + 1) d)."""
+    one = np.ndim(xs) == 1
+    xs = np.atleast_2d(np.asarray(xs, dtype=float))
+    d = xs.shape[1]
+    C = np.asarray(corners, dtype=float).reshape(len(xs), d, d)  # d corners: none is a size-0 array too
+    g, w, G, H = _plane_terms(xs, C, sign)
+    out = np.flatnonzero((w < 0).any(axis=1) & (g > 0))
+    if len(out):
+        # the closest point of the facet's boundary: on each edge (2D: the segment's two ends)
+        xo, Co = xs[out], C[out]
+        edges = [(0, 1), (1, 2), (2, 0)] if d == 3 else [(0, 1)]
+        best, feature = np.full(len(out), np.inf), np.zeros((len(out), 2), np.int64)
+        for a, b in edges:
+            E = Co[:, b] - Co[:, a]
+            t = np.clip(np.einsum("ij,ij->i", xo - Co[:, a], E) / np.einsum("ij,ij->i", E, E), 0.0, 1.0)
+            dist = np.linalg.norm(xo - Co[:, a] - t[:, None] * E, axis=1)
+            on = dist < best
+            best[on] = dist[on]
+            # the edge's inside, or the vertex it ends at (as (k, k))
+            feature[on] = np.where((t[on] <= 0)[:, None], [a, a], np.where((t[on] >= 1)[:, None], [b, b], [a, b]))
+        vertex = feature[:, 0] == feature[:, 1]
+        for pick, m in ((vertex, 1), (~vertex, 2)):
+            i = np.flatnonzero(pick)
+            if not len(i):
+                continue
+            k = feature[i, :m]
+            dist, beta, Gf, Hf = _feature_terms(xo[i], np.take_along_axis(Co[i], k[:, :, None], axis=1))
+            p = out[i]
+            g[p] = dist
+            wp = np.zeros((len(i), d))
+            np.put_along_axis(wp, k, beta, axis=1)
+            w[p] = wp
+            # the feature's rows and columns in the pair's (x_s, c_0 .. c_d-1) layout
+            cols = np.concatenate([np.broadcast_to(np.arange(d), (len(i), d))]
+                                  + [d * (1 + k[:, [c]]) + np.arange(d) for c in range(m)], axis=1)
+            Gp = np.zeros((len(i), (d + 1) * d))
+            np.put_along_axis(Gp, cols, Gf, axis=1)
+            Hp = np.zeros((len(i), (d + 1) * d, (d + 1) * d))
+            rows = np.arange(len(i))[:, None, None]
+            Hp[rows, cols[:, :, None], cols[:, None, :]] = Hf
+            G[p], H[p] = Gp, Hp
     H = 0.5 * (H + np.swapaxes(H, 1, 2))  # symmetric to the last bit, as the matrix must be
     if one:
         return float(g[0]), w[0], G[0], H[0]
@@ -181,7 +279,8 @@ def _near(x: np.ndarray, facets: np.ndarray, reach: float) -> tuple[np.ndarray, 
 def find_pairs(x: np.ndarray, facets: np.ndarray, sign: float, depth: float, clearance: float) -> SurfacePairs:
     """The active pairs of the surface through the nodes ``x`` (N, d) with ``facets`` (F, d), node
     indices in x: every node against the facing facets that are not its own, within ``depth``
-    behind and ``clearance`` in front, the one of largest gap per node (numpy and scipy only; the
+    behind and ``clearance`` in front, per node the closest facet it is in front of, else the least
+    penetrated (module docstring; numpy and scipy only: the
     search is one k-d tree query of the facets' centroids against the nodes, so it grows as
     N log N)."""
     C = x[facets]
@@ -196,19 +295,23 @@ def find_pairs(x: np.ndarray, facets: np.ndarray, sign: float, depth: float, cle
     r = x[s] - C[j, 0]
     g = np.einsum("ij,ij->i", r, n_facet[j])
     on = (g < clearance) & (g > -depth) & ~(facets[j] == s[:, None]).any(axis=1)  # never the node's own facets
-    j, s, r, g = j[on], s[on], r[on], g[on]
-    w = _barycentric(r - g[:, None] * n_facet[j], C[j])
-    on = (w >= -XI_MARGIN).all(axis=1)
-    j, s, g, w = j[on], s[on], g[on], w[on]
+    j, s = j[on], s[on]
     # only a facet that faces the node: on a smooth surface the neighbours' normals are near
     # its own (the node's normal: the sum of its facets'), across a fold or a closing furrow
     # they are opposed (the V at the tip of a fold included)
     n_node = np.zeros((len(x), d))
     np.add.at(n_node, facets.ravel(), np.repeat(n_facet, facets.shape[1], axis=0))
     facing = np.einsum("ij,ij->i", n_node[s], n_facet[j]) < FACING * np.linalg.norm(n_node[s], axis=1)
-    j, s, g, w = j[facing], s[facing], g[facing], w[facing]
-    if len(s):  # each slave's least penetrated facet
-        k = np.lexsort((-g, s))
+    j, s = j[facing], s[facing]
+    # the distance to each facet's closest point (its inside, an edge or a vertex), never less
+    # than the plane's gap: so the window is tested again
+    g, w = pair_terms(x[s], C[j], sign)[:2] if len(s) else (np.zeros(0), np.zeros((0, d)))
+    on = (g < clearance) & (g > -depth) & ((g > 0) | (w >= -XI_MARGIN).all(axis=1))
+    j, s, g, w = j[on], s[on], g[on], w[on]
+    if len(s):  # each slave's closest facet: the distance to the surface is continuous across its edges
+        # in front of the surface first (the closest facet), else the least penetrated
+        key = np.where(g > 0, g, clearance + np.abs(g))
+        k = np.lexsort((key, s))
         k = k[np.r_[True, s[k][1:] != s[k][:-1]]]
         j, s, g, w = j[k], s[k], g[k], w[k]
     return SurfacePairs(s, facets[j], g, w)

@@ -242,6 +242,56 @@ def test_a_node_over_edges_and_a_vertex_has_the_distance_to_the_closest_point_an
     assert gaps.min() == pytest.approx(0.03, abs=1e-12)  # over the apex: 0.03 um above it
 
 
+def test_a_node_pressed_onto_the_apex_converges_without_crossing():
+    """The pyramid's node, tethered, started just off the apex's axis and pushed down onto it by
+    growing loads, solved by Newton with the contact's own gradient and Hessian (as the V
+    above): its closest point passes from the apex to a facet (the apex is a ball of radius g
+    under it, which it rolls off), each load converges, the node stays in front of the surface
+    (its gap inside the clearance and positive) and the contact carries the load less the
+    tether's share. (The tether is stiff: round a convex vertex or edge the distance's Hessian
+    is -(c - g) / g across it, and a soft tether leaves the matrix indefinite there.)"""
+    x0, facets = _pyramid()
+    x0[5] = [1.001, 1.0005, 0.31]  # 6 deg off the apex's axis: closest to the apex
+    k, tether, clearance = 1e3, 100.0, 0.01
+    spring = np.full(len(x0), k)
+    xs = x0[5].copy()
+    kinds = set()
+    for step in range(1, 11):
+        f = np.array([0.002, 0.001, -0.2]) * step  # unresisted, 2 nm down a step
+        for _ in range(30):
+            x = x0.copy()
+            x[5] = xs
+            found = find_pairs(x, facets, 1.0, 0.5, clearance)
+            p = np.flatnonzero(found.slave == 5)
+            grad, hess = tether * (xs - x0[5]) - f, tether * np.eye(3)
+            if len(p):
+                g, _, G, H = pair_terms(xs, x[found.facet[p[0]]], 1.0)
+                kinds.add(int((found.w[p[0]] > 0).sum()))
+                grad = grad + spring[5] * (g - clearance) * G[:3]
+                hess = hess + spring[5] * (np.outer(G[:3], G[:3]) + (g - clearance) * H[:3, :3])
+            if np.abs(grad).max() < 1e-10:
+                break
+            move = -np.linalg.solve(hess, grad)
+
+            def energy(y, f=f, x=x):
+                z = x.copy()
+                z[5] = y
+                q = find_pairs(z, facets, 1.0, 0.5, clearance)
+                e = 0.5 * np.sum(spring[q.slave[q.slave == 5]] * (q.gap[q.slave == 5] - clearance) ** 2)
+                return e + tether / 2 * np.sum((y - x0[5]) ** 2) - f @ y
+
+            scale = 1.0
+            while energy(xs + scale * move) > energy(xs) + 1e-4 * scale * (grad @ move) and scale > 1e-8:
+                scale /= 2
+            xs = xs + scale * move
+        assert np.abs(grad).max() < 1e-10, step
+    assert len(p) == 1 and 0 < g < clearance  # pressed, in front of the surface
+    contact = -spring[5] * (g - clearance) * G[:3]
+    assert contact + f - tether * (xs - x0[5]) == pytest.approx(np.zeros(3), abs=1e-9)
+    assert contact[2] > 1.0  # the surface carries most of the load (2 down)
+    assert 1 in kinds and 3 in kinds  # its closest point on the apex, then inside a facet
+
+
 @pytest.mark.parametrize("d", [2, 3])
 def test_beyond_a_facets_edges_the_terms_are_those_of_the_distance_to_its_edge_or_vertex(d):
     """Nodes in front of a segment's or triangle's plane, their foot off it: g is the distance to

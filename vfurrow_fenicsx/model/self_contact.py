@@ -45,7 +45,9 @@ the feature's m points a_k (an edge, m = 2, or a vertex, m = 1), q = x_s - sum_k
 the foot's w minimising |q|: with e = q / g, M = [I, -w_0 I, ..], P = I - e e^T, the feature's
 edges E from a_0, U = M^T E and V = (dM/dw_1)^T e, the envelope theorem gives G = M^T e (again
 (e, -w_k e)) and, the foot moving with z, H = M^T P M / g - (U - g V) (E^T E)^-1 (U - g V)^T / g
-(a vertex: H = M^T P M / g); the rows of the facet's other corners are zero. Then R += k_s (g -
+(a vertex: H = M^T P M / g); the rows of the facet's other corners are zero. (Across such a
+convex feature the energy's Hessian is -k_s (c - g) / g: the node rests on a ball of radius g,
+and the tissue's stiffness must outweigh that.) Then R += k_s (g -
 c) G and K += k_s (G G^T + (g - c) H): the gradient and Hessian of the energy (``pair_terms``,
 tested against finite differences). The clearance is why a surface in contact does not cross
 itself: a penalty lets a node in by p T / (penalty E) (about 1e-3 um), so without it two flanks

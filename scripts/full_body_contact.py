@@ -25,6 +25,7 @@ from mpi4py import MPI
 
 from vfurrow_fenicsx.config import load_scene
 from vfurrow_fenicsx.runs.runner import run
+from vfurrow_fenicsx.runs.statuses import COMPLETED
 
 ROOT = Path(__file__).resolve().parents[1]
 COARSE_3D = ["mesh.size=20", "load.steps=5", "active.alpha=1", "active.wedge=exponential"]
@@ -64,7 +65,7 @@ def main() -> None:
     print(_ended("full body, self-contact", full, t_full))
     print(_ended("half body, mirror plane", half, t_half))
     print(_ended("half body, to the full one's end", same, t_same))
-    if full.status != "completed" and full.reason:
+    if full.status != COMPLETED and full.reason:
         print(f"\nfull body: {full.reason}")
     halves = {round(float(r["tau"]), 9): r for r in [*half.rows, *same.rows]}
     print("\n| tau | h full | h half | dh | g full | g half | dg | h/g full | h/g half | pairs |")

@@ -11,7 +11,8 @@ from them with ``model.sections``; nothing is recomputed with dolfinx.
 One module each: ``cases`` (the cases and the reference case), ``drawing`` (what several
 figures share), ``figures`` (sections, 2D against 3D, yolk sections, stress), ``alpha``
 (figure 9 and the closed-alpha window), ``sweep`` (against any other swept key),
-``closure_map`` (the map of rays in the activation plane) and ``embryo`` (figure 5); this module writes report.md.
+``closure_map`` (the map of rays in the activation plane), ``embryo`` (figure 5) and
+``sensitivities`` (the tornado chart of sensitivities.csv); this module writes report.md.
 
 Figures (PNG and PDF, each only when the folders hold its data; otherwise a log line and a
 note in report.md):
@@ -26,9 +27,10 @@ note in report.md):
   against a numeric key, its unit from the schema), a curve per set of the other swept values;
   closed, open, closed-then-stopped and failed cases marked apart.
 - ``window``: where the furrow closes in each alpha sweep, against the paper's closed window.
-- ``closure_map``: the rays of a closure-map study in the (omega_ac, omega_el) plane, one panel
-  per model, 2D and 3D on the same axes: h/g along them, the closure boundary, why each ray
-  ended, the paper's point and the schedule lines; report.md gets each reading's window.
+- ``closure_map``: the rays of a closure-map study in the (omega_ac, omega_el) plane, or in the
+  (apical tension, lateral stress) plane of a force-driven scene, one panel per model, 2D and 3D
+  on the same axes: h/g along them, the closure boundary, why each ray ended, the paper's point
+  and the schedule lines (strains); report.md gets each reading's window, or each force ray's end.
 - ``yolk_sections``: where the material sections lie, their yolk areas and the distances
   between them against tau, for the reference case (figure 10).
 - ``stress``: the circumferential Cauchy stress along the section for the cases that differ
@@ -36,6 +38,9 @@ note in report.md):
 - ``embryo_3d``: a ventral view and a cut-away at the section at tau = 0, about 1.2 and the
   last written time, coloured by region (figure 5), drawn with matplotlib's mplot3d
   (painter's algorithm over the apical quads; no OpenGL) for the reference case.
+- ``sensitivities``: the tornado chart of a case's ``sensitivities.csv`` (the reference case's,
+  else the first case that has one): (p/J) dJ/dp per key, a panel per observable, the rows that
+  are not differentiable there hatched.
 
 The reference case (figures 5 and 10) is ``--case`` when given, else the 3D case closest to
 the paper's reference scene (alpha = 4, f = 0, yolk, membrane and ectodermal pushing on).
@@ -60,10 +65,11 @@ from ...results import MissingData, number
 from ...runs.statuses import COMPLETED, MISSING, STOPPED
 from .alpha import closed_window, figure_alpha, figure_window, window_table
 from .cases import Case, CaseSet, ReportError, load_cases, reference_case
-from .closure_map import figure_closure_map, map_table
+from .closure_map import figure_closure_map, force_map_table, map_table
 from .drawing import DPI
 from .embryo import figure_embryo
 from .figures import figure_2d_3d, figure_sections, figure_stress, figure_yolk
+from .sensitivities import figure_sensitivities
 from .sweep import figure_sweep
 
 __all__ = ["Case", "CaseSet", "ReportError", "closed_window", "load_cases", "reference_case", "summary_table",
@@ -114,6 +120,7 @@ FIGURES: list[tuple[str, str, Callable]] = [
     ("yolk_sections", "Yolk flow along the body", lambda s, ref: figure_yolk(ref, s.case_title(ref))),
     ("stress", "Circumferential stress and the yolk volume", lambda s, ref: figure_stress(s)),
     ("embryo_3d", "The embryo in 3D", lambda s, ref: figure_embryo(ref, s.case_title(ref))),
+    ("sensitivities", "Sensitivities", figure_sensitivities),
 ]
 
 
@@ -171,6 +178,11 @@ def write_report(folders: list[str | Path], output: str | Path | None = None, ca
                  "Read off the map: the alphas whose ray has closed when it crosses the reading's line "
                  "(fixed rate_ac: omega_ac = 1.14; fixed sum: omega_ac + omega_el = 1.425; fixed rate_el: "
                  "omega_el = 0.285, each the paper's tau 1.9 at alpha = 4).", "", readings, ""]
+    force_rays = force_map_table(study)
+    if force_rays:
+        text += ["## The closure map in the plane of the forces", "",
+                 "Each ray of the (apical tension, lateral stress) plane: its forces per unit tau, where it closed "
+                 "(the forces at the located closure) or ended and why, and h/g at its end.", "", force_rays, ""]
     text += ["## Figures", "", *parts]
     if skipped:
         text += ["## Figures not drawn", "", *skipped, ""]

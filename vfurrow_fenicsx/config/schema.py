@@ -542,6 +542,9 @@ class Load(Section):
 
     tau_end: float = field(1.9, "tau", "final pseudo-time", gt=0)
     steps: int = field(19, "-", "number of equal load steps to tau_end", ge=1)
+    stops: list[float] = field(
+        [], "tau", "taus a load step ends at besides the steps' grid (never stepped over, as the grid is not): "
+        "a converged step, a row, at each; what a fit's targets ask for (docs/guide/fitting.md)")
     min_step: float = field(1.0e-3, "tau", "smallest step a failing step may be cut to before the run stops", gt=0)
     max_cuts: int = field(12, "-", "most successive step cuts before the run stops", ge=0)
     closure_tolerance: float = field(
@@ -560,6 +563,14 @@ class Load(Section):
         "from the last two converged states (the displacement and the multipliers, in proportion to the steps; the "
         "contact's active set as it is); tangent = the last converged state moved along the path's tangent, "
         "u - K^-1 R(u, tau_new), one back-solve with the factorisation Newton made last (no new one)")
+
+    @field_validator("stops")
+    @classmethod
+    def _positive_stops(cls, v: list[float]) -> list[float]:
+        bad = [s for s in v if not (math.isfinite(s) and s > 0)]
+        if bad:
+            raise ValueError(f"a stop is a tau > 0, got {bad[0]!r}")
+        return sorted(set(v))
 
 
 def default_petsc_options() -> dict[str, Any]:

@@ -255,7 +255,7 @@ class Simulation:
         """The scene's load stepping of this model (``load.*``), calling back per step."""
         load = self.scene.load
         return LoadStepper(self, load.tau_end, load.steps, load.min_step, load.max_cuts, on_step, on_attempt,
-                           predictor=load.predictor)
+                           predictor=load.predictor, stops=tuple(load.stops))
 
     def destroy(self) -> None:
         """Free the PETSc objects of the problem and the contact."""

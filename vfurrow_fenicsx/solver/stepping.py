@@ -121,6 +121,7 @@ class LoadStepper:
     interrupted: Callable[[], Any] = lambda: None
     # "secant": from the extrapolation of the last two converged states; "tangent": EquilibriumProblem.predict
     predictor: str = "none"
+    stops: tuple[float, ...] = ()  # taus a step ends at besides the grid (load.stops): never stepped over
     failures: list[tuple[float, StepRecord]] = field(default_factory=list)
     earlier_failures: int = 0
     tau: float = 0.0
@@ -145,7 +146,8 @@ class LoadStepper:
             # never step over a point of the nominal grid: after cuts the run still
             # records tau = k tau_end / steps, the values scenes are compared at
             next_grid = (math.floor(tau / nominal + 1e-9) + 1) * nominal
-            target = min(tau + dtau, next_grid, self.tau_end)
+            target = min(tau + dtau, next_grid, self.tau_end,
+                         *(s for s in self.stops if s > tau + 1e-9 * nominal))
             if abs(target - next_grid) < 1e-9 * nominal:
                 target = next_grid
             if self.tau_end - target < 1e-9 * nominal:

@@ -3,7 +3,7 @@ rule of closure_tau.
 
 Owns ``CLOSURE_TAU`` (the column's name), :func:`first_closure` (the rule: the tau of the
 first converged step with furrow_closed = 1, NaN if none), sensitivities.csv's columns
-(``SENSITIVITY_COLUMNS``), the names of the per-section
+(``SENSITIVITY_COLUMNS``) and the observables it has (``SENSITIVE_OBSERVABLES``), the names of the per-section
 columns (``yolk_area_<s>``, ``section_z_<s>``, ``h_<s>``: s in um from the posterior pole)
 and :func:`yolk_section_labels`, which finds the sections among a row's columns. The
 observables (``observables``) write these columns during a run; ``results`` reads them back.
@@ -24,6 +24,10 @@ SENSITIVITY_COLUMNS = ("step", "tau", "observable", "key", "value", "dJ_dp", "no
 """sensitivities.csv's columns (``sensitivity``): the step and its tau, the observable J, the key p and its
 value, dJ/dp, (p/J) dJ/dp, how it was computed, whether it is differentiable there (else ``note`` says why),
 J itself."""
+
+
+SENSITIVE_OBSERVABLES = ("h", "g", "h_over_g", "yolk_pressure")
+"""The observables a sensitivity can be taken of (``sensitivity.SENSITIVE``), and so a fit's targets."""
 
 
 def first_closure(taus: Iterable[float], closed: Iterable[float]) -> float:

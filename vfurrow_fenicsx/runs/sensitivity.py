@@ -50,7 +50,7 @@ from ..model.simulation import Simulation
 from ..solver.stepping import SolverState, StopStepping
 from . import checkpoint as ckpt
 from .collective import read_on_rank0
-from .columns import SENSITIVITY_COLUMNS
+from .columns import SENSITIVE_OBSERVABLES, SENSITIVITY_COLUMNS
 from .files import SENSITIVITIES_CSV, RecordError, read_record
 from .observables import observed_section
 from .statuses import STOPPED
@@ -410,6 +410,7 @@ def _pressure_gradient(sim: Simulation) -> tuple[np.ndarray, np.ndarray]:
 SENSITIVE: dict[str, Sensitive] = {
     name: Sensitive(name, _furrow_value(name), _furrow_gradient(name)) for name in ("h", "g", "h_over_g")}
 SENSITIVE["yolk_pressure"] = Sensitive("yolk_pressure", _pressure_value, _pressure_gradient, _with_yolk)
+assert tuple(SENSITIVE) == SENSITIVE_OBSERVABLES  # the names a fit file is checked against without the solver
 
 
 def resolve_observables(sim: Simulation, names: Sequence[str] | None) -> list[str]:

@@ -194,22 +194,12 @@ def _absolute_base(data: dict[str, Any], folder: Path) -> dict[str, Any]:
     return out
 
 
-def load_study(path: str | Path) -> Study:
-    """Read a study file, expand its sweep and validate every case; :class:`ConfigError` names
-    the offending key (and the case)."""
-    p = Path(path)
-    data = read_yaml(p, "a study")
-    unknown = [k for k in data if k not in STUDY_KEYS]
-    if unknown:
-        sections = [k for k in unknown if k in Scene.model_fields]
-        hint = (f"; {sections[0]} is a section of a scene: this looks like a scene file, run it with "
-                f"'python -m vfurrow_fenicsx run {p}'" if sections else "")
-        raise ConfigError(f"{p}: {unknown[0]}: unknown key (a study has {', '.join(STUDY_KEYS)}){hint}")
-    name = data.get("name", p.stem)
-    if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9._+-]+", name):
-        raise ConfigError(f"{p}: name: letters, digits and . _ + - only, got {name!r}")
+def base_and_set(p: Path, data: dict[str, Any], what: str) -> tuple[dict[str, Any], list[str]]:
+    """The scene a study (or a fit: ``what``) file names, unvalidated (``base: FILE``, relative to the
+    file, or ``scene: {...}``), and its ``set:`` overrides, each checked on its own (none may set a
+    ``RESERVED`` key); :class:`ConfigError` in one line naming the file and the key."""
     if ("base" in data) == ("scene" in data):
-        raise ConfigError(f"{p}: a study names its scene: either base: FILE (relative to the study) or scene: {{...}}")
+        raise ConfigError(f"{p}: {what} names its scene: either base: FILE (relative to the file) or scene: {{...}}")
     if "base" in data:
         if not isinstance(data["base"], str):
             raise ConfigError(f"{p}: base: the file name of a scene, got {data['base']!r}")
@@ -225,6 +215,32 @@ def load_study(path: str | Path) -> Study:
     common = [common] if isinstance(common, str) else common
     if not isinstance(common, list) or not all(isinstance(a, str) for a in common):
         raise ConfigError(f"{p}: set: a list of KEY=VALUE strings, e.g. [load.steps=19]")
+    for a in common:
+        try:
+            apply_override({}, a)
+        except ConfigError as err:
+            raise ConfigError(f"{p}: set: {err}") from None
+        if a.split("=", 1)[0].strip() in RESERVED:
+            raise ConfigError(f"{p}: set: {a.split('=', 1)[0].strip()}: set by the {what.split()[-1]} for every "
+                              f"{'case' if 'study' in what else 'run'}")
+    return scene_data, common
+
+
+def load_study(path: str | Path) -> Study:
+    """Read a study file, expand its sweep and validate every case; :class:`ConfigError` names
+    the offending key (and the case)."""
+    p = Path(path)
+    data = read_yaml(p, "a study")
+    unknown = [k for k in data if k not in STUDY_KEYS]
+    if unknown:
+        sections = [k for k in unknown if k in Scene.model_fields]
+        hint = (f"; {sections[0]} is a section of a scene: this looks like a scene file, run it with "
+                f"'python -m vfurrow_fenicsx run {p}'" if sections else "")
+        raise ConfigError(f"{p}: {unknown[0]}: unknown key (a study has {', '.join(STUDY_KEYS)}){hint}")
+    name = data.get("name", p.stem)
+    if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9._+-]+", name):
+        raise ConfigError(f"{p}: name: letters, digits and . _ + - only, got {name!r}")
+    scene_data, common = base_and_set(p, data, "a study")
     ranks = data.get("ranks", 1)
     if isinstance(ranks, bool) or not isinstance(ranks, int) or ranks < 1:
         raise ConfigError(f"{p}: ranks: a whole number of MPI ranks per case, at least 1, got {ranks!r}")
@@ -233,13 +249,6 @@ def load_study(path: str | Path) -> Study:
     except ConfigError as err:
         raise ConfigError(f"{p}: {err}") from None
 
-    for a in common:
-        try:
-            apply_override({}, a)
-        except ConfigError as err:
-            raise ConfigError(f"{p}: set: {err}") from None
-        if a.split("=", 1)[0].strip() in RESERVED:
-            raise ConfigError(f"{p}: set: {a.split('=', 1)[0].strip()}: set by the study for every case")
     cases, keys = [], []
     seen: dict[str, int] = {}
     for index, overrides in enumerate(sweeps):

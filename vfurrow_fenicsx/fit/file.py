@@ -1,0 +1,226 @@
+"""Fit files: a scene, the parameters to fit with their bounds, and a target, read and validated.
+
+Owns the fit file (``FIT.yaml``: ``name``, the scene as a study names it, ``base: FILE`` or
+``scene: {...}`` with ``set:`` overrides, ``parameters``, ``target``, ``max_runs``), its
+validation (every error one line naming the file and the key), the target's residuals (relative
+to the target value, times the square root of the weight: :meth:`Fit.residual_scale`) and the
+scene of one forward run at given parameter values (:meth:`Fit.scene_at`: the parameters set, the
+run taken to the last target tau with a load step ending at each target tau, ``load.stops``), and
+the fit folder's file names (``FIT_CSV``, ``FIT_JSON``, ``RUNS``).
+
+Standard library, yaml and the schema only (no solver): ``--list``-like reading needs none.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ..config import ConfigError, Scene, parse_scene, read_yaml, set_key
+from ..config.overrides import apply_override
+from ..runs.columns import SENSITIVE_OBSERVABLES
+from ..study.file import base_and_set, case_id
+
+FIT_KEYS = ("name", "base", "scene", "set", "parameters", "target", "max_runs")
+DEFAULT_MAX_RUNS = 20
+RESERVED = ("load.stops",)  # set by the fit for every forward run (beside the study's name and output.dir)
+FIT_CSV = "fit.csv"  # a row per forward run: the parameters, the residuals, the misfit
+FIT_JSON = "fit.json"  # the fitted values, their confidence, the misfit and how the fit ended
+RUNS = "runs"  # the forward runs' folders, one per parameter values (``Fit.scene_at``'s id)
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A scene key the fit moves: its bounds and where it starts."""
+
+    key: str
+    lower: float
+    upper: float
+    start: float
+
+
+@dataclass(frozen=True)
+class Target:
+    """The observables' target values at one tau, each with its weight."""
+
+    tau: float
+    values: dict[str, float]
+    weights: dict[str, float]
+
+
+@dataclass(frozen=True)
+class Fit:
+    """A fit file read and validated."""
+
+    name: str
+    path: Path
+    scene_data: dict[str, Any]  # the scene's mapping with the file's ``set`` applied (not yet the parameters)
+    parameters: list[Parameter]
+    targets: list[Target]
+    max_runs: int
+
+    @property
+    def keys(self) -> list[str]:
+        return [p.key for p in self.parameters]
+
+    @property
+    def observables(self) -> list[str]:
+        """The observables any target names, in ``SENSITIVE_OBSERVABLES``' order."""
+        named = {n for t in self.targets for n in t.values}
+        return [n for n in SENSITIVE_OBSERVABLES if n in named]
+
+    @property
+    def taus(self) -> list[float]:
+        return sorted({t.tau for t in self.targets})
+
+    def residual_entries(self) -> list[tuple[float, str, float, float]]:
+        """(tau, observable, target value, weight) of every residual, in the targets' order."""
+        return [(t.tau, name, value, t.weights[name]) for t in self.targets for name, value in t.values.items()]
+
+    def residual_scale(self) -> list[float]:
+        """The factor of each residual's difference J - target: sqrt(weight) / |target| (a relative misfit)."""
+        return [math.sqrt(w) / abs(v) for _, _, v, w in self.residual_entries()]
+
+    def scene_at(self, values: dict[str, float]) -> tuple[Scene, str]:
+        """The scene of the forward run at ``values`` (key -> value) and its run's id: the parameters
+        set, ``load.tau_end`` the last target tau in steps of about the scene's own size, a step
+        ending at each target tau (``load.stops``). The id is :func:`~..study.file.case_id`'s: the
+        same values give the same folder."""
+        data = copy.deepcopy(self.scene_data)
+        for key, value in values.items():
+            set_key(data, key, float(value))
+        nominal = parse_scene(copy.deepcopy(data)).load
+        step = nominal.tau_end / nominal.steps
+        last = max(self.taus)
+        data.setdefault("load", {}).update(tau_end=last, steps=max(1, math.ceil(last / step - 1e-9)),
+                                           stops=[t for t in self.taus if t < last])
+        data["name"] = self.name
+        scene = parse_scene(data)
+        rid = case_id({k: float(v) for k, v in values.items()}, scene)
+        scene.name = f"{self.name}/{rid}"
+        return scene, rid
+
+
+def _number(where: str, value: Any, what: str = "a number") -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(float(value)):
+        raise ConfigError(f"{where}: {what}, got {value!r}")
+    return float(value)
+
+
+def _parameters(p: Path, data: Any, scene: Scene) -> list[Parameter]:
+    if not isinstance(data, dict) or not data:
+        raise ConfigError(f"{p}: parameters: a mapping of scene keys to bounds, e.g. {{active.alpha: [2, 8]}}")
+    out = []
+    for key, spec in data.items():
+        where = f"{p}: parameters.{key}"
+        start = None
+        if isinstance(spec, dict):
+            unknown = [k for k in spec if k not in ("bounds", "start")]
+            if unknown or "bounds" not in spec:
+                raise ConfigError(f"{where}: [lower, upper] or {{bounds: [lower, upper], start: value}}")
+            start = None if spec.get("start") is None else _number(f"{where}.start", spec["start"])
+            spec = spec["bounds"]
+        if not isinstance(spec, list) or len(spec) != 2:
+            raise ConfigError(f"{where}: bounds [lower, upper], got {spec!r}")
+        lower, upper = (_number(f"{where}: bounds", v) for v in spec)
+        if not lower < upper:
+            raise ConfigError(f"{where}: bounds [lower, upper] with lower < upper, got {spec!r}")
+        try:
+            set_key({}, key, lower)
+        except ConfigError as err:
+            raise ConfigError(f"{where}: {err}") from None
+        if start is None:
+            value: Any = scene.to_dict()
+            for part in key.split("."):
+                value = value[part]
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(float(value)):
+                raise ConfigError(f"{where}: the scene's value is {value!r}, not a finite number; give a start")
+            start = float(value)
+        if not lower <= start <= upper:
+            raise ConfigError(f"{where}: start {start:g} is outside the bounds [{lower:g}, {upper:g}]")
+        out.append(Parameter(str(key), lower, upper, start))
+    return out
+
+
+def _targets(p: Path, data: Any) -> list[Target]:
+    if not isinstance(data, list) or not data:
+        raise ConfigError(f"{p}: target: a list of observable values at a tau, e.g. [{{tau: 1.9, h: 30.0, g: 80.0}}]")
+    out, seen = [], set()
+    for i, row in enumerate(data):
+        where = f"{p}: target[{i}]"
+        if not isinstance(row, dict) or "tau" not in row:
+            raise ConfigError(f"{where}: a mapping with tau and observable values, e.g. {{tau: 1.9, h: 30.0}}")
+        tau = _number(f"{where}.tau", row["tau"], "a tau > 0")
+        if tau <= 0:
+            raise ConfigError(f"{where}.tau: a tau > 0, got {tau:g}")
+        if tau in seen:
+            raise ConfigError(f"{where}.tau: tau {tau:g} has a target already; give its values in one row")
+        seen.add(tau)
+        values = {}
+        for name, value in row.items():
+            if name in ("tau", "weight"):
+                continue
+            if name not in SENSITIVE_OBSERVABLES:
+                raise ConfigError(f"{where}: {name}: not an observable a fit can target; choose from "
+                                  f"{', '.join(SENSITIVE_OBSERVABLES)}")
+            values[name] = _number(f"{where}.{name}", value)
+            if values[name] == 0:
+                raise ConfigError(f"{where}.{name}: a target of 0 has no relative misfit; give a non-zero value")
+        if not values:
+            raise ConfigError(f"{where}: no observable value (give one of {', '.join(SENSITIVE_OBSERVABLES)})")
+        weight = row.get("weight", 1.0)
+        weights = {}
+        for name in values:
+            w = weight.get(name, 1.0) if isinstance(weight, dict) else weight
+            w = _number(f"{where}.weight", w, "a weight > 0 (a number, or a mapping by observable)")
+            if w <= 0:
+                raise ConfigError(f"{where}.weight: a weight > 0, got {w:g}")
+            weights[name] = w
+        if isinstance(weight, dict) and set(weight) - set(values):
+            raise ConfigError(f"{where}.weight: {sorted(set(weight) - set(values))[0]}: no target value to weigh")
+        out.append(Target(tau, values, weights))
+    return out
+
+
+def load_fit(path: str | Path) -> Fit:
+    """Read a fit file and validate it (the scene at the start values too); :class:`ConfigError` in
+    one line naming the file and the key."""
+    p = Path(path)
+    data = read_yaml(p, "a fit")
+    unknown = [k for k in data if k not in FIT_KEYS]
+    if unknown:
+        raise ConfigError(f"{p}: {unknown[0]}: unknown key (a fit has {', '.join(FIT_KEYS)})")
+    name = data.get("name", p.stem)
+    if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9._+-]+", name):
+        raise ConfigError(f"{p}: name: letters, digits and . _ + - only, got {name!r}")
+    for key in ("parameters", "target"):
+        if key not in data:
+            raise ConfigError(f"{p}: {key}: missing (a fit has parameters with bounds and a target)")
+    scene_data, common = base_and_set(p, data, "a fit")
+    for a in common:
+        if a.split("=", 1)[0].strip() in RESERVED:
+            raise ConfigError(f"{p}: set: {a.split('=', 1)[0].strip()}: set by the fit for every forward run")
+        apply_override(scene_data, a)
+    scene_data["name"] = name
+    try:
+        scene = parse_scene(copy.deepcopy(scene_data))
+    except ConfigError as err:
+        raise err.within(str(p)) from None
+    parameters = _parameters(p, data["parameters"], scene)
+    targets = _targets(p, data["target"])
+    max_runs = data.get("max_runs", DEFAULT_MAX_RUNS)
+    if isinstance(max_runs, bool) or not isinstance(max_runs, int) or max_runs < 1:
+        raise ConfigError(f"{p}: max_runs: a whole number of forward runs, at least 1, got {max_runs!r}")
+    fit = Fit(name, p, scene_data, parameters, targets, max_runs)
+    try:
+        fit.scene_at({q.key: q.start for q in parameters})
+        for q in parameters:  # each bound a scene the schema takes (a rate > 0, nu < 0.5, ...)
+            for end in (q.lower, q.upper):
+                fit.scene_at({**{r.key: r.start for r in parameters}, q.key: end})
+    except ConfigError as err:
+        raise err.within(f"{p}: parameters") from None
+    return fit

@@ -1,0 +1,339 @@
+"""Fitting: the scene's parameters that make its observables meet a target, by weighted least squares.
+
+Owns one forward run of a fit (:func:`forward`: the scene at given parameter values, run into its
+own folder under ``runs/`` to the last target tau with a load step ending at each target tau, and
+at each of those steps the observables and, by ``runs.sensitivity``'s adjoint, their derivatives in
+the parameters), the least-squares problem over them (scipy's trust-region reflective method with
+the parameters' bounds, ``scipy.optimize.least_squares(method="trf")``), the record of every run in
+``fit.csv``, the fitted values with their confidence in ``fit.json`` (:class:`FitResult`), reusing
+the finished runs of a folder (``resume``) and :func:`fit`.
+
+The residual of each target value t of an observable J at a tau is r = sqrt(w) (J - t) / |t|, w its
+weight (1 unless given): the misfit sum r^2 is a weighted sum of squared relative errors. Its
+Jacobian dr/dp is sqrt(w) / |t| dJ/dp, each column from the adjoint: one back-solve per observable
+and target tau in the forward run itself, so a fit costs one forward run per iterate
+(``jacobian="2-point"``: scipy's forward differences of full runs instead, n more runs per Jacobian,
+what bench/fit.py compares with). The confidence is the covariance of the linearised problem at the
+fit, s^2 (J^T W J)^-1, J the observables' Jacobian, W the weights over t^2, s^2 = misfit / (m - n)
+the residual variance of m residuals in n parameters; none where m <= n.
+
+Imports ``runs`` (a forward run is a run; the sensitivities), ``results`` (a finished run read
+back), ``config`` and the fit file (``fit.file``); scipy and the solver on import.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import logging
+import math
+import shutil
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from mpi4py import MPI
+from scipy.optimize import least_squares
+
+from ..config import ConfigError
+from ..results import ResultsError, read_run
+from ..runs import interrupts, lock
+from ..runs.files import SENSITIVITIES_CSV, RecordError, read_record
+from ..runs.runner import ConvergedStep, Runner, check_scene, scene_differences
+from ..runs.sensitivity import resolve_keys, resolve_observables, sensitivities, write_csv
+from ..runs.statuses import COMPLETED
+from .file import FIT_CSV, FIT_JSON, RUNS, Fit, load_fit
+
+logger = logging.getLogger(__name__)
+
+JACOBIANS = ("adjoint", "2-point")
+FD_STEP = 1e-6  # the relative step of jacobian="2-point"
+TAU_MATCH = 1e-9  # a converged step at a target tau, relative (the stepper ends a step at each: load.stops)
+
+
+class FitError(ConfigError):
+    """A fit that cannot start: a parameter that cannot be differentiated, a start that does not run."""
+
+
+class FitInterrupted(Exception):
+    """A forward run ended by a signal: the fit ends there (run it again with resume to go on)."""
+
+
+@dataclass
+class Evaluation:
+    """One forward run at parameter values: its observables and derivatives at the target taus."""
+
+    index: int
+    values: dict[str, float]
+    id: str
+    status: str
+    reason: str
+    reused: bool
+    observed: dict[tuple[float, str], float] = field(default_factory=dict)
+    derivatives: dict[tuple[float, str], dict[str, float]] = field(default_factory=dict)
+
+    def residuals(self, fit: Fit) -> np.ndarray:
+        """r = sqrt(w) (J - t) / |t| per target value (NaN where the run did not reach the tau)."""
+        return np.array([s * (self.observed.get((tau, name), math.nan) - t)
+                         for (tau, name, t, _), s in zip(fit.residual_entries(), fit.residual_scale())])
+
+    def jacobian(self, fit: Fit) -> np.ndarray:
+        """dr/dp, a row per residual, a column per parameter, from the adjoint's dJ/dp."""
+        return np.array([[s * self.derivatives.get((tau, name), {}).get(key, math.nan) for key in fit.keys]
+                         for (tau, name, _, _), s in zip(fit.residual_entries(), fit.residual_scale())])
+
+
+class _AtTargets:
+    """The step observer of a forward run: at each target tau, the observables from the step's row
+    and (``keys``) their adjoint derivatives in the parameters, without the differentiability
+    checks (the fit's Jacobian is a number where they would say it kinks: a trust region copes)."""
+
+    def __init__(self, runner: Runner, taus: list[float], keys: list[str] | None, names: list[str]):
+        self.runner, self.taus, self.keys, self.names = runner, taus, keys, names
+        self.observed: dict[tuple[float, str], float] = {}
+        self.derivatives: dict[tuple[float, str], dict[str, float]] = {}
+        self.rows: list[dict[str, Any]] = []
+
+    def on_step(self, step: ConvergedStep) -> None:
+        tau = next((t for t in self.taus if abs(step.tau - t) <= TAU_MATCH * max(1.0, t)), None)
+        if tau is None:
+            return
+        for name in self.names:
+            self.observed[(tau, name)] = float(step.row[name])
+        if self.keys is None:
+            return
+        rows, _ = sensitivities(self.runner.sim, self.keys, self.names, check=False)
+        for row in rows:
+            self.derivatives.setdefault((tau, row["observable"]), {})[row["key"]] = float(row["dJ_dp"])
+            self.rows.append({**row, "step": step.index, "tau": step.tau})
+
+
+def forward(fit: Fit, values: dict[str, float], folder: Path, comm: MPI.Comm, adjoint: bool = True,
+            index: int = 0, resume: bool = False) -> Evaluation:
+    """The forward run at ``values`` into ``folder/runs/<id>`` (collective): its observables at the
+    target taus and (``adjoint``) their derivatives, written beside its files as sensitivities.csv.
+    With ``resume``, a completed run of the same scene there (and its sensitivities.csv) is read
+    back instead of run again."""
+    scene, rid = fit.scene_at(values)
+    out = folder / RUNS / rid
+    scene.output.dir = str(out)
+    if resume:
+        reused = comm.bcast(_read_back(fit, values, out, scene, rid, adjoint, index) if comm.rank == 0 else None)
+        if reused is not None:
+            return reused
+    with lock.holding(out, "fit run", comm):
+        runner = Runner(scene, out, comm, warnings=check_scene(scene, comm))
+        if adjoint:
+            try:
+                resolve_keys(runner.sim, fit.keys)
+                resolve_observables(runner.sim, fit.observables)
+            except ConfigError as err:
+                runner.writer.close()
+                runner.sim.destroy()
+                raise FitError(f"{fit.path}: {err}") from None
+        at = _AtTargets(runner, fit.taus, fit.keys if adjoint else None, fit.observables)
+        runner.observers.append(at)
+        result = runner.run()
+        if adjoint and comm.rank == 0:
+            write_csv(out / SENSITIVITIES_CSV, at.rows)
+    if result.interrupted:
+        raise FitInterrupted(result.reason)
+    # rank 0's numbers on every rank, so that every rank's least squares takes the same path
+    observed, derivatives = comm.bcast((at.observed, at.derivatives), root=0)
+    return Evaluation(index, dict(values), rid, result.status, result.reason, False, observed, derivatives)
+
+
+def _read_back(fit: Fit, values: dict[str, float], out: Path, scene, rid: str, adjoint: bool,
+               index: int) -> Evaluation | None:
+    """A finished forward run of this scene in ``out`` read back (rank 0), or None to run it."""
+    try:
+        record = read_record(out)
+        rows = read_run(out).observables
+    except (RecordError, ResultsError, OSError, ValueError):
+        return None
+    if record.get("status") != COMPLETED or scene_differences(record.get("scene") or {}, scene.to_dict()):
+        return None
+    ev = Evaluation(index, dict(values), rid, COMPLETED, "", True)
+    for tau in fit.taus:
+        at = np.flatnonzero(np.abs(rows["tau"] - tau) <= TAU_MATCH * max(1.0, tau))
+        if not len(at):
+            return None
+        for name in fit.observables:
+            ev.observed[(tau, name)] = float(rows[name][at[0]])
+    if adjoint:
+        try:
+            with open(out / SENSITIVITIES_CSV, newline="") as f:
+                for row in csv.DictReader(f):
+                    tau = next((t for t in fit.taus if abs(float(row["tau"]) - t) <= TAU_MATCH * max(1.0, t)), None)
+                    if tau is not None:
+                        ev.derivatives.setdefault((tau, row["observable"]), {})[row["key"]] = float(row["dJ_dp"])
+        except (OSError, KeyError, ValueError):
+            return None
+        if any(set(fit.keys) - set(ev.derivatives.get((tau, name), {})) for tau in fit.taus for name in fit.observables):
+            return None
+    return ev
+
+
+@dataclass
+class FitResult:
+    """What :func:`fit` returns (and ``fit.json`` holds): the fitted values, their standard errors
+    and covariance (s^2 (J^T W J)^-1, NaN without residual degrees of freedom), the misfit (the sum
+    of squared weighted relative residuals), how the fit ended and every forward run."""
+
+    status: str          # converged, max_runs (the budget spent first), failed (a start that does not run)
+    message: str
+    folder: Path
+    keys: list[str]
+    fitted: dict[str, float]
+    std_error: dict[str, float]
+    covariance: list[list[float]]
+    misfit: float
+    residual_variance: float
+    forward_runs: int    # runs made by this call (a resumed fit's earlier ones not counted)
+    reused_runs: int     # finished runs read back (resume)
+    jacobian: str
+    evaluations: list[Evaluation]
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "converged"
+
+    @property
+    def exit_status(self) -> int:
+        return 0 if self.ok else 1
+
+
+def _columns(fit: Fit) -> list[str]:
+    entries = [f"{name}@{tau:g}" for tau, name, _, _ in fit.residual_entries()]
+    return (["run", "id", "status", "reused", *fit.keys, "misfit", *entries, *(f"residual_{e}" for e in entries),
+             "reason"])
+
+
+def _row(fit: Fit, ev: Evaluation) -> dict[str, Any]:
+    r = ev.residuals(fit)
+    entries = [f"{name}@{tau:g}" for tau, name, _, _ in fit.residual_entries()]
+    row = {"run": ev.index, "id": ev.id, "status": ev.status, "reused": ev.reused, **ev.values,
+           "misfit": float(np.sum(r * r)), "reason": ev.reason}
+    for e, (tau, name, _, _), ri in zip(entries, fit.residual_entries(), r):
+        row[e] = ev.observed.get((tau, name), math.nan)
+        row[f"residual_{e}"] = float(ri)
+    return {k: (repr(v) if isinstance(v, float) else v) for k, v in row.items()}
+
+
+def _write(fit: Fit, folder: Path, evaluations: list[Evaluation], result: dict[str, Any] | None) -> None:
+    """fit.csv (every run so far) and, at the end, fit.json (rank 0)."""
+    with open(folder / FIT_CSV, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=_columns(fit))
+        writer.writeheader()
+        for ev in evaluations:
+            writer.writerow(_row(fit, ev))
+    if result is not None:
+        (folder / FIT_JSON).write_text(json.dumps(result, indent=2, default=str))
+
+
+def confidence(jac: np.ndarray, residuals: np.ndarray) -> tuple[np.ndarray, float]:
+    """The covariance s^2 (J^T J)^-1 of the weighted residuals' Jacobian ``jac`` at the fit, and s^2 =
+    sum r^2 / (m - n); NaN for both where m <= n (no residual variance) or J^T J is singular."""
+    m, n = jac.shape
+    if m <= n or not np.all(np.isfinite(jac)):
+        return np.full((n, n), math.nan), math.nan
+    s2 = float(residuals @ residuals) / (m - n)
+    try:
+        return s2 * np.linalg.inv(jac.T @ jac), s2
+    except np.linalg.LinAlgError:
+        return np.full((n, n), math.nan), s2
+
+
+def fit(source: str | Path | Fit, output: str | Path | None = None, comm: MPI.Comm = MPI.COMM_WORLD,
+        resume: bool = False, jacobian: str = "adjoint") -> FitResult:
+    """Fit the parameters of a fit file (or a loaded :class:`Fit`) to its target, into ``output``
+    (default ``results/<fit name>``; collective): every forward run in ``runs/<id>``, one row each in
+    ``fit.csv``, the result in ``fit.json``. ``resume``: a finished run of the same parameter
+    values there is read back, not run again (a fit run again with its start retraces its iterates).
+    ``jacobian``: ``adjoint`` (the sensitivities, no extra run) or ``2-point`` (scipy's forward
+    differences of full runs). Raises :class:`ConfigError` (bad input, :class:`FitError` for a
+    parameter that cannot be differentiated or a start whose run fails)."""
+    if jacobian not in JACOBIANS:
+        raise ConfigError(f"jacobian: {jacobian!r}: one of {', '.join(JACOBIANS)}")
+    fit_ = source if isinstance(source, Fit) else load_fit(source)
+    folder = Path(output or f"results/{fit_.name}")
+    keys = fit_.keys
+    adjoint = jacobian == "adjoint"
+    evaluations: list[Evaluation] = []
+    cache: dict[bytes, Evaluation] = {}
+
+    def evaluate(x: np.ndarray) -> Evaluation:
+        x = comm.bcast(np.asarray(x, dtype=float), root=0)  # every rank on rank 0's path
+        if x.tobytes() in cache:
+            return cache[x.tobytes()]
+        values = dict(zip(keys, (float(v) for v in x)))
+        ev = forward(fit_, values, folder, comm, adjoint, len(evaluations) + 1, resume)
+        cache[x.tobytes()] = ev
+        evaluations.append(ev)
+        misfit = float(np.nansum(ev.residuals(fit_) ** 2)) if ev.status == COMPLETED else math.nan
+        logger.info("run %2d%s: %s -> %s, misfit %.6g", ev.index, " (reused)" if ev.reused else "",
+                    ", ".join(f"{k} = {v:.8g}" for k, v in values.items()), ev.status, misfit)
+        if comm.rank == 0:
+            _write(fit_, folder, evaluations, None)
+        return ev
+
+    def residuals(x: np.ndarray) -> np.ndarray:
+        ev = evaluate(x)
+        return ev.residuals(fit_) if ev.status == COMPLETED else np.full(len(fit_.residual_entries()), math.nan)
+
+    def jac(x: np.ndarray, *args) -> np.ndarray:
+        return evaluate(x).jacobian(fit_)
+
+    lower = np.array([q.lower for q in fit_.parameters])
+    upper = np.array([q.upper for q in fit_.parameters])
+    x0 = np.array([q.start for q in fit_.parameters])
+    logger.info("fit %s: %s to %d target values at tau %s; %s Jacobian -> %s", fit_.name, ", ".join(keys),
+                len(fit_.residual_entries()), ", ".join(f"{t:g}" for t in fit_.taus), jacobian, folder)
+    with interrupts.catching(), lock.holding(folder, "fit", comm):
+        if comm.rank == 0 and not resume and (folder / RUNS).is_dir():
+            shutil.rmtree(folder / RUNS)  # no earlier fit's runs beside this one's
+        comm.barrier()
+        first = evaluate(x0)
+        if first.status != COMPLETED:
+            raise FitError(f"{fit_.path}: the forward run at the start values ({first.id}) ended {first.status}: "
+                           f"{first.reason}")
+        # 2-point: a relative step of 1e-6, far above the runs' Newton tolerance (scipy's default, 1.5e-8,
+        # would difference the solver's round-off)
+        solution = least_squares(residuals, x0, jac=jac if adjoint else "2-point", bounds=(lower, upper),
+                                 method="trf", x_scale=upper - lower, max_nfev=fit_.max_runs,
+                                 diff_step=None if adjoint else FD_STEP)
+        best = evaluate(solution.x)
+        J = best.jacobian(fit_) if adjoint else solution.jac
+        r = best.residuals(fit_)
+        covariance, s2 = confidence(J, r)
+        status = "converged" if solution.status > 0 else "max_runs" if solution.status == 0 else "failed"
+        result = FitResult(status, str(solution.message), folder, keys, dict(zip(keys, map(float, solution.x))),
+                           dict(zip(keys, (float(math.sqrt(c)) if c >= 0 else math.nan for c in np.diag(covariance)))),
+                           covariance.tolist(), float(r @ r), s2, sum(not e.reused for e in evaluations),
+                           sum(e.reused for e in evaluations), jacobian, evaluations)
+        if comm.rank == 0:
+            _write(fit_, folder, evaluations, _record(fit_, result, best))
+        comm.barrier()
+    logger.info("fit %s %s after %d forward runs (%d reused): %s; misfit %.3g", fit_.name, status,
+                result.forward_runs, result.reused_runs,
+                ", ".join(f"{k} = {v:.6g} +- {result.std_error[k]:.2g}" for k, v in result.fitted.items()), result.misfit)
+    return result
+
+
+def _record(fit_: Fit, result: FitResult, best: Evaluation) -> dict[str, Any]:
+    return {
+        "name": fit_.name, "status": result.status, "message": result.message, "jacobian": result.jacobian,
+        "parameters": {q.key: {"start": q.start, "lower": q.lower, "upper": q.upper, "fitted": result.fitted[q.key],
+                               "std_error": result.std_error[q.key]} for q in fit_.parameters},
+        "covariance": result.covariance,
+        "confidence": "the covariance s^2 (J^T W J)^-1 of the problem linearised at the fit: J the observables' "
+                      "Jacobian in the parameters (adjoint), W the weights over the targets squared, s^2 = misfit / "
+                      "(m - n) the residual variance of m residuals in n parameters (null where m <= n)",
+        "misfit": result.misfit, "residual_variance": result.residual_variance,
+        "residuals": len(fit_.residual_entries()), "forward_runs": result.forward_runs,
+        "reused_runs": result.reused_runs, "best_run": f"{RUNS}/{best.id}",
+        "target": [{"tau": t.tau, **t.values, "weight": t.weights} for t in fit_.targets],
+        "fitted_observables": {f"{name}@{tau:g}": best.observed.get((tau, name)) for tau, name, _, _ in
+                               fit_.residual_entries()},
+    }

@@ -19,7 +19,7 @@ SMOKE = str(ROOT / "configs" / "smoke.yaml")
 
 def test_the_package_gives_the_library_functions():
     assert callable(vf.run) and vf.run is vf.api.run  # not the subpackage of the run layer
-    names = ("load_scene", "resume", "read_run", "load_study", "run_study", "sensitivity")
+    names = ("load_scene", "resume", "read_run", "load_study", "run_study", "sensitivity", "load_fit", "fit")
     assert all(getattr(vf, name) is getattr(vf.api, name) for name in names)
     with pytest.raises(AttributeError):
         vf.no_such_name  # noqa: B018

@@ -1,7 +1,8 @@
 """vfurrow_fenicsx: a FEniCSx model of ventral furrow invagination in the Drosophila embryo.
 
 The library (``api``) is reachable from the package itself: ``vfurrow_fenicsx.load_scene``,
-``run``, ``resume``, ``read_run``, ``load_study``, ``run_study`` and ``sensitivity`` (imported on first use).
+``run``, ``resume``, ``read_run``, ``load_study``, ``run_study``, ``sensitivity``, ``load_fit`` and ``fit``
+(imported on first use).
 
 Importing the package imports no dolfinx, PETSc, MPI, gmsh or scipy: a finished run or study
 is read and drawn (``results``, ``study``'s reading side, ``post``, the commands ``plot`` and
@@ -16,7 +17,7 @@ pyproject.toml's ``dolfinx-solver-real`` range (the ``solver`` extra) starts the
 checks the two agree). ``DOLFINX_VERSION`` is the checked version, found on first use.
 
 The layout (docs/guide/layout.md): ``config`` -> ``solver`` -> ``model`` -> ``runs`` ->
-``results`` -> ``study`` / ``post`` -> ``api`` -> ``cli``; a module imports only from the
+``results`` -> ``study`` / ``post`` -> ``fit`` -> ``api`` -> ``cli``; a module imports only from the
 layers before its own.
 """
 
@@ -26,8 +27,9 @@ __version__ = "0.1.0"
 
 MIN_DOLFINX = (0, 11)
 
-API = ("load_scene", "run", "resume", "read_run", "load_study", "run_study", "sensitivity", "log_to_console", "RunResult",
-       "RunFolder", "StudyResult", "SensitivityResult", "Scene", "Study", "ConfigError")
+API = ("load_scene", "run", "resume", "read_run", "load_study", "run_study", "sensitivity", "load_fit", "fit",
+       "log_to_console", "RunResult", "RunFolder", "StudyResult", "SensitivityResult", "FitResult", "Scene", "Study", "Fit",
+       "ConfigError")
 
 
 class DolfinxVersionError(ImportError):

@@ -15,6 +15,8 @@ Owns the public Python API, which the command line (``cli``) itself uses::
     study.ok, study.summary()[0]["h_over_g"], study.runs()
     sens = vf.sensitivity("results/a6", ["active.alpha", "material.nu"])  # -> results/a6/sensitivities.csv
     sens.rows[0]["dJ_dp"], sens.rows[0]["normalised"], sens.rows[0]["differentiable"]
+    fitted = vf.fit("configs/fits/alpha_2d.yaml", "results/fit_alpha_2d")  # -> fit.csv, fit.json, runs/<id>/
+    fitted.ok, fitted.fitted["active.alpha"], fitted.std_error["active.alpha"], fitted.misfit, fitted.forward_runs
 
 Every function raises :class:`ConfigError` (or another of ``INPUT_ERRORS``: also a folder
 another process writes into, or one holding another scene's completed run unless
@@ -30,7 +32,8 @@ Reading needs no solver: ``read_run``, ``load_study``, ``load_scene`` and a ``St
 ``summary`` and ``runs`` work with the reading set alone (numpy, h5py, matplotlib, pyyaml,
 pydantic); ``run``, ``resume``, ``run_study`` (and ``RunResult``, ``ResumeError``,
 ``INPUT_ERRORS``) import ``runs.runner``, and with it dolfinx, on first use; ``sensitivity``
-(and ``SensitivityResult``, ``SensitivityError``) import ``runs.sensitivity`` likewise.
+(and ``SensitivityResult``, ``SensitivityError``) import ``runs.sensitivity`` likewise, ``fit`` (and
+``FitResult``, ``FitError``) ``fit.runner``; ``load_fit`` reads a fit file without the solver.
 """
 
 from __future__ import annotations
@@ -42,6 +45,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .config import ConfigError, Scene, apply_override, parse_overridden, read_scene_data
+from .fit.file import Fit, load_fit
 from .logs import setup_logging
 from .results import ResultsError, RunFolder, read_run
 from .runs.statuses import COMPLETED, EXIT_STATUS, STOPPED
@@ -49,12 +53,13 @@ from .study.file import Study, load_study
 from .study.folder import SUMMARY, case_folder
 
 if TYPE_CHECKING:  # at run time from __getattr__, on first use
+    from .fit.runner import FitError, FitResult, fit
     from .runs.runner import INPUT_ERRORS, ResumeError, RunResult, resume, run
     from .runs.sensitivity import SensitivityError, SensitivityResult, sensitivity
 
-__all__ = ["ConfigError", "INPUT_ERRORS", "ResultsError", "ResumeError", "RunFolder", "RunResult", "Scene",
-           "SensitivityError", "SensitivityResult", "Study", "StudyResult", "load_scene", "load_study", "log_to_console",
-           "read_run", "resume", "run", "run_study", "sensitivity"]
+__all__ = ["ConfigError", "Fit", "FitError", "FitResult", "INPUT_ERRORS", "ResultsError", "ResumeError", "RunFolder",
+           "RunResult", "Scene", "SensitivityError", "SensitivityResult", "Study", "StudyResult", "fit", "load_fit",
+           "load_scene", "load_study", "log_to_console", "read_run", "resume", "run", "run_study", "sensitivity"]
 
 RUNNER = ("INPUT_ERRORS", "ResumeError", "RunResult", "resume", "run")
 """``runs.runner``'s names the library gives as its own, imported on first use: reading a run or
@@ -62,6 +67,9 @@ a study (``read_run``, ``load_study``, ``StudyResult``) needs no solver."""
 
 SENSITIVITY = ("SensitivityError", "SensitivityResult", "sensitivity")
 """``runs.sensitivity``'s names the library gives as its own, imported on first use (the solver)."""
+
+FIT = ("FitError", "FitResult", "fit")
+"""``fit.runner``'s names the library gives as its own, imported on first use (the solver, scipy)."""
 
 
 def __getattr__(name: str):
@@ -73,11 +81,15 @@ def __getattr__(name: str):
         from .runs import sensitivity
 
         return getattr(sensitivity, name)
+    if name in FIT:
+        from .fit import runner as fit_runner
+
+        return getattr(fit_runner, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(RUNNER) | set(SENSITIVITY))
+    return sorted(set(globals()) | set(RUNNER) | set(SENSITIVITY) | set(FIT))
 
 
 def log_to_console(verbosity: int = 0) -> None:

@@ -1,9 +1,11 @@
-"""Command line: ``python -m vfurrow_fenicsx {run,mesh,check,study,sensitivity,plot,report,version,schema-doc}``.
+"""Command line: ``python -m vfurrow_fenicsx {run,mesh,check,study,sensitivity,fit,plot,report,version,schema-doc}``.
 
 ``run --resume DIR [--set load.KEY=VALUE ...]`` goes on with an interrupted or failed run
 (``api.resume``); any other key is bad input. ``sensitivity RUN_FOLDER [--keys ...] [--step N]``
 writes the run's ``sensitivities.csv`` (``api.sensitivity``); a folder without a checkpoint, or a
-key that cannot be differentiated, is bad input.
+key that cannot be differentiated, is bad input. ``fit FIT [--output DIR] [--resume]`` fits a
+scene's parameters to a target (``api.fit``): 0 when it converged, 1 when it spent its runs first,
+2 for a bad fit file.
 
 Owns argument parsing and turning results into exit codes, whose values ``runs.runner``
 defines with the statuses (``EXIT_STATUS``, ``EXIT_INPUT``, ``study_exit_status``; the table in
@@ -17,7 +19,7 @@ folder another process writes into, or one holding another scene's completed run
 command is a call of the library (``api``) or of ``post``; the console logging is ``logs``'.
 Works the same under ``mpirun -n N``: every rank computes the same messages and only rank 0
 shows them. The solver (dolfinx, PETSc, MPI, gmsh) is imported only by the commands that need
-it (``run``, ``mesh``, ``study`` but ``--list``, ``sensitivity``); ``plot``, ``report``, ``check``
+it (``run``, ``mesh``, ``study`` but ``--list``, ``sensitivity``, ``fit``); ``plot``, ``report``, ``check``
 and ``schema-doc`` work with the reading set alone, ``version`` says which of the two an install
 has, and a command that needs a solver the install lacks exits 2 with one line saying so. A study shows one line per case on the
 console (``-q`` none, ``-v`` everything); each case's run.log keeps its full log at any
@@ -93,6 +95,13 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--step", type=int, metavar="N",
                    help="the converged step (observables.csv's step; default the last, the checkpoint's; an earlier "
                         "one is stepped to again)")
+    s = sub.add_parser("fit", parents=[talk],
+                       help="fit scene parameters to target observables (least squares, adjoint Jacobian) -> DIR/fit.csv, "
+                            "fit.json, runs/")
+    s.add_argument("fit", metavar="FIT", help="YAML fit file: a scene, parameters with bounds, a target")
+    s.add_argument("--output", metavar="DIR", help="fit folder (default: results/<fit name>)")
+    s.add_argument("--resume", action="store_true",
+                   help="read back the finished forward runs of the same parameter values instead of running them again")
     s = sub.add_parser("plot", help="draw PNG figures of a results folder", parents=[talk])
     s.add_argument("results", help="output folder of a run")
     s.add_argument("--output", metavar="FILE_PREFIX", help="path prefix of the PNGs (default: RESULTS/plots/)")
@@ -184,7 +193,7 @@ def main(argv: list[str] | None = None) -> int:
         sys.stderr.write(hint)
         return 2
     args = _parser().parse_args(argv)
-    setup_logging(args.verbosity, "vfurrow_fenicsx.study" if args.command == "study" else None)
+    setup_logging(args.verbosity, f"vfurrow_fenicsx.{args.command}" if args.command in ("study", "fit") else None)
     missing = _solver_missing(args)
     if missing:
         _error(missing)
@@ -202,6 +211,8 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if args.command == "sensitivity":
         return _sensitivity(args)
+    if args.command == "fit":
+        return _fit(args)
     if args.command == "run" and (args.resume is None) == (args.config is None):
         _error("run: give a scene file or --resume DIR (not both)")
         return 2
@@ -269,6 +280,23 @@ def _sensitivity(args) -> int:
         logger.info("wrote %s (step %d, tau %.6g: %d rows)", result.path, result.step, result.tau, len(result.rows))
 
     return _exit_status(call)
+
+
+def _fit(args) -> int:
+    from . import api
+    from .fit.runner import FitInterrupted
+
+    try:
+        result = api.fit(args.fit, args.output, resume=args.resume)
+    except api.INPUT_ERRORS as err:  # a ConfigError (the fit file, a FitError) among them
+        _error(err)
+        return 2
+    except FitInterrupted as err:
+        _error(f"{err}; run the fit again with --resume to go on")
+        return 128 + (err.signal or 2)
+    if not result.ok:
+        _error(f"fit {result.status}: {result.message} (the best values so far in {result.folder}/fit.json)")
+    return result.exit_status
 
 
 def _study(args) -> int:

@@ -7,7 +7,7 @@ Owns, one module each:
 - ``runner``: the forward runs with their sensitivities, the least-squares solve, ``fit.csv``,
   ``fit.json`` and :func:`~.runner.fit`.
 
-Imports ``study.file`` (the scene a file names, a run's id), ``results`` (a finished run read
-back), ``runs`` (a forward run is a run; its sensitivities) and ``config``; ``file`` needs no
+Imports ``study.file`` (the scene a file names, a run's id), ``runs`` (a forward run is a run;
+its sensitivities) and ``config``; ``file`` needs no
 solver, ``runner`` imports it (and scipy).
 """

@@ -6,7 +6,7 @@ validation (every error one line naming the file and the key), the target's resi
 to the target value, times the square root of the weight: :meth:`Fit.residual_scale`) and the
 scene of one forward run at given parameter values (:meth:`Fit.scene_at`: the parameters set, the
 run taken to the last target tau with a load step ending at each target tau, ``load.stops``), and
-the fit folder's file names (``FIT_CSV``, ``FIT_JSON``, ``RUNS``).
+the fit folder's file names (``FIT_CSV``, ``FIT_JSON``, ``RUNS``, ``FIT_RUN``).
 
 Standard library, yaml and the schema only (no solver): ``--list``-like reading needs none.
 """
@@ -31,6 +31,7 @@ RESERVED = ("load.stops",)  # set by the fit for every forward run (beside the s
 FIT_CSV = "fit.csv"  # a row per forward run: the parameters, the residuals, the misfit
 FIT_JSON = "fit.json"  # the fitted values, their confidence, the misfit and how the fit ended
 RUNS = "runs"  # the forward runs' folders, one per parameter values (``Fit.scene_at``'s id)
+FIT_RUN = "fit_run.json"  # in a forward run's folder: its observables and derivatives at the target taus
 
 
 @dataclass(frozen=True)

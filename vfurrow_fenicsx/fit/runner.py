@@ -6,7 +6,8 @@ at each of those steps the observables and, by ``runs.sensitivity``'s adjoint, t
 the parameters), the least-squares problem over them (scipy's trust-region reflective method with
 the parameters' bounds, ``scipy.optimize.least_squares(method="trf")``), the record of every run in
 ``fit.csv``, the fitted values with their confidence in ``fit.json`` (:class:`FitResult`), reusing
-the finished runs of a folder (``resume``) and :func:`fit`.
+the finished runs of a folder (``resume``: each run's ``fit_run.json`` holds its numbers exactly)
+and :func:`fit`.
 
 The residual of each target value t of an observable J at a tau is r = sqrt(w) (J - t) / |t|, w its
 weight (1 unless given): the misfit sum r^2 is a weighted sum of squared relative errors. Its
@@ -17,8 +18,8 @@ what bench/fit.py compares with). The confidence is the covariance of the linear
 fit, s^2 (J^T W J)^-1, J the observables' Jacobian, W the weights over t^2, s^2 = misfit / (m - n)
 the residual variance of m residuals in n parameters; none where m <= n.
 
-Imports ``runs`` (a forward run is a run; the sensitivities), ``results`` (a finished run read
-back), ``config`` and the fit file (``fit.file``); scipy and the solver on import.
+Imports ``runs`` (a forward run is a run; the sensitivities), ``config`` and the fit file
+(``fit.file``); scipy and the solver on import.
 """
 
 from __future__ import annotations
@@ -37,13 +38,12 @@ from mpi4py import MPI
 from scipy.optimize import least_squares
 
 from ..config import ConfigError
-from ..results import ResultsError, read_run
 from ..runs import interrupts, lock
 from ..runs.files import SENSITIVITIES_CSV, RecordError, read_record
 from ..runs.runner import ConvergedStep, Runner, check_scene, scene_differences
 from ..runs.sensitivity import resolve_keys, resolve_observables, sensitivities, write_csv
 from ..runs.statuses import COMPLETED
-from .file import FIT_CSV, FIT_JSON, RUNS, Fit, load_fit
+from .file import FIT_CSV, FIT_JSON, FIT_RUN, RUNS, Fit, load_fit
 
 logger = logging.getLogger(__name__)
 
@@ -57,7 +57,12 @@ class FitError(ConfigError):
 
 
 class FitInterrupted(Exception):
-    """A forward run ended by a signal: the fit ends there (run it again with resume to go on)."""
+    """A forward run ended by a signal (``signal``, its number): the fit ends there (run it again with
+    resume to go on)."""
+
+    def __init__(self, reason: str, signal: int):
+        super().__init__(reason)
+        self.signal = signal
 
 
 @dataclass
@@ -138,41 +143,42 @@ def forward(fit: Fit, values: dict[str, float], folder: Path, comm: MPI.Comm, ad
         if adjoint and comm.rank == 0:
             write_csv(out / SENSITIVITIES_CSV, at.rows)
     if result.interrupted:
-        raise FitInterrupted(result.reason)
+        raise FitInterrupted(result.reason, result.signal)
     # rank 0's numbers on every rank, so that every rank's least squares takes the same path
     observed, derivatives = comm.bcast((at.observed, at.derivatives), root=0)
-    return Evaluation(index, dict(values), rid, result.status, result.reason, False, observed, derivatives)
+    ev = Evaluation(index, dict(values), rid, result.status, result.reason, False, observed, derivatives)
+    if result.status == COMPLETED and comm.rank == 0:
+        _save_run(out, ev)
+    return ev
 
 
 def _read_back(fit: Fit, values: dict[str, float], out: Path, scene, rid: str, adjoint: bool,
                index: int) -> Evaluation | None:
-    """A finished forward run of this scene in ``out`` read back (rank 0), or None to run it."""
+    """A finished forward run of this scene in ``out`` read back (rank 0) from its run.json and
+    fit_run.json (the numbers exactly as the run gave them), or None to run it again."""
     try:
         record = read_record(out)
-        rows = read_run(out).observables
-    except (RecordError, ResultsError, OSError, ValueError):
+        saved = json.loads((out / FIT_RUN).read_text())
+        observed = {(float(t), str(n)): float(v) for t, n, v in saved["observed"]}
+        derivatives: dict[tuple[float, str], dict[str, float]] = {}
+        for t, n, k, v in saved["derivatives"]:
+            derivatives.setdefault((float(t), str(n)), {})[str(k)] = float(v)
+    except (RecordError, OSError, ValueError, KeyError, TypeError):
         return None
     if record.get("status") != COMPLETED or scene_differences(record.get("scene") or {}, scene.to_dict()):
         return None
-    ev = Evaluation(index, dict(values), rid, COMPLETED, "", True)
-    for tau in fit.taus:
-        at = np.flatnonzero(np.abs(rows["tau"] - tau) <= TAU_MATCH * max(1.0, tau))
-        if not len(at):
-            return None
-        for name in fit.observables:
-            ev.observed[(tau, name)] = float(rows[name][at[0]])
-    if adjoint:
-        try:
-            with open(out / SENSITIVITIES_CSV, newline="") as f:
-                for row in csv.DictReader(f):
-                    tau = next((t for t in fit.taus if abs(float(row["tau"]) - t) <= TAU_MATCH * max(1.0, t)), None)
-                    if tau is not None:
-                        ev.derivatives.setdefault((tau, row["observable"]), {})[row["key"]] = float(row["dJ_dp"])
-        except (OSError, KeyError, ValueError):
-            return None
-        if any(set(fit.keys) - set(ev.derivatives.get((tau, name), {})) for tau in fit.taus for name in fit.observables):
-            return None
-    return ev
+    wanted = [(tau, name) for tau in fit.taus for name in fit.observables]
+    if any(w not in observed for w in wanted) or (adjoint and any(set(fit.keys) - set(derivatives.get(w, {}))
+                                                                  for w in wanted)):
+        return None
+    return Evaluation(index, dict(values), rid, COMPLETED, "", True, observed, derivatives)
+
+
+def _save_run(out: Path, ev: Evaluation) -> None:
+    """fit_run.json: a forward run's numbers at the target taus, for a resumed fit to read back exactly."""
+    (out / FIT_RUN).write_text(json.dumps({
+        "values": ev.values, "observed": [[t, n, v] for (t, n), v in ev.observed.items()],
+        "derivatives": [[t, n, k, v] for (t, n), d in ev.derivatives.items() for k, v in d.items()]}))
 
 
 @dataclass

@@ -1,0 +1,191 @@
+"""Fits (issue 25, part 2): a synthetic target recovered from 30 % away in a handful of forward runs,
+resumed without a run, the confidence as said, a bad fit file in one line, 1 and 2 ranks alike."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from mpi4py import MPI
+
+from conftest import COARSE_2D, scene
+from vfurrow_fenicsx.cli import main
+from vfurrow_fenicsx.config import ConfigError
+from vfurrow_fenicsx.fit.file import FIT_CSV, FIT_JSON, RUNS, load_fit
+from vfurrow_fenicsx.fit.runner import FitError, confidence, fit
+from vfurrow_fenicsx.runs.runner import run
+
+MEMBRANE = ["vitelline.enabled=true", "output.xdmf=false"]
+TRUE = {"active.alpha": 4.0, "active.rate_ac": 0.6}
+START = {"active.alpha": 5.2, "active.rate_ac": 0.42}  # 30 % away from each
+TAUS = (0.3, 0.6)  # 0.3 is off the steps' grid (0.2, 0.4, 0.6): load.stops ends a step there
+
+
+def _write(path: Path, data: dict) -> Path:
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+@pytest.fixture(scope="module")
+def target(tmp_path_factory) -> list[dict]:
+    """h and g at TAUS of the scene at TRUE, by a plain run (not the fit's own forward run)."""
+    folder = tmp_path_factory.mktemp("truth")
+    res = run(scene(COARSE_2D, *MEMBRANE, "load.stops=[0.3]", *(f"{k}={v}" for k, v in TRUE.items())), folder,
+              MPI.COMM_SELF)
+    assert res.ok, res.reason
+    assert [round(r["tau"], 12) for r in res.rows] == [0.2, 0.3, 0.4, 0.6]  # the stop is a step of its own
+    rows = {round(r["tau"], 12): r for r in res.rows}
+    return [{"tau": tau, "h": float(rows[tau]["h"]), "g": float(rows[tau]["g"])} for tau in TAUS]
+
+
+def _fit_file(tmp_path: Path, target: list[dict], **extra) -> Path:
+    return _write(tmp_path / "synthetic.yaml", {
+        "name": "synthetic", "scene": {}, "set": [*COARSE_2D, *MEMBRANE],
+        "parameters": {k: {"bounds": [0.5 * v, 2.0 * v], "start": START[k]} for k, v in TRUE.items()},
+        "target": target, **extra})
+
+
+@pytest.mark.slow
+def test_a_synthetic_target_is_recovered_from_30_percent_away(tmp_path, target):
+    path = _fit_file(tmp_path, target)
+    result = fit(path, tmp_path / "out", MPI.COMM_SELF)
+    assert result.ok and result.status == "converged", result.message
+    for key, value in TRUE.items():
+        assert result.fitted[key] == pytest.approx(value, rel=1e-3), key
+    assert result.forward_runs <= 20 and result.reused_runs == 0
+    assert result.misfit < 1e-10
+    # four residuals in two parameters: a residual variance, so a (small) standard error each
+    assert all(0 < result.std_error[k] < 1e-3 * v for k, v in TRUE.items())
+    out = tmp_path / "out"
+    with open(out / FIT_CSV, newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == result.forward_runs == len(list((out / RUNS).iterdir()))
+    assert [float(rows[0][k]) for k in TRUE] == [START[k] for k in TRUE]
+    assert float(rows[-1]["misfit"]) == pytest.approx(result.misfit, rel=1e-6, abs=1e-18)
+    assert float(rows[0]["misfit"]) > 1e3 * result.misfit and all(r["status"] == "completed" for r in rows)
+    record = json.loads((out / FIT_JSON).read_text())
+    assert record["status"] == "converged" and record["forward_runs"] == result.forward_runs
+    assert record["parameters"]["active.alpha"]["fitted"] == result.fitted["active.alpha"]
+    assert "s^2 (J^T W J)^-1" in record["confidence"]
+    best = out / record["best_run"]
+    assert (best / "sensitivities.csv").is_file() and (best / "run.json").is_file()
+
+    # the same fit again with resume: every run read back, none made, the same answer
+    again = fit(path, tmp_path / "out", MPI.COMM_SELF, resume=True)
+    assert again.forward_runs == 0 and again.reused_runs == result.forward_runs
+    assert again.fitted == result.fitted
+
+
+@pytest.mark.slow
+def test_the_adjoint_fit_takes_fewer_runs_than_differences_of_full_runs(tmp_path, target):
+    path = _fit_file(tmp_path, target)
+    adjoint = fit(path, tmp_path / "adjoint", MPI.COMM_SELF)
+    differences = fit(path, tmp_path / "fd", MPI.COMM_SELF, jacobian="2-point")
+    assert differences.ok and differences.fitted == pytest.approx(adjoint.fitted, rel=1e-6)
+    # each Jacobian of the differences costs one run per parameter more
+    assert differences.forward_runs >= adjoint.forward_runs + 2 * (adjoint.forward_runs // 2)
+
+
+@pytest.mark.slow
+def test_cli_fits_one_parameter_and_a_key_without_a_sensitivity_is_bad_input(tmp_path, target, capsys):
+    path = _write(tmp_path / "alpha.yaml", {
+        "scene": {}, "set": [*COARSE_2D, *MEMBRANE], "parameters": {"active.alpha": [2.0, 8.0]},  # starts at 4
+        "target": [{"tau": 0.6, "h": target[1]["h"] * 0.9, "weight": 2.0}], "max_runs": 12})
+    assert main(["fit", str(path), "--output", str(tmp_path / "one"), "-q"]) == 0
+    record = json.loads((tmp_path / "one" / FIT_JSON).read_text())
+    assert record["parameters"]["active.alpha"]["start"] == 4.0
+    assert record["fitted_observables"]["h@0.6"] == pytest.approx(target[1]["h"] * 0.9, rel=1e-6)
+    # one residual, one parameter: no residual variance, so no confidence (said as null)
+    assert record["parameters"]["active.alpha"]["std_error"] is None or math.isnan(
+        record["parameters"]["active.alpha"]["std_error"])
+    thick = _write(tmp_path / "thick.yaml", {
+        "scene": {}, "set": [*COARSE_2D, *MEMBRANE], "parameters": {"geometry.thickness": [20.0, 40.0]},
+        "target": [{"tau": 0.6, "h": 5.0}]})
+    with pytest.raises(FitError, match="shape derivative"):
+        fit(thick, tmp_path / "thick", MPI.COMM_SELF)
+    capsys.readouterr()
+    assert main(["fit", str(thick), "--output", str(tmp_path / "thick2")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and "geometry.thickness" in err and err.count("\n") == 1
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"parameters": {"active.alfa": [1, 2]}}, r"parameters.active.alfa: .*unknown key"),
+    ({"parameters": {"active.alpha": [8, 2]}}, r"parameters.active.alpha: bounds \[lower, upper\] with lower < upper"),
+    ({"parameters": {"active.alpha": {"bounds": [1, 2], "start": 5}}}, r"start 5 is outside the bounds"),
+    ({"parameters": {"active.rate_el": [0.1, 0.2]}}, r"active.rate_el: the scene's value is None"),
+    ({"parameters": {"material.nu": [0.1, 0.6]}}, r"parameters: .*material.nu"),
+    ({"target": [{"tau": 0.6, "depth": 3.0}]}, r"target\[0\]: depth: not an observable a fit can target"),
+    ({"target": [{"tau": 0.6, "h": 0}]}, r"target\[0\].h: a target of 0 has no relative misfit"),
+    ({"target": [{"tau": -1, "h": 3}]}, r"target\[0\].tau: a tau > 0"),
+    ({"target": [{"tau": 0.6, "h": 3, "weight": {"g": 2}}]}, r"target\[0\].weight: g: no target value"),
+    ({"target": [{"h": 3}]}, r"target\[0\]: a mapping with tau"),
+    ({"max_runs": 0}, r"max_runs: a whole number"),
+    ({"set": ["load.stops=[0.2]"]}, r"set: load.stops: set by the fit"),
+    ({"sweep": {}}, r"sweep: unknown key \(a fit has"),
+])
+def test_a_bad_fit_file_is_one_line(tmp_path, capsys, change, message):
+    data = {"scene": {}, "set": list(COARSE_2D), "parameters": {"active.alpha": [2, 8]},
+            "target": [{"tau": 0.6, "h": 8.0}]}
+    data.update(change)
+    path = _write(tmp_path / "bad.yaml", data)
+    with pytest.raises(ConfigError, match=message) as info:
+        load_fit(path)
+    assert "\n" not in str(info.value)
+    assert main(["fit", str(path), "--output", str(tmp_path / "never")]) == 2
+    err = capsys.readouterr().err
+    if MPI.COMM_WORLD.rank == 0:
+        assert err.startswith("error: ") and re.search(message, err) and err.count("\n") == 1
+    assert not (tmp_path / "never").exists()
+
+
+def test_the_fit_scene_steps_to_the_last_target_tau_with_a_stop_at_each(tmp_path):
+    path = _write(tmp_path / "f.yaml", {"scene": {}, "set": ["load.tau_end=1.0", "load.steps=10"],
+                                        "parameters": {"active.alpha": [2, 8]},
+                                        "target": [{"tau": 0.55, "h": 3.0}, {"tau": 1.9, "g": 80.0}]})
+    f = load_fit(path)
+    sc, rid = f.scene_at({"active.alpha": 5.0})
+    assert (sc.load.tau_end, sc.load.steps, sc.load.stops) == (1.9, 19, [0.55])  # the scene's step, 0.1
+    assert sc.active.alpha == 5.0 and sc.active.rates == pytest.approx((0.6, 0.12))
+    assert rid.startswith("active.alpha=5_") and f.scene_at({"active.alpha": 5.0})[1] == rid
+    assert f.scene_at({"active.alpha": 5.0 + 1e-12})[1] != rid
+    assert f.residual_scale() == [1 / 3.0, 1 / 80.0] and f.observables == ["h", "g"]
+
+
+def test_the_confidence_is_the_scaled_inverse_of_the_normal_matrix():
+    rng = np.random.default_rng(3)
+    J, r = rng.normal(size=(5, 2)), rng.normal(size=5)
+    covariance, s2 = confidence(J, r)
+    assert s2 == pytest.approx(r @ r / 3)
+    assert np.allclose(covariance, s2 * np.linalg.inv(J.T @ J))
+    square, s2 = confidence(J[:2], r[:2])  # m = n: no residual variance
+    assert math.isnan(s2) and np.isnan(square).all()
+
+
+def test_the_shipped_fits_validate():
+    for path in sorted(Path("configs/fits").glob("*.yaml")):
+        f = load_fit(path)
+        assert f.parameters and f.targets
+
+
+@pytest.mark.mpi
+@pytest.mark.slow
+def test_ranks_agree(tmp_path_factory, target):
+    world = MPI.COMM_WORLD
+    if world.size == 1:
+        pytest.skip("compares a parallel fit with a serial one: run under mpirun -n 2")
+    root = Path(world.bcast(str(tmp_path_factory.mktemp("fit")) if world.rank == 0 else None, root=0))
+    path = _fit_file(root, target) if world.rank == 0 else None
+    path = world.bcast(path, root=0)
+    parallel = fit(path, root / "world", world)
+    alone = fit(path, tmp_path_factory.mktemp(f"self{world.rank}") / "out", MPI.COMM_SELF)
+    assert parallel.ok and parallel.forward_runs == alone.forward_runs
+    for key in TRUE:
+        assert parallel.fitted[key] == pytest.approx(alone.fitted[key], rel=1e-6)
+        assert parallel.fitted[key] == pytest.approx(TRUE[key], rel=1e-3)

@@ -321,9 +321,11 @@ def fit(source: str | Path | Fit, output: str | Path | None = None, comm: MPI.Co
         if comm.rank == 0:
             _write(fit_, folder, evaluations, _record(fit_, result, best))
         comm.barrier()
+    said = (", ".join(f"{k} = {v:.6g} +- {result.std_error[k]:.2g}" for k, v in result.fitted.items())
+            if math.isfinite(s2) else ", ".join(f"{k} = {v:.6g}" for k, v in result.fitted.items())
+            + f" (no confidence: {len(r)} residuals in {len(keys)} parameters leave no residual variance)")
     logger.info("fit %s %s after %d forward runs (%d reused): %s; misfit %.3g", fit_.name, status,
-                result.forward_runs, result.reused_runs,
-                ", ".join(f"{k} = {v:.6g} +- {result.std_error[k]:.2g}" for k, v in result.fitted.items()), result.misfit)
+                result.forward_runs, result.reused_runs, said, result.misfit)
     return result
 
 

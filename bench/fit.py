@@ -26,7 +26,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import header  # noqa: E402
 
 from vfurrow_fenicsx.config import load_scene  # noqa: E402
-from vfurrow_fenicsx.fit.runner import fit  # noqa: E402
+from vfurrow_fenicsx.fitting.runner import fit  # noqa: E402
 from vfurrow_fenicsx.runs.runner import run  # noqa: E402
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "cross_section_2d.yaml"

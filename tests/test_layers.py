@@ -39,11 +39,11 @@ MAY_IMPORT_HEAVY = {
     "runs": {"runs.checkpoint", "runs.interrupts", "runs.lock", "runs.memory", "runs.observables", "runs.output",
              "runs.runner", "runs.sensitivity", "runs.series"},
     "study": {"study.runner"},
-    "fit": {"fit.runner"},
+    "fitting": {"fitting.runner"},
     "logs": {"logs"},  # mpi4py, where it is installed (world_rank: 0 without it)
 }
 # where the command line and the library start reading (the parser itself imports model.export)
-READERS = ["results", "post", "post.plots", "post.report", "study.file", "study.folder", "fit.file", "api", "cli",
+READERS = ["results", "post", "post.plots", "post.report", "study.file", "study.folder", "fitting.file", "api", "cli",
            "model.export"]
 
 

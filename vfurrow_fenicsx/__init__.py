@@ -17,7 +17,7 @@ pyproject.toml's ``dolfinx-solver-real`` range (the ``solver`` extra) starts the
 checks the two agree). ``DOLFINX_VERSION`` is the checked version, found on first use.
 
 The layout (docs/guide/layout.md): ``config`` -> ``solver`` -> ``model`` -> ``runs`` ->
-``results`` -> ``study`` / ``post`` -> ``fit`` -> ``api`` -> ``cli``; a module imports only from the
+``results`` -> ``study`` / ``post`` -> ``fitting`` -> ``api`` -> ``cli``; a module imports only from the
 layers before its own.
 """
 

@@ -33,7 +33,7 @@ Reading needs no solver: ``read_run``, ``load_study``, ``load_scene`` and a ``St
 pydantic); ``run``, ``resume``, ``run_study`` (and ``RunResult``, ``ResumeError``,
 ``INPUT_ERRORS``) import ``runs.runner``, and with it dolfinx, on first use; ``sensitivity``
 (and ``SensitivityResult``, ``SensitivityError``) import ``runs.sensitivity`` likewise, ``fit`` (and
-``FitResult``, ``FitError``) ``fit.runner``; ``load_fit`` reads a fit file without the solver.
+``FitResult``, ``FitError``) ``fitting.runner``; ``load_fit`` reads a fit file without the solver.
 """
 
 from __future__ import annotations
@@ -45,7 +45,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .config import ConfigError, Scene, apply_override, parse_overridden, read_scene_data
-from .fit.file import Fit, load_fit
+from .fitting.file import Fit, load_fit
 from .logs import setup_logging
 from .results import ResultsError, RunFolder, read_run
 from .runs.statuses import COMPLETED, EXIT_STATUS, STOPPED
@@ -53,7 +53,7 @@ from .study.file import Study, load_study
 from .study.folder import SUMMARY, case_folder
 
 if TYPE_CHECKING:  # at run time from __getattr__, on first use
-    from .fit.runner import FitError, FitResult, fit
+    from .fitting.runner import FitError, FitResult, fit
     from .runs.runner import INPUT_ERRORS, ResumeError, RunResult, resume, run
     from .runs.sensitivity import SensitivityError, SensitivityResult, sensitivity
 
@@ -69,7 +69,7 @@ SENSITIVITY = ("SensitivityError", "SensitivityResult", "sensitivity")
 """``runs.sensitivity``'s names the library gives as its own, imported on first use (the solver)."""
 
 FIT = ("FitError", "FitResult", "fit")
-"""``fit.runner``'s names the library gives as its own, imported on first use (the solver, scipy)."""
+"""``fitting.runner``'s names the library gives as its own, imported on first use (the solver, scipy)."""
 
 
 def __getattr__(name: str):
@@ -82,7 +82,7 @@ def __getattr__(name: str):
 
         return getattr(sensitivity, name)
     if name in FIT:
-        from .fit import runner as fit_runner
+        from .fitting import runner as fit_runner
 
         return getattr(fit_runner, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -193,7 +193,7 @@ def main(argv: list[str] | None = None) -> int:
         sys.stderr.write(hint)
         return 2
     args = _parser().parse_args(argv)
-    setup_logging(args.verbosity, f"vfurrow_fenicsx.{args.command}" if args.command in ("study", "fit") else None)
+    setup_logging(args.verbosity, {"study": "vfurrow_fenicsx.study", "fit": "vfurrow_fenicsx.fitting"}.get(args.command))
     missing = _solver_missing(args)
     if missing:
         _error(missing)
@@ -284,7 +284,7 @@ def _sensitivity(args) -> int:
 
 def _fit(args) -> int:
     from . import api
-    from .fit.runner import FitInterrupted
+    from .fitting.runner import FitInterrupted
 
     try:
         result = api.fit(args.fit, args.output, resume=args.resume)

@@ -78,6 +78,10 @@ class Fit:
     def taus(self) -> list[float]:
         return sorted({t.tau for t in self.targets})
 
+    def wanted(self) -> dict[float, list[str]]:
+        """The observables each target tau asks for, by tau."""
+        return {t.tau: [n for n in SENSITIVE_OBSERVABLES if n in t.values] for t in self.targets}
+
     def residual_entries(self) -> list[tuple[float, str, float, float]]:
         """(tau, observable, target value, weight) of every residual, in the targets' order."""
         return [(t.tau, name, value, t.weights[name]) for t in self.targets for name, value in t.values.items()]

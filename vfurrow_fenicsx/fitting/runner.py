@@ -19,7 +19,7 @@ fit, s^2 (J^T W J)^-1, J the observables' Jacobian, W the weights over t^2, s^2 
 the residual variance of m residuals in n parameters; none where m <= n.
 
 Imports ``runs`` (a forward run is a run; the sensitivities), ``config`` and the fit file
-(``fit.file``); scipy and the solver on import.
+(``fitting.file``); scipy and the solver on import.
 """
 
 from __future__ import annotations
@@ -94,21 +94,21 @@ class _AtTargets:
     and (``keys``) their adjoint derivatives in the parameters, without the differentiability
     checks (the fit's Jacobian is a number where they would say it kinks: a trust region copes)."""
 
-    def __init__(self, runner: Runner, taus: list[float], keys: list[str] | None, names: list[str]):
-        self.runner, self.taus, self.keys, self.names = runner, taus, keys, names
+    def __init__(self, runner: Runner, wanted: dict[float, list[str]], keys: list[str] | None):
+        self.runner, self.wanted, self.keys = runner, wanted, keys
         self.observed: dict[tuple[float, str], float] = {}
         self.derivatives: dict[tuple[float, str], dict[str, float]] = {}
         self.rows: list[dict[str, Any]] = []
 
     def on_step(self, step: ConvergedStep) -> None:
-        tau = next((t for t in self.taus if abs(step.tau - t) <= TAU_MATCH * max(1.0, t)), None)
+        tau = next((t for t in self.wanted if abs(step.tau - t) <= TAU_MATCH * max(1.0, t)), None)
         if tau is None:
             return
-        for name in self.names:
+        for name in self.wanted[tau]:
             self.observed[(tau, name)] = float(step.row[name])
         if self.keys is None:
             return
-        rows, _ = sensitivities(self.runner.sim, self.keys, self.names, check=False)
+        rows, _ = sensitivities(self.runner.sim, self.keys, self.wanted[tau], check=False)
         for row in rows:
             self.derivatives.setdefault((tau, row["observable"]), {})[row["key"]] = float(row["dJ_dp"])
             self.rows.append({**row, "step": step.index, "tau": step.tau})
@@ -117,9 +117,9 @@ class _AtTargets:
 def forward(fit: Fit, values: dict[str, float], folder: Path, comm: MPI.Comm, adjoint: bool = True,
             index: int = 0, resume: bool = False) -> Evaluation:
     """The forward run at ``values`` into ``folder/runs/<id>`` (collective): its observables at the
-    target taus and (``adjoint``) their derivatives, written beside its files as sensitivities.csv.
-    With ``resume``, a completed run of the same scene there (and its sensitivities.csv) is read
-    back instead of run again."""
+    target taus and (``adjoint``) their derivatives, written beside its files (sensitivities.csv, and
+    fit_run.json exactly). With ``resume``, a completed run of the same scene there (with its
+    fit_run.json) is read back instead of run again."""
     scene, rid = fit.scene_at(values)
     out = folder / RUNS / rid
     scene.output.dir = str(out)
@@ -137,7 +137,7 @@ def forward(fit: Fit, values: dict[str, float], folder: Path, comm: MPI.Comm, ad
                 runner.writer.close()
                 runner.sim.destroy()
                 raise FitError(f"{fit.path}: {err}") from None
-        at = _AtTargets(runner, fit.taus, fit.keys if adjoint else None, fit.observables)
+        at = _AtTargets(runner, fit.wanted(), fit.keys if adjoint else None)
         runner.observers.append(at)
         result = runner.run()
         if adjoint and comm.rank == 0:
@@ -167,7 +167,7 @@ def _read_back(fit: Fit, values: dict[str, float], out: Path, scene, rid: str, a
         return None
     if record.get("status") != COMPLETED or scene_differences(record.get("scene") or {}, scene.to_dict()):
         return None
-    wanted = [(tau, name) for tau in fit.taus for name in fit.observables]
+    wanted = [(tau, name) for tau, names in fit.wanted().items() for name in names]
     if any(w not in observed for w in wanted) or (adjoint and any(set(fit.keys) - set(derivatives.get(w, {}))
                                                                   for w in wanted)):
         return None

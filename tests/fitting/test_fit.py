@@ -17,8 +17,8 @@ from mpi4py import MPI
 from conftest import COARSE_2D, scene
 from vfurrow_fenicsx.cli import main
 from vfurrow_fenicsx.config import ConfigError
-from vfurrow_fenicsx.fit.file import FIT_CSV, FIT_JSON, RUNS, load_fit
-from vfurrow_fenicsx.fit.runner import FitError, confidence, fit
+from vfurrow_fenicsx.fitting.file import FIT_CSV, FIT_JSON, RUNS, load_fit
+from vfurrow_fenicsx.fitting.runner import FitError, confidence, fit
 from vfurrow_fenicsx.runs.runner import run
 
 MEMBRANE = ["vitelline.enabled=true", "output.xdmf=false"]

@@ -33,6 +33,11 @@ studies:
     make: 2d
     keys: [forces.apical_tension.profile, forces.apical_tension.half_width, forces.apical_tension.width, forces.apical_tension.magnitude]
     test: [forces.apical_tension.magnitude=15000, forces.apical_tension.profile=gaussian_forces.apical_tension.width=20_forces.apical_tension.magnitud]
+  force_profiles_3d:
+    file: configs/studies/force_profiles_3d.yaml
+    make: 3d
+    jobs: 2
+    keys: [forces.apical_tension.profile, forces.apical_tension.half_width, forces.apical_tension.width, forces.apical_tension.magnitude]
   force_profiles_2d_ramp:
     file: configs/studies/force_profiles_2d_ramp.yaml
     make: 2d
@@ -185,6 +190,26 @@ tables:
       - {label: "gaussian, width 45 um", study: force_profiles_2d, case: forces.apical_tension.profile=gaussian_forces.apical_tension.width=45_forces.apical_tension.magnitud}
       - {label: "gaussian, width 30 um", study: force_profiles_2d, case: forces.apical_tension.profile=gaussian_forces.apical_tension.width=30_forces.apical_tension.magnitud}
       - {label: "gaussian, width 20 um", study: force_profiles_2d, case: forces.apical_tension.profile=gaussian_forces.apical_tension.width=20_forces.apical_tension.magnitud}
+  force_profiles_3d:
+    doc: docs/results.md
+    make: "`make results-3d`"
+    columns:
+      - {head: profile, value: label}
+      - {head: midline tension T0 (Pa um), column: forces.apical_tension.magnitude}
+      - {head: status, column: status}
+      - {head: tau reached, column: tau, format: .3f}
+      - {head: midline tension reached (Pa um), column: apical_tension, format: .0f}
+      - {head: h (um), column: h, format: .1f}
+      - {head: g (um), column: g, format: .1f}
+      - {head: h/g, column: h_over_g, format: .3f}
+      - {head: closure tau, column: closure_tau, format: .3f}
+    rows:
+      - {label: "uniform", study: force_profiles_3d, case: forces.apical_tension.magnitude=15000}
+      - {label: "sigmoid, half width 45 um", study: force_profiles_3d, case: forces.apical_tension.profile=sigmoid_forces.apical_tension.half_width=45_forces.apical_tension.stee}
+      - {label: "sigmoid, half width 30 um", study: force_profiles_3d, case: forces.apical_tension.profile=sigmoid_forces.apical_tension.half_width=30_forces.apical_tension.stee}
+      - {label: "gaussian, width 45 um", study: force_profiles_3d, case: forces.apical_tension.profile=gaussian_forces.apical_tension.width=45_forces.apical_tension.magnitud}
+      - {label: "gaussian, width 30 um", study: force_profiles_3d, case: forces.apical_tension.profile=gaussian_forces.apical_tension.width=30_forces.apical_tension.magnitud}
+      - {label: "gaussian, width 20 um", study: force_profiles_3d, case: forces.apical_tension.profile=gaussian_forces.apical_tension.width=20_forces.apical_tension.magnitud}
   force_profiles_2d_ramp:
     doc: docs/results.md
     make: "`make results`"

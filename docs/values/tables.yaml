@@ -49,6 +49,11 @@ studies:
     keys: [material.basal_tension, forces.basal_tension.magnitude, active.rate_el]
     test: [material.basal_tension=10000_forces.basal_tension.magnitude=-5000,
            active.rate_el=0.285_activation.elongation.profile=table_activation.elongation.table=-0-0-1-0]
+  force_basal_relaxation_3d:
+    file: configs/studies/force_basal_relaxation_3d.yaml
+    make: 3d
+    jobs: 2
+    keys: [material.basal_tension, forces.basal_tension.magnitude, active.rate_el]
   force_lateral_map_2d:
     file: configs/studies/force_lateral_map_2d.yaml
     make: 2d
@@ -252,6 +257,28 @@ tables:
       - {label: "the paper's ectodermal shortening (rate_el 0.285), no elongation", study: force_basal_relaxation_2d, case: active.rate_el=0.285_activation.elongation.profile=table_activation.elongation.table=-0-0-1-0}
       - {label: "the same, with cortex 10000 relaxed by 10000", study: force_basal_relaxation_2d, case: active.rate_el=0.285_activation.elongation.profile=table_activation.elongation.table=-0-0-1-0-_mater}
       - {label: "the paper's shortening and elongation (rate_el 0.285)", study: force_basal_relaxation_2d, case: active.rate_el=0.285}
+  force_basal_relaxation_3d:
+    doc: docs/results.md
+    make: "`make results-3d`"
+    columns:
+      - {head: case, value: label}
+      - {head: status, column: status}
+      - {head: tau reached, column: tau, format: .3f}
+      - {head: mesoderm's basal tension reached (Pa um), column: basal_tension, format: .0f}
+      - {head: h (um), column: h, format: .1f}
+      - {head: g (um), column: g, format: .1f}
+      - {head: h/g, column: h_over_g, format: .3f}
+      - {head: closure tau, column: closure_tau, format: .3f}
+    rows:
+      - {label: "passive ectoderm, no cortex (force_3d)", study: force_basal_relaxation_3d, case: base}
+      - {label: "cortex 960", study: force_basal_relaxation_3d, case: material.basal_tension=960}
+      - {label: "cortex 960, mesoderm relaxed by 960", study: force_basal_relaxation_3d, case: material.basal_tension=960_forces.basal_tension.magnitude=-960}
+      - {label: "cortex 10000", study: force_basal_relaxation_3d, case: material.basal_tension=10000}
+      - {label: "cortex 10000, mesoderm relaxed by 5000", study: force_basal_relaxation_3d, case: material.basal_tension=10000_forces.basal_tension.magnitude=-5000}
+      - {label: "cortex 10000, mesoderm relaxed by 10000", study: force_basal_relaxation_3d, case: material.basal_tension=10000_forces.basal_tension.magnitude=-10000}
+      - {label: "the paper's ectodermal shortening (rate_el 0.285), no elongation", study: force_basal_relaxation_3d, case: active.rate_el=0.285_activation.elongation.profile=table_activation.elongation.table=-0-0-1-0}
+      - {label: "the same, with cortex 10000 relaxed by 10000", study: force_basal_relaxation_3d, case: active.rate_el=0.285_activation.elongation.profile=table_activation.elongation.table=-0-0-1-0-_mater}
+      - {label: "the paper's shortening and elongation (rate_el 0.285)", study: force_basal_relaxation_3d, case: active.rate_el=0.285}
   force_lateral_map_2d:
     doc: docs/results.md
     make: "`make results`"

@@ -287,9 +287,13 @@ def test_a_node_pressed_onto_the_apex_converges_without_crossing():
         assert np.abs(grad).max() < 1e-10, step
     assert len(p) == 1 and 0 < g < clearance  # pressed, in front of the surface
     contact = -spring[5] * (g - clearance) * G[:3]
-    assert contact + f - tether * (xs - x0[5]) == pytest.approx(np.zeros(3), abs=1e-9)
     assert contact[2] > 1.0  # the surface carries most of the load (2 down)
     assert 1 in kinds and 3 in kinds  # its closest point on the apex, then inside a facet
+    # resting inside a facet, the node is pushed along that facet's outward normal, from its corners
+    c = x[found.facet[p[0]]]
+    normal = np.cross(c[1] - c[0], c[2] - c[0])
+    assert (found.w[p[0]] > 0).sum() == 3
+    assert contact / np.linalg.norm(contact) == pytest.approx(normal / np.linalg.norm(normal), abs=1e-9)
 
 
 @pytest.mark.parametrize("d", [2, 3])

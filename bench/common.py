@@ -1,6 +1,7 @@
 """What the benchmark scripts share: the lines they print first (the script, the time, the host,
-its CPU, the ranks and the load), the arguments of a script that times one scene, and the source
-tree of a variant that a script times against another (``source_tree``)."""
+its CPU, the ranks and the load), the arguments of a script that times one scene, the project's
+root and its configs folder, and the source tree of a variant that a script times against
+another (``source_tree``)."""
 
 from __future__ import annotations
 
@@ -47,6 +48,7 @@ def paired(a: list[float], b: list[float]) -> str:
 
 
 ROOT = Path(__file__).resolve().parents[1]
+CONFIGS = ROOT / "configs"  # the shipped scenes the scripts time
 
 
 def source_tree(spec: str, scratch: Path, label: str) -> Path:

@@ -33,12 +33,11 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import header, paired  # noqa: E402 - bench/common.py
+from common import CONFIGS, header, paired  # noqa: E402 - bench/common.py
 
 from vfurrow_fenicsx.config import load_scene  # noqa: E402
 from vfurrow_fenicsx.model.simulation import Simulation  # noqa: E402
 
-CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 REFERENCE = {2: "cross_section_2d.yaml", 3: "alpha4.yaml"}
 # pair -> (name, config, its own overrides) of the reference, then of the variant
 PAIRS = {

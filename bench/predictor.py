@@ -22,12 +22,11 @@ from pathlib import Path
 from mpi4py import MPI
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import header  # noqa: E402
+from common import CONFIGS, header  # noqa: E402
 
 from vfurrow_fenicsx.config import load_scene  # noqa: E402
 from vfurrow_fenicsx.runs.runner import run  # noqa: E402
 
-CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 SCENES = {
     "2D reference (default preset, 5 steps)": ("cross_section_2d.yaml", []),
     "2D, the paper's discretisation (19 steps)": ("cross_section_2d.yaml", ["preset=paper"]),

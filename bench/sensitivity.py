@@ -24,13 +24,12 @@ from pathlib import Path
 from mpi4py import MPI
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import header, paired  # noqa: E402
+from common import CONFIGS, header, paired  # noqa: E402
 
 from vfurrow_fenicsx.config import load_scene  # noqa: E402
 from vfurrow_fenicsx.model.simulation import Simulation  # noqa: E402
 from vfurrow_fenicsx.runs import sensitivity as sens  # noqa: E402
 
-CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 SCENES = {
     "2D reference (default preset), tau 1.9": ("cross_section_2d.yaml", []),
     "3D reference (default preset), tau 1.9": ("alpha4.yaml", []),

@@ -91,7 +91,8 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("folder", metavar="RUN_FOLDER", help="output folder of a run (its run.json and checkpoint.h5)")
     s.add_argument("--keys", nargs="+", metavar="KEY",
                    help="scene keys to differentiate by (default: every continuous key that enters the scene's forms)")
-    s.add_argument("--observables", nargs="+", metavar="NAME", help="h, g, h_over_g, yolk_pressure (default: all)")
+    s.add_argument("--observables", nargs="+", metavar="NAME",
+                   help="h, g, h_over_g, yolk_pressure, closure_tau (default: all; closure_tau where the run closed)")
     s.add_argument("--step", type=int, metavar="N",
                    help="the converged step (observables.csv's step; default the last, the checkpoint's; an earlier "
                         "one is stepped to again)")

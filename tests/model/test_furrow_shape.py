@@ -8,7 +8,7 @@ import pytest
 from mpi4py import MPI
 
 from conftest import COARSE_2D, scene
-from vfurrow_fenicsx.model.furrow import furrow_shape
+from vfurrow_fenicsx.model.furrow import TOUCH, closure_gap, furrow_shape
 from vfurrow_fenicsx.model.sections import Section
 from vfurrow_fenicsx.model.vitelline import Circle
 from vfurrow_fenicsx.runs.observables import OBSERVABLES, ObservedStep
@@ -163,6 +163,20 @@ def test_an_open_furrow_has_no_cavity():
     flank[:, 0] += np.where(flank[:, 0] < 30, 1.0, 0.0) * (np.arange(len(flank)) > 0)  # 1 um off the plane
     shape = furrow_shape(_flank_section(flank, full=False))
     assert shape["furrow_closed"] == 0.0 and shape["cavity_area"] == 0.0 and shape["h"] > 0
+
+
+@pytest.mark.parametrize("full", [False, True])
+def test_the_closure_gap_is_the_flanks_least_distance_from_the_plane(full):
+    """furrow_closed is closure_gap <= TOUCH: the function a closure sensitivity differentiates."""
+    flank = closed_flank(16)
+    for offset in (1.0, 1e-3, 2 * TOUCH, 0.0):
+        moved = flank.copy()
+        moved[1:, 0] += offset
+        section = _flank_section(moved, full)
+        gap, where = closure_gap(section)
+        assert gap == pytest.approx(offset, abs=1e-12)  # the points on the plane, moved off it
+        assert section.x[where, 0] * (1 if section.circ[where] >= 0 else -1) == gap
+        assert furrow_shape(section)["furrow_closed"] == float(gap <= TOUCH)
 
 
 def test_cavity_with_the_membrane():

@@ -4,6 +4,7 @@ the non-differentiable points said as such, 1 and 2 ranks alike, the CLI's sensi
 from __future__ import annotations
 
 import csv
+import math
 import shutil
 
 import pytest
@@ -168,3 +169,51 @@ def test_two_ranks_give_the_serial_sensitivities(tmp_path_factory, base):
     for p, s in zip(parallel, serial):
         assert p["dJ_dp"] == pytest.approx(s["dJ_dp"], rel=1e-7, abs=1e-9), (p["observable"], p["key"])
         assert p["differentiable"] == s["differentiable"]
+
+
+# the flanks meet near tau 1.22 (tests/runs/test_closure.py); a tight tolerance, so that differences of
+# located closures are worth comparing: each is within +- CLOSURE_TOL of the flanks' meeting
+CLOSURE_TOL = 1e-8
+CLOSES = [*COARSE_2D, "active.rate_ac=1.0", "load.tau_end=1.6", "load.check_node_det_F=false", "load.steps=8",
+          f"load.closure_tolerance={CLOSURE_TOL}", "load.stop_at_closure=true", "output.xdmf=false"]
+
+
+@pytest.mark.slow
+def test_the_closure_tau_matches_full_runs_to_the_locators_tolerance(tmp_path):
+    res = run(scene(CLOSES), tmp_path / "run", MPI.COMM_SELF)
+    assert res.ok and res.rows[-1]["furrow_closed"] == 1.0
+    lo, hi = res.record["closure_bisection"]["bracket"]
+    result = sens.sensitivity(tmp_path / "run", ["active.alpha", "active.rate_ac", "material.nu"],
+                              comm=MPI.COMM_SELF, observables=["closure_tau"])
+    rel = 1e-3
+    for r in result.rows:
+        assert r["observable"] == "closure_tau" and r["differentiable"], r
+        assert r["tau"] == lo and r["step"] == len(res.rows) and r["observable_value"] == res.rows[-1]["closure_tau"]
+        assert f"{r['observable_value'] - lo:.3g} below the located closure_tau" in r["note"]
+        p = r["value"]
+        ends = []
+        for v in (p * (1 + rel), p * (1 - rel)):
+            folder = tmp_path / "fd"
+            shutil.rmtree(folder, ignore_errors=True)
+            ends.append(run(scene(CLOSES, f"{r['key']}={v!r}"), folder, MPI.COMM_SELF).rows[-1]["closure_tau"])
+        fd = (ends[0] - ends[1]) / (2 * rel * p)
+        # each located tau is within +- the tolerance, so their difference within 2 tol over 2 rel p, plus
+        # the central difference's own O(rel^2) (the adjoint agrees to about 1e-5: 7e-6 for alpha)
+        assert r["dJ_dp"] == pytest.approx(fd, abs=CLOSURE_TOL / (rel * p) + 1e-5 * abs(fd)), r["key"]
+    by = {r["key"]: r for r in result.rows}
+    # with alpha fixed the model depends on rate_ac tau alone: tau* rate_ac is constant, dtau*/drate = -tau/rate
+    # exactly at the state's tau
+    assert by["active.rate_ac"]["dJ_dp"] == pytest.approx(-lo / 1.0, rel=1e-8)
+    assert by["active.alpha"]["dJ_dp"] > 0 > by["material.nu"]["dJ_dp"]
+
+
+@pytest.mark.slow
+def test_closure_tau_of_a_run_that_did_not_close(tmp_path):
+    res = run(scene(COARSE_2D, "output.xdmf=false", "load.steps=2"), tmp_path, MPI.COMM_SELF)
+    assert res.ok and res.rows[-1]["furrow_closed"] == 0.0
+    rows = sens.sensitivity(tmp_path, ["active.alpha"], comm=MPI.COMM_SELF, write=False).rows
+    assert {r["observable"] for r in rows} == set(sens.SENSITIVE)  # by default only where it closed
+    rows = sens.sensitivity(tmp_path, ["active.alpha"], comm=MPI.COMM_SELF, write=False,
+                            observables=["closure_tau"]).rows
+    assert len(rows) == 1 and not rows[0]["differentiable"] and rows[0]["note"].startswith("not closed")
+    assert math.isnan(rows[0]["dJ_dp"])

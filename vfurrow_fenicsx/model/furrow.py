@@ -14,6 +14,8 @@ lips come from the continuous section, not from its nodes.
   (``touching``: the contact's own test, at its clearance, as the mirror plane's is the plane;
   it alone decides there, for a body turned by its pin is off x = 0 by round-off);
   cavity_area: the area the closed flanks enclose with the mirror plane.
+- closure_gap: the flanks' least distance from the mirror plane, whose zero furrow_closed tests
+  (the function a closure sensitivity differentiates).
 
 The membrane is any :class:`~.vitelline.Obstacle` (its ``project`` gives the gaps).
 """
@@ -195,7 +197,38 @@ TOUCH = 1e-9
 
 def _closed(x: np.ndarray, sides, ends) -> bool:
     """A flank point (side positions 1 .. end - 1) reached the plane x = 0."""
-    return any(bool(np.any(_mirror(x, k)[side[1:end], 0] <= TOUCH)) for k, (side, end) in enumerate(zip(sides, ends)))
+    return _gap(x, sides, ends)[0] <= TOUCH
+
+
+def _gap(x: np.ndarray, sides, ends) -> tuple[float, int]:
+    """The flank points' least x (mirrored for a left flank) and the section point that has it
+    (inf, -1 where the flanks have no point)."""
+    best, where = math.inf, -1
+    for k, (side, end) in enumerate(zip(sides, ends)):
+        flank = side[1:end]
+        if len(flank):
+            i = int(np.argmin(_mirror(x, k)[flank, 0]))
+            if _mirror(x, k)[flank[i], 0] < best:
+                best, where = float(_mirror(x, k)[flank[i], 0]), int(flank[i])
+    return best, where
+
+
+def closure_gap(section: Section, membrane=None, tolerance: float = 0.0) -> tuple[float, int]:
+    """um: the flanks' least distance from the mirror plane, the function whose zero is the closure
+    (``furrow_closed`` is closure_gap <= TOUCH, :func:`furrow_shape`'s flanks without ``touching``),
+    and the section point that has it; (inf, -1) where the furrow has no flanks (on the membrane:
+    no furrow). A closure sensitivity differentiates it (``runs.sensitivity``)."""
+    sides = _sides(section)
+    x = section.x
+    if membrane is None:
+        return _gap(x, sides, [_lowest_node(x, side) + 1 for side in sides])
+    gap = membrane.project(x[:, :membrane.dim]).gap
+    threshold = -DETACHED * max(tolerance, 1e-9)
+    firsts = [_first_on(gap[side], threshold) for side in sides]
+    if max(0.0, -gap[sides[0][0]]) <= DETACHED * tolerance or firsts[0] is None:
+        return math.inf, -1
+    kept = [(side, j) for side, j in zip(sides, firsts) if j is not None]
+    return _gap(x, [s for s, _ in kept], [j for _, j in kept])
 
 
 def _cavity_area(x: np.ndarray, sides, ends) -> float:

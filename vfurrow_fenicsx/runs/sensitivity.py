@@ -5,8 +5,10 @@ Owns the parameters a sensitivity can be taken with respect to (``PARAMETERS``: 
 how it moves the assembled residual of a live model at a fixed state), the observables it can be
 taken of (``SENSITIVE``: h, g, h_over_g, yolk_pressure, each with its value and its gradient in
 the displacement and the multipliers), the adjoint computation at the model's current state
-(:func:`sensitivities`), the differentiability checks, and :func:`sensitivity`, which rebuilds a
-finished run's model from its folder and writes ``sensitivities.csv``.
+(:func:`sensitivities`), the differentiability checks, the closure tau's sensitivity by the
+implicit function of the closure gap (:func:`closure_sensitivities`, at the open end of the
+closure bracket: :class:`ClosureBracket`), and :func:`sensitivity`, which rebuilds a finished
+run's model from its folder and writes ``sensitivities.csv``.
 
 At a converged step F(x, p) = 0 (F the bordered Newton residual: the reduced displacement rows,
 then the constraints' rows), so dJ/dp = dJ/dp|_x - a . dF/dp with J^T a = dJ/dx, J the bordered
@@ -43,14 +45,14 @@ from mpi4py import MPI
 from ..config import ConfigError, Scene, parse_scene
 from ..model.active import Schedule
 from ..model.contact import PenaltyContact
-from ..model.furrow import furrow_shape
+from ..model.furrow import TOUCH, closure_gap, furrow_shape
 from ..model.material import NeoHookean
 from ..model.sections import NOT_TRUNK, Section, material_section
 from ..model.simulation import Simulation
 from ..solver.stepping import SolverState, StopStepping
 from . import checkpoint as ckpt
 from .collective import read_on_rank0
-from .columns import SENSITIVE_OBSERVABLES, SENSITIVITY_COLUMNS
+from .columns import CLOSURE_TAU, SENSITIVE_OBSERVABLES, SENSITIVITY_COLUMNS
 from .files import SENSITIVITIES_CSV, RecordError, read_record
 from .observables import observed_section
 from .statuses import STOPPED
@@ -330,20 +332,20 @@ def _owned_slice(sim: Simulation) -> tuple[int, int]:
     return start, start + sizes[sim.comm.rank]
 
 
-def _points_that_move(sim: Simulation, raw: Section, name: str, bs: int) -> list[int]:
+def _points_that_move(sim: Simulation, raw: Section, of: Callable[[Simulation, Section], float], bs: int) -> list[int]:
     """The section points whose move changes the observable: h and g depend on a few only (the
     midline's, the lips' neighbours). Points are moved in groups, halved where J changes: a group
     whose move leaves J bitwise the same holds none of them (a change that cancels exactly over a
     group is not met with floats), so O(k log n) evaluations find the k of n."""
     x = raw.x
-    J0 = _shape_of(sim, raw)[name]
+    J0 = of(sim, raw)
     found: list[int] = []
     todo = [np.arange(len(x))]
     while todo:
         group = todo.pop()
         keep = x[group, :bs].copy()
         x[group, :bs] += DISPLACEMENT_STEP * (1.0 + np.arange(len(group)))[:, None] / len(group)
-        moved = _shape_of(sim, raw)[name] != J0
+        moved = of(sim, raw) != J0
         x[group, :bs] = keep
         if not moved:
             continue
@@ -355,20 +357,25 @@ def _points_that_move(sim: Simulation, raw: Section, name: str, bs: int) -> list
 
 
 def _furrow_gradient(name: str):
+    return _section_gradient(lambda sim, raw: _shape_of(sim, raw)[name])
+
+
+def _section_gradient(of: Callable[[Simulation, Section], float]):
+    """The gradient of ``of(sim, raw section)``, a function of the deformed apical section alone."""
     def gradient(sim: Simulation) -> tuple[np.ndarray, np.ndarray]:
-        """dJ/du: a central difference of the shape in each section point's position (numpy only, the
+        """dJ/du: a central difference of J in each section point's position (numpy only, the
         same on every rank), then through the section's linear map to the apical nodes."""
         bs = sim.V.dofmap.index_map_bs
         raw = _raw_section(sim)
         x = raw.x
         G = np.zeros_like(x)
-        for i in _points_that_move(sim, raw, name, bs):
+        for i in _points_that_move(sim, raw, of, bs):
             for c in range(bs):
                 keep = x[i, c]
                 x[i, c] = keep + DISPLACEMENT_STEP
-                plus = _shape_of(sim, raw)[name]
+                plus = of(sim, raw)
                 x[i, c] = keep - DISPLACEMENT_STEP
-                minus = _shape_of(sim, raw)[name]
+                minus = of(sim, raw)
                 x[i, c] = keep
                 G[i, c] = (plus - minus) / (2 * DISPLACEMENT_STEP)
         if raw.mirrored:  # a quarter body's section is the mirror image of its own nodes' line
@@ -414,12 +421,19 @@ assert tuple(SENSITIVE) == SENSITIVE_OBSERVABLES  # the names a fit file is chec
 
 
 def resolve_observables(sim: Simulation, names: Sequence[str] | None) -> list[str]:
-    """The observables to differentiate: ``names`` (each checked), or every one this model has."""
+    """The observables to differentiate: ``names`` (each checked; closure_tau, the run's, among
+    them), or every step's observable this model has."""
     if not names:
         return [n for n, o in SENSITIVE.items() if o.applies(sim) is None]
     for name in names:
+        if name == CLOSURE_TAU:
+            why = _closure_refused(sim)
+            if why is not None:
+                raise SensitivityError(f"observable {name}: {why}")
+            continue
         if name not in SENSITIVE:
-            raise SensitivityError(f"observable {name}: no sensitivity of it; choose from {', '.join(SENSITIVE)}")
+            raise SensitivityError(f"observable {name}: no sensitivity of it; choose from "
+                                   f"{', '.join(SENSITIVE)}, {CLOSURE_TAU}")
         why = SENSITIVE[name].applies(sim)
         if why is not None:
             raise SensitivityError(f"observable {name}: {why}")
@@ -489,6 +503,9 @@ def sensitivities(sim: Simulation, keys: Sequence[str] | None = None, observable
     differentiability checks (the contact's active set and the observable's kinks, CHECK_STEP)."""
     keys = resolve_keys(sim, keys)
     names = resolve_observables(sim, observables)
+    if CLOSURE_TAU in names:
+        raise SensitivityError(f"{CLOSURE_TAU} is the run's, not a step's: closure_sensitivities at the open end of "
+                               "its bracket, or sensitivity() of the run's folder")
     problem = sim.problem
     timings = Timings()
     t0 = time.perf_counter()
@@ -549,20 +566,23 @@ def sensitivities(sim: Simulation, keys: Sequence[str] | None = None, observable
     return rows, timings
 
 
-def _check_key(sim: Simulation, key: str, dF: np.ndarray, names: Sequence[str]) -> tuple[str, dict]:
-    """The state moved along its tangent dx/dp = -J^-1 dF/dp by +- CHECK_STEP of p (and p with it):
-    whether the contact's active set would change there (a note, '' if not), and each observable's
-    values at both ends with the step (the caller compares their difference with the adjoint's)."""
+def _check_key(sim: Simulation, key: str, dF: np.ndarray, names: Sequence[str],
+               relative: float | None = None) -> tuple[str, dict]:
+    """The state moved along its tangent dx/dp = -J^-1 dF/dp by +- ``relative`` (CHECK_STEP) of p
+    (and p with it): whether the contact's active set would change there (a note, '' if not), and
+    each observable's values at both ends with the step (the caller compares their difference with
+    the adjoint's)."""
     problem = sim.problem
     p0 = float(_scene_value(sim.scene, key))
-    h = PARAMETERS[key].step(p0, CHECK_STEP)
+    relative = CHECK_STEP if relative is None else relative
+    h = PARAMETERS[key].step(p0, relative)
     move = PARAMETERS[key].move
     try:
         for end in (p0 + h, p0 - h):
             move(sim, end)
     except ValueError as err:  # a material's or the scene's range (nu < 0.5, a positive rate)
         move(sim, p0)
-        return f"p +- {CHECK_STEP:g} |p| leaves the key's range ({err})", {}
+        return f"p +- {relative:.3g} |p| leaves the key's range ({err})", {}
     finally:
         move(sim, p0)
     rhs, tangent = problem.x.duplicate(), problem.x.duplicate()
@@ -587,7 +607,7 @@ def _check_key(sim: Simulation, key: str, dF: np.ndarray, names: Sequence[str]) 
                 changed = report.changes if not isinstance(sim.contact, PenaltyContact) else sim.contact.changes_in_step
                 if changed:
                     flips.append(f"{changed} contact status{'es' if changed > 1 else ''} flip at p {'+' if sign > 0 else '-'}"
-                                 f" {CHECK_STEP:g} |p|")
+                                 f" {relative:.3g} |p|")
             state.restore(problem)
             problem.read_fields(problem.x)  # the contact's frames at the state again (the same T)
             move(sim, p0)
@@ -598,6 +618,144 @@ def _check_key(sim: Simulation, key: str, dF: np.ndarray, names: Sequence[str]) 
         rhs.destroy()
         tangent.destroy()
     return "; ".join(flips), {name: (v[0], v[1], h) for name, v in values.items()}
+
+
+# ----------------------------------------------------------------------- the closure tau
+CLOSURE_METHOD = ("adjoint of the closure gap c (the flanks' least distance from the mirror plane) at the open end "
+                  "of the closure bracket, dtau*/dp = -(dc/dp) / (dc/dtau); dR/dp, dR/dtau: central differences of "
+                  "the residual at fixed u")
+"""The ``method`` of a closure_tau row; its ``note`` says where the state is (:func:`closure_sensitivities`)."""
+
+OBSERVABLES = (*SENSITIVE, CLOSURE_TAU)
+"""Every observable ``sensitivity`` takes: the step's (``SENSITIVE``) and the run's closure tau."""
+
+
+@dataclass(frozen=True)
+class ClosureBracket:
+    """Where a run's flanks first met: the located closure tau, the bracket [open, closed] it was
+    located in (the bisection's, or the closure step's own without one) and the closure step."""
+
+    located: float
+    open: float
+    closed: float
+    step: int
+
+    @property
+    def bound(self) -> float:
+        """The most the located closure tau is off the flanks' meeting: half the bracket."""
+        return 0.5 * (self.closed - self.open)
+
+
+def closure_bracket(record: dict[str, Any], rows: Sequence[dict[str, Any]]) -> ClosureBracket | None:
+    """The run's closure bracket from its record and observables' rows (None: the run did not close)."""
+    step = next((i + 1 for i, r in enumerate(rows) if float(r.get("furrow_closed", 0.0)) == 1.0), None)
+    if step is None:
+        return None
+    closed = float(rows[step - 1]["tau"])
+    bisection = record.get("closure_bisection")
+    if bisection:
+        lo, hi = (float(t) for t in bisection["bracket"])
+        return ClosureBracket(float(bisection["closure_tau"]), lo, hi, step)
+    opened = float(rows[step - 2]["tau"]) if step > 1 else 0.0
+    return ClosureBracket(closed, opened, closed, step)
+
+
+def _closure_gap(sim: Simulation, raw: Section) -> float:
+    probe = _GivenSection(raw)
+    shim = SimpleNamespace(scene=sim.scene, apical=probe)
+    return closure_gap(observed_section(shim, probe), sim.membrane, sim.scene.vitelline.tolerance)[0]
+
+
+def _closure_refused(sim: Simulation) -> str | None:
+    geo = sim.scene.geometry
+    if geo.symmetry == "full" and "apical" in sim.scene.self_contact_surfaces:
+        return "the flanks of a full body meet by apical self-contact, whose test is no smooth gap (not differentiated)"
+    return None
+
+
+def _residual_tau_derivative(sim: Simulation) -> np.ndarray:
+    """dF/dtau at the problem's x: a central difference of the assembled residual in the load."""
+    tau = sim.tau
+    h = RESIDUAL_STEP * max(abs(tau), 1.0)
+    try:
+        sim.apply_tau(tau + h)
+        plus = _residual_at(sim)
+        sim.apply_tau(tau - h)
+        minus = _residual_at(sim)
+    finally:
+        sim.apply_tau(tau)
+    return (plus - minus) / (2 * h)
+
+
+def not_closed_rows(keys: Sequence[str], values: dict[str, float], tau_end: float) -> list[dict[str, Any]]:
+    """closure_tau's rows of a run whose flanks never met: no number, and why."""
+    return [{"observable": CLOSURE_TAU, "key": key, "value": values[key], "dJ_dp": math.nan, "normalised": math.nan,
+             "method": CLOSURE_METHOD, "differentiable": False, "observable_value": math.nan,
+             "note": f"not closed (the flanks never met up to tau = {tau_end:.6g})"} for key in keys]
+
+
+def closure_sensitivities(sim: Simulation, keys: Sequence[str], bracket: ClosureBracket,
+                          check: bool = True) -> list[dict[str, Any]]:
+    """closure_tau's rows (collective) at the model's current state, which must be the converged
+    state at ``bracket.open``, where the flanks are still apart and the map is smooth.
+
+    The closure tau solves c(x(tau, p), p) = 0, c the flanks' least distance from the mirror plane
+    (``model.furrow.closure_gap``), so dtau*/dp = -(dc/dp) / (dc/dtau), each the total derivative
+    at fixed tau: dc/dp = -a . dF/dp and dc/dtau = -a . dF/dtau with K a = dc/dx (c has no explicit
+    p or tau), one back-solve for every key. Evaluated a bracket's width at most below the located
+    tau, so the answer is the slope there, not at the meeting: the note says how far, and where c's
+    linear extrapolation meets 0. ``check``: the contact statuses along each key's tangent, as for
+    the step's observables (c's own kinks, the nearest flank point changing, are not checked)."""
+    keys = resolve_keys(sim, keys)
+    problem = sim.problem
+    problem.linearise()
+    dF = {key: residual_derivative(sim, key) for key in keys}
+    dF_tau = _residual_tau_derivative(sim)
+    _residual_at(sim)
+    raw = _raw_section(sim)
+    c = _closure_gap(sim, raw)
+    why = [w for w in (_closure_refused(sim),) if w]
+    if not math.isfinite(c) or c <= TOUCH:
+        why.append(f"the state at tau = {bracket.open:.6g} has no open flanks (gap {c:.3g} um)")
+    derivatives, dc_dtau = {key: math.nan for key in keys}, math.nan
+    if not why:
+        rhs = problem.newton_vector(*_section_gradient(_closure_gap)(sim))
+        adjoint = problem.x.duplicate()
+        try:
+            problem.back_solve(rhs, adjoint)
+            a = adjoint.getArray(readonly=True).copy()
+        finally:
+            rhs.destroy()
+            adjoint.destroy()
+        dc_dtau = -_dot(sim, a, dF_tau)
+        if dc_dtau >= 0:
+            why.append(f"the gap does not close along the load path here (dc/dtau = {dc_dtau:.3g} um)")
+        else:
+            derivatives = {key: _dot(sim, a, dF[key]) / dc_dtau for key in keys}  # -(dc/dp) / (dc/dtau)
+    where = (f"at tau = {bracket.open:.8g}, the open end of the closure bracket, {bracket.located - bracket.open:.3g} "
+             f"below the located closure_tau {bracket.located:.8g} (itself within +- {bracket.bound:.3g} of the "
+             f"flanks' meeting); gap {c:.4g} um")
+    if math.isfinite(dc_dtau) and dc_dtau < 0:
+        where += f", its linear extrapolation 0 at tau = {bracket.open - c / dc_dtau:.8g}"
+    rows = []
+    for key in keys:
+        notes = list(why)
+        if check and not why and derivatives[key] != 0:
+            # a step that moves the closure tau by at most half the state's distance from it: the
+            # flanks' own catch on the plane is the closure, not a flip of the open-side map
+            p = float(_scene_value(sim.scene, key))
+            scale = abs(p) if p != 0 else PARAMETERS[key].scale
+            tau_room = 0.5 * (-c / dc_dtau)
+            relative = min(CHECK_STEP, tau_room / (abs(derivatives[key]) * scale))
+            flips, _ = _check_key(sim, key, dF[key], [], relative)
+            if flips:
+                notes.append(flips)
+        p, d = float(_scene_value(sim.scene, key)), derivatives[key]
+        rows.append({"observable": CLOSURE_TAU, "key": key, "value": p, "dJ_dp": d,
+                     "normalised": p / bracket.located * d + 0.0, "method": CLOSURE_METHOD,
+                     "differentiable": not notes, "observable_value": bracket.located,
+                     "note": "; ".join([*notes, where])})
+    return rows
 
 
 # ----------------------------------------------------------------------- a run's folder
@@ -658,7 +816,10 @@ def sensitivity(folder: str | Path, keys: Sequence[str] | None = None, step: int
 
     The model is rebuilt from run.json's scene and put at the checkpoint's state (an earlier step is
     stepped to again from tau = 0), then converged once more at it (no Newton iteration where the
-    state is converged), so that the adjoint is of the state's own matrix. Raises
+    state is converged), so that the adjoint is of the state's own matrix. ``closure_tau`` (by
+    default where the run closed) is taken at the open end of its closure bracket instead, the
+    scene stepped again to it (:func:`closure_sensitivities`); asked for in a run that did not close,
+    its rows say so. Raises
     :class:`SensitivityError` (bad input) for a folder without a record or a checkpoint, a step it
     has not, or a key or observable that cannot be differentiated."""
     folder = Path(folder)
@@ -670,30 +831,65 @@ def sensitivity(folder: str | Path, keys: Sequence[str] | None = None, step: int
         raise SensitivityError(f"--step {step}: the run's checkpoint is at step {last} (steps 1 to {last} may be asked for)")
     sim = Simulation(scene, comm)
     try:
-        resolve_keys(sim, keys)
-        resolve_observables(sim, observables)
-        if step == last:
-            ckpt.restore(point, sim)
-            tau = point.tau
-        else:
-            tau = _to_step(sim, step)
-        t0 = time.perf_counter()
-        rec = sim.solve_step()
-        newton = time.perf_counter() - t0
-        if not rec.converged:
-            raise SensitivityError(f"{folder}: the state at step {step} (tau = {tau:.6g}) does not converge again")
-        rows, timings = sensitivities(sim, keys, observables, _step_notes(record, point.rows, step))
+        keys = resolve_keys(sim, keys)
+        closed = closure_bracket(record, point.rows) is not None  # by default closure_tau where the run closed
+        names = resolve_observables(sim, observables) + ([CLOSURE_TAU] if not observables and closed and
+                                                         _closure_refused(sim) is None else [])
+        on_step = [n for n in names if n != CLOSURE_TAU]
+        rows, timings, newton, iterations, tau = [], Timings(), 0.0, 0, point.tau
+        if on_step:
+            if step == last:
+                ckpt.restore(point, sim)
+            else:
+                tau = _to_step(sim, step)
+            t0 = time.perf_counter()
+            rec = sim.solve_step()
+            newton, iterations = time.perf_counter() - t0, rec.iterations
+            if not rec.converged:
+                raise SensitivityError(f"{folder}: the state at step {step} (tau = {tau:.6g}) does not converge again")
+            rows, timings = sensitivities(sim, keys, on_step, _step_notes(record, point.rows, step))
+        values = {key: float(_scene_value(scene, key)) for key in keys}
     finally:
         sim.destroy()
-    path = folder / SENSITIVITIES_CSV
     for row in rows:
         row["step"], row["tau"] = step, tau
+    if CLOSURE_TAU in names:
+        rows += _closure_of_folder(folder, scene, record, point, keys, values, comm)
+    path = folder / SENSITIVITIES_CSV
     if write and comm.rank == 0:
         write_csv(path, rows)
     comm.barrier()
     logger.debug("sensitivities of %d observables by %d keys at step %d (tau = %.6g) -> %s",
                 len({r["observable"] for r in rows}), len({r["key"] for r in rows}), step, tau, path)
-    return SensitivityResult(rows, step, tau, path, timings, newton, rec.iterations)
+    return SensitivityResult(rows, step, tau, path, timings, newton, iterations)
+
+
+def _closure_of_folder(folder: Path, scene: Scene, record: dict[str, Any], point: ckpt.Checkpoint,
+                       keys: list[str], values: dict[str, float], comm) -> list[dict[str, Any]]:
+    """closure_tau's rows of a finished run: the scene stepped again to the step before the flanks
+    met, then solved at the open end of the closure bracket (the checkpoint keeps the last state
+    only); "not closed" rows where they never met."""
+    bracket = closure_bracket(record, point.rows)
+    if bracket is None:
+        rows = not_closed_rows(keys, values, point.tau)
+        for row in rows:
+            row["step"], row["tau"] = point.step, point.tau
+        return rows
+    sim = Simulation(scene, comm)
+    try:
+        if bracket.step > 1:
+            _to_step(sim, bracket.step - 1)
+        sim.apply_tau(bracket.open)
+        rec = sim.solve_step()
+        if not rec.converged:
+            raise SensitivityError(f"{folder}: the state at the open end of the closure bracket (tau = "
+                                   f"{bracket.open:.6g}) does not converge")
+        rows = closure_sensitivities(sim, keys, bracket)
+    finally:
+        sim.destroy()
+    for row in rows:
+        row["step"], row["tau"] = bracket.step, bracket.open
+    return rows
 
 
 def write_csv(path: Path, rows: list[dict[str, Any]]) -> None:

@@ -115,6 +115,36 @@ def test_cli_fits_one_parameter_and_a_key_without_a_sensitivity_is_bad_input(tmp
     assert err.startswith("error: ") and "geometry.thickness" in err and err.count("\n") == 1
 
 
+# the coarse ring closes near tau 1.22 at rate_ac 1 (tests/runs/test_closure.py): the closure located to 1e-8
+CLOSES = [*COARSE_2D, "active.rate_ac=1.0", "load.tau_end=2.4", "load.steps=12", "load.check_node_det_F=false",
+          "load.closure_tolerance=1e-8", "output.xdmf=false"]
+
+
+@pytest.mark.slow
+def test_a_synthetic_closure_tau_is_recovered_from_30_percent_away(tmp_path):
+    truth = run(scene(CLOSES, "load.stop_at_closure=true"), tmp_path / "truth", MPI.COMM_SELF)
+    assert truth.ok and truth.rows[-1]["furrow_closed"] == 1.0
+    located = truth.rows[-1]["closure_tau"]
+    path = _write(tmp_path / "closure.yaml", {
+        "name": "closure", "scene": {}, "set": CLOSES,
+        "parameters": {"active.rate_ac": {"bounds": [0.5, 2.0], "start": 0.7}}, "target": [{"closure_tau": located}]})
+    f = load_fit(path)
+    sc, _ = f.scene_at({"active.rate_ac": 0.7})
+    assert f.closure and f.taus == [] and sc.load.stop_at_closure and sc.load.tau_end == 2.4
+    result = fit(path, tmp_path / "out", MPI.COMM_SELF)
+    assert result.ok, result.message
+    assert result.fitted["active.rate_ac"] == pytest.approx(1.0, rel=1e-3)
+    assert result.forward_runs <= 10
+    record = json.loads((tmp_path / "out" / FIT_JSON).read_text())
+    assert record["fitted_observables"]["closure_tau"] == pytest.approx(located, rel=1e-6)
+    with open(tmp_path / "out" / FIT_CSV, newline="") as fcsv:
+        rows = list(csv.DictReader(fcsv))
+    assert "closure_tau" in rows[0] and float(rows[0]["closure_tau"]) > 1.7  # 1.22 / 0.7: the start closes later
+    # resumed: every run read back (the closure tau's derivatives among fit_run.json's)
+    again = fit(path, tmp_path / "out", MPI.COMM_SELF, resume=True)
+    assert again.forward_runs == 0 and again.fitted == result.fitted
+
+
 @pytest.mark.parametrize("change, message", [
     ({"parameters": {"active.alfa": [1, 2]}}, r"parameters.active.alfa: .*unknown key"),
     ({"parameters": {"active.alpha": [8, 2]}}, r"parameters.active.alpha: bounds \[lower, upper\] with lower < upper"),
@@ -126,6 +156,8 @@ def test_cli_fits_one_parameter_and_a_key_without_a_sensitivity_is_bad_input(tmp
     ({"target": [{"tau": -1, "h": 3}]}, r"target\[0\].tau: a tau > 0"),
     ({"target": [{"tau": 0.6, "h": 3, "weight": {"g": 2}}]}, r"target\[0\].weight: g: no target value"),
     ({"target": [{"h": 3}]}, r"target\[0\]: a mapping with tau"),
+    ({"target": [{"tau": 0.6, "closure_tau": 1.4}]}, r"target\[0\]: closure_tau is the tau where the flanks first meet"),
+    ({"target": [{"closure_tau": 1.4}, {"closure_tau": 1.5}]}, r"target\[1\]: closure_tau has a target already"),
     ({"max_runs": 0}, r"max_runs: a whole number"),
     ({"set": ["load.stops=[0.2]"]}, r"set: load.stops: set by the fit"),
     ({"sweep": {}}, r"sweep: unknown key \(a fit has"),

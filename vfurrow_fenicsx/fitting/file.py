@@ -2,7 +2,8 @@
 
 Owns the fit file (``FIT.yaml``: ``name``, the scene as a study names it, ``base: FILE`` or
 ``scene: {...}`` with ``set:`` overrides, ``parameters``, ``target``, ``max_runs``), its
-validation (every error one line naming the file and the key), the target's residuals (relative
+validation (every error one line naming the file and the key), the targets (h, g, h/g, the
+yolk pressure at given taus; the closure tau, a row without tau), the target's residuals (relative
 to the target value, times the square root of the weight: :meth:`Fit.residual_scale`) and the
 scene of one forward run at given parameter values (:meth:`Fit.scene_at`: the parameters set, the
 run taken to the last target tau with a load step ending at each target tau, ``load.stops``), and
@@ -22,7 +23,7 @@ from typing import Any
 
 from ..config import ConfigError, Scene, parse_scene, read_yaml, set_key
 from ..config.overrides import apply_override
-from ..runs.columns import SENSITIVE_OBSERVABLES
+from ..runs.columns import CLOSURE_TAU, SENSITIVE_OBSERVABLES
 from ..study.file import base_and_set, case_id
 
 FIT_KEYS = ("name", "base", "scene", "set", "parameters", "target", "max_runs")
@@ -46,11 +47,17 @@ class Parameter:
 
 @dataclass(frozen=True)
 class Target:
-    """The observables' target values at one tau, each with its weight."""
+    """The observables' target values at one tau, each with its weight; ``tau`` None: the run's
+    closure tau's (``{closure_tau: value}``, the tau where the flanks first meet)."""
 
-    tau: float
+    tau: float | None
     values: dict[str, float]
     weights: dict[str, float]
+
+
+def entry_label(tau: float | None, name: str) -> str:
+    """A residual's name in fit.csv: ``h@1.9``, or ``closure_tau`` (a run's, at no given tau)."""
+    return name if tau is None else f"{name}@{tau:g}"
 
 
 @dataclass(frozen=True)
@@ -70,17 +77,22 @@ class Fit:
 
     @property
     def observables(self) -> list[str]:
-        """The observables any target names, in ``SENSITIVE_OBSERVABLES``' order."""
+        """The observables any target names, in ``SENSITIVE_OBSERVABLES``' order (closure_tau last)."""
         named = {n for t in self.targets for n in t.values}
-        return [n for n in SENSITIVE_OBSERVABLES if n in named]
+        return [n for n in (*SENSITIVE_OBSERVABLES, CLOSURE_TAU) if n in named]
 
     @property
     def taus(self) -> list[float]:
-        return sorted({t.tau for t in self.targets})
+        return sorted({t.tau for t in self.targets if t.tau is not None})
+
+    @property
+    def closure(self) -> bool:
+        """Whether the closure tau is a target."""
+        return any(t.tau is None for t in self.targets)
 
     def wanted(self) -> dict[float, list[str]]:
-        """The observables each target tau asks for, by tau."""
-        return {t.tau: [n for n in SENSITIVE_OBSERVABLES if n in t.values] for t in self.targets}
+        """The observables each target tau asks for, by tau (the closure tau's target not among them)."""
+        return {t.tau: [n for n in SENSITIVE_OBSERVABLES if n in t.values] for t in self.targets if t.tau is not None}
 
     def residual_entries(self) -> list[tuple[float, str, float, float]]:
         """(tau, observable, target value, weight) of every residual, in the targets' order."""
@@ -92,17 +104,22 @@ class Fit:
 
     def scene_at(self, values: dict[str, float]) -> tuple[Scene, str]:
         """The scene of the forward run at ``values`` (key -> value) and its run's id: the parameters
-        set, ``load.tau_end`` the last target tau in steps of about the scene's own size, a step
-        ending at each target tau (``load.stops``). The id is :func:`~..study.file.case_id`'s: the
+        set, ``load.tau_end`` the last target tau in steps of about the scene's own size (with a
+        closure tau target, the scene's own tau_end at least, and ``load.stop_at_closure`` where no
+        tau is a target), a step ending at each target tau (``load.stops``). The id is :func:`~..study.file.case_id`'s: the
         same values give the same folder."""
         data = copy.deepcopy(self.scene_data)
         for key, value in values.items():
             set_key(data, key, float(value))
         nominal = parse_scene(copy.deepcopy(data)).load
         step = nominal.tau_end / nominal.steps
-        last = max(self.taus)
-        data.setdefault("load", {}).update(tau_end=last, steps=max(1, math.ceil(last / step - 1e-9)),
-                                           stops=[t for t in self.taus if t < last])
+        # a closure target: the scene's own tau_end at least (the flanks must meet within it), and
+        # no step beyond the closure where no target tau is
+        last = max([*self.taus, nominal.tau_end] if self.closure else self.taus)
+        load = data.setdefault("load", {})
+        load.update(tau_end=last, steps=max(1, math.ceil(last / step - 1e-9)), stops=[t for t in self.taus if t < last])
+        if self.closure and not self.taus:
+            load["stop_at_closure"] = True
         data["name"] = self.name
         scene = parse_scene(data)
         rid = case_id({k: float(v) for k, v in values.items()}, scene)
@@ -153,25 +170,34 @@ def _parameters(p: Path, data: Any, scene: Scene) -> list[Parameter]:
 
 def _targets(p: Path, data: Any) -> list[Target]:
     if not isinstance(data, list) or not data:
-        raise ConfigError(f"{p}: target: a list of observable values at a tau, e.g. [{{tau: 1.9, h: 30.0, g: 80.0}}]")
+        raise ConfigError(f"{p}: target: a list of observable values at a tau, e.g. [{{tau: 1.9, h: 30.0, g: 80.0}}], "
+                          f"or the closure tau, [{{{CLOSURE_TAU}: 1.4}}]")
     out, seen = [], set()
     for i, row in enumerate(data):
         where = f"{p}: target[{i}]"
-        if not isinstance(row, dict) or "tau" not in row:
-            raise ConfigError(f"{where}: a mapping with tau and observable values, e.g. {{tau: 1.9, h: 30.0}}")
-        tau = _number(f"{where}.tau", row["tau"], "a tau > 0")
-        if tau <= 0:
-            raise ConfigError(f"{where}.tau: a tau > 0, got {tau:g}")
+        if isinstance(row, dict) and CLOSURE_TAU in row:
+            if "tau" in row or set(row) - {CLOSURE_TAU, "weight"}:
+                raise ConfigError(f"{where}: {CLOSURE_TAU} is the tau where the flanks first meet: give it in a row "
+                                  f"of its own, without tau, e.g. {{{CLOSURE_TAU}: 1.4}}")
+            tau = None
+        elif not isinstance(row, dict) or "tau" not in row:
+            raise ConfigError(f"{where}: a mapping with tau and observable values, e.g. {{tau: 1.9, h: 30.0}}, or "
+                              f"{{{CLOSURE_TAU}: 1.4}}")
+        else:
+            tau = _number(f"{where}.tau", row["tau"], "a tau > 0")
+            if tau <= 0:
+                raise ConfigError(f"{where}.tau: a tau > 0, got {tau:g}")
         if tau in seen:
-            raise ConfigError(f"{where}.tau: tau {tau:g} has a target already; give its values in one row")
+            raise ConfigError(f"{where}.tau: tau {tau:g} has a target already; give its values in one row" if tau is
+                              not None else f"{where}: {CLOSURE_TAU} has a target already")
         seen.add(tau)
         values = {}
         for name, value in row.items():
             if name in ("tau", "weight"):
                 continue
-            if name not in SENSITIVE_OBSERVABLES:
+            if name not in SENSITIVE_OBSERVABLES and name != CLOSURE_TAU:
                 raise ConfigError(f"{where}: {name}: not an observable a fit can target; choose from "
-                                  f"{', '.join(SENSITIVE_OBSERVABLES)}")
+                                  f"{', '.join(SENSITIVE_OBSERVABLES)} (or {CLOSURE_TAU}, in a row without tau)")
             values[name] = _number(f"{where}.{name}", value)
             if values[name] == 0:
                 raise ConfigError(f"{where}.{name}: a target of 0 has no relative misfit; give a non-zero value")

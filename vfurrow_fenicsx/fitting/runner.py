@@ -3,9 +3,11 @@
 Owns one forward run of a fit (:func:`forward`: the scene at given parameter values, run into its
 own folder under ``runs/`` to the last target tau with a load step ending at each target tau, and
 at each of those steps the observables and, by ``runs.sensitivity``'s adjoint, their derivatives in
-the parameters), the least-squares problem over them (scipy's trust-region reflective method with
-the parameters' bounds, ``scipy.optimize.least_squares(method="trf")``), the record of every run in
-``fit.csv``, the fitted values with their confidence in ``fit.json`` (:class:`FitResult`), reusing
+the parameters; a closure tau target's at the step where the flanks meet, from the state at the
+closure bracket's open end that the run's closure locator keeps), the least-squares problem over
+them (scipy's trust-region reflective method with the parameters' bounds,
+``scipy.optimize.least_squares(method="trf")``), the record of every run in ``fit.csv``, the
+fitted values with their confidence in ``fit.json`` (:class:`FitResult`), reusing
 the finished runs of a folder (``resume``: each run's ``fit_run.json`` holds its numbers exactly)
 and :func:`fit`.
 
@@ -39,11 +41,14 @@ from scipy.optimize import least_squares
 
 from ..config import ConfigError
 from ..runs import interrupts, lock
+from ..runs.closure import ClosureLocator
+from ..runs.columns import CLOSURE_TAU
 from ..runs.files import SENSITIVITIES_CSV, RecordError, read_record
 from ..runs.runner import ConvergedStep, Runner, check_scene, scene_differences
-from ..runs.sensitivity import resolve_keys, resolve_observables, sensitivities, write_csv
+from ..runs.sensitivity import ClosureBracket, closure_sensitivities, resolve_keys, resolve_observables, sensitivities, write_csv
 from ..runs.statuses import COMPLETED
-from .file import FIT_CSV, FIT_JSON, FIT_RUN, RUNS, Fit, load_fit
+from ..solver.stepping import SolverState
+from .file import FIT_CSV, FIT_JSON, FIT_RUN, RUNS, Fit, entry_label, load_fit
 
 logger = logging.getLogger(__name__)
 
@@ -92,15 +97,44 @@ class Evaluation:
 class _AtTargets:
     """The step observer of a forward run: at each target tau, the observables from the step's row
     and (``keys``) their adjoint derivatives in the parameters, without the differentiability
-    checks (the fit's Jacobian is a number where they would say it kinks: a trust region copes)."""
+    checks (the fit's Jacobian is a number where they would say it kinks: a trust region copes);
+    with ``closure``, at the step where the flanks first meet the located closure tau and its
+    derivatives, taken at the closure bracket's open end (the closure locator's ``open_side``)."""
 
-    def __init__(self, runner: Runner, wanted: dict[float, list[str]], keys: list[str] | None):
-        self.runner, self.wanted, self.keys = runner, wanted, keys
-        self.observed: dict[tuple[float, str], float] = {}
-        self.derivatives: dict[tuple[float, str], dict[str, float]] = {}
+    def __init__(self, runner: Runner, wanted: dict[float, list[str]], keys: list[str] | None, closure: bool = False):
+        self.runner, self.wanted, self.keys, self.closure = runner, wanted, keys, closure
+        self.observed: dict[tuple[float | None, str], float] = {}
+        self.derivatives: dict[tuple[float | None, str], dict[str, float]] = {}
         self.rows: list[dict[str, Any]] = []
 
     def on_step(self, step: ConvergedStep) -> None:
+        self._at_tau(step)
+        if self.closure and (None, CLOSURE_TAU) not in self.observed and step.row.get("furrow_closed") == 1.0:
+            self._at_closure(step)
+
+    def _at_closure(self, step: ConvergedStep) -> None:
+        located = float(step.row[CLOSURE_TAU])
+        self.observed[(None, CLOSURE_TAU)] = located
+        if self.keys is None:
+            return
+        opened = next(o for o in self.runner.observers if isinstance(o, ClosureLocator)).open_side
+        bisection = self.runner.record.get("closure_bisection")
+        bracket = ClosureBracket(located, opened.tau, float(bisection["bracket"][1]) if bisection else step.tau,
+                                 step.index)
+        sim = self.runner.sim
+        after = SolverState.save(sim.problem, step.tau)
+        try:
+            opened.restore(sim.problem)
+            sim.apply_tau(opened.tau)
+            rows = closure_sensitivities(sim, self.keys, bracket, check=False)
+        finally:  # the step's own state again, for the steps after it
+            after.restore(sim.problem)
+            sim.apply_tau(step.tau)
+        for row in rows:
+            self.derivatives.setdefault((None, CLOSURE_TAU), {})[row["key"]] = float(row["dJ_dp"])
+            self.rows.append({**row, "step": step.index, "tau": opened.tau})
+
+    def _at_tau(self, step: ConvergedStep) -> None:
         tau = next((t for t in self.wanted if abs(step.tau - t) <= TAU_MATCH * max(1.0, t)), None)
         if tau is None:
             return
@@ -137,7 +171,7 @@ def forward(fit: Fit, values: dict[str, float], folder: Path, comm: MPI.Comm, ad
                 runner.writer.close()
                 runner.sim.destroy()
                 raise FitError(f"{fit.path}: {err}") from None
-        at = _AtTargets(runner, fit.wanted(), fit.keys if adjoint else None)
+        at = _AtTargets(runner, fit.wanted(), fit.keys if adjoint else None, fit.closure)
         runner.observers.append(at)
         result = runner.run()
         if adjoint and comm.rank == 0:
@@ -159,19 +193,24 @@ def _read_back(fit: Fit, values: dict[str, float], out: Path, scene, rid: str, a
     try:
         record = read_record(out)
         saved = json.loads((out / FIT_RUN).read_text())
-        observed = {(float(t), str(n)): float(v) for t, n, v in saved["observed"]}
-        derivatives: dict[tuple[float, str], dict[str, float]] = {}
+        observed = {(_tau(t), str(n)): float(v) for t, n, v in saved["observed"]}
+        derivatives: dict[tuple[float | None, str], dict[str, float]] = {}
         for t, n, k, v in saved["derivatives"]:
-            derivatives.setdefault((float(t), str(n)), {})[str(k)] = float(v)
+            derivatives.setdefault((_tau(t), str(n)), {})[str(k)] = float(v)
     except (RecordError, OSError, ValueError, KeyError, TypeError):
         return None
     if record.get("status") != COMPLETED or scene_differences(record.get("scene") or {}, scene.to_dict()):
         return None
     wanted = [(tau, name) for tau, names in fit.wanted().items() for name in names]
+    wanted += [(None, CLOSURE_TAU)] if fit.closure else []
     if any(w not in observed for w in wanted) or (adjoint and any(set(fit.keys) - set(derivatives.get(w, {}))
                                                                   for w in wanted)):
         return None
     return Evaluation(index, dict(values), rid, COMPLETED, "", True, observed, derivatives)
+
+
+def _tau(t: Any) -> float | None:
+    return None if t is None else float(t)  # None: the closure tau's entry
 
 
 def _save_run(out: Path, ev: Evaluation) -> None:
@@ -211,14 +250,14 @@ class FitResult:
 
 
 def _columns(fit: Fit) -> list[str]:
-    entries = [f"{name}@{tau:g}" for tau, name, _, _ in fit.residual_entries()]
+    entries = [entry_label(tau, name) for tau, name, _, _ in fit.residual_entries()]
     return (["run", "id", "status", "reused", *fit.keys, "misfit", *entries, *(f"residual_{e}" for e in entries),
              "reason"])
 
 
 def _row(fit: Fit, ev: Evaluation) -> dict[str, Any]:
     r = ev.residuals(fit)
-    entries = [f"{name}@{tau:g}" for tau, name, _, _ in fit.residual_entries()]
+    entries = [entry_label(tau, name) for tau, name, _, _ in fit.residual_entries()]
     row = {"run": ev.index, "id": ev.id, "status": ev.status, "reused": ev.reused, **ev.values,
            "misfit": float(np.sum(r * r)), "reason": ev.reason}
     for e, (tau, name, _, _), ri in zip(entries, fit.residual_entries(), r):
@@ -294,8 +333,9 @@ def fit(source: str | Path | Fit, output: str | Path | None = None, comm: MPI.Co
     lower = np.array([q.lower for q in fit_.parameters])
     upper = np.array([q.upper for q in fit_.parameters])
     x0 = np.array([q.start for q in fit_.parameters])
-    logger.info("fit %s: %s to %d target values at tau %s; %s Jacobian -> %s", fit_.name, ", ".join(keys),
-                len(fit_.residual_entries()), ", ".join(f"{t:g}" for t in fit_.taus), jacobian, folder)
+    where = [*(f"tau {t:g}" for t in fit_.taus), *([CLOSURE_TAU] if fit_.closure else [])]
+    logger.info("fit %s: %s to %d target values (%s); %s Jacobian -> %s", fit_.name, ", ".join(keys),
+                len(fit_.residual_entries()), ", ".join(where), jacobian, folder)
     with interrupts.catching(), lock.holding(folder, "fit", comm):
         if comm.rank == 0 and not resume and (folder / RUNS).is_dir():
             shutil.rmtree(folder / RUNS)  # no earlier fit's runs beside this one's
@@ -304,6 +344,10 @@ def fit(source: str | Path | Fit, output: str | Path | None = None, comm: MPI.Co
         if first.status != COMPLETED:
             raise FitError(f"{fit_.path}: the forward run at the start values ({first.id}) ended {first.status}: "
                            f"{first.reason}")
+        if fit_.closure and (None, CLOSURE_TAU) not in first.observed:
+            raise FitError(f"{fit_.path}: the forward run at the start values ({first.id}) does not close by tau "
+                           f"{fit_.scene_at(dict(zip(keys, x0)))[0].load.tau_end:g}: {CLOSURE_TAU} has no value to fit "
+                           "(raise load.tau_end, or start nearer)")
         # 2-point: a relative step of 1e-6, far above the runs' Newton tolerance (scipy's default, 1.5e-8,
         # would difference the solver's round-off)
         solution = least_squares(residuals, x0, jac=jac if adjoint else "2-point", bounds=(lower, upper),
@@ -342,6 +386,6 @@ def _record(fit_: Fit, result: FitResult, best: Evaluation) -> dict[str, Any]:
         "residuals": len(fit_.residual_entries()), "forward_runs": result.forward_runs,
         "reused_runs": result.reused_runs, "best_run": f"{RUNS}/{best.id}",
         "target": [{"tau": t.tau, **t.values, "weight": t.weights} for t in fit_.targets],
-        "fitted_observables": {f"{name}@{tau:g}": best.observed.get((tau, name)) for tau, name, _, _ in
+        "fitted_observables": {entry_label(tau, name): best.observed.get((tau, name)) for tau, name, _, _ in
                                fit_.residual_entries()},
     }

@@ -8,7 +8,8 @@ wide. The step's ``closure_tau`` (and the run state the observables keep, so eve
 and a resumed run have it too) becomes the bracket's middle, within +- the tolerance of where
 the flanks first meet; the model is then put back exactly into the step's own state, so the
 run goes on as if nothing had been solved. The bisection's solves are in run.json
-(``closure_bisection``). A bisection solve that fails leaves the bracket as it is.
+(``closure_bisection``). A bisection solve that fails leaves the bracket as it is. The converged
+state at the bracket's open end is kept (``open_side``) for a closure sensitivity in the run.
 """
 
 from __future__ import annotations
@@ -33,18 +34,24 @@ class ClosureLocator:
         self.tolerance = sim.scene.load.closure_tolerance
         self.before = SolverState.save(sim.problem, tau0)  # the last converged state before this step
         self.done = CLOSURE_TAU in observables.state  # a resumed run that had closed already
+        # the converged state at the open end of the closure bracket, once located in this process
+        # (the closure tau's sensitivity is taken there, ``sensitivity.closure_sensitivities``)
+        self.open_side: SolverState | None = None
 
     def on_step(self, step) -> None:
         closed = step.row.get("furrow_closed") == 1.0
-        if not self.done and closed and self.tolerance > 0 and step.tau - self.before.tau > 2 * self.tolerance:
-            located = self._bisect(step.tau)
-            self.observables.state[CLOSURE_TAU] = located
-            step.row[CLOSURE_TAU] = located
+        if not self.done and closed:
+            self.open_side = self.before
+            if self.tolerance > 0 and step.tau - self.before.tau > 2 * self.tolerance:
+                located, self.open_side = self._bisect(step.tau)
+                self.observables.state[CLOSURE_TAU] = located
+                step.row[CLOSURE_TAU] = located
         self.done = self.done or closed
         if not self.done:
             self.before = SolverState.save(self.sim.problem, step.tau)
 
-    def _bisect(self, tau: float) -> float:
+    def _bisect(self, tau: float) -> tuple[float, SolverState]:
+        """The located closure tau, and the converged state at the bracket's open end."""
         sim = self.sim
         after = SolverState.save(sim.problem, tau)
         lo, hi, base = self.before.tau, tau, self.before
@@ -71,4 +78,4 @@ class ClosureLocator:
                                             "iterations": iterations, "ended_early": ended_early or None}
         logger.info("  closure located at tau %.4f (between %.4f and %.4f, %d solves%s)", located, lo, hi, solves,
                     f"; {ended_early}" if ended_early else "")
-        return located
+        return located, base

@@ -85,6 +85,63 @@ def test_every_sensitivity_matches_full_runs_in_3d(tmp_path):
     _check_against_full_runs(COARSE_3D, MEMBRANE, tmp_path)
 
 
+SIGMOID = ["activation.constriction.profile=sigmoid", "activation.constriction.half_width=40",
+           "activation.constriction.steepness=0.1"]
+GAUSSIAN_TENSION = ["forces.apical_tension.magnitude=3000", "forces.apical_tension.profile=gaussian",
+                    "forces.apical_tension.width=40"]
+TABLE = [[0, 1.0], [30, 0.8], [60, 0.3], [90, 0.0]]
+
+
+def _check_field_keys(overrides, keys, tmp_path, override=lambda key, v: f"{key}={v!r}"):
+    """The adjoint's dJ/dp of a field's keys against central differences of full runs (p +- 1e-4 p)."""
+    res = run(scene(COARSE_2D, *MEMBRANE, *overrides), tmp_path / "run", MPI.COMM_SELF)
+    assert res.ok, res.reason
+    result = sens.sensitivity(tmp_path / "run", comm=MPI.COMM_SELF, write=False)
+    assert set(keys) <= {r["key"] for r in result.rows}  # a field's keys are among the defaults
+    for key in keys:
+        rows = [r for r in result.rows if r["key"] == key]
+        p = rows[0]["value"]
+        ends = []
+        for v in (p * (1 + 1e-4), p * (1 - 1e-4)):
+            folder = tmp_path / "fd"
+            shutil.rmtree(folder, ignore_errors=True)
+            ends.append(run(scene(COARSE_2D, *MEMBRANE, *overrides, override(key, v)), folder, MPI.COMM_SELF).rows[-1])
+        for r in rows:
+            assert r["differentiable"] and "central difference of the residual" in r["method"], r
+            fd = (ends[0][r["observable"]] - ends[1][r["observable"]]) / (2e-4 * p)
+            assert r["dJ_dp"] == pytest.approx(fd, rel=1e-4), (key, r["observable"])
+    return result
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("overrides, keys", [
+    (SIGMOID, ["activation.constriction.half_width", "activation.constriction.steepness"]),
+    (GAUSSIAN_TENSION, ["forces.apical_tension.width"])], ids=["sigmoid-strain", "gaussian-tension"])
+def test_a_fields_parameters_match_full_runs_in_2d(tmp_path, overrides, keys):
+    result = _check_field_keys(overrides, keys, tmp_path)
+    # 2D: no axial extent and no onset, so those keys are not defaults (and are refused when asked for)
+    assert not any(".axial_" in r["key"] or ".onset_" in r["key"] for r in result.rows)
+    with pytest.raises(sens.SensitivityError, match="no onset"):
+        sens.sensitivity(tmp_path / "run", [keys[0].rsplit(".", 1)[0] + ".onset_speed"], comm=MPI.COMM_SELF)
+
+
+@pytest.mark.slow
+def test_a_tables_factors_match_full_runs_in_2d(tmp_path):
+    def override(key, v):
+        table = [list(pair) for pair in TABLE]
+        table[int(key.rsplit(".", 1)[1])][1] = v
+        return f"activation.constriction.table={table}"
+
+    result = _check_field_keys(["activation.constriction.profile=table", f"activation.constriction.table={TABLE}"],
+                               ["activation.constriction.table.1"], tmp_path, override)
+    keys = {r["key"] for r in result.rows}
+    # the factor 0 of the last pair is the end of its range: not a default key, refused with why
+    assert {"activation.constriction.table.0", "activation.constriction.table.2"} <= keys
+    assert "activation.constriction.table.3" not in keys
+    with pytest.raises(sens.SensitivityError, match="the end of its range"):
+        sens.sensitivity(tmp_path / "run", ["activation.constriction.table.3"], comm=MPI.COMM_SELF)
+
+
 @pytest.mark.slow
 def test_a_contact_status_that_flips_within_the_step_is_not_differentiable(tmp_path, monkeypatch):
     run(scene(COARSE_2D, *MEMBRANE), tmp_path, MPI.COMM_SELF)
@@ -152,7 +209,7 @@ def test_cli_refuses_a_folder_without_a_checkpoint_and_a_shape_key(tmp_path, cap
 
 
 @pytest.mark.mpi
-@pytest.mark.parametrize("base", [COARSE_2D, COARSE_3D], ids=["2d", "3d"])
+@pytest.mark.parametrize("base", [COARSE_2D, COARSE_3D, [*COARSE_2D, *SIGMOID]], ids=["2d", "3d", "2d-field"])
 def test_two_ranks_give_the_serial_sensitivities(tmp_path_factory, base):
     if MPI.COMM_WORLD.size == 1:
         pytest.skip("compares a parallel sensitivity with a serial one: run under mpirun -n 2")
@@ -217,3 +274,22 @@ def test_closure_tau_of_a_run_that_did_not_close(tmp_path):
                             observables=["closure_tau"]).rows
     assert len(rows) == 1 and not rows[0]["differentiable"] and rows[0]["note"].startswith("not closed")
     assert math.isnan(rows[0]["dJ_dp"])
+
+
+@pytest.mark.mpi
+def test_two_ranks_give_the_serial_closure_sensitivity(tmp_path_factory):
+    if MPI.COMM_WORLD.size == 1:
+        pytest.skip("compares a parallel sensitivity with a serial one: run under mpirun -n 2")
+    world = MPI.COMM_WORLD
+    sc = scene(CLOSES)
+    folder = world.bcast(str(tmp_path_factory.mktemp("world")) if world.rank == 0 else None, root=0)
+    run(sc, folder, world)
+    keys = ["active.alpha", "material.nu"]
+    parallel = sens.sensitivity(folder, keys, comm=world, observables=["closure_tau"]).rows
+    alone = tmp_path_factory.mktemp(f"self{world.rank}")
+    run(sc, alone, MPI.COMM_SELF)
+    serial = sens.sensitivity(alone, keys, comm=MPI.COMM_SELF, observables=["closure_tau"]).rows
+    for p, s in zip(parallel, serial, strict=True):
+        assert p["differentiable"] and s["differentiable"]
+        # the bisections of both end within the tolerance of each other; the slopes agree to that
+        assert p["dJ_dp"] == pytest.approx(s["dJ_dp"], rel=1e-5), p["key"]

@@ -13,7 +13,8 @@ The distance from the ventral midline is the reference apical arclength s = |the
 point's foot on the apical surface, the measure the mesoderm's smooth border uses; the axial
 position is the foot's distance from the posterior pole as a fraction of the egg length.
 A uniform field is no field at all: the active strain then keeps its Constant, so a scene without
-fields gives today's forms exactly.
+fields gives today's forms exactly. A built field's parameters may be changed in place
+(:meth:`ActivationFields.set_field`: the factor and onset interpolated again).
 """
 
 from __future__ import annotations
@@ -90,23 +91,37 @@ class ActivationFields:
     """The non-uniform fields of a set of strains or forces on one mesh: per name a factor and an onset field."""
 
     def __init__(self, mesh, geo: GeometryConfig, fields: dict[str, ActivationField]):
-        self.fields = fields
+        self.fields = dict(fields)
+        self.geo = geo
         self.tau = fem.Constant(mesh, 0.0)
         Q = fem.functionspace(mesh, ("Lagrange", mesh.geometry.cmaps[0].degree))
         self.factor: dict[str, fem.Function] = {}
         self.onset: dict[str, fem.Function] = {}
         for name, field in fields.items():
-            def factor_at(x, field=field):
-                _, _, theta, r_foot, z_foot = foot_points(geo, x)
-                return profile(field, np.abs(theta) * r_foot) * axial_extent(field, geo, z_foot)
-
-            f = fem.Function(Q, name=f"{name}_factor")
-            f.interpolate(factor_at)
-            self.factor[name] = f
+            self.factor[name] = fem.Function(Q, name=f"{name}_factor")
             if field.onset_speed is not None:
-                t = fem.Function(Q, name=f"{name}_onset")
-                t.interpolate(lambda x, field=field: onset(field, geo, foot_points(geo, x)[4]))
-                self.onset[name] = t
+                self.onset[name] = fem.Function(Q, name=f"{name}_onset")
+            self._interpolate(name)
+
+    def _interpolate(self, name: str) -> None:
+        field, geo = self.fields[name], self.geo
+
+        def factor_at(x):
+            _, _, theta, r_foot, z_foot = foot_points(geo, x)
+            return profile(field, np.abs(theta) * r_foot) * axial_extent(field, geo, z_foot)
+
+        self.factor[name].interpolate(factor_at)
+        if name in self.onset:
+            self.onset[name].interpolate(lambda x: onset(field, geo, foot_points(geo, x)[4]))
+
+    def set_field(self, name: str, field: ActivationField) -> None:
+        """Field ``name`` at other parameters on the same mesh: its factor and onset interpolated
+        again in place, so the forms see them at their next assembly (a sensitivity moves a field's
+        parameter so). The field keeps whether it has an onset: ``onset_speed`` set or null as built."""
+        if (field.onset_speed is None) != (name not in self.onset):
+            raise ValueError(f"{name}: onset_speed cannot be set or cleared in a built model")
+        self.fields[name] = field
+        self._interpolate(name)
 
     def set_tau(self, tau: float) -> None:
         self.tau.value = tau

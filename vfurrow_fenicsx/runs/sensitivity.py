@@ -31,6 +31,7 @@ from __future__ import annotations
 import csv
 import logging
 import math
+import re
 import time
 import weakref
 from collections.abc import Callable, Sequence
@@ -111,10 +112,11 @@ class Parameter:
 
 
 def _scene_value(scene: Scene, key: str) -> Any:
+    """The scene's value of ``key`` (``<field>.table.<i>``: the factor of the table's i-th pair)."""
     value: Any = scene.to_dict()
     for part in key.split("."):
-        value = value[part]
-    return value
+        value = value[int(part)] if isinstance(value, (list, tuple)) else value[part]
+    return value[1] if isinstance(value, (list, tuple)) else value
 
 
 def _rates_move(key: str):
@@ -250,20 +252,110 @@ for _name in ("apical_tension", "basal_tension", "lateral_stress"):
     _parameter(f"forces.{_name}.magnitude", _force_applies(_name), _move_force(_name))
 
 
+_SCENE_KEYS = tuple(PARAMETERS)  # the keys that are not a field's own
+
+# the fields' own parameters: each field's factor and onset are interpolated again at the moved value
+# (``ActivationFields.set_field``), the mesh held (a graded mesh is the scene's field's)
+FIELD_PARAMETERS = {"half_width": ("sigmoid",), "steepness": ("sigmoid",), "width": ("gaussian",),
+                    "axial_from": None, "axial_to": None, "axial_edge": None, "onset_position": None,
+                    "onset_speed": None}
+"""A field's continuous keys, with the profiles they shape (None: any profile; the axial and onset
+keys in 3D only); a table's factors are ``<field>.table.<i>`` (the factor of its i-th pair)."""
+
+FIELD_SECTIONS = {"activation": ("constriction", "elongation", "shortening"),
+                  "forces": ("apical_tension", "basal_tension", "lateral_stress")}
+
+
+def _fields_of(sim: Simulation, section: str):
+    """The model's ActivationFields of a scene section (None: the scene has none)."""
+    return sim.activation if section == "activation" else sim.forces.fields
+
+
+def _field_applies(section: str, name: str, what: str, row: int | None = None):
+    def applies(sim: Simulation) -> str | None:
+        fields = _fields_of(sim, section)
+        if fields is None or name not in fields.factor:
+            return "the field is uniform (no field in the forms)"
+        f = fields.fields[name]
+        if row is not None:
+            if f.profile != "table" or row >= len(f.table):
+                return f"no table row {row}" if f.profile == "table" else f"profile {f.profile}: no table"
+            return f"factor {f.table[row][1]:g}: the end of its range (factors >= 0)" if f.table[row][1] == 0 else None
+        profiles = FIELD_PARAMETERS[what]
+        if profiles is not None and f.profile not in profiles:
+            return f"profile {f.profile}: {what} does not shape it"
+        dim3 = sim.scene.geometry.dimension == 3
+        if what.startswith("onset_") and (not dim3 or name not in fields.onset):
+            return "no onset (onset_speed null, or 2D)"
+        if what.startswith("axial_"):
+            if not dim3 or not (f.axial_from > 0 or f.axial_to < 1):
+                return "no axial extent (2D, or the whole trunk)"
+            if (what == "axial_from" and f.axial_from == 0) or (what == "axial_to" and f.axial_to == 1):
+                return f"{what} = {getattr(f, what):g}: an end of its range (no edge there)"
+        return None
+    return applies
+
+
+def _field_move(section: str, name: str, what: str, row: int | None = None):
+    def move(sim: Simulation, value: float) -> None:
+        fields = _fields_of(sim, section)
+        f = fields.fields[name]
+        data = f.model_dump()
+        if row is None:
+            data[what] = value
+        else:
+            data["table"] = [list(pair) for pair in f.table]
+            data["table"][row][1] = value
+        fields.set_field(name, type(f).model_validate(data))
+    return move
+
+
+for _section, _names in FIELD_SECTIONS.items():
+    for _name in _names:
+        for _what in FIELD_PARAMETERS:
+            _parameter(f"{_section}.{_name}.{_what}", _field_applies(_section, _name, _what),
+                       _field_move(_section, _name, _what))
+
+_TABLE_KEY = re.compile(r"(activation|forces)\.(\w+)\.table\.(\d+)")
+
+
+def parameter(key: str) -> Parameter | None:
+    """The parameter of ``key``: a registered one, or a table's factor (``<section>.<field>.table.<i>``)."""
+    if key in PARAMETERS:
+        return PARAMETERS[key]
+    m = _TABLE_KEY.fullmatch(key)
+    if m and m[2] in FIELD_SECTIONS[m[1]]:
+        row = int(m[3])
+        return Parameter(key, _field_applies(m[1], m[2], "table", row), _field_move(m[1], m[2], "table", row))
+    return None
+
+
+def _table_keys(sim: Simulation) -> list[str]:
+    """The table factors' keys of the model's table fields."""
+    out = []
+    for section in FIELD_SECTIONS:
+        fields = _fields_of(sim, section)
+        for name, f in (fields.fields.items() if fields is not None else ()):
+            if f.profile == "table":
+                out += [f"{section}.{name}.table.{i}" for i in range(len(f.table))]
+    return out
+
+
 def resolve_keys(sim: Simulation, keys: Sequence[str] | None) -> list[str]:
     """The keys to differentiate by: ``keys`` (each checked), or every key that enters this model's
     forms. :class:`SensitivityError` names a key that cannot be, and why."""
     if not keys:
-        return [k for k, p in PARAMETERS.items() if p.applies(sim) is None]
+        return [k for k in (*PARAMETERS, *_table_keys(sim)) if parameter(k).applies(sim) is None]
     out = []
     for key in keys:
         if key.startswith(GEOMETRIC):
             raise SensitivityError(f"--keys {key}: it moves the reference body, which needs a shape derivative "
                                    "(not computed here); vary it in a study for a finite difference of full runs")
-        if key not in PARAMETERS:
+        if parameter(key) is None:
             raise SensitivityError(f"--keys {key}: no sensitivity with respect to it; choose from "
-                                   f"{', '.join(PARAMETERS)}")
-        why = PARAMETERS[key].applies(sim)
+                                   f"{', '.join(_SCENE_KEYS)}, or a field's <activation|forces>.<field>."
+                                   f"<{'|'.join(FIELD_PARAMETERS)}> or .table.<i>")
+        why = parameter(key).applies(sim)
         if why is not None:
             raise SensitivityError(f"--keys {key}: it does not enter this scene's forms ({why})")
         out.append(key)
@@ -460,11 +552,11 @@ def _residual_at(sim: Simulation) -> np.ndarray:
 
 def residual_derivative(sim: Simulation, key: str) -> np.ndarray:
     """dF/dp of ``key`` at the problem's x: a central difference of the assembled residual (local array)."""
-    if not PARAMETERS[key].in_residual(sim):
+    if not parameter(key).in_residual(sim):
         return np.zeros(sim.problem.F.getLocalSize())
     p0 = float(_scene_value(sim.scene, key))
-    h = PARAMETERS[key].step(p0, RESIDUAL_STEP)
-    move = PARAMETERS[key].move
+    h = parameter(key).step(p0, RESIDUAL_STEP)
+    move = parameter(key).move
     try:
         move(sim, p0 + h)
         plus = _residual_at(sim)
@@ -478,8 +570,8 @@ def residual_derivative(sim: Simulation, key: str) -> np.ndarray:
 def _explicit(sim: Simulation, key: str, observable: Sensitive) -> float:
     """dJ/dp at fixed state (the yolk pressure's unit E; 0 for the furrow's shape)."""
     p0 = float(_scene_value(sim.scene, key))
-    h = PARAMETERS[key].step(p0, RESIDUAL_STEP)
-    move = PARAMETERS[key].move
+    h = parameter(key).step(p0, RESIDUAL_STEP)
+    move = parameter(key).move
     try:
         move(sim, p0 + h)
         plus = observable.value(sim)
@@ -575,8 +667,8 @@ def _check_key(sim: Simulation, key: str, dF: np.ndarray, names: Sequence[str],
     problem = sim.problem
     p0 = float(_scene_value(sim.scene, key))
     relative = CHECK_STEP if relative is None else relative
-    h = PARAMETERS[key].step(p0, relative)
-    move = PARAMETERS[key].move
+    h = parameter(key).step(p0, relative)
+    move = parameter(key).move
     try:
         for end in (p0 + h, p0 - h):
             move(sim, end)
@@ -744,7 +836,7 @@ def closure_sensitivities(sim: Simulation, keys: Sequence[str], bracket: Closure
             # a step that moves the closure tau by at most half the state's distance from it: the
             # flanks' own catch on the plane is the closure, not a flip of the open-side map
             p = float(_scene_value(sim.scene, key))
-            scale = abs(p) if p != 0 else PARAMETERS[key].scale
+            scale = abs(p) if p != 0 else parameter(key).scale
             tau_room = 0.5 * (-c / dc_dtau)
             relative = min(CHECK_STEP, tau_room / (abs(derivatives[key]) * scale))
             flips, _ = _check_key(sim, key, dF[key], [], relative)

@@ -105,6 +105,7 @@ class SensitivityRow:
     method: str
     differentiable: bool
     note: str
+    observable_value: float = math.nan  # J
 
 
 def read_sensitivities(folder: str | Path) -> list[SensitivityRow]:
@@ -119,7 +120,8 @@ def read_sensitivities(folder: str | Path) -> list[SensitivityRow]:
         raise MissingData(f"{path} lacks the columns {', '.join(sorted(missing))}")
     return [SensitivityRow(int(number(r["step"])), number(r["tau"]), r["observable"], r["key"], number(r["value"]),
                            number(r["dJ_dp"]), number(r["normalised"]), r["method"],
-                           number(r["differentiable"]) == 1.0, r.get("note") or "") for r in rows]
+                           number(r["differentiable"]) == 1.0, r.get("note") or "", number(r["observable_value"]))
+            for r in rows]
 
 
 def closure_tau(observables: dict[str, Any] | list[dict[str, Any]]) -> float:

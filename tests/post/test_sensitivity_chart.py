@@ -56,3 +56,22 @@ def test_the_tornado_chart_draws_the_file_s_normalised_sensitivities(folder, tmp
         hatched = [b for b in bars if b.get_hatch()]
         assert len(hatched) == sum(not r.differentiable for r in read_sensitivities(folder) if r.observable == name)
     assert "Hatched: not differentiable there" in (tmp_path / "report.md").read_text()
+
+
+def test_the_closure_tau_panel_says_where_its_slope_is_taken(folder, tmp_path, saved):
+    sensitivity(folder, keys=["active.alpha", "material.nu"], observables=["h"], comm=MPI.COMM_SELF)
+    with open(folder / "sensitivities.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    fields = list(rows[0])
+    for r in rows[:2]:  # as closure_sensitivities writes them: J the located tau, tau the bracket's open end
+        rows.append({**r, "observable": "closure_tau", "tau": "1.2207", "observable_value": "1.2208",
+                     "dJ_dp": "0.05", "normalised": repr(float(r["value"]) / 1.2208 * 0.05)})
+    with open(folder / "sensitivities.csv", "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=fields)
+        writer.writeheader()
+        writer.writerows(rows)
+    assert read_sensitivities(folder)[-1].observable_value == 1.2208
+    write_report([folder], tmp_path)
+    titles = [ax.get_title() for ax in saved["sensitivities.png"].axes]
+    assert titles[1] == "closure tau 1.221 (slope at tau 1.221)"
+    assert "open end of its closure bracket" in (tmp_path / "report.md").read_text()

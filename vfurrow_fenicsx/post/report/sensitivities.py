@@ -17,9 +17,11 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ...results import MissingData, SensitivityRow, read_sensitivities
+from ...runs.columns import CLOSURE_TAU
 from .cases import Case, CaseSet
 
-OBSERVABLE_TITLES = {"h": "h (depth)", "g": "g (opening)", "h_over_g": "h/g", "yolk_pressure": "yolk pressure"}
+OBSERVABLE_TITLES = {"h": "h (depth)", "g": "g (opening)", "h_over_g": "h/g", "yolk_pressure": "yolk pressure",
+                     CLOSURE_TAU: "closure tau"}
 
 
 def _chosen(study: CaseSet, ref: Case) -> tuple[Case, list[SensitivityRow]]:
@@ -58,12 +60,19 @@ def figure_sensitivities(study: CaseSet, ref: Case) -> tuple[Figure, str]:
         ax.axvline(0, color="k", lw=0.8)
         ax.set_xlabel("(p / J) dJ/dp (-)")
         tau = mine[0].tau if mine else math.nan
-        ax.set_title(f"{OBSERVABLE_TITLES.get(name, name)} at tau {tau:.3g}", fontsize="medium")
+        if name == CLOSURE_TAU:  # the run's, not a step's: the located tau, its slope taken just before it
+            located = mine[0].observable_value if mine else math.nan
+            ax.set_title(f"{OBSERVABLE_TITLES[name]} {located:.4g} (slope at tau {tau:.4g})", fontsize="medium")
+        else:
+            ax.set_title(f"{OBSERVABLE_TITLES.get(name, name)} at tau {tau:.3g}", fontsize="medium")
         ax.grid(axis="x", alpha=0.3)
     fig.suptitle(f"Sensitivities of {study.case_title(case)}")
     caption = ("Each bar is the normalised sensitivity (p/J) dJ/dp of the panel's observable to one scene key at the "
                "step `sensitivity` was taken (blue: J grows with p, red: it falls), by one adjoint solve per "
                "observable (docs/sensitivities.md); a 1 % change of p moves J by about the bar's value in %.")
+    if CLOSURE_TAU in observables:
+        caption += (" The closure tau's, by the implicit function of the flanks' gap to the mirror plane, are taken at "
+                    "the open end of its closure bracket (the tau in the panel's title).")
     if notes:
         caption += " Hatched: not differentiable there (" + "; ".join(
             f"{key} and others: {note}" for note, key in notes.items()) + ")."

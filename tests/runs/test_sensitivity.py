@@ -12,6 +12,7 @@ from mpi4py import MPI
 
 from conftest import COARSE_2D, COARSE_3D, scene
 from vfurrow_fenicsx.cli import main
+from vfurrow_fenicsx.model.simulation import Simulation
 from vfurrow_fenicsx.runs import sensitivity as sens
 from vfurrow_fenicsx.runs.columns import SENSITIVITY_COLUMNS
 from vfurrow_fenicsx.runs.runner import run
@@ -123,6 +124,38 @@ def test_a_fields_parameters_match_full_runs_in_2d(tmp_path, overrides, keys):
     assert not any(".axial_" in r["key"] or ".onset_" in r["key"] for r in result.rows)
     with pytest.raises(sens.SensitivityError, match="no onset"):
         sens.sensitivity(tmp_path / "run", [keys[0].rsplit(".", 1)[0] + ".onset_speed"], comm=MPI.COMM_SELF)
+
+
+AXIAL_ONSET = ["activation.constriction.onset_speed=2.0", "activation.constriction.axial_from=0.2",
+               "activation.constriction.axial_to=0.8"]
+
+
+@pytest.mark.slow
+def test_the_axial_extent_and_the_onset_match_full_runs_in_3d(tmp_path):
+    """In the half body: moving one axial end or the onset's position breaks the z = 0 mirror, so the
+    quarter body refuses them (its full runs at p +- h would be of the half body)."""
+    base = [*COARSE_3D, *MEMBRANE, *AXIAL_ONSET]
+    quarter = Simulation(scene(base), MPI.COMM_SELF)
+    try:
+        assert quarter.scene.geometry.symmetry == "quarter"
+        with pytest.raises(sens.SensitivityError, match="the quarter body mirrors z = 0"):
+            sens.resolve_keys(quarter, ["activation.constriction.axial_from"])
+        assert "activation.constriction.onset_speed" in sens.resolve_keys(quarter, None)
+    finally:
+        quarter.destroy()
+    keys = ["activation.constriction.axial_from", "activation.constriction.onset_position"]
+    overrides = [*base, "geometry.symmetry=half"]
+    res = run(scene(overrides), tmp_path / "run", MPI.COMM_SELF)
+    assert res.ok, res.reason
+    rows = sens.sensitivity(tmp_path / "run", keys, comm=MPI.COMM_SELF, observables=["h"], write=False).rows
+    for r in rows:
+        p = r["value"]
+        ends = []
+        for v in (p * (1 + 1e-4), p * (1 - 1e-4)):
+            folder = tmp_path / "fd"
+            shutil.rmtree(folder, ignore_errors=True)
+            ends.append(run(scene(overrides, f"{r['key']}={v!r}"), folder, MPI.COMM_SELF).rows[-1]["h"])
+        assert r["differentiable"] and r["dJ_dp"] == pytest.approx((ends[0] - ends[1]) / (2e-4 * p), rel=1e-4), r["key"]
 
 
 @pytest.mark.slow

@@ -287,6 +287,9 @@ def _field_applies(section: str, name: str, what: str, row: int | None = None):
         dim3 = sim.scene.geometry.dimension == 3
         if what.startswith("onset_") and (not dim3 or name not in fields.onset):
             return "no onset (onset_speed null, or 2D)"
+        if what in ("axial_from", "axial_to", "onset_position") and sim.scene.geometry.symmetry == "quarter":
+            return (f"the quarter body mirrors z = 0, which moving {what} alone would break (its full runs are of "
+                    "the half body: geometry.symmetry half)")
         if what.startswith("axial_"):
             if not dim3 or not (f.axial_from > 0 or f.axial_to < 1):
                 return "no axial extent (2D, or the whole trunk)"

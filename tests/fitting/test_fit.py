@@ -221,3 +221,13 @@ def test_ranks_agree(tmp_path_factory, target):
     for key in TRUE:
         assert parallel.fitted[key] == pytest.approx(alone.fitted[key], rel=1e-6)
         assert parallel.fitted[key] == pytest.approx(TRUE[key], rel=1e-3)
+
+
+def test_a_fields_parameter_is_a_fit_parameter(tmp_path):
+    path = _write(tmp_path / "f.yaml", {
+        "scene": {}, "set": [*COARSE_2D, "activation.constriction.profile=sigmoid"],
+        "parameters": {"activation.constriction.half_width": [20, 80]}, "target": [{"tau": 0.6, "h": 3.0}]})
+    f = load_fit(path)
+    assert f.parameters[0].start == 50.0  # the schema's default half width
+    sc, _ = f.scene_at({"activation.constriction.half_width": 35.0})
+    assert sc.activation.constriction.half_width == 35.0

@@ -206,6 +206,17 @@ def test_no_furrow_is_a_clamp_and_an_earlier_step_is_stepped_to_again(tmp_path):
         assert not by[name]["differentiable"] and "no furrow" in by[name]["note"]
 
 
+def test_the_closure_bracket_is_the_bisections_or_the_closure_steps_own():
+    rows = [{"tau": 0.2, "furrow_closed": 0.0}, {"tau": 0.4, "furrow_closed": 0.0}, {"tau": 0.6, "furrow_closed": 1.0}]
+    plain = sens.closure_bracket({}, rows)  # closure_tolerance 0: the first closed step's tau, within the step
+    assert (plain.located, plain.open, plain.closed, plain.step) == (0.6, 0.4, 0.6, 3)
+    assert plain.bound == pytest.approx(0.2)
+    bisected = sens.closure_bracket({"closure_bisection": {"bracket": [0.5, 0.52], "closure_tau": 0.51}}, rows)
+    assert (bisected.located, bisected.open, bisected.closed) == (0.51, 0.5, 0.52)
+    assert bisected.bound == pytest.approx(0.01)
+    assert sens.closure_bracket({}, rows[:2]) is None
+
+
 def test_the_closure_step_and_a_located_limit_are_not_differentiable():
     rows = [{"furrow_closed": 0.0}, {"furrow_closed": 1.0}, {"furrow_closed": 1.0}]
     assert "closure step" in " ".join(sens._step_notes({"status": "completed"}, rows, 2))

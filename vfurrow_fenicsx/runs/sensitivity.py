@@ -737,8 +737,9 @@ class ClosureBracket:
 
     @property
     def bound(self) -> float:
-        """The most the located closure tau is off the flanks' meeting: half the bracket."""
-        return 0.5 * (self.closed - self.open)
+        """The most the located closure tau is off the flanks' meeting, which is inside the bracket:
+        half of it for a bisection's middle, all of it for the closure step's own tau."""
+        return max(self.located - self.open, self.closed - self.located)
 
 
 def closure_bracket(record: dict[str, Any], rows: Sequence[dict[str, Any]]) -> ClosureBracket | None:

@@ -318,6 +318,11 @@ def test_closure_tau_of_a_run_that_did_not_close(tmp_path):
                             observables=["closure_tau"]).rows
     assert len(rows) == 1 and not rows[0]["differentiable"] and rows[0]["note"].startswith("not closed")
     assert math.isnan(rows[0]["dJ_dp"])
+    assert main(["sensitivity", str(tmp_path), "--keys", "material.nu", "--observables", "closure_tau", "h", "-q"]) == 0
+    with open(tmp_path / "sensitivities.csv", newline="") as f:
+        written = {r["observable"]: r for r in csv.DictReader(f)}
+    assert set(written) == {"h", "closure_tau"} and written["closure_tau"]["note"].startswith("not closed")
+    assert written["closure_tau"]["differentiable"] == "False" and written["h"]["differentiable"] == "True"
 
 
 @pytest.mark.mpi

@@ -4,6 +4,7 @@ the non-differentiable points said as such, 1 and 2 ranks alike, the CLI's sensi
 from __future__ import annotations
 
 import csv
+import math
 import shutil
 
 import pytest
@@ -11,6 +12,7 @@ from mpi4py import MPI
 
 from conftest import COARSE_2D, COARSE_3D, scene
 from vfurrow_fenicsx.cli import main
+from vfurrow_fenicsx.model.simulation import Simulation
 from vfurrow_fenicsx.runs import sensitivity as sens
 from vfurrow_fenicsx.runs.columns import SENSITIVITY_COLUMNS
 from vfurrow_fenicsx.runs.runner import run
@@ -84,6 +86,95 @@ def test_every_sensitivity_matches_full_runs_in_3d(tmp_path):
     _check_against_full_runs(COARSE_3D, MEMBRANE, tmp_path)
 
 
+SIGMOID = ["activation.constriction.profile=sigmoid", "activation.constriction.half_width=40",
+           "activation.constriction.steepness=0.1"]
+GAUSSIAN_TENSION = ["forces.apical_tension.magnitude=3000", "forces.apical_tension.profile=gaussian",
+                    "forces.apical_tension.width=40"]
+TABLE = [[0, 1.0], [30, 0.8], [60, 0.3], [90, 0.0]]
+
+
+def _check_field_keys(overrides, keys, tmp_path, override=lambda key, v: f"{key}={v!r}"):
+    """The adjoint's dJ/dp of a field's keys against central differences of full runs (p +- 1e-4 p)."""
+    res = run(scene(COARSE_2D, *MEMBRANE, *overrides), tmp_path / "run", MPI.COMM_SELF)
+    assert res.ok, res.reason
+    result = sens.sensitivity(tmp_path / "run", comm=MPI.COMM_SELF, write=False)
+    assert set(keys) <= {r["key"] for r in result.rows}  # a field's keys are among the defaults
+    for key in keys:
+        rows = [r for r in result.rows if r["key"] == key]
+        p = rows[0]["value"]
+        ends = []
+        for v in (p * (1 + 1e-4), p * (1 - 1e-4)):
+            folder = tmp_path / "fd"
+            shutil.rmtree(folder, ignore_errors=True)
+            ends.append(run(scene(COARSE_2D, *MEMBRANE, *overrides, override(key, v)), folder, MPI.COMM_SELF).rows[-1])
+        for r in rows:
+            assert r["differentiable"] and "central difference of the residual" in r["method"], r
+            fd = (ends[0][r["observable"]] - ends[1][r["observable"]]) / (2e-4 * p)
+            assert r["dJ_dp"] == pytest.approx(fd, rel=1e-4), (key, r["observable"])
+    return result
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("overrides, keys", [
+    (SIGMOID, ["activation.constriction.half_width", "activation.constriction.steepness"]),
+    (GAUSSIAN_TENSION, ["forces.apical_tension.width"])], ids=["sigmoid-strain", "gaussian-tension"])
+def test_a_fields_parameters_match_full_runs_in_2d(tmp_path, overrides, keys):
+    result = _check_field_keys(overrides, keys, tmp_path)
+    # 2D: no axial extent and no onset, so those keys are not defaults (and are refused when asked for)
+    assert not any(".axial_" in r["key"] or ".onset_" in r["key"] for r in result.rows)
+    with pytest.raises(sens.SensitivityError, match="no onset"):
+        sens.sensitivity(tmp_path / "run", [keys[0].rsplit(".", 1)[0] + ".onset_speed"], comm=MPI.COMM_SELF)
+
+
+AXIAL_ONSET = ["activation.constriction.onset_speed=2.0", "activation.constriction.axial_from=0.2",
+               "activation.constriction.axial_to=0.8"]
+
+
+@pytest.mark.slow
+def test_the_axial_extent_and_the_onset_match_full_runs_in_3d(tmp_path):
+    """In the half body: moving one axial end or the onset's position breaks the z = 0 mirror, so the
+    quarter body refuses them (its full runs at p +- h would be of the half body)."""
+    base = [*COARSE_3D, *MEMBRANE, *AXIAL_ONSET]
+    quarter = Simulation(scene(base), MPI.COMM_SELF)
+    try:
+        assert quarter.scene.geometry.symmetry == "quarter"
+        with pytest.raises(sens.SensitivityError, match="the quarter body mirrors z = 0"):
+            sens.resolve_keys(quarter, ["activation.constriction.axial_from"])
+        assert "activation.constriction.onset_speed" in sens.resolve_keys(quarter, None)
+    finally:
+        quarter.destroy()
+    keys = ["activation.constriction.axial_from", "activation.constriction.onset_position"]
+    overrides = [*base, "geometry.symmetry=half"]
+    res = run(scene(overrides), tmp_path / "run", MPI.COMM_SELF)
+    assert res.ok, res.reason
+    rows = sens.sensitivity(tmp_path / "run", keys, comm=MPI.COMM_SELF, observables=["h"], write=False).rows
+    for r in rows:
+        p = r["value"]
+        ends = []
+        for v in (p * (1 + 1e-4), p * (1 - 1e-4)):
+            folder = tmp_path / "fd"
+            shutil.rmtree(folder, ignore_errors=True)
+            ends.append(run(scene(overrides, f"{r['key']}={v!r}"), folder, MPI.COMM_SELF).rows[-1]["h"])
+        assert r["differentiable"] and r["dJ_dp"] == pytest.approx((ends[0] - ends[1]) / (2e-4 * p), rel=1e-4), r["key"]
+
+
+@pytest.mark.slow
+def test_a_tables_factors_match_full_runs_in_2d(tmp_path):
+    def override(key, v):
+        table = [list(pair) for pair in TABLE]
+        table[int(key.rsplit(".", 1)[1])][1] = v
+        return f"activation.constriction.table={table}"
+
+    result = _check_field_keys(["activation.constriction.profile=table", f"activation.constriction.table={TABLE}"],
+                               ["activation.constriction.table.1"], tmp_path, override)
+    keys = {r["key"] for r in result.rows}
+    # the factor 0 of the last pair is the end of its range: not a default key, refused with why
+    assert {"activation.constriction.table.0", "activation.constriction.table.2"} <= keys
+    assert "activation.constriction.table.3" not in keys
+    with pytest.raises(sens.SensitivityError, match="the end of its range"):
+        sens.sensitivity(tmp_path / "run", ["activation.constriction.table.3"], comm=MPI.COMM_SELF)
+
+
 @pytest.mark.slow
 def test_a_contact_status_that_flips_within_the_step_is_not_differentiable(tmp_path, monkeypatch):
     run(scene(COARSE_2D, *MEMBRANE), tmp_path, MPI.COMM_SELF)
@@ -113,6 +204,17 @@ def test_no_furrow_is_a_clamp_and_an_earlier_step_is_stepped_to_again(tmp_path):
     assert by["yolk_pressure"]["differentiable"]
     for name in ("h", "g", "h_over_g"):
         assert not by[name]["differentiable"] and "no furrow" in by[name]["note"]
+
+
+def test_the_closure_bracket_is_the_bisections_or_the_closure_steps_own():
+    rows = [{"tau": 0.2, "furrow_closed": 0.0}, {"tau": 0.4, "furrow_closed": 0.0}, {"tau": 0.6, "furrow_closed": 1.0}]
+    plain = sens.closure_bracket({}, rows)  # closure_tolerance 0: the first closed step's tau, within the step
+    assert (plain.located, plain.open, plain.closed, plain.step) == (0.6, 0.4, 0.6, 3)
+    assert plain.bound == pytest.approx(0.2)
+    bisected = sens.closure_bracket({"closure_bisection": {"bracket": [0.5, 0.52], "closure_tau": 0.51}}, rows)
+    assert (bisected.located, bisected.open, bisected.closed) == (0.51, 0.5, 0.52)
+    assert bisected.bound == pytest.approx(0.01)
+    assert sens.closure_bracket({}, rows[:2]) is None
 
 
 def test_the_closure_step_and_a_located_limit_are_not_differentiable():
@@ -151,7 +253,7 @@ def test_cli_refuses_a_folder_without_a_checkpoint_and_a_shape_key(tmp_path, cap
 
 
 @pytest.mark.mpi
-@pytest.mark.parametrize("base", [COARSE_2D, COARSE_3D], ids=["2d", "3d"])
+@pytest.mark.parametrize("base", [COARSE_2D, COARSE_3D, [*COARSE_2D, *SIGMOID]], ids=["2d", "3d", "2d-field"])
 def test_two_ranks_give_the_serial_sensitivities(tmp_path_factory, base):
     if MPI.COMM_WORLD.size == 1:
         pytest.skip("compares a parallel sensitivity with a serial one: run under mpirun -n 2")
@@ -168,3 +270,75 @@ def test_two_ranks_give_the_serial_sensitivities(tmp_path_factory, base):
     for p, s in zip(parallel, serial):
         assert p["dJ_dp"] == pytest.approx(s["dJ_dp"], rel=1e-7, abs=1e-9), (p["observable"], p["key"])
         assert p["differentiable"] == s["differentiable"]
+
+
+# the flanks meet near tau 1.22 (tests/runs/test_closure.py); a tight tolerance, so that differences of
+# located closures are worth comparing: each is within +- CLOSURE_TOL of the flanks' meeting
+CLOSURE_TOL = 1e-8
+CLOSES = [*COARSE_2D, "active.rate_ac=1.0", "load.tau_end=1.6", "load.check_node_det_F=false", "load.steps=8",
+          f"load.closure_tolerance={CLOSURE_TOL}", "load.stop_at_closure=true", "output.xdmf=false"]
+
+
+@pytest.mark.slow
+def test_the_closure_tau_matches_full_runs_to_the_locators_tolerance(tmp_path):
+    res = run(scene(CLOSES), tmp_path / "run", MPI.COMM_SELF)
+    assert res.ok and res.rows[-1]["furrow_closed"] == 1.0
+    lo, hi = res.record["closure_bisection"]["bracket"]
+    result = sens.sensitivity(tmp_path / "run", ["active.alpha", "active.rate_ac", "material.nu"],
+                              comm=MPI.COMM_SELF, observables=["closure_tau"])
+    rel = 1e-3
+    for r in result.rows:
+        assert r["observable"] == "closure_tau" and r["differentiable"], r
+        assert r["tau"] == lo and r["step"] == len(res.rows) and r["observable_value"] == res.rows[-1]["closure_tau"]
+        assert f"{r['observable_value'] - lo:.3g} below the located closure_tau" in r["note"]
+        p = r["value"]
+        ends = []
+        for v in (p * (1 + rel), p * (1 - rel)):
+            folder = tmp_path / "fd"
+            shutil.rmtree(folder, ignore_errors=True)
+            ends.append(run(scene(CLOSES, f"{r['key']}={v!r}"), folder, MPI.COMM_SELF).rows[-1]["closure_tau"])
+        fd = (ends[0] - ends[1]) / (2 * rel * p)
+        # each located tau is within +- the tolerance, so their difference within 2 tol over 2 rel p, plus
+        # the central difference's own O(rel^2) (the adjoint agrees to about 1e-5: 7e-6 for alpha)
+        assert r["dJ_dp"] == pytest.approx(fd, abs=CLOSURE_TOL / (rel * p) + 1e-5 * abs(fd)), r["key"]
+    by = {r["key"]: r for r in result.rows}
+    # with alpha fixed the model depends on rate_ac tau alone: tau* rate_ac is constant, dtau*/drate = -tau/rate
+    # exactly at the state's tau
+    assert by["active.rate_ac"]["dJ_dp"] == pytest.approx(-lo / 1.0, rel=1e-8)
+    assert by["active.alpha"]["dJ_dp"] > 0 > by["material.nu"]["dJ_dp"]
+
+
+@pytest.mark.slow
+def test_closure_tau_of_a_run_that_did_not_close(tmp_path):
+    res = run(scene(COARSE_2D, "output.xdmf=false", "load.steps=2"), tmp_path, MPI.COMM_SELF)
+    assert res.ok and res.rows[-1]["furrow_closed"] == 0.0
+    rows = sens.sensitivity(tmp_path, ["active.alpha"], comm=MPI.COMM_SELF, write=False).rows
+    assert {r["observable"] for r in rows} == set(sens.SENSITIVE)  # by default only where it closed
+    rows = sens.sensitivity(tmp_path, ["active.alpha"], comm=MPI.COMM_SELF, write=False,
+                            observables=["closure_tau"]).rows
+    assert len(rows) == 1 and not rows[0]["differentiable"] and rows[0]["note"].startswith("not closed")
+    assert math.isnan(rows[0]["dJ_dp"])
+    assert main(["sensitivity", str(tmp_path), "--keys", "material.nu", "--observables", "closure_tau", "h", "-q"]) == 0
+    with open(tmp_path / "sensitivities.csv", newline="") as f:
+        written = {r["observable"]: r for r in csv.DictReader(f)}
+    assert set(written) == {"h", "closure_tau"} and written["closure_tau"]["note"].startswith("not closed")
+    assert written["closure_tau"]["differentiable"] == "False" and written["h"]["differentiable"] == "True"
+
+
+@pytest.mark.mpi
+def test_two_ranks_give_the_serial_closure_sensitivity(tmp_path_factory):
+    if MPI.COMM_WORLD.size == 1:
+        pytest.skip("compares a parallel sensitivity with a serial one: run under mpirun -n 2")
+    world = MPI.COMM_WORLD
+    sc = scene(CLOSES)
+    folder = world.bcast(str(tmp_path_factory.mktemp("world")) if world.rank == 0 else None, root=0)
+    run(sc, folder, world)
+    keys = ["active.alpha", "material.nu"]
+    parallel = sens.sensitivity(folder, keys, comm=world, observables=["closure_tau"]).rows
+    alone = tmp_path_factory.mktemp(f"self{world.rank}")
+    run(sc, alone, MPI.COMM_SELF)
+    serial = sens.sensitivity(alone, keys, comm=MPI.COMM_SELF, observables=["closure_tau"]).rows
+    for p, s in zip(parallel, serial, strict=True):
+        assert p["differentiable"] and s["differentiable"]
+        # the bisections of both end within the tolerance of each other; the slopes agree to that
+        assert p["dJ_dp"] == pytest.approx(s["dJ_dp"], rel=1e-5), p["key"]

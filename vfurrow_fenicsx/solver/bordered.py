@@ -228,21 +228,10 @@ class BorderedSchurPC:
         p.split(r, p._xu, p._xl)
         p.ksp.solve(p._xu, p._yu)  # z0 = K^-1 r_u
         p.linear_solves += 1
-        m = p.n_extra
-        if m == 0:
+        if p.n_extra == 0:
             p.join(p._yu.getArray(readonly=True), (), y)
             return
-        # Schur complement S = D - B^T K^-1 B (m x m), with K^-1 B cached per Jacobian
-        if not p._kinv_b_ready:
-            for b, z in zip(p.borders_r, p._kinv_b):
-                p.ksp.solve(b, z)
-                p.linear_solves += 1
-            p._kinv_b_ready = True
-            S = np.diag(p.diagonals).astype(float)
-            for i, bi in enumerate(p.borders_r):
-                for j, zj in enumerate(p._kinv_b):
-                    S[i, j] -= bi.dot(zj)
-            p._schur = S
+        p.prepare_schur()
         rhs = np.array([p._xl[i] - b.dot(p._yu) for i, b in enumerate(p.borders_r)])
         dl = np.linalg.solve(p._schur, rhs)
         for i, z in enumerate(p._kinv_b):
@@ -344,9 +333,8 @@ class EquilibriumProblem:
         self.snes.setFunction(self.snes_residual, self.F)
         self.snes.setJacobian(self.snes_jacobian, self.J, self.J)
         self.snes.setUpdate(self.snes_update)
-        if self.terms:
-            self._trial_x = self.x.duplicate()
-            self.snes.setLineSearchPreCheck(self.snes_precheck)
+        self._trial_x = self.x.duplicate()
+        self.snes.setLineSearchPreCheck(self.snes_precheck)
         outer = self.snes.getKSP()
         outer.setOptionsPrefix(self.prefix + "bordered_")
         outer.setType("preonly")
@@ -454,9 +442,14 @@ class EquilibriumProblem:
 
     @_callback("step limit")
     def snes_precheck(self, x, y) -> None:
-        """Before the line search: shorten the Newton step y (x - y is the next iterate) to the
-        share of it along which every energy term allows the state (no surface through itself)."""
+        """Before the line search: the reduction's correction of the Newton step y (x - y is the
+        next iterate: the one-sided springs' contact set of the linearised step,
+        ``Reduction.correct_step``), then y shortened to the share of it along which every energy
+        term allows the state (no surface through itself)."""
         self.write_fields(x)  # where SNES is (a repeat: no work)
+        self.reduction.correct_step(self, y)
+        if not self.terms:
+            return
         start = self.u.x.array.copy()
         self._trial_x.waxpy(-1.0, y, x)
         # the fields stay at the trial: the line search's residual at x - t y writes them again
@@ -544,8 +537,9 @@ class EquilibriumProblem:
         last (at its last iterate, next to x). As F(x, old load) = 0, F(x, new load) is the
         load's increment of the residual, so this is the tangent dx/dtau = -J^-1 dF/dtau times
         the step, the derivative taken over the step (a chord): one back-solve per
-        constraint's border already made, no assembly of J and no factorisation. Self-contact's
-        step limit shortens it as it does a Newton step. Nothing happens before a first
+        constraint's border already made, no assembly of J and no factorisation. The reduction corrects it
+        as it does a Newton step (the penalty springs' contact set predicted with it) and
+        self-contact's step limit shortens it. Nothing happens before a first
         factorisation."""
         if not self._factorised:
             return
@@ -554,8 +548,7 @@ class EquilibriumProblem:
         step = self.F.duplicate()
         try:
             self.back_solve(self.F, step)
-            if self.terms:
-                self.snes_precheck(self.x, step)
+            self.snes_precheck(self.x, step)
             self.x.axpy(-1.0, step)
         finally:
             step.destroy()
@@ -591,9 +584,62 @@ class EquilibriumProblem:
         Newton step, so the yolk's multiplier, the contact's reduction and the pins are J's own. J
         is symmetric (a Hessian), so this is the adjoint solve J^T out = rhs too. One back-solve
         with K per call once the borders' K^-1 B are made (once per factorisation)."""
+        self._ensure_factorised()
+        BorderedSchurPC(self).apply(None, rhs, out)
+
+    def prepare_schur(self) -> None:
+        """K^-1 B of every border and the Schur complement S = D - B^T K^-1 B (m x m), once per
+        factorisation (the block elimination's and :meth:`back_solve_columns`' shared part)."""
+        if self._kinv_b_ready:
+            return
+        for b, z in zip(self.borders_r, self._kinv_b):
+            self.ksp.solve(b, z)
+            self.linear_solves += 1
+        self._kinv_b_ready = True
+        S = np.diag(self.diagonals).astype(float)
+        for i, bi in enumerate(self.borders_r):
+            for j, zj in enumerate(self._kinv_b):
+                S[i, j] -= bi.dot(zj)
+        self._schur = S
+
+    def back_solve_columns(self, columns: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """J^-1 of m right-hand sides that have a displacement part only: ``columns`` (n_owned, m),
+        each in the reduced displacement block's layout (Dirichlet rows zero). The displacement
+        parts (n_owned, m) and the constraints' unknowns (n_extra, m, the same on every rank).
+        With a direct solver all m go through the factorisation at once (MatMatSolve: about a
+        seventh of the time of m back-solves at 10^4 dofs), else one back-solve each."""
+        self._ensure_factorised()
+        n, m = self.n_owned, columns.shape[1]
+        zu = np.zeros((n, m))
+        pc = self.ksp.getPC()
+        if self.ksp.getType() == "preonly" and pc.getType() in ("cholesky", "lu"):
+            rows = ((n, self.n_global), (PETSc.DECIDE, m))
+            rhs = PETSc.Mat().createDense(rows, array=np.asfortranarray(columns, dtype=PETSc.ScalarType), comm=self.comm)
+            out = PETSc.Mat().createDense(rows, comm=self.comm)
+            try:
+                out.setUp()
+                pc.getFactorMatrix().matSolve(rhs, out)
+                zu[:] = out.getDenseArray()
+            finally:
+                rhs.destroy()
+                out.destroy()
+        else:
+            for j in range(m):
+                self._xu.getArray()[:] = columns[:, j]
+                self.ksp.solve(self._xu, self._yu)
+                zu[:, j] = self._yu.getArray(readonly=True)
+        self.linear_solves += m
+        if self.n_extra == 0:
+            return zu, np.zeros((0, m))
+        self.prepare_schur()
+        border = np.stack([b.getArray(readonly=True) for b in self.borders_r], axis=1)
+        kinv_b = np.stack([z.getArray(readonly=True) for z in self._kinv_b], axis=1)
+        dl = np.linalg.solve(self._schur, -self.comm.allreduce(border.T @ zu))
+        return zu - kinv_b @ dl, dl
+
+    def _ensure_factorised(self) -> None:
         if not self._factorised:
             raise RuntimeError("back_solve before any factorisation (linearise first)")
-        BorderedSchurPC(self).apply(None, rhs, out)
 
     def solve(self) -> StepRecord:
         """Newton from the current fields; on return the fields hold the last iterate."""

@@ -502,6 +502,11 @@ class Vitelline(Section):
         1.0e4, "-", "penalty factor: contact pressure = penalty * E * penetration / thickness, a stiffness per reference "
         "apical area (each node's spring is that times the area it carries), so mirrored bodies and meshes of any size "
         "share one pressure law; the penetration is about pressure * thickness / (penalty * E)", gt=0)
+    penalty_step_solves: int = field(
+        64, "-", "penalty only: the most back-solves of Newton's factorisation a Newton iteration spends finding which "
+        "springs its step leaves on (one per spring that changes; the set of the linearised step, so the contact zone's "
+        "edge does not move one node an iteration); 0 = the set follows Newton's iterates (docs/model.md section 8)",
+        ge=0)
     unilateral_half_angle: float = field(
         70.0, "deg", "apical nodes within this angle of the mesoderm's centre line (the ventral midline unless "
         "geometry.mesoderm_center; and in the caps) may detach; the rest is held "

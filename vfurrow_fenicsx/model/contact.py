@@ -27,6 +27,7 @@ from .. import solver  # noqa: F401 - first: dolfinx_solver ahead of dolfinx, it
 # isort: split
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from dolfinx import fem
@@ -312,6 +313,9 @@ class ContactConstraints:
     def add_jacobian(self, u, K) -> None:
         pass
 
+    def correct_step(self, problem, step) -> None:
+        pass  # the null-space set changes between Newton solves (the sweeps of solve_step)
+
     def save_state(self):
         return self.status.copy(), self.reaction.copy()
 
@@ -339,11 +343,12 @@ class PenaltyContact(ContactConstraints):
 
     the gradient and Hessian of k_i/2 g^2 (dn/dx = -h_ab t_a t_b on the surface)."""
 
-    def __init__(self, *args, stiffness: np.ndarray, **kwargs):
+    def __init__(self, *args, stiffness: np.ndarray, step_solves: int = 0, **kwargs):
         super().__init__(*args, **kwargs)
         self.stiffness = np.asarray(stiffness, dtype=float)  # k_i per apical node (energy units / E)
         if self.stiffness.shape != (len(self.nodes),):
             raise ValueError(f"one penalty spring per apical node: {self.stiffness.shape} for {len(self.nodes)} nodes")
+        self.step_solves = step_solves  # back-solves a Newton step may spend on its springs' set (correct_step)
         self._prev = self.status.copy()
         self._P = None
 
@@ -373,6 +378,96 @@ class PenaltyContact(ContactConstraints):
         # components held by Dirichlet conditions take no penalty force
         normal *= ~self.locked_axes
         return gap, normal, frame, curv
+
+    def _springs_at(self, u):
+        """Per apical node at u: the gap and (Dirichlet axes zeroed) normal of the obstacle whose
+        spring it has, or of the closest one if none (the gap a spring would start from), and
+        whether it has one (as :meth:`_active_terms` decides)."""
+        x = self._positions(u)
+        N, d = len(x), self.bs
+        gap, normal = np.full(N, -np.inf), np.zeros((N, d))
+        on = np.zeros(N, bool)
+        for k, obstacle in enumerate(self.obstacles):
+            if obstacle is None or not N:
+                continue
+            p = obstacle.project(x)
+            here = (p.gap > 1e-9) | ((k == 0) & self.bilateral)
+            take = (here & ~on) | ((here == on) & (p.gap > gap))
+            gap[take], normal[take] = p.gap[take], p.normal[take]
+            on |= here
+        return gap, normal * ~self.locked_axes, on
+
+    def correct_step(self, problem, step) -> None:
+        """The Newton step of the piecewise-linear springs. Newton's matrix J has a spring k_i n n^T
+        on every node in contact at x and none elsewhere, so its step may carry a node through the
+        membrane that it leaves without a spring, or keep a spring that the step pulls off (a node
+        the linearised spring holds by tension): at the edge of the contact zone the set then
+        changes by about one node a Newton iteration. Here the set is found on the linearised
+        problem instead: the springs whose linearised gap g_i + n_i . d_i (d = -step) says they
+        are on, in rounds until it settles. Each change is a rank-one term s_i u_i u_i^T of J
+        (u_i = sqrt(k_i) n_i on node i's dofs, s_i = +1 on, -1 off) with its force s_i c_i u_i
+        (c_i = sqrt(k_i) g_i), solved by the Woodbury identity with J's factorisation:
+        step' = step + Z M^-1 (c - U^T step), Z = J^-1 U, M = S + U^T Z. Each changed node costs
+        a right-hand side of the factorisation (all of a round's at once); past ``step_solves`` of
+        them in a Newton iteration the last settled round's step is kept (the next iteration
+        refactorises with the new set). A changed spring's curvature term is left out, so the
+        corrected step is that of the linearised springs: Newton's iterates decide convergence,
+        and the converged state is the same."""
+        if self.step_solves <= 0:
+            return
+        comm, d, n = self.comm, self.bs, problem.n_owned
+        gap, normal, on0 = self._springs_at(problem.u)
+        dofs = self.nodes[:, None] * d + np.arange(d)
+        root_k = np.sqrt(self.stiffness)
+        plain = step.getArray(readonly=True).copy()
+        plain_l = np.asarray(comm.bcast(plain[n:] if comm.rank == 0 else None, root=0))
+        plain = plain[:n]
+        keys: list[tuple[int, int]] = []  # the changed springs solved so far, (rank, node), every rank alike
+        zu, zl = np.zeros((n, 0)), np.zeros((problem.n_extra, 0))
+        on, best = on0, None
+        for _ in range(self.MAX_ROUNDS):
+            current = plain if best is None else best[0]
+            linear_gap = gap - np.einsum("ij,ij->i", normal, current[dofs])
+            want = (linear_gap > 1e-9) | (self.bilateral & on0)
+            if not comm.allreduce(bool(np.any(want != on)), op=MPI.LOR):
+                break
+            changes = [(r, int(i)) for r, part in enumerate(comm.allgather(np.flatnonzero(want != on0))) for i in part]
+            new = [key for key in changes if key not in set(keys)]
+            if len(keys) + len(new) > self.step_solves:
+                break
+            if new:
+                columns = np.zeros((n, len(new)))
+                for j, (rank, i) in enumerate(new):
+                    if rank == comm.rank:
+                        columns[dofs[i], j] = root_k[i] * normal[i]
+                more_u, more_l = problem.back_solve_columns(columns)
+                keys, zu, zl = keys + new, np.hstack([zu, more_u]), np.hstack([zl, more_l])
+            on = want
+            best = self._woodbury(changes, keys, zu, zl, plain, plain_l, on0, gap, normal, root_k, dofs)
+        if best is not None:
+            a = step.getArray()
+            a[:n] = best[0]
+            if comm.rank == 0:
+                a[n:] = best[1]
+
+    MAX_ROUNDS = 12
+
+    def _woodbury(self, changes, keys, zu, zl, plain, plain_l, on0, gap, normal, root_k, dofs):
+        """Newton's step with the springs of ``changes`` switched (on where they were off at x, off
+        where on), from its solved columns (``keys``: Z = J^-1 U, displacement ``zu`` and
+        multipliers ``zl``): the displacement part and the multipliers, on every rank."""
+        comm, m = self.comm, len(changes)
+        cols = [keys.index(key) for key in changes]
+        rows, rhs, sign = np.zeros((m, m)), np.zeros(m), np.zeros(m)  # each rank its own nodes' rows
+        for a, (rank, i) in enumerate(changes):
+            if rank == comm.rank:
+                un = root_k[i] * normal[i]
+                sign[a] = -1.0 if on0[i] else 1.0
+                rows[a] = un @ zu[dofs[i]][:, cols]
+                rhs[a] = root_k[i] * gap[i] - un @ plain[dofs[i]]
+        rows, rhs, sign = (comm.allreduce(v) for v in (rows, rhs, sign))
+        w = np.linalg.solve(np.diag(sign) + rows, rhs)
+        return plain + zu[:, cols] @ w, plain_l + zl[:, cols] @ w
 
     def add_residual(self, u, b: np.ndarray) -> None:
         gap, normal, _, _ = self._active_terms(u)

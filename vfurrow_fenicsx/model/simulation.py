@@ -235,7 +235,8 @@ class Simulation:
         if vit.method == "penalty":
             # the pressure penalty * E * gap / thickness on the area each node carries, in the
             # energy's units (divided by E)
-            contact = PenaltyContact(*args, stiffness=vit.penalty / geo.thickness * self.surface_weights("apical", nodes))
+            contact = PenaltyContact(*args, stiffness=vit.penalty / geo.thickness * self.surface_weights("apical", nodes),
+                                     step_solves=vit.penalty_step_solves)
         else:
             contact = ContactConstraints(*args)
         if membrane is not None:

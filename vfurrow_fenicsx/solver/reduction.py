@@ -54,6 +54,12 @@ class Reduction(Protocol):
     def restore_state(self, state: Any) -> None:
         """Put back a state of :meth:`save_state` (a failed step is undone)."""
 
+    def correct_step(self, problem: Any, step: Any) -> None:
+        """Change the Newton step ``step`` (x - step is the next iterate; the fields at x) in place
+        where the reduction's own terms are not smooth (one-sided springs): the step of the
+        piecewise-linear model, found with ``problem.back_solve`` (the factorisation of x). Nothing
+        when the reduction has no such terms."""
+
 
 class EnergyTerm(Protocol):
     """An energy's gradient and Hessian, added to the displacement block as assembled (before the
@@ -120,6 +126,9 @@ class IdentityReduction:
         return None
 
     def restore_state(self, state) -> None:
+        pass
+
+    def correct_step(self, problem, step) -> None:
         pass
 
     def add_residual(self, u, b: np.ndarray) -> None:

@@ -176,4 +176,9 @@ def test_membrane_keys_set_without_the_membrane_are_warned_of(capsys):
                                               "vitelline.penalty=1e3", "geometry.symmetry=full"])
     assert none.unused_keys() == ["vitelline.penalty"]  # alpha4.yaml's own surface: bspline is the default
     assert load_scene("configs/alpha4_no_vitelline.yaml").unused_keys() == []
+    # the penalty's own keys with the null-space membrane (the paper's preset), named for it
+    nullspace = load_scene("configs/cross_section_2d.yaml", ["preset=paper", "vitelline.penalty_step_solves=8"])
+    assert nullspace.vitelline.method == "nullspace"
+    assert nullspace.unused_by_reason() == {
+        "the null-space contact (vitelline.method: nullspace)": ["vitelline.penalty_step_solves"]}
     assert check_scene(load_scene("configs/cross_section_2d.yaml"), MPI.COMM_WORLD) == []

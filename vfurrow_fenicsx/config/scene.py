@@ -109,20 +109,32 @@ class Scene(Section):
         return self.vitelline.enabled or self.has_closure
 
     def unused_keys(self) -> list[str]:
-        """Keys the scene sets itself (not its preset) to other than their defaults that nothing reads: the membrane's shape and
+        """Keys the scene sets itself (not its preset) to other than their defaults that nothing
+        reads (:meth:`unused_by_reason`, in one list)."""
+        return [key for keys in self.unused_by_reason().values() for key in keys]
+
+    def unused_by_reason(self) -> dict[str, list[str]]:
+        """The keys of :meth:`unused_keys` by why nothing reads them: the membrane's shape and
         unilateral zone without the membrane, the contact's keys without any contact (a half
         body's closure on the mirror plane reads method, penalty, tolerance and max_sweeps; the
-        self-contact's check reads tolerance)."""
+        self-contact's check reads tolerance), the penalty's keys with the null-space method."""
         vit = self.vitelline
-        unused = set()
-        if not vit.enabled:
-            unused |= {"surface", "unilateral_half_angle", "unilateral_caps"}
+        reasons: dict[str, set[str]] = {}
         if not self.has_contact:
-            unused |= {"method", "penalty", "max_sweeps"} | (set() if self.self_contact_surfaces else {"tolerance"})
+            reasons["no contact (vitelline.enabled false and no closure on a mirror plane)"] = {
+                "surface", "unilateral_half_angle", "unilateral_caps", "method", "penalty", "penalty_step_solves",
+                "max_sweeps"} | (set() if self.self_contact_surfaces else {"tolerance"})
+        else:
+            if not vit.enabled:
+                reasons["no membrane (vitelline.enabled: false)"] = {"surface", "unilateral_half_angle", "unilateral_caps"}
+            if vit.method != "penalty":
+                reasons["the null-space contact (vitelline.method: nullspace)"] = {"penalty", "penalty_step_solves"}
         preset = flatten(PRESETS.get(self.preset, {}).get(self.geometry.dimension, {}))
         # a key at its default (a base scene's spelt-out default) changes nothing either way
-        return [f"vitelline.{k}" for k, f in Vitelline.model_fields.items() if k in unused and k in vit.model_fields_set
-                and f"vitelline.{k}" not in preset and getattr(vit, k) != f.default]
+        out = {reason: [f"vitelline.{k}" for k, f in Vitelline.model_fields.items()
+                        if k in keys and k in vit.model_fields_set and f"vitelline.{k}" not in preset
+                        and getattr(vit, k) != f.default] for reason, keys in reasons.items()}
+        return {reason: keys for reason, keys in out.items() if keys}
 
     @model_validator(mode="after")
     def _check(self) -> Scene:

@@ -444,11 +444,8 @@ def check_scene(scene: Scene, comm: MPI.Comm, strict: bool = False) -> list[str]
     if unread and strict:
         raise SolverOptionsError("\n".join(f"{line} (--strict)" for line in unread))
     warnings = unread + [warning for applies, warning in KNOWN_TO_FAIL if applies(scene)]
-    unused = scene.unused_keys()
-    if unused:
-        warnings.append(f"{', '.join(unused)}: set, but unused: the scene has "
-                        + ("no contact (vitelline.enabled false and no closure on a mirror plane)"
-                           if not scene.has_contact else "no membrane (vitelline.enabled: false)"))
+    for reason, unused in scene.unused_by_reason().items():
+        warnings.append(f"{', '.join(unused)}: set, but unused: the scene has {reason}")
     for line in warnings:
         logger.warning("%s", line)
     return warnings

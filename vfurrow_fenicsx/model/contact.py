@@ -27,7 +27,6 @@ from .. import solver  # noqa: F401 - first: dolfinx_solver ahead of dolfinx, it
 # isort: split
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from dolfinx import fem

@@ -31,6 +31,7 @@ import json
 import logging
 import math
 import shutil
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -126,10 +127,15 @@ class _AtTargets:
         try:
             opened.restore(sim.problem)
             sim.apply_tau(opened.tau)
-            rows = closure_sensitivities(sim, self.keys, bracket, check=False)
+            rows, meeting = closure_sensitivities(sim, self.keys, bracket, check=False)
         finally:  # the step's own state again, for the steps after it
             after.restore(sim.problem)
             sim.apply_tau(step.tau)
+        # the located tau moves in steps of the bisection's resolution as the parameters move (a
+        # misfit with a floor, flat between them); where the gap's linearisation at the open end
+        # meets 0 is smooth in them and, within the bracket, as close to the meeting
+        if math.isfinite(meeting) and opened.tau <= meeting <= bracket.closed:
+            self.observed[(None, CLOSURE_TAU)] = meeting
         for row in rows:
             self.derivatives.setdefault((None, CLOSURE_TAU), {})[row["key"]] = float(row["dJ_dp"])
             self.rows.append({**row, "step": step.index, "tau": opened.tau})
@@ -290,9 +296,9 @@ def confidence(jac: np.ndarray, residuals: np.ndarray) -> tuple[np.ndarray, floa
         return np.full((n, n), math.nan), s2
 
 
-def fit(source: str | Path | Fit, output: str | Path | None = None, comm: MPI.Comm = MPI.COMM_WORLD,
+def fit(source: str | Path | Mapping[str, Any] | Fit, output: str | Path | None = None, comm: MPI.Comm = MPI.COMM_WORLD,
         resume: bool = False, jacobian: str = "adjoint") -> FitResult:
-    """Fit the parameters of a fit file (or a loaded :class:`Fit`) to its target, into ``output``
+    """Fit the parameters of a fit file (or a mapping of its keys, or a loaded :class:`Fit`) to its target, into ``output``
     (default ``results/<fit name>``; collective): every forward run in ``runs/<id>``, one row each in
     ``fit.csv``, the result in ``fit.json``. ``resume``: a finished run of the same parameter
     values there is read back, not run again (a fit run again with its start retraces its iterates).

@@ -791,9 +791,11 @@ def not_closed_rows(keys: Sequence[str], values: dict[str, float], tau_end: floa
 
 
 def closure_sensitivities(sim: Simulation, keys: Sequence[str], bracket: ClosureBracket,
-                          check: bool = True) -> list[dict[str, Any]]:
+                          check: bool = True) -> tuple[list[dict[str, Any]], float]:
     """closure_tau's rows (collective) at the model's current state, which must be the converged
-    state at ``bracket.open``, where the flanks are still apart and the map is smooth.
+    state at ``bracket.open``, where the flanks are still apart and the map is smooth, and the tau
+    where the gap's linearisation there meets 0 (NaN without one): a smooth estimate of the
+    meeting, where the located closure_tau moves in steps of the locator's resolution.
 
     The closure tau solves c(x(tau, p), p) = 0, c the flanks' least distance from the mirror plane
     (``model.furrow.closure_gap``), so dtau*/dp = -(dc/dp) / (dc/dtau), each the total derivative
@@ -831,8 +833,9 @@ def closure_sensitivities(sim: Simulation, keys: Sequence[str], bracket: Closure
     where = (f"at tau = {bracket.open:.8g}, the open end of the closure bracket, {bracket.located - bracket.open:.3g} "
              f"below the located closure_tau {bracket.located:.8g} (itself within +- {bracket.bound:.3g} of the "
              f"flanks' meeting); gap {c:.4g} um")
-    if math.isfinite(dc_dtau) and dc_dtau < 0:
-        where += f", its linear extrapolation 0 at tau = {bracket.open - c / dc_dtau:.8g}"
+    meeting = bracket.open - c / dc_dtau if math.isfinite(dc_dtau) and dc_dtau < 0 else math.nan
+    if math.isfinite(meeting):
+        where += f", its linear extrapolation 0 at tau = {meeting:.8g}"
     rows = []
     for key in keys:
         notes = list(why)
@@ -851,7 +854,7 @@ def closure_sensitivities(sim: Simulation, keys: Sequence[str], bracket: Closure
                      "normalised": p / bracket.located * d + 0.0, "method": CLOSURE_METHOD,
                      "differentiable": not notes, "observable_value": bracket.located,
                      "note": "; ".join([*notes, where])})
-    return rows
+    return rows, meeting
 
 
 # ----------------------------------------------------------------------- a run's folder
@@ -980,7 +983,7 @@ def _closure_of_folder(folder: Path, scene: Scene, record: dict[str, Any], point
         if not rec.converged:
             raise SensitivityError(f"{folder}: the state at the open end of the closure bracket (tau = "
                                    f"{bracket.open:.6g}) does not converge")
-        rows = closure_sensitivities(sim, keys, bracket)
+        rows, _ = closure_sensitivities(sim, keys, bracket)
     finally:
         sim.destroy()
     for row in rows:

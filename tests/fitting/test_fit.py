@@ -145,6 +145,16 @@ def test_a_synthetic_closure_tau_is_recovered_from_30_percent_away(tmp_path):
     assert again.forward_runs == 0 and again.fitted == result.fitted
 
 
+def test_a_fit_given_as_a_mapping_is_the_fit_its_file_would_be(tmp_path):
+    data = {"name": "closure", "scene": {}, "set": CLOSES,
+            "parameters": {"active.rate_ac": {"bounds": [0.5, 2.0], "start": 0.7}}, "target": [{"closure_tau": 1.3}]}
+    from_file, from_mapping = load_fit(_write(tmp_path / "closure.yaml", data)), load_fit(data)
+    assert from_mapping.parameters == from_file.parameters and from_mapping.targets == from_file.targets
+    assert from_mapping.scene_at({"active.rate_ac": 0.9})[0] == from_file.scene_at({"active.rate_ac": 0.9})[0]
+    with pytest.raises(ConfigError, match=r"^fit: parameters.active.alfa: .*unknown key"):
+        load_fit({**data, "parameters": {"active.alfa": [1, 2]}})
+
+
 @pytest.mark.parametrize("change, message", [
     ({"parameters": {"active.alfa": [1, 2]}}, r"parameters.active.alfa: .*unknown key"),
     ({"parameters": {"active.alpha": [8, 2]}}, r"parameters.active.alpha: bounds \[lower, upper\] with lower < upper"),

@@ -17,6 +17,7 @@ from __future__ import annotations
 import copy
 import math
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -217,11 +218,15 @@ def _targets(p: Path, data: Any) -> list[Target]:
     return out
 
 
-def load_fit(path: str | Path) -> Fit:
-    """Read a fit file and validate it (the scene at the start values too); :class:`ConfigError` in
-    one line naming the file and the key."""
-    p = Path(path)
-    data = read_yaml(p, "a fit")
+def load_fit(path: str | Path | Mapping[str, Any]) -> Fit:
+    """Read a fit file, or take a mapping of its keys (a ``base`` then relative to the working
+    folder, its messages naming ``fit``), and validate it (the scene at the start values too);
+    :class:`ConfigError` in one line naming the file and the key."""
+    if isinstance(path, Mapping):
+        p, data = Path("fit"), dict(path)
+    else:
+        p = Path(path)
+        data = read_yaml(p, "a fit")
     unknown = [k for k in data if k not in FIT_KEYS]
     if unknown:
         raise ConfigError(f"{p}: {unknown[0]}: unknown key (a fit has {', '.join(FIT_KEYS)})")

@@ -120,3 +120,17 @@ def test_the_corrected_step_solves_newtons_system_with_the_springs_it_leaves_on(
     assert misfit["corrected"][0] < 1e-9, misfit
     for vec in (plain, step):
         vec.destroy()
+
+
+def test_an_attempt_that_fails_with_the_linearised_springs_is_made_again_without_them(tmp_path):
+    """A force-driven ring at its node fold (force_profiles_2d_ramp's gaussian of width 45 um): the
+    corrected steps carry a Newton iterate through an element at the step where the plain ones
+    converge to the fold, so the attempt is made again without them and the run stops at its
+    located fold, the model's limit, as it did before the correction (not a Newton failure)."""
+    sc = load_scene("configs/force_2d.yaml", ["load.stop_at_closure=true", "load.steps=20",
+                                              "forces.apical_tension.profile=gaussian", "forces.apical_tension.width=45",
+                                              "forces.apical_tension.magnitude=159652", "output.xdmf=false"])
+    assert sc.vitelline.penalty_step_solves > 0
+    res = run(sc, tmp_path / "g45", MPI.COMM_SELF)
+    assert res.stopped, (res.status, res.reason)
+    assert "min_det_F_nodes" in res.reason and res.rows[-1]["tau"] == pytest.approx(0.325, abs=2e-3)

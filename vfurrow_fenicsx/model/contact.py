@@ -26,6 +26,7 @@ from .. import solver  # noqa: F401 - first: dolfinx_solver ahead of dolfinx, it
 
 # isort: split
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,7 +35,8 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from ..solver.bordered import StepRecord
-from ..solver.errors import ACTIVE_SET_UNSETTLED
+from ..solver.errors import ACTIVE_SET_UNSETTLED, STOPPED
+from ..solver.stepping import SolverState
 from .vitelline import Obstacle
 
 
@@ -450,6 +452,24 @@ class PenaltyContact(ContactConstraints):
                 a[n:] = best[1]
 
     MAX_ROUNDS = 12
+
+    def solve_step(self, problem) -> StepRecord:
+        """One load step; an attempt that fails with the linearised springs' steps is made again
+        without them before the stepper cuts it: near a fold their steps can carry a Newton
+        iterate through an element that the plain ones keep (a force-driven ring at its node fold:
+        NaN at the step where the plain iterates converge to the fold the check then locates)."""
+        if self.step_solves <= 0:
+            return super().solve_step(problem)
+        start = SolverState.save(problem, math.nan)
+        rec = super().solve_step(problem)
+        if rec.converged or rec.reason == STOPPED:
+            return rec
+        start.restore(problem)
+        budget, self.step_solves = self.step_solves, 0
+        try:
+            return rec.then(super().solve_step(problem))
+        finally:
+            self.step_solves = budget
 
     def _woodbury(self, changes, keys, zu, zl, plain, plain_l, on0, gap, normal, root_k, dofs):
         """Newton's step with the springs of ``changes`` switched (on where they were off at x, off

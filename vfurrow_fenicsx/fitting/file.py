@@ -15,12 +15,15 @@ Standard library, yaml and the schema only (no solver): ``--list``-like reading 
 from __future__ import annotations
 
 import copy
+import csv
 import math
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from ..config import ConfigError, Scene, parse_scene, read_yaml, set_key
 from ..config.overrides import apply_override
@@ -49,11 +52,24 @@ class Parameter:
 @dataclass(frozen=True)
 class Target:
     """The observables' target values at one tau, each with its weight; ``tau`` None: the run's
-    closure tau's (``{closure_tau: value}``, the tau where the flanks first meet)."""
+    closure tau's (``{closure_tau: value}``, the tau where the flanks first meet). ``outline``: the
+    points (um, the section's plane) of a measured ``outline_surface`` section at the tau, each a
+    residual of its distance from the computed section, ``outline_weight`` shared among them."""
 
     tau: float | None
     values: dict[str, float]
     weights: dict[str, float]
+    outline: tuple[tuple[float, float], ...] = ()
+    outline_surface: str = "apical"
+    outline_weight: float = 1.0
+
+
+OUTLINE = "outline"  # the residuals of a target's outline points: outline_<k>, k from 0 in the file's order
+OUTLINE_SURFACES = ("apical", "basal")
+
+
+def outline_entry(k: int) -> str:
+    return f"{OUTLINE}_{k}"
 
 
 def entry_label(tau: float | None, name: str) -> str:
@@ -71,6 +87,7 @@ class Fit:
     parameters: list[Parameter]
     targets: list[Target]
     max_runs: int
+    length: float = 1.0  # um: an outline distance's scale in the misfit (the scene's shell thickness)
 
     @property
     def keys(self) -> list[str]:
@@ -95,13 +112,26 @@ class Fit:
         """The observables each target tau asks for, by tau (the closure tau's target not among them)."""
         return {t.tau: [n for n in SENSITIVE_OBSERVABLES if n in t.values] for t in self.targets if t.tau is not None}
 
+    def outlines(self) -> dict[float, tuple[np.ndarray, str]]:
+        """The measured outline of each target tau that has one: its points (n, 2) and surface."""
+        return {t.tau: (np.array(t.outline, dtype=float), t.outline_surface) for t in self.targets if t.outline}
+
     def residual_entries(self) -> list[tuple[float, str, float, float]]:
-        """(tau, observable, target value, weight) of every residual, in the targets' order."""
-        return [(t.tau, name, value, t.weights[name]) for t in self.targets for name, value in t.values.items()]
+        """(tau, observable, target value, weight) of every residual, in the targets' order: the
+        observables, then each outline point (``outline_<k>``, target 0: its distance, the
+        outline's weight shared out among its points)."""
+        out = []
+        for t in self.targets:
+            out += [(t.tau, name, value, t.weights[name]) for name, value in t.values.items()]
+            out += [(t.tau, outline_entry(k), 0.0, t.outline_weight / len(t.outline)) for k in range(len(t.outline))]
+        return out
 
     def residual_scale(self) -> list[float]:
-        """The factor of each residual's difference J - target: sqrt(weight) / |target| (a relative misfit)."""
-        return [math.sqrt(w) / abs(v) for _, _, v, w in self.residual_entries()]
+        """The factor of each residual's difference J - target: sqrt(weight) / |target| (a relative
+        misfit); an outline point's distance: sqrt(weight) / ``length`` (so an outline's part of the
+        misfit is its mean squared distance over the shell thickness squared, times its weight)."""
+        return [math.sqrt(w) / (self.length if name.startswith(OUTLINE + "_") else abs(v))
+                for _, name, v, w in self.residual_entries()]
 
     def scene_at(self, values: dict[str, float]) -> tuple[Scene, str]:
         """The scene of the forward run at ``values`` (key -> value) and its run's id: the parameters
@@ -194,7 +224,7 @@ def _targets(p: Path, data: Any) -> list[Target]:
         seen.add(tau)
         values = {}
         for name, value in row.items():
-            if name in ("tau", "weight"):
+            if name in ("tau", "weight", OUTLINE, "surface"):
                 continue
             if name not in SENSITIVE_OBSERVABLES and name != CLOSURE_TAU:
                 raise ConfigError(f"{where}: {name}: not an observable a fit can target; choose from "
@@ -202,20 +232,57 @@ def _targets(p: Path, data: Any) -> list[Target]:
             values[name] = _number(f"{where}.{name}", value)
             if values[name] == 0:
                 raise ConfigError(f"{where}.{name}: a target of 0 has no relative misfit; give a non-zero value")
-        if not values:
-            raise ConfigError(f"{where}: no observable value (give one of {', '.join(SENSITIVE_OBSERVABLES)})")
+        outline, surface = _outline(p, where, row) if tau is not None else ((), "apical")
+        if not values and not outline:
+            raise ConfigError(f"{where}: no observable value (give one of {', '.join(SENSITIVE_OBSERVABLES)}, "
+                              f"or an {OUTLINE})")
         weight = row.get("weight", 1.0)
         weights = {}
-        for name in values:
+        for name in [*values, *([OUTLINE] if outline else [])]:
             w = weight.get(name, 1.0) if isinstance(weight, dict) else weight
             w = _number(f"{where}.weight", w, "a weight > 0 (a number, or a mapping by observable)")
             if w <= 0:
                 raise ConfigError(f"{where}.weight: a weight > 0, got {w:g}")
             weights[name] = w
-        if isinstance(weight, dict) and set(weight) - set(values):
-            raise ConfigError(f"{where}.weight: {sorted(set(weight) - set(values))[0]}: no target value to weigh")
-        out.append(Target(tau, values, weights))
+        if isinstance(weight, dict) and set(weight) - set(weights):
+            raise ConfigError(f"{where}.weight: {sorted(set(weight) - set(weights))[0]}: no target value to weigh")
+        outline_weight = weights.pop(OUTLINE, 1.0)
+        out.append(Target(tau, values, weights, outline, surface, outline_weight))
     return out
+
+
+def _outline(p: Path, where: str, row: dict[str, Any]) -> tuple[tuple[tuple[float, float], ...], str]:
+    """A target row's measured outline: ``outline: FILE.csv`` (columns x and y in um, relative to the
+    fit file) or a list of [x, y] points, and its ``surface`` (apical by default)."""
+    surface = row.get("surface", "apical")
+    if OUTLINE not in row:
+        if "surface" in row:
+            raise ConfigError(f"{where}.surface: the surface of an {OUTLINE}, and this row has none")
+        return (), surface
+    if surface not in OUTLINE_SURFACES:
+        raise ConfigError(f"{where}.surface: one of {', '.join(OUTLINE_SURFACES)}, got {surface!r}")
+    given = row[OUTLINE]
+    if isinstance(given, str):
+        path = p.parent / given
+        try:
+            with open(path, newline="") as f:
+                rows = list(csv.DictReader(f))
+            points = [(float(r["x"]), float(r["y"])) for r in rows]
+        except OSError as err:
+            raise ConfigError(f"{where}.{OUTLINE}: {given}: cannot be read ({err.strerror or err})") from None
+        except (KeyError, TypeError, ValueError):
+            raise ConfigError(f"{where}.{OUTLINE}: {given}: a CSV file with columns x and y (um), a number in "
+                              "each") from None
+    elif isinstance(given, list):
+        try:
+            points = [(float(x), float(y)) for x, y in given]
+        except (TypeError, ValueError):
+            raise ConfigError(f"{where}.{OUTLINE}: a CSV file name or a list of [x, y] points (um)") from None
+    else:
+        raise ConfigError(f"{where}.{OUTLINE}: a CSV file name or a list of [x, y] points (um), got {given!r}")
+    if not points or not all(math.isfinite(c) for q in points for c in q):
+        raise ConfigError(f"{where}.{OUTLINE}: at least one point, every coordinate a finite number")
+    return tuple(points), surface
 
 
 def load_fit(path: str | Path | Mapping[str, Any]) -> Fit:
@@ -251,7 +318,7 @@ def load_fit(path: str | Path | Mapping[str, Any]) -> Fit:
     max_runs = data.get("max_runs", DEFAULT_MAX_RUNS)
     if isinstance(max_runs, bool) or not isinstance(max_runs, int) or max_runs < 1:
         raise ConfigError(f"{p}: max_runs: a whole number of forward runs, at least 1, got {max_runs!r}")
-    fit = Fit(name, p, scene_data, parameters, targets, max_runs)
+    fit = Fit(name, p, scene_data, parameters, targets, max_runs, float(scene.geometry.thickness))
     try:
         fit.scene_at({q.key: q.start for q in parameters})
         for q in parameters:  # each bound a scene the schema takes (a rate > 0, nu < 0.5, ...)

@@ -46,10 +46,20 @@ from ..runs.closure import ClosureLocator
 from ..runs.columns import CLOSURE_TAU
 from ..runs.files import SENSITIVITIES_CSV, RecordError, read_record
 from ..runs.runner import ConvergedStep, Runner, check_scene, scene_differences
-from ..runs.sensitivity import ClosureBracket, closure_sensitivities, resolve_keys, resolve_observables, sensitivities, write_csv
+from ..runs.sensitivity import (
+    ClosureBracket,
+    closure_sensitivities,
+    outline_section,
+    outline_sensitivities,
+    resolve_keys,
+    resolve_observables,
+    sensitivities,
+    write_csv,
+)
 from ..runs.statuses import COMPLETED
 from ..solver.stepping import SolverState
-from .file import FIT_CSV, FIT_JSON, FIT_RUN, RUNS, Fit, entry_label, load_fit
+from .figure import draw_outlines
+from .file import FIT_CSV, FIT_JSON, FIT_RUN, OUTLINE, RUNS, Fit, entry_label, load_fit, outline_entry
 
 logger = logging.getLogger(__name__)
 
@@ -102,8 +112,10 @@ class _AtTargets:
     with ``closure``, at the step where the flanks first meet the located closure tau and its
     derivatives, taken at the closure bracket's open end (the closure locator's ``open_side``)."""
 
-    def __init__(self, runner: Runner, wanted: dict[float, list[str]], keys: list[str] | None, closure: bool = False):
+    def __init__(self, runner: Runner, wanted: dict[float, list[str]], keys: list[str] | None, closure: bool = False,
+                 outlines: dict[float, tuple[np.ndarray, str]] | None = None):
         self.runner, self.wanted, self.keys, self.closure = runner, wanted, keys, closure
+        self.outlines = outlines or {}
         self.observed: dict[tuple[float | None, str], float] = {}
         self.derivatives: dict[tuple[float | None, str], dict[str, float]] = {}
         self.rows: list[dict[str, Any]] = []
@@ -146,12 +158,36 @@ class _AtTargets:
             return
         for name in self.wanted[tau]:
             self.observed[(tau, name)] = float(step.row[name])
-        if self.keys is None:
+        if tau in self.outlines:
+            self._at_outline(tau)
+        if self.keys is None or not self.wanted[tau]:
             return
         rows, _ = sensitivities(self.runner.sim, self.keys, self.wanted[tau], check=False)
         for row in rows:
             self.derivatives.setdefault((tau, row["observable"]), {})[row["key"]] = float(row["dJ_dp"])
             self.rows.append({**row, "step": step.index, "tau": step.tau})
+
+
+    def _at_outline(self, tau: float) -> None:
+        """The measured outline's distances from the computed section (and their derivatives), and
+        the computed section written beside the run (``outline@<tau>.csv``: x, y in um) for the
+        figure of the fit."""
+        points, surface = self.outlines[tau]
+        sim = self.runner.sim
+        distances, derivatives = outline_sensitivities(sim, points, surface, self.keys)
+        for k, d in enumerate(distances):
+            self.observed[(tau, outline_entry(k))] = float(d)
+            if derivatives is not None:
+                self.derivatives[(tau, outline_entry(k))] = derivatives[k]
+        section = outline_section(sim, surface)
+        if sim.comm.rank == 0:
+            np.savetxt(Path(self.runner.folder) / outline_file(tau), section, delimiter=",", header="x,y",
+                       comments="")
+
+
+def outline_file(tau: float) -> str:
+    """A forward run's computed section at a target tau's outline (x, y in um), in its folder."""
+    return f"{OUTLINE}@{tau:g}.csv"
 
 
 def forward(fit: Fit, values: dict[str, float], folder: Path, comm: MPI.Comm, adjoint: bool = True,
@@ -177,7 +213,7 @@ def forward(fit: Fit, values: dict[str, float], folder: Path, comm: MPI.Comm, ad
                 runner.writer.close()
                 runner.sim.destroy()
                 raise FitError(f"{fit.path}: {err}") from None
-        at = _AtTargets(runner, fit.wanted(), fit.keys if adjoint else None, fit.closure)
+        at = _AtTargets(runner, fit.wanted(), fit.keys if adjoint else None, fit.closure, fit.outlines())
         runner.observers.append(at)
         result = runner.run()
         if adjoint and comm.rank == 0:
@@ -207,8 +243,7 @@ def _read_back(fit: Fit, values: dict[str, float], out: Path, scene, rid: str, a
         return None
     if record.get("status") != COMPLETED or scene_differences(record.get("scene") or {}, scene.to_dict()):
         return None
-    wanted = [(tau, name) for tau, names in fit.wanted().items() for name in names]
-    wanted += [(None, CLOSURE_TAU)] if fit.closure else []
+    wanted = [(tau, name) for tau, name, _, _ in fit.residual_entries()]
     if any(w not in observed for w in wanted) or (adjoint and any(set(fit.keys) - set(derivatives.get(w, {}))
                                                                   for w in wanted)):
         return None
@@ -370,6 +405,9 @@ def fit(source: str | Path | Mapping[str, Any] | Fit, output: str | Path | None 
                            sum(e.reused for e in evaluations), jacobian, evaluations)
         if comm.rank == 0:
             _write(fit_, folder, evaluations, _record(fit_, result, best))
+            if fit_.outlines():
+                mirrored = fit_.scene_at(result.fitted)[0].geometry.symmetry != "full"
+                draw_outlines(fit_.outlines(), folder / RUNS / best.id, mirrored, folder, outline_file)
         comm.barrier()
     said = (", ".join(f"{k} = {v:.6g} +- {result.std_error[k]:.2g}" for k, v in result.fitted.items())
             if math.isfinite(s2) else ", ".join(f"{k} = {v:.6g}" for k, v in result.fitted.items())

@@ -394,17 +394,21 @@ def _shape_of(sim: Simulation, section: Section) -> dict[str, float]:
     return furrow_shape(observed_section(shim, probe), sim.membrane, sim.scene.vitelline.tolerance)
 
 
-def _raw_section(sim: Simulation) -> Section:
+def _probe(sim: Simulation, surface: str):
+    return sim.apical if surface == "apical" else sim.basal
+
+
+def _raw_section(sim: Simulation, surface: str = "apical") -> Section:
     geo = sim.scene.geometry
-    return sim.apical.section(sim.scene.output.cross_section_z, geo.length / 2, geo.dimension)  # collective
+    return _probe(sim, surface).section(sim.scene.output.cross_section_z, geo.length / 2, geo.dimension)  # collective
 
 
-def _line_weights(sim: Simulation) -> list[tuple[np.ndarray, float]]:
+def _line_weights(sim: Simulation, surface: str = "apical") -> list[tuple[np.ndarray, float]]:
     """The section as a linear map of the apical positions: x_s(c) = sum over the trunk's axial
     node lines L of w_L x(the node of line L on circumferential line c). Each (nodes of L, w_L) with
     w_L != 0, found by the section of L's indicator (the map is linear, the weights a partition of
     unity); in 2D the section is the whole surface, one line of weight 1."""
-    probe, geo = sim.apical, sim.scene.geometry
+    probe, geo = _probe(sim, surface), sim.scene.geometry
     if geo.dimension == 2:
         return [(np.arange(len(probe.X)), 1.0)]
     axial = probe.structure[:, 1]
@@ -420,9 +424,9 @@ def _line_weights(sim: Simulation) -> list[tuple[np.ndarray, float]]:
     return out
 
 
-def _owned_slice(sim: Simulation) -> tuple[int, int]:
+def _owned_slice(sim: Simulation, surface: str = "apical") -> tuple[int, int]:
     """Where this rank's owned apical nodes sit in the probe's gathered arrays."""
-    sizes = sim.comm.allgather(len(sim.apical.nodes))
+    sizes = sim.comm.allgather(len(_probe(sim, surface).nodes))
     start = int(sum(sizes[: sim.comm.rank]))
     return start, start + sizes[sim.comm.rank]
 
@@ -455,13 +459,13 @@ def _furrow_gradient(name: str):
     return _section_gradient(lambda sim, raw: _shape_of(sim, raw)[name])
 
 
-def _section_gradient(of: Callable[[Simulation, Section], float]):
-    """The gradient of ``of(sim, raw section)``, a function of the deformed apical section alone."""
+def _section_gradient(of: Callable[[Simulation, Section], float], surface: str = "apical"):
+    """The gradient of ``of(sim, raw section)``, a function of the deformed ``surface`` section alone."""
     def gradient(sim: Simulation) -> tuple[np.ndarray, np.ndarray]:
         """dJ/du: a central difference of J in each section point's position (numpy only, the
         same on every rank), then through the section's linear map to the apical nodes."""
         bs = sim.V.dofmap.index_map_bs
-        raw = _raw_section(sim)
+        raw = _raw_section(sim, surface)
         x = raw.x
         G = np.zeros_like(x)
         for i in _points_that_move(sim, raw, of, bs):
@@ -476,15 +480,16 @@ def _section_gradient(of: Callable[[Simulation, Section], float]):
         if raw.mirrored:  # a quarter body's section is the mirror image of its own nodes' line
             G[:, 2] *= -1
         point_of = {int(c): i for i, c in enumerate(raw.circ)}
-        circ = sim.apical.structure[:, 0]
-        dU = np.zeros((len(sim.apical.X), 3))
-        for nodes, w in _line_weights(sim):
+        probe = _probe(sim, surface)
+        circ = probe.structure[:, 0]
+        dU = np.zeros((len(probe.X), 3))
+        for nodes, w in _line_weights(sim, surface):
             rows = [point_of.get(int(c), -1) for c in circ[nodes]]
             keep = np.array([r >= 0 for r in rows], dtype=bool)
             dU[nodes[keep]] += w * G[np.array(rows)[keep]]
         du = np.zeros(sim.V.dofmap.index_map.size_local * bs)
-        start, end = _owned_slice(sim)
-        du.reshape(-1, bs)[sim.apical.nodes] = dU[start:end, :bs]
+        start, end = _owned_slice(sim, surface)
+        du.reshape(-1, bs)[probe.nodes] = dU[start:end, :bs]
         return du, np.zeros(sim.problem.n_extra)
     return gradient
 
@@ -855,6 +860,65 @@ def closure_sensitivities(sim: Simulation, keys: Sequence[str], bracket: Closure
                      "differentiable": not notes, "observable_value": bracket.located,
                      "note": "; ".join([*notes, where])})
     return rows, meeting
+
+
+# ----------------------------------------------------------------------- a measured outline
+def outline_distances(points: np.ndarray, section: Section, mirrored_body: bool) -> np.ndarray:
+    """Each point's distance (um) from the polyline of the section (its x, y in the section's
+    plane, in the section's order). A half or quarter body's section is its own side of the
+    ventral midline x = 0: a point on the other side is compared by its mirror image."""
+    q = np.asarray(points, dtype=float)[:, :2].copy()
+    if mirrored_body:
+        q[:, 0] = np.abs(q[:, 0])
+    c = section.x[:, :2]
+    a, b = c[:-1], c[1:]
+    ab = b - a
+    length2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
+    t = np.clip(np.einsum("kij,ij->ki", q[:, None, :] - a[None], ab) / length2, 0.0, 1.0)
+    foot = a[None] + t[..., None] * ab[None]
+    return np.min(np.linalg.norm(q[:, None, :] - foot, axis=-1), axis=1)
+
+
+def outline_section(sim: Simulation, surface: str = "apical") -> np.ndarray:
+    """The deformed ``surface`` section's points (n, 2: x, y in um, in its order; collective), as
+    :func:`outline_distances` measures a target against."""
+    return _raw_section(sim, surface).x[:, :2].copy()
+
+
+def outline_sensitivities(sim: Simulation, points: np.ndarray, surface: str = "apical",
+                          keys: Sequence[str] | None = None) -> tuple[np.ndarray, list[dict[str, float]] | None]:
+    """At the model's current (converged) state, collective: each target point's distance from the
+    deformed ``surface`` section (:func:`outline_distances`) and, with ``keys``, its derivative in
+    each key by the adjoint: one right-hand side per point, all through the factorisation at once
+    (``EquilibriumProblem.back_solve_columns``). A distance's gradient in the section's points is
+    the central difference of the distance (it moves with the foot's segment's two ends), taken
+    through the section's linear map to the nodes, as h's is. Where a point's foot is a vertex of
+    the polyline the distance kinks (not checked)."""
+    mirrored = sim.scene.geometry.symmetry != "full"
+    values = outline_distances(points, _raw_section(sim, surface), mirrored)
+    if keys is None:
+        return values, None
+    keys = resolve_keys(sim, keys)
+    problem = sim.problem
+    problem.linearise()
+    dF = {key: residual_derivative(sim, key) for key in keys}
+    _residual_at(sim)
+    n = problem.n_owned
+    columns = np.zeros((n, len(values)))
+    for k in range(len(values)):
+        of = _section_gradient(lambda _, raw, k=k: float(outline_distances(points[k:k + 1], raw, mirrored)[0]), surface)
+        vec = problem.newton_vector(*of(sim))
+        try:
+            columns[:, k] = vec.getArray(readonly=True)[:n]
+        finally:
+            vec.destroy()
+    zu, zl = problem.back_solve_columns(columns)
+    rank0 = sim.comm.rank == 0
+    derivatives = []
+    for k in range(len(values)):
+        a = np.concatenate([zu[:, k], zl[:, k] if rank0 else []])
+        derivatives.append({key: -_dot(sim, a, dF[key]) for key in keys})
+    return values, derivatives
 
 
 # ----------------------------------------------------------------------- a run's folder

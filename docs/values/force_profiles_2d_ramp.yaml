@@ -1,8 +1,8 @@
-# Written by scripts/docs_values.py from a full run of configs/studies/force_profiles_2d_ramp.yaml (2026-12-23 21:45 UTC); not by hand:
+# Written by scripts/docs_values.py from a full run of configs/studies/force_profiles_2d_ramp.yaml (2026-12-24 03:01 UTC); not by hand:
 # run the study again (make results / make results-3d). tests/test_docs_values.py reruns the
 # 2D studies' test cases and compares them with these values.
 study: configs/studies/force_profiles_2d_ramp.yaml
-run: 2026-12-23 21:45 UTC
+run: 2026-12-24 03:01 UTC
 counts:
   stopped: 3
   failed: 3
@@ -99,13 +99,13 @@ cases:
     forces.apical_tension.magnitude: '301302'
     status: stopped
     limit: a node fold (det F <= 0 at an element node)
-    tau: 0.141797
+    tau: 0.140625
     closure_tau: null
-    h: 16.0247
-    g: 90.8128
-    h_over_g: 0.176458
-    yolk_pressure: 99.393
+    h: 15.9326
+    g: 90.9242
+    h_over_g: 0.17523
+    yolk_pressure: 98.7165
     furrow_closed: 0.0
-    apical_tension: 42723.7
+    apical_tension: 42370.6
     basal_tension: 0.0
     lateral_stress: 0.0

@@ -9,7 +9,7 @@ from mpi4py import MPI
 from conftest import jacobian_mismatch, written_crossings
 from vfurrow_fenicsx.config import load_scene
 from vfurrow_fenicsx.model.sections import segment_crossings
-from vfurrow_fenicsx.model.self_contact import SHARE_KEPT, find_pairs, pair_terms, step_fraction
+from vfurrow_fenicsx.model.self_contact import SHARE_KEPT, closest_features, find_pairs, pair_terms, step_fraction
 from vfurrow_fenicsx.model.simulation import Simulation
 from vfurrow_fenicsx.runs.runner import run
 
@@ -296,6 +296,45 @@ def test_a_node_pressed_onto_the_apex_converges_without_crossing():
     assert contact / np.linalg.norm(contact) == pytest.approx(normal / np.linalg.norm(normal), abs=1e-9)
 
 
+def test_a_held_feature_is_smooth_where_the_closest_one_changes_and_its_hessian_jumps():
+    """A node 0.01 um over a pyramid's facet moved across the line where its foot leaves the facet
+    for the facet's edge (the size-10 full body's lip nodes sat there, and Newton cycled): the
+    closest feature's gap is continuous with its gradient, but its Hessian jumps by 1 / g across
+    the edge's normal (the cylinder round the edge), so a penalty's k (c - g) / g; held on the
+    feature picked at the start (the plane, or the edge), the gap is the distance to that one
+    feature on both sides, with exact derivatives (finite differences)."""
+    x, facets = _pyramid()
+    C = x[facets[0]]  # the apex, (0, 0, 0) and (2, 0, 0)
+    n = np.cross(C[1] - C[0], C[2] - C[0])
+    n /= np.linalg.norm(n)
+    edge = C[2] - C[0]
+    across = np.cross(n, edge / np.linalg.norm(edge))  # in the plane, across the edge apex-(2, 0, 0)
+    if across @ (C[1] - C[0]) > 0:
+        across = -across  # out of the facet
+    foot = C[0] + 0.5 * edge
+    points = [foot + 0.01 * n + s * across for s in (-1e-3, 1e-3)]  # inside, then beyond the edge
+    picked = [closest_features(p[None], C[None], 1.0)[0] for p in points]
+    assert picked[0].tolist() == [-1, -1] and sorted(picked[1].tolist()) == [0, 2]  # the plane, then the edge
+    h_closest = [pair_terms(p, C, 1.0)[3][:3, :3] for p in points]
+    jump = across @ (h_closest[1] - h_closest[0]) @ across
+    g = pair_terms(points[1], C, 1.0)[0]
+    assert jump == pytest.approx(1 / g, rel=2e-2)  # 100 per um over 0.01 um (e leans 0.1 rad off n)
+    for held in picked:
+        terms = [pair_terms(p, C, 1.0, held[None]) for p in points]
+        assert across @ (terms[1][3][:3, :3] - terms[0][3][:3, :3]) @ across == pytest.approx(0, abs=1e-2)
+        for p in points:
+            z = np.concatenate([p, C.ravel()])
+            f = lambda z, held=held: pair_terms(z[:3], z[3:].reshape(3, 3), 1.0, held[None])  # noqa: E731
+            h = 1e-7
+            dG = np.array([(f(z + h * e)[0] - f(z - h * e)[0]) / (2 * h) for e in np.eye(12)])
+            dH = np.array([(f(z + h * e)[2] - f(z - h * e)[2]) / (2 * h) for e in np.eye(12)])
+            _, _, G, H = f(z)
+            assert np.abs(G - dG).max() < 1e-7 and np.abs(H - dH).max() < 1e-5 * max(1.0, np.abs(H).max())
+    # where both are on their own side the held gap and the closest one agree: the choice is C1
+    for p, held in zip(points, picked):
+        assert pair_terms(p, C, 1.0, held[None])[0] == pytest.approx(pair_terms(p, C, 1.0)[0], abs=1e-15)
+
+
 @pytest.mark.parametrize("d", [2, 3])
 def test_beyond_a_facets_edges_the_terms_are_those_of_the_distance_to_its_edge_or_vertex(d):
     """Nodes in front of a segment's or triangle's plane, their foot off it: g is the distance to
@@ -436,7 +475,8 @@ def test_a_rank_without_pairs_of_its_own_adds_nothing_and_does_not_raise():
     x = surf.X.copy()
     found = surf.pairs(x)
     surf.owned[:] = False  # as on a rank that owns none of the pairs' nodes
-    surf._last = (x.copy(), type(found)(np.array([0]), np.array([[2, 3]]), np.array([-0.1]), np.array([[0.5, 0.5]])))
+    surf._last = (x.copy(), type(found)(np.array([0]), np.array([[2, 3]]), np.array([-0.1]), np.array([[0.5, 0.5]]),
+                                              np.array([[-1, -1]])))
     b = np.zeros(len(sim.u.x.array))
     surf.add_residual(x, b)
     assert not b.any()

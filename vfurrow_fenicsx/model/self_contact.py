@@ -54,8 +54,20 @@ itself: a penalty lets a node in by p T / (penalty E) (about 1e-3 um), so withou
 pressed together would overlap by that much; with it they stop c - p T / (penalty E) apart, and
 a crossing of the surface (``apical_crossings``, ``basal_crossings``) means the penalty was
 overcome. Both flanks are slaves in turn, so the forces are symmetric and the matrix a Hessian
-(the LDL^T factorisation stays valid). The pairs follow the current positions at every residual,
-as the membrane penalty's set does. Dirichlet components take no force.
+(the LDL^T factorisation stays valid). Dirichlet components take no force.
+
+The pairs are searched at every residual, but through one Newton solve each node keeps the facet
+and the feature (the facet's plane, an edge or a vertex) of its first pair (``hold``; a node that
+comes within the clearance later joins with its own): the distance to the closest point is C1 but
+not C2 where a node's foot passes from a facet's inside to its edge or vertex (its Hessian jumps
+there by k_s (c - g) / g, the curvature of the distance to a line or a point), and a node resting
+there, as the mirror-symmetric lip nodes of a full body do, made Newton cycle between the two sides
+for ever (the size-10 full 3D body at tau 1.28: |R| 9.7e-7 and 3.3e-6 in turn, the Newton matrix's
+negative pivots 14 and 15 in turn, docs/model.md section 9). Held, the energy of a solve is a
+smooth function and these terms its exact gradient and Hessian; the solve ends when the pairs
+picked afresh at its converged state leave the residual converged too (where they changed only at
+such a tie they do: the gradient is continuous), else the next solve goes on from there
+(``EquilibriumProblem.solve``, at most ``HELD_SOLVES``).
 
 A penalty sees a node only once it is within the clearance, so Newton's step, made with a matrix
 that holds no pair for a node still in front of a facet, can take it through the facet in one
@@ -199,7 +211,39 @@ def _feature_terms(xs: np.ndarray, A: np.ndarray):
     return dist, w, G, H
 
 
-def pair_terms(xs: np.ndarray, corners: np.ndarray, sign: float):
+#: a pair's feature: the facet's plane (its inside), else the corners (k, k) of a vertex or (a, b) of an edge
+PLANE = -1
+
+
+def closest_features(xs: np.ndarray, C: np.ndarray, sign: float) -> np.ndarray:
+    """The feature (P, 2) of each facet (corners C, (P, d, d)) closest to its node xs (P, d): (PLANE,
+    PLANE) where the node's foot on the facet's plane is on the facet or the node is behind the
+    plane, else the edge (a, b) or the vertex (k, k) of the facet's boundary closest to it."""
+    P, d = xs.shape
+    feature = np.full((P, 2), PLANE, np.int64)
+    N = _normals(C, sign)
+    n = N / np.linalg.norm(N, axis=1)[:, None]
+    r = xs - C[:, 0]
+    g = np.einsum("ij,ij->i", r, n)
+    w = _barycentric(r - g[:, None] * n, C)
+    out = np.flatnonzero((w < 0).any(axis=1) & (g > 0))
+    if len(out):
+        # the closest point of the facet's boundary: on each edge (2D: the segment's two ends)
+        xo, Co = xs[out], C[out]
+        edges = [(0, 1), (1, 2), (2, 0)] if d == 3 else [(0, 1)]
+        best = np.full(len(out), np.inf)
+        for a, b in edges:
+            E = Co[:, b] - Co[:, a]
+            t = np.clip(np.einsum("ij,ij->i", xo - Co[:, a], E) / np.einsum("ij,ij->i", E, E), 0.0, 1.0)
+            dist = np.linalg.norm(xo - Co[:, a] - t[:, None] * E, axis=1)
+            on = dist < best
+            best[on] = dist[on]
+            # the edge's inside, or the vertex it ends at (as (k, k))
+            feature[out[on]] = np.where((t[on] <= 0)[:, None], [a, a], np.where((t[on] >= 1)[:, None], [b, b], [a, b]))
+    return feature
+
+
+def pair_terms(xs: np.ndarray, corners: np.ndarray, sign: float, feature: np.ndarray | None = None):
     """g, w, the gradient G and the Hessian H of g for node xs against the facet with ``corners``
     (d, d): a segment in 2D, a triangle in 3D, whose outward normal is ``sign`` times N (module
     docstring). In front of the facet's plane g is the distance to the facet's closest point: its
@@ -209,47 +253,37 @@ def pair_terms(xs: np.ndarray, corners: np.ndarray, sign: float):
     edges is behind the surface is the neighbouring facets' to say: :func:`find_pairs` takes such
     a pair only within XI_MARGIN of the facet). w are the closest point's (or the foot's)
     barycentric coordinates (zero off its feature). Given (P, d) nodes and (P, d, d) corners, the
-    P pairs at once: g (P,), w (P, d), G (P, (d + 1) d), H (P, (d + 1) d, (d + 1) d)."""
+    P pairs at once: g (P,), w (P, d), G (P, (d + 1) d), H (P, (d + 1) d, (d + 1) d).
+
+    ``feature`` (P, 2) (:func:`closest_features`' codes) gives the feature instead of the closest
+    one: the distance to the plane, the line through the edge or the vertex, wherever the node
+    is (a smooth function: a pair held on its feature through a Newton solve, ``SurfaceSelfContact.hold``)."""
     one = np.ndim(xs) == 1
     xs = np.atleast_2d(np.asarray(xs, dtype=float))
     d = xs.shape[1]
     C = np.asarray(corners, dtype=float).reshape(len(xs), d, d)  # d corners: none is a size-0 array too
+    feature = closest_features(xs, C, sign) if feature is None else np.atleast_2d(np.asarray(feature, np.int64))
     g, w, G, H = _plane_terms(xs, C, sign)
-    out = np.flatnonzero((w < 0).any(axis=1) & (g > 0))
-    if len(out):
-        # the closest point of the facet's boundary: on each edge (2D: the segment's two ends)
-        xo, Co = xs[out], C[out]
-        edges = [(0, 1), (1, 2), (2, 0)] if d == 3 else [(0, 1)]
-        best, feature = np.full(len(out), np.inf), np.zeros((len(out), 2), np.int64)
-        for a, b in edges:
-            E = Co[:, b] - Co[:, a]
-            t = np.clip(np.einsum("ij,ij->i", xo - Co[:, a], E) / np.einsum("ij,ij->i", E, E), 0.0, 1.0)
-            dist = np.linalg.norm(xo - Co[:, a] - t[:, None] * E, axis=1)
-            on = dist < best
-            best[on] = dist[on]
-            # the edge's inside, or the vertex it ends at (as (k, k))
-            feature[on] = np.where((t[on] <= 0)[:, None], [a, a], np.where((t[on] >= 1)[:, None], [b, b], [a, b]))
-        vertex = feature[:, 0] == feature[:, 1]
-        for pick, m in ((vertex, 1), (~vertex, 2)):
-            i = np.flatnonzero(pick)
-            if not len(i):
-                continue
-            k = feature[i, :m]
-            dist, beta, Gf, Hf = _feature_terms(xo[i], np.take_along_axis(Co[i], k[:, :, None], axis=1))
-            p = out[i]
-            g[p] = dist
-            wp = np.zeros((len(i), d))
-            np.put_along_axis(wp, k, beta, axis=1)
-            w[p] = wp
-            # the feature's rows and columns in the pair's (x_s, c_0 .. c_d-1) layout
-            cols = np.concatenate([np.broadcast_to(np.arange(d), (len(i), d))]
-                                  + [d * (1 + k[:, [c]]) + np.arange(d) for c in range(m)], axis=1)
-            Gp = np.zeros((len(i), (d + 1) * d))
-            np.put_along_axis(Gp, cols, Gf, axis=1)
-            Hp = np.zeros((len(i), (d + 1) * d, (d + 1) * d))
-            rows = np.arange(len(i))[:, None, None]
-            Hp[rows, cols[:, :, None], cols[:, None, :]] = Hf
-            G[p], H[p] = Gp, Hp
+    vertex = feature[:, 0] == feature[:, 1]
+    for pick, m in ((vertex & (feature[:, 0] != PLANE), 1), (~vertex, 2)):
+        p = np.flatnonzero(pick)
+        if not len(p):
+            continue
+        k = feature[p, :m]
+        dist, beta, Gf, Hf = _feature_terms(xs[p], np.take_along_axis(C[p], k[:, :, None], axis=1))
+        g[p] = dist
+        wp = np.zeros((len(p), d))
+        np.put_along_axis(wp, k, beta, axis=1)
+        w[p] = wp
+        # the feature's rows and columns in the pair's (x_s, c_0 .. c_d-1) layout
+        cols = np.concatenate([np.broadcast_to(np.arange(d), (len(p), d))]
+                              + [d * (1 + k[:, [c]]) + np.arange(d) for c in range(m)], axis=1)
+        Gp = np.zeros((len(p), (d + 1) * d))
+        np.put_along_axis(Gp, cols, Gf, axis=1)
+        Hp = np.zeros((len(p), (d + 1) * d, (d + 1) * d))
+        rows = np.arange(len(p))[:, None, None]
+        Hp[rows, cols[:, :, None], cols[:, None, :]] = Hf
+        G[p], H[p] = Gp, Hp
     H = 0.5 * (H + np.swapaxes(H, 1, 2))  # symmetric to the last bit, as the matrix must be
     if one:
         return float(g[0]), w[0], G[0], H[0]
@@ -258,13 +292,15 @@ def pair_terms(xs: np.ndarray, corners: np.ndarray, sign: float):
 
 @dataclass
 class SurfacePairs:
-    """The active pairs of one surface at a state: slave node, its facet's corners (P, d), gap
-    and the foot point's barycentric coordinates (positions in the surface's order)."""
+    """The active pairs of one surface at a state: slave node, its facet's corners (P, d), gap,
+    the foot point's barycentric coordinates (positions in the surface's order) and the facet's
+    feature the gap is measured to (P, 2; :func:`closest_features`' codes)."""
 
     slave: np.ndarray
     facet: np.ndarray
     gap: np.ndarray
     w: np.ndarray
+    feature: np.ndarray
 
 
 def _near(x: np.ndarray, facets: np.ndarray, reach: float) -> tuple[np.ndarray, np.ndarray]:
@@ -307,16 +343,17 @@ def find_pairs(x: np.ndarray, facets: np.ndarray, sign: float, depth: float, cle
     j, s = j[facing], s[facing]
     # the distance to each facet's closest point (its inside, an edge or a vertex), never less
     # than the plane's gap: so the window is tested again
-    g, w = pair_terms(x[s], C[j], sign)[:2] if len(s) else (np.zeros(0), np.zeros((0, d)))
+    feature = closest_features(x[s], C[j], sign)
+    g, w = pair_terms(x[s], C[j], sign, feature)[:2] if len(s) else (np.zeros(0), np.zeros((0, d)))
     on = (g < clearance) & (g > -depth) & ((g > 0) | (w >= -XI_MARGIN).all(axis=1))
-    j, s, g, w = j[on], s[on], g[on], w[on]
+    j, s, g, w, feature = j[on], s[on], g[on], w[on], feature[on]
     if len(s):  # each slave's closest facet: the distance to the surface is continuous across its edges
         # in front of the surface first (the closest facet), else the least penetrated
         key = np.where(g > 0, g, clearance + np.abs(g))
         k = np.lexsort((key, s))
         k = k[np.r_[True, s[k][1:] != s[k][:-1]]]
-        j, s, g, w = j[k], s[k], g[k], w[k]
-    return SurfacePairs(s, facets[j], g, w)
+        j, s, g, w, feature = j[k], s[k], g[k], w[k], feature[k]
+    return SurfacePairs(s, facets[j], g, w, feature)
 
 
 def _gaps(xs: np.ndarray, C: np.ndarray, sign: float) -> np.ndarray:
@@ -455,12 +492,40 @@ class SurfaceSelfContact:
             depth = min(half_layer, DEPTH_SEGMENTS * float(np.median(edges)))
         self.depth = depth
         self._last: tuple[np.ndarray, SurfacePairs] | None = None
+        self._held: SurfacePairs | None = None  # while held: every pair met in this solve, on its feature
+
+    def hold(self, on: bool) -> None:
+        """``on``: from now on each node keeps the facet and the feature (the facet's plane, an edge
+        or a vertex) of its first pair until ``hold`` is called again, and the pairs met later join
+        with theirs; off: every state's pairs are its closest ones. The distance to the closest point
+        is C1 but not C2 where a node's foot crosses from a facet's inside to its edge or vertex: its
+        Hessian jumps there by k_s (c - g) / g, the negative curvature of the distance to a point or
+        a line, which outweighs the tissue's (the matrix gains negative pivots), and Newton cycles
+        between the two sides (docs/model.md section 9). Held, the energy of a solve is a smooth
+        function, whose exact gradient and Hessian these are."""
+        self._held = SurfacePairs(*(np.zeros((0,) + s, dtype) for s, dtype in
+                                    (((), np.int64), ((self.bs,), np.int64), ((), float), ((self.bs,), float),
+                                     ((2,), np.int64)))) if on else None
+        self._last = None
 
     def pairs(self, x: np.ndarray) -> SurfacePairs:
         """The active pairs at positions x (the same on every rank); the last state's are kept, as
-        the Newton matrix is asked for at the state of the residual before it."""
+        the Newton matrix is asked for at the state of the residual before it. While held
+        (:meth:`hold`), the held pairs at their features, with the new nodes' closest pairs added
+        to them, those within the clearance."""
         if self._last is None or not np.array_equal(self._last[0], x):
-            self._last = (x.copy(), find_pairs(x, self.facets, self.sign, self.depth, self.clearance))
+            found = find_pairs(x, self.facets, self.sign, self.depth, self.clearance)
+            held = self._held
+            if held is not None:
+                new = ~np.isin(found.slave, held.slave)
+                held = SurfacePairs(*(np.concatenate([a, b[new]]) for a, b in
+                                      zip((held.slave, held.facet, held.gap, held.w, held.feature),
+                                          (found.slave, found.facet, found.gap, found.w, found.feature))))
+                self._held = held
+                g, w = pair_terms(x[held.slave], x[held.facet], self.sign, held.feature)[:2]
+                on = g < self.clearance
+                found = SurfacePairs(held.slave[on], held.facet[on], g[on], w[on], held.feature[on])
+            self._last = (x.copy(), found)
         return self._last[1]
 
     def _terms(self, x: np.ndarray, found: SurfacePairs):
@@ -468,7 +533,7 @@ class SurfaceSelfContact:
         nodes = np.concatenate([found.slave[:, None], found.facet], axis=1)
         mine = self.owned[nodes].any(axis=1)
         nodes = nodes[mine]
-        g, _, G, H = pair_terms(x[nodes[:, 0]], x[nodes[:, 1:]], self.sign)
+        g, _, G, H = pair_terms(x[nodes[:, 0]], x[nodes[:, 1:]], self.sign, found.feature[mine])
         return nodes, g, G, H
 
     def add_residual(self, x: np.ndarray, b: np.ndarray) -> SurfacePairs:
@@ -541,6 +606,12 @@ class SelfContact:
         self.thickness = geo.thickness
         self.pairs: dict[str, SurfacePairs] = {}
         self._allowed = False
+
+    def hold(self, on: bool) -> None:
+        """Hold each node's pair on its facet and feature from its first residual on (``on``), or
+        pick the closest pairs at every state again (:meth:`SurfaceSelfContact.hold`)."""
+        for surface in self.surfaces:
+            surface.hold(on)
 
     def _positions(self, surface: SurfaceSelfContact) -> np.ndarray:
         return surface.X + surface.probe.displacement()[surface.order, :surface.bs]

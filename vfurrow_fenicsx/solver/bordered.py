@@ -18,6 +18,12 @@ nodes' components by surface parameters): K and R are reduced before the solve, 
 ``snes_update`` lets the reduction move its frames to the current iterate before every
 Newton iteration.
 
+Energy terms (:class:`~.reduction.EnergyTerm`, self-contact) add their gradient and Hessian to
+the displacement block, shorten each Newton step before it is taken (SNES's line-search pre-check)
+and hold the choices they make from the state (a contact pair's feature) through a solve: one
+load step is then up to ``HELD_SOLVES`` SNES solves, each on the choices held from its start,
+until the choices made afresh at the converged state leave the residual converged too.
+
 The SNES callbacks are public (``snes_residual``, ``snes_jacobian``, ``snes_update``), as are
 the moves between the fields and a Newton vector (``write_fields``, ``read_fields``,
 ``forget_point``): tests check the Jacobian against finite differences through them and
@@ -51,7 +57,7 @@ from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from .errors import ABORTED, CALLBACK_FAILED, INADMISSIBLE, STOPPED, CallbackError, SolverOptionsError
+from .errors import ABORTED, CALLBACK_FAILED, INADMISSIBLE, STOPPED, UNHELD, CallbackError, SolverOptionsError
 from .nullspace import orthonormal_copies, rigid_body_modes
 from .reduction import Constraint, EnergyTerm, IdentityReduction, Reduction
 
@@ -81,6 +87,11 @@ REFUSED_AT_SET_UP = (56, 62, 63, 86, 92)
 """PETSc's error codes of a set-up that refuses an option's value (not supported, a wrong or out-of-range
 argument, an unknown type, no such factorisation package), unlike a solver that cannot set up on a 1 x 1
 matrix (e.g. fieldsplit's wrong state, 77), which says nothing of the options."""
+
+HELD_SOLVES = 8
+"""Newton solves of one step at most, each with the energy terms' choices held (``EnergyTerm.hold``)
+from its start: a solve that converges on them is taken when the choices made afresh at its end
+leave the residual converged too, else the next solve starts there on those."""
 
 READ_AT_SOLVE = re.compile(r"(^|_)view(_|$)")
 """Options PETSc reads only at the end of a solve (``ksp_view``, ``snes_view_pre``, ...): taken as read."""
@@ -604,11 +615,24 @@ class EquilibriumProblem:
         self.read_fields(self.x)
         start = self.u.x.array.copy() if self.terms else None
         t0 = time.perf_counter()
+        iterations = 0
         try:
-            self.snes.solve(None, self.x)
-            reason = self.snes.getConvergedReason()
-        except PETSc.Error:
-            reason = CALLBACK_FAILED  # PETSc failed inside a callback (e.g. the factorisation)
+            for held in range(HELD_SOLVES):
+                reason = self._held_solve(first=held == 0)
+                iterations += int(self.snes.getIterationNumber())
+                if reason <= 0 or not self.terms or self._stopped:
+                    break
+                # the choices made afresh at the converged state (held from here on if it goes on)
+                for term in self.terms:
+                    term.hold(True)
+                self.snes_residual(None, self.x, self.F)
+                _, rtol, atol, _ = self.snes.getTolerances()
+                if self.F.norm() <= max(atol, rtol * self._history[0]):  # SNES's own test
+                    break
+                reason = UNHELD
+        finally:
+            for term in self.terms:
+                term.hold(False)
         # a bug on any rank stops every rank (each then raises the same way)
         bug = self.callback_error
         if self.comm.allreduce(bug is not None, op=MPI.LOR):
@@ -619,8 +643,21 @@ class EquilibriumProblem:
             reason = STOPPED
         elif reason > 0 and not all(term.admissible(self.u, start) for term in self.terms):
             reason = INADMISSIBLE  # the step is cut as a failed one is
-        return StepRecord(reason > 0, int(reason), int(self.snes.getIterationNumber()),
-                          list(self._history), self.linear_solves, wall)
+        return StepRecord(reason > 0, int(reason), iterations, list(self._history), self.linear_solves, wall)
+
+    def _held_solve(self, first: bool) -> int:
+        """One SNES solve from x, the energy terms' choices held from its start (made afresh there
+        on the first); its reason (CALLBACK_FAILED where PETSc stopped inside a callback)."""
+        if first:
+            for term in self.terms:
+                term.hold(True)
+        else:
+            self.read_fields(self.x)  # the reduction rebased at the state the last solve ended in
+        try:
+            self.snes.solve(None, self.x)
+            return int(self.snes.getConvergedReason())
+        except PETSc.Error:
+            return CALLBACK_FAILED  # PETSc failed inside a callback (e.g. the factorisation)
 
     def destroy(self) -> None:
         """Free the PETSc objects this problem made (safe to call twice, and on a problem whose

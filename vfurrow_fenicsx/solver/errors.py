@@ -27,6 +27,11 @@ INADMISSIBLE = -400
 """``StepRecord.reason`` of a solve that converged to a state an energy term refuses
 (``EnergyTerm.admissible``: a surface through itself): failed, so that the step is cut."""
 
+UNHELD = -500
+"""``StepRecord.reason`` of a solve whose energy terms' held choices did not settle
+(``EnergyTerm.hold``): every held solve converged, and the choices made afresh at its end left
+the residual unconverged, ``HELD_SOLVES`` times."""
+
 ABORTED = 70
 """The exit status of a parallel job aborted at a bug inside a SNES callback on one of its ranks
 (the others wait inside PETSc's solve for it and cannot be told)."""
@@ -41,6 +46,8 @@ REASONS = {
     CALLBACK_FAILED: "PETSc stopped inside a callback (e.g. the factorisation failed)",
     ACTIVE_SET_UNSETTLED: "the contact active set did not settle",
     STOPPED: "the solve was stopped from outside (a signal)",
+    UNHELD: "the self-contact's pairs did not settle (each solve on its pairs' features converged, the features "
+            "picked again at its end did not)",
     INADMISSIBLE: "it converged with a surface through itself (a node behind a facing part of its surface, past "
                   "self_contact.depth)",
 }

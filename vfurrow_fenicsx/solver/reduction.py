@@ -70,6 +70,12 @@ class EnergyTerm(Protocol):
         values at the step's two ends) that the term allows, the same on every rank: a surface
         that would pass through itself is stopped in front of it, where the term can still see it."""
 
+    def hold(self, on: bool) -> None:
+        """``on``: make the energy a smooth function for one Newton solve (the choices it makes from
+        the state, such as a contact pair's closest feature, kept from the state where each was first
+        made); off: made afresh at every state. The solve ends when the energy of the choices made
+        afresh at its end has a converged gradient too."""
+
     def admissible(self, u: fem.Function, start: np.ndarray) -> bool:
         """Whether the converged state is one the term allows, reached from ``start`` (a copy of
         u's local values when the solve began); the same answer on every rank. A residual of zero

@@ -495,9 +495,9 @@ class SurfaceSelfContact:
         self._held: SurfacePairs | None = None  # while held: every pair met in this solve, on its feature
 
     def hold(self, on: bool) -> None:
-        """``on``: from now on each node keeps the facet and the feature (the facet's plane, an edge
-        or a vertex) of its first pair until ``hold`` is called again, and the pairs met later join
-        with theirs; off: every state's pairs are its closest ones. The distance to the closest point
+        """``on``: from now on a node that the search finds in contact keeps the facet and the
+        feature (the facet's plane, an edge or a vertex) of its first pair until ``hold`` is called
+        again; off: every state's pairs are its closest ones. The distance to the closest point
         is C1 but not C2 where a node's foot crosses from a facet's inside to its edge or vertex: its
         Hessian jumps there by k_s (c - g) / g, the negative curvature of the distance to a point or
         a line, which outweighs the tissue's (the matrix gains negative pivots), and Newton cycles
@@ -511,20 +511,23 @@ class SurfaceSelfContact:
     def pairs(self, x: np.ndarray) -> SurfacePairs:
         """The active pairs at positions x (the same on every rank); the last state's are kept, as
         the Newton matrix is asked for at the state of the residual before it. While held
-        (:meth:`hold`), the held pairs at their features, with the new nodes' closest pairs added
-        to them, those within the clearance."""
+        (:meth:`hold`), the nodes the search finds in contact, each on the facet and feature it was
+        first found with in this solve, those within the clearance there."""
         if self._last is None or not np.array_equal(self._last[0], x):
             found = find_pairs(x, self.facets, self.sign, self.depth, self.clearance)
             held = self._held
-            if held is not None:
+            if held is not None and len(found.slave):
                 new = ~np.isin(found.slave, held.slave)
                 held = SurfacePairs(*(np.concatenate([a, b[new]]) for a, b in
                                       zip((held.slave, held.facet, held.gap, held.w, held.feature),
                                           (found.slave, found.facet, found.gap, found.w, found.feature))))
                 self._held = held
-                g, w = pair_terms(x[held.slave], x[held.facet], self.sign, held.feature)[:2]
+                # the nodes the search finds in contact, each on its held facet and feature
+                order = np.argsort(held.slave)
+                k = order[np.searchsorted(held.slave[order], found.slave)]
+                g, w = pair_terms(x[found.slave], x[held.facet[k]], self.sign, held.feature[k])[:2]
                 on = g < self.clearance
-                found = SurfacePairs(held.slave[on], held.facet[on], g[on], w[on], held.feature[on])
+                found = SurfacePairs(found.slave[on], held.facet[k][on], g[on], w[on], held.feature[k][on])
             self._last = (x.copy(), found)
         return self._last[1]
 

@@ -626,8 +626,10 @@ class EquilibriumProblem:
                 for term in self.terms:
                     term.hold(True)
                 self.snes_residual(None, self.x, self.F)
-                _, rtol, atol, _ = self.snes.getTolerances()
-                if self.F.norm() <= max(atol, rtol * self._history[0]):  # SNES's own test
+                rtol, atol, _, _ = self.snes.getTolerances()
+                norm = self.F.norm()
+                logger.debug("      the choices made afresh at the converged state: |R| %.3e", norm)
+                if norm <= max(atol, rtol * self._history[0]):  # SNES's own test
                     break
                 reason = UNHELD
         finally:

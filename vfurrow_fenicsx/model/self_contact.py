@@ -67,7 +67,10 @@ negative pivots 14 and 15 in turn, docs/model.md section 9). Held, the energy of
 smooth function and these terms its exact gradient and Hessian; the solve ends when the pairs
 picked afresh at its converged state leave the residual converged too (where they changed only at
 such a tie they do: the gradient is continuous), else the next solve goes on from there
-(``EquilibriumProblem.solve``, at most ``HELD_SOLVES``).
+(``EquilibriumProblem.solve``, at most ``HELD_SOLVES``). Where no state near the tie is in
+equilibrium (a node pushed round the other lip's convex edge: the size-10 full body from tau 1.35)
+the cycle moves between the solves and the attempt fails (reason -500): a smooth contact surface
+would be needed there.
 
 A penalty sees a node only once it is within the clearance, so Newton's step, made with a matrix
 that holds no pair for a node still in front of a facet, can take it through the facet in one

@@ -2,7 +2,8 @@
 
 Owns the strain energies Psi(Fe), the paper's Neo-Hookean (its equation (1)) and a Gent
 solid that stiffens as it strains, each the sum of a distortional part and the volumetric part
-lambda/2 (ln Je)^2 (which the model may integrate with a reduced rule: ``model.simulation``), the
+lambda/2 (ln Je)^2, the elastic energy of a body on either rule for that part
+(``elastic_energy_parts``: the full rule, or the reduced one that keeps nu -> 1/2 from locking), the
 stresses derived from them with ``ufl.diff`` (first Piola-Kirchhoff and Cauchy), and the
 ``Material`` Protocol the model is written against. Plane strain in 2D: the out-of-plane stretch
 is 1, so Fe:Fe gains 1 and det Fe is the in-plane determinant.
@@ -53,6 +54,34 @@ def _plane_strain_zz(lmbda, Fe):
         return 0 * ufl.det(Fe)
     Je = ufl.det(Fe)
     return lmbda * ufl.ln(Je) / Je
+
+
+VOLUMETRIC_RULES = ("full", "reduced")
+
+
+def elastic_energy_parts(material: Material, Fe: ufl.core.expr.Expr, det_Fa: ufl.core.expr.Expr, dx: ufl.Measure,
+                         degree: int, volumetric: str) -> tuple[ufl.Form, ufl.Form | None]:
+    """The elastic energy int det(Fa) Psi(Fe) dX of a body of Lagrange elements of ``degree``
+    (``material.volumetric``), as (the part on ``dx``, the part on the reduced rule or None); the
+    energy is their sum. ``full``: all of Psi on ``dx``. ``reduced``: the volumetric part on
+    the Gauss rule one point per direction short of the element's (Q1: its centre; Q2: 2 per
+    direction), the distortional part on ``dx``. That is the mixed element with a discontinuous
+    pressure of one degree less (Q1-P0, Q2-Q1disc), its pressure condensed out cell by cell
+    (Malkus and Hughes 1978), so that nu -> 1/2 does not lock; the distortional part on the full
+    rule leaves no spurious zero-energy mode, and the energy stays an energy (its Hessian the
+    Newton matrix)."""
+    if volumetric not in VOLUMETRIC_RULES:
+        raise ValueError(f"material.volumetric: one of {VOLUMETRIC_RULES}, got {volumetric!r}")
+    if volumetric == "full":
+        return det_Fa * material.strain_energy(Fe) * dx, None
+    return (det_Fa * material.distortional_energy(Fe) * dx,
+            det_Fa * material.volumetric_energy(Fe) * reduced_rule(dx, degree))
+
+
+def reduced_rule(dx: ufl.Measure, degree: int) -> ufl.Measure:
+    """``dx`` on the Gauss rule of the reduced volumetric energy of elements of ``degree``: one point
+    per direction short of the element's full rule (quadrature degree 2 (degree - 1))."""
+    return dx.reconstruct(metadata={"quadrature_degree": 2 * (degree - 1)})
 
 
 @dataclass(frozen=True)

@@ -1,8 +1,13 @@
 """Cells that keep their volume (issue 24, part 2): the volumetric energy on a reduced rule
 (``material.volumetric: reduced``, model/simulation.py). A thick ring pulled in by a basal
 tension at nu = 0.4999 against the Lame solution (incompressible: u = B / r), which the full rule
-locks out of and the reduced one converges to at second order; the split energy equals the
-whole; the Newton matrix stays a Hessian and matches finite differences, in 2D and 3D."""
+locks out of and the reduced one converges to at second order, and in 3D a pressurised thick
+sphere (scripts/lame_sphere.py) the same way; the split energy equals the whole; the Newton matrix
+stays a Hessian and matches finite differences, in 2D and 3D; Newton carries the reduced rule's
+pressure, and the 3D Q2 reference at nu = 0.499 converges its first step."""
+
+import importlib.util
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,6 +19,9 @@ from vfurrow_fenicsx.model.material import Gent, NeoHookean
 from vfurrow_fenicsx.model.simulation import Simulation
 
 E, GAMMA = 1000.0, 5.0  # gamma / (E T) = 1.6e-4: the linear regime
+_spec = importlib.util.spec_from_file_location("lame_sphere", Path(__file__).parents[2] / "scripts" / "lame_sphere.py")
+lame_sphere = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(lame_sphere)
 
 
 def _lame_error(nu: float, volumetric: str, degree: int, size: float, layers: int) -> float:
@@ -41,6 +49,23 @@ def test_the_full_rule_locks_a_nearly_incompressible_ring_and_the_reduced_one_co
     # Q2: one layer locks by 69 %, unlocked within 0.11 % (the nonlinear regime's 1e-4 beyond)
     assert _lame_error(0.4999, "full", 2, 12, 1) < -0.6
     assert abs(_lame_error(0.4999, "reduced", 2, 12, 1)) < 1.5e-3
+
+
+def test_the_full_rule_locks_a_nearly_incompressible_sphere_and_the_reduced_one_converges_at_second_order():
+    """3D, no plane strain: an octant of the pressurised shell 60 <= r <= 90 um at nu = 0.4999, the
+    cell halved round the sphere and through the wall (scripts/lame_sphere.md goes one level further)."""
+    levels = [(3, 1), (6, 2), (12, 4)]
+    full = [lame_sphere.lame_error(0.4999, "full", 1, n, layers) for n, layers in levels[:2]]
+    reduced = [lame_sphere.lame_error(0.4999, "reduced", 1, n, layers) for n, layers in levels]
+    # locked: 0.5 and 1.8 % of the displacement
+    assert all(e < -0.95 for e in full), full
+    # unlocked: -11.5, -3.2, -0.82 % (the faceted sphere's error too), the observed order 1.8 to 2
+    assert -0.13 < reduced[0] < 0
+    orders = np.log2(np.abs(reduced[:-1]) / np.abs(reduced[1:]))
+    assert np.all(orders > 1.7), orders
+    # Q2, one layer of 27 cells: locked by 89 %, unlocked within 0.84 %
+    assert lame_sphere.lame_error(0.4999, "full", 2, 3, 1) < -0.85
+    assert abs(lame_sphere.lame_error(0.4999, "reduced", 2, 3, 1)) < 0.01
 
 
 def test_a_compressible_ring_is_unchanged_in_the_limit_of_refinement():
@@ -104,3 +129,42 @@ def test_cells_and_yolk_that_keep_their_volume_cannot_invaginate_inside_a_tight_
     assert furthest_in(0.4999) < 1e-6  # the circle, to round-off (the null-space membrane): 1e-14
     assert furthest_in(0.3) > 5.0  # compressible: the same tension makes a furrow
     assert furthest_in(0.4999, "vitelline.enabled=false") > 5.0
+
+
+def test_newton_carries_the_reduced_rules_pressure_where_the_condensed_one_inverts_cells():
+    """3D Q2 at nu = 0.499 (the alpha = 4 body without its membrane), one load step from u = 0 to
+    tau 0.02: Newton with the pressure linearised from iterate to iterate (model/pressure.py) converges
+    in 5 iterations; with the matrix of lambda ln Je at each iterate (the condensed energy's Hessian)
+    its second iterate inverts cells (NaN). The residual is the same; at convergence p = lambda ln Je."""
+    from dolfinx import fem
+
+    from vfurrow_fenicsx.config import load_scene
+    from vfurrow_fenicsx.model.material import elastic_energy_parts
+
+    def first_step(carried: bool):
+        sc = load_scene("configs/alpha4.yaml", ["mesh.size=30", "mesh.degree=2", "material.nu=0.499",
+                                                "material.volumetric=reduced", "vitelline.enabled=false"])
+        sim = Simulation(sc, MPI.COMM_WORLD)
+        p = sim.problem
+        if not carried:  # the condensed energy's own Hessian in place of the carried pressure's
+            dx = ufl.Measure("dx", domain=sim.mesh, metadata={"quadrature_degree": 4})
+            _, volumetric = elastic_energy_parts(sim.material, sim.Fe, sim.active.det(), dx, 2, "reduced")
+            v, du = ufl.TestFunction(sim.V), ufl.TrialFunction(sim.V)
+            p.J_forms[1] = fem.form(ufl.derivative(ufl.derivative(volumetric, sim.u, v), sim.u, du))
+            p.states = []
+        sim.apply_tau(0.02)
+        record = p.solve()
+        gap = None
+        if carried and record.converged:
+            at_state = fem.Function(sim.pressure.Q)
+            at_state.interpolate(fem.Expression(sim.material.lmbda * ufl.ln(ufl.det(sim.Fe)),
+                                                sim.pressure.Q.element.interpolation_points))
+            gap = np.abs(sim.pressure.p.x.array - at_state.x.array).max() / np.abs(at_state.x.array).max()
+        sim.destroy()
+        return record, gap
+
+    carried, gap = first_step(True)
+    assert carried.converged and carried.iterations <= 6, carried
+    assert gap < 1e-6
+    condensed, _ = first_step(False)
+    assert condensed.reason == -4, condensed  # a NaN: an inverted iterate

@@ -8,7 +8,9 @@ Owns, one module each:
 - ``meshing``: the structured shell and ring with every node's node-line indices, the cache;
 - ``body``: ``Body`` and ``load_body``, the dolfinx mesh with xi, e_n and the region weights;
 - ``active``: the local frame, the wedge, Fa per region, the tau schedule;
-- ``material``: the Neo-Hookean and Gent energies and stresses, the ``Material`` Protocol;
+- ``material``: the Neo-Hookean and Gent energies and stresses, the ``Material`` Protocol, the
+  elastic energy on the full or the reduced volumetric rule;
+- ``pressure``: the reduced rule's pressure that Newton carries (a ``solver`` NewtonState);
 - ``tension``: a surface tension's energy on the current area (Nanson);
 - ``forces``: the active forces (apical and basal tensions, the lateral stress) and the passive
   basal cortex as energies, from activation fields;

@@ -39,7 +39,8 @@ from .body import Body, load_body
 from .contact import ContactConstraints, PenaltyContact
 from .forces import ActiveForces
 from .geometry import APICAL, BASAL, SYMMETRY_X, SYMMETRY_Z, MeshGenerationError, furrow_angle, rigid_pins
-from .material import Gent, Material, NeoHookean
+from .material import Gent, Material, NeoHookean, elastic_energy_parts, reduced_rule
+from .pressure import CarriedPressure
 from .probes import SurfaceProbe
 from .sections import NOT_TRUNK
 from .self_contact import SelfContact
@@ -86,16 +87,7 @@ class Simulation:
         I = ufl.Identity(d)
         F = I + ufl.grad(self.u)
         self.Fe = F * self.active.tensor(inverse=True)
-        if mat.volumetric == "reduced":
-            # the volumetric part on the rule one point per direction short of the element's: the
-            # mixed element with a discontinuous pressure of one degree less, its pressure
-            # condensed out (Malkus and Hughes 1978), so that nu -> 1/2 does not lock; the
-            # distortional part keeps the full rule, which leaves no spurious zero-energy mode
-            dx_volumetric = ufl.Measure("dx", domain=mesh, metadata={"quadrature_degree": 2 * (deg - 1)})
-            energy = (self.active.det() * self.material.distortional_energy(self.Fe) * dx
-                      + self.active.det() * self.material.volumetric_energy(self.Fe) * dx_volumetric)
-        else:
-            energy = self.active.det() * self.material.strain_energy(self.Fe) * dx
+        energy, volumetric = elastic_energy_parts(self.material, self.Fe, self.active.det(), dx, deg, mat.volumetric)
         # the active forces and the passive basal cortex, per E as the rest of the energy
         self.forces = ActiveForces(mesh, geo, scene.forces, E, mat.basal_tension, self.body.chi_meso,
                                    self.body.chi_ecto, e_n)
@@ -103,8 +95,16 @@ class Simulation:
         work = self.forces.energy(F, dx, self.ds(APICAL, metadata=facets), self.ds(BASAL, metadata=facets))
         if work is not None:
             energy = energy + work
-        self.energy = energy  # the elastic and the forces' energy over E (the yolk's constraint aside)
+        # the elastic and the forces' energy over E (the yolk's constraint aside)
+        self.energy = energy if volumetric is None else energy + volumetric
         residual = ufl.derivative(energy, self.u, v)
+        jacobian = ufl.derivative(residual, self.u, du)
+        # the reduced rule's volumetric part: its Newton matrix from the pressure Newton carries
+        self.pressure, volumetric_jacobian = None, None
+        if volumetric is not None:
+            self.pressure = CarriedPressure(self.u, self.material.lmbda, self.Fe, self.active.det(), reduced_rule(dx, deg))
+            residual = residual + ufl.derivative(volumetric, self.u, v)
+            volumetric_jacobian = self.pressure.hessian(v, du)
 
         self.yolk: YolkConstraint | None = None
         constraints = []
@@ -113,8 +113,8 @@ class Simulation:
             self.yolk = YolkConstraint(self.u, self.ds(BASAL), E, geo.thickness, y.method, y.penalty,
                                        y.volume_fraction, 2 * deg + 1)
             residual = residual + self.yolk.residual_term()
+            jacobian = jacobian + ufl.derivative(self.yolk.residual_term(), self.u, du)
             constraints.append(self.yolk)
-        jacobian = ufl.derivative(residual, self.u, du)
         bcs, pin_dofs = self._boundary_conditions()
         self.membrane = None  # the vitelline obstacle, set by _contact when the scene has one
         self._dg_fields: list[tuple[fem.Function, fem.Expression]] = []  # made by output_fields
@@ -126,9 +126,11 @@ class Simulation:
         surfaces = scene.self_contact_surfaces
         self.self_contact = (SelfContact(self, bcs, surfaces, scene.self_contact.penalty, scene.self_contact.depth,
                                          scene.self_contact.clearance) if surfaces else None)
-        self.problem = EquilibriumProblem(self.u, residual, jacobian, bcs, constraints,
+        jacobians = [jacobian] if volumetric_jacobian is None else [jacobian, volumetric_jacobian]
+        self.problem = EquilibriumProblem(self.u, residual, jacobians, bcs, constraints,
                                           scene.solver.petsc_options, reduction=self.contact,
-                                          terms=[self.self_contact] if self.self_contact else [])
+                                          terms=[self.self_contact] if self.self_contact else [],
+                                          states=[self.pressure] if self.pressure else [])
         self.problem.set_pins(pin_dofs)
         self.stiffness_scale, self.absolute_tolerance = self._absolute_tolerance()
 

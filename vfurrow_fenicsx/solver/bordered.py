@@ -53,7 +53,7 @@ from petsc4py import PETSc
 
 from .errors import ABORTED, CALLBACK_FAILED, INADMISSIBLE, STOPPED, CallbackError, SolverOptionsError
 from .nullspace import orthonormal_copies, rigid_body_modes
-from .reduction import Constraint, EnergyTerm, IdentityReduction, Reduction
+from .reduction import Constraint, EnergyTerm, IdentityReduction, NewtonState, Reduction
 
 _ids = itertools.count()
 logger = logging.getLogger(__name__)
@@ -265,8 +265,9 @@ class EquilibriumProblem:
 
     def __init__(self, u: fem.Function, residual, jacobian, bcs: Sequence[fem.DirichletBC],
                  constraints: Sequence[Constraint], petsc_options: dict[str, Any], reduction: Reduction | None = None,
-                 terms: Sequence[EnergyTerm] = ()):
+                 terms: Sequence[EnergyTerm] = (), states: Sequence[NewtonState] = ()):
         self.u, self.bcs, self.constraints = u, list(bcs), list(constraints)
+        self.states = list(states)
         self.reduction: Reduction = reduction or IdentityReduction()
         self.terms = list(terms)
         V = u.function_space
@@ -274,7 +275,12 @@ class EquilibriumProblem:
         # the constraint terms leave the residual form (replaced by their zero multipliers,
         # UFL drops the integrals) and come back as sum_i lambda_i B_i in assemble_residual
         self.F_form = fem.form(ufl.replace(residual, {c.multiplier: 0.0 for c in self.constraints}))
-        self.J_form = fem.form(jacobian)
+        # a Jacobian of several forms is their sum, assembled one after the other into K: the reduced
+        # volumetric rule's matrix (model.pressure) compiled into one form with the rest is wrong by
+        # 1e-3 (ffcx 0.11: two quadrature rules in one kernel), apart it is exact
+        parts = list(jacobian) if isinstance(jacobian, (list, tuple)) else [jacobian]
+        self.J_forms = [fem.form(j) for j in parts]
+        self.J_form = self.J_forms[0]  # its sparsity holds every part's (the same cells and dofs)
         self.border_forms = [c.border_form for c in self.constraints]
         self.n_extra = len(self.constraints)
         imap = V.dofmap.index_map
@@ -471,13 +477,13 @@ class EquilibriumProblem:
     def snes_jacobian(self, snes, x, J, P) -> None:
         """SNES Jacobian: K assembled and reduced, the borders reduced, the linear solver set up."""
         self.write_fields(x)
+        for state in self.states:
+            state.advance(self.u)
         stale = self._residual_state is None or not np.array_equal(self._residual_state, self.u.x.array)
         if self.comm.allreduce(stale, op=MPI.LOR):  # the curvature term and the borders need R at this point
             self.assemble_residual()
             self.reduction.reduce_residual(self.b_u.getArray(readonly=True), x.getArray(readonly=True)[: self.n_owned])
-        self.K.zeroEntries()
-        fem_petsc.assemble_matrix(self.K, self.J_form, bcs=self.bcs)
-        self.K.assemble()
+        self.assemble_stiffness()
         self.reduction.add_jacobian(self.u, self.K)
         for term in self.terms:
             term.add_jacobian(self.u, self.K)
@@ -491,6 +497,17 @@ class EquilibriumProblem:
         self.ksp.setOperators(self.Kr)
         with self.options():  # a new factorisation reads its solver's options (MUMPS's ICNTL)
             self.ksp.setUp()
+
+    def assemble_stiffness(self) -> None:
+        """K of the Jacobian's forms at the current fields, Dirichlet rows and columns the identity's."""
+        self.K.zeroEntries()
+        # dolfinx inserts (does not add) the Dirichlet diagonal after each form: the first form's 1 last,
+        # and a flush between a form's insertion and the next one's additions, which PETSc requires
+        for form in self.J_forms[1:]:
+            fem_petsc.assemble_matrix(self.K, form, bcs=self.bcs, diag=0.0)
+            self.K.assemble(PETSc.Mat.AssemblyType.FLUSH)
+        fem_petsc.assemble_matrix(self.K, self.J_form, bcs=self.bcs, diag=1.0)
+        self.K.assemble()
 
     def _set_near_nullspace(self) -> None:
         """The rigid body modes of the reduced system (the held nodes' frames) on Kr, for GAMG."""
@@ -511,9 +528,7 @@ class EquilibriumProblem:
         B_i^2 / |D|, the diagonal of its rank-one stiffness B D^-1 B^T in the Schur complement.
         Dirichlet rows (K_ii = 1) do not matter against it. The reduction's terms are left out:
         the null-space method removes stiffness, and a penalty's springs are the model's to add."""
-        self.K.zeroEntries()
-        fem_petsc.assemble_matrix(self.K, self.J_form, bcs=self.bcs)
-        self.K.assemble()
+        self.assemble_stiffness()
         diagonal = self.K.getDiagonal()
         scale = diagonal.norm(PETSc.NormType.NORM_INFINITY)
         diagonal.destroy()
@@ -602,6 +617,8 @@ class EquilibriumProblem:
         self.callback_error = None
         self._stopped = False
         self.read_fields(self.x)
+        for state in self.states:
+            state.reset(self.u)
         start = self.u.x.array.copy() if self.terms else None
         t0 = time.perf_counter()
         try:

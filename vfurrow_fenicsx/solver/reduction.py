@@ -11,6 +11,8 @@ written against, and the identity reduction used when nothing is reduced:
   the displacement block (the yolk volume: ``model.yolk``).
 - :class:`EnergyTerm`: nodal terms of an energy outside the UFL forms, added to the assembled
   residual and matrix before they are reduced (self-contact: ``model.self_contact``).
+- :class:`NewtonState`: fields the Newton matrix is built from that Newton carries from iterate to
+  iterate, not functions of the iterate (the reduced rule's pressure: ``model.pressure``).
 """
 
 from __future__ import annotations
@@ -74,6 +76,17 @@ class EnergyTerm(Protocol):
         """Whether the converged state is one the term allows, reached from ``start`` (a copy of
         u's local values when the solve began); the same answer on every rank. A residual of zero
         does not prove that no surface passed through itself."""
+
+
+class NewtonState(Protocol):
+    """Fields that the Jacobian's forms read and that Newton updates itself: set at a solve's start
+    from the state it starts at, moved to every iterate before its Jacobian is assembled."""
+
+    def reset(self, u: fem.Function) -> None:
+        """At the start of a solve, from the fields ``u`` it starts at."""
+
+    def advance(self, u: fem.Function) -> None:
+        """Before the Jacobian at the iterate ``u``."""
 
 
 class Constraint(Protocol):

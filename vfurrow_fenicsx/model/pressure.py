@@ -39,9 +39,8 @@ from dolfinx import fem
 def pressure_space(mesh, degree: int) -> fem.FunctionSpace:
     """The discontinuous pressure of elements of ``degree``: one degree less, its nodes at the points
     of the reduced Gauss rule (Q1: DG0, the centre; Q2: DQ1 on the Gauss-Legendre points, 2 per
-    direction), so that the field at those points is exactly the values interpolated into it. A
-    quadrature element would be the obvious choice, but a form with one is compiled with its other
-    integrals changed (the Newton matrix off the residual's derivative by 1e-3; ffcx 0.11)."""
+    direction), so that the field at those points is exactly the values interpolated into it: the
+    values a quadrature element would hold, in a space every dolfinx tool (output, Expression) takes."""
     if degree == 1:
         return fem.functionspace(mesh, ("DG", 0))
     element = basix.ufl.element("DG", mesh.basix_cell(), degree - 1, lagrange_variant=basix.LagrangeVariant.gl_warped)

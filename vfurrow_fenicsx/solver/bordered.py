@@ -276,8 +276,8 @@ class EquilibriumProblem:
         # UFL drops the integrals) and come back as sum_i lambda_i B_i in assemble_residual
         self.F_form = fem.form(ufl.replace(residual, {c.multiplier: 0.0 for c in self.constraints}))
         # a Jacobian of several forms is their sum, assembled one after the other into K: the reduced
-        # volumetric rule's matrix (model.pressure) compiled into one form with the rest is wrong by
-        # 1e-3 (ffcx 0.11: two quadrature rules in one kernel), apart it is exact
+        # volumetric rule's matrix (model.pressure) compiled into one form with the rest came out
+        # 1e-3 off the sum of the two assembled apart (ffcx 0.11, cause not found), apart it is exact
         parts = list(jacobian) if isinstance(jacobian, (list, tuple)) else [jacobian]
         self.J_forms = [fem.form(j) for j in parts]
         self.J_form = self.J_forms[0]  # its sparsity holds every part's (the same cells and dofs)

@@ -59,7 +59,7 @@ class Reduction(Protocol):
     def correct_step(self, problem: Any, step: Any) -> None:
         """Change the Newton step ``step`` (x - step is the next iterate; the fields at x) in place
         where the reduction's own terms are not smooth (one-sided springs): the step of the
-        piecewise-linear model, found with ``problem.back_solve`` (the factorisation of x). Nothing
+        piecewise-linear model, found with ``problem.back_solve_columns`` (the factorisation of x). Nothing
         when the reduction has no such terms."""
 
 

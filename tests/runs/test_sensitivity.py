@@ -116,7 +116,9 @@ def _check_field_keys(overrides, keys, tmp_path, override=lambda key, v: f"{key}
 
 @pytest.mark.slow
 @pytest.mark.parametrize("overrides, keys", [
-    (SIGMOID, ["activation.constriction.half_width", "activation.constriction.steepness"]),
+    # the rates too: a field without an onset scales the schedule's omega, which they move
+    (SIGMOID, ["activation.constriction.half_width", "activation.constriction.steepness", "active.rate_ac",
+               "active.alpha"]),
     (GAUSSIAN_TENSION, ["forces.apical_tension.width"])], ids=["sigmoid-strain", "gaussian-tension"])
 def test_a_fields_parameters_match_full_runs_in_2d(tmp_path, overrides, keys):
     result = _check_field_keys(overrides, keys, tmp_path)
@@ -141,6 +143,10 @@ def test_the_axial_extent_and_the_onset_match_full_runs_in_3d(tmp_path):
         with pytest.raises(sens.SensitivityError, match="the quarter body mirrors z = 0"):
             sens.resolve_keys(quarter, ["activation.constriction.axial_from"])
         assert "activation.constriction.onset_speed" in sens.resolve_keys(quarter, None)
+        # the constriction's onset takes its rate when the model is built: every rate key that moves it
+        with pytest.raises(sens.SensitivityError, match="the constriction field has an onset"):
+            sens.resolve_keys(quarter, ["active.rate_ac"])
+        assert "active.rate_ac" not in sens.resolve_keys(quarter, None)
     finally:
         quarter.destroy()
     keys = ["activation.constriction.axial_from", "activation.constriction.onset_position"]

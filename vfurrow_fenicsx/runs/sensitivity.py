@@ -143,12 +143,18 @@ def _rates_apply(key: str):
 
     def applies(sim: Simulation) -> str | None:
         active = sim.scene.active
-        if sim.activation is not None:
-            return "the activation fields take the rates at build time"
+        split = active.rate_sum is not None or active.rate_norm is not None
+        # a field with an onset builds its strain from the rate (rate x the time since its onset),
+        # one without scales the schedule's omega, which the key moves (every key but rate_el moves
+        # both rates: rate_el follows rate_ac / alpha)
+        moved = ("elongation", "shortening") if field_name == "rate_el" else ("constriction", "elongation", "shortening")
+        onsets = [name for name in moved if sim.activation is not None and name in sim.activation.onset]
+        if onsets:
+            return (f"the {', '.join(onsets)} field{'s have' if len(onsets) > 1 else ' has'} an onset, which takes "
+                    "the rate when the model is built")
         value = getattr(active, field_name)
         if value is None:
             return "null (it follows from the other rates)"
-        split = active.rate_sum is not None or active.rate_norm is not None
         if field_name == "alpha" and (value == 0 or math.isinf(float(value))):
             return f"alpha = {value}: an end of its range"
         if field_name == "rate_ac" and split:

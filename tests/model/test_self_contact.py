@@ -330,9 +330,13 @@ def test_a_held_feature_is_smooth_where_the_closest_one_changes_and_its_hessian_
             dH = np.array([(f(z + h * e)[2] - f(z - h * e)[2]) / (2 * h) for e in np.eye(12)])
             _, _, G, H = f(z)
             assert np.abs(G - dG).max() < 1e-7 and np.abs(H - dH).max() < 1e-5 * max(1.0, np.abs(H).max())
-    # where both are on their own side the held gap and the closest one agree: the choice is C1
-    for p, held in zip(points, picked):
-        assert pair_terms(p, C, 1.0, held[None])[0] == pytest.approx(pair_terms(p, C, 1.0)[0], abs=1e-15)
+    # on the line where the closest feature changes, the plane and the edge give the same gap and
+    # gradient (the choice is C1) and Hessians 1 / g apart across the edge
+    on_line = foot + 0.01 * n
+    plane, edge_held = (pair_terms(on_line, C, 1.0, held[None]) for held in picked)
+    assert plane[0] == pytest.approx(0.01, abs=1e-12) and edge_held[0] == pytest.approx(plane[0], abs=1e-12)
+    assert np.abs(edge_held[2] - plane[2]).max() < 1e-9
+    assert across @ (edge_held[3][:3, :3] - plane[3][:3, :3]) @ across == pytest.approx(1 / plane[0], rel=1e-6)
 
 
 @pytest.mark.parametrize("d", [2, 3])

@@ -23,7 +23,8 @@
 # 2. **How wide must a graded constriction be for a furrow of a given shape?** A sigmoid of the
 #    distance from the ventral midline (`activation.constriction`, in cells of 6.5 um) with
 #    its half width fitted to h/g = 0.28 at tau 1.5, for a sharp and a smooth edge: which needs
-#    less constriction in all?
+#    less constriction in all? And, by a fit that minimises (`minimise: omega_ac_total`), the
+#    half width and steepness of the least constriction in all that gives that furrow.
 #
 # Run it with `.venv/bin/python demos/inverse_design.py [OUTPUT_FOLDER]` (default
 # `results/demo_inverse_design`); it takes about a minute. `mpirun -n 2` works too.
@@ -119,6 +120,30 @@ for steepness in (1.0, 0.25):
               f"({fitted.forward_runs} forward runs, misfit {fitted.misfit:.1e})")
 
 # %% [markdown]
+# The same question asked of the fit directly: the half width and the steepness both free (k
+# between the smooth and the sharp edge), h/g = 0.28 at tau 1.5 the constraint, and the least
+# `omega_ac_total` (the constriction's omega integrated over the apical surface, um) the
+# objective: scipy's SLSQP with the adjoint's gradients, one forward run an iterate
+# (`docs/guide/fitting.md`, "The least activation").
+
+# %%
+least = vf.fit({"name": "least_constriction", "base": str(REPO / "configs" / "cross_section_2d.yaml"),
+                "set": [*coarse, *profile],
+                "parameters": {"activation.constriction.half_width": {"bounds": [3.0, 14.0], "start": 8.0},
+                               "activation.constriction.steepness": {"bounds": [0.25, 1.0], "start": 0.5}},
+                "target": [{"tau": 1.5, "h_over_g": target_ratio}], "minimise": "omega_ac_total"},
+               output / "least_constriction")
+w_least = least.fitted["activation.constriction.half_width"]
+k_least = least.fitted["activation.constriction.steepness"]
+d = np.linspace(0.0, mesoderm_cells, 2001)
+factor = 1.0 / (1.0 + np.exp(k_least * (d - w_least)))
+total_least = float(np.sum(0.5 * (factor[1:] + factor[:-1]) * np.diff(d)))
+if rank0:
+    print(f"least: half width {w_least:.3f} cells, k {k_least:.3f} per cell, constriction in all {total_least:.3f} "
+          f"cells, omega_ac_total {least.objective:.4f} um ({least.status}, {least.forward_runs} forward runs, "
+          f"h/g {least.evaluations[-1].observed[(1.5, 'h_over_g')]:.6f})")
+
+# %% [markdown]
 # ## The answers, drawn
 # Each fit takes a handful of forward runs to a misfit at round-off; the sweep's answer is as
 # good as its interpolation between rays (the curve bends), and a finer one costs a run a ray.
@@ -139,6 +164,8 @@ left.set(xlabel="alpha = omega_ac / omega_el", ylabel="closure distance |(omega_
 left.legend(fontsize=8)
 for steepness, (w, total, d, factor, _) in designs.items():
     right.plot(d, factor, label=f"k = {steepness:g}/cell: w = {w:.2f}, in all {total:.2f} cells")
+right.plot(d, 1.0 / (1.0 + np.exp(k_least * (d - w_least))), "k:",
+           label=f"least (k = {k_least:.2f}/cell): w = {w_least:.2f}, in all {total_least:.2f} cells")
 right.set(xlabel="distance from the ventral midline (cells)", ylabel="constriction factor",
           title=f"half widths for h/g = {target_ratio} at tau 1.5")
 right.legend(fontsize=8)

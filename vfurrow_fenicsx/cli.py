@@ -92,12 +92,14 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--keys", nargs="+", metavar="KEY",
                    help="scene keys to differentiate by (default: every continuous key that enters the scene's forms)")
     s.add_argument("--observables", nargs="+", metavar="NAME",
-                   help="h, g, h_over_g, yolk_pressure, closure_tau (default: all; closure_tau where the run closed)")
+                   help="h, g, h_over_g, yolk_pressure, closure_tau, omega_ac_total, omega_el_total, omega_sh_total "
+                        "(default: all but the totals; closure_tau where the run closed)")
     s.add_argument("--step", type=int, metavar="N",
                    help="the converged step (observables.csv's step; default the last, the checkpoint's; an earlier "
                         "one is stepped to again)")
     s = sub.add_parser("fit", parents=[talk],
-                       help="fit scene parameters to target observables (least squares, adjoint Jacobian) -> DIR/fit.csv, "
+                       help="fit scene parameters to target observables (least squares, adjoint Jacobian; or the least of an "
+                            "observable that meets them, minimise) -> DIR/fit.csv, "
                             "fit.json, runs/")
     s.add_argument("fit", metavar="FIT", help="YAML fit file: a scene, parameters with bounds, a target")
     s.add_argument("--output", metavar="DIR", help="fit folder (default: results/<fit name>)")

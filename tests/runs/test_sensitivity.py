@@ -33,7 +33,7 @@ def _finite_differences(base, overrides, keys, values, tmp_path, rel=1e-4):
             res = run(scene(base, *overrides, f"{key}={v!r}"), folder, MPI.COMM_SELF)
             assert res.ok, res.reason
             ends.append(res.rows[-1])
-        out[key] = {name: (ends[0][name] - ends[1][name]) / (2 * h) for name in sens.SENSITIVE}
+        out[key] = {name: (ends[0][name] - ends[1][name]) / (2 * h) for name in sens.DEFAULT_OBSERVABLES}
     return out
 
 
@@ -45,7 +45,7 @@ def _check_against_full_runs(base, overrides, tmp_path):
     # the checkpoint's state is converged (to snes_rtol: a last iteration may take it to snes_atol)
     assert result.step == len(res.rows) and result.iterations <= 1
     fd = _finite_differences(base, overrides, sorted(values), values, tmp_path)
-    assert {r["observable"] for r in result.rows} == set(sens.SENSITIVE)
+    assert {r["observable"] for r in result.rows} == set(sens.DEFAULT_OBSERVABLES)
     for r in result.rows:
         assert r["differentiable"], r
         assert r["observable_value"] == pytest.approx(res.rows[-1][r["observable"]], rel=1e-8)
@@ -239,7 +239,7 @@ def test_cli_writes_sensitivities_csv(tmp_path, capsys):
         reader = csv.DictReader(f)
         rows = list(reader)
     assert tuple(reader.fieldnames) == SENSITIVITY_COLUMNS
-    assert len(rows) == 2 * len(sens.SENSITIVE) and {r["key"] for r in rows} == {"active.alpha", "material.nu"}
+    assert len(rows) == 2 * len(sens.DEFAULT_OBSERVABLES) and {r["key"] for r in rows} == {"active.alpha", "material.nu"}
     assert {r["step"] for r in rows} == {"2"} and all(r["differentiable"] == "True" for r in rows)
     h = next(r for r in rows if r["observable"] == "h" and r["key"] == "active.alpha")
     p, J, d = float(h["value"]), float(h["observable_value"]), float(h["dJ_dp"])
@@ -319,7 +319,7 @@ def test_closure_tau_of_a_run_that_did_not_close(tmp_path):
     res = run(scene(COARSE_2D, "output.xdmf=false", "load.steps=2"), tmp_path, MPI.COMM_SELF)
     assert res.ok and res.rows[-1]["furrow_closed"] == 0.0
     rows = sens.sensitivity(tmp_path, ["active.alpha"], comm=MPI.COMM_SELF, write=False).rows
-    assert {r["observable"] for r in rows} == set(sens.SENSITIVE)  # by default only where it closed
+    assert {r["observable"] for r in rows} == set(sens.DEFAULT_OBSERVABLES)  # by default only where it closed
     rows = sens.sensitivity(tmp_path, ["active.alpha"], comm=MPI.COMM_SELF, write=False,
                             observables=["closure_tau"]).rows
     assert len(rows) == 1 and not rows[0]["differentiable"] and rows[0]["note"].startswith("not closed")

@@ -1,9 +1,10 @@
 """Fit files: a scene, the parameters to fit with their bounds, and a target, read and validated.
 
 Owns the fit file (``FIT.yaml``: ``name``, the scene as a study names it, ``base: FILE`` or
-``scene: {...}`` with ``set:`` overrides, ``parameters``, ``target``, ``max_runs``), its
+``scene: {...}`` with ``set:`` overrides, ``parameters``, ``target``, ``minimise``, ``max_runs``), its
 validation (every error one line naming the file and the key), the targets (h, g, h/g, the
-yolk pressure at given taus; the closure tau, a row without tau), the target's residuals (relative
+yolk pressure at given taus; the closure tau, a row without tau), the objective (``minimise``: an
+observable at a tau, the least of it that meets the targets exactly), the target's residuals (relative
 to the target value, times the square root of the weight: :meth:`Fit.residual_scale`) and the
 scene of one forward run at given parameter values (:meth:`Fit.scene_at`: the parameters set, the
 run taken to the last target tau with a load step ending at each target tau, ``load.stops``), and
@@ -30,7 +31,7 @@ from ..config.overrides import apply_override
 from ..runs.columns import CLOSURE_TAU, SENSITIVE_OBSERVABLES
 from ..study.file import base_and_set, case_id
 
-FIT_KEYS = ("name", "base", "scene", "set", "parameters", "target", "max_runs")
+FIT_KEYS = ("name", "base", "scene", "set", "parameters", "target", "minimise", "max_runs")
 DEFAULT_MAX_RUNS = 20
 RESERVED = ("load.stops",)  # set by the fit for every forward run (beside the study's name and output.dir)
 FIT_CSV = "fit.csv"  # a row per forward run: the parameters, the residuals, the misfit
@@ -88,6 +89,8 @@ class Fit:
     targets: list[Target]
     max_runs: int
     length: float = 1.0  # um: an outline distance's scale in the misfit (the scene's shell thickness)
+    # (tau, observable) of ``minimise``: its least value subject to the targets met exactly; None: least squares
+    objective: tuple[float, str] | None = None
 
     @property
     def keys(self) -> list[str]:
@@ -96,12 +99,13 @@ class Fit:
     @property
     def observables(self) -> list[str]:
         """The observables any target names, in ``SENSITIVE_OBSERVABLES``' order (closure_tau last)."""
-        named = {n for t in self.targets for n in t.values}
+        named = {n for t in self.targets for n in t.values} | ({self.objective[1]} if self.objective else set())
         return [n for n in (*SENSITIVE_OBSERVABLES, CLOSURE_TAU) if n in named]
 
     @property
     def taus(self) -> list[float]:
-        return sorted({t.tau for t in self.targets if t.tau is not None})
+        return sorted({t.tau for t in self.targets if t.tau is not None} | ({self.objective[0]} if self.objective
+                                                                             else set()))
 
     @property
     def closure(self) -> bool:
@@ -109,8 +113,15 @@ class Fit:
         return any(t.tau is None for t in self.targets)
 
     def wanted(self) -> dict[float, list[str]]:
-        """The observables each target tau asks for, by tau (the closure tau's target not among them)."""
-        return {t.tau: [n for n in SENSITIVE_OBSERVABLES if n in t.values] for t in self.targets if t.tau is not None}
+        """The observables each target tau (and the objective's) asks for, by tau (the closure tau's
+        target not among them)."""
+        named: dict[float, set[str]] = {tau: set() for tau in self.taus}
+        for t in self.targets:
+            if t.tau is not None:
+                named[t.tau] |= set(t.values)
+        if self.objective:
+            named[self.objective[0]].add(self.objective[1])
+        return {tau: [n for n in SENSITIVE_OBSERVABLES if n in names] for tau, names in named.items()}
 
     def outlines(self) -> dict[float, tuple[np.ndarray, str]]:
         """The measured outline of each target tau that has one: its points (n, 2) and surface."""
@@ -285,6 +296,33 @@ def _outline(p: Path, where: str, row: dict[str, Any]) -> tuple[tuple[tuple[floa
     return tuple(points), surface
 
 
+def _objective(p: Path, data: Any, targets: list[Target]) -> tuple[float, str] | None:
+    """``minimise``: an observable's name (at the last target tau) or {observable: NAME, tau: T}."""
+    if data is None:
+        return None
+    where = f"{p}: minimise"
+    spec = {"observable": data} if isinstance(data, str) else data
+    if not isinstance(spec, dict) or set(spec) - {"observable", "tau"} or "observable" not in spec:
+        raise ConfigError(f"{where}: an observable's name, or {{observable: NAME, tau: T}}, e.g. omega_ac_total")
+    name = spec["observable"]
+    if name not in SENSITIVE_OBSERVABLES:
+        raise ConfigError(f"{where}: {name}: not an observable a fit can minimise; choose from "
+                          f"{', '.join(SENSITIVE_OBSERVABLES)}")
+    taus = [t.tau for t in targets if t.tau is not None]
+    if "tau" in spec:
+        tau = _number(f"{where}.tau", spec["tau"], "a tau > 0")
+        if tau <= 0:
+            raise ConfigError(f"{where}.tau: a tau > 0, got {tau:g}")
+    elif taus:
+        tau = max(taus)
+    else:
+        raise ConfigError(f"{where}: the target has no tau to take {name} at; give one, {{observable: {name}, tau: T}}")
+    if any(t.outline for t in targets):
+        raise ConfigError(f"{where}: an outline is fitted by least squares (its points' distances cannot all be 0): "
+                          "minimise with observable targets only")
+    return tau, str(name)
+
+
 def load_fit(path: str | Path | Mapping[str, Any]) -> Fit:
     """Read a fit file, or take a mapping of its keys (a ``base`` then relative to the working
     folder, its messages naming ``fit``), and validate it (the scene at the start values too);
@@ -318,7 +356,8 @@ def load_fit(path: str | Path | Mapping[str, Any]) -> Fit:
     max_runs = data.get("max_runs", DEFAULT_MAX_RUNS)
     if isinstance(max_runs, bool) or not isinstance(max_runs, int) or max_runs < 1:
         raise ConfigError(f"{p}: max_runs: a whole number of forward runs, at least 1, got {max_runs!r}")
-    fit = Fit(name, p, scene_data, parameters, targets, max_runs, float(scene.geometry.thickness))
+    objective = _objective(p, data.get("minimise"), targets)
+    fit = Fit(name, p, scene_data, parameters, targets, max_runs, float(scene.geometry.thickness), objective)
     try:
         fit.scene_at({q.key: q.start for q in parameters})
         for q in parameters:  # each bound a scene the schema takes (a rate > 0, nu < 0.5, ...)

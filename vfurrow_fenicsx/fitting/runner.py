@@ -20,6 +20,12 @@ what bench/fit.py compares with). The confidence is the covariance of the linear
 fit, s^2 (J^T W J)^-1, J the observables' Jacobian, W the weights over t^2, s^2 = misfit / (m - n)
 the residual variance of m residuals in n parameters; none where m <= n.
 
+With ``minimise`` (an objective J_0 at a tau) the targets are equality constraints r = 0 and the fit
+is the least J_0 that meets them (scipy's SLSQP, ``minimize(method="SLSQP")``, in the parameters
+scaled to their bounds, J_0 over its value at the start): the objective's gradient and the
+constraints' Jacobian are the same adjoint derivatives, so it too costs one forward run per
+iterate. A constrained minimum has no confidence of the least-squares kind (none is given).
+
 Imports ``runs`` (a forward run is a run; the sensitivities), ``config`` and the fit file
 (``fitting.file``); scipy and the solver on import.
 """
@@ -38,7 +44,7 @@ from typing import Any
 
 import numpy as np
 from mpi4py import MPI
-from scipy.optimize import least_squares
+from scipy.optimize import least_squares, minimize
 
 from ..config import ConfigError
 from ..runs import interrupts, lock
@@ -49,6 +55,7 @@ from ..runs.runner import ConvergedStep, Runner, check_scene, scene_differences
 from ..runs.sensitivity import (
     ClosureBracket,
     closure_sensitivities,
+    observable_value,
     outline_section,
     outline_sensitivities,
     resolve_keys,
@@ -65,6 +72,7 @@ logger = logging.getLogger(__name__)
 
 JACOBIANS = ("adjoint", "2-point")
 FD_STEP = 1e-6  # the relative step of jacobian="2-point"
+OBJECTIVE_TOLERANCE = 1e-9  # SLSQP's ftol on the objective over its start value (minimise)
 TAU_MATCH = 1e-9  # a converged step at a target tau, relative (the stepper ends a step at each: load.stops)
 
 
@@ -103,6 +111,13 @@ class Evaluation:
         """dr/dp, a row per residual, a column per parameter, from the adjoint's dJ/dp."""
         return np.array([[s * self.derivatives.get((tau, name), {}).get(key, math.nan) for key in fit.keys]
                          for (tau, name, _, _), s in zip(fit.residual_entries(), fit.residual_scale())])
+
+    def objective(self, fit: Fit) -> tuple[float, np.ndarray]:
+        """The objective's value (``minimise``) and its gradient in the parameters (NaN where the run
+        did not reach its tau)."""
+        derivatives = self.derivatives.get(fit.objective, {})
+        return (self.observed.get(fit.objective, math.nan),
+                np.array([derivatives.get(key, math.nan) for key in fit.keys]))
 
 
 class _AtTargets:
@@ -156,8 +171,9 @@ class _AtTargets:
         tau = next((t for t in self.wanted if abs(step.tau - t) <= TAU_MATCH * max(1.0, t)), None)
         if tau is None:
             return
-        for name in self.wanted[tau]:
-            self.observed[(tau, name)] = float(step.row[name])
+        for name in self.wanted[tau]:  # the activation totals are no row's columns: the model's own
+            self.observed[(tau, name)] = float(step.row[name] if name in step.row else
+                                               observable_value(self.runner.sim, name))
         if tau in self.outlines:
             self._at_outline(tau)
         if self.keys is None or not self.wanted[tau]:
@@ -274,12 +290,13 @@ class FitResult:
     fitted: dict[str, float]
     std_error: dict[str, float]
     covariance: list[list[float]]
-    misfit: float
+    misfit: float  # with ``minimise``: the constraints' violation, sum r^2
     residual_variance: float
     forward_runs: int    # runs made by this call (a resumed fit's earlier ones not counted)
     reused_runs: int     # finished runs read back (resume)
     jacobian: str
     evaluations: list[Evaluation]
+    objective: float | None = None  # ``minimise``'s observable at the fitted values
 
     @property
     def ok(self) -> bool:
@@ -290,10 +307,14 @@ class FitResult:
         return 0 if self.ok else 1
 
 
+def _objective_column(fit: Fit) -> list[str]:
+    return [f"objective_{entry_label(*fit.objective)}"] if fit.objective else []
+
+
 def _columns(fit: Fit) -> list[str]:
     entries = [entry_label(tau, name) for tau, name, _, _ in fit.residual_entries()]
-    return (["run", "id", "status", "reused", *fit.keys, "misfit", *entries, *(f"residual_{e}" for e in entries),
-             "reason"])
+    return (["run", "id", "status", "reused", *fit.keys, "misfit", *_objective_column(fit), *entries,
+             *(f"residual_{e}" for e in entries), "reason"])
 
 
 def _row(fit: Fit, ev: Evaluation) -> dict[str, Any]:
@@ -301,6 +322,8 @@ def _row(fit: Fit, ev: Evaluation) -> dict[str, Any]:
     entries = [entry_label(tau, name) for tau, name, _, _ in fit.residual_entries()]
     row = {"run": ev.index, "id": ev.id, "status": ev.status, "reused": ev.reused, **ev.values,
            "misfit": float(np.sum(r * r)), "reason": ev.reason}
+    for column in _objective_column(fit):
+        row[column] = ev.objective(fit)[0]
     for e, (tau, name, _, _), ri in zip(entries, fit.residual_entries(), r):
         row[e] = ev.observed.get((tau, name), math.nan)
         row[f"residual_{e}"] = float(ri)
@@ -343,6 +366,8 @@ def fit(source: str | Path | Mapping[str, Any] | Fit, output: str | Path | None 
     if jacobian not in JACOBIANS:
         raise ConfigError(f"jacobian: {jacobian!r}: one of {', '.join(JACOBIANS)}")
     fit_ = source if isinstance(source, Fit) else load_fit(source)
+    if fit_.objective and jacobian != "adjoint":
+        raise ConfigError(f"{fit_.path}: minimise takes its gradients from the adjoint (jacobian: adjoint)")
     folder = Path(output or f"results/{fit_.name}")
     keys = fit_.keys
     adjoint = jacobian == "adjoint"
@@ -389,20 +414,28 @@ def fit(source: str | Path | Mapping[str, Any] | Fit, output: str | Path | None 
             raise FitError(f"{fit_.path}: the forward run at the start values ({first.id}) does not close by tau "
                            f"{fit_.scene_at(dict(zip(keys, x0)))[0].load.tau_end:g}: {CLOSURE_TAU} has no value to fit "
                            "(raise load.tau_end, or start nearer)")
-        # 2-point: a relative step of 1e-6, far above the runs' Newton tolerance (scipy's default, 1.5e-8,
-        # would difference the solver's round-off)
-        solution = least_squares(residuals, x0, jac=jac if adjoint else "2-point", bounds=(lower, upper),
-                                 method="trf", x_scale=upper - lower, max_nfev=fit_.max_runs,
-                                 diff_step=None if adjoint else FD_STEP)
-        best = evaluate(solution.x)
-        J = best.jacobian(fit_) if adjoint else solution.jac
+        if fit_.objective:
+            x, status, message = _least_objective(fit_, evaluate, x0, lower, upper)
+            J = None
+        else:
+            # 2-point: a relative step of 1e-6, far above the runs' Newton tolerance (scipy's default, 1.5e-8,
+            # would difference the solver's round-off)
+            solution = least_squares(residuals, x0, jac=jac if adjoint else "2-point", bounds=(lower, upper),
+                                     method="trf", x_scale=upper - lower, max_nfev=fit_.max_runs,
+                                     diff_step=None if adjoint else FD_STEP)
+            x, message = solution.x, str(solution.message)
+            status = "converged" if solution.status > 0 else "max_runs" if solution.status == 0 else "failed"
+            J = None if adjoint else solution.jac
+        best = evaluate(x)
         r = best.residuals(fit_)
-        covariance, s2 = confidence(J, r)
-        status = "converged" if solution.status > 0 else "max_runs" if solution.status == 0 else "failed"
-        result = FitResult(status, str(solution.message), folder, keys, dict(zip(keys, map(float, solution.x))),
+        # a constrained minimum has no residual variance to speak of
+        covariance, s2 = (confidence(best.jacobian(fit_) if J is None else J, r) if not fit_.objective
+                          else (np.full((len(keys),) * 2, math.nan), math.nan))
+        result = FitResult(status, message, folder, keys, dict(zip(keys, map(float, x))),
                            dict(zip(keys, (float(math.sqrt(c)) if c >= 0 else math.nan for c in np.diag(covariance)))),
                            covariance.tolist(), float(r @ r), s2, sum(not e.reused for e in evaluations),
-                           sum(e.reused for e in evaluations), jacobian, evaluations)
+                           sum(e.reused for e in evaluations), jacobian, evaluations,
+                           best.objective(fit_)[0] if fit_.objective else None)
         if comm.rank == 0:
             _write(fit_, folder, evaluations, _record(fit_, result, best))
             if fit_.outlines():
@@ -411,10 +444,39 @@ def fit(source: str | Path | Mapping[str, Any] | Fit, output: str | Path | None 
         comm.barrier()
     said = (", ".join(f"{k} = {v:.6g} +- {result.std_error[k]:.2g}" for k, v in result.fitted.items())
             if math.isfinite(s2) else ", ".join(f"{k} = {v:.6g}" for k, v in result.fitted.items())
-            + f" (no confidence: {len(r)} residuals in {len(keys)} parameters leave no residual variance)")
+            + (f"; {entry_label(*fit_.objective)} {result.objective:.6g}" if fit_.objective else
+               f" (no confidence: {len(r)} residuals in {len(keys)} parameters leave no residual variance)"))
     logger.info("fit %s %s after %d forward runs (%d reused): %s; misfit %.3g", fit_.name, status,
                 result.forward_runs, result.reused_runs, said, result.misfit)
     return result
+
+
+def _least_objective(fit_: Fit, evaluate, x0: np.ndarray, lower: np.ndarray,
+                     upper: np.ndarray) -> tuple[np.ndarray, str, str]:
+    """The least objective that meets the targets (SLSQP): (the parameters, status, message)."""
+    span = upper - lower
+    scale = abs(evaluate(x0).objective(fit_)[0]) or 1.0
+
+    def at(z: np.ndarray) -> Evaluation:
+        return evaluate(lower + span * np.clip(z, 0.0, 1.0))
+
+    def objective(z: np.ndarray) -> tuple[float, np.ndarray]:
+        ev = at(z)
+        if ev.status != COMPLETED:
+            return math.nan, np.full(len(z), math.nan)
+        value, gradient = ev.objective(fit_)
+        return value / scale, gradient * span / scale
+
+    def constraints(z: np.ndarray) -> np.ndarray:
+        ev = at(z)
+        return ev.residuals(fit_) if ev.status == COMPLETED else np.full(len(fit_.residual_entries()), math.nan)
+
+    solution = minimize(objective, (x0 - lower) / span, jac=True, method="SLSQP", bounds=[(0.0, 1.0)] * len(x0),
+                        constraints=[{"type": "eq", "fun": constraints,
+                                      "jac": lambda z: at(z).jacobian(fit_) * span}],
+                        options={"maxiter": fit_.max_runs, "ftol": OBJECTIVE_TOLERANCE})
+    status = "converged" if solution.success else "max_runs" if solution.status == 9 else "failed"
+    return lower + span * np.clip(solution.x, 0.0, 1.0), status, str(solution.message)
 
 
 def _record(fit_: Fit, result: FitResult, best: Evaluation) -> dict[str, Any]:
@@ -430,6 +492,9 @@ def _record(fit_: Fit, result: FitResult, best: Evaluation) -> dict[str, Any]:
         "residuals": len(fit_.residual_entries()), "forward_runs": result.forward_runs,
         "reused_runs": result.reused_runs, "best_run": f"{RUNS}/{best.id}",
         "target": [{"tau": t.tau, **t.values, "weight": t.weights} for t in fit_.targets],
+        "objective": {"observable": fit_.objective[1], "tau": fit_.objective[0], "fitted": result.objective,
+                      "method": "SLSQP: the least objective with the targets as equality constraints"}
+        if fit_.objective else None,
         "fitted_observables": {entry_label(tau, name): best.observed.get((tau, name)) for tau, name, _, _ in
                                fit_.residual_entries()},
     }

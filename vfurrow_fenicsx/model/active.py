@@ -159,6 +159,13 @@ class ActiveStrain:
         """The through-thickness coordinate the wedge reads: the field xi, or the parent xi_2."""
         return self._parent_xi()[1] if self.frame == "parent" else None
 
+    def totals(self) -> dict[str, object]:
+        """The integrands of the active strains' totals over a surface (``runs.columns.ACTIVATION_TOTALS``):
+        omega_ac and omega_el where the mesoderm is, the shortening's magnitude (>= 0) where the
+        ectoderm is (0 with the ectoderm passive)."""
+        return {"omega_ac_total": self.chi_meso * self.w_ac, "omega_el_total": self.chi_meso * self.w_el,
+                "omega_sh_total": self.chi_ecto * self.ectoderm_on * self.w_sh}
+
     def omega_fields(self):
         """Cell fields for output: (omega_ac, omega_el) with omega_el < 0 for shortening."""
         return self.chi_meso * self.w_ac, self.chi_meso * self.w_el - self.chi_ecto * self.ectoderm_on * self.w_sh

@@ -245,6 +245,15 @@ class Simulation:
             contact.hold_all_on(0, self.u)
         return contact
 
+    def activation_total(self, name: str) -> float:
+        """The active strain's total ``name`` (``ActiveStrain.totals``) at the current load and
+        parameters: its integral over the modelled body's reference apical surface (collective;
+        the form compiled once)."""
+        forms = self.__dict__.setdefault("_activation_totals", {})
+        if name not in forms:
+            forms[name] = fem.form(self.active.totals()[name] * self.ds(APICAL))
+        return self.comm.allreduce(float(fem.assemble_scalar(forms[name])), op=MPI.SUM)
+
     def surface_weights(self, surface: str, nodes: np.ndarray) -> np.ndarray:
         """The reference area of the ``surface`` (apical or basal; 2D: length per unit depth) each
         of ``nodes`` carries: the integral of its shape function there (positive for Q1 and Q2)."""

@@ -26,8 +26,15 @@ value, dJ/dp, (p/J) dJ/dp, how it was computed, whether it is differentiable the
 J itself."""
 
 
-SENSITIVE_OBSERVABLES = ("h", "g", "h_over_g", "yolk_pressure")
-"""The observables a sensitivity can be taken of (``sensitivity.SENSITIVE``), and so a fit's targets."""
+ACTIVATION_TOTALS = ("omega_ac_total", "omega_el_total", "omega_sh_total")
+"""The active strains' totals at a step: the mesoderm's constriction and elongation and the ectoderm's
+shortening magnitude, each integrated over the modelled body's reference apical surface (um per unit
+depth in 2D, um^2 in 3D; ``ActiveStrain.totals``). They depend on the parameters, not on the state:
+what a fit's ``minimise`` asks the least of (the least activation that meets the targets)."""
+
+SENSITIVE_OBSERVABLES = ("h", "g", "h_over_g", "yolk_pressure", *ACTIVATION_TOTALS)
+"""The observables a sensitivity can be taken of (``sensitivity.SENSITIVE``), and so a fit's targets
+and its objective; a run's sensitivities without named observables take those before the totals."""
 
 
 def first_closure(taus: Iterable[float], closed: Iterable[float]) -> float:

@@ -3,7 +3,7 @@ continuous keys, by one adjoint solve per observable (issue 25, part 1; docs/sen
 
 Owns the parameters a sensitivity can be taken with respect to (``PARAMETERS``: a scene key and
 how it moves the assembled residual of a live model at a fixed state), the observables it can be
-taken of (``SENSITIVE``: h, g, h_over_g, yolk_pressure, each with its value and its gradient in
+taken of (``SENSITIVE``: h, g, h_over_g, yolk_pressure and the active strains' totals, each with its value and its gradient in
 the displacement and the multipliers), the adjoint computation at the model's current state
 (:func:`sensitivities`), the differentiability checks, the closure tau's sensitivity by the
 implicit function of the closure gap (:func:`closure_sensitivities`, at the open end of the
@@ -53,7 +53,7 @@ from ..model.simulation import Simulation
 from ..solver.stepping import SolverState, StopStepping
 from . import checkpoint as ckpt
 from .collective import read_on_rank0
-from .columns import CLOSURE_TAU, SENSITIVE_OBSERVABLES, SENSITIVITY_COLUMNS
+from .columns import ACTIVATION_TOTALS, CLOSURE_TAU, SENSITIVE_OBSERVABLES, SENSITIVITY_COLUMNS
 from .files import SENSITIVITIES_CSV, RecordError, read_record
 from .observables import observed_section
 from .statuses import STOPPED
@@ -381,6 +381,7 @@ class Sensitive:
     value: Callable[[Simulation], float]
     gradient: Callable[[Simulation], tuple[np.ndarray, np.ndarray]]
     applies: Callable[[Simulation], str | None] = lambda sim: None
+    default: bool = True  # among a run's sensitivities when none are named
 
 
 class _GivenSection:
@@ -520,9 +521,29 @@ def _pressure_gradient(sim: Simulation) -> tuple[np.ndarray, np.ndarray]:
     return np.zeros(sim.V.dofmap.index_map.size_local * sim.V.dofmap.index_map_bs), dl
 
 
+def _total_value(name: str):
+    def value(sim: Simulation) -> float:
+        return sim.activation_total(name)
+    return value
+
+
+def _no_state_gradient(sim: Simulation) -> tuple[np.ndarray, np.ndarray]:
+    """A function of the parameters alone: dJ/du = 0, dJ/dlambda = 0 (its adjoint is 0, dJ/dp explicit)."""
+    return np.zeros(sim.V.dofmap.index_map.size_local * sim.V.dofmap.index_map_bs), np.zeros(sim.problem.n_extra)
+
+
 SENSITIVE: dict[str, Sensitive] = {
     name: Sensitive(name, _furrow_value(name), _furrow_gradient(name)) for name in ("h", "g", "h_over_g")}
 SENSITIVE["yolk_pressure"] = Sensitive("yolk_pressure", _pressure_value, _pressure_gradient, _with_yolk)
+SENSITIVE.update({name: Sensitive(name, _total_value(name), _no_state_gradient, default=False)
+                  for name in ACTIVATION_TOTALS})
+DEFAULT_OBSERVABLES = tuple(name for name, o in SENSITIVE.items() if o.default)
+"""What a run's sensitivities take when no observable is named (those of them its model has)."""
+
+
+def observable_value(sim: Simulation, name: str) -> float:
+    """The observable ``name`` of ``SENSITIVE`` at the model's current state (collective)."""
+    return SENSITIVE[name].value(sim)
 assert tuple(SENSITIVE) == SENSITIVE_OBSERVABLES  # the names a fit file is checked against without the solver
 
 
@@ -530,7 +551,7 @@ def resolve_observables(sim: Simulation, names: Sequence[str] | None) -> list[st
     """The observables to differentiate: ``names`` (each checked; closure_tau, the run's, among
     them), or every step's observable this model has."""
     if not names:
-        return [n for n, o in SENSITIVE.items() if o.applies(sim) is None]
+        return [n for n, o in SENSITIVE.items() if o.default and o.applies(sim) is None]
     for name in names:
         if name == CLOSURE_TAU:
             why = _closure_refused(sim)

@@ -352,51 +352,55 @@ class PenaltyContact(ContactConstraints):
         self.step_solves = step_solves  # back-solves a Newton step may spend on its springs' set (correct_step)
         self._prev = self.status.copy()
         self._P = None
+        self._closest_at = None  # (positions, _closest's answer) of the last u asked about
 
     def largest_spring(self) -> float:
         """The stiffest node's spring, over every rank (the scale of the residual's round-off)."""
         return self.comm.allreduce(float(self.stiffness.max(initial=0.0)), op=MPI.MAX)
 
-    def _active_terms(self, u):
-        """Per apical node: penalty gap, normal, frame, curvature of its obstacle (or g = 0)."""
+    def _closest(self, u):
+        """Per apical node at u, the one rule of which node has a spring: whether it has one (its
+        gap past round-off, or on the membrane's bilateral region; a node within round-off of a
+        surface has none, so the count does not depend on the rank count), and of the obstacle it
+        has it on (else of the closest one: the gap a spring would start from) the gap, the normal
+        (Dirichlet-held axes zeroed: they take no penalty force), the frame and the curvature, and
+        that obstacle's index (FREE for a node without a spring). The residual, the Jacobian and
+        the step's correction of one Newton iteration ask at the same u: projected once."""
         x = self._positions(u)
-        N, d = len(x), self.bs
-        best = np.full(N, -np.inf)
-        gap, normal = np.zeros(N), np.zeros((N, d))
-        frame, curv = np.zeros((N, d - 1, d)), np.zeros((N, d - 1, d - 1))
-        status = np.full(N, self.FREE)
-        for k, obstacle in enumerate(self.obstacles):
-            if obstacle is None or not N:
-                continue
-            p = obstacle.project(x)
-            # a node within round-off of the surface is off: the count then does not
-            # depend on the rank count (the force there is ~ k 1e-9 either way)
-            on = (p.gap > 1e-9) | ((k == 0) & self.bilateral)
-            take = on & (p.gap > best)
-            best[take], status[take] = p.gap[take], k
-            gap[take], normal[take], frame[take], curv[take] = p.gap[take], p.normal[take], p.frame[take], p.curvature[take]
-        self.status = status
-        # components held by Dirichlet conditions take no penalty force
-        normal *= ~self.locked_axes
-        return gap, normal, frame, curv
-
-    def _springs_at(self, u):
-        """Per apical node at u: the gap and (Dirichlet axes zeroed) normal of the obstacle whose
-        spring it has, or of the closest one if none (the gap a spring would start from), and
-        whether it has one (as :meth:`_active_terms` decides)."""
-        x = self._positions(u)
+        if self._closest_at is not None and np.array_equal(x, self._closest_at[0]):
+            return self._closest_at[1]
         N, d = len(x), self.bs
         gap, normal = np.full(N, -np.inf), np.zeros((N, d))
-        on = np.zeros(N, bool)
+        frame, curv = np.zeros((N, d - 1, d)), np.zeros((N, d - 1, d - 1))
+        on, status = np.zeros(N, bool), np.full(N, self.FREE)
         for k, obstacle in enumerate(self.obstacles):
             if obstacle is None or not N:
                 continue
             p = obstacle.project(x)
             here = (p.gap > 1e-9) | ((k == 0) & self.bilateral)
             take = (here & ~on) | ((here == on) & (p.gap > gap))
-            gap[take], normal[take] = p.gap[take], p.normal[take]
+            gap[take], normal[take], frame[take], curv[take] = p.gap[take], p.normal[take], p.frame[take], p.curvature[take]
+            status[take] = np.where(here[take], k, self.FREE)
             on |= here
-        return gap, normal * ~self.locked_axes, on
+        result = gap, normal * ~self.locked_axes, frame, curv, on, status
+        self._closest_at = (x.copy(), result)
+        return result
+
+    def _active_terms(self, u):
+        """Per apical node: penalty gap, normal, frame, curvature of its obstacle (or g = 0)."""
+        gap, normal, frame, curv, on, status = self._closest(u)
+        self.status = status.copy()
+        off = ~on
+        gap, normal, frame, curv = gap.copy(), normal.copy(), frame.copy(), curv.copy()
+        gap[off], normal[off], frame[off], curv[off] = 0.0, 0.0, 0.0, 0.0
+        return gap, normal, frame, curv
+
+    def _springs_at(self, u):
+        """Per apical node at u: the gap and (Dirichlet axes zeroed) normal of the obstacle whose
+        spring it has, or of the closest one if none (the gap a spring would start from), and
+        whether it has one (:meth:`_closest`)."""
+        gap, normal, _, _, on, _ = self._closest(u)
+        return gap, normal, on
 
     def correct_step(self, problem, step) -> None:
         """The Newton step of the piecewise-linear springs. Newton's matrix J has a spring k_i n n^T

@@ -602,6 +602,21 @@ def residual_derivative(sim: Simulation, key: str) -> np.ndarray:
     return (plus - minus) / (2 * h)
 
 
+def _linearised(sim: Simulation, keys: Sequence[str], timings: Timings | None = None) -> dict[str, np.ndarray]:
+    """The adjoint's two ingredients at the model's converged state (collective): the bordered
+    matrix assembled and factorised there (Newton's last factorisation is of the iterate before
+    it), and dF/dp of every key; the reduction's last residual then put back at the scene's
+    parameters. ``timings`` gets the two parts' times."""
+    t0 = time.perf_counter()
+    sim.problem.linearise()
+    t1 = time.perf_counter()
+    dF = {key: residual_derivative(sim, key) for key in keys}
+    _residual_at(sim)
+    if timings is not None:
+        timings.linearise, timings.residual_steps = t1 - t0, time.perf_counter() - t1
+    return dF
+
+
 def _explicit(sim: Simulation, key: str, observable: Sensitive) -> float:
     """dJ/dp at fixed state (the yolk pressure's unit E; 0 for the furrow's shape)."""
     p0 = float(_scene_value(sim.scene, key))
@@ -635,13 +650,7 @@ def sensitivities(sim: Simulation, keys: Sequence[str] | None = None, observable
                                "its bracket, or sensitivity() of the run's folder")
     problem = sim.problem
     timings = Timings()
-    t0 = time.perf_counter()
-    problem.linearise()  # J at the converged state: Newton's last factorisation is of the iterate before
-    timings.linearise = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    dF = {key: residual_derivative(sim, key) for key in keys}
-    _residual_at(sim)  # the reduction's last residual back at the scene's parameters
-    timings.residual_steps = time.perf_counter() - t0
+    dF = _linearised(sim, keys, timings)
     values = {name: SENSITIVE[name].value(sim) for name in names}
     derivatives: dict[str, dict[str, float]] = {}
     adjoint = problem.x.duplicate()
@@ -838,8 +847,7 @@ def closure_sensitivities(sim: Simulation, keys: Sequence[str], bracket: Closure
     the step's observables (c's own kinks, the nearest flank point changing, are not checked)."""
     keys = resolve_keys(sim, keys)
     problem = sim.problem
-    problem.linearise()
-    dF = {key: residual_derivative(sim, key) for key in keys}
+    dF = _linearised(sim, keys)
     dF_tau = _residual_tau_derivative(sim)
     _residual_at(sim)
     raw = _raw_section(sim)
@@ -927,9 +935,7 @@ def outline_sensitivities(sim: Simulation, points: np.ndarray, surface: str = "a
         return values, None
     keys = resolve_keys(sim, keys)
     problem = sim.problem
-    problem.linearise()
-    dF = {key: residual_derivative(sim, key) for key in keys}
-    _residual_at(sim)
+    dF = _linearised(sim, keys)
     n = problem.n_owned
     columns = np.zeros((n, len(values)))
     for k in range(len(values)):

@@ -135,7 +135,8 @@ AXIAL_ONSET = ["activation.constriction.onset_speed=2.0", "activation.constricti
 @pytest.mark.slow
 def test_the_axial_extent_and_the_onset_match_full_runs_in_3d(tmp_path):
     """In the half body: moving one axial end or the onset's position breaks the z = 0 mirror, so the
-    quarter body refuses them (its full runs at p +- h would be of the half body)."""
+    quarter body refuses them (its full runs at p +- h would be of the half body). The rates move a
+    field with an onset through its own rate."""
     base = [*COARSE_3D, *MEMBRANE, *AXIAL_ONSET]
     quarter = Simulation(scene(base), MPI.COMM_SELF)
     try:
@@ -143,13 +144,12 @@ def test_the_axial_extent_and_the_onset_match_full_runs_in_3d(tmp_path):
         with pytest.raises(sens.SensitivityError, match="the quarter body mirrors z = 0"):
             sens.resolve_keys(quarter, ["activation.constriction.axial_from"])
         assert "activation.constriction.onset_speed" in sens.resolve_keys(quarter, None)
-        # the constriction's onset takes its rate when the model is built: every rate key that moves it
-        with pytest.raises(sens.SensitivityError, match="the constriction field has an onset"):
-            sens.resolve_keys(quarter, ["active.rate_ac"])
-        assert "active.rate_ac" not in sens.resolve_keys(quarter, None)
+        # the rates too: the constriction field's onset takes its own (rate x the time since the onset)
+        assert {"active.rate_ac", "active.alpha"} <= set(sens.resolve_keys(quarter, None))
     finally:
         quarter.destroy()
-    keys = ["activation.constriction.axial_from", "activation.constriction.onset_position"]
+    keys = ["activation.constriction.axial_from", "activation.constriction.onset_position", "active.rate_ac",
+            "active.alpha"]
     overrides = [*base, "geometry.symmetry=half"]
     res = run(scene(overrides), tmp_path / "run", MPI.COMM_SELF)
     assert res.ok, res.reason

@@ -94,6 +94,10 @@ class ActivationFields:
         self.fields = dict(fields)
         self.geo = geo
         self.tau = fem.Constant(mesh, 0.0)
+        self.mesh = mesh
+        # a field with an onset builds its strain from its rate (rate x the time since its onset):
+        # a Constant per such strain, so that a sensitivity can move the rate in a built model
+        self.rate: dict[str, fem.Constant] = {}
         Q = fem.functionspace(mesh, ("Lagrange", mesh.geometry.cmaps[0].degree))
         self.factor: dict[str, fem.Function] = {}
         self.onset: dict[str, fem.Function] = {}
@@ -133,7 +137,14 @@ class ActivationFields:
             return omega
         if name not in self.onset:
             return self.factor[name] * omega
-        return self.factor[name] * rate * self.elapsed(name)
+        self.rate[name] = fem.Constant(self.mesh, float(rate))
+        return self.factor[name] * self.rate[name] * self.elapsed(name)
+
+    def set_rate(self, name: str, rate: float) -> None:
+        """The rate of strain ``name``'s field with an onset (none else takes one: a field without
+        an onset scales the schedule's omega)."""
+        if name in self.rate:
+            self.rate[name].value = float(rate)
 
     def elapsed(self, name: str):
         """The pseudo-time since field ``name`` started here: tau - onset, 0 before it (tau without an onset)."""

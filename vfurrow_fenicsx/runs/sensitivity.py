@@ -135,6 +135,10 @@ def _rates_move(key: str):
         data[field_name] = value
         sim.schedule = Schedule(*type(active).model_validate(data).rates)
         sim.active.set_tau(sim.schedule, sim.tau)
+        if sim.activation is not None:  # a field with an onset takes its strain's rate itself
+            for name, rate in (("constriction", sim.schedule.rate_ac), ("elongation", sim.schedule.rate_el),
+                               ("shortening", sim.schedule.rate_el)):
+                sim.activation.set_rate(name, rate)
     return move
 
 
@@ -144,14 +148,6 @@ def _rates_apply(key: str):
     def applies(sim: Simulation) -> str | None:
         active = sim.scene.active
         split = active.rate_sum is not None or active.rate_norm is not None
-        # a field with an onset builds its strain from the rate (rate x the time since its onset),
-        # one without scales the schedule's omega, which the key moves (every key but rate_el moves
-        # both rates: rate_el follows rate_ac / alpha)
-        moved = ("elongation", "shortening") if field_name == "rate_el" else ("constriction", "elongation", "shortening")
-        onsets = [name for name in moved if sim.activation is not None and name in sim.activation.onset]
-        if onsets:
-            return (f"the {', '.join(onsets)} field{'s have' if len(onsets) > 1 else ' has'} an onset, which takes "
-                    "the rate when the model is built")
         value = getattr(active, field_name)
         if value is None:
             return "null (it follows from the other rates)"

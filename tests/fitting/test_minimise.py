@@ -111,14 +111,15 @@ def test_the_least_constriction_that_gives_a_furrow(tmp_path):
         rows = list(csv.DictReader(f))
     assert len(rows) == result.forward_runs and "objective_omega_ac_total@0.6" in rows[0]
     record = json.loads((tmp_path / "least" / FIT_JSON).read_text())
-    assert record["objective"]["observable"] == "omega_ac_total"
+    assert record["objective"]["observables"] == ["omega_ac_total"]
     assert record["objective"]["fitted"] == pytest.approx(result.objective, rel=1e-12)
     assert all(math.isnan(v) for v in result.std_error.values())  # a constrained minimum: no confidence
 
 
 @pytest.mark.parametrize("extra, message", [
     ({"minimise": "omega_ac"}, r"minimise: omega_ac: not an observable a fit can minimise"),
-    ({"minimise": {"observable": "h", "when": 1}}, r"minimise: an observable's name, or \{observable"),
+    ({"minimise": ["omega_ac_total", "omega_ac_total"]}, r"minimise: each observable once"),
+    ({"minimise": {"observable": "h", "when": 1}}, r"minimise: an observable's name or a list of them"),
     ({"minimise": "omega_ac_total", "target": [{"closure_tau": 1.4}]}, r"minimise: the target has no tau"),
     ({"minimise": {"observable": "omega_ac_total", "tau": -1}}, r"minimise.tau: a tau > 0"),
     ({"minimise": "omega_ac_total", "target": [{"tau": 0.6, "outline": [[0, 90], [10, 89]]}]},
@@ -136,7 +137,7 @@ def test_the_objectives_tau_is_a_step_of_every_forward_run():
     data = {"scene": {}, "set": [*COARSE_2D, *QUIET], "parameters": {"active.rate_ac": [0.3, 1.2]},
             "target": [{"tau": 0.5, "h": 9.0}], "minimise": {"observable": "omega_ac_total", "tau": 0.3}}
     f = load_fit(data)
-    assert f.objective == (0.3, "omega_ac_total")
+    assert f.objective == (0.3, ("omega_ac_total",)) and f.objective_label == "omega_ac_total@0.3"
     assert f.wanted() == {0.3: ["omega_ac_total"], 0.5: ["h"]}
     load = f.scene_at({"active.rate_ac": 0.6})[0].load
     assert load.tau_end == pytest.approx(0.5) and load.stops == [0.3]
@@ -152,3 +153,37 @@ def test_two_ranks_give_the_serial_totals():
         parallel, serial = _totals(overrides, 0.6, MPI.COMM_WORLD), _totals(overrides, 0.6)
         for name in ACTIVATION_TOTALS:
             assert parallel[name] == pytest.approx(serial[name], rel=1e-12), name
+
+
+@pytest.mark.slow
+def test_the_least_activation_in_all_is_an_interior_optimum_of_the_rates(tmp_path):
+    """h/g = 0.08 at tau 0.6 from rate_ac and alpha (rate_el = rate_ac / alpha), the least omega_ac +
+    omega_el in all: an optimum inside the bounds, where the objective's gradient is parallel to
+    the constraint's (the KKT condition, from the adjoint derivatives at it), and which the
+    constraint's points at alpha 10 % either side, each found by a fit of the rate alone, exceed."""
+    rate, alpha = "active.rate_ac", "active.alpha"
+    result = fit({"name": "sum", "scene": {}, "set": [*COARSE_2D, *QUIET],
+                  "parameters": {rate: [0.5, 1.2], alpha: [1.5, 6.0]},
+                  "target": [{"tau": 0.6, "h_over_g": 0.08}],
+                  "minimise": ["omega_ac_total", "omega_el_total"]}, tmp_path / "sum", MPI.COMM_SELF)
+    assert result.ok and result.forward_runs <= 12, (result.message, result.forward_runs)
+    best = result.evaluations[-1]
+    assert best.observed[(0.6, "h_over_g")] == pytest.approx(0.08, rel=1e-7)
+    assert 0.55 < result.fitted[rate] < 1.15 and 1.6 < result.fitted[alpha] < 5.5  # not at a bound
+    value, gradient = best.objective(load_fit({"scene": {}, "set": [*COARSE_2D, *QUIET],
+                                              "parameters": {rate: [0.5, 1.2], alpha: [1.5, 6.0]},
+                                              "target": [{"tau": 0.6, "h_over_g": 0.08}],
+                                              "minimise": ["omega_ac_total", "omega_el_total"]}))
+    assert value == pytest.approx(result.objective, rel=1e-12)
+    dc = best.derivatives[(0.6, "h_over_g")]
+    constraint = [dc[rate], dc[alpha]]
+    sine = (gradient[0] * constraint[1] - gradient[1] * constraint[0]) / (math.hypot(*gradient) * math.hypot(*constraint))
+    assert abs(sine) < 1e-3
+    for factor in (0.9, 1.1):
+        aside = fit({"name": f"aside{factor:g}", "scene": {}, "set": [*COARSE_2D, *QUIET,
+                                                                      f"{alpha}={result.fitted[alpha] * factor!r}"],
+                     "parameters": {rate: [0.5, 1.2]}, "target": [{"tau": 0.6, "h_over_g": 0.08}]},
+                    tmp_path / f"aside{factor:g}", MPI.COMM_SELF)
+        assert aside.ok and aside.misfit < 1e-12
+        totals = _totals([f"{alpha}={result.fitted[alpha] * factor!r}", f"{rate}={aside.fitted[rate]!r}"], 0.6)
+        assert totals["omega_ac_total"] + totals["omega_el_total"] > result.objective

@@ -89,8 +89,8 @@ class Fit:
     targets: list[Target]
     max_runs: int
     length: float = 1.0  # um: an outline distance's scale in the misfit (the scene's shell thickness)
-    # (tau, observable) of ``minimise``: its least value subject to the targets met exactly; None: least squares
-    objective: tuple[float, str] | None = None
+    # (tau, observables) of ``minimise``: the least of their sum subject to the targets met exactly; None: least squares
+    objective: tuple[float, tuple[str, ...]] | None = None
 
     @property
     def keys(self) -> list[str]:
@@ -99,8 +99,13 @@ class Fit:
     @property
     def observables(self) -> list[str]:
         """The observables any target names, in ``SENSITIVE_OBSERVABLES``' order (closure_tau last)."""
-        named = {n for t in self.targets for n in t.values} | ({self.objective[1]} if self.objective else set())
+        named = {n for t in self.targets for n in t.values} | (set(self.objective[1]) if self.objective else set())
         return [n for n in (*SENSITIVE_OBSERVABLES, CLOSURE_TAU) if n in named]
+
+    @property
+    def objective_label(self) -> str:
+        """The objective's name in fit.csv and the log: ``omega_ac_total@1.5``, a sum's joined by +."""
+        return entry_label(self.objective[0], "+".join(self.objective[1])) if self.objective else ""
 
     @property
     def taus(self) -> list[float]:
@@ -120,7 +125,7 @@ class Fit:
             if t.tau is not None:
                 named[t.tau] |= set(t.values)
         if self.objective:
-            named[self.objective[0]].add(self.objective[1])
+            named[self.objective[0]] |= set(self.objective[1])
         return {tau: [n for n in SENSITIVE_OBSERVABLES if n in names] for tau, names in named.items()}
 
     def outlines(self) -> dict[float, tuple[np.ndarray, str]]:
@@ -296,18 +301,24 @@ def _outline(p: Path, where: str, row: dict[str, Any]) -> tuple[tuple[tuple[floa
     return tuple(points), surface
 
 
-def _objective(p: Path, data: Any, targets: list[Target]) -> tuple[float, str] | None:
-    """``minimise``: an observable's name (at the last target tau) or {observable: NAME, tau: T}."""
+def _objective(p: Path, data: Any, targets: list[Target]) -> tuple[float, tuple[str, ...]] | None:
+    """``minimise``: an observable's name or a list of them (their sum), at the last target tau, or
+    {observable: NAME or [NAME, ...], tau: T}."""
     if data is None:
         return None
     where = f"{p}: minimise"
-    spec = {"observable": data} if isinstance(data, str) else data
+    spec = {"observable": data} if isinstance(data, (str, list)) else data
     if not isinstance(spec, dict) or set(spec) - {"observable", "tau"} or "observable" not in spec:
-        raise ConfigError(f"{where}: an observable's name, or {{observable: NAME, tau: T}}, e.g. omega_ac_total")
-    name = spec["observable"]
-    if name not in SENSITIVE_OBSERVABLES:
-        raise ConfigError(f"{where}: {name}: not an observable a fit can minimise; choose from "
-                          f"{', '.join(SENSITIVE_OBSERVABLES)}")
+        raise ConfigError(f"{where}: an observable's name or a list of them (their sum), or {{observable: NAME, "
+                          "tau: T}, e.g. omega_ac_total")
+    names = spec["observable"] if isinstance(spec["observable"], list) else [spec["observable"]]
+    if not names or len(set(map(str, names))) != len(names):
+        raise ConfigError(f"{where}: each observable once, at least one, got {spec['observable']!r}")
+    for name in names:
+        if name not in SENSITIVE_OBSERVABLES:
+            raise ConfigError(f"{where}: {name}: not an observable a fit can minimise; choose from "
+                              f"{', '.join(SENSITIVE_OBSERVABLES)}")
+    name = "+".join(names)
     taus = [t.tau for t in targets if t.tau is not None]
     if "tau" in spec:
         tau = _number(f"{where}.tau", spec["tau"], "a tau > 0")
@@ -320,7 +331,7 @@ def _objective(p: Path, data: Any, targets: list[Target]) -> tuple[float, str] |
     if any(t.outline for t in targets):
         raise ConfigError(f"{where}: an outline is fitted by least squares (its points' distances cannot all be 0): "
                           "minimise with observable targets only")
-    return tau, str(name)
+    return tau, tuple(str(n) for n in names)
 
 
 def load_fit(path: str | Path | Mapping[str, Any]) -> Fit:

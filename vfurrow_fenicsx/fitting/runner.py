@@ -113,11 +113,13 @@ class Evaluation:
                          for (tau, name, _, _), s in zip(fit.residual_entries(), fit.residual_scale())])
 
     def objective(self, fit: Fit) -> tuple[float, np.ndarray]:
-        """The objective's value (``minimise``) and its gradient in the parameters (NaN where the run
-        did not reach its tau)."""
-        derivatives = self.derivatives.get(fit.objective, {})
-        return (self.observed.get(fit.objective, math.nan),
-                np.array([derivatives.get(key, math.nan) for key in fit.keys]))
+        """The objective's value (``minimise``: its observables' sum) and its gradient in the
+        parameters (NaN where the run did not reach its tau)."""
+        tau, names = fit.objective
+        value = sum(self.observed.get((tau, name), math.nan) for name in names)
+        gradient = sum(np.array([self.derivatives.get((tau, name), {}).get(key, math.nan) for key in fit.keys])
+                       for name in names)
+        return value, gradient
 
 
 class _AtTargets:
@@ -308,7 +310,7 @@ class FitResult:
 
 
 def _objective_column(fit: Fit) -> list[str]:
-    return [f"objective_{entry_label(*fit.objective)}"] if fit.objective else []
+    return [f"objective_{fit.objective_label}"] if fit.objective else []
 
 
 def _columns(fit: Fit) -> list[str]:
@@ -444,7 +446,7 @@ def fit(source: str | Path | Mapping[str, Any] | Fit, output: str | Path | None 
         comm.barrier()
     said = (", ".join(f"{k} = {v:.6g} +- {result.std_error[k]:.2g}" for k, v in result.fitted.items())
             if math.isfinite(s2) else ", ".join(f"{k} = {v:.6g}" for k, v in result.fitted.items())
-            + (f"; {entry_label(*fit_.objective)} {result.objective:.6g}" if fit_.objective else
+            + (f"; {fit_.objective_label} {result.objective:.6g}" if fit_.objective else
                f" (no confidence: {len(r)} residuals in {len(keys)} parameters leave no residual variance)"))
     logger.info("fit %s %s after %d forward runs (%d reused): %s; misfit %.3g", fit_.name, status,
                 result.forward_runs, result.reused_runs, said, result.misfit)
@@ -492,8 +494,8 @@ def _record(fit_: Fit, result: FitResult, best: Evaluation) -> dict[str, Any]:
         "residuals": len(fit_.residual_entries()), "forward_runs": result.forward_runs,
         "reused_runs": result.reused_runs, "best_run": f"{RUNS}/{best.id}",
         "target": [{"tau": t.tau, **t.values, "weight": t.weights} for t in fit_.targets],
-        "objective": {"observable": fit_.objective[1], "tau": fit_.objective[0], "fitted": result.objective,
-                      "method": "SLSQP: the least objective with the targets as equality constraints"}
+        "objective": {"observables": list(fit_.objective[1]), "tau": fit_.objective[0], "fitted": result.objective,
+                      "method": "SLSQP: the least sum of the observables with the targets as equality constraints"}
         if fit_.objective else None,
         "fitted_observables": {entry_label(tau, name): best.observed.get((tau, name)) for tau, name, _, _ in
                                fit_.residual_entries()},

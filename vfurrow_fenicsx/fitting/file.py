@@ -63,6 +63,19 @@ class Target:
     outline: tuple[tuple[float, float], ...] = ()
     outline_surface: str = "apical"
     outline_weight: float = 1.0
+    outline_z: float | None = None  # um from the posterior pole: a 3D body's section (None: output.cross_section_z)
+
+
+@dataclass(frozen=True)
+class MeasuredOutline:
+    """One measured outline of a target tau: its points (n, 2, um), surface, a 3D body's section z
+    (None: the scene's), and ``first``, the index k of its first point's residual ``outline_<k>``
+    among the tau's outlines (several at one tau: an apical and a basal one, sections at other z)."""
+
+    points: np.ndarray
+    surface: str
+    z: float | None
+    first: int
 
 
 OUTLINE = "outline"  # the residuals of a target's outline points: outline_<k>, k from 0 in the file's order
@@ -128,18 +141,28 @@ class Fit:
             named[self.objective[0]] |= set(self.objective[1])
         return {tau: [n for n in SENSITIVE_OBSERVABLES if n in names] for tau, names in named.items()}
 
-    def outlines(self) -> dict[float, tuple[np.ndarray, str]]:
-        """The measured outline of each target tau that has one: its points (n, 2) and surface."""
-        return {t.tau: (np.array(t.outline, dtype=float), t.outline_surface) for t in self.targets if t.outline}
+    def outlines(self) -> dict[float, list[MeasuredOutline]]:
+        """The measured outlines of each target tau that has any, in the targets' order."""
+        out: dict[float, list[MeasuredOutline]] = {}
+        for t in self.targets:
+            if t.outline:
+                first = sum(len(o.points) for o in out.get(t.tau, []))
+                out.setdefault(t.tau, []).append(MeasuredOutline(np.array(t.outline, dtype=float), t.outline_surface,
+                                                                 t.outline_z, first))
+        return out
 
     def residual_entries(self) -> list[tuple[float, str, float, float]]:
         """(tau, observable, target value, weight) of every residual, in the targets' order: the
-        observables, then each outline point (``outline_<k>``, target 0: its distance, the
-        outline's weight shared out among its points)."""
+        observables, then each outline point (``outline_<k>``, k counting on over a tau's outlines,
+        target 0: its distance, the outline's weight shared out among its points)."""
         out = []
+        count: dict[float, int] = {}
         for t in self.targets:
             out += [(t.tau, name, value, t.weights[name]) for name, value in t.values.items()]
-            out += [(t.tau, outline_entry(k), 0.0, t.outline_weight / len(t.outline)) for k in range(len(t.outline))]
+            first = count.get(t.tau, 0)
+            out += [(t.tau, outline_entry(first + k), 0.0, t.outline_weight / len(t.outline))
+                    for k in range(len(t.outline))]
+            count[t.tau] = first + len(t.outline)
         return out
 
     def residual_scale(self) -> list[float]:
@@ -219,7 +242,7 @@ def _targets(p: Path, data: Any) -> list[Target]:
     if not isinstance(data, list) or not data:
         raise ConfigError(f"{p}: target: a list of observable values at a tau, e.g. [{{tau: 1.9, h: 30.0, g: 80.0}}], "
                           f"or the closure tau, [{{{CLOSURE_TAU}: 1.4}}]")
-    out, seen = [], set()
+    out, seen, outlines_seen = [], set(), set()
     for i, row in enumerate(data):
         where = f"{p}: target[{i}]"
         if isinstance(row, dict) and CLOSURE_TAU in row:
@@ -234,13 +257,16 @@ def _targets(p: Path, data: Any) -> list[Target]:
             tau = _number(f"{where}.tau", row["tau"], "a tau > 0")
             if tau <= 0:
                 raise ConfigError(f"{where}.tau: a tau > 0, got {tau:g}")
-        if tau in seen:
+        # a tau's observable values in one row; its outlines (an apical, a basal, sections at other z) a row each
+        only_outline = tau is not None and OUTLINE in row and not (set(row) - {"tau", "weight", OUTLINE, "surface", "z"})
+        if tau in seen and not only_outline:
             raise ConfigError(f"{where}.tau: tau {tau:g} has a target already; give its values in one row" if tau is
                               not None else f"{where}: {CLOSURE_TAU} has a target already")
-        seen.add(tau)
+        if not only_outline:
+            seen.add(tau)
         values = {}
         for name, value in row.items():
-            if name in ("tau", "weight", OUTLINE, "surface"):
+            if name in ("tau", "weight", OUTLINE, "surface", "z"):
                 continue
             if name not in SENSITIVE_OBSERVABLES and name != CLOSURE_TAU:
                 raise ConfigError(f"{where}: {name}: not an observable a fit can target; choose from "
@@ -248,7 +274,12 @@ def _targets(p: Path, data: Any) -> list[Target]:
             values[name] = _number(f"{where}.{name}", value)
             if values[name] == 0:
                 raise ConfigError(f"{where}.{name}: a target of 0 has no relative misfit; give a non-zero value")
-        outline, surface = _outline(p, where, row) if tau is not None else ((), "apical")
+        outline, surface, z = _outline(p, where, row) if tau is not None else ((), "apical", None)
+        if outline:
+            if (tau, surface, z) in outlines_seen:
+                raise ConfigError(f"{where}: tau {tau:g} has {'an' if surface == 'apical' else 'a'} {surface} {OUTLINE}"
+                                  f"{'' if z is None else f' at z {z:g}'} already; one per surface and section")
+            outlines_seen.add((tau, surface, z))
         if not values and not outline:
             raise ConfigError(f"{where}: no observable value (give one of {', '.join(SENSITIVE_OBSERVABLES)}, "
                               f"or an {OUTLINE})")
@@ -263,18 +294,27 @@ def _targets(p: Path, data: Any) -> list[Target]:
         if isinstance(weight, dict) and set(weight) - set(weights):
             raise ConfigError(f"{where}.weight: {sorted(set(weight) - set(weights))[0]}: no target value to weigh")
         outline_weight = weights.pop(OUTLINE, 1.0)
-        out.append(Target(tau, values, weights, outline, surface, outline_weight))
+        out.append(Target(tau, values, weights, outline, surface, outline_weight, z))
     return out
 
 
-def _outline(p: Path, where: str, row: dict[str, Any]) -> tuple[tuple[tuple[float, float], ...], str]:
+def _outline(p: Path, where: str,
+             row: dict[str, Any]) -> tuple[tuple[tuple[float, float], ...], str, float | None]:
     """A target row's measured outline: ``outline: FILE.csv`` (columns x and y in um, relative to the
-    fit file) or a list of [x, y] points, and its ``surface`` (apical by default)."""
+    fit file) or a list of [x, y] points, its ``surface`` (apical by default) and a 3D body's
+    section ``z`` (um from the posterior pole; default the scene's ``output.cross_section_z``)."""
     surface = row.get("surface", "apical")
     if OUTLINE not in row:
-        if "surface" in row:
-            raise ConfigError(f"{where}.surface: the surface of an {OUTLINE}, and this row has none")
-        return (), surface
+        for key in ("surface", "z"):
+            if key in row:
+                raise ConfigError(f"{where}.{key}: the {'surface' if key == 'surface' else 'section z'} of an "
+                                  f"{OUTLINE}, and this row has none")
+        return (), surface, None
+    z = None
+    if "z" in row:
+        z = _number(f"{where}.z", row["z"], "a section's z (um from the posterior pole)")
+        if z < 0:
+            raise ConfigError(f"{where}.z: a section's z >= 0 (um from the posterior pole), got {z:g}")
     if surface not in OUTLINE_SURFACES:
         raise ConfigError(f"{where}.surface: one of {', '.join(OUTLINE_SURFACES)}, got {surface!r}")
     given = row[OUTLINE]
@@ -298,7 +338,7 @@ def _outline(p: Path, where: str, row: dict[str, Any]) -> tuple[tuple[tuple[floa
         raise ConfigError(f"{where}.{OUTLINE}: a CSV file name or a list of [x, y] points (um), got {given!r}")
     if not points or not all(math.isfinite(c) for q in points for c in q):
         raise ConfigError(f"{where}.{OUTLINE}: at least one point, every coordinate a finite number")
-    return tuple(points), surface
+    return tuple(points), surface, z
 
 
 def _objective(p: Path, data: Any, targets: list[Target]) -> tuple[float, tuple[str, ...]] | None:
@@ -368,6 +408,10 @@ def load_fit(path: str | Path | Mapping[str, Any]) -> Fit:
     if isinstance(max_runs, bool) or not isinstance(max_runs, int) or max_runs < 1:
         raise ConfigError(f"{p}: max_runs: a whole number of forward runs, at least 1, got {max_runs!r}")
     objective = _objective(p, data.get("minimise"), targets)
+    if scene.geometry.dimension == 2:
+        i = next((i for i, t in enumerate(targets) if t.outline_z is not None), None)
+        if i is not None:
+            raise ConfigError(f"{p}: target[{i}].z: a 3D body's section; a 2D ring has one section (no z)")
     fit = Fit(name, p, scene_data, parameters, targets, max_runs, float(scene.geometry.thickness), objective)
     try:
         fit.scene_at({q.key: q.start for q in parameters})

@@ -66,7 +66,7 @@ from ..runs.sensitivity import (
 from ..runs.statuses import COMPLETED
 from ..solver.stepping import SolverState
 from .figure import draw_outlines
-from .file import FIT_CSV, FIT_JSON, FIT_RUN, OUTLINE, RUNS, Fit, entry_label, load_fit, outline_entry
+from .file import FIT_CSV, FIT_JSON, FIT_RUN, OUTLINE, RUNS, Fit, MeasuredOutline, entry_label, load_fit, outline_entry
 
 logger = logging.getLogger(__name__)
 
@@ -130,7 +130,7 @@ class _AtTargets:
     derivatives, taken at the closure bracket's open end (the closure locator's ``open_side``)."""
 
     def __init__(self, runner: Runner, wanted: dict[float, list[str]], keys: list[str] | None, closure: bool = False,
-                 outlines: dict[float, tuple[np.ndarray, str]] | None = None):
+                 outlines: dict[float, list[MeasuredOutline]] | None = None):
         self.runner, self.wanted, self.keys, self.closure = runner, wanted, keys, closure
         self.outlines = outlines or {}
         self.observed: dict[tuple[float | None, str], float] = {}
@@ -187,25 +187,30 @@ class _AtTargets:
 
 
     def _at_outline(self, tau: float) -> None:
-        """The measured outline's distances from the computed section (and their derivatives), and
-        the computed section written beside the run (``outline@<tau>.csv``: x, y in um) for the
+        """Each measured outline's distances from its computed section (and their derivatives), and
+        the computed section written beside the run (:func:`outline_file`: x, y in um) for the
         figure of the fit."""
-        points, surface = self.outlines[tau]
         sim = self.runner.sim
-        distances, derivatives = outline_sensitivities(sim, points, surface, self.keys)
-        for k, d in enumerate(distances):
-            self.observed[(tau, outline_entry(k))] = float(d)
-            if derivatives is not None:
-                self.derivatives[(tau, outline_entry(k))] = derivatives[k]
-        section = outline_section(sim, surface)
-        if sim.comm.rank == 0:
-            np.savetxt(Path(self.runner.folder) / outline_file(tau), section, delimiter=",", header="x,y",
-                       comments="")
+        for measured in self.outlines[tau]:
+            distances, derivatives = outline_sensitivities(sim, measured.points, measured.surface, self.keys,
+                                                           measured.z)
+            for k, d in enumerate(distances, start=measured.first):
+                self.observed[(tau, outline_entry(k))] = float(d)
+                if derivatives is not None:
+                    self.derivatives[(tau, outline_entry(k))] = derivatives[k - measured.first]
+            section = outline_section(sim, measured.surface, measured.z)
+            if sim.comm.rank == 0:
+                np.savetxt(Path(self.runner.folder) / outline_file(tau, measured), section, delimiter=",",
+                           header="x,y", comments="")
 
 
-def outline_file(tau: float) -> str:
-    """A forward run's computed section at a target tau's outline (x, y in um), in its folder."""
-    return f"{OUTLINE}@{tau:g}.csv"
+def outline_file(tau: float, measured: MeasuredOutline) -> str:
+    """A forward run's computed section at a measured outline (x, y in um), in its folder:
+    ``outline@<tau>.csv`` for an apical one at the scene's section, else with its surface and z
+    (``outline_basal_z120@1.5.csv``)."""
+    surface = "" if measured.surface == "apical" else f"_{measured.surface}"
+    z = "" if measured.z is None else f"_z{measured.z:g}"
+    return f"{OUTLINE}{surface}{z}@{tau:g}.csv"
 
 
 def forward(fit: Fit, values: dict[str, float], folder: Path, comm: MPI.Comm, adjoint: bool = True,

@@ -401,12 +401,17 @@ def _probe(sim: Simulation, surface: str):
     return sim.apical if surface == "apical" else sim.basal
 
 
-def _raw_section(sim: Simulation, surface: str = "apical") -> Section:
+def _section_z(sim: Simulation, z: float | None) -> float:
+    """um: the section's plane, ``z`` where given, else the scene's ``output.cross_section_z``."""
+    return sim.scene.output.cross_section_z if z is None else float(z)
+
+
+def _raw_section(sim: Simulation, surface: str = "apical", z: float | None = None) -> Section:
     geo = sim.scene.geometry
-    return _probe(sim, surface).section(sim.scene.output.cross_section_z, geo.length / 2, geo.dimension)  # collective
+    return _probe(sim, surface).section(_section_z(sim, z), geo.length / 2, geo.dimension)  # collective
 
 
-def _line_weights(sim: Simulation, surface: str = "apical") -> list[tuple[np.ndarray, float]]:
+def _line_weights(sim: Simulation, surface: str = "apical", z: float | None = None) -> list[tuple[np.ndarray, float]]:
     """The section as a linear map of the apical positions: x_s(c) = sum over the trunk's axial
     node lines L of w_L x(the node of line L on circumferential line c). Each (nodes of L, w_L) with
     w_L != 0, found by the section of L's indicator (the map is linear, the weights a partition of
@@ -420,7 +425,7 @@ def _line_weights(sim: Simulation, surface: str = "apical") -> list[tuple[np.nda
         on = axial == line
         indicator = np.zeros((len(probe.X), 3))
         indicator[on, 0] = 1.0
-        w = material_section(probe.X, indicator, probe.structure, probe.surface, sim.scene.output.cross_section_z,
+        w = material_section(probe.X, indicator, probe.structure, probe.surface, _section_z(sim, z),
                              geo.length / 2, geo.dimension, probe.degree).x[:, 0]
         if np.any(w != 0):
             out.append((np.flatnonzero(on), float(w[np.argmax(np.abs(w))])))  # one weight per line (Q2's may be < 0)
@@ -462,13 +467,14 @@ def _furrow_gradient(name: str):
     return _section_gradient(lambda sim, raw: _shape_of(sim, raw)[name])
 
 
-def _section_gradient(of: Callable[[Simulation, Section], float], surface: str = "apical"):
-    """The gradient of ``of(sim, raw section)``, a function of the deformed ``surface`` section alone."""
+def _section_gradient(of: Callable[[Simulation, Section], float], surface: str = "apical", z: float | None = None):
+    """The gradient of ``of(sim, raw section)``, a function of the deformed ``surface`` section alone
+    (at ``z``, default the scene's ``output.cross_section_z``)."""
     def gradient(sim: Simulation) -> tuple[np.ndarray, np.ndarray]:
         """dJ/du: a central difference of J in each section point's position (numpy only, the
         same on every rank), then through the section's linear map to the apical nodes."""
         bs = sim.V.dofmap.index_map_bs
-        raw = _raw_section(sim, surface)
+        raw = _raw_section(sim, surface, z)
         x = raw.x
         G = np.zeros_like(x)
         for i in _points_that_move(sim, raw, of, bs):
@@ -486,7 +492,7 @@ def _section_gradient(of: Callable[[Simulation, Section], float], surface: str =
         probe = _probe(sim, surface)
         circ = probe.structure[:, 0]
         dU = np.zeros((len(probe.X), 3))
-        for nodes, w in _line_weights(sim, surface):
+        for nodes, w in _line_weights(sim, surface, z):
             rows = [point_of.get(int(c), -1) for c in circ[nodes]]
             keep = np.array([r >= 0 for r in rows], dtype=bool)
             dU[nodes[keep]] += w * G[np.array(rows)[keep]]
@@ -910,23 +916,26 @@ def outline_distances(points: np.ndarray, section: Section, mirrored_body: bool)
     return np.min(np.linalg.norm(q[:, None, :] - foot, axis=-1), axis=1)
 
 
-def outline_section(sim: Simulation, surface: str = "apical") -> np.ndarray:
+def outline_section(sim: Simulation, surface: str = "apical", z: float | None = None) -> np.ndarray:
     """The deformed ``surface`` section's points (n, 2: x, y in um, in its order; collective), as
-    :func:`outline_distances` measures a target against."""
-    return _raw_section(sim, surface).x[:, :2].copy()
+    :func:`outline_distances` measures a target against; a 3D body's at ``z`` (um from the
+    posterior pole; default the scene's ``output.cross_section_z``)."""
+    return _raw_section(sim, surface, z).x[:, :2].copy()
 
 
 def outline_sensitivities(sim: Simulation, points: np.ndarray, surface: str = "apical",
-                          keys: Sequence[str] | None = None) -> tuple[np.ndarray, list[dict[str, float]] | None]:
+                          keys: Sequence[str] | None = None,
+                          z: float | None = None) -> tuple[np.ndarray, list[dict[str, float]] | None]:
     """At the model's current (converged) state, collective: each target point's distance from the
     deformed ``surface`` section (:func:`outline_distances`) and, with ``keys``, its derivative in
     each key by the adjoint: one right-hand side per point, all through the factorisation at once
     (``EquilibriumProblem.back_solve_columns``). A distance's gradient in the section's points is
     the central difference of the distance (it moves with the foot's segment's two ends), taken
     through the section's linear map to the nodes, as h's is. Where a point's foot is a vertex of
-    the polyline the distance kinks (not checked)."""
+    the polyline the distance kinks (not checked). ``z``: a 3D body's section there (um from the
+    posterior pole; default the scene's ``output.cross_section_z``)."""
     mirrored = sim.scene.geometry.symmetry != "full"
-    values = outline_distances(points, _raw_section(sim, surface), mirrored)
+    values = outline_distances(points, _raw_section(sim, surface, z), mirrored)
     if keys is None:
         return values, None
     keys = resolve_keys(sim, keys)
@@ -935,7 +944,8 @@ def outline_sensitivities(sim: Simulation, points: np.ndarray, surface: str = "a
     n = problem.n_owned
     columns = np.zeros((n, len(values)))
     for k in range(len(values)):
-        of = _section_gradient(lambda _, raw, k=k: float(outline_distances(points[k:k + 1], raw, mirrored)[0]), surface)
+        of = _section_gradient(lambda _, raw, k=k: float(outline_distances(points[k:k + 1], raw, mirrored)[0]),
+                               surface, z)
         vec = problem.newton_vector(*of(sim))
         try:
             columns[:, k] = vec.getArray(readonly=True)[:n]

@@ -305,7 +305,7 @@ BLEND_BEHIND = 0.1
 #: um: the blend leans to the larger plane gaps by exp(g_j / this) (a soft maximum): near a convex
 #: edge (a lip) the distance to the surface is the largest of the planes' gaps, and a plane average
 #: put a node beside the wall under the lip into contact (measured: docs/model.md section 9)
-BLEND_SOFTMAX: float | None = None
+BLEND_SOFTMAX: float | None = 0.05
 
 
 def _cross_jacobian(u: np.ndarray, v: np.ndarray, Lu: np.ndarray, Lv: np.ndarray) -> np.ndarray:

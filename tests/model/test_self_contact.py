@@ -9,16 +9,7 @@ from mpi4py import MPI
 from conftest import jacobian_mismatch, written_crossings
 from vfurrow_fenicsx.config import load_scene
 from vfurrow_fenicsx.model.sections import segment_crossings
-from vfurrow_fenicsx.model.self_contact import (
-    SHARE_KEPT,
-    blend_terms,
-    closest_features,
-    find_blended,
-    find_pairs,
-    pair_terms,
-    ring_exclusion,
-    step_fraction,
-)
+from vfurrow_fenicsx.model.self_contact import SHARE_KEPT, closest_features, find_pairs, pair_terms, step_fraction
 from vfurrow_fenicsx.model.simulation import Simulation
 from vfurrow_fenicsx.runs.runner import run
 
@@ -494,82 +485,3 @@ def test_a_rank_without_pairs_of_its_own_adds_nothing_and_does_not_raise():
     surf.add_residual(x, b)
     assert not b.any()
     sim.destroy()
-
-
-def _blend_fd(x, slave, patch, h=1e-6):
-    """blend_terms' G and H against central differences of its g and G in the pair's nodes."""
-    nodes, g, G, H, psi = blend_terms(x, slave, patch, 1.0)
-    v = x[nodes].ravel()
-
-    def f(v):
-        y = x.copy()
-        y[nodes] = v.reshape(-1, 3)
-        return blend_terms(y, slave, patch, 1.0)
-
-    dG = np.array([(f(v + h * e)[1] - f(v - h * e)[1]) / (2 * h) for e in np.eye(len(v))])
-    dH = np.array([(f(v + h * e)[2] - f(v - h * e)[2]) / (2 * h) for e in np.eye(len(v))])
-    return g, G, H, psi, np.abs(G - dG).max(), np.abs(H - dH).max()
-
-
-def test_the_smooth_surfaces_gap_is_c2_across_edges_and_the_apex_with_exact_terms():
-    """3D's smooth contact surface (blend_terms): a node over the pyramid's facets, edges and apex.
-    Its gap is the facet's plane's on a facet's inside, the blend of the neighbouring planes' near
-    an edge or the apex, with exact gradient and Hessian there (finite differences) and a rigid
-    move moving no gap; along a line across an edge its Hessian changes by a curvature of the
-    band's (a few per um), not the 1 / g = 100 per um of the distance to the closest point."""
-    x, facets = _pyramid()
-    pyramid = facets[:4]
-    excluded = ring_exclusion(facets, len(x))
-    for p in ([1.0, 1.0, 0.34], [1.02, 1.01, 0.33], [1.3, 1.0, 0.15], [1.25, 0.5, 0.16]):
-        x[5] = p
-        found = find_blended(x, facets, 1.0, 0.5, 0.1, excluded)
-        k = np.flatnonzero(found.slave == 5)
-        assert len(k) == 1
-        patch = found.patch[k[0]]
-        assert {tuple(t) for t in patch} <= {tuple(t) for t in pyramid}  # never its own triangle
-        g, G, H, psi, dG, dH = _blend_fd(x, 5, patch)
-        assert g == pytest.approx(found.gap[k[0]], abs=1e-14)
-        assert dG < 1e-8 and dH < 1e-6 * max(1.0, np.abs(H).max())
-        assert np.array_equal(H, H.T) and np.abs(G.reshape(-1, 3).sum(axis=0)).max() < 1e-13
-        if p[0] == 1.0:  # over the apex, 0.04 um above it: each facet's plane gap, 0.04 cos(slope)
-            assert len(patch) == 4 and g == pytest.approx(0.04 / np.sqrt(1 + 0.3 ** 2), abs=1e-12)
-    # deep inside a facet (its weight alone): the plane's gap
-    x[5] = [1.0, 0.4, 0.14]
-    found = find_blended(x, facets, 1.0, 0.5, 0.1, excluded)
-    assert len(found.patch[0]) == 1 and found.gap[0] == pytest.approx(pair_terms(x[5], x[found.facet[0]], 1.0)[0])
-    # across the edge apex-(2, 0, 0), 0.01 um over it: the gap's second derivative across the edge
-    C = x[facets[0]]
-    n = np.cross(C[1] - C[0], C[2] - C[0])
-    n /= np.linalg.norm(n)
-    edge = (C[2] - C[0]) / np.linalg.norm(C[2] - C[0])
-    across = np.cross(n, edge)
-    foot = C[0] + 0.5 * (C[2] - C[0])
-    curvature, closest = [], []
-    for s in np.linspace(-0.05, 0.05, 41):
-        x[5] = foot + 0.01 * n + s * across
-        found = find_blended(x, facets, 1.0, 0.5, 0.1, excluded)
-        _, g, G, H, _ = blend_terms(x, 5, found.patch[0], 1.0)
-        curvature.append(across @ H[:3, :3] @ across)
-        closest.append(across @ pair_terms(x[5], C, 1.0)[3][:3, :3] @ across)
-    assert max(closest) - min(closest) > 50  # the closest point: 1 / g beyond the edge
-    assert max(np.abs(curvature)) < 5 and np.abs(np.diff(curvature)).max() < 0.5  # smooth, gentle
-
-
-def test_the_smooth_surfaces_gap_is_continuous_where_a_triangle_joins_the_blend():
-    """A node moved in a straight line over the pyramid's roof, past the bands where triangles'
-    weights start and end: its gap changes no faster than the node moves and its second
-    difference stays bounded (no triangle enters the blend with a weight of its own: C2)."""
-    x, facets = _pyramid()
-    excluded = ring_exclusion(facets, len(x))
-    line = np.linspace(0.3, 1.7, 1401)
-    gaps, sizes = [], set()
-    for t in line:
-        x[5] = [t, 0.8, 0.32]
-        found = find_blended(x, facets, 1.0, 0.5, 0.5, excluded)
-        k = np.flatnonzero(found.slave == 5)
-        gaps.append(found.gap[k[0]])
-        sizes.add(len(found.patch[k[0]]))
-    assert {1, 2} <= sizes and max(sizes) > 2  # one facet's plane, then two and more triangles blended
-    step = line[1] - line[0]
-    assert np.abs(np.diff(gaps)).max() <= step
-    assert np.abs(np.diff(gaps, 2)).max() / step ** 2 < 20

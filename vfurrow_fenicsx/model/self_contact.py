@@ -293,180 +293,6 @@ def pair_terms(xs: np.ndarray, corners: np.ndarray, sign: float, feature: np.nda
     return g, w, G, H
 
 
-#: 3D: the band (in barycentric coordinates) outside each triangle over which its weight in the
-#: smooth contact surface falls from 1 to 0 (``blend_terms``): at a fraction of the facet's size,
-#: the blended surface's curvature round an edge is the facets' angle over the band's width
-BLEND_BAND = 0.25
-#: um: behind a triangle's plane its band narrows, gone at about 4 x this behind it: extended past a
-#: convex edge (a lip) a plane lies inside the body, and a node under the lip (behind that plane,
-#: in front of the wall's) must not take that plane's negative gap. The shift of the band is
-#: gamma softplus(-g / gamma) (0 in front, -g behind), smooth, its curvature 1 / (4 gamma)
-BLEND_BEHIND = 0.1
-#: um: the blend leans to the larger plane gaps by exp(g_j / this) (a soft maximum): near a convex
-#: edge (a lip) the distance to the surface is the largest of the planes' gaps, and a plane average
-#: put a node beside the wall under the lip into contact (measured: docs/model.md section 9)
-BLEND_SOFTMAX: float | None = 0.05
-
-
-def _cross_jacobian(u: np.ndarray, v: np.ndarray, Lu: np.ndarray, Lv: np.ndarray) -> np.ndarray:
-    """d(u x v)/dz (P, 3, n) for u = Lu z and v = Lv z (Lu, Lv (3, n) constant selections)."""
-    return -_cross_matrix(v) @ Lu + _cross_matrix(u) @ Lv
-
-
-def _cross_contracted_hessian(h: np.ndarray, Lu: np.ndarray, Lv: np.ndarray) -> np.ndarray:
-    """sum_i h_i d2(u x v)_i/dz2 (P, n, n): h . (Lu a x Lv b + Lu b x Lv a) = a^T (this) b."""
-    X = _cross_matrix(h)
-    return -Lu.T @ X @ Lv + Lv.T @ X @ Lu
-
-
-def _foot_terms(xs: np.ndarray, C: np.ndarray):
-    """The barycentric coordinates w (P, 3) of the foot of each node xs (P, 3) on the plane of its
-    triangle C (P, 3, 3), with their gradients (P, 3, 12) and Hessians (P, 3, 12, 12) in the pair's
-    z = (x_s, c_0, c_1, c_2): w_k = A_k . N / N . N, A_k = (c_k+1 - x_s) x (c_k+2 - x_s) and N =
-    (c_1 - c_0) x (c_2 - c_0) (the normal part of x_s drops out of A_k . N), each a bilinear form of z."""
-    P = len(xs)
-    sel = [np.zeros((3, 12)) for _ in range(4)]
-    for k in range(4):
-        sel[k][:, 3 * k: 3 * k + 3] = np.eye(3)
-    Sx, S = sel[0], sel[1:]
-    Lu, Lv = S[1] - S[0], S[2] - S[0]
-    N = np.cross(C[:, 1] - C[:, 0], C[:, 2] - C[:, 0])
-    JN = _cross_jacobian(C[:, 1] - C[:, 0], C[:, 2] - C[:, 0], Lu, Lv)
-    D = np.einsum("ij,ij->i", N, N)
-    dD = 2 * np.einsum("pdi,pd->pi", JN, N)
-    HD = 2 * (np.swapaxes(JN, 1, 2) @ JN + _cross_contracted_hessian(N, Lu, Lv))
-    w, dw, Hw = np.zeros((P, 3)), np.zeros((P, 3, 12)), np.zeros((P, 3, 12, 12))
-    for k in range(3):
-        a, b = (k + 1) % 3, (k + 2) % 3
-        La, Lb = S[a] - Sx, S[b] - Sx
-        ua, vb = C[:, a] - xs, C[:, b] - xs
-        A = np.cross(ua, vb)
-        JA = _cross_jacobian(ua, vb, La, Lb)
-        q = np.einsum("ij,ij->i", A, N)
-        dq = np.einsum("pdi,pd->pi", JA, N) + np.einsum("pdi,pd->pi", JN, A)
-        cross = np.swapaxes(JA, 1, 2) @ JN
-        Hq = cross + np.swapaxes(cross, 1, 2) + _cross_contracted_hessian(N, La, Lb) + _cross_contracted_hessian(A, Lu, Lv)
-        w[:, k] = wk = q / D
-        dw[:, k] = dwk = (dq - wk[:, None] * dD) / D[:, None]
-        outer = dwk[:, :, None] * dD[:, None, :]
-        Hw[:, k] = (Hq - outer - np.swapaxes(outer, 1, 2) - wk[:, None, None] * HD) / D[:, None, None]
-    return w, dw, Hw
-
-
-def _smoothstep(t: np.ndarray):
-    """s(t) = 10 t^3 - 15 t^4 + 6 t^5 on [0, 1], 0 below and 1 above (C2), with s' and s''."""
-    t = np.clip(t, 0.0, 1.0)
-    return t ** 3 * (10 - 15 * t + 6 * t ** 2), 30 * t ** 2 * (1 - t) ** 2, 60 * t * (1 - t) * (1 - 2 * t)
-
-
-def _behind(g: np.ndarray, band: float):
-    """The barycentric shift of each triangle's band with its plane gap g, -kappa gamma
-    softplus(-g / gamma) (gamma = BLEND_BEHIND, kappa = band / (4 gamma)), with its first two
-    derivatives in g."""
-    gamma = BLEND_BEHIND
-    kappa = band / (4 * gamma)
-    z = -g / gamma
-    soft = np.logaddexp(0.0, z)
-    sig = 0.5 * (1 + np.tanh(z / 2))  # the logistic function of z
-    return -kappa * gamma * soft, kappa * sig, -kappa * sig * (1 - sig) / gamma
-
-
-def _weight_terms(xs: np.ndarray, C: np.ndarray, band: float, sign: float = 1.0, plane=None):
-    """Each triangle's weight psi = prod_k s(1 + (w_k + shift(g)) / band) at its node (1 where the
-    node's foot is on the triangle, 0 beyond ``band`` outside an edge, the band narrowed behind the
-    plane: ``_behind``; the plane's outward normal ``sign`` N), its gradient (P, 12) and Hessian
-    (P, 12, 12). ``plane``: the plane gap's terms (``_plane_terms``), if already computed."""
-    w, dw, Hw = _foot_terms(xs, C)
-    g, _, G, H = _plane_terms(xs, C, sign) if plane is None else plane
-    b, b1, b2 = _behind(g, band)
-    w = w + b[:, None]
-    dw = dw + (b1[:, None] * G)[:, None, :]
-    Hw = Hw + (b1[:, None, None] * H + b2[:, None, None] * G[:, :, None] * G[:, None, :])[:, None]
-    s, s1, s2 = _smoothstep(1 + w / band)
-    s1, s2 = s1 / band, s2 / band ** 2
-    psi = s.prod(axis=1)
-    dpsi, Hpsi = np.zeros((len(xs), 12)), np.zeros((len(xs), 12, 12))
-    for k in range(3):
-        others = np.prod(np.delete(s, k, axis=1), axis=1)
-        dpsi += (s1[:, k] * others)[:, None] * dw[:, k]
-        Hpsi += ((s2[:, k] * others)[:, None, None] * dw[:, k, :, None] * dw[:, k, None, :]
-                 + (s1[:, k] * others)[:, None, None] * Hw[:, k])
-        for m in range(3):
-            if m != k:
-                rest = s[:, 3 - k - m]
-                Hpsi += (s1[:, k] * s1[:, m] * rest)[:, None, None] * dw[:, k, :, None] * dw[:, m, None, :]
-    return psi, dpsi, Hpsi
-
-
-def _softmax_weight(g, G, H, psi, dpsi, Hpsi, row_pair, P):
-    """psi exp((g - g_max) / T) (T = BLEND_SOFTMAX, g_max each pair's largest plane gap, a constant
-    that cancels in the blend's ratio), with its gradient and Hessian."""
-    T = BLEND_SOFTMAX
-    top = np.full(P, -np.inf)
-    np.maximum.at(top, row_pair, g)
-    e = np.exp((g - top[row_pair]) / T)
-    dG = dpsi[:, :, None] * G[:, None, :]
-    H2 = (Hpsi + (dG + np.swapaxes(dG, 1, 2)) / T
-          + psi[:, None, None] * (G[:, :, None] * G[:, None, :] / T ** 2 + H / T))
-    return psi * e, e[:, None] * (dpsi + psi[:, None] * G / T), e[:, None, None] * H2
-
-
-def blend_terms(x: np.ndarray, slave: int, patch: np.ndarray, sign: float, band: float = BLEND_BAND):
-    """The smooth gap of node ``slave`` (an index in x, (N, 3)) to the surface of the triangles
-    ``patch`` (m, 3) (node indices in x) near it: the partition-of-unity blend g = sum_j psi_j g_j /
-    sum_j psi_j of the triangles' plane gaps g_j (outward normal ``sign`` (c_1 - c_0) x (c_2 - c_0)),
-    psi_j = prod_k s(1 + w_jk / band) of the node's foot's barycentric coordinates w_j on triangle j
-    (s the C2 quintic step): the plane's gap where the foot is on one triangle alone, blended over a
-    band round each edge and vertex, so that g is C2 across them. Returns the pair's nodes (the
-    slave first, then the patch's, each once), g, its gradient G and Hessian H in those nodes'
-    coordinates, and the patch's weights psi (m,): with a = sum psi_j g_j and S = sum psi_j,
-    G = (da - g dS) / S and H = (Ha - G dS^T - dS G^T - g HS) / S."""
-    (nodes, g, G, H), psi = blended_pairs(x, np.array([slave]), [np.asarray(patch)], sign, band, weights=True)
-    return nodes[0], float(g[0]), G[0][: 3 * len(nodes[0])], H[0][: 3 * len(nodes[0]), : 3 * len(nodes[0])], psi[0]
-
-
-def blended_pairs(x: np.ndarray, slaves: np.ndarray, patches: list[np.ndarray], sign: float,
-                  band: float = BLEND_BAND, weights: bool = False):
-    """``blend_terms`` for many pairs at once: each pair's nodes (a list), g (P,) and G (P, 3 L),
-    H (P, 3 L, 3 L) padded to the largest pair's L nodes (a pair of l nodes has its terms in the
-    first 3 l rows and columns, zeros beyond); with ``weights`` also each patch's psi."""
-    nodes, local = [], []
-    for slave, patch in zip(slaves, patches):
-        index = {int(slave): 0}
-        for v in patch.ravel():
-            index.setdefault(int(v), len(index))
-        nodes.append(np.fromiter(index, np.int64, len(index)))
-        local.append(np.array([index[int(v)] for v in patch.ravel()]).reshape(-1, 3))
-    P = len(slaves)
-    L = max((len(n) for n in nodes), default=1)
-    row_pair = np.repeat(np.arange(P), [len(p) for p in patches])
-    tri = np.concatenate(patches) if P else np.zeros((0, 3), np.int64)
-    loc = np.concatenate(local) if P else np.zeros((0, 3), np.int64)
-    xs, C = x[np.asarray(slaves)[row_pair]], x[tri]
-    gj, wj, Gj, Hj = _plane_terms(xs, C, sign)
-    psi, dpsi, Hpsi = _weight_terms(xs, C, band, sign, (gj, wj, Gj, Hj))
-    if BLEND_SOFTMAX is not None:
-        psi, dpsi, Hpsi = _softmax_weight(gj, Gj, Hj, psi, dpsi, Hpsi, row_pair, P)
-    cols = np.concatenate([np.broadcast_to(np.arange(3), (len(tri), 3))] + [3 * loc[:, [c]] + np.arange(3) for c in range(3)],
-                          axis=1)  # (R, 12): each row's z in its pair's coordinates
-    n = 3 * L
-    da, dS, Ha, HS = np.zeros((P, n)), np.zeros((P, n)), np.zeros((P, n, n)), np.zeros((P, n, n))
-    at, at2 = (row_pair[:, None], cols), (row_pair[:, None, None], cols[:, :, None], cols[:, None, :])
-    np.add.at(da, at, gj[:, None] * dpsi + psi[:, None] * Gj)
-    np.add.at(dS, at, dpsi)
-    mix = dpsi[:, :, None] * Gj[:, None, :]
-    np.add.at(Ha, at2, gj[:, None, None] * Hpsi + mix + np.swapaxes(mix, 1, 2) + psi[:, None, None] * Hj)
-    np.add.at(HS, at2, Hpsi)
-    S = np.bincount(row_pair, psi, minlength=P)
-    g = np.bincount(row_pair, psi * gj, minlength=P) / S
-    G = (da - g[:, None] * dS) / S[:, None]
-    outer = G[:, :, None] * dS[:, None, :]
-    H = (Ha - outer - np.swapaxes(outer, 1, 2) - g[:, None, None] * HS) / S[:, None, None]
-    H = 0.5 * (H + np.swapaxes(H, 1, 2))
-    if weights:
-        return (nodes, g, G, H), np.split(psi, np.cumsum([len(p) for p in patches])[:-1])
-    return nodes, g, G, H
-
 @dataclass
 class SurfacePairs:
     """The active pairs of one surface at a state: slave node, its facet's corners (P, d), gap,
@@ -478,9 +304,6 @@ class SurfacePairs:
     gap: np.ndarray
     w: np.ndarray
     feature: np.ndarray
-    #: 3D's smooth surface (``find_blended``): each pair's patch of triangles (m, 3), whose blended
-    #: gap ``blend_terms`` gives; None: the facet alone (``pair_terms``)
-    patch: list[np.ndarray] | None = None
 
 
 def _near(x: np.ndarray, facets: np.ndarray, reach: float) -> tuple[np.ndarray, np.ndarray]:
@@ -540,81 +363,6 @@ def _gaps(xs: np.ndarray, C: np.ndarray, sign: float) -> np.ndarray:
     """g (P,) of nodes xs (P, d) against facets of corners C (P, d, d)."""
     N = _normals(C, sign)
     return np.einsum("ij,ij->i", xs - C[:, 0], N) / np.linalg.norm(N, axis=1)
-
-
-def ring_exclusion(facets: np.ndarray, n: int) -> np.ndarray:
-    """The sorted keys s F + j of the node-facet pairs (s, j) that ``find_blended`` never pairs: a
-    facet sharing a node with one of s's own facets (its second ring), whose plane passes near the
-    node on a smooth surface. (A fixed set, unlike the facing test: a facet entering or leaving the
-    blend with a weight would make the gap jump.)"""
-    from scipy.sparse import csr_matrix
-
-    F = len(facets)
-    A = csr_matrix((np.ones(facets.size), (facets.ravel(), np.repeat(np.arange(F), facets.shape[1]))), shape=(n, F))
-    R = ((A @ A.T) @ A).tocoo()
-    return np.unique(R.row.astype(np.int64) * F + R.col)
-
-
-def find_blended(x: np.ndarray, facets: np.ndarray, sign: float, depth: float, clearance: float,
-                 excluded: np.ndarray, band: float = BLEND_BAND) -> SurfacePairs:
-    """The active pairs of the smooth 3D surface (``blend_terms``) through the nodes x (N, 3): for
-    each node, its patch, the triangles not in its second ring (``excluded``: ``ring_exclusion``)
-    whose weight at it is positive and whose plane it is within ``depth`` of, and the blended gap;
-    a node presses where -depth < g < clearance. The pair's facet is the patch's heaviest triangle
-    (w the node's foot on it), the feature its plane; ``patch`` the patch's triangles."""
-    C = x[facets]
-    centre = C.mean(axis=1)
-    reach = (1 + 2 * band) * np.linalg.norm(C - centre[:, None], axis=2).max() + depth + 1e-9
-    j, s = _near(x, facets, reach)
-    N = _normals(C, sign)
-    n_facet = N / np.linalg.norm(N, axis=1)[:, None]
-    r = x[s] - C[j, 0]
-    gj = np.einsum("ij,ij->i", r, n_facet[j])
-    keep = np.abs(gj) < depth
-    j, s, gj, r = j[keep], s[keep], gj[keep], r[keep]
-    # the weight's value alone (its derivatives are the pairs' terms: blend_terms), from the foot's
-    # barycentric coordinates A_k . N / N . N (_foot_terms), N = |N| n
-    xs, Cj = x[s], C[j]
-    w = np.stack([np.einsum("ij,ij->i", np.cross(Cj[:, (k + 1) % 3] - xs, Cj[:, (k + 2) % 3] - xs), n_facet[j])
-                  for k in range(3)], axis=1) / (sign * np.linalg.norm(N, axis=1)[j])[:, None]
-    w = w + _behind(gj, band)[0][:, None]
-    keep = (w > -band).all(axis=1)
-    j, s, gj, w = j[keep], s[keep], gj[keep], w[keep]
-    keep = ~np.isin(s * len(facets) + j, excluded)
-    j, s, gj, w = j[keep], s[keep], gj[keep], w[keep]
-    # only facets that face the node (as find_pairs): past a lip's convex edge the other side's
-    # plane lies inside the body, and a node beside the wall under the lip, behind that plane,
-    # would take its negative gap into the blend (measured: docs/model.md section 9)
-    n_node = np.zeros((len(x), 3))
-    np.add.at(n_node, facets.ravel(), np.repeat(n_facet, 3, axis=0))
-    keep = np.einsum("ij,ij->i", n_node[s], n_facet[j]) < FACING * np.linalg.norm(n_node[s], axis=1)
-    j, s, gj, w = j[keep], s[keep], gj[keep], w[keep]
-    psi = _smoothstep(1 + w / band)[0].prod(axis=1)
-    if BLEND_SOFTMAX is not None:
-        top = np.full(len(x), -np.inf)
-        np.maximum.at(top, s, gj)
-        psi = psi * np.exp((gj - top[s]) / BLEND_SOFTMAX)
-    empty = SurfacePairs(np.zeros(0, np.int64), np.zeros((0, 3), np.int64), np.zeros(0), np.zeros((0, 3)),
-                         np.zeros((0, 2), np.int64), [])
-    if not len(s):
-        return empty
-    nodes, at = np.unique(s, return_inverse=True)
-    g = np.bincount(at, psi * gj) / np.bincount(at, psi)
-    on = (g < clearance) & (g > -depth)
-    if not on.any():
-        return empty
-    order = np.lexsort((-psi, at))
-    first = order[np.r_[True, at[order][1:] != at[order][:-1]]]  # each node's heaviest triangle
-    anchor = np.empty(len(nodes), np.int64)
-    anchor[at[first]] = j[first]
-    patches = [j[at == k] for k in np.flatnonzero(on)]
-    heavy = anchor[on]
-    r = x[nodes[on]] - C[heavy, 0]
-    n_heavy = _normals(C[heavy], sign)
-    n_heavy /= np.linalg.norm(n_heavy, axis=1)[:, None]
-    w = _barycentric(r - np.einsum("ij,ij->i", r, n_heavy)[:, None] * n_heavy, C[heavy])
-    return SurfacePairs(nodes[on], facets[heavy], g[on], w, np.full((int(on.sum()), 2), PLANE, np.int64),
-                        [facets[p] for p in patches])
 
 
 def step_fraction(x0: np.ndarray, x1: np.ndarray, facets: np.ndarray, sign: float, depth: float,
@@ -746,9 +494,6 @@ class SurfaceSelfContact:
             edges = np.linalg.norm(self.X[self.facets[:, 1]] - self.X[self.facets[:, 0]], axis=1)
             depth = min(half_layer, DEPTH_SEGMENTS * float(np.median(edges)))
         self.depth = depth
-        # 3D: the smooth surface, whose gap is C2 across the triangles' edges (held pairs are then
-        # not needed: a solve's energy is smooth as it stands)
-        self.excluded = ring_exclusion(self.facets, n) if dim == 3 else None
         self._last: tuple[np.ndarray, SurfacePairs] | None = None
         self._held: SurfacePairs | None = None  # while held: every pair met in this solve, on its feature
 
@@ -761,9 +506,6 @@ class SurfaceSelfContact:
         a line, which outweighs the tissue's (the matrix gains negative pivots), and Newton cycles
         between the two sides (docs/model.md section 9). Held, the energy of a solve is a smooth
         function, whose exact gradient and Hessian these are."""
-        if self.excluded is not None:
-            self._last = None
-            return
         self._held = SurfacePairs(*(np.zeros((0,) + s, dtype) for s, dtype in
                                     (((), np.int64), ((self.bs,), np.int64), ((), float), ((self.bs,), float),
                                      ((2,), np.int64)))) if on else None
@@ -775,10 +517,6 @@ class SurfaceSelfContact:
         (:meth:`hold`), the nodes the search finds in contact, each on the facet and feature it was
         first found with in this solve, those within the clearance there."""
         if self._last is None or not np.array_equal(self._last[0], x):
-            if self.excluded is not None:
-                self._last = (x.copy(), find_blended(x, self.facets, self.sign, self.depth, self.clearance,
-                                                     self.excluded))
-                return self._last[1]
             found = find_pairs(x, self.facets, self.sign, self.depth, self.clearance)
             held = self._held
             if held is not None and len(found.slave):
@@ -797,41 +535,36 @@ class SurfaceSelfContact:
         return self._last[1]
 
     def _terms(self, x: np.ndarray, found: SurfacePairs):
-        """The pairs that touch an owned node: each one's nodes (the slave first), gap, G and H."""
-        if found.patch is not None:  # the smooth surface: a patch of triangles a pair
-            mine = [k for k, (slave, patch) in enumerate(zip(found.slave, found.patch))
-                    if self.owned[slave] or self.owned[patch].any()]
-            nodes, g, G, H = blended_pairs(x, found.slave[mine], [found.patch[k] for k in mine], self.sign)
-            return [(v, g[k], G[k, : 3 * len(v)], H[k, : 3 * len(v), : 3 * len(v)]) for k, v in enumerate(nodes)]
+        """The pairs that touch an owned node: their d + 1 nodes (P, d + 1), gap, G and H."""
         nodes = np.concatenate([found.slave[:, None], found.facet], axis=1)
         mine = self.owned[nodes].any(axis=1)
         nodes = nodes[mine]
         g, _, G, H = pair_terms(x[nodes[:, 0]], x[nodes[:, 1:]], self.sign, found.feature[mine])
-        return list(zip(nodes, g, G, H))
+        return nodes, g, G, H
 
     def add_residual(self, x: np.ndarray, b: np.ndarray) -> SurfacePairs:
         found = self.pairs(x)
         if not len(found.slave):
             return found
+        nodes, g, G, _ = self._terms(x, found)
         d = self.bs
-        for nodes, g, G in (t[:3] for t in self._terms(x, found)):
-            force = self.spring[nodes[0]] * (g - self.clearance) * G.reshape(-1, d) * self.free[nodes]
-            owned = self.owned[nodes]
-            np.add.at(b.reshape(-1, d), self.local_node[nodes[owned]], force[owned])
+        force = (self.spring[nodes[:, 0]] * (g - self.clearance))[:, None, None] * G.reshape(len(g), d + 1, d)
+        force *= self.free[nodes]
+        owned = self.owned[nodes]
+        np.add.at(b.reshape(-1, d), self.local_node[nodes[owned]], force[owned])
         return found
 
     def add_jacobian(self, x: np.ndarray, K) -> int:
         found = self.pairs(x)
         if not len(found.slave):
             return 0
+        nodes, g, G, H = self._terms(x, found)
         d = self.bs
-        nodes_all, blocks = [], []
-        for nodes, g, G, H in self._terms(x, found):
-            block = self.spring[nodes[0]] * (np.outer(G, G) + (g - self.clearance) * H)
-            mask = self.free[nodes].ravel().astype(float)
-            nodes_all.append(nodes)
-            blocks.append(block * mask[:, None] * mask[None, :])
-        nodes, added = nodes_all, 0
+        blocks = self.spring[nodes[:, 0], None, None] * (G[:, :, None] * G[:, None, :]
+                                                         + (g - self.clearance)[:, None, None] * H)
+        mask = self.free[nodes].reshape(len(g), (d + 1) * d).astype(float)
+        blocks *= mask[:, :, None] * mask[:, None, :]
+        added = 0
         add = PETSc.InsertMode.ADD_VALUES
         for nodes_p, block in zip(nodes, blocks):
             cols = self.global_node[nodes_p].astype(PETSc.IntType)

@@ -4,7 +4,7 @@ The reference (bench/README.md, section 13b) is configs/alpha4.yaml (the quarter
 with the 2D continuum's basal cortex (material.basal_tension 960 Pa um = 0.03 E T), the
 exponential wedge and an 8 um border, on Q2 with 4 layers at the default preset's in-surface
 sizes (graded 2.25 to 8 um round the body, 16 um along it). Each level changes one resolution:
-through the thickness (Q2 with 1 to 4 layers; Q1 with 4, 8 and 16) and round the body (the
+through the thickness (Q2 with 1 to 4 layers; Q1 with 2, 4 and 8) and round the body (the
 circumferential and dorsal sizes together x1.5 and x2, the axial size kept). Each preset runs the
 same mechanics with its own discretisation. Every case is a `run` to tau 1.9 in its own process,
 one rank, `nice -n 5`; the table is read from the folders' observables.csv and run.json: h, g,
@@ -53,7 +53,7 @@ CASES: dict[str, tuple[str, list[str]]] = {
     "q2_l3": ("Q2, 3 layers, x1", [*Q2, "mesh.layers=3", *CORTEX]),
     "q2_l1": ("Q2, 1 layer, x1", [*Q2, "mesh.layers=1", *CORTEX]),
     **{f"q1_l{n}": (f"Q1, {n} layers, x1", ["preset=default", "mesh.degree=1", f"mesh.layers={n}", *CORTEX])
-       for n in (4, 8, 16)},
+       for n in (2, 4, 8)},
     "q2_l4_c15": ("Q2, 4 layers, x1.5 round the body", [*Q2, "mesh.layers=4", *sizes(1.5), *CORTEX]),
     "q2_l4_c2": ("Q2, 4 layers, x2 round the body", [*Q2, "mesh.layers=4", *sizes(2.0), *CORTEX]),
     **{name: (f"preset {name}", [f"preset={name}", *CORTEX]) for name in ("fast", "default", "accurate", "paper")},
@@ -61,7 +61,7 @@ CASES: dict[str, tuple[str, list[str]]] = {
 #: three-level families for Richardson: (what is refined, [(case, its size h), ...] coarse to fine)
 FAMILIES = [("through the thickness (Q2, 1/layers)", [("q2_l1", 1.0), ("q2_l2", 0.5), ("reference", 0.25)]),
             ("through the thickness (Q2, 1/layers: 2, 3, 4)", [("q2_l2", 1 / 2), ("q2_l3", 1 / 3), ("reference", 1 / 4)]),
-            ("through the thickness (Q1, 1/layers)", [("q1_l4", 1 / 4), ("q1_l8", 1 / 8), ("q1_l16", 1 / 16)]),
+            ("through the thickness (Q1, 1/layers)", [("q1_l2", 1 / 2), ("q1_l4", 1 / 4), ("q1_l8", 1 / 8)]),
             ("round the body (Q2 4 layers, circumferential size)",
              [("q2_l4_c2", 2.0), ("q2_l4_c15", 1.5), ("reference", 1.0)])]
 QUANTITIES = ("h", "g", "h_over_g")
@@ -89,6 +89,8 @@ def read_case(folder: Path) -> dict | None:
     if not (folder / "run.json").exists() or not (folder / "observables.csv").exists():
         return None
     info = json.loads((folder / "run.json").read_text())
+    if "wall_time" not in info:  # still running, or refused before its first step
+        return None
     with open(folder / "observables.csv") as f:
         rows = list(csv.DictReader(f))
     last = rows[-1]
@@ -133,6 +135,7 @@ def table(out: Path, reference: Path | None) -> None:
         errs = ", ".join(f"{100 * (c[q] / ref[q] - 1):+.2f} %" for q in QUANTITIES) if ref and name != "reference" else ""
         print(f"| {label} | {c['status']}, {c['tau']:.3g} | {c['h']:.3f} | {c['g']:.3f} | {c['h_over_g']:.4f} | {errs} | "
               f"{c['crossings']} | {c['dofs']:,} | {c['iterations']} | {c['wall']:.0f}, {c['ranks']} | {c['memory']:.2f} |")
+    continuum = None
     print("\nRichardson, each family coarse to fine (p: observed order; f_inf: extrapolated; "
           "the reference's error: reference / f_inf - 1)")
     print("| family | quantity | levels | p | f_inf | reference's error |")
@@ -152,8 +155,23 @@ def table(out: Path, reference: Path | None) -> None:
                       f"within {100 * spread:.2f} % of the coarser levels |")
                 continue
             f_inf = f[2] + (f[2] - f[1]) / ((hs[1] / hs[2]) ** p - 1)
+            if what == FAMILIES[0][0]:
+                continuum = {**(continuum or {}), q: f_inf}
             print(f"| {what} | {q} | {' / '.join(f'{x:.4f}' for x in f)} | {p:.2f} | {f_inf:.4f} | "
                   f"{100 * (f[2] / f_inf - 1):+.2f} % |")
+    if not continuum or not {"h", "g"} <= set(continuum):
+        return
+    # the continuum estimate: the reference's element extrapolated through the thickness (round the
+    # body it is converged to 0.01 %), h/g as the ratio of the extrapolated h and g
+    continuum["h_over_g"] = continuum["h"] / continuum["g"]
+    print(f"\nagainst the continuum estimate h {continuum['h']:.3f}, g {continuum['g']:.3f}, "
+          f"h/g {continuum['h_over_g']:.4f}")
+    print("| case | h, g, h/g error |")
+    print("|---|---|")
+    for name, (label, _) in CASES.items():
+        if found[name] is not None:
+            errs = ", ".join(f"{100 * (found[name][q] / continuum[q] - 1):+.2f} %" for q in QUANTITIES)
+            print(f"| {label} | {errs} |")
 
 
 def main() -> None:

@@ -130,10 +130,6 @@ def test_presets_set_their_keys_and_the_scenes_own_keys_win(tmp_path):
     assert PRESETS["paper"] == {2: {}, 3: {}}  # the paper's discretisation is the schema's own
     for name, by_dimension in PRESETS.items():
         for dimension in (2, 3):
-            if name == "converged" and dimension == 3:  # measured in 2D only
-                with pytest.raises(ConfigError, match="preset: converged is measured for 2D only, not for a 3D scene"):
-                    parse_scene({"preset": name, "geometry": {"dimension": dimension}})
-                continue
             assert by_dimension[dimension] or name == "paper", (name, dimension)
             # layers need a smooth region border
             border = {"border_width": 8.0} if flatten(by_dimension[dimension]).get("mesh.layers", 1) > 1 else {}
@@ -141,6 +137,12 @@ def test_presets_set_their_keys_and_the_scenes_own_keys_win(tmp_path):
             assert sc.preset == name
             for dotted, value in flatten(by_dimension[dimension]).items():
                 assert _get(sc, dotted) == value, (name, dimension, dotted)
+    # the 3D continuum's element (bench/continuum_3d.py): Q2 with 4 layers graded 4.5 to 16 um round the
+    # body, 16 um along it, within 0.21 % of the 3D reference's h, g and h/g
+    sc = parse_scene({"preset": "converged", "geometry": {"dimension": 3, "border_width": 8.0}})
+    assert (sc.mesh.degree, sc.mesh.layers, sc.mesh.circumferential, sc.mesh.size_dorsal, sc.mesh.axial) == (
+        2, 4, 4.5, 16.0, 16.0)
+    assert (sc.load.steps, sc.vitelline.method) == (5, "penalty")
     # a key of the scene, of its base scene or of --set wins over the preset's
     base = tmp_path / "base.yaml"
     base.write_text("mesh:\n  size: 7.5\n")

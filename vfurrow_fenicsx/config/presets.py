@@ -37,12 +37,17 @@ PRESETS: dict[str, dict[int, dict[str, Any]]] = {
     # the paper's discretisation, for like-with-like comparisons: the schema's own keys (one Q1
     # layer of size 12, 19 load steps, the null-space membrane), +6.7 % in h/g in 3D
     "paper": {3: {}, 2: {}},
-    # through the thickness too (2026-12-23, docs/accuracy.md section 4b): Q2 with 4 layers, graded
-    # 1.5 to 6 um, within 0.25 % of the converged h, g and h/g of a scene with a basal cortex at 2.6
-    # times the default's run time; one Q1 layer (every other preset) is 7-11 % off there. 2D only: the 3D
-    # converged reference is not measured. Layers need geometry.border_width > 0, and without a
-    # basal cortex (material.basal_tension) the layered basal surface creases and the run stops
-    "converged": {2: {"mesh": {"degree": 2, "layers": 4, "size_circumferential": 1.5, "size_dorsal": 6.0},
+    # through the thickness too (docs/accuracy.md section 4b): Q2 with 4 layers. 2D (2026-12-23):
+    # graded 1.5 to 6 um, within 0.25 % of the converged h, g and h/g of a scene with a basal cortex
+    # at 2.6 times the default's run time; one Q1 layer (every other preset) is 7-11 % off there.
+    # 3D (2026-12-24, bench/continuum_3d.py): graded 4.5 to 16 um, 16 along the body, within 0.21 %
+    # of the 3D reference (the same element at the default's 2.25 to 8 um) at 0.46 of its dofs,
+    # and within 1 % of the extrapolated continuum (4 layers leave about +0.5 % in h, +1 % in g).
+    # Layers need geometry.border_width > 0, and without a basal cortex (material.basal_tension)
+    # the layered basal surface creases and the run stops
+    "converged": {3: {"mesh": {"degree": 2, "layers": 4, "size_circumferential": 4.5, "size_axial": 16.0,
+                               "size_dorsal": 16.0}, "load": {"steps": 5}, "vitelline": {"method": "penalty"}},
+                  2: {"mesh": {"degree": 2, "layers": 4, "size_circumferential": 1.5, "size_dorsal": 6.0},
                       "load": {"steps": 5}, "vitelline": {"method": "penalty"}}},
 }
 DEFAULT_PRESET = "default"  # a scene that names no preset gets it: h, g, h/g within about 0.5 % (docs/accuracy.md)

@@ -41,8 +41,8 @@ PRESETS: dict[str, dict[int, dict[str, Any]]] = {
     # graded 1.5 to 6 um, within 0.25 % of the converged h, g and h/g of a scene with a basal cortex
     # at 2.6 times the default's run time; one Q1 layer (every other preset) is 7-11 % off there.
     # 3D (2026-12-24, bench/continuum_3d.py): graded 4.5 to 16 um, 16 along the body, within 0.21 %
-    # of the 3D reference (the same element at the default's 2.25 to 8 um) at 0.46 of its dofs,
-    # and within 1 % of the extrapolated continuum (4 layers leave about +0.5 % in h, +1 % in g).
+    # of the 3D reference (the same element at the default's 2.25 to 8 um) at 0.46 of its dofs;
+    # the reference's 4 layers leave +0.5 % in h and +1.0 to +2.7 % in g (two extrapolations).
     # Layers need geometry.border_width > 0, and without a basal cortex (material.basal_tension)
     # the layered basal surface creases and the run stops
     "converged": {3: {"mesh": {"degree": 2, "layers": 4, "size_circumferential": 4.5, "size_axial": 16.0,

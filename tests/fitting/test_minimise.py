@@ -9,13 +9,14 @@ import csv
 import json
 import math
 
+import numpy as np
 import pytest
 from mpi4py import MPI
 
 from conftest import COARSE_2D, scene
 from vfurrow_fenicsx.config import ConfigError
 from vfurrow_fenicsx.fitting.file import FIT_CSV, FIT_JSON, load_fit
-from vfurrow_fenicsx.fitting.runner import fit
+from vfurrow_fenicsx.fitting.runner import fit, kkt_residual
 from vfurrow_fenicsx.model.simulation import Simulation
 from vfurrow_fenicsx.runs import sensitivity as sens
 from vfurrow_fenicsx.runs.columns import ACTIVATION_TOTALS
@@ -187,3 +188,16 @@ def test_the_least_activation_in_all_is_an_interior_optimum_of_the_rates(tmp_pat
         assert aside.ok and aside.misfit < 1e-12
         totals = _totals([f"{alpha}={result.fitted[alpha] * factor!r}", f"{rate}={aside.fitted[rate]!r}"], 0.6)
         assert totals["omega_ac_total"] + totals["omega_el_total"] > result.objective
+
+
+def test_the_kkt_residual_tells_a_constrained_minimum_from_a_stray_point():
+    # f = z0 + z1 on the line z0 - z1 = 0 (c's gradient (1, -1)): no interior minimum
+    g, A = np.array([1.0, 1.0]), np.array([[1.0, -1.0]])
+    assert kkt_residual(g, A, np.array([0.5, 0.5])) == pytest.approx(1.0)
+    # at the lower bounds, the gradient pointing into the bounds: a minimum
+    assert kkt_residual(g, A, np.array([0.0, 0.0])) == 0.0
+    # at the upper bounds it is not: the objective falls into the bounds
+    assert kkt_residual(g, A, np.array([1.0, 1.0])) > 0.5
+    # an interior minimum: the gradient parallel to the constraint's
+    assert kkt_residual(np.array([2.0, -2.0]), A, np.array([0.3, 0.7])) == pytest.approx(0.0, abs=1e-15)
+    assert kkt_residual(np.array([2.0, -1.9]), A, np.array([0.3, 0.7])) == pytest.approx(0.1 / math.hypot(2, 1.9) / math.sqrt(2), rel=1e-9)

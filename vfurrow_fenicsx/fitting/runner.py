@@ -73,6 +73,8 @@ logger = logging.getLogger(__name__)
 JACOBIANS = ("adjoint", "2-point")
 FD_STEP = 1e-6  # the relative step of jacobian="2-point"
 OBJECTIVE_TOLERANCE = 1e-9  # SLSQP's ftol on the objective over its start value (minimise)
+KKT_TOLERANCE = 1e-3  # the largest KKT residual (kkt_residual) of a minimise that converged
+BOUND_TOUCH = 1e-9  # a scaled parameter this close to its bound is on it
 TAU_MATCH = 1e-9  # a converged step at a target tau, relative (the stepper ends a step at each: load.stops)
 
 
@@ -483,7 +485,33 @@ def _least_objective(fit_: Fit, evaluate, x0: np.ndarray, lower: np.ndarray,
                                       "jac": lambda z: at(z).jacobian(fit_) * span}],
                         options={"maxiter": fit_.max_runs, "ftol": OBJECTIVE_TOLERANCE})
     status = "converged" if solution.success else "max_runs" if solution.status == 9 else "failed"
-    return lower + span * np.clip(solution.x, 0.0, 1.0), status, str(solution.message)
+    message = str(solution.message)
+    z = np.clip(solution.x, 0.0, 1.0)
+    if status == "converged":
+        # SLSQP takes a failed forward run's NaN as it comes and may say it converged where it is
+        # not a minimum: the KKT condition at its answer, from the adjoint derivatives, decides
+        _, gradient = objective(z)
+        stationarity = kkt_residual(gradient, at(z).jacobian(fit_) * span, z)
+        if not stationarity <= KKT_TOLERANCE:
+            status = "failed"
+            message = (f"{message}, but its answer is no constrained minimum: the KKT residual there is "
+                       f"{stationarity:.3g} (> {KKT_TOLERANCE:g}); bound the parameters to where the scene runs")
+    return lower + span * z, status, message
+
+
+def kkt_residual(gradient: np.ndarray, jacobian: np.ndarray, z: np.ndarray) -> float:
+    """How far parameters ``z`` (scaled to their bounds, [0, 1]) are from a KKT point of the least
+    objective with equality constraints: with the multipliers that best fit the free parameters'
+    stationarity (least squares), the Lagrangian's gradient over the objective gradient's size, its
+    free components and, at a bound, its component pointing into the bounds (a bound that holds
+    the objective up, wrongly)."""
+    free = (z > BOUND_TOUCH) & (z < 1 - BOUND_TOUCH)
+    multipliers = (np.linalg.lstsq(jacobian[:, free].T, -gradient[free], rcond=None)[0] if free.any()
+                   else np.zeros(len(jacobian)))
+    lagrangian = gradient + jacobian.T @ multipliers
+    wrong = np.where(free, lagrangian, np.where(z <= BOUND_TOUCH, np.minimum(lagrangian, 0.0),
+                                                np.maximum(lagrangian, 0.0)))
+    return float(np.linalg.norm(wrong) / max(np.linalg.norm(gradient), 1e-300))
 
 
 def _record(fit_: Fit, result: FitResult, best: Evaluation) -> dict[str, Any]:

@@ -200,4 +200,6 @@ def test_the_kkt_residual_tells_a_constrained_minimum_from_a_stray_point():
     assert kkt_residual(g, A, np.array([1.0, 1.0])) > 0.5
     # an interior minimum: the gradient parallel to the constraint's
     assert kkt_residual(np.array([2.0, -2.0]), A, np.array([0.3, 0.7])) == pytest.approx(0.0, abs=1e-15)
-    assert kkt_residual(np.array([2.0, -1.9]), A, np.array([0.3, 0.7])) == pytest.approx(0.1 / math.hypot(2, 1.9) / math.sqrt(2), rel=1e-9)
+    # off it by (0.05, 0.05) once the best multiplier (-1.95) is taken
+    expected = math.hypot(0.05, 0.05) / math.hypot(2.0, 1.9)
+    assert kkt_residual(np.array([2.0, -1.9]), A, np.array([0.3, 0.7])) == pytest.approx(expected, rel=1e-9)

@@ -471,17 +471,35 @@ def test_no_pairs_give_empty_terms_in_2d_and_3d():
                                                                                                     (d + 1) * d)
 
 
+class _Rows:
+    """A stand-in for the Newton matrix that records the block rows a term adds."""
+
+    def __init__(self):
+        self.rows = []
+
+    def setValuesBlocked(self, rows, cols, values, addv=None):  # noqa: N802 - PETSc's name
+        self.rows += [int(r) for r in rows]
+
+
 def test_a_rank_without_pairs_of_its_own_adds_nothing_and_does_not_raise():
     """The residual and matrix of pairs that touch no owned node: none, and no error (a rank-local
-    error inside SNES leaves the other ranks waiting)."""
+    error inside SNES leaves the other ranks waiting); the same pair on the rank that owns its
+    nodes adds its force and its block rows."""
     sim = Simulation(_scene("geometry.symmetry=full"), MPI.COMM_SELF)
     surf = sim.self_contact.surfaces[0]
     x = surf.X.copy()
     found = surf.pairs(x)
-    surf.owned[:] = False  # as on a rank that owns none of the pairs' nodes
-    surf._last = (x.copy(), type(found)(np.array([0]), np.array([[2, 3]]), np.array([-0.1]), np.array([[0.5, 0.5]]),
-                                              np.array([[-1, -1]])))
-    b = np.zeros(len(sim.u.x.array))
-    surf.add_residual(x, b)
-    assert not b.any()
+    pair = type(found)(np.array([0]), np.array([[2, 3]]), np.array([-0.1]), np.array([[0.5, 0.5]]),
+                       np.array([[-1, -1]]))
+    added = []
+    for owned in (True, False):  # False: as on a rank that owns none of the pair's nodes
+        surf.owned[:] = owned
+        surf._last = (x.copy(), pair)
+        b = np.zeros(len(sim.u.x.array))
+        surf.add_residual(x, b)
+        K = _Rows()
+        added.append((np.abs(b).max(), surf.add_jacobian(x, K), K.rows))
+    (force, rows, recorded), (force_none, rows_none, recorded_none) = added
+    assert force > 0 and rows == 3 and len(recorded) == 3  # the node and its segment's two ends
+    assert force_none == 0.0 and rows_none == 0 and recorded_none == []
     sim.destroy()

@@ -141,12 +141,21 @@ class Fit:
             named[self.objective[0]] |= set(self.objective[1])
         return {tau: [n for n in SENSITIVE_OBSERVABLES if n in names] for tau, names in named.items()}
 
+    def _outline_firsts(self) -> list[int]:
+        """Per target, the index k of its outline's first point among its tau's outlines (the rule
+        of the residuals' names ``outline_<k>``: k counts on over a tau's outlines in the rows' order)."""
+        count: dict[float | None, int] = {}
+        firsts = []
+        for t in self.targets:
+            firsts.append(count.get(t.tau, 0))
+            count[t.tau] = firsts[-1] + len(t.outline)
+        return firsts
+
     def outlines(self) -> dict[float, list[MeasuredOutline]]:
         """The measured outlines of each target tau that has any, in the targets' order."""
         out: dict[float, list[MeasuredOutline]] = {}
-        for t in self.targets:
+        for t, first in zip(self.targets, self._outline_firsts()):
             if t.outline:
-                first = sum(len(o.points) for o in out.get(t.tau, []))
                 out.setdefault(t.tau, []).append(MeasuredOutline(np.array(t.outline, dtype=float), t.outline_surface,
                                                                  t.outline_z, first))
         return out
@@ -156,13 +165,10 @@ class Fit:
         observables, then each outline point (``outline_<k>``, k counting on over a tau's outlines,
         target 0: its distance, the outline's weight shared out among its points)."""
         out = []
-        count: dict[float, int] = {}
-        for t in self.targets:
+        for t, first in zip(self.targets, self._outline_firsts()):
             out += [(t.tau, name, value, t.weights[name]) for name, value in t.values.items()]
-            first = count.get(t.tau, 0)
             out += [(t.tau, outline_entry(first + k), 0.0, t.outline_weight / len(t.outline))
                     for k in range(len(t.outline))]
-            count[t.tau] = first + len(t.outline)
         return out
 
     def residual_scale(self) -> list[float]:

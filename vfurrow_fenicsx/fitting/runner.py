@@ -187,7 +187,6 @@ class _AtTargets:
             self.derivatives.setdefault((tau, row["observable"]), {})[row["key"]] = float(row["dJ_dp"])
             self.rows.append({**row, "step": step.index, "tau": step.tau})
 
-
     def _at_outline(self, tau: float) -> None:
         """Each measured outline's distances from its computed section (and their derivatives), and
         the computed section written beside the run (:func:`outline_file`: x, y in um) for the
@@ -425,7 +424,6 @@ def fit(source: str | Path | Mapping[str, Any] | Fit, output: str | Path | None 
                            "(raise load.tau_end, or start nearer)")
         if fit_.objective:
             x, status, message = _least_objective(fit_, evaluate, x0, lower, upper)
-            J = None
         else:
             # 2-point: a relative step of 1e-6, far above the runs' Newton tolerance (scipy's default, 1.5e-8,
             # would difference the solver's round-off)
@@ -434,12 +432,12 @@ def fit(source: str | Path | Mapping[str, Any] | Fit, output: str | Path | None 
                                      diff_step=None if adjoint else FD_STEP)
             x, message = solution.x, str(solution.message)
             status = "converged" if solution.status > 0 else "max_runs" if solution.status == 0 else "failed"
-            J = None if adjoint else solution.jac
         best = evaluate(x)
         r = best.residuals(fit_)
-        # a constrained minimum has no residual variance to speak of
-        covariance, s2 = (confidence(best.jacobian(fit_) if J is None else J, r) if not fit_.objective
-                          else (np.full((len(keys),) * 2, math.nan), math.nan))
+        if fit_.objective:  # a constrained minimum has no residual variance to speak of
+            covariance, s2 = np.full((len(keys),) * 2, math.nan), math.nan
+        else:
+            covariance, s2 = confidence(best.jacobian(fit_) if adjoint else solution.jac, r)
         result = FitResult(status, message, folder, keys, dict(zip(keys, map(float, x))),
                            dict(zip(keys, (float(math.sqrt(c)) if c >= 0 else math.nan for c in np.diag(covariance)))),
                            covariance.tolist(), float(r @ r), s2, sum(not e.reused for e in evaluations),

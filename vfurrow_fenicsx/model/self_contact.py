@@ -595,7 +595,7 @@ class SelfContact:
         locked = locked.reshape(-1, bs)
         self.surfaces: list[SurfaceSelfContact] = []
         for name in surfaces:
-            probe = sim.apical if name == "apical" else sim.basal
+            probe = sim.probe(name)
             weights = sim.surface_weights(name, probe.nodes)
             if geo.dimension == 2:
                 # the nodes run counterclockwise (circumferential index from the ventral midline

@@ -254,6 +254,10 @@ class Simulation:
             forms[name] = fem.form(self.active.totals()[name] * self.ds(APICAL))
         return self.comm.allreduce(float(fem.assemble_scalar(forms[name])), op=MPI.SUM)
 
+    def probe(self, surface: str) -> SurfaceProbe:
+        """The probe of the ``surface``, apical or basal."""
+        return self.apical if surface == "apical" else self.basal
+
     def surface_weights(self, surface: str, nodes: np.ndarray) -> np.ndarray:
         """The reference area of the ``surface`` (apical or basal; 2D: length per unit depth) each
         of ``nodes`` carries: the integral of its shape function there (positive for Q1 and Q2)."""

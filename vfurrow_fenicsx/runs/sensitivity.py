@@ -397,10 +397,6 @@ def _shape_of(sim: Simulation, section: Section) -> dict[str, float]:
     return furrow_shape(observed_section(shim, probe), sim.membrane, sim.scene.vitelline.tolerance)
 
 
-def _probe(sim: Simulation, surface: str):
-    return sim.apical if surface == "apical" else sim.basal
-
-
 def _section_z(sim: Simulation, z: float | None) -> float:
     """um: the section's plane, ``z`` where given, else the scene's ``output.cross_section_z``."""
     return sim.scene.output.cross_section_z if z is None else float(z)
@@ -408,7 +404,7 @@ def _section_z(sim: Simulation, z: float | None) -> float:
 
 def _raw_section(sim: Simulation, surface: str = "apical", z: float | None = None) -> Section:
     geo = sim.scene.geometry
-    return _probe(sim, surface).section(_section_z(sim, z), geo.length / 2, geo.dimension)  # collective
+    return sim.probe(surface).section(_section_z(sim, z), geo.length / 2, geo.dimension)  # collective
 
 
 def _line_weights(sim: Simulation, surface: str = "apical", z: float | None = None) -> list[tuple[np.ndarray, float]]:
@@ -416,7 +412,7 @@ def _line_weights(sim: Simulation, surface: str = "apical", z: float | None = No
     node lines L of w_L x(the node of line L on circumferential line c). Each (nodes of L, w_L) with
     w_L != 0, found by the section of L's indicator (the map is linear, the weights a partition of
     unity); in 2D the section is the whole surface, one line of weight 1."""
-    probe, geo = _probe(sim, surface), sim.scene.geometry
+    probe, geo = sim.probe(surface), sim.scene.geometry
     if geo.dimension == 2:
         return [(np.arange(len(probe.X)), 1.0)]
     axial = probe.structure[:, 1]
@@ -434,7 +430,7 @@ def _line_weights(sim: Simulation, surface: str = "apical", z: float | None = No
 
 def _owned_slice(sim: Simulation, surface: str = "apical") -> tuple[int, int]:
     """Where this rank's owned apical nodes sit in the probe's gathered arrays."""
-    sizes = sim.comm.allgather(len(_probe(sim, surface).nodes))
+    sizes = sim.comm.allgather(len(sim.probe(surface).nodes))
     start = int(sum(sizes[: sim.comm.rank]))
     return start, start + sizes[sim.comm.rank]
 
@@ -489,7 +485,7 @@ def _section_gradient(of: Callable[[Simulation, Section], float], surface: str =
         if raw.mirrored:  # a quarter body's section is the mirror image of its own nodes' line
             G[:, 2] *= -1
         point_of = {int(c): i for i, c in enumerate(raw.circ)}
-        probe = _probe(sim, surface)
+        probe = sim.probe(surface)
         circ = probe.structure[:, 0]
         dU = np.zeros((len(probe.X), 3))
         for nodes, w in _line_weights(sim, surface, z):

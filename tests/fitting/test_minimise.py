@@ -75,11 +75,11 @@ def test_the_totals_derivatives_match_differences_of_the_model(tmp_path):
     assert not set(ACTIVATION_TOTALS) & set(sens.DEFAULT_OBSERVABLES)
 
 
-def _least(tmp_path, name, **extra):
+def _least(tmp_path, name, resume=False):
     data = {"name": name, "scene": {}, "set": [*COARSE_2D, *QUIET, *SIGMOID],
             "parameters": {"active.rate_ac": [0.3, 1.5], "activation.constriction.half_width": [15, 60]},
-            "target": [{"tau": 0.6, "h_over_g": 0.08}], "minimise": "omega_ac_total", **extra}
-    return fit(data, tmp_path / name, MPI.COMM_SELF)
+            "target": [{"tau": 0.6, "h_over_g": 0.08}], "minimise": "omega_ac_total"}
+    return fit(data, tmp_path / name, MPI.COMM_SELF, resume=resume)
 
 
 @pytest.mark.slow
@@ -115,6 +115,18 @@ def test_the_least_constriction_that_gives_a_furrow(tmp_path):
     assert record["objective"]["observables"] == ["omega_ac_total"]
     assert record["objective"]["fitted"] == pytest.approx(result.objective, rel=1e-12)
     assert all(math.isnan(v) for v in result.std_error.values())  # a constrained minimum: no confidence
+    # resumed: every run read back with its objective, none made, the same answer
+    again = _least(tmp_path, "least", resume=True)
+    assert again.forward_runs == 0 and again.reused_runs == result.forward_runs
+    assert again.fitted == result.fitted and again.objective == result.objective
+    # a run of the same scene from a least-squares fit has no objective to read back: it is run again
+    plain = {"name": "plain", "scene": {}, "set": [*COARSE_2D, *QUIET, *SIGMOID],
+             "parameters": {"active.rate_ac": [0.3, 1.5], "activation.constriction.half_width": [15, 60]},
+             "target": [{"tau": 0.6, "h_over_g": 0.08}], "max_runs": 1}
+    fit(plain, tmp_path / "plain", MPI.COMM_SELF)
+    start = fit({**plain, "minimise": "omega_ac_total", "max_runs": 1}, tmp_path / "plain", MPI.COMM_SELF, resume=True)
+    assert not start.evaluations[0].reused and math.isfinite(start.evaluations[0].objective(load_fit(
+        {**plain, "minimise": "omega_ac_total"}))[0])
 
 
 @pytest.mark.parametrize("extra, message", [

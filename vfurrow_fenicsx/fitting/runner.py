@@ -268,6 +268,7 @@ def _read_back(fit: Fit, values: dict[str, float], out: Path, scene, rid: str, a
     if record.get("status") != COMPLETED or scene_differences(record.get("scene") or {}, scene.to_dict()):
         return None
     wanted = [(tau, name) for tau, name, _, _ in fit.residual_entries()]
+    wanted += [(fit.objective[0], name) for name in fit.objective[1]] if fit.objective else []
     if any(w not in observed for w in wanted) or (adjoint and any(set(fit.keys) - set(derivatives.get(w, {}))
                                                                   for w in wanted)):
         return None

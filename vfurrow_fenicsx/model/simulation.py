@@ -120,6 +120,7 @@ class Simulation:
         self._dg_fields: list[tuple[fem.Function, fem.Expression]] = []  # made by output_fields
         self._contact_fields: list[fem.Function] = []
         self.apical = SurfaceProbe(self.u, self.body, "apical")
+        self._activation_totals: dict[str, fem.Form] = {}  # activation_total's forms, compiled when first asked
         self.basal = SurfaceProbe(self.u, self.body, "basal")
         self._check_sections()
         self.contact = self._contact(bcs)
@@ -249,7 +250,7 @@ class Simulation:
         """The active strain's total ``name`` (``ActiveStrain.totals``) at the current load and
         parameters: its integral over the modelled body's reference apical surface (collective;
         the form compiled once)."""
-        forms = self.__dict__.setdefault("_activation_totals", {})
+        forms = self._activation_totals
         if name not in forms:
             forms[name] = fem.form(self.active.totals()[name] * self.ds(APICAL))
         return self.comm.allreduce(float(fem.assemble_scalar(forms[name])), op=MPI.SUM)

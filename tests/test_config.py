@@ -1,11 +1,12 @@
 """Scene validation: every bad input names its key, exits with status 2, no traceback."""
 
 import math
+import re
 
 import pytest
 
 from vfurrow_fenicsx.cli import main
-from vfurrow_fenicsx.config import ConfigError, load_scene, parse_scene, schema_markdown
+from vfurrow_fenicsx.config import ConfigError, get_key, load_scene, parse_scene, schema_markdown
 
 
 @pytest.mark.parametrize("override, message", [
@@ -53,6 +54,26 @@ def test_overrides_are_typed_by_the_schema():
     assert s.active.alpha == 6.0 and s.mesh.degree == 2
     assert s.solver.petsc_options["snes_rtol"] == 1e-6
     assert s.solver.petsc_options["pc_type"] == "cholesky"  # defaults kept under an override
+
+
+TABLE = "activation.constriction.table=[[0, 1], [20, 1], [40, 0.2], [60, 0]]"
+
+
+def test_a_tables_single_factor_is_a_key_that_needs_the_table():
+    s = load_scene("configs/smoke.yaml", ["activation.constriction.profile=table", TABLE,
+                                          "activation.constriction.table.2=0.5"])
+    assert s.activation.constriction.table == [(0, 1), (20, 1), (40, 0.5), (60, 0)]  # the distance kept
+    assert get_key(s.to_dict(), "activation.constriction.table.2") == 0.5
+    for overrides, message in [
+            (["activation.constriction.table.2=0.5"], "activation.constriction.table is not set (give the whole table"),
+            (["activation.constriction.profile=table", TABLE, "activation.constriction.table.4=0.5"],
+             "the table activation.constriction.table has 4 pairs (0 to 3)"),
+            (["activation.constriction.profile=table", TABLE, "activation.constriction.table.1=much"],
+             "a table's factor is a number, got 'much'"),
+            (["activation.constriction.profile=table", TABLE, "activation.constriction.table.1=-1"], "factors >= 0"),
+            (["activation.anything.table.1=1"], "activation.anything.table.1: unknown key")]:
+        with pytest.raises(ConfigError, match=re.escape(message)):
+            load_scene("configs/smoke.yaml", overrides)
 
 
 def test_alpha_resolution():

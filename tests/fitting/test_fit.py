@@ -241,3 +241,31 @@ def test_a_fields_parameter_is_a_fit_parameter(tmp_path):
     assert f.parameters[0].start == 50.0  # the schema's default half width
     sc, _ = f.scene_at({"activation.constriction.half_width": 35.0})
     assert sc.activation.constriction.half_width == 35.0
+
+
+TABLE = [[0, 1.0], [30, 0.8], [60, 0.3], [90, 0.0]]  # the constriction's factor against the distance (um)
+
+
+@pytest.mark.slow
+def test_a_tables_single_factor_is_a_fit_parameter_recovered_from_30_percent_away(tmp_path):
+    shaped = [*COARSE_2D, *MEMBRANE, "activation.constriction.profile=table", f"activation.constriction.table={TABLE}"]
+    truth = run(scene(shaped), tmp_path / "truth", MPI.COMM_SELF)  # the table as written: factor 0.8 at 30 um
+    assert truth.ok, truth.reason
+    h = float(truth.rows[-1]["h"])
+    path = _write(tmp_path / "table.yaml", {
+        "name": "table", "scene": {}, "set": shaped,
+        "parameters": {"activation.constriction.table.1": {"bounds": [0.2, 1.0], "start": 0.56}},
+        "target": [{"tau": 0.6, "h": h}], "max_runs": 12})
+    f = load_fit(path)
+    sc, _ = f.scene_at({"activation.constriction.table.1": 0.56})
+    assert [tuple(p) for p in sc.activation.constriction.table] == [(0, 1.0), (30, 0.56), (60, 0.3), (90, 0.0)]
+    result = fit(path, tmp_path / "out", MPI.COMM_SELF)
+    assert result.ok, result.message
+    assert result.fitted["activation.constriction.table.1"] == pytest.approx(0.8, rel=1e-3)
+    assert result.forward_runs <= 10
+    # without its start the fit starts from the scene's own factor; a pair the table has not is bad input
+    assert load_fit(_write(tmp_path / "own.yaml", {**yaml.safe_load(path.read_text()), "parameters": {
+        "activation.constriction.table.2": [0.1, 0.5]}})).parameters[0].start == 0.3
+    with pytest.raises(ConfigError, match=r"table.4: the table activation.constriction.table has 4 pairs"):
+        load_fit(_write(tmp_path / "bad.yaml", {**yaml.safe_load(path.read_text()), "parameters": {
+            "activation.constriction.table.4": [0.1, 0.5]}}))

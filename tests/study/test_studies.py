@@ -127,6 +127,19 @@ def test_case_ids_are_readable_safe_and_stable(tmp_path):
     assert legacy_case_id(3, {"active.alpha": 3}) == "003_active.alpha=3"
 
 
+def test_a_sweep_over_a_tables_single_factor(tmp_path):
+    table = ["activation.constriction.profile=table", "activation.constriction.table=[[0, 1], [30, 0.8], [60, 0]]"]
+    path = _write(tmp_path / "table.yaml", {"scene": {}, "set": [*TINY, *table, "activation.constriction.table.2=0.1"],
+                                            "sweep": {"activation.constriction.table.1": [0.4, 0.9]}})
+    cases = load_study(path).cases
+    assert [c.scene.activation.constriction.table for c in cases] == [[(0, 1), (30, 0.4), (60, 0.1)],
+                                                                      [(0, 1), (30, 0.9), (60, 0.1)]]
+    _write(path, {"scene": {}, "set": [*TINY, "activation.constriction.table.1=0.5"]})
+    with pytest.raises(ConfigError, match="set: activation.constriction.table.1: the factor of a table's pair 1, but "
+                                          "activation.constriction.table is not set"):
+        load_study(path)
+
+
 def test_case_ids_follow_the_parameters_not_the_position(tmp_path):
     """Reordering, inserting and removing sweep values leaves every other case's id as it was;
     a change of the scene under the same overrides changes the hash."""

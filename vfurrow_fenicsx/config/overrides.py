@@ -1,5 +1,6 @@
 """The ``--set KEY=VALUE`` overrides: one dotted key set in a scene mapping, its value typed by the
-schema (:func:`apply_override`, :func:`set_key`), and a mapping validated with its overrides, every
+schema (:func:`apply_override`, :func:`set_key`; a table's single factor, ``<field>.table.<i>``), the
+value of a key (:func:`get_key`), and a mapping validated with its overrides, every
 bad one and every error of the scene in one :class:`ConfigError` (:func:`parse_overridden`)."""
 
 from __future__ import annotations
@@ -30,6 +31,9 @@ def set_key(data: dict[str, Any], key: str, value: Any, raw: str | None = None) 
     ``raw`` is the value as written, kept for string keys given digits (default ``str(value)``).
     """
     parts = key.strip().split(".")
+    if _is_pair_key(parts):
+        _set_pair_factor(data, key.strip(), parts, value)
+        return
     free_form = len(parts) == 3 and parts[:2] == ["solver", "petsc_options"]
     section = schema_section(parts[:-1])
     if not free_form and (section is None or parts[-1] not in section.model_fields):
@@ -50,6 +54,59 @@ def set_key(data: dict[str, Any], key: str, value: Any, raw: str | None = None) 
         if not isinstance(node, dict):
             raise ConfigError(f"{key.strip()}: {p} is not a section")
     node[parts[-1]] = value
+
+
+def get_key(data: dict[str, Any], key: str) -> Any:
+    """The value of one dotted KEY in a scene mapping (``<field>.table.<i>``: the factor of the
+    table's i-th pair, as :func:`set_key` sets it); :class:`ConfigError` where the mapping has none."""
+    parts = key.strip().split(".")
+    node: Any = data
+    for i, p in enumerate(parts):
+        if isinstance(node, list) and p.isdigit() and int(p) < len(node):
+            node = node[int(p)][1] if i == len(parts) - 1 and _is_pair_key(parts) else node[int(p)]
+        elif isinstance(node, dict) and p in node:
+            node = node[p]
+        else:
+            raise ConfigError(f"{key.strip()}: the scene has no value there")
+    return node
+
+
+#: the schema's fields of (distance, factor) pairs, whose factors ``<field>.table.<i>`` sets one at a time
+PAIR_FIELDS = ("table",)
+
+
+def _is_pair_key(parts: list[str]) -> bool:
+    """Whether dotted ``parts`` name one pair's factor of a pairs field: ``...<field>.table.<i>``."""
+    if len(parts) < 3 or not parts[-1].isdigit() or parts[-2] not in PAIR_FIELDS:
+        return False
+    section = schema_section(parts[:-2])
+    return section is not None and parts[-2] in section.model_fields
+
+
+def _set_pair_factor(data: dict[str, Any], key: str, parts: list[str], value: Any) -> None:
+    """Set the factor of a table's i-th pair in place: the sensitivities' key ``<field>.table.<i>``
+    (runs/sensitivity.py) as a scene key, so that a fit or a study can vary one factor; the table
+    itself must be in the mapping (a table is a whole list, which one factor cannot make)."""
+    node: Any = data
+    for p in parts[:-2]:
+        node = node.get(p) if isinstance(node, dict) else None
+    pairs = node.get(parts[-2]) if isinstance(node, dict) else None
+    row = int(parts[-1])
+    if not isinstance(pairs, list):
+        raise ConfigError(f"{key}: the factor of a table's pair {row}, but {'.'.join(parts[:-1])} is not set "
+                          f"(give the whole table, e.g. {'.'.join(parts[:-1])}=[[0, 1], [20, 0.5], [40, 0]])")
+    if row >= len(pairs):
+        raise ConfigError(f"{key}: the table {'.'.join(parts[:-1])} has {len(pairs)} pairs (0 to {len(pairs) - 1})")
+    if isinstance(value, str):  # YAML 1.1 reads 1e-6 as a string
+        try:
+            value = float(value)
+        except ValueError:
+            pass
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"{key}: a table's factor is a number, got {value!r}")
+    pair = list(pairs[row])
+    pair[1] = value
+    node[parts[-2]] = [list(p) for p in pairs[:row]] + [pair] + [list(p) for p in pairs[row + 1:]]
 
 
 def _is_numeric(annotation) -> bool:

@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from ..config import ConfigError, Scene, parse_scene, read_yaml, set_key
+from ..config import ConfigError, Scene, get_key, parse_scene, read_yaml, set_key
 from ..config.overrides import apply_override
 from ..runs.columns import CLOSURE_TAU, SENSITIVE_OBSERVABLES
 from ..study.file import base_and_set, case_id
@@ -228,13 +228,11 @@ def _parameters(p: Path, data: Any, scene: Scene) -> list[Parameter]:
         if not lower < upper:
             raise ConfigError(f"{where}: bounds [lower, upper] with lower < upper, got {spec!r}")
         try:
-            set_key({}, key, lower)
+            set_key(scene.to_dict(), key, lower)
+            value: Any = get_key(scene.to_dict(), key) if start is None else start
         except ConfigError as err:
             raise ConfigError(f"{where}: {err}") from None
         if start is None:
-            value: Any = scene.to_dict()
-            for part in key.split("."):
-                value = value[part]
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(float(value)):
                 raise ConfigError(f"{where}: the scene's value is {value!r}, not a finite number; give a start")
             start = float(value)

@@ -215,9 +215,10 @@ def base_and_set(p: Path, data: dict[str, Any], what: str) -> tuple[dict[str, An
     common = [common] if isinstance(common, str) else common
     if not isinstance(common, list) or not all(isinstance(a, str) for a in common):
         raise ConfigError(f"{p}: set: a list of KEY=VALUE strings, e.g. [load.steps=19]")
+    checked = copy.deepcopy(scene_data)  # in order on the scene: a table's factor needs the table
     for a in common:
         try:
-            apply_override({}, a)
+            apply_override(checked, a)
         except ConfigError as err:
             raise ConfigError(f"{p}: set: {err}") from None
         if a.split("=", 1)[0].strip() in RESERVED:

@@ -215,3 +215,24 @@ def test_the_kkt_residual_tells_a_constrained_minimum_from_a_stray_point():
     # off it by (0.05, 0.05) once the best multiplier (-1.95) is taken
     expected = math.hypot(0.05, 0.05) / math.hypot(2.0, 1.9)
     assert kkt_residual(np.array([2.0, -1.9]), A, np.array([0.3, 0.7])) == pytest.approx(expected, rel=1e-9)
+
+
+@pytest.mark.slow
+def test_a_minimise_steps_back_from_runs_that_fail_and_starts_again_off_a_stray_answer(tmp_path):
+    """The interior optimum above with bounds that reach runs that stop before tau 0.6 (at alpha
+    0.5) and runs without a furrow (h = 0): SLSQP's line search steps back from the failures
+    (a merit far above any run's), strays to a point on the constraint that is no minimum (KKT
+    residual 0.026), starts again there and ends at the optimum of the narrow bounds."""
+    rate, alpha = "active.rate_ac", "active.alpha"
+    result = fit({"name": "wide", "scene": {}, "set": [*COARSE_2D, *QUIET],
+                  "parameters": {rate: [0.2, 1.5], alpha: [0.5, 12.0]},
+                  "target": [{"tau": 0.6, "h_over_g": 0.08}],
+                  "minimise": ["omega_ac_total", "omega_el_total"], "max_runs": 60}, tmp_path / "wide", MPI.COMM_SELF)
+    assert result.ok and result.status == "converged", result.message
+    assert "stepped back from" in result.message and result.forward_runs <= 50
+    assert any(e.status != "completed" for e in result.evaluations)
+    assert result.fitted[rate] == pytest.approx(0.83390, rel=1e-4)  # the narrow bounds' optimum
+    assert result.fitted[alpha] == pytest.approx(2.6205, rel=1e-4)
+    with open(tmp_path / "wide" / FIT_CSV, newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == result.forward_runs and any(r["status"] != "completed" for r in rows)

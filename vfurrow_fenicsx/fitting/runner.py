@@ -75,6 +75,8 @@ FD_STEP = 1e-6  # the relative step of jacobian="2-point"
 OBJECTIVE_TOLERANCE = 1e-9  # SLSQP's ftol on the objective over its start value (minimise)
 KKT_TOLERANCE = 1e-3  # the largest KKT residual (kkt_residual) of a minimise that converged
 BOUND_TOUCH = 1e-9  # a scaled parameter this close to its bound is on it
+MINIMISE_RESTARTS = 3  # the most starts of SLSQP again from an answer that is no KKT point (minimise)
+FAILED_MERIT = 1e3  # a failed forward run's objective and constraints, over their start values (minimise)
 TAU_MATCH = 1e-9  # a converged step at a target tau, relative (the stepper ends a step at each: load.stops)
 
 
@@ -424,7 +426,7 @@ def fit(source: str | Path | Mapping[str, Any] | Fit, output: str | Path | None 
                            f"{fit_.scene_at(dict(zip(keys, x0)))[0].load.tau_end:g}: {CLOSURE_TAU} has no value to fit "
                            "(raise load.tau_end, or start nearer)")
         if fit_.objective:
-            x, status, message = _least_objective(fit_, evaluate, x0, lower, upper)
+            x, status, message = _least_objective(fit_, evaluate, lambda: len(evaluations), x0, lower, upper)
         else:
             # 2-point: a relative step of 1e-6, far above the runs' Newton tolerance (scipy's default, 1.5e-8,
             # would difference the solver's round-off)
@@ -459,42 +461,67 @@ def fit(source: str | Path | Mapping[str, Any] | Fit, output: str | Path | None 
     return result
 
 
-def _least_objective(fit_: Fit, evaluate, x0: np.ndarray, lower: np.ndarray,
+def _least_objective(fit_: Fit, evaluate, runs_made, x0: np.ndarray, lower: np.ndarray,
                      upper: np.ndarray) -> tuple[np.ndarray, str, str]:
-    """The least objective that meets the targets (SLSQP): (the parameters, status, message)."""
-    span = upper - lower
-    scale = abs(evaluate(x0).objective(fit_)[0]) or 1.0
+    """The least objective that meets the targets (SLSQP): (the parameters, status, message).
 
-    def at(z: np.ndarray) -> Evaluation:
-        return evaluate(lower + span * np.clip(z, 0.0, 1.0))
+    A forward run that fails has no objective or constraints: it is given a merit far above any run's
+    (``FAILED_MERIT``: the objective and each constraint that, over their start values), so that
+    SLSQP's line search steps back from it, towards its last iterate, as from any poor step."""
+    span = upper - lower
+    start = evaluate(x0)
+    scale = abs(start.objective(fit_)[0]) or 1.0
+    failed: list[np.ndarray] = []
+
+    def at(z: np.ndarray) -> Evaluation | None:
+        ev = evaluate(lower + span * np.clip(z, 0.0, 1.0))
+        if ev.status == COMPLETED:
+            return ev
+        failed.append(z)
+        return None
 
     def objective(z: np.ndarray) -> tuple[float, np.ndarray]:
         ev = at(z)
-        if ev.status != COMPLETED:
-            return math.nan, np.full(len(z), math.nan)
+        if ev is None:
+            return FAILED_MERIT, np.zeros(len(z))
         value, gradient = ev.objective(fit_)
         return value / scale, gradient * span / scale
 
     def constraints(z: np.ndarray) -> np.ndarray:
         ev = at(z)
-        return ev.residuals(fit_) if ev.status == COMPLETED else np.full(len(fit_.residual_entries()), math.nan)
+        return ev.residuals(fit_) if ev is not None else np.full(len(fit_.residual_entries()), FAILED_MERIT)
 
-    solution = minimize(objective, (x0 - lower) / span, jac=True, method="SLSQP", bounds=[(0.0, 1.0)] * len(x0),
-                        constraints=[{"type": "eq", "fun": constraints,
-                                      "jac": lambda z: at(z).jacobian(fit_) * span}],
-                        options={"maxiter": fit_.max_runs, "ftol": OBJECTIVE_TOLERANCE})
-    status = "converged" if solution.success else "max_runs" if solution.status == 9 else "failed"
-    message = str(solution.message)
-    z = np.clip(solution.x, 0.0, 1.0)
-    if status == "converged":
-        # SLSQP takes a failed forward run's NaN as it comes and may say it converged where it is
-        # not a minimum: the KKT condition at its answer, from the adjoint derivatives, decides
-        _, gradient = objective(z)
-        stationarity = kkt_residual(gradient, at(z).jacobian(fit_) * span, z)
-        if not stationarity <= KKT_TOLERANCE:
-            status = "failed"
-            message = (f"{message}, but its answer is no constrained minimum: the KKT residual there is "
-                       f"{stationarity:.3g} (> {KKT_TOLERANCE:g}); bound the parameters to where the scene runs")
+    def constraint_jacobian(z: np.ndarray) -> np.ndarray:
+        ev = at(z)
+        return ev.jacobian(fit_) * span if ev is not None else np.zeros((len(fit_.residual_entries()), len(z)))
+
+    z = (x0 - lower) / span
+    for restart in range(MINIMISE_RESTARTS + 1):
+        solution = minimize(objective, z, jac=True, method="SLSQP", bounds=[(0.0, 1.0)] * len(x0),
+                            constraints=[{"type": "eq", "fun": constraints, "jac": constraint_jacobian}],
+                            options={"maxiter": max(1, fit_.max_runs - runs_made()), "ftol": OBJECTIVE_TOLERANCE})
+        status = "converged" if solution.success else "max_runs" if solution.status == 9 else "failed"
+        message = str(solution.message)
+        z = np.clip(solution.x, 0.0, 1.0)
+        if status != "converged":
+            break
+        # SLSQP may say it converged where it is not a minimum (its quasi-Newton Hessian spoilt by runs
+        # that failed or have no furrow): the KKT condition at its answer, from the adjoint
+        # derivatives, decides; if it does not hold, SLSQP starts again there with a fresh Hessian
+        ev = at(z)
+        stationarity = (kkt_residual(objective(z)[1], ev.jacobian(fit_) * span, z) if ev is not None
+                        else math.inf)
+        if stationarity <= KKT_TOLERANCE:
+            break
+        status = "failed"
+        message = (f"{message}, but its answer is no constrained minimum: the KKT residual there is "
+                   f"{stationarity:.3g} (> {KKT_TOLERANCE:g}) after {restart + 1} start{'s' if restart else ''} of "
+                   "SLSQP; bound the parameters to where the scene runs")
+        if runs_made() >= fit_.max_runs:
+            break
+        logger.info("minimise: no constrained minimum (KKT residual %.3g); SLSQP again from there", stationarity)
+    if failed:
+        message = f"{message} (stepped back from {len(failed)} failed forward run{'s' if len(failed) > 1 else ''})"
     return lower + span * z, status, message
 
 

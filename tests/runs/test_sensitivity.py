@@ -247,11 +247,37 @@ def test_cli_writes_sensitivities_csv(tmp_path, capsys):
     assert "central difference of the residual" in h["method"]
 
 
-def test_cli_refuses_a_folder_without_a_checkpoint_and_a_shape_key(tmp_path, capsys):
+@pytest.mark.slow
+def test_a_geometric_key_is_a_difference_of_full_runs_said_as_such(tmp_path):
+    """No shape derivative: geometry.thickness and geometry.diameter by central differences of two
+    full runs each (1e-4), against independent differences of full runs (1e-3), at an earlier step
+    (the runs stop there), beside an adjoint key."""
+    run(scene(COARSE_2D, *MEMBRANE), tmp_path / "run", MPI.COMM_SELF)
+    result = sens.sensitivity(tmp_path / "run", ["geometry.thickness", "geometry.diameter", "active.alpha"], step=2,
+                              comm=MPI.COMM_SELF, write=False)
+    by = {(r["observable"], r["key"]): r for r in result.rows}
+    assert result.tau == pytest.approx(0.4) and len(result.rows) == 3 * len(sens.DEFAULT_OBSERVABLES)
+    assert "central difference of the residual" in by[("h", "active.alpha")]["method"]
+    for key, p in (("geometry.thickness", 32.0), ("geometry.diameter", 180.0)):
+        ends = []
+        for v in (p * (1 + 1e-3), p * (1 - 1e-3)):
+            shutil.rmtree(tmp_path / "fd", ignore_errors=True)
+            ends.append(run(scene(COARSE_2D, *MEMBRANE, "load.tau_end=0.4", "load.steps=2", f"{key}={v!r}"),
+                            tmp_path / "fd", MPI.COMM_SELF).rows[-1])
+        for name in ("h", "g", "yolk_pressure"):
+            row = by[(name, key)]
+            assert row["method"] == sens.FULL_RUN_METHOD and row["differentiable"] and row["value"] == p
+            assert row["dJ_dp"] == pytest.approx((ends[0][name] - ends[1][name]) / (2e-3 * p), rel=1e-4), (key, name)
+
+
+def test_cli_refuses_a_folder_without_a_checkpoint_and_a_discretisation_key(tmp_path, capsys):
     folder = tmp_path / "run"
     run(scene(COARSE_2D, "output.xdmf=false", "load.steps=1", "load.tau_end=0.1"), folder, MPI.COMM_SELF)
-    assert main(["sensitivity", str(folder), "--keys", "geometry.thickness"]) == 2
-    assert "shape derivative" in capsys.readouterr().err
+    assert main(["sensitivity", str(folder), "--keys", "mesh.size"]) == 2
+    err = capsys.readouterr().err
+    assert "mesh.size: a key of the discretisation, not of the model: it has no derivative" in err
+    assert main(["sensitivity", str(folder), "--keys", "geometry.profile"]) == 2
+    assert "geometry.profile: 'superellipse' is no number" in capsys.readouterr().err
     (folder / "checkpoint.h5").unlink()
     assert main(["sensitivity", str(folder)]) == 2
     err = capsys.readouterr().err

@@ -15,8 +15,10 @@ then the constraints' rows), so dJ/dp = dJ/dp|_x - a . dF/dp with J^T a = dJ/dx,
 Newton matrix at the converged state (``EquilibriumProblem.linearise``; symmetric, so the adjoint
 solve is ``back_solve``, with the yolk's multiplier, the contact's reduction and the pins its own).
 dF/dp is a central difference of the assembled residual at fixed x (assembly only, no solve):
-the ``method`` column says so. The keys that move the mesh (thickness, radius, ...) would need a
-shape derivative and are refused with a message saying so.
+the ``method`` column says so. The keys that move the reference body (``geometry.*``: thickness,
+diameter, ...) would need a shape derivative, which is not built: asked for by name, they are the
+central difference of two full runs of the scene to the step's tau instead, and their ``method``
+says so (:func:`differences_of_full_runs`); the discretisation's keys (``mesh.*``) are refused.
 
 Not differentiable, and said so in the ``differentiable`` and ``note`` columns rather than
 trusted: a step where the contact's active set changes within the check's step (``CHECK_STEP``
@@ -43,7 +45,7 @@ from typing import Any
 import numpy as np
 from mpi4py import MPI
 
-from ..config import ConfigError, Scene, parse_scene
+from ..config import ConfigError, Scene, get_key, parse_scene, set_key
 from ..model.active import Schedule
 from ..model.contact import PenaltyContact
 from ..model.furrow import TOUCH, closure_gap, furrow_shape
@@ -82,6 +84,17 @@ METHOD = "adjoint; dR/dp: central difference of the residual at fixed u"
 
 GEOMETRIC = ("geometry.", "mesh.")
 """Key prefixes that move the reference body: a shape derivative, not computed here."""
+
+FULL_RUN_STEP = 1e-4
+"""The relative step (absolute at 0) of a geometric key's central difference of full runs: far
+above the runs' Newton tolerance, within the range where the mesh keeps its topology."""
+
+RUN_NOISE = 1e-7
+"""The relative accuracy of an observable of a full run converged to the Newton tolerance: one-sided
+differences of full runs that differ by more than it over the step (plus 5 % of the slope) kink."""
+
+FULL_RUN_METHOD = (f"central difference of full runs, p (1 +- {FULL_RUN_STEP:g}): the key moves the reference body "
+                   "(no shape derivative here)")
 
 
 class SensitivityError(ConfigError):
@@ -355,7 +368,7 @@ def resolve_keys(sim: Simulation, keys: Sequence[str] | None) -> list[str]:
     for key in keys:
         if key.startswith(GEOMETRIC):
             raise SensitivityError(f"--keys {key}: it moves the reference body, which needs a shape derivative "
-                                   "(not computed here); vary it in a study for a finite difference of full runs")
+                                   "(not computed here); the sensitivity command differences full runs for it")
         if parameter(key) is None:
             raise SensitivityError(f"--keys {key}: no sensitivity with respect to it; choose from "
                                    f"{', '.join(_SCENE_KEYS)}, or a field's <activation|forces>.<field>."
@@ -1006,6 +1019,88 @@ def _to_step(sim: Simulation, step: int) -> float:
     return reached[-1]
 
 
+def geometric_keys(scene: Scene, keys: Sequence[str] | None) -> list[str]:
+    """The keys of ``keys`` that move the reference body (``geometry.*``), each checked: a number of
+    the scene's (:class:`SensitivityError` for a discretisation key, ``mesh.*``, or one that is not)."""
+    out = []
+    for key in keys or ():
+        if not key.startswith(GEOMETRIC):
+            continue
+        if key.startswith("mesh."):
+            raise SensitivityError(f"--keys {key}: a key of the discretisation, not of the model: it has no "
+                                   "derivative (its effect is the accuracy: docs/accuracy.md)")
+        try:
+            value = get_key(scene.to_dict(), key)
+        except ConfigError:
+            raise SensitivityError(f"--keys {key}: unknown key") from None
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise SensitivityError(f"--keys {key}: {value!r} is no number: no derivative")
+        out.append(key)
+    return out
+
+
+def _observed_at(scene: Scene, tau: float, names: Sequence[str], comm) -> tuple[dict[str, float], str]:
+    """The observables of a full run of ``scene`` at its converged step at ``tau`` (a step ends there:
+    ``load.stops``), and why not ("" when it got there)."""
+    data = scene.to_dict()
+    if tau < scene.load.tau_end * (1 - 1e-12):
+        data["load"]["stops"] = sorted({*scene.load.stops, tau})
+    sim = Simulation(parse_scene(data), comm)
+    reached: list[float] = []
+
+    def on_step(t, rec):
+        reached.append(t)
+        if t >= tau * (1 - 1e-12):
+            raise StopStepping
+
+    try:
+        sim.stepper(on_step=on_step).run()
+        if not reached or abs(reached[-1] - tau) > 1e-9 * max(tau, 1.0):
+            return {}, f"ended at tau {reached[-1] if reached else 0.0:.6g}, before the step's {tau:.6g}"
+        return {name: observable_value(sim, name) for name in names}, ""
+    finally:
+        sim.destroy()
+
+
+def differences_of_full_runs(scene: Scene, keys: Sequence[str], names: Sequence[str], tau: float,
+                             values: dict[str, float], step_notes: Sequence[str] = (),
+                             comm: MPI.Comm = MPI.COMM_WORLD) -> list[dict[str, Any]]:
+    """The rows of geometric ``keys`` (:func:`geometric_keys`) at the step at ``tau``, whose observables'
+    values are ``values``: the central difference of two full runs of ``scene`` with the key at
+    p (1 +- ``FULL_RUN_STEP``), stepped from tau = 0 as the run was (collective). Not differentiable
+    where the two one-sided differences disagree (a kink: the mesh changing its cells, a contact
+    status) or a run does not reach the tau."""
+    rows = []
+    for key in keys:
+        p = float(get_key(scene.to_dict(), key))
+        h = FULL_RUN_STEP * (abs(p) or 1.0)
+        ends, why = [], list(step_notes)
+        for v in (p + h, p - h):
+            logger.info("sensitivity: %s = %.9g, a full run to tau %.6g (no shape derivative)", key, v, tau)
+            data = scene.to_dict()
+            set_key(data, key, v)
+            got, short = _observed_at(parse_scene(data), tau, names, comm)
+            ends.append(got)
+            if short:
+                why.append(f"the run at {key} = {v:.9g} {short}")
+        for name in names:
+            J = values[name]
+            note = list(why)
+            if all(ends):
+                d = (ends[0][name] - ends[1][name]) / (2 * h)
+                ahead, behind = (ends[0][name] - J) / h, (J - ends[1][name]) / h
+                if abs(ahead - behind) > 0.05 * max(abs(ahead), abs(behind)) + 2 * RUN_NOISE * abs(J) / h:
+                    note.append(f"{name} kinks within p (1 +- {FULL_RUN_STEP:g}): the one-sided differences "
+                                f"{ahead:.6g} and {behind:.6g}")
+            else:
+                d = math.nan
+            rows.append({"observable": name, "key": key, "value": p, "dJ_dp": d,
+                         "normalised": p / J * d + 0.0 if J != 0 and math.isfinite(d) else math.nan,
+                         "method": FULL_RUN_METHOD, "differentiable": not note, "observable_value": J,
+                         "note": "; ".join(note)})
+    return rows
+
+
 def sensitivity(folder: str | Path, keys: Sequence[str] | None = None, step: int | None = None,
                 observables: Sequence[str] | None = None, comm: MPI.Comm = MPI.COMM_WORLD,
                 write: bool = True) -> SensitivityResult:
@@ -1027,9 +1122,11 @@ def sensitivity(folder: str | Path, keys: Sequence[str] | None = None, step: int
     step = last if step is None else int(step)
     if not 1 <= step <= last:
         raise SensitivityError(f"--step {step}: the run's checkpoint is at step {last} (steps 1 to {last} may be asked for)")
+    geometric = geometric_keys(scene, keys)
     sim = Simulation(scene, comm)
     try:
-        keys = resolve_keys(sim, keys)
+        rest = [k for k in keys or () if k not in geometric]
+        keys = resolve_keys(sim, rest) if rest or not keys else []
         closed = closure_bracket(record, point.rows) is not None  # by default closure_tau where the run closed
         names = resolve_observables(sim, observables) + ([CLOSURE_TAU] if not observables and closed and
                                                          _closure_refused(sim) is None else [])
@@ -1045,14 +1142,25 @@ def sensitivity(folder: str | Path, keys: Sequence[str] | None = None, step: int
             newton, iterations = time.perf_counter() - t0, rec.iterations
             if not rec.converged:
                 raise SensitivityError(f"{folder}: the state at step {step} (tau = {tau:.6g}) does not converge again")
-            rows, timings = sensitivities(sim, keys, on_step, _step_notes(record, point.rows, step))
+            if keys:
+                rows, timings = sensitivities(sim, keys, on_step, _step_notes(record, point.rows, step))
+            observed = {name: observable_value(sim, name) for name in on_step}
         values = {key: float(_scene_value(scene, key)) for key in keys}
     finally:
         sim.destroy()
+    if on_step and geometric:
+        rows += differences_of_full_runs(scene, geometric, on_step, tau, observed,
+                                         _step_notes(record, point.rows, step), comm)
     for row in rows:
         row["step"], row["tau"] = step, tau
     if CLOSURE_TAU in names:
-        rows += _closure_of_folder(folder, scene, record, point, keys, values, comm)
+        if keys:
+            rows += _closure_of_folder(folder, scene, record, point, keys, values, comm)
+        rows += [{"observable": CLOSURE_TAU, "key": key, "value": float(get_key(scene.to_dict(), key)),
+                  "dJ_dp": math.nan, "normalised": math.nan, "method": FULL_RUN_METHOD, "differentiable": False,
+                  "observable_value": math.nan, "step": point.step, "tau": point.tau,
+                  "note": "not computed: a difference of full runs would difference the closure's location "
+                          "(load.closure_tolerance), not its derivative"} for key in geometric]
     path = folder / SENSITIVITIES_CSV
     if write and comm.rank == 0:
         write_csv(path, rows)

@@ -374,3 +374,27 @@ def test_two_ranks_give_the_serial_closure_sensitivity(tmp_path_factory):
         assert p["differentiable"] and s["differentiable"]
         # the bisections of both end within the tolerance of each other; the slopes agree to that
         assert p["dJ_dp"] == pytest.approx(s["dJ_dp"], rel=1e-5), p["key"]
+
+
+@pytest.mark.slow
+def test_the_section_depths_match_full_runs_in_3d(tmp_path):
+    """h_<s>, the depth at a material section of output.yolk_sections (observables.csv's column),
+    differentiated in its own section's points: against central differences of full runs, where an
+    onset makes the depth vary along the body."""
+    base = [*COARSE_3D, *MEMBRANE, *AXIAL_ONSET, "output.yolk_sections=[150, 250]"]
+    res = run(scene(base), tmp_path / "run", MPI.COMM_SELF)
+    assert res.ok, res.reason
+    names, keys = ["h_150", "h_250"], ["active.rate_ac", "material.nu"]
+    rows = sens.sensitivity(tmp_path / "run", keys, comm=MPI.COMM_SELF, observables=names, write=False).rows
+    last = res.rows[-1]
+    assert last["h_150"] > 0 and abs(last["h_150"] - last["h_250"]) > 1e-3 * last["h_150"]  # a depth that varies
+    for r in rows:
+        assert r["differentiable"] and r["observable_value"] == pytest.approx(last[r["observable"]], rel=1e-10), r
+        p = r["value"]
+        ends = []
+        for v in (p * (1 + 1e-4), p * (1 - 1e-4)):
+            shutil.rmtree(tmp_path / "fd", ignore_errors=True)
+            ends.append(run(scene(base, f"{r['key']}={v!r}"), tmp_path / "fd", MPI.COMM_SELF).rows[-1][r["observable"]])
+        assert r["dJ_dp"] == pytest.approx((ends[0] - ends[1]) / (2e-4 * p), rel=1e-4), (r["observable"], r["key"])
+    with pytest.raises(sens.SensitivityError, match="observable h_175: no sensitivity of it; choose from .*h_150, h_250"):
+        sens.sensitivity(tmp_path / "run", keys, comm=MPI.COMM_SELF, observables=["h_175"], write=False)

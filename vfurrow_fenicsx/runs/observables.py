@@ -315,9 +315,14 @@ def yolk_sections(step: ObservedStep) -> dict[str, float]:
         out[yolk_area_column(s)] = enclosed_area(section, half)
         out[section_z_column(s)] = float(np.mean(section.x[:, 2]) + geo.length / 2)
     for s in sim.scene.output.yolk_sections:
-        apical = sim.apical.section(s, geo.length / 2, 3)
-        out[furrow_depth_column(s)] = furrow_shape(apical, sim.membrane, sim.scene.vitelline.tolerance)["h"]
+        out[furrow_depth_column(s)] = section_depth(sim, sim.apical.section(s, geo.length / 2, 3))
     return out
+
+
+def section_depth(sim: Simulation, apical: Section) -> float:
+    """um: the furrow depth h of a raw apical section at a material section (``h_<s>``; the
+    sensitivities differentiate it in the section's points)."""
+    return furrow_shape(apical, sim.membrane, sim.scene.vitelline.tolerance)["h"]
 
 
 # --------------------------------------------------------------------- the observer

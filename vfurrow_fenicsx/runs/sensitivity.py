@@ -3,9 +3,11 @@ continuous keys, by one adjoint solve per observable (issue 25, part 1; docs/sen
 
 Owns the parameters a sensitivity can be taken with respect to (``PARAMETERS``: a scene key and
 how it moves the assembled residual of a live model at a fixed state), the observables it can be
-taken of (``SENSITIVE``: h, g, h_over_g, yolk_pressure and the active strains' totals, each with its value and its gradient in
-the displacement and the multipliers), the adjoint computation at the model's current state
-(:func:`sensitivities`), the differentiability checks, the closure tau's sensitivity by the
+taken of (``SENSITIVE``: h, g, h_over_g, yolk_pressure and the active strains' totals, each with
+its value and its gradient in the displacement and the multipliers; and a 3D body's section
+depths ``h_<s>``, :func:`sensitive`), the adjoint computation at the model's current state
+(:func:`sensitivities`), the differences of full runs of the keys that move the reference body
+(:func:`differences_of_full_runs`), the differentiability checks, the closure tau's sensitivity by the
 implicit function of the closure gap (:func:`closure_sensitivities`, at the open end of the
 closure bracket: :class:`ClosureBracket`), and :func:`sensitivity`, which rebuilds a finished
 run's model from its folder and writes ``sensitivities.csv``.
@@ -55,9 +57,9 @@ from ..model.simulation import Simulation
 from ..solver.stepping import SolverState, StopStepping
 from . import checkpoint as ckpt
 from .collective import read_on_rank0
-from .columns import ACTIVATION_TOTALS, CLOSURE_TAU, SENSITIVE_OBSERVABLES, SENSITIVITY_COLUMNS
+from .columns import ACTIVATION_TOTALS, CLOSURE_TAU, SENSITIVE_OBSERVABLES, SENSITIVITY_COLUMNS, furrow_depth_column
 from .files import SENSITIVITIES_CSV, RecordError, read_record
-from .observables import observed_section
+from .observables import observed_section, section_depth
 from .statuses import STOPPED
 
 logger = logging.getLogger(__name__)
@@ -552,9 +554,37 @@ DEFAULT_OBSERVABLES = tuple(name for name, o in SENSITIVE.items() if o.default)
 """What a run's sensitivities take when no observable is named (those of them its model has)."""
 
 
+_SECTION_DEPTH = re.compile(r"h_(.+)")
+
+
+def _section_depth(s: float) -> Sensitive:
+    """h_<s>: the furrow depth at the material section s of ``output.yolk_sections`` (3D), the
+    column observables.csv has, differentiated in its section's points as h is in the scene's."""
+    def of(sim: Simulation, raw: Section) -> float:
+        return section_depth(sim, raw)
+
+    def value(sim: Simulation) -> float:
+        return float(of(sim, _raw_section(sim, "apical", s)))
+
+    return Sensitive(furrow_depth_column(s), value, _section_gradient(of, "apical", s), default=False)
+
+
+def sensitive(sim: Simulation, name: str) -> Sensitive | None:
+    """The observable ``name``: one of ``SENSITIVE``, or a section depth ``h_<s>`` of the scene's
+    ``output.yolk_sections`` (3D); None if the model has no such observable."""
+    if name in SENSITIVE:
+        return SENSITIVE[name]
+    m = _SECTION_DEPTH.fullmatch(name)
+    if m and sim.scene.geometry.dimension == 3:
+        s = next((s for s in sim.scene.output.yolk_sections if furrow_depth_column(s) == name), None)
+        if s is not None:
+            return _section_depth(s)
+    return None
+
+
 def observable_value(sim: Simulation, name: str) -> float:
-    """The observable ``name`` of ``SENSITIVE`` at the model's current state (collective)."""
-    return SENSITIVE[name].value(sim)
+    """The observable ``name`` (:func:`sensitive`) at the model's current state (collective)."""
+    return sensitive(sim, name).value(sim)
 assert tuple(SENSITIVE) == SENSITIVE_OBSERVABLES  # the names a fit file is checked against without the solver
 
 
@@ -569,10 +599,14 @@ def resolve_observables(sim: Simulation, names: Sequence[str] | None) -> list[st
             if why is not None:
                 raise SensitivityError(f"observable {name}: {why}")
             continue
-        if name not in SENSITIVE:
+        if sensitive(sim, name) is None:
+            depths = ([furrow_depth_column(s) for s in sim.scene.output.yolk_sections]
+                      if sim.scene.geometry.dimension == 3 else [])
             raise SensitivityError(f"observable {name}: no sensitivity of it; choose from "
-                                   f"{', '.join(SENSITIVE)}, {CLOSURE_TAU}")
-        why = SENSITIVE[name].applies(sim)
+                                   f"{', '.join([*SENSITIVE, *depths, CLOSURE_TAU])}"
+                                   + ("" if depths or sim.scene.geometry.dimension == 2 else
+                                      " (h_<s>: the depth at a section of output.yolk_sections, none here)"))
+        why = sensitive(sim, name).applies(sim)
         if why is not None:
             raise SensitivityError(f"observable {name}: {why}")
     return list(names)
@@ -662,13 +696,13 @@ def sensitivities(sim: Simulation, keys: Sequence[str] | None = None, observable
     problem = sim.problem
     timings = Timings()
     dF = _linearised(sim, keys, timings)
-    values = {name: SENSITIVE[name].value(sim) for name in names}
+    values = {name: sensitive(sim, name).value(sim) for name in names}
     derivatives: dict[str, dict[str, float]] = {}
     adjoint = problem.x.duplicate()
     try:
         for name in names:
             t0 = time.perf_counter()
-            obs = SENSITIVE[name]
+            obs = sensitive(sim, name)
             rhs = problem.newton_vector(*obs.gradient(sim))
             try:
                 problem.back_solve(rhs, adjoint)
@@ -707,6 +741,8 @@ def sensitivities(sim: Simulation, keys: Sequence[str] | None = None, observable
             why = list(step_notes) + notes[key] + ([kinked[(name, key)]] if (name, key) in kinked else [])
             if no_furrow and name in ("h", "g", "h_over_g"):
                 why.append("no furrow at this step (h = 0 or g = 0 is a clamp)")
+            elif name not in SENSITIVE and J <= 0:  # a section's depth
+                why.append(f"no furrow at this section ({name} = 0 is a clamp)")
             rows.append({"observable": name, "key": key, "value": p, "dJ_dp": d,
                          "normalised": p / J * d + 0.0 if J != 0 else math.nan, "method": METHOD,
                          "differentiable": not why, "observable_value": J, "note": "; ".join(why)})
@@ -746,7 +782,7 @@ def _check_key(sim: Simulation, key: str, dF: np.ndarray, names: Sequence[str],
             problem.write_fields(problem.x)
             move(sim, p0 + sign * h)
             for name in names:
-                values[name].append(SENSITIVE[name].value(sim))
+                values[name].append(sensitive(sim, name).value(sim))
             if sim.contact is not None:
                 problem.assemble_residual()
                 sim.contact.changes_in_step = 0

@@ -398,3 +398,49 @@ def test_the_section_depths_match_full_runs_in_3d(tmp_path):
         assert r["dJ_dp"] == pytest.approx((ends[0] - ends[1]) / (2e-4 * p), rel=1e-4), (r["observable"], r["key"])
     with pytest.raises(sens.SensitivityError, match="observable h_175: no sensitivity of it; choose from .*h_150, h_250"):
         sens.sensitivity(tmp_path / "run", keys, comm=MPI.COMM_SELF, observables=["h_175"], write=False)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("base, method", [(COARSE_2D, "nullspace"), (COARSE_2D, "penalty"), (COARSE_3D, "nullspace")],
+                         ids=["2d-nullspace", "2d-penalty", "3d-nullspace"])
+def test_the_contact_reaction_matches_full_runs(tmp_path, base, method):
+    """contact_reaction_total, the held nodes' reactions (no gradient in the state is assembled):
+    differentiated along each key's tangent, against central differences of full runs."""
+    overrides = [*base, *MEMBRANE, f"vitelline.method={method}"]
+    res = run(scene(overrides), tmp_path / "run", MPI.COMM_SELF)
+    assert res.ok and res.rows[-1]["contact_held"] > 0, res.reason
+    rows = sens.sensitivity(tmp_path / "run", ["active.alpha", "material.nu"], comm=MPI.COMM_SELF,
+                            observables=["contact_reaction_total"], write=False).rows
+    for r in rows:
+        assert r["differentiable"] and r["method"] == sens.DIRECT_METHOD, r
+        assert r["observable_value"] == pytest.approx(res.rows[-1]["contact_reaction_total"], rel=1e-6)
+        p, ends = r["value"], []
+        for v in (p * (1 + 1e-4), p * (1 - 1e-4)):
+            shutil.rmtree(tmp_path / "fd", ignore_errors=True)
+            ends.append(run(scene(overrides, f"{r['key']}={v!r}"), tmp_path / "fd", MPI.COMM_SELF).rows[-1]
+                        ["contact_reaction_total"])
+        assert r["dJ_dp"] == pytest.approx((ends[0] - ends[1]) / (2e-4 * p), rel=1e-4), r["key"]
+
+
+@pytest.mark.mpi
+@pytest.mark.parametrize("base, names, keys", [
+    (COARSE_2D, ["h", "contact_reaction_total"], ["active.alpha", "geometry.thickness"]),
+    ([*COARSE_3D, "output.yolk_sections=[150]"], ["h_150", "contact_reaction_total"], ["active.rate_ac"])],
+    ids=["2d", "3d"])
+def test_two_ranks_give_the_serial_reaction_depths_and_geometric_keys(tmp_path_factory, base, names, keys):
+    if MPI.COMM_WORLD.size == 1:
+        pytest.skip("compares a parallel sensitivity with a serial one: run under mpirun -n 2")
+    world = MPI.COMM_WORLD
+    sc = scene(base, *MEMBRANE)
+    folder = world.bcast(str(tmp_path_factory.mktemp("world")) if world.rank == 0 else None, root=0)
+    run(sc, folder, world)
+    parallel = sens.sensitivity(folder, keys, comm=world, observables=names, write=False).rows
+    alone = tmp_path_factory.mktemp(f"self{world.rank}")
+    run(sc, alone, MPI.COMM_SELF)
+    serial = sens.sensitivity(alone, keys, comm=MPI.COMM_SELF, observables=names, write=False).rows
+    assert [(r["observable"], r["key"]) for r in parallel] == [(r["observable"], r["key"]) for r in serial]
+    for p, s in zip(parallel, serial):
+        assert p["differentiable"] and s["differentiable"], (p, s)
+        # a geometric key differences two full runs each, converged to the Newton tolerance
+        rel = 1e-5 if p["key"].startswith("geometry.") else 1e-7
+        assert p["dJ_dp"] == pytest.approx(s["dJ_dp"], rel=rel, abs=1e-9), (p["observable"], p["key"])

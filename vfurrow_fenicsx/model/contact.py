@@ -40,6 +40,13 @@ from ..solver.stepping import SolverState
 from .vitelline import Obstacle
 
 
+def normal_reaction(R: np.ndarray, normal: np.ndarray) -> np.ndarray:
+    """The obstacle's push on each held node along its inward normal: p = -R . n (R the node's
+    displacement residual, n the obstacle's normal there); a unilateral node with p < 0 would be
+    pulled, and is released."""
+    return -np.einsum("ij,ij->i", R, normal)
+
+
 @dataclass
 class SweepReport:
     released: int
@@ -135,6 +142,19 @@ class ContactConstraints:
         worst = self.comm.allreduce(worst, op=MPI.MAX)
         return worst if np.isnan(worst) else max(0.0, worst)  # a NaN must reach the checks, not read 0
 
+    def reaction_total(self, u: fem.Function, residual: np.ndarray) -> float:
+        """The sum of the obstacles' normal reactions on the held nodes at ``u`` (energy / E per
+        length), the active set as it is, from the displacement ``residual`` there (collective): a
+        function of the state alone, which the sensitivities differentiate along its tangent."""
+        x = self._positions(u)
+        R = residual.reshape(-1, self.bs)[self.nodes]
+        total = 0.0
+        for k, obstacle in enumerate(self.obstacles):
+            held = self.status == k
+            if obstacle is not None and held.any():
+                total += float(np.sum(normal_reaction(R[held], obstacle.project(x[held]).normal)))
+        return self.comm.allreduce(total)
+
     def update_active_set(self, u: fem.Function, residual: np.ndarray) -> SweepReport:
         """Release unilateral nodes the membrane would have to pull; catch nodes that crossed."""
         x = self._positions(u)
@@ -146,7 +166,7 @@ class ContactConstraints:
                 continue
             proj = obstacle.project(x)
             held_here = self.status == k
-            self.reaction[held_here] = -np.einsum("ij,ij->i", R[held_here], proj.normal[held_here])
+            self.reaction[held_here] = normal_reaction(R[held_here], proj.normal[held_here])
             better = proj.gap > best
             best[better], target[better] = proj.gap[better], k
         # release: a held unilateral node whose reaction would pull (p = -R . n < 0)
@@ -533,6 +553,12 @@ class PenaltyContact(ContactConstraints):
 
     def hold_all_on(self, k: int, u) -> None:
         self.status[:] = self.FREE
+
+    def reaction_total(self, u, residual) -> float:
+        """The sum of the springs' pushes k_i g_i at ``u``, the nodes that have a spring there
+        (collective; ``residual`` unused: the penalty's reaction is its spring's)."""
+        gap, _, on = self._springs_at(u)
+        return self.comm.allreduce(float(np.sum(self.stiffness[on] * gap[on])))
 
     def update_active_set(self, u, residual) -> SweepReport:
         """The penalty's set follows the gaps inside Newton; count its changes over the step."""

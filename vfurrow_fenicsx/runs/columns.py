@@ -32,9 +32,11 @@ shortening magnitude, each integrated over the modelled body's reference apical 
 depth in 2D, um^2 in 3D; ``ActiveStrain.totals``). They depend on the parameters, not on the state:
 what a fit's ``minimise`` asks the least of (the least activation that meets the targets)."""
 
-SENSITIVE_OBSERVABLES = ("h", "g", "h_over_g", "yolk_pressure", *ACTIVATION_TOTALS)
+SENSITIVE_OBSERVABLES = ("h", "g", "h_over_g", "yolk_pressure", *ACTIVATION_TOTALS, "contact_reaction_total")
 """The observables a sensitivity can be taken of (``sensitivity.SENSITIVE``), and so a fit's targets
-and its objective; a run's sensitivities without named observables take those before the totals."""
+and its objective; a run's sensitivities without named observables take those before the totals
+(the totals and the contact reaction are asked for by name; a 3D body's section depths ``h_<s>``
+too, which are the scene's)."""
 
 
 def first_closure(taus: Iterable[float], closed: Iterable[float]) -> float:

@@ -84,6 +84,12 @@ cheap function of the gathered section; far below the membrane's detachment thre
 
 METHOD = "adjoint; dR/dp: central difference of the residual at fixed u"
 
+DIRECT_STEP = 1e-6
+"""The relative step (absolute at 0) along a key's tangent (dx/dp, 1) of a direct observable."""
+
+DIRECT_METHOD = (f"direct: dx/dp by one back-solve per key, J along (dx/dp, 1) by a central difference "
+                 f"(p (1 +- {DIRECT_STEP:g})); dR/dp: central difference of the residual at fixed u")
+
 GEOMETRIC = ("geometry.", "mesh.")
 """Key prefixes that move the reference body: a shape derivative, not computed here."""
 
@@ -390,9 +396,12 @@ class Sensitive:
 
     name: str
     value: Callable[[Simulation], float]
-    gradient: Callable[[Simulation], tuple[np.ndarray, np.ndarray]]
+    gradient: Callable[[Simulation], tuple[np.ndarray, np.ndarray]] | None  # None: a direct one
     applies: Callable[[Simulation], str | None] = lambda sim: None
     default: bool = True  # among a run's sensitivities when none are named
+    # no gradient in the state: differentiated along each key's tangent dx/dp instead (one
+    # back-solve per key, DIRECT_METHOD), for an observable whose dJ/dx is not assembled
+    direct: bool = False
 
 
 class _GivenSection:
@@ -540,6 +549,17 @@ def _total_value(name: str):
     return value
 
 
+def _reaction_value(sim: Simulation) -> float:
+    """pN (2D: per unit depth): the obstacles' reactions on the held apical nodes at the current
+    fields, the active set as it is (observables.csv's ``contact_reaction_total``)."""
+    sim.problem.assemble_residual()
+    return sim.contact.reaction_total(sim.u, sim.problem.b_u.getArray(readonly=True)) * sim.scene.material.E
+
+
+def _with_contact(sim: Simulation) -> str | None:
+    return None if sim.contact is not None else "no contact (no membrane and no mirror plane's closure)"
+
+
 def _no_state_gradient(sim: Simulation) -> tuple[np.ndarray, np.ndarray]:
     """A function of the parameters alone: dJ/du = 0, dJ/dlambda = 0 (its adjoint is 0, dJ/dp explicit)."""
     return np.zeros(sim.V.dofmap.index_map.size_local * sim.V.dofmap.index_map_bs), np.zeros(sim.problem.n_extra)
@@ -550,6 +570,8 @@ SENSITIVE: dict[str, Sensitive] = {
 SENSITIVE["yolk_pressure"] = Sensitive("yolk_pressure", _pressure_value, _pressure_gradient, _with_yolk)
 SENSITIVE.update({name: Sensitive(name, _total_value(name), _no_state_gradient, default=False)
                   for name in ACTIVATION_TOTALS})
+SENSITIVE["contact_reaction_total"] = Sensitive("contact_reaction_total", _reaction_value, None, _with_contact,
+                                                default=False, direct=True)
 DEFAULT_OBSERVABLES = tuple(name for name, o in SENSITIVE.items() if o.default)
 """What a run's sensitivities take when no observable is named (those of them its model has)."""
 
@@ -698,9 +720,21 @@ def sensitivities(sim: Simulation, keys: Sequence[str] | None = None, observable
     dF = _linearised(sim, keys, timings)
     values = {name: sensitive(sim, name).value(sim) for name in names}
     derivatives: dict[str, dict[str, float]] = {}
+    direct = [name for name in names if sensitive(sim, name).direct]
+    if direct:
+        for key in keys:
+            _, along = _check_key(sim, key, dF[key], direct, DIRECT_STEP)
+            for name, (plus, minus, step) in along.items():
+                derivatives.setdefault(name, {})[key] = (plus - minus) / (2 * step)
+            if not along:  # p +- the step leaves the key's range
+                for name in direct:
+                    derivatives.setdefault(name, {})[key] = math.nan
+        _residual_at(sim)
     adjoint = problem.x.duplicate()
     try:
         for name in names:
+            if name in direct:
+                continue
             t0 = time.perf_counter()
             obs = sensitive(sim, name)
             rhs = problem.newton_vector(*obs.gradient(sim))
@@ -744,7 +778,8 @@ def sensitivities(sim: Simulation, keys: Sequence[str] | None = None, observable
             elif name not in SENSITIVE and J <= 0:  # a section's depth
                 why.append(f"no furrow at this section ({name} = 0 is a clamp)")
             rows.append({"observable": name, "key": key, "value": p, "dJ_dp": d,
-                         "normalised": p / J * d + 0.0 if J != 0 else math.nan, "method": METHOD,
+                         "normalised": p / J * d + 0.0 if J != 0 else math.nan,
+                         "method": DIRECT_METHOD if name in direct else METHOD,
                          "differentiable": not why, "observable_value": J, "note": "; ".join(why)})
     return rows, timings
 

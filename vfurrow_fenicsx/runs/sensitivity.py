@@ -641,7 +641,8 @@ class Timings:
 
     linearise: float = 0.0       # the bordered matrix assembled and factorised at the state
     residual_steps: float = 0.0  # dF/dp of every key (central differences of the residual)
-    adjoint: dict[str, float] = field(default_factory=dict)  # per observable: dJ/dx and its back-solve
+    # per observable: dJ/dx and its back-solve (a direct one: every key's tangent and its two values)
+    adjoint: dict[str, float] = field(default_factory=dict)
     checks: float = 0.0          # the differentiability checks (tangents and perturbed residuals)
 
 
@@ -722,6 +723,7 @@ def sensitivities(sim: Simulation, keys: Sequence[str] | None = None, observable
     derivatives: dict[str, dict[str, float]] = {}
     direct = [name for name in names if sensitive(sim, name).direct]
     if direct:
+        t0 = time.perf_counter()
         for key in keys:
             _, along = _check_key(sim, key, dF[key], direct, DIRECT_STEP)
             for name, (plus, minus, step) in along.items():
@@ -730,6 +732,7 @@ def sensitivities(sim: Simulation, keys: Sequence[str] | None = None, observable
                 for name in direct:
                     derivatives.setdefault(name, {})[key] = math.nan
         _residual_at(sim)
+        timings.adjoint.update(dict.fromkeys(direct, time.perf_counter() - t0))
     adjoint = problem.x.duplicate()
     try:
         for name in names:

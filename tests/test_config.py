@@ -6,7 +6,7 @@ import re
 import pytest
 
 from vfurrow_fenicsx.cli import main
-from vfurrow_fenicsx.config import ConfigError, get_key, load_scene, parse_scene, schema_markdown
+from vfurrow_fenicsx.config import ConfigError, get_key, load_scene, parse_scene, schema_markdown, set_key
 
 
 @pytest.mark.parametrize("override, message", [
@@ -64,6 +64,12 @@ def test_a_tables_single_factor_is_a_key_that_needs_the_table():
                                           "activation.constriction.table.2=0.5"])
     assert s.activation.constriction.table == [(0, 1), (20, 1), (40, 0.5), (60, 0)]  # the distance kept
     assert get_key(s.to_dict(), "activation.constriction.table.2") == 0.5
+    # a mapping from Python may give the table as tuples
+    data = {"activation": {"constriction": {"profile": "table", "table": ((0, 1), (30, 0.8))}}}
+    set_key(data, "activation.constriction.table.1", 0.6)
+    assert data["activation"]["constriction"]["table"] == [[0, 1], [30, 0.6]]
+    with pytest.raises(ConfigError, match="load.stops.0: the scene has no value there"):
+        get_key({"load": {"stops": [0.5]}}, "load.stops.0")  # lists are indexed only as a table's pairs
     for overrides, message in [
             (["activation.constriction.table.2=0.5"], "activation.constriction.table is not set (give the whole table"),
             (["activation.constriction.profile=table", TABLE, "activation.constriction.table.4=0.5"],
@@ -71,7 +77,9 @@ def test_a_tables_single_factor_is_a_key_that_needs_the_table():
             (["activation.constriction.profile=table", TABLE, "activation.constriction.table.1=much"],
              "a table's factor is a number, got 'much'"),
             (["activation.constriction.profile=table", TABLE, "activation.constriction.table.1=-1"], "factors >= 0"),
-            (["activation.anything.table.1=1"], "activation.anything.table.1: unknown key")]:
+            (["activation.anything.table.1=1"], "activation.anything.table.1: unknown key"),
+            (["activation.constriction.profile=table", TABLE, "activation.constriction.table.01=0.5"],
+             "activation.constriction.table.01: unknown key")]:  # one spelling of a pair
         with pytest.raises(ConfigError, match=re.escape(message)):
             load_scene("configs/smoke.yaml", overrides)
 

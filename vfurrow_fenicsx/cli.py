@@ -35,6 +35,7 @@ from pathlib import Path
 
 from .config import ConfigError, schema_markdown
 from .logs import setup_logging, world_rank
+from .runs.columns import SENSITIVE_OBSERVABLES
 
 
 class _Parser(argparse.ArgumentParser):
@@ -90,10 +91,11 @@ def _parser() -> argparse.ArgumentParser:
                        help="dJ/dp of a finished run's observables by one adjoint solve each -> RUN_FOLDER/sensitivities.csv")
     s.add_argument("folder", metavar="RUN_FOLDER", help="output folder of a run (its run.json and checkpoint.h5)")
     s.add_argument("--keys", nargs="+", metavar="KEY",
-                   help="scene keys to differentiate by (default: every continuous key that enters the scene's forms)")
+                   help="scene keys to differentiate by (default: every continuous key that enters the scene's forms; "
+                        "a geometry.* key by a difference of two full runs)")
     s.add_argument("--observables", nargs="+", metavar="NAME",
-                   help="h, g, h_over_g, yolk_pressure, closure_tau, omega_ac_total, omega_el_total, omega_sh_total "
-                        "(default: all but the totals; closure_tau where the run closed)")
+                   help=f"{', '.join(SENSITIVE_OBSERVABLES)}, closure_tau, or a 3D section's depth h_<s> "
+                        "(default: h, g, h_over_g, yolk_pressure; closure_tau where the run closed)")
     s.add_argument("--step", type=int, metavar="N",
                    help="the converged step (observables.csv's step; default the last, the checkpoint's; an earlier "
                         "one is stepped to again)")

@@ -229,10 +229,17 @@ def test_a_minimise_steps_back_from_runs_that_fail_and_starts_again_off_a_stray_
                   "target": [{"tau": 0.6, "h_over_g": 0.08}],
                   "minimise": ["omega_ac_total", "omega_el_total"], "max_runs": 60}, tmp_path / "wide", MPI.COMM_SELF)
     assert result.ok and result.status == "converged", result.message
-    assert "stepped back from" in result.message and result.forward_runs <= 50
-    assert any(e.status != "completed" for e in result.evaluations)
+    failed = sum(e.status != "completed" for e in result.evaluations)
+    assert failed > 0 and f"stepped back from {failed} forward run" in result.message, result.message
+    assert result.forward_runs <= 50
     assert result.fitted[rate] == pytest.approx(0.83390, rel=1e-4)  # the narrow bounds' optimum
     assert result.fitted[alpha] == pytest.approx(2.6205, rel=1e-4)
     with open(tmp_path / "wide" / FIT_CSV, newline="") as f:
         rows = list(csv.DictReader(f))
-    assert len(rows) == result.forward_runs and any(r["status"] != "completed" for r in rows)
+    assert len(rows) == result.forward_runs and sum(r["status"] != "completed" for r in rows) == failed
+    # max_runs is the most forward runs: the same fit with 20 ends there, at its last iterate
+    short = fit({"name": "short", "scene": {}, "set": [*COARSE_2D, *QUIET],
+                 "parameters": {rate: [0.2, 1.5], alpha: [0.5, 12.0]}, "target": [{"tau": 0.6, "h_over_g": 0.08}],
+                 "minimise": ["omega_ac_total", "omega_el_total"], "max_runs": 20}, tmp_path / "short", MPI.COMM_SELF)
+    assert short.status == "max_runs" and short.forward_runs == 20, (short.status, short.forward_runs)
+    assert [e.status for e in short.evaluations if e.values == short.fitted] == ["completed"]  # a usable iterate

@@ -268,6 +268,12 @@ def test_a_geometric_key_is_a_difference_of_full_runs_said_as_such(tmp_path):
             row = by[(name, key)]
             assert row["method"] == sens.FULL_RUN_METHOD and row["differentiable"] and row["value"] == p
             assert row["dJ_dp"] == pytest.approx((ends[0][name] - ends[1][name]) / (2e-3 * p), rel=1e-4), (key, name)
+    # a key at the end of its range (border_width 0, >= 0): no number, and why; an integer key: refused
+    edge = sens.sensitivity(tmp_path / "run", ["geometry.border_width"], comm=MPI.COMM_SELF, write=False).rows
+    assert all(not r["differentiable"] and math.isnan(r["dJ_dp"]) and "leaves the key's range" in r["note"]
+               for r in edge)
+    with pytest.raises(sens.SensitivityError, match="geometry.dimension: 2 is no continuous value"):
+        sens.sensitivity(tmp_path / "run", ["geometry.dimension"], comm=MPI.COMM_SELF, write=False)
 
 
 def test_cli_refuses_a_folder_without_a_checkpoint_and_a_discretisation_key(tmp_path, capsys):
@@ -277,7 +283,7 @@ def test_cli_refuses_a_folder_without_a_checkpoint_and_a_discretisation_key(tmp_
     err = capsys.readouterr().err
     assert "mesh.size: a key of the discretisation, not of the model: it has no derivative" in err
     assert main(["sensitivity", str(folder), "--keys", "geometry.profile"]) == 2
-    assert "geometry.profile: 'superellipse' is no number" in capsys.readouterr().err
+    assert "geometry.profile: 'superellipse' is no continuous value" in capsys.readouterr().err
     (folder / "checkpoint.h5").unlink()
     assert main(["sensitivity", str(folder)]) == 2
     err = capsys.readouterr().err
@@ -410,7 +416,12 @@ def test_the_contact_reaction_matches_full_runs(tmp_path, base, method):
     res = run(scene(overrides), tmp_path / "run", MPI.COMM_SELF)
     assert res.ok and res.rows[-1]["contact_held"] > 0, res.reason
     rows = sens.sensitivity(tmp_path / "run", ["active.alpha", "material.nu"], comm=MPI.COMM_SELF,
-                            observables=["contact_reaction_total"], write=False).rows
+                            observables=["contact_reaction_total", "h"], write=False).rows
+    alone = sens.sensitivity(tmp_path / "run", ["active.alpha", "material.nu"], comm=MPI.COMM_SELF,
+                             observables=["h"], write=False).rows
+    # the adjoint rows are the same with the direct observable beside them
+    assert [r["dJ_dp"] for r in rows if r["observable"] == "h"] == [r["dJ_dp"] for r in alone]
+    rows = [r for r in rows if r["observable"] == "contact_reaction_total"]
     for r in rows:
         assert r["differentiable"] and r["method"] == sens.DIRECT_METHOD, r
         assert r["observable_value"] == pytest.approx(res.rows[-1]["contact_reaction_total"], rel=1e-6)

@@ -23,7 +23,7 @@ Every name is also importable from here, as it was from the single module ``conf
 from .docs import schema_markdown
 from .files import load_scene, read_scene_data, read_yaml, resolve_base
 from .mappings import flatten, merge
-from .overrides import apply_override, get_key, parse_overridden, set_key
+from .overrides import apply_override, get_key, pair_key, parse_overridden, set_key
 from .presets import DEFAULT_PRESET, PRESETS, SIZE_KEYS, with_preset
 from .scene import STUDY_FILE_KEYS, Scene, parse_scene, schema_section, unit_of, unknown_key
 from .schema import (
@@ -56,7 +56,7 @@ __all__ = [
     "Active", "Activation", "ActivationField", "ConfigError", "FieldSet", "ForceField", "Forces", "Geometry", "Load",
     "Material", "Mesh",
     "Output", "Scene", "SceneFields", "Section", "SelfContact", "Solver", "Vitelline", "Yolk",
-    "apply_override", "default_petsc_options", "field", "flatten", "get_key", "load_scene", "merge", "parse_overridden",
-    "parse_scene", "read_scene_data", "read_yaml", "resolve_base", "schema_markdown", "schema_section",
+    "apply_override", "default_petsc_options", "field", "flatten", "get_key", "load_scene", "merge", "pair_key",
+    "parse_overridden", "parse_scene", "read_scene_data", "read_yaml", "resolve_base", "schema_markdown", "schema_section",
     "set_key", "unit_of", "unknown_key", "with_preset",
 ]

@@ -5,6 +5,7 @@ bad one and every error of the scene in one :class:`ConfigError` (:func:`parse_o
 
 from __future__ import annotations
 
+import re
 from typing import Any, Literal
 
 import yaml
@@ -31,7 +32,7 @@ def set_key(data: dict[str, Any], key: str, value: Any, raw: str | None = None) 
     ``raw`` is the value as written, kept for string keys given digits (default ``str(value)``).
     """
     parts = key.strip().split(".")
-    if _is_pair_key(parts):
+    if pair_key(key) is not None:
         _set_pair_factor(data, key.strip(), parts, value)
         return
     free_form = len(parts) == 3 and parts[:2] == ["solver", "petsc_options"]
@@ -59,28 +60,36 @@ def set_key(data: dict[str, Any], key: str, value: Any, raw: str | None = None) 
 def get_key(data: dict[str, Any], key: str) -> Any:
     """The value of one dotted KEY in a scene mapping (``<field>.table.<i>``: the factor of the
     table's i-th pair, as :func:`set_key` sets it); :class:`ConfigError` where the mapping has none."""
-    parts = key.strip().split(".")
+    key = key.strip()
+    pair = pair_key(key)
+    parts = key.split(".") if pair is None else pair[0].split(".")
     node: Any = data
-    for i, p in enumerate(parts):
-        if isinstance(node, list) and p.isdigit() and int(p) < len(node):
-            node = node[int(p)][1] if i == len(parts) - 1 and _is_pair_key(parts) else node[int(p)]
-        elif isinstance(node, dict) and p in node:
-            node = node[p]
-        else:
-            raise ConfigError(f"{key.strip()}: the scene has no value there")
+    for p in parts:
+        if not isinstance(node, dict) or p not in node:
+            raise ConfigError(f"{key}: the scene has no value there")
+        node = node[p]
+    if pair is not None:
+        if not isinstance(node, (list, tuple)) or pair[1] >= len(node):
+            raise ConfigError(f"{key}: the scene has no value there")
+        node = node[pair[1]][1]
     return node
 
 
 #: the schema's fields of (distance, factor) pairs, whose factors ``<field>.table.<i>`` sets one at a time
 PAIR_FIELDS = ("table",)
+_INDEX = re.compile(r"0|[1-9][0-9]*")  # one spelling per pair: table.1, never table.01
 
 
-def _is_pair_key(parts: list[str]) -> bool:
-    """Whether dotted ``parts`` name one pair's factor of a pairs field: ``...<field>.table.<i>``."""
-    if len(parts) < 3 or not parts[-1].isdigit() or parts[-2] not in PAIR_FIELDS:
-        return False
+def pair_key(key: str) -> tuple[str, int] | None:
+    """(the pairs field's dotted key, the pair's index) of a key ``...<field>.table.<i>`` that names
+    one pair's factor of a pairs field of the schema, else None: the one parser of that grammar."""
+    parts = key.strip().split(".")
+    if len(parts) < 3 or not _INDEX.fullmatch(parts[-1]) or parts[-2] not in PAIR_FIELDS:
+        return None
     section = schema_section(parts[:-2])
-    return section is not None and parts[-2] in section.model_fields
+    if section is None or parts[-2] not in section.model_fields:
+        return None
+    return ".".join(parts[:-1]), int(parts[-1])
 
 
 def _set_pair_factor(data: dict[str, Any], key: str, parts: list[str], value: Any) -> None:
@@ -92,7 +101,7 @@ def _set_pair_factor(data: dict[str, Any], key: str, parts: list[str], value: An
         node = node.get(p) if isinstance(node, dict) else None
     pairs = node.get(parts[-2]) if isinstance(node, dict) else None
     row = int(parts[-1])
-    if not isinstance(pairs, list):
+    if not isinstance(pairs, (list, tuple)):
         raise ConfigError(f"{key}: the factor of a table's pair {row}, but {'.'.join(parts[:-1])} is not set "
                           f"(give the whole table, e.g. {'.'.join(parts[:-1])}=[[0, 1], [20, 0.5], [40, 0]])")
     if row >= len(pairs):

@@ -426,7 +426,7 @@ def fit(source: str | Path | Mapping[str, Any] | Fit, output: str | Path | None 
                            f"{fit_.scene_at(dict(zip(keys, x0)))[0].load.tau_end:g}: {CLOSURE_TAU} has no value to fit "
                            "(raise load.tau_end, or start nearer)")
         if fit_.objective:
-            x, status, message = _least_objective(fit_, evaluate, lambda: len(evaluations), x0, lower, upper)
+            x, status, message = _least_objective(fit_, evaluate, lambda: len(evaluations), x0, lower, upper, comm)
         else:
             # 2-point: a relative step of 1e-6, far above the runs' Newton tolerance (scipy's default, 1.5e-8,
             # would difference the solver's round-off)
@@ -461,24 +461,40 @@ def fit(source: str | Path | Mapping[str, Any] | Fit, output: str | Path | None 
     return result
 
 
-def _least_objective(fit_: Fit, evaluate, runs_made, x0: np.ndarray, lower: np.ndarray,
-                     upper: np.ndarray) -> tuple[np.ndarray, str, str]:
+class _OutOfRuns(Exception):
+    """A ``minimise`` asked for a new forward run with ``max_runs`` made."""
+
+
+def _least_objective(fit_: Fit, evaluate, runs_made, x0: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+                     comm: MPI.Comm) -> tuple[np.ndarray, str, str]:
     """The least objective that meets the targets (SLSQP): (the parameters, status, message).
 
-    A forward run that fails has no objective or constraints: it is given a merit far above any run's
-    (``FAILED_MERIT``: the objective and each constraint that, over their start values), so that
-    SLSQP's line search steps back from it, towards its last iterate, as from any poor step."""
+    A forward run that fails, or whose objective, constraints or derivatives are not all numbers
+    (a closure target it does not reach), is given a merit far above any run's (``FAILED_MERIT``:
+    the objective and each constraint that, over their start values), so that SLSQP's line search
+    steps back from it, towards its last iterate, as from any poor step. At most ``max_runs``
+    forward runs are made (a new one asked for beyond them ends the fit at the last iterate)."""
     span = upper - lower
     start = evaluate(x0)
     scale = abs(start.objective(fit_)[0]) or 1.0
-    failed: list[np.ndarray] = []
+    seen: dict[bytes, Evaluation | None] = {}  # scaled point -> its run, None where it is of no use
+
+    def usable(ev: Evaluation) -> bool:
+        if ev.status != COMPLETED:
+            return False
+        value, gradient = ev.objective(fit_)
+        return bool(np.isfinite(value) and np.all(np.isfinite(gradient)) and np.all(np.isfinite(ev.residuals(fit_)))
+                    and np.all(np.isfinite(ev.jacobian(fit_))))
 
     def at(z: np.ndarray) -> Evaluation | None:
-        ev = evaluate(lower + span * np.clip(z, 0.0, 1.0))
-        if ev.status == COMPLETED:
-            return ev
-        failed.append(z)
-        return None
+        z = comm.bcast(np.clip(z, 0.0, 1.0), root=0)  # every rank decides on rank 0's point
+        key = z.tobytes()
+        if key not in seen:
+            if runs_made() >= fit_.max_runs:
+                raise _OutOfRuns
+            ev = evaluate(lower + span * z)
+            seen[key] = ev if usable(ev) else None
+        return seen[key]
 
     def objective(z: np.ndarray) -> tuple[float, np.ndarray]:
         ev = at(z)
@@ -493,35 +509,46 @@ def _least_objective(fit_: Fit, evaluate, runs_made, x0: np.ndarray, lower: np.n
 
     def constraint_jacobian(z: np.ndarray) -> np.ndarray:
         ev = at(z)
-        return ev.jacobian(fit_) * span if ev is not None else np.zeros((len(fit_.residual_entries()), len(z)))
+        if ev is None:
+            return np.zeros((len(fit_.residual_entries()), len(z)))
+        accepted[:] = np.clip(z, 0.0, 1.0)  # SLSQP asks the constraints' gradient at its iterates
+        return ev.jacobian(fit_) * span
 
     z = (x0 - lower) / span
+    accepted = z.copy()
+    status, message = "failed", "no start of SLSQP"
     for restart in range(MINIMISE_RESTARTS + 1):
-        solution = minimize(objective, z, jac=True, method="SLSQP", bounds=[(0.0, 1.0)] * len(x0),
-                            constraints=[{"type": "eq", "fun": constraints, "jac": constraint_jacobian}],
-                            options={"maxiter": max(1, fit_.max_runs - runs_made()), "ftol": OBJECTIVE_TOLERANCE})
+        try:
+            solution = minimize(objective, z, jac=True, method="SLSQP", bounds=[(0.0, 1.0)] * len(x0),
+                                constraints=[{"type": "eq", "fun": constraints, "jac": constraint_jacobian}],
+                                options={"maxiter": fit_.max_runs, "ftol": OBJECTIVE_TOLERANCE})
+        except _OutOfRuns:
+            status, message, z = "max_runs", f"{fit_.max_runs} forward runs made (max_runs)", accepted.copy()
+            break
         status = "converged" if solution.success else "max_runs" if solution.status == 9 else "failed"
         message = str(solution.message)
         z = np.clip(solution.x, 0.0, 1.0)
+        ev = at(z)
+        if ev is None:  # SLSQP ended on a run of no use: the fit ends at its last iterate instead
+            status, message = "failed", f"{message}, but the forward run there failed"
+            z = accepted.copy()
+            break
         if status != "converged":
             break
         # SLSQP may say it converged where it is not a minimum (its quasi-Newton Hessian spoilt by runs
         # that failed or have no furrow): the KKT condition at its answer, from the adjoint
         # derivatives, decides; if it does not hold, SLSQP starts again there with a fresh Hessian
-        ev = at(z)
-        stationarity = (kkt_residual(objective(z)[1], ev.jacobian(fit_) * span, z) if ev is not None
-                        else math.inf)
+        stationarity = kkt_residual(objective(z)[1], ev.jacobian(fit_) * span, z)
         if stationarity <= KKT_TOLERANCE:
             break
         status = "failed"
         message = (f"{message}, but its answer is no constrained minimum: the KKT residual there is "
                    f"{stationarity:.3g} (> {KKT_TOLERANCE:g}) after {restart + 1} start{'s' if restart else ''} of "
                    "SLSQP; bound the parameters to where the scene runs")
-        if runs_made() >= fit_.max_runs:
-            break
         logger.info("minimise: no constrained minimum (KKT residual %.3g); SLSQP again from there", stationarity)
+    failed = sum(ev is None for ev in seen.values())
     if failed:
-        message = f"{message} (stepped back from {len(failed)} failed forward run{'s' if len(failed) > 1 else ''})"
+        message = f"{message} (stepped back from {failed} forward run{'s' if failed > 1 else ''} of no use)"
     return lower + span * z, status, message
 
 

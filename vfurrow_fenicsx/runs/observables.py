@@ -187,7 +187,8 @@ def _reaction_total(step):
     sim = step.sim
     if not sim.contact:
         return 0.0
-    return sim.comm.allreduce(float(np.sum(sim.contact.reaction[sim.contact.status >= 0]))) * sim.scene.material.E
+    # the converged step's residual, which the contact's last sweep read its reactions from
+    return sim.contact.reaction_total(sim.u, sim.problem.b_u.getArray(readonly=True)) * sim.scene.material.E
 
 
 @observable("max_penetration")

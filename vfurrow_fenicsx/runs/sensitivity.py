@@ -47,7 +47,7 @@ from typing import Any
 import numpy as np
 from mpi4py import MPI
 
-from ..config import ConfigError, Scene, get_key, parse_scene, set_key
+from ..config import ConfigError, Scene, get_key, pair_key, parse_scene, schema_section, set_key
 from ..model.active import Schedule
 from ..model.contact import PenaltyContact
 from ..model.furrow import TOUCH, closure_gap, furrow_shape
@@ -91,7 +91,8 @@ DIRECT_METHOD = (f"direct: dx/dp by one back-solve per key, J along (dx/dp, 1) b
                  f"(p (1 +- {DIRECT_STEP:g})); dR/dp: central difference of the residual at fixed u")
 
 GEOMETRIC = ("geometry.", "mesh.")
-"""Key prefixes that move the reference body: a shape derivative, not computed here."""
+"""Key prefixes without an adjoint: the body's geometry (a shape derivative, not built: the
+difference of full runs instead, :func:`differences_of_full_runs`) and the discretisation (none)."""
 
 FULL_RUN_STEP = 1e-4
 """The relative step (absolute at 0) of a geometric key's central difference of full runs: far
@@ -134,10 +135,7 @@ class Parameter:
 
 def _scene_value(scene: Scene, key: str) -> Any:
     """The scene's value of ``key`` (``<field>.table.<i>``: the factor of the table's i-th pair)."""
-    value: Any = scene.to_dict()
-    for part in key.split("."):
-        value = value[int(part)] if isinstance(value, (list, tuple)) else value[part]
-    return value[1] if isinstance(value, (list, tuple)) else value
+    return get_key(scene.to_dict(), key)
 
 
 def _rates_move(key: str):
@@ -342,17 +340,15 @@ for _section, _names in FIELD_SECTIONS.items():
             _parameter(f"{_section}.{_name}.{_what}", _field_applies(_section, _name, _what),
                        _field_move(_section, _name, _what))
 
-_TABLE_KEY = re.compile(r"(activation|forces)\.(\w+)\.table\.(\d+)")
-
-
 def parameter(key: str) -> Parameter | None:
     """The parameter of ``key``: a registered one, or a table's factor (``<section>.<field>.table.<i>``)."""
     if key in PARAMETERS:
         return PARAMETERS[key]
-    m = _TABLE_KEY.fullmatch(key)
-    if m and m[2] in FIELD_SECTIONS[m[1]]:
-        row = int(m[3])
-        return Parameter(key, _field_applies(m[1], m[2], "table", row), _field_move(m[1], m[2], "table", row))
+    pair = pair_key(key)
+    where = pair[0].split(".") if pair else []
+    if len(where) == 3 and where[0] in FIELD_SECTIONS and where[1] in FIELD_SECTIONS[where[0]]:
+        section, name, row = where[0], where[1], pair[1]
+        return Parameter(key, _field_applies(section, name, "table", row), _field_move(section, name, "table", row))
     return None
 
 
@@ -374,9 +370,13 @@ def resolve_keys(sim: Simulation, keys: Sequence[str] | None) -> list[str]:
         return [k for k in (*PARAMETERS, *_table_keys(sim)) if parameter(k).applies(sim) is None]
     out = []
     for key in keys:
+        if key.startswith("mesh."):
+            raise SensitivityError(f"--keys {key}: a key of the discretisation, not of the model: it has no "
+                                   "derivative (its effect is the accuracy: docs/accuracy.md)")
         if key.startswith(GEOMETRIC):
             raise SensitivityError(f"--keys {key}: it moves the reference body, which needs a shape derivative "
-                                   "(not computed here); the sensitivity command differences full runs for it")
+                                   "(not computed here): the sensitivity command differences full runs for it, "
+                                   "and a fit takes it with jacobian: 2-point only")
         if parameter(key) is None:
             raise SensitivityError(f"--keys {key}: no sensitivity with respect to it; choose from "
                                    f"{', '.join(_SCENE_KEYS)}, or a field's <activation|forces>.<field>."
@@ -551,7 +551,8 @@ def _total_value(name: str):
 
 def _reaction_value(sim: Simulation) -> float:
     """pN (2D: per unit depth): the obstacles' reactions on the held apical nodes at the current
-    fields, the active set as it is (observables.csv's ``contact_reaction_total``)."""
+    fields, the active set as it is (observables.csv's ``contact_reaction_total``, from the
+    residual assembled here: the state is moved along the tangents)."""
     sim.problem.assemble_residual()
     return sim.contact.reaction_total(sim.u, sim.problem.b_u.getArray(readonly=True)) * sim.scene.material.E
 
@@ -722,17 +723,6 @@ def sensitivities(sim: Simulation, keys: Sequence[str] | None = None, observable
     values = {name: sensitive(sim, name).value(sim) for name in names}
     derivatives: dict[str, dict[str, float]] = {}
     direct = [name for name in names if sensitive(sim, name).direct]
-    if direct:
-        t0 = time.perf_counter()
-        for key in keys:
-            _, along = _check_key(sim, key, dF[key], direct, DIRECT_STEP)
-            for name, (plus, minus, step) in along.items():
-                derivatives.setdefault(name, {})[key] = (plus - minus) / (2 * step)
-            if not along:  # p +- the step leaves the key's range
-                for name in direct:
-                    derivatives.setdefault(name, {})[key] = math.nan
-        _residual_at(sim)
-        timings.adjoint.update(dict.fromkeys(direct, time.perf_counter() - t0))
     adjoint = problem.x.duplicate()
     try:
         for name in names:
@@ -750,6 +740,18 @@ def sensitivities(sim: Simulation, keys: Sequence[str] | None = None, observable
             derivatives[name] = {key: _explicit(sim, key, obs) - _dot(sim, a, dF[key]) for key in keys}
     finally:
         adjoint.destroy()
+    # after the adjoints, which use the state's own factorised operator as linearise left it
+    if direct:
+        t0 = time.perf_counter()
+        for key in keys:
+            _, along = _check_key(sim, key, dF[key], direct, DIRECT_STEP)
+            for name, (plus, minus, step) in along.items():
+                derivatives.setdefault(name, {})[key] = (plus - minus) / (2 * step)
+            if not along:  # p +- the step leaves the key's range
+                for name in direct:
+                    derivatives.setdefault(name, {})[key] = math.nan
+        _residual_at(sim)
+        timings.adjoint.update(dict.fromkeys(direct, time.perf_counter() - t0))
     t0 = time.perf_counter()
     notes = {key: [] for key in keys}
     kinked: dict[tuple[str, str], str] = {}
@@ -780,6 +782,8 @@ def sensitivities(sim: Simulation, keys: Sequence[str] | None = None, observable
                 why.append("no furrow at this step (h = 0 or g = 0 is a clamp)")
             elif name not in SENSITIVE and J <= 0:  # a section's depth
                 why.append(f"no furrow at this section ({name} = 0 is a clamp)")
+            if not math.isfinite(d) and not why:
+                why.append(f"p +- {DIRECT_STEP:g} |p| leaves the key's range")
             rows.append({"observable": name, "key": key, "value": p, "dJ_dp": d,
                          "normalised": p / J * d + 0.0 if J != 0 else math.nan,
                          "method": DIRECT_METHOD if name in direct else METHOD,
@@ -810,6 +814,7 @@ def _check_key(sim: Simulation, key: str, dF: np.ndarray, names: Sequence[str],
     problem.read_fields(problem.x)
     x0 = problem.x.getArray(readonly=True).copy()
     state = SolverState.save(problem, sim.tau)
+    changes = sim.contact.changes_in_step if sim.contact is not None else 0  # the step's own count, kept
     flips, values = [], {name: [] for name in names}
     try:
         rhs.getArray()[:] = dF
@@ -836,6 +841,8 @@ def _check_key(sim: Simulation, key: str, dF: np.ndarray, names: Sequence[str],
         move(sim, p0)
         state.restore(problem)
         problem.read_fields(problem.x)
+        if sim.contact is not None:
+            sim.contact.changes_in_step = changes
         rhs.destroy()
         tangent.destroy()
     return "; ".join(flips), {name: (v[0], v[1], h) for name, v in values.items()}
@@ -848,7 +855,8 @@ CLOSURE_METHOD = ("adjoint of the closure gap c (the flanks' least distance from
 """The ``method`` of a closure_tau row; its ``note`` says where the state is (:func:`closure_sensitivities`)."""
 
 OBSERVABLES = (*SENSITIVE, CLOSURE_TAU)
-"""Every observable ``sensitivity`` takes: the step's (``SENSITIVE``) and the run's closure tau."""
+"""The observables ``sensitivity`` takes by these names: the step's (``SENSITIVE``) and the run's
+closure tau; a 3D body's section depths ``h_<s>`` besides, which are the scene's (:func:`sensitive`)."""
 
 
 @dataclass(frozen=True)
@@ -1103,12 +1111,13 @@ def geometric_keys(scene: Scene, keys: Sequence[str] | None) -> list[str]:
         if key.startswith("mesh."):
             raise SensitivityError(f"--keys {key}: a key of the discretisation, not of the model: it has no "
                                    "derivative (its effect is the accuracy: docs/accuracy.md)")
-        try:
-            value = get_key(scene.to_dict(), key)
-        except ConfigError:
-            raise SensitivityError(f"--keys {key}: unknown key") from None
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise SensitivityError(f"--keys {key}: {value!r} is no number: no derivative")
+        section = schema_section(key.split(".")[:-1])
+        spec = section.model_fields.get(key.split(".")[-1]) if section is not None else None
+        if spec is None:
+            raise SensitivityError(f"--keys {key}: unknown key")
+        value = get_key(scene.to_dict(), key)
+        if spec.annotation is not float or not math.isfinite(value):
+            raise SensitivityError(f"--keys {key}: {value!r} is no continuous value (a real number): no derivative")
         out.append(key)
     return out
 
@@ -1150,17 +1159,23 @@ def differences_of_full_runs(scene: Scene, keys: Sequence[str], names: Sequence[
         h = FULL_RUN_STEP * (abs(p) or 1.0)
         ends, why = [], list(step_notes)
         for v in (p + h, p - h):
-            logger.info("sensitivity: %s = %.9g, a full run to tau %.6g (no shape derivative)", key, v, tau)
             data = scene.to_dict()
             set_key(data, key, v)
-            got, short = _observed_at(parse_scene(data), tau, names, comm)
+            try:
+                moved = parse_scene(data)
+            except ConfigError as err:  # the schema's range (an angle >= 0, ...): no run there
+                ends.append({})
+                why.append(f"p +- {FULL_RUN_STEP:g} |p| leaves the key's range ({str(err).splitlines()[0]})")
+                break
+            logger.info("sensitivity: %s = %.9g, a full run to tau %.6g (no shape derivative)", key, v, tau)
+            got, short = _observed_at(moved, tau, names, comm)
             ends.append(got)
             if short:
                 why.append(f"the run at {key} = {v:.9g} {short}")
         for name in names:
             J = values[name]
             note = list(why)
-            if all(ends):
+            if len(ends) == 2 and all(ends):
                 d = (ends[0][name] - ends[1][name]) / (2 * h)
                 ahead, behind = (ends[0][name] - J) / h, (J - ends[1][name]) / h
                 if abs(ahead - behind) > 0.05 * max(abs(ahead), abs(behind)) + 2 * RUN_NOISE * abs(J) / h:

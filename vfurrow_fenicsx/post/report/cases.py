@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from ...config import flatten, unit_of
+from ...config import ConfigError, flatten, get_key, unit_of
 from ...results import MissingData, ResultsError, Solution, number, read_observables, read_record, read_solution
 from ...results import closure_tau as run_closure_tau
 from ...runs.statuses import COMPLETED, MISSING, STOPPED
@@ -82,9 +82,10 @@ class Case:
 
     def setting(self, dotted: str):
         """A scene value by dotted key (resolved scene first, then the summary's column), or None."""
-        node = self.scene
-        for part in dotted.split("."):
-            node = node.get(part) if isinstance(node, dict) else None
+        try:
+            node = get_key(self.scene, dotted) if isinstance(self.scene, dict) else None
+        except ConfigError:
+            node = None
         return node if node is not None else self.values.get(dotted)
 
     def value(self, key: str) -> str:

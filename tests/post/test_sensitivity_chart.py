@@ -75,3 +75,20 @@ def test_the_closure_tau_panel_says_where_its_slope_is_taken(folder, tmp_path, s
     titles = [ax.get_title() for ax in saved["sensitivities.png"].axes]
     assert titles[1] == "closure tau 1.221 (slope at tau 1.221)"
     assert "open end of its closure bracket" in (tmp_path / "report.md").read_text()
+
+
+def test_the_caption_says_how_the_rows_were_computed_and_which_have_no_number(folder, tmp_path, saved):
+    """A geometric key by differences of full runs, the contact reaction directly, and a key at the end
+    of its range (no number: named with its note, not silently left out)."""
+    sensitivity(folder, keys=["active.alpha", "geometry.thickness", "geometry.border_width"],
+                observables=["h", "contact_reaction_total"], comm=MPI.COMM_SELF)
+    write_report([folder], tmp_path)
+    text = (tmp_path / "report.md").read_text()
+    assert "geometry.border_width, geometry.thickness: no shape derivative, the central difference of two full runs" in text
+    assert "contact_reaction_total: directly, one tangent of the state per key" in text
+    assert "No number: geometry.border_width (h, contact_reaction_total): p +- 0.0001 |p| leaves the key's range" in text
+    # no membrane here: nothing held, the reaction 0 and so no relative change, said with its raw slope
+    assert "At J = 0 (no relative change), no bar: active.alpha (contact_reaction_total): dJ/dp = 0" in text
+    h, reaction = saved["sensitivities.png"].axes
+    assert [t.get_text() for t in h.get_yticklabels()] == ["active.alpha", "geometry.thickness"]  # the larger on top
+    assert [t.get_text() for t in reaction.texts] == ["no relative number\n(see the caption)"]

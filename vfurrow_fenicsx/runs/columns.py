@@ -26,6 +26,16 @@ value, dJ/dp, (p/J) dJ/dp, how it was computed, whether it is differentiable the
 J itself."""
 
 
+DIRECT_METHOD = ("direct: dx/dp by one back-solve per key, J along (dx/dp, 1) by a central difference "
+                 "(p (1 +- 1e-06)); dR/dp: central difference of the residual at fixed u")
+"""sensitivities.csv's ``method`` of an observable without an assembled gradient in the state (the
+contact reaction: ``sensitivity.DIRECT_STEP``)."""
+
+FULL_RUN_METHOD = ("central difference of full runs, p (1 +- 0.0001): the key moves the reference body "
+                   "(no shape derivative here)")
+"""sensitivities.csv's ``method`` of a key that moves the reference body (``sensitivity.FULL_RUN_STEP``)."""
+
+
 ACTIVATION_TOTALS = ("omega_ac_total", "omega_el_total", "omega_sh_total")
 """The active strains' totals at a step: the mesoderm's constriction and elongation and the ectoderm's
 shortening magnitude, each integrated over the modelled body's reference apical surface (um per unit

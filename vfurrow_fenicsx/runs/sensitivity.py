@@ -57,7 +57,15 @@ from ..model.simulation import Simulation
 from ..solver.stepping import SolverState, StopStepping
 from . import checkpoint as ckpt
 from .collective import read_on_rank0
-from .columns import ACTIVATION_TOTALS, CLOSURE_TAU, SENSITIVE_OBSERVABLES, SENSITIVITY_COLUMNS, furrow_depth_column
+from .columns import (
+    ACTIVATION_TOTALS,
+    CLOSURE_TAU,
+    DIRECT_METHOD,
+    FULL_RUN_METHOD,
+    SENSITIVE_OBSERVABLES,
+    SENSITIVITY_COLUMNS,
+    furrow_depth_column,
+)
 from .files import SENSITIVITIES_CSV, RecordError, read_record
 from .observables import observed_section, section_depth
 from .statuses import STOPPED
@@ -85,10 +93,8 @@ cheap function of the gathered section; far below the membrane's detachment thre
 METHOD = "adjoint; dR/dp: central difference of the residual at fixed u"
 
 DIRECT_STEP = 1e-6
-"""The relative step (absolute at 0) along a key's tangent (dx/dp, 1) of a direct observable."""
-
-DIRECT_METHOD = (f"direct: dx/dp by one back-solve per key, J along (dx/dp, 1) by a central difference "
-                 f"(p (1 +- {DIRECT_STEP:g})); dR/dp: central difference of the residual at fixed u")
+"""The relative step (absolute at 0) along a key's tangent (dx/dp, 1) of a direct observable
+(``DIRECT_METHOD`` says it)."""
 
 GEOMETRIC = ("geometry.", "mesh.")
 """Key prefixes without an adjoint: the body's geometry (a shape derivative, not built: the
@@ -96,14 +102,16 @@ difference of full runs instead, :func:`differences_of_full_runs`) and the discr
 
 FULL_RUN_STEP = 1e-4
 """The relative step (absolute at 0) of a geometric key's central difference of full runs: far
-above the runs' Newton tolerance, within the range where the mesh keeps its topology."""
+above the runs' Newton tolerance, within the range where the mesh keeps its topology
+(``FULL_RUN_METHOD`` says it)."""
+# the method strings are the files' (columns, read without the solver); they say these steps
+assert f"(p (1 +- {DIRECT_STEP:g}))" in DIRECT_METHOD and f"p (1 +- {FULL_RUN_STEP:g})" in FULL_RUN_METHOD
 
 RUN_NOISE = 1e-7
 """The relative accuracy of an observable of a full run converged to the Newton tolerance: one-sided
 differences of full runs that differ by more than it over the step (plus 5 % of the slope) kink."""
 
-FULL_RUN_METHOD = (f"central difference of full runs, p (1 +- {FULL_RUN_STEP:g}): the key moves the reference body "
-                   "(no shape derivative here)")
+
 
 
 class SensitivityError(ConfigError):

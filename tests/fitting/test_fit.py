@@ -269,3 +269,15 @@ def test_a_tables_single_factor_is_a_fit_parameter_recovered_from_30_percent_awa
     with pytest.raises(ConfigError, match=r"table.4: the table activation.constriction.table has 4 pairs"):
         load_fit(_write(tmp_path / "bad.yaml", {**yaml.safe_load(path.read_text()), "parameters": {
             "activation.constriction.table.4": [0.1, 0.5]}}))
+
+
+@pytest.mark.slow
+def test_a_geometric_key_is_fitted_by_differences_of_full_runs(tmp_path):
+    """geometry.thickness has no adjoint (no shape derivative): the adjoint fit refuses it (above),
+    jacobian 2-point fits it, from 32 um to the target's 30 um."""
+    h = float(run(scene(COARSE_2D, *MEMBRANE, "geometry.thickness=30"), tmp_path / "truth", MPI.COMM_SELF).rows[-1]["h"])
+    result = fit({"name": "thick", "scene": {}, "set": [*COARSE_2D, *MEMBRANE],
+                  "parameters": {"geometry.thickness": {"bounds": [25.0, 40.0], "start": 32.0}},
+                  "target": [{"tau": 0.6, "h": h}], "max_runs": 15}, tmp_path / "out", MPI.COMM_SELF, jacobian="2-point")
+    assert result.ok and result.fitted["geometry.thickness"] == pytest.approx(30.0, rel=1e-6)
+    assert result.forward_runs <= 12

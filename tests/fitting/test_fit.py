@@ -104,15 +104,20 @@ def test_cli_fits_one_parameter_and_a_key_without_a_sensitivity_is_bad_input(tmp
     # one residual, one parameter: no residual variance, so no confidence (said as null)
     assert record["parameters"]["active.alpha"]["std_error"] is None or math.isnan(
         record["parameters"]["active.alpha"]["std_error"])
-    thick = _write(tmp_path / "thick.yaml", {
-        "scene": {}, "set": [*COARSE_2D, *MEMBRANE], "parameters": {"geometry.thickness": [20.0, 40.0]},
+    coarse = _write(tmp_path / "coarse.yaml", {
+        "scene": {}, "set": [*COARSE_2D, *MEMBRANE], "parameters": {"mesh.size": [8.0, 16.0]},
         "target": [{"tau": 0.6, "h": 5.0}]})
-    with pytest.raises(FitError, match="shape derivative"):
-        fit(thick, tmp_path / "thick", MPI.COMM_SELF)
+    with pytest.raises(FitError, match="mesh.size: a key of the discretisation, not of the model"):
+        fit(coarse, tmp_path / "coarse", MPI.COMM_SELF)
     capsys.readouterr()
-    assert main(["fit", str(thick), "--output", str(tmp_path / "thick2")]) == 2
+    assert main(["fit", str(coarse), "--output", str(tmp_path / "coarse2")]) == 2
     err = capsys.readouterr().err
-    assert err.startswith("error: ") and "geometry.thickness" in err and err.count("\n") == 1
+    assert err.startswith("error: ") and "mesh.size" in err and err.count("\n") == 1
+    closing = _write(tmp_path / "closing.yaml", {
+        "scene": {}, "set": [*COARSE_2D, *MEMBRANE], "parameters": {"geometry.thickness": [20.0, 40.0]},
+        "target": [{"closure_tau": 1.4}]})
+    with pytest.raises(FitError, match="geometry.thickness moves the reference body: its derivative is a difference"):
+        fit(closing, tmp_path / "closing", MPI.COMM_SELF)
 
 
 # the coarse ring closes near tau 1.22 at rate_ac 1 (tests/runs/test_closure.py): the closure located to 1e-8
@@ -273,11 +278,25 @@ def test_a_tables_single_factor_is_a_fit_parameter_recovered_from_30_percent_awa
 
 @pytest.mark.slow
 def test_a_geometric_key_is_fitted_by_differences_of_full_runs(tmp_path):
-    """geometry.thickness has no adjoint (no shape derivative): the adjoint fit refuses it (above),
-    jacobian 2-point fits it, from 32 um to the target's 30 um."""
-    h = float(run(scene(COARSE_2D, *MEMBRANE, "geometry.thickness=30"), tmp_path / "truth", MPI.COMM_SELF).rows[-1]["h"])
-    result = fit({"name": "thick", "scene": {}, "set": [*COARSE_2D, *MEMBRANE],
-                  "parameters": {"geometry.thickness": {"bounds": [25.0, 40.0], "start": 32.0}},
-                  "target": [{"tau": 0.6, "h": h}], "max_runs": 15}, tmp_path / "out", MPI.COMM_SELF, jacobian="2-point")
-    assert result.ok and result.fitted["geometry.thickness"] == pytest.approx(30.0, rel=1e-6)
-    assert result.forward_runs <= 12
+    """geometry.thickness has no adjoint (no shape derivative): beside an adjoint key its column of the
+    Jacobian is two full runs of each iterate (to both target taus), or scipy's differences
+    (jacobian 2-point); both recover 30 um and rate_ac 0.6 from 32 um and 0.5."""
+    truth = run(scene(COARSE_2D, *MEMBRANE, "geometry.thickness=30", "load.stops=[0.3]"), tmp_path / "truth",
+                MPI.COMM_SELF)
+    rows = {round(r["tau"], 12): r for r in truth.rows}
+    data = {"name": "thick", "scene": {}, "set": [*COARSE_2D, *MEMBRANE],
+            "parameters": {"geometry.thickness": {"bounds": [25.0, 40.0], "start": 32.0},
+                           "active.rate_ac": {"bounds": [0.3, 1.0], "start": 0.5}},
+            "target": [{"tau": tau, "h": float(rows[tau]["h"]), "g": float(rows[tau]["g"])} for tau in (0.3, 0.6)],
+            "max_runs": 30}
+    runs = {}
+    for jacobian in ("adjoint", "2-point"):
+        result = fit(data, tmp_path / jacobian, MPI.COMM_SELF, jacobian=jacobian)
+        assert result.ok and result.fitted["geometry.thickness"] == pytest.approx(30.0, rel=1e-5), jacobian
+        assert result.fitted["active.rate_ac"] == pytest.approx(0.6, rel=1e-5), jacobian
+        runs[jacobian] = result.forward_runs
+    assert runs["adjoint"] <= 10 and runs["2-point"] <= 20  # the adjoint's count leaves out its differences' runs
+    with open(tmp_path / "adjoint" / RUNS / result.evaluations[0].id / "sensitivities.csv", newline="") as f:
+        methods = {r["key"]: r["method"] for r in csv.DictReader(f)}
+    assert methods["geometry.thickness"].startswith("central difference of full runs")
+    assert methods["active.rate_ac"].startswith("adjoint")

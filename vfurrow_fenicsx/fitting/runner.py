@@ -55,6 +55,8 @@ from ..runs.runner import ConvergedStep, Runner, check_scene, scene_differences
 from ..runs.sensitivity import (
     ClosureBracket,
     closure_sensitivities,
+    differences_of_full_runs,
+    geometric_keys,
     observable_value,
     outline_section,
     outline_sensitivities,
@@ -140,6 +142,7 @@ class _AtTargets:
         self.observed: dict[tuple[float | None, str], float] = {}
         self.derivatives: dict[tuple[float | None, str], dict[str, float]] = {}
         self.rows: list[dict[str, Any]] = []
+        self.steps: dict[float, int] = {}  # target tau -> its step's index
 
     def on_step(self, step: ConvergedStep) -> None:
         self._at_tau(step)
@@ -177,6 +180,7 @@ class _AtTargets:
         tau = next((t for t in self.wanted if abs(step.tau - t) <= TAU_MATCH * max(1.0, t)), None)
         if tau is None:
             return
+        self.steps[tau] = step.index
         for name in self.wanted[tau]:  # the activation totals are no row's columns: the model's own
             self.observed[(tau, name)] = float(step.row[name] if name in step.row else
                                                observable_value(self.runner.sim, name))
@@ -229,19 +233,35 @@ def forward(fit: Fit, values: dict[str, float], folder: Path, comm: MPI.Comm, ad
         reused = comm.bcast(_read_back(fit, values, out, scene, rid, adjoint, index) if comm.rank == 0 else None)
         if reused is not None:
             return reused
+    try:
+        geometric = geometric_keys(scene, fit.keys) if adjoint else []
+    except ConfigError as err:
+        raise FitError(f"{fit.path}: {err}") from None
+    if geometric and (fit.closure or fit.outlines()):
+        raise FitError(f"{fit.path}: {geometric[0]} moves the reference body: its derivative is a difference of "
+                       f"full runs of the target taus' observables, not of {CLOSURE_TAU} or an outline (use "
+                       "jacobian: 2-point)")
+    adjoint_keys = [k for k in fit.keys if k not in geometric]
     with lock.holding(out, "fit run", comm):
         runner = Runner(scene, out, comm, warnings=check_scene(scene, comm))
         if adjoint:
             try:
-                resolve_keys(runner.sim, fit.keys)
+                if adjoint_keys:
+                    resolve_keys(runner.sim, adjoint_keys)
                 resolve_observables(runner.sim, fit.observables)
             except ConfigError as err:
                 runner.writer.close()
                 runner.sim.destroy()
                 raise FitError(f"{fit.path}: {err}") from None
-        at = _AtTargets(runner, fit.wanted(), fit.keys if adjoint else None, fit.closure, fit.outlines())
+        at = _AtTargets(runner, fit.wanted(), adjoint_keys if adjoint else None, fit.closure, fit.outlines())
         runner.observers.append(at)
         result = runner.run()
+        if geometric and result.status == COMPLETED:
+            # no shape derivative: two full runs of the scene per key, to every target tau
+            wanted = {tau: names for tau, names in fit.wanted().items() if names}
+            for row in differences_of_full_runs(scene, geometric, wanted, at.observed, comm=comm):
+                at.derivatives.setdefault((row["tau"], row["observable"]), {})[row["key"]] = float(row["dJ_dp"])
+                at.rows.append({**row, "step": at.steps.get(row["tau"], math.nan)})
         if adjoint and comm.rank == 0:
             write_csv(out / SENSITIVITIES_CSV, at.rows)
     if result.interrupted:

@@ -383,8 +383,8 @@ def resolve_keys(sim: Simulation, keys: Sequence[str] | None) -> list[str]:
                                    "derivative (its effect is the accuracy: docs/accuracy.md)")
         if key.startswith(GEOMETRIC):
             raise SensitivityError(f"--keys {key}: it moves the reference body, which needs a shape derivative "
-                                   "(not computed here): the sensitivity command differences full runs for it, "
-                                   "and a fit takes it with jacobian: 2-point only")
+                                   "(not computed here): differences_of_full_runs gives it (the sensitivity "
+                                   "command and a fit take it that way)")
         if parameter(key) is None:
             raise SensitivityError(f"--keys {key}: no sensitivity with respect to it; choose from "
                                    f"{', '.join(_SCENE_KEYS)}, or a field's <activation|forces>.<field>."
@@ -1130,37 +1130,43 @@ def geometric_keys(scene: Scene, keys: Sequence[str] | None) -> list[str]:
     return out
 
 
-def _observed_at(scene: Scene, tau: float, names: Sequence[str], comm) -> tuple[dict[str, float], str]:
-    """The observables of a full run of ``scene`` at its converged step at ``tau`` (a step ends there:
-    ``load.stops``), and why not ("" when it got there)."""
+def _observed_at(scene: Scene, wanted: dict[float, Sequence[str]], comm) -> tuple[dict[float, dict[str, float]], str]:
+    """The observables ``wanted`` (tau -> names) of one full run of ``scene``, at its converged steps
+    at those taus (a step ends at each: ``load.stops``; the run stops after the last), and why not
+    all of them ("" when it got there)."""
+    taus = sorted(wanted)
     data = scene.to_dict()
-    if tau < scene.load.tau_end * (1 - 1e-12):
-        data["load"]["stops"] = sorted({*scene.load.stops, tau})
+    data["load"]["stops"] = sorted({*scene.load.stops, *(t for t in taus if t < scene.load.tau_end * (1 - 1e-12))})
     sim = Simulation(parse_scene(data), comm)
     reached: list[float] = []
+    out: dict[float, dict[str, float]] = {}
 
     def on_step(t, rec):
         reached.append(t)
-        if t >= tau * (1 - 1e-12):
+        at = next((w for w in taus if abs(t - w) <= 1e-9 * max(w, 1.0)), None)
+        if at is not None:
+            out[at] = {name: observable_value(sim, name) for name in wanted[at]}
+        if t >= taus[-1] * (1 - 1e-12):
             raise StopStepping
 
     try:
         sim.stepper(on_step=on_step).run()
-        if not reached or abs(reached[-1] - tau) > 1e-9 * max(tau, 1.0):
-            return {}, f"ended at tau {reached[-1] if reached else 0.0:.6g}, before the step's {tau:.6g}"
-        return {name: observable_value(sim, name) for name in names}, ""
+        if len(out) < len(taus):
+            return out, f"ended at tau {reached[-1] if reached else 0.0:.6g}, before the step's {taus[-1]:.6g}"
+        return out, ""
     finally:
         sim.destroy()
 
 
-def differences_of_full_runs(scene: Scene, keys: Sequence[str], names: Sequence[str], tau: float,
-                             values: dict[str, float], step_notes: Sequence[str] = (),
+def differences_of_full_runs(scene: Scene, keys: Sequence[str], wanted: dict[float, Sequence[str]],
+                             values: dict[tuple[float, str], float], step_notes: Sequence[str] = (),
                              comm: MPI.Comm = MPI.COMM_WORLD) -> list[dict[str, Any]]:
-    """The rows of geometric ``keys`` (:func:`geometric_keys`) at the step at ``tau``, whose observables'
-    values are ``values``: the central difference of two full runs of ``scene`` with the key at
+    """The rows of geometric ``keys`` (:func:`geometric_keys`) of the observables ``wanted`` (tau ->
+    names) at the steps at those taus, whose values are ``values`` ((tau, name) -> J): the central
+    difference of two full runs of ``scene`` per key (every tau in each), with the key at
     p (1 +- ``FULL_RUN_STEP``), stepped from tau = 0 as the run was (collective). Not differentiable
     where the two one-sided differences disagree (a kink: the mesh changing its cells, a contact
-    status) or a run does not reach the tau."""
+    status) or a run does not reach the tau. Each row has its ``tau``."""
     rows = []
     for key in keys:
         p = float(get_key(scene.to_dict(), key))
@@ -1172,29 +1178,30 @@ def differences_of_full_runs(scene: Scene, keys: Sequence[str], names: Sequence[
             try:
                 moved = parse_scene(data)
             except ConfigError as err:  # the schema's range (an angle >= 0, ...): no run there
-                ends.append({})
                 why.append(f"p +- {FULL_RUN_STEP:g} |p| leaves the key's range ({str(err).splitlines()[0]})")
                 break
-            logger.info("sensitivity: %s = %.9g, a full run to tau %.6g (no shape derivative)", key, v, tau)
-            got, short = _observed_at(moved, tau, names, comm)
+            logger.info("sensitivity: %s = %.9g, a full run to tau %.6g (no shape derivative)", key, v, max(wanted))
+            got, short = _observed_at(moved, wanted, comm)
             ends.append(got)
             if short:
                 why.append(f"the run at {key} = {v:.9g} {short}")
-        for name in names:
-            J = values[name]
-            note = list(why)
-            if len(ends) == 2 and all(ends):
-                d = (ends[0][name] - ends[1][name]) / (2 * h)
-                ahead, behind = (ends[0][name] - J) / h, (J - ends[1][name]) / h
-                if abs(ahead - behind) > 0.05 * max(abs(ahead), abs(behind)) + 2 * RUN_NOISE * abs(J) / h:
-                    note.append(f"{name} kinks within p (1 +- {FULL_RUN_STEP:g}): the one-sided differences "
-                                f"{ahead:.6g} and {behind:.6g}")
-            else:
-                d = math.nan
-            rows.append({"observable": name, "key": key, "value": p, "dJ_dp": d,
-                         "normalised": p / J * d + 0.0 if J != 0 and math.isfinite(d) else math.nan,
-                         "method": FULL_RUN_METHOD, "differentiable": not note, "observable_value": J,
-                         "note": "; ".join(note)})
+        for tau, names in wanted.items():
+            for name in names:
+                J = values[(tau, name)]
+                note = list(why)
+                if len(ends) == 2 and all(tau in e for e in ends):
+                    plus, minus = ends[0][tau][name], ends[1][tau][name]
+                    d = (plus - minus) / (2 * h)
+                    ahead, behind = (plus - J) / h, (J - minus) / h
+                    if abs(ahead - behind) > 0.05 * max(abs(ahead), abs(behind)) + 2 * RUN_NOISE * abs(J) / h:
+                        note.append(f"{name} kinks within p (1 +- {FULL_RUN_STEP:g}): the one-sided differences "
+                                    f"{ahead:.6g} and {behind:.6g}")
+                else:
+                    d = math.nan
+                rows.append({"observable": name, "key": key, "value": p, "dJ_dp": d, "tau": tau,
+                             "normalised": p / J * d + 0.0 if J != 0 and math.isfinite(d) else math.nan,
+                             "method": FULL_RUN_METHOD, "differentiable": not note, "observable_value": J,
+                             "note": "; ".join(note)})
     return rows
 
 
@@ -1246,7 +1253,7 @@ def sensitivity(folder: str | Path, keys: Sequence[str] | None = None, step: int
     finally:
         sim.destroy()
     if on_step and geometric:
-        rows += differences_of_full_runs(scene, geometric, on_step, tau, observed,
+        rows += differences_of_full_runs(scene, geometric, {tau: on_step}, {(tau, n): v for n, v in observed.items()},
                                          _step_notes(record, point.rows, step), comm)
     for row in rows:
         row["step"], row["tau"] = step, tau

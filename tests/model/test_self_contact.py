@@ -503,3 +503,57 @@ def test_a_rank_without_pairs_of_its_own_adds_nothing_and_does_not_raise():
     assert force > 0 and rows == 3 and len(recorded) == 3  # the node and its segment's two ends
     assert force_none == 0.0 and rows_none == 0 and recorded_none == []
     sim.destroy()
+
+
+def test_a_3d_surface_folded_onto_itself_has_exact_terms_on_the_smooth_surface():
+    """``self_contact.shape: smooth``: with a band of the full 3D body's -x half folded onto its +x
+    half a little inside it, the residual and the matrix (whose pairs now couple each node with
+    its facet's corners' rings too, the nodal normals') are the derivatives of the energy sum
+    k_s (g - c)^2 / 2 (finite differences)."""
+    from petsc4py import PETSc
+    sim = Simulation(load_scene("configs/alpha4.yaml", ["geometry.symmetry=full", "mesh.size=20",
+                                                         "self_contact.surfaces=apical", "self_contact.shape=smooth"]),
+                     MPI.COMM_SELF)
+    surf = sim.self_contact.surfaces[0]
+    X = surf.X
+    x = X.copy()
+    band = (X[:, 0] < 0) & (X[:, 2] < np.quantile(X[:, 2], 0.15))
+    x[band] = X[band] * [-1, 1, 1] * (1 - 1e-4)
+    x += 1e-4 * np.random.default_rng(0).standard_normal(x.shape)
+    n = sim.V.dofmap.index_map.size_local * 3
+
+    def residual(y):
+        b = np.zeros(n)
+        surf.add_residual(y, b)
+        return b
+
+    def energy(y):
+        p = surf.pairs(y)
+        return 0.5 * np.sum(surf.spring[p.slave] * (p.gap - surf.clearance) ** 2)
+
+    found = surf.pairs(x)
+    assert len(found.slave) > 100
+    K = PETSc.Mat().createAIJ([n, n], bsize=3, comm=MPI.COMM_SELF)
+    K.setUp()
+    K.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, False)
+    surf.add_jacobian(x, K)
+    K.assemble()
+    d = np.random.default_rng(1).standard_normal(x.shape)
+    dv = np.zeros(n)
+    dv.reshape(-1, 3)[surf.local_node] = d * surf.free
+    h = 1e-7
+    fd = (residual(x + h * d) - residual(x - h * d)) / (2 * h)
+    Kd = K.createVecLeft()
+    K.mult(PETSc.Vec().createWithArray(dv), Kd)
+    assert np.abs(fd - Kd.getArray()).max() < 1e-5 * np.abs(Kd.getArray()).max()
+    assert (energy(x + h * d) - energy(x - h * d)) / (2 * h) == pytest.approx(residual(x) @ dv, rel=1e-5)
+    # a node's stencil reaches past its facet's corners (the rings the nodal normals are made of)
+    nodes = surf._terms(x, found)[0]
+    assert nodes.shape[1] > 4
+    K.destroy()
+    sim.destroy()
+
+
+def test_the_smooth_surface_is_3d_only():
+    with pytest.raises(ValueError, match="smooth is 3D only"):
+        _scene("self_contact.shape=smooth")

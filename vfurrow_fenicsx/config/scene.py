@@ -174,6 +174,8 @@ class Scene(Section):
                 if f.axial:
                     raise ValueError(f"{key}: a 2D ring has no axis; axial_from, axial_to and "
                                      "onset_speed are 3D keys")
+            if self.self_contact.shape == "smooth":  # the patches are triangles'
+                raise ValueError("self_contact.shape: smooth is 3D only (a 2D ring's contact surface is its polyline)")
         basal = self.forces.basal_tension
         least = self.material.basal_tension + min(basal.magnitude * basal.largest_factor, 0.0)
         if least < 0:

@@ -540,6 +540,10 @@ class SelfContact(Section):
         0.01, "um", "distance at which the penalty starts to push, so that surfaces pressed together stop this much "
         "less the penalty's penetration (about 1e-3 um) apart and never cross; a full ring's flanks are closed once "
         "they are this close", gt=0)
+    shape: Literal["faceted", "smooth"] = field(
+        "faceted", "-", "the contact surface a node presses on: faceted = the surface's triangles (2D: segments) "
+        "themselves; smooth (3D only) = a curved patch over each triangle through its corners' nodal normals (the "
+        "area-weighted mean of their facets' normals), tangent-continuous at the nodes (docs/model.md section 9)")
 
 
 class Load(Section):

@@ -104,6 +104,7 @@ from dolfinx import fem
 from petsc4py import PETSc
 
 from .geometry import APICAL, BASAL
+from .smooth_surface import closest_points, nodal_normals, node_triangles, patch_bulge, patch_terms
 
 #: a node is tested against a facet only where their normals are further apart than 90 deg:
 #: n_node . n_facet below this
@@ -116,6 +117,9 @@ XI_MARGIN = 0.05
 #: every node, 6 ms a call), and a node a Newton step takes deeper than that through its surface
 #: is left to the crossing checks, which stop the run
 DEPTH_SEGMENTS = 4
+#: on the smooth surface, how far beyond its facet (in barycentric coordinates) a node's closest
+#: point on its held patch may be before it moves on to the patch it presses on then
+HELD_REACH = 0.5
 #: a Newton step keeps a node in front of a facet at least this share of its gap
 SHARE_KEPT = 0.2
 #: the foot's margin outside a facet within which a step's crossing of its plane counts
@@ -317,25 +321,34 @@ def _near(x: np.ndarray, facets: np.ndarray, reach: float) -> tuple[np.ndarray, 
     return near["i"].astype(np.int64), near["j"].astype(np.int64)
 
 
-def find_pairs(x: np.ndarray, facets: np.ndarray, sign: float, depth: float, clearance: float) -> SurfacePairs:
+def find_pairs(x: np.ndarray, facets: np.ndarray, sign: float, depth: float, clearance: float,
+               smooth: bool = False) -> SurfacePairs:
     """The active pairs of the surface through the nodes ``x`` (N, d) with ``facets`` (F, d), node
     indices in x: every node against the facing facets that are not its own, within ``depth``
     behind and ``clearance`` in front, per node the closest facet it is in front of, else the least
     penetrated (module docstring; numpy and scipy only: the
     search is one k-d tree query of the facets' centroids against the nodes, so it grows as
-    N log N)."""
+    N log N). ``smooth`` (3D): the gap to each facet's curved patch through its nodal normals
+    (``model.smooth_surface``), where the node's closest point on it is on the facet, within
+    XI_MARGIN."""
     C = x[facets]
     d = x.shape[1]
     N = _normals(C, sign)
     n_facet = N / np.linalg.norm(N, axis=1)[:, None]
     centre = C.mean(axis=1)
-    reach = np.linalg.norm(C - centre[:, None], axis=2).max() + depth + 1e-9  # no node further is on a facet
+    size = np.linalg.norm(C - centre[:, None], axis=2).max()
+    if smooth:  # how far each facet's curved patch stands off its plane, at most
+        normals = nodal_normals(x, facets, sign)
+        bulge = patch_bulge(C, normals[facets])
+    else:
+        bulge = np.zeros(len(facets))
+    reach = size + depth + bulge.max(initial=0.0) + 1e-9  # no node further is on a facet
     j, s = _near(x, facets, reach)
     # the cheap test first: most candidates are the facet's neighbours along a smooth surface,
     # off the facet's plane a little and beyond its edges
     r = x[s] - C[j, 0]
     g = np.einsum("ij,ij->i", r, n_facet[j])
-    on = (g < clearance) & (g > -depth) & ~(facets[j] == s[:, None]).any(axis=1)  # never the node's own facets
+    on = (g < clearance + bulge[j]) & (g > -depth - bulge[j]) & ~(facets[j] == s[:, None]).any(axis=1)  # never own facets
     j, s = j[on], s[on]
     # only a facet that faces the node: on a smooth surface the neighbours' normals are near
     # its own (the node's normal: the sum of its facets'), across a fold or a closing furrow
@@ -344,11 +357,16 @@ def find_pairs(x: np.ndarray, facets: np.ndarray, sign: float, depth: float, cle
     np.add.at(n_node, facets.ravel(), np.repeat(n_facet, facets.shape[1], axis=0))
     facing = np.einsum("ij,ij->i", n_node[s], n_facet[j]) < FACING * np.linalg.norm(n_node[s], axis=1)
     j, s = j[facing], s[facing]
-    # the distance to each facet's closest point (its inside, an edge or a vertex), never less
-    # than the plane's gap: so the window is tested again
-    feature = closest_features(x[s], C[j], sign)
-    g, w = pair_terms(x[s], C[j], sign, feature)[:2] if len(s) else (np.zeros(0), np.zeros((0, d)))
-    on = (g < clearance) & (g > -depth) & ((g > 0) | (w >= -XI_MARGIN).all(axis=1))
+    if smooth:  # the patch's gap, where the closest point on it is the facet's
+        feature = np.full((len(s), 2), PLANE, np.int64)
+        g, w, found = closest_points(x[s], C[j], normals[facets[j]], sign)
+        on = found & (g < clearance) & (g > -depth) & (w >= -XI_MARGIN).all(axis=1)
+    else:
+        # the distance to each facet's closest point (its inside, an edge or a vertex), never less
+        # than the plane's gap: so the window is tested again
+        feature = closest_features(x[s], C[j], sign)
+        g, w = pair_terms(x[s], C[j], sign, feature)[:2] if len(s) else (np.zeros(0), np.zeros((0, d)))
+        on = (g < clearance) & (g > -depth) & ((g > 0) | (w >= -XI_MARGIN).all(axis=1))
     j, s, g, w, feature = j[on], s[on], g[on], w[on], feature[on]
     if len(s):  # each slave's closest facet: the distance to the surface is continuous across its edges
         # in front of the surface first (the closest facet), else the least penetrated
@@ -365,13 +383,29 @@ def _gaps(xs: np.ndarray, C: np.ndarray, sign: float) -> np.ndarray:
     return np.einsum("ij,ij->i", xs - C[:, 0], N) / np.linalg.norm(N, axis=1)
 
 
+def _patch_gaps(x: np.ndarray, s: np.ndarray, j: np.ndarray, facets: np.ndarray, sign: float):
+    """g, w and found of nodes s against the curved patches of facets j at positions x."""
+    return closest_points(x[s], x[facets[j]], nodal_normals(x, facets, sign)[facets[j]], sign)
+
+
+def _facing(x: np.ndarray, facets: np.ndarray, sign: float, j: np.ndarray, s: np.ndarray):
+    """The candidates (facet j, node s) whose facet faces the node (as find_pairs)."""
+    N = _normals(x[facets], sign)
+    n = N / np.linalg.norm(N, axis=1)[:, None]
+    n_node = np.zeros_like(x)
+    np.add.at(n_node, facets.ravel(), np.repeat(n, facets.shape[1], axis=0))
+    facing = np.einsum("ij,ij->i", n_node[s], n[j]) < FACING * np.linalg.norm(n_node[s], axis=1)
+    return j[facing], s[facing]
+
+
 def step_fraction(x0: np.ndarray, x1: np.ndarray, facets: np.ndarray, sign: float, depth: float,
-                  clearance: float) -> float:
+                  clearance: float, smooth: bool = False) -> float:
     """The largest fraction t in (0, 1] of the move from positions x0 to x1 (N, d) along which no
     node of the surface crosses a facing facet of it: a node in front of a facet (gap above the
     clearance) keeps at least SHARE_KEPT of its gap, a node in contact goes at most half its way
     to the contact's depth. The share is where the chord of the gap between the move's ends meets
-    that floor, and counts only where the node's foot is then on the facet (within STEP_MARGIN)."""
+    that floor, and counts only where the node's foot is then on the facet (within STEP_MARGIN).
+    ``smooth``: the gaps to the curved patches (``find_pairs``), the closest point then on the facet."""
     d = x0.shape[1]
     dx = x1 - x0
     C0 = x0[facets]
@@ -379,15 +413,28 @@ def step_fraction(x0: np.ndarray, x1: np.ndarray, facets: np.ndarray, sign: floa
     # a node that crosses a facet within the depth is this near its centroid then, and a node
     # and a centroid each move at most max |dx|: one search at the start finds every candidate
     move = float(np.sqrt((dx ** 2).sum(axis=1).max(initial=0.0)))
-    j, s = _near(x0, facets, np.linalg.norm(C0 - centre[:, None], axis=2).max() + depth + 2 * move + 1e-9)
+    bulge = np.zeros(len(facets))
+    if smooth:  # how far each patch stands off its plane, at most, at either end
+        bulge = np.maximum(*(patch_bulge(x[facets], nodal_normals(x, facets, sign)[facets]) for x in (x0, x1)))
+    j, s = _near(x0, facets, np.linalg.norm(C0 - centre[:, None], axis=2).max() + depth + 2 * move
+                 + bulge.max(initial=0.0) + 1e-9)
     keep = ~(facets[j] == s[:, None]).any(axis=1)
     j, s = j[keep], s[keep]
     g0 = _gaps(x0[s], C0[j], sign)
     g1 = _gaps(x1[s], x1[facets[j]], sign)
+    if smooth:  # a patch's gap is its plane's within its bulge b: those that may reach the floor
+        b = bulge[j]
+        ceiling = np.maximum(SHARE_KEPT * (g0 + b), 0.5 * (np.minimum(g0 + b, clearance) - depth))
+        near = (g0 + b > -depth) & (g1 - b < ceiling)
+        j, s = _facing(x0, facets, sign, j[near], s[near])
+        g0, w0, ok0 = _patch_gaps(x0, s, j, facets, sign)
+        g1, _, ok1 = _patch_gaps(x1, s, j, facets, sign)
+        on = ok0 & ok1 & (w0 >= -STEP_MARGIN).all(axis=1)
+        j, s, g0, g1 = j[on], s[on], g0[on], g1[on]
     floor = np.where(g0 > clearance, SHARE_KEPT * g0, 0.5 * (g0 - depth))
     cross = (g0 > -depth) & (g1 < floor)
     j, s, g0, g1, floor = j[cross], s[cross], g0[cross], g1[cross], floor[cross]
-    if len(s):  # only a facet that faces the node (as find_pairs)
+    if len(s) and not smooth:  # only a facet that faces the node (as find_pairs)
         N0 = _normals(C0, sign)
         n0 = N0 / np.linalg.norm(N0, axis=1)[:, None]
         n_node = np.zeros((len(x0), d))
@@ -400,6 +447,12 @@ def step_fraction(x0: np.ndarray, x1: np.ndarray, facets: np.ndarray, sign: floa
     # of polynomials in t, and a Newton step near contact is short against the facets, so the
     # chord serves (a step ended below the floor is shortened again at the next iteration)
     t = (g0 - floor) / (g0 - g1)
+    if smooth:
+        xt = x0 + np.median(t) * dx  # one state for the patches' normals: the chord's typical share
+        w = closest_points(x0[s] + t[:, None] * dx[s], C0[j] + t[:, None, None] * dx[facets[j]],
+                           nodal_normals(xt, facets, sign)[facets[j]], sign)[1]
+        on = (w >= -STEP_MARGIN).all(axis=1)
+        return float(t[on].min()) if on.any() else 1.0
     xs, C = x0[s] + t[:, None] * dx[s], C0[j] + t[:, None, None] * dx[facets[j]]
     N = _normals(C, sign)
     n = N / np.linalg.norm(N, axis=1)[:, None]
@@ -456,7 +509,7 @@ class SurfaceSelfContact:
 
     def __init__(self, u: fem.Function, probe, weights_local: np.ndarray, locked_local: np.ndarray,
                  triangles: np.ndarray | None, closed: bool, outward: float, stiffness: float, depth: float | None,
-                 half_layer: float, clearance: float):
+                 half_layer: float, clearance: float, smooth: bool = False):
         V = u.function_space
         comm = V.mesh.comm
         imap = V.dofmap.index_map
@@ -494,6 +547,11 @@ class SurfaceSelfContact:
             edges = np.linalg.norm(self.X[self.facets[:, 1]] - self.X[self.facets[:, 0]], axis=1)
             depth = min(half_layer, DEPTH_SEGMENTS * float(np.median(edges)))
         self.depth = depth
+        # 3D: the gap to the curved patches through the nodal normals (model.smooth_surface)
+        self.smooth = smooth
+        self.around = node_triangles(self.facets, n) if smooth else None
+        self._patch_terms: tuple | None = None
+        self._kept: tuple[np.ndarray, np.ndarray] | None = None  # the last state's pairs (slave, facet), smooth
         self._last: tuple[np.ndarray, SurfacePairs] | None = None
         self._held: SurfacePairs | None = None  # while held: every pair met in this solve, on its feature
 
@@ -517,7 +575,9 @@ class SurfaceSelfContact:
         (:meth:`hold`), the nodes the search finds in contact, each on the facet and feature it was
         first found with in this solve, those within the clearance there."""
         if self._last is None or not np.array_equal(self._last[0], x):
-            found = find_pairs(x, self.facets, self.sign, self.depth, self.clearance)
+            found = find_pairs(x, self.facets, self.sign, self.depth, self.clearance, self.smooth)
+            if self.smooth:
+                found = self._keep_patches(x, found)
             held = self._held
             if held is not None and len(found.slave):
                 new = ~np.isin(found.slave, held.slave)
@@ -528,14 +588,62 @@ class SurfaceSelfContact:
                 # the nodes the search finds in contact, each on its held facet and feature
                 order = np.argsort(held.slave)
                 k = order[np.searchsorted(held.slave[order], found.slave)]
-                g, w = pair_terms(x[found.slave], x[held.facet[k]], self.sign, held.feature[k])[:2]
+                if self.smooth:
+                    g, w, ok = closest_points(x[found.slave], x[held.facet[k]],
+                                              nodal_normals(x, self.facets, self.sign)[held.facet[k]], self.sign)
+                    # a cubic patch far beyond its facet is no surface: there the node moves on to the
+                    # patch it presses on now, and holds that one
+                    off = ~ok | (w < -HELD_REACH).any(axis=1)
+                    if off.any():
+                        held.facet[k[off]], held.gap[k[off]], held.w[k[off]] = (found.facet[off], found.gap[off],
+                                                                              found.w[off])
+                        g[off], w[off] = found.gap[off], found.w[off]
+                else:
+                    g, w = pair_terms(x[found.slave], x[held.facet[k]], self.sign, held.feature[k])[:2]
                 on = g < self.clearance
                 found = SurfacePairs(found.slave[on], held.facet[k][on], g[on], w[on], held.feature[k][on])
             self._last = (x.copy(), found)
+            if self.smooth:
+                self._kept = (found.slave, found.facet)
         return self._last[1]
 
+    def _keep_patches(self, x: np.ndarray, found: SurfacePairs) -> SurfacePairs:
+        """``found`` with each node that pressed on a patch at the last state kept on it while its
+        closest point is still on that patch's facet (within XI_MARGIN) and it is in the window:
+        the patches meet along an edge at an angle (their surface is tangent-continuous only at
+        the nodes), so near an edge a node's closest point is on both, and the nearer one's force
+        differs from the other's by that angle; a choice that flips between them at every search
+        is a residual that never settles (docs/model.md section 9)."""
+        if self._kept is None or not len(found.slave) or not len(self._kept[0]):
+            return found
+        slave, facet = self._kept
+        order = np.argsort(slave)
+        at = np.searchsorted(slave[order], found.slave).clip(0, len(slave) - 1)
+        p = np.flatnonzero(slave[order][at] == found.slave)
+        before = facet[order][at[p]]
+        moved = ~(np.sort(before, axis=1) == np.sort(found.facet[p], axis=1)).all(axis=1)
+        p, before = p[moved], before[moved]
+        if not len(p):
+            return found
+        g, w, ok = closest_points(x[found.slave[p]], x[before], nodal_normals(x, self.facets, self.sign)[before],
+                                  self.sign)
+        keep = ok & (g < self.clearance) & (g > -self.depth) & (w >= -XI_MARGIN).all(axis=1)
+        p = p[keep]
+        facet_, gap, w_ = found.facet.copy(), found.gap.copy(), found.w.copy()
+        facet_[p], gap[p], w_[p] = before[keep], g[keep], w[keep]
+        return SurfacePairs(found.slave, facet_, gap, w_, found.feature)
+
     def _terms(self, x: np.ndarray, found: SurfacePairs):
-        """The pairs that touch an owned node: their d + 1 nodes (P, d + 1), gap, G and H."""
+        """The pairs that touch an owned node: the nodes each one's gap depends on (P, L: the node,
+        its facet's corners and, on the smooth surface, the other nodes of the corners' facets),
+        gap, G and H."""
+        if self.smooth:  # the residual's and the matrix's at the same state: the patches' terms once
+            cached = self._patch_terms
+            if cached is None or cached[1] is not found or not np.array_equal(cached[0], x):
+                st, g, _, G, H = patch_terms(x, found.slave, found.facet, self.facets, self.around, self.sign)
+                mine = self.owned[st].any(axis=1)
+                self._patch_terms = cached = (x.copy(), found, (st[mine], g[mine], G[mine], H[mine]))
+            return cached[2]
         nodes = np.concatenate([found.slave[:, None], found.facet], axis=1)
         mine = self.owned[nodes].any(axis=1)
         nodes = nodes[mine]
@@ -548,7 +656,7 @@ class SurfaceSelfContact:
             return found
         nodes, g, G, _ = self._terms(x, found)
         d = self.bs
-        force = (self.spring[nodes[:, 0]] * (g - self.clearance))[:, None, None] * G.reshape(len(g), d + 1, d)
+        force = (self.spring[nodes[:, 0]] * (g - self.clearance))[:, None, None] * G.reshape(len(g), -1, d)
         force *= self.free[nodes]
         owned = self.owned[nodes]
         np.add.at(b.reshape(-1, d), self.local_node[nodes[owned]], force[owned])
@@ -562,7 +670,7 @@ class SurfaceSelfContact:
         d = self.bs
         blocks = self.spring[nodes[:, 0], None, None] * (G[:, :, None] * G[:, None, :]
                                                          + (g - self.clearance)[:, None, None] * H)
-        mask = self.free[nodes].reshape(len(g), (d + 1) * d).astype(float)
+        mask = self.free[nodes].reshape(len(g), -1).astype(float)
         blocks *= mask[:, :, None] * mask[:, None, :]
         added = 0
         add = PETSc.InsertMode.ADD_VALUES
@@ -583,7 +691,8 @@ class SelfContact:
     """The self-contact of the surfaces a scene asks for (an energy term of the bordered
     problem: :class:`~vfurrow_fenicsx.solver.reduction.EnergyTerm`)."""
 
-    def __init__(self, sim, bcs, surfaces: list[str], penalty: float, depth: float | None, clearance: float):
+    def __init__(self, sim, bcs, surfaces: list[str], penalty: float, depth: float | None, clearance: float,
+                 shape: str = "faceted"):
         V = sim.V
         geo = sim.scene.geometry
         full = geo.symmetry == "full"
@@ -608,7 +717,8 @@ class SelfContact:
                 outward = 1.0
             self.surfaces.append(SurfaceSelfContact(sim.u, probe, weights, locked[probe.nodes], triangles, full,
                                                     outward, stiffness, depth,
-                                                    geo.thickness / (2 * sim.scene.mesh.layers), clearance))
+                                                    geo.thickness / (2 * sim.scene.mesh.layers), clearance,
+                                                    shape == "smooth"))
         self.thickness = geo.thickness
         self.pairs: dict[str, SurfacePairs] = {}
         self._allowed = False
@@ -657,7 +767,7 @@ class SelfContact:
         t = 1.0
         for c in self.surfaces:
             x0, x1 = (c.X + c.probe.displacement(v)[c.order, :c.bs] for v in (start, trial))
-            t = min(t, step_fraction(x0, x1, c.facets, c.sign, c.depth, c.clearance))
+            t = min(t, step_fraction(x0, x1, c.facets, c.sign, c.depth, c.clearance, c.smooth))
         return t
 
     def touching(self, surface: str, z: float | None = None) -> bool:

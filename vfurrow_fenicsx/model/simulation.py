@@ -126,7 +126,8 @@ class Simulation:
         self.contact = self._contact(bcs)
         surfaces = scene.self_contact_surfaces
         self.self_contact = (SelfContact(self, bcs, surfaces, scene.self_contact.penalty, scene.self_contact.depth,
-                                         scene.self_contact.clearance) if surfaces else None)
+                                         scene.self_contact.clearance, scene.self_contact.shape)
+                             if surfaces else None)
         jacobians = [jacobian] if volumetric_jacobian is None else [jacobian, volumetric_jacobian]
         self.problem = EquilibriumProblem(self.u, residual, jacobians, bcs, constraints,
                                           scene.solver.petsc_options, reduction=self.contact,

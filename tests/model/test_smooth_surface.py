@@ -7,7 +7,7 @@ patches' curvature, not the 1 / g of the faceted surface's vertex."""
 import numpy as np
 import pytest
 
-from vfurrow_fenicsx.model.self_contact import SHARE_KEPT, find_pairs, pair_terms, step_fraction
+from vfurrow_fenicsx.model.self_contact import find_pairs, pair_terms
 from vfurrow_fenicsx.model.smooth_surface import closest_points, nodal_normals, node_triangles, patch_terms
 
 
@@ -100,22 +100,3 @@ def test_over_a_pyramids_apex_the_smooth_gap_has_the_patches_curvature_not_one_o
     (G0, H0), (G1, H1) = hessians
     assert np.abs(G1 - G0).max() < 0.01 and np.abs(H1 - H0).max() < 1
 
-
-def test_a_step_through_a_patch_is_cut_where_the_node_keeps_its_share_of_the_gap():
-    """The step limit on the smooth surface measures the gaps to the patches (over a flat surface
-    they are the planes'): a node driven from 1 um in front through it keeps SHARE_KEPT of its gap,
-    one beside it is not cut, one in contact goes half its way to the depth."""
-    x0 = np.array([[0, 0, 0], [2, 0, 0], [2, 2, 0], [0, 2, 0], [1, 1, 1], [3, 1, 1.5], [1, 3, 1.5]], dtype=float)
-    facets = np.array([[0, 1, 2], [0, 2, 3], [4, 6, 5]])
-    through = x0.copy()
-    through[4, 2] = -1.0
-    assert step_fraction(x0, through, facets, 1.0, 1.0, 0.01, smooth=True) == pytest.approx((1 - SHARE_KEPT) / 2)
-    beside = x0.copy()
-    beside[4] = [6.0, 1.0, -1.0]
-    assert step_fraction(x0, beside, facets, 1.0, 1.0, 0.01, smooth=True) == 1.0
-    pressed = x0.copy()
-    pressed[4, 2] = 0.005
-    deeper = pressed.copy()
-    deeper[4, 2] = -0.995
-    t = step_fraction(pressed, deeper, facets, 1.0, 1.0, 0.01, smooth=True)
-    assert pressed[4, 2] - t == pytest.approx(0.5 * (0.005 - 1.0))

@@ -383,29 +383,13 @@ def _gaps(xs: np.ndarray, C: np.ndarray, sign: float) -> np.ndarray:
     return np.einsum("ij,ij->i", xs - C[:, 0], N) / np.linalg.norm(N, axis=1)
 
 
-def _patch_gaps(x: np.ndarray, s: np.ndarray, j: np.ndarray, facets: np.ndarray, sign: float):
-    """g, w and found of nodes s against the curved patches of facets j at positions x."""
-    return closest_points(x[s], x[facets[j]], nodal_normals(x, facets, sign)[facets[j]], sign)
-
-
-def _facing(x: np.ndarray, facets: np.ndarray, sign: float, j: np.ndarray, s: np.ndarray):
-    """The candidates (facet j, node s) whose facet faces the node (as find_pairs)."""
-    N = _normals(x[facets], sign)
-    n = N / np.linalg.norm(N, axis=1)[:, None]
-    n_node = np.zeros_like(x)
-    np.add.at(n_node, facets.ravel(), np.repeat(n, facets.shape[1], axis=0))
-    facing = np.einsum("ij,ij->i", n_node[s], n[j]) < FACING * np.linalg.norm(n_node[s], axis=1)
-    return j[facing], s[facing]
-
-
 def step_fraction(x0: np.ndarray, x1: np.ndarray, facets: np.ndarray, sign: float, depth: float,
-                  clearance: float, smooth: bool = False) -> float:
+                  clearance: float) -> float:
     """The largest fraction t in (0, 1] of the move from positions x0 to x1 (N, d) along which no
     node of the surface crosses a facing facet of it: a node in front of a facet (gap above the
     clearance) keeps at least SHARE_KEPT of its gap, a node in contact goes at most half its way
     to the contact's depth. The share is where the chord of the gap between the move's ends meets
-    that floor, and counts only where the node's foot is then on the facet (within STEP_MARGIN).
-    ``smooth``: the gaps to the curved patches (``find_pairs``), the closest point then on the facet."""
+    that floor, and counts only where the node's foot is then on the facet (within STEP_MARGIN)."""
     d = x0.shape[1]
     dx = x1 - x0
     C0 = x0[facets]
@@ -413,28 +397,15 @@ def step_fraction(x0: np.ndarray, x1: np.ndarray, facets: np.ndarray, sign: floa
     # a node that crosses a facet within the depth is this near its centroid then, and a node
     # and a centroid each move at most max |dx|: one search at the start finds every candidate
     move = float(np.sqrt((dx ** 2).sum(axis=1).max(initial=0.0)))
-    bulge = np.zeros(len(facets))
-    if smooth:  # how far each patch stands off its plane, at most, at either end
-        bulge = np.maximum(*(patch_bulge(x[facets], nodal_normals(x, facets, sign)[facets]) for x in (x0, x1)))
-    j, s = _near(x0, facets, np.linalg.norm(C0 - centre[:, None], axis=2).max() + depth + 2 * move
-                 + bulge.max(initial=0.0) + 1e-9)
+    j, s = _near(x0, facets, np.linalg.norm(C0 - centre[:, None], axis=2).max() + depth + 2 * move + 1e-9)
     keep = ~(facets[j] == s[:, None]).any(axis=1)
     j, s = j[keep], s[keep]
     g0 = _gaps(x0[s], C0[j], sign)
     g1 = _gaps(x1[s], x1[facets[j]], sign)
-    if smooth:  # a patch's gap is its plane's within its bulge b: those that may reach the floor
-        b = bulge[j]
-        ceiling = np.maximum(SHARE_KEPT * (g0 + b), 0.5 * (np.minimum(g0 + b, clearance) - depth))
-        near = (g0 + b > -depth) & (g1 - b < ceiling)
-        j, s = _facing(x0, facets, sign, j[near], s[near])
-        g0, w0, ok0 = _patch_gaps(x0, s, j, facets, sign)
-        g1, _, ok1 = _patch_gaps(x1, s, j, facets, sign)
-        on = ok0 & ok1 & (w0 >= -STEP_MARGIN).all(axis=1)
-        j, s, g0, g1 = j[on], s[on], g0[on], g1[on]
     floor = np.where(g0 > clearance, SHARE_KEPT * g0, 0.5 * (g0 - depth))
     cross = (g0 > -depth) & (g1 < floor)
     j, s, g0, g1, floor = j[cross], s[cross], g0[cross], g1[cross], floor[cross]
-    if len(s) and not smooth:  # only a facet that faces the node (as find_pairs)
+    if len(s):  # only a facet that faces the node (as find_pairs)
         N0 = _normals(C0, sign)
         n0 = N0 / np.linalg.norm(N0, axis=1)[:, None]
         n_node = np.zeros((len(x0), d))
@@ -447,12 +418,6 @@ def step_fraction(x0: np.ndarray, x1: np.ndarray, facets: np.ndarray, sign: floa
     # of polynomials in t, and a Newton step near contact is short against the facets, so the
     # chord serves (a step ended below the floor is shortened again at the next iteration)
     t = (g0 - floor) / (g0 - g1)
-    if smooth:
-        xt = x0 + np.median(t) * dx  # one state for the patches' normals: the chord's typical share
-        w = closest_points(x0[s] + t[:, None] * dx[s], C0[j] + t[:, None, None] * dx[facets[j]],
-                           nodal_normals(xt, facets, sign)[facets[j]], sign)[1]
-        on = (w >= -STEP_MARGIN).all(axis=1)
-        return float(t[on].min()) if on.any() else 1.0
     xs, C = x0[s] + t[:, None] * dx[s], C0[j] + t[:, None, None] * dx[facets[j]]
     N = _normals(C, sign)
     n = N / np.linalg.norm(N, axis=1)[:, None]
@@ -767,7 +732,9 @@ class SelfContact:
         t = 1.0
         for c in self.surfaces:
             x0, x1 = (c.X + c.probe.displacement(v)[c.order, :c.bs] for v in (start, trial))
-            t = min(t, step_fraction(x0, x1, c.facets, c.sign, c.depth, c.clearance, c.smooth))
+            # the facets' planes on the smooth surface too: the patches' gaps made each Newton
+            # iterate's limit seconds and its steps no better (docs/model.md section 9)
+            t = min(t, step_fraction(x0, x1, c.facets, c.sign, c.depth, c.clearance))
         return t
 
     def touching(self, surface: str, z: float | None = None) -> bool:

@@ -85,6 +85,13 @@ then on the facet, within STEP_MARGIN). A node then meets the surface inside the
 the facet in front of it, as continuous collision detection in barrier methods has it (IPC),
 without the barrier.
 
+``self_contact.shape: smooth`` (3D): the facets a node presses on are the curved patches of
+``model.smooth_surface`` through the nodal normals, not the flat triangles: the search, the held
+pairs and the pairs' terms measure the patch's gap, whose terms reach the corners' rings (the
+nodal normals'); a node keeps its patch while its closest point stays on that patch's facet
+(``_keep_patches``: the patches meet at an angle along an edge's inside), and the step limit and
+the state check keep the facets' planes.
+
 Every rank holds the whole surface (a curve of a few thousand nodes in 2D; in 3D the surface's
 nodes, tens of thousands), finds the same pairs and adds the rows it owns: the result does not
 depend on the rank count. The pairs couple nodes that the mesh does not, so the matrix gains
@@ -621,7 +628,7 @@ class SurfaceSelfContact:
             return found
         nodes, g, G, _ = self._terms(x, found)
         d = self.bs
-        force = (self.spring[nodes[:, 0]] * (g - self.clearance))[:, None, None] * G.reshape(len(g), -1, d)
+        force = (self.spring[nodes[:, 0]] * (g - self.clearance))[:, None, None] * G.reshape(len(g), nodes.shape[1], d)
         force *= self.free[nodes]
         owned = self.owned[nodes]
         np.add.at(b.reshape(-1, d), self.local_node[nodes[owned]], force[owned])
@@ -635,7 +642,7 @@ class SurfaceSelfContact:
         d = self.bs
         blocks = self.spring[nodes[:, 0], None, None] * (G[:, :, None] * G[:, None, :]
                                                          + (g - self.clearance)[:, None, None] * H)
-        mask = self.free[nodes].reshape(len(g), -1).astype(float)
+        mask = self.free[nodes].reshape(len(g), nodes.shape[1] * d).astype(float)
         blocks *= mask[:, :, None] * mask[:, None, :]
         added = 0
         add = PETSc.InsertMode.ADD_VALUES

@@ -372,7 +372,6 @@ def test_a_3d_surface_folded_onto_itself_has_outward_triangles_and_exact_terms()
     """The full 3D body's apical triangles point out of the tissue; with its -x half folded onto
     its +x half a little inside it, every pair's residual and matrix are the derivatives of the
     energy sum k_s (g - c)^2 / 2 (finite differences)."""
-    from petsc4py import PETSc
     sim = Simulation(load_scene("configs/alpha4.yaml", ["geometry.symmetry=full", "mesh.size=20",
                                                          "self_contact.surfaces=apical"]), MPI.COMM_SELF)
     surf = sim.self_contact.surfaces[0]
@@ -387,6 +386,17 @@ def test_a_3d_surface_folded_onto_itself_has_outward_triangles_and_exact_terms()
     x += 1e-4 * np.random.default_rng(0).standard_normal(x.shape)
     n = sim.V.dofmap.index_map.size_local * 3
 
+    found = surf.pairs(x)
+    assert len(found.slave) > len(X) / 2 and np.all(found.gap < 0)
+    _assert_exact_terms(surf, x, n, jacobian_rel=1e-4, energy_rel=1e-6)
+    sim.destroy()
+
+
+def _assert_exact_terms(surf, x: np.ndarray, n: int, jacobian_rel: float, energy_rel: float) -> None:
+    """The surface's Jacobian against central differences of its residual along a random direction,
+    and its residual against the differences of its energy k (g - c)^2 / 2 over the pairs."""
+    from petsc4py import PETSc
+
     def residual(y):
         b = np.zeros(n)
         surf.add_residual(y, b)
@@ -396,8 +406,6 @@ def test_a_3d_surface_folded_onto_itself_has_outward_triangles_and_exact_terms()
         p = surf.pairs(y)
         return 0.5 * np.sum(surf.spring[p.slave] * (p.gap - surf.clearance) ** 2)
 
-    found = surf.pairs(x)
-    assert len(found.slave) > len(X) / 2 and np.all(found.gap < 0)
     K = PETSc.Mat().createAIJ([n, n], bsize=3, comm=MPI.COMM_SELF)
     K.setUp()
     K.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, False)
@@ -410,10 +418,11 @@ def test_a_3d_surface_folded_onto_itself_has_outward_triangles_and_exact_terms()
     fd = (residual(x + h * d) - residual(x - h * d)) / (2 * h)
     Kd = K.createVecLeft()
     K.mult(PETSc.Vec().createWithArray(dv), Kd)
-    assert np.abs(fd - Kd.getArray()).max() < 1e-4 * np.abs(Kd.getArray()).max()
-    assert (energy(x + h * d) - energy(x - h * d)) / (2 * h) == pytest.approx(residual(x) @ dv, rel=1e-6)
-    K.destroy()
-    sim.destroy()
+    try:
+        assert np.abs(fd - Kd.getArray()).max() < jacobian_rel * np.abs(Kd.getArray()).max()
+        assert (energy(x + h * d) - energy(x - h * d)) / (2 * h) == pytest.approx(residual(x) @ dv, rel=energy_rel)
+    finally:
+        K.destroy()
 
 
 @pytest.mark.slow
@@ -510,7 +519,6 @@ def test_a_3d_surface_folded_onto_itself_has_exact_terms_on_the_smooth_surface()
     half a little inside it, the residual and the matrix (whose pairs now couple each node with
     its facet's corners' rings too, the nodal normals') are the derivatives of the energy sum
     k_s (g - c)^2 / 2 (finite differences)."""
-    from petsc4py import PETSc
     sim = Simulation(load_scene("configs/alpha4.yaml", ["geometry.symmetry=full", "mesh.size=20",
                                                          "self_contact.surfaces=apical", "self_contact.shape=smooth"]),
                      MPI.COMM_SELF)
@@ -522,35 +530,12 @@ def test_a_3d_surface_folded_onto_itself_has_exact_terms_on_the_smooth_surface()
     x += 1e-4 * np.random.default_rng(0).standard_normal(x.shape)
     n = sim.V.dofmap.index_map.size_local * 3
 
-    def residual(y):
-        b = np.zeros(n)
-        surf.add_residual(y, b)
-        return b
-
-    def energy(y):
-        p = surf.pairs(y)
-        return 0.5 * np.sum(surf.spring[p.slave] * (p.gap - surf.clearance) ** 2)
-
     found = surf.pairs(x)
     assert len(found.slave) > 100
-    K = PETSc.Mat().createAIJ([n, n], bsize=3, comm=MPI.COMM_SELF)
-    K.setUp()
-    K.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, False)
-    surf.add_jacobian(x, K)
-    K.assemble()
-    d = np.random.default_rng(1).standard_normal(x.shape)
-    dv = np.zeros(n)
-    dv.reshape(-1, 3)[surf.local_node] = d * surf.free
-    h = 1e-7
-    fd = (residual(x + h * d) - residual(x - h * d)) / (2 * h)
-    Kd = K.createVecLeft()
-    K.mult(PETSc.Vec().createWithArray(dv), Kd)
-    assert np.abs(fd - Kd.getArray()).max() < 1e-5 * np.abs(Kd.getArray()).max()
-    assert (energy(x + h * d) - energy(x - h * d)) / (2 * h) == pytest.approx(residual(x) @ dv, rel=1e-5)
+    _assert_exact_terms(surf, x, n, jacobian_rel=1e-5, energy_rel=1e-5)
     # a node's stencil reaches past its facet's corners (the rings the nodal normals are made of)
     nodes = surf._terms(x, found)[0]
     assert nodes.shape[1] > 4
-    K.destroy()
     sim.destroy()
 
 

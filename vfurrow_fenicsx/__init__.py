@@ -62,20 +62,25 @@ dependencies of a plain ``pip install`` (pyproject.toml); the solver is the extr
 
 
 def package_version(module: str, distribution: str) -> str:
-    """The module's ``__version__``, else its distribution's, else "not installed"."""
+    """The module's ``__version__`` if it is imported, else its distribution's, else the module's
+    on import, else "not installed": a run's record names gmsh and matplotlib without importing
+    them (about 0.5 s together, bench/README.md section 15d)."""
     import importlib
     import importlib.metadata
+    import sys
 
-    try:
-        found = getattr(importlib.import_module(module), "__version__", None)
-        if found:
-            return str(found)
-    except Exception:  # missing or broken: the metadata may still know
-        pass
+    found = getattr(sys.modules.get(module), "__version__", None)
+    if found:
+        return str(found)
     try:
         return importlib.metadata.version(distribution)
     except importlib.metadata.PackageNotFoundError:
-        return "not installed"
+        pass
+    try:
+        found = getattr(importlib.import_module(module), "__version__", None)
+    except Exception:  # missing or broken
+        found = None
+    return str(found) if found else "not installed"
 
 
 def reading_versions() -> dict[str, str]:

@@ -3,9 +3,10 @@
 import numpy as np
 import pytest
 
-from vfurrow_fenicsx.model.geometry import Outline
+from vfurrow_fenicsx.model.geometry import Outline, SampledCurve
 from vfurrow_fenicsx.model.vitelline import (
     Circle,
+    ClampedCubic,
     FacetedRevolution,
     MeridianCurve,
     MirrorPlane,
@@ -30,6 +31,53 @@ def test_fit_matches_the_analytic_profile(outline, surface):
     _, depth, _ = outline.project(pts[:, 0], pts[:, 1])
     assert np.max(np.abs(depth)) < 1e-5  # um, against a 90 um radius
     assert np.all(pts[:, 0] >= -1e-9)
+
+
+def test_the_spline_is_the_complete_cubic_interpolant(surface):
+    """Through every point, with the end slopes asked for, C2 at the nodes, and the same curve as
+    scipy's interpolating B-spline of degree 3 with those end conditions (which it replaced)."""
+    interpolate = pytest.importorskip("scipy.interpolate")
+    curve = surface.curve
+    pts, L = curve.spline(curve.t_nodes), curve.length
+    assert np.allclose(pts, apical_profile_points(Outline(90.0, 250.0, 4.0)), rtol=0, atol=1e-12)
+    assert np.allclose(curve.d1(np.array([0.0, 1.0])), [[L, 0.0], [-L, 0.0]], rtol=1e-12, atol=1e-9)
+    inner = curve.t_nodes[1:-1]
+    for nu in (0, 1, 2):
+        left, right = curve.spline(inner - 1e-13, nu), curve.spline(inner + 1e-13, nu)
+        assert np.max(np.abs(left - right)) < 1e-6 * np.max(np.abs(curve.spline(inner, nu)))
+    reference = interpolate.make_interp_spline(curve.t_nodes, pts, k=3, bc_type=([(1, np.array([L, 0.0]))],
+                                                                                  [(1, np.array([-L, 0.0]))]))
+    t = np.linspace(0.0, 1.0, 5001)
+    for nu in (0, 1, 2):
+        scale = np.max(np.abs(reference(t, nu)))
+        assert np.max(np.abs(curve.spline(t, nu) - reference(t, nu))) < 1e-10 * scale
+    # a cubic is reproduced exactly, whatever the nodes
+    nodes = np.sort(np.concatenate([[0.0, 1.0], np.random.default_rng(2).uniform(0, 1, 9)]))
+    cubic = ClampedCubic(nodes, np.stack([nodes**3 - nodes, 2 * nodes**2], axis=1), np.array([-1.0, 0.0]), np.array([2.0, 4.0]))
+    t = np.linspace(-0.1, 1.1, 101)
+    assert np.allclose(cubic(t), np.stack([t**3 - t, 2 * t**2], axis=1), atol=1e-12)
+    assert np.allclose(cubic(t, 2), np.stack([6 * t, 4 + 0 * t], axis=1), atol=1e-10)
+
+
+@pytest.mark.parametrize("exponent, depth", [(4.0, 40.0), (2.0, 40.0), (8.0, 25.0), (4.0, 120.0)])
+def test_the_nearest_sample_is_the_nearest(exponent, depth):
+    """SampledCurve.nearest against every sample (the outline's 20001 and the membrane's 4001) for
+    points on, inside and outside the curve, as deep as a thick shell's basal nodes and beyond."""
+    outline = Outline(90.0, 250.0, exponent)
+    membrane = MeridianCurve(apical_profile_points(outline))
+    rng = np.random.default_rng(7)
+    phi = rng.uniform(0.0, np.pi, 600)
+    base = outline.point(phi)
+    p = base - outline.normal(base) * rng.uniform(-depth / 4, depth, (len(phi), 1))
+    p = np.vstack([p, base, [[0.0, -250.0], [0.0, 0.0], [1.0, 3.0]]])
+    p[:, 0] = np.abs(p[:, 0])
+    for samples in (outline.point(np.linspace(0.0, np.pi, 20001)), membrane.spline(np.linspace(0.0, 1.0, 4001))):
+        found = SampledCurve(samples).nearest(p)
+        dist = np.linalg.norm(samples[found] - p, axis=1)
+        best = np.array([np.min(np.linalg.norm(samples - q, axis=1)) for q in p])
+        assert np.array_equal(dist, best)
+    with pytest.raises(ValueError, match="one way about the origin"):
+        SampledCurve(samples[::-1])
 
 
 def test_derivatives_against_finite_differences(surface):

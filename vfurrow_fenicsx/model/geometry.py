@@ -4,9 +4,9 @@ This module owns the meridian outline of the body of revolution (and its closest
 projection), the region and surface tags (mesoderm, ectoderm, anterior, posterior; apical,
 basal, symmetry planes), the foot points that give the through-thickness coordinate xi
 (-1 apical, +1 basal) and the outward shell normal, the smooth region border, and the
-minimal pin against rigid-body modes. numpy and scipy only, and scipy only where an outline is
-built, so that the figures (``post``) take the angles and tags from here with numpy alone; the
-dolfinx body built on it is ``body``'s.
+minimal pin against rigid-body modes, and the nearest sample of a sampled curve (the start of
+a closest-point search). numpy only, so that the figures (``post``) take the angles and tags
+from here; the dolfinx body built on it is ``body``'s.
 
 Coordinates (um): z is the anterior-posterior axis (posterior pole at z = -length/2),
 the ventral midline is the direction -y, and theta is the angle about z measured from the
@@ -59,6 +59,65 @@ class MeshGenerationError(RuntimeError):
 
 
 # --------------------------------------------------------------------------- outline
+class SampledCurve:
+    """Dense samples of a meridian curve (r, z) that every ray from the origin crosses once (the
+    outline, the membrane's meridian), in order from the posterior to the anterior pole, and the
+    nearest sample of each query point: the start of a closest-point Newton iteration. numpy
+    only: scipy.spatial's k-d tree takes about 0.8 s to import, more than all of a run's queries
+    (bench/README.md section 15d).
+
+    The sample on a point's own ray is at some distance D from it, so the nearest sample is within
+    D too, and within asin(D / |p|) of the point's polar angle: where that range holds few samples
+    (a point near the curve: the apical nodes and the membrane) they are compared one by one, which
+    is exact. Elsewhere (a point deep in a thick shell, where the ray meets the curve far from the
+    point's foot) every ``stride``-th sample is compared, then the samples of the runs either side
+    of the nearest of them: exact where the distance along the curve has one minimum within a
+    run of that sample, as for a point nearer the curve than its radius of curvature (a k-d tree
+    gives the same there, tested).
+    """
+
+    def __init__(self, points: np.ndarray, stride: int = 64):
+        self.points = np.asarray(points, dtype=float)
+        self._x, self._y = self.points[:, 0].copy(), self.points[:, 1].copy()
+        self.angle = np.arctan2(self._x, -self._y)  # from the posterior pole, 0 .. pi
+        if np.any(np.diff(self.angle) < 0):
+            raise ValueError("a sampled meridian must turn one way about the origin")
+        n = len(self.points)
+        self.stride = stride
+        self.ends = np.unique(np.append(np.arange(0, n, stride), n - 1))
+
+    def nearest(self, p: np.ndarray) -> np.ndarray:
+        """Index of the nearest sample of each point p (N, 2) (the first of equally near ones)."""
+        p = np.asarray(p, dtype=float).reshape(-1, 2)
+        n = len(self.points)
+        radius = np.hypot(p[:, 0], p[:, 1])
+        angle = np.arctan2(p[:, 0], -p[:, 1])
+        on_ray = np.clip(np.searchsorted(self.angle, angle), 0, n - 1)
+        reach = np.hypot(self._x[on_ray] - p[:, 0], self._y[on_ray] - p[:, 1]) * (1 + 1e-12) + 1e-12
+        spread = np.arcsin(np.minimum(reach / np.maximum(radius, 1e-300), 1.0))
+        lo = np.clip(np.searchsorted(self.angle, angle - spread, side="left") - 1, 0, n - 1)
+        hi = np.clip(np.searchsorted(self.angle, angle + spread, side="right"), 0, n - 1)
+        wide = (reach >= radius) | (hi - lo >= 2 * self.stride)
+        if np.any(wide):
+            # the runs either side of the nearest run end
+            q = p[wide]
+            ends = self.points[self.ends]
+            d2 = (ends[None, :, 0] - q[:, :1]) ** 2 + (ends[None, :, 1] - q[:, 1:2]) ** 2
+            near_end = self.ends[np.argmin(d2, axis=1)]
+            lo[wide] = np.maximum(near_end - self.stride, 0)
+            hi[wide] = np.minimum(near_end + self.stride, n - 1)
+        out = np.empty(len(p), dtype=np.int64)
+        # points grouped by the power of two above their range's width: one padded array a group
+        group = np.ceil(np.log2(hi - lo + 1)).astype(int)
+        for b in np.unique(group):
+            i = np.flatnonzero(group == b)
+            idx = np.minimum(lo[i, None] + np.arange(2**b)[None, :], hi[i, None])
+            dist = (self._x[idx] - p[i, :1]) ** 2 + (self._y[idx] - p[i, 1:2]) ** 2
+            out[i] = idx[np.arange(len(i)), np.argmin(dist, axis=1)]  # ascending: the first of equals
+        return out
+
+
+# --------------------------------------------------------------------------- outline
 class Outline:
     """Meridian outline (r, z) of the apical surface: (r/R)^2 + |z/a|^n = 1.
 
@@ -73,9 +132,7 @@ class Outline:
         pts = self.point(phi)
         seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
         self._phi_table, self._s_table = phi, np.concatenate([[0.0], np.cumsum(seg)])
-        from scipy.spatial import cKDTree  # here, not at the top: the figures use this module's angles without scipy
-
-        self._tree = cKDTree(pts)
+        self._samples = SampledCurve(pts)
 
     def rho(self, phi: np.ndarray) -> np.ndarray:
         s, c = np.abs(np.sin(phi)), np.abs(np.cos(phi))
@@ -127,7 +184,7 @@ class Outline:
         depth is the distance below the outline along its normal (positive inside).
         """
         p = np.stack([r, z], axis=-1)
-        _, idx = self._tree.query(p)
+        idx = self._samples.nearest(p)
         phi = self._phi_table[idx].copy()
         h = 1e-6
         for _ in range(30):

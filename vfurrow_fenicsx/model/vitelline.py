@@ -11,8 +11,8 @@ vectorised interface, ``project(x)``, which returns for each point
 - ``curvature``: h_ij = n . d2S/dq_i dq_j of the projection chart S(q) = P(y + q_i t_i);
   at q = 0 the chart's second derivative is h_ij n, the term that keeps Newton quadratic.
 
-The membrane is a surface of revolution about z whose meridian is a cubic B-spline fitted
-to the initial apical profile (scipy), exact in the angle. ``FacetedMembrane`` is the
+The membrane is a surface of revolution about z whose meridian is the cubic spline (a B-spline)
+through the initial apical profile, exact in the angle. ``FacetedMembrane`` is the
 surface of revolution of the polyline through the mesh's apical profile nodes (zero
 curvature, normals that jump at the kinks): the paper's cause of chatter. In 2D the
 membrane is the circle of the apical radius (or the polygon through the apical nodes).
@@ -21,11 +21,12 @@ membrane is the circle of the apical radius (or the polygon through the apical n
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import partial
 from typing import Protocol
 
 import numpy as np
 
-from .geometry import outline_for, ventral_angle
+from .geometry import SampledCurve, outline_for, ventral_angle
 
 
 @dataclass
@@ -78,6 +79,46 @@ def _closest_on_segments(p: np.ndarray, a: np.ndarray, b: np.ndarray):
     return foot, tangent
 
 
+class ClampedCubic:
+    """The interpolating cubic spline of points (n, d) at increasing nodes t (n,), with given first
+    derivatives at both ends (the complete spline: unique, a B-spline of degree 3 with knots at
+    the nodes), and its derivatives; extrapolated by the end pieces. numpy only: scipy.interpolate
+    takes about 0.4 s to import, for a curve built once a run (bench/README.md section 15d)."""
+
+    def __init__(self, t: np.ndarray, points: np.ndarray, start_slope: np.ndarray, end_slope: np.ndarray):
+        self.t, self.y = np.asarray(t, dtype=float), np.asarray(points, dtype=float)
+        h, dy = np.diff(self.t), np.diff(self.y, axis=0)
+        slope = dy / h[:, None]
+        n = len(self.t)
+        # the second derivatives M at the nodes: the tridiagonal system of C2 continuity and the end slopes
+        A, rhs = np.zeros((n, n)), np.zeros((n, self.y.shape[1]))
+        i = np.arange(1, n - 1)
+        A[i, i - 1], A[i, i], A[i, i + 1] = h[:-1], 2 * (h[:-1] + h[1:]), h[1:]
+        rhs[1:-1] = 6 * (slope[1:] - slope[:-1])
+        A[0, 0], A[0, 1], rhs[0] = 2 * h[0], h[0], 6 * (slope[0] - start_slope)
+        A[-1, -2], A[-1, -1], rhs[-1] = h[-1], 2 * h[-1], 6 * (end_slope - slope[-1])
+        self.M = np.linalg.solve(A, rhs)
+        self.h, self.slope = h, slope
+
+    def _piece(self, t: np.ndarray):
+        t = np.asarray(t, dtype=float)
+        k = np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, len(self.h) - 1)
+        h = self.h[k][:, None]
+        a, b = (self.t[k + 1] - t)[:, None], (t - self.t[k])[:, None]
+        return k, h, a, b, self.M[k], self.M[k + 1]
+
+    def __call__(self, t: np.ndarray, nu: int = 0) -> np.ndarray:
+        """The spline (nu = 0) or its nu-th derivative (1, 2) at t (N,): (N, d)."""
+        return self.values(t)[nu]
+
+    def values(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The spline and its first two derivatives at t (N,), each (N, d)."""
+        k, h, a, b, m0, m1 = self._piece(t)
+        c = (m0 * a**3 + m1 * b**3) / (6 * h) + (self.y[k] / h - m0 * h / 6) * a + (self.y[k + 1] / h - m1 * h / 6) * b
+        c1 = (m1 * b**2 - m0 * a**2) / (2 * h) + self.slope[k] - (m1 - m0) * h / 6
+        return c, c1, (m0 * a + m1 * b) / h
+
+
 class MeridianCurve:
     """A curve C(t) = (r(t), z(t)), t in [0, 1], from the posterior (r = 0) to the anterior pole."""
 
@@ -88,25 +129,18 @@ class MeridianCurve:
         self.t_nodes = t / t[-1]
         # tangents at the poles point along +r / -r: the surface closes smoothly there
         L = self.length
-        # here, not at the top: scipy's interpolate and spatial packages take about 0.4 s to import,
-        # and only the 3D B-spline membrane needs them (bench/README.md section 12)
-        from scipy.interpolate import make_interp_spline
-        from scipy.spatial import cKDTree
-
-        self.spline = make_interp_spline(self.t_nodes, points, k=3,
-                                         bc_type=([(1, np.array([L, 0.0]))], [(1, np.array([-L, 0.0]))]))
-        self.d1, self.d2 = self.spline.derivative(1), self.spline.derivative(2)
+        cubic = ClampedCubic(self.t_nodes, points, np.array([L, 0.0]), np.array([-L, 0.0]))
+        self.spline, self.d1, self.d2 = cubic, partial(cubic, nu=1), partial(cubic, nu=2)
         self._samples = np.linspace(0.0, 1.0, 4001)
-        self._tree = cKDTree(self.spline(self._samples))
+        self._nearest = SampledCurve(self.spline(self._samples))
 
     def closest(self, p: np.ndarray) -> np.ndarray:
         """Parameter t of the closest curve point: dense start, safeguarded Newton."""
-        _, idx = self._tree.query(p)
-        t = self._samples[idx].copy()
+        t = self._samples[self._nearest.nearest(p)]
         h = self._samples[1] - self._samples[0]
         lo, hi = np.clip(t - h, 0.0, 1.0), np.clip(t + h, 0.0, 1.0)
         for _ in range(30):
-            c, c1, c2 = self.spline(t), self.d1(t), self.d2(t)
+            c, c1, c2 = self.spline.values(t)
             d = c - p
             g = np.einsum("ij,ij->i", d, c1)
             dg = np.einsum("ij,ij->i", c1, c1) + np.einsum("ij,ij->i", d, c2)
@@ -141,7 +175,7 @@ class SurfaceOfRevolution:
     def project(self, x: np.ndarray) -> Projection:
         p = np.stack([np.hypot(x[:, 0], x[:, 1]), x[:, 2]], axis=-1)
         t = self.curve.closest(p)
-        c, c1, c2 = self.curve.spline(t), self.curve.d1(t), self.curve.d2(t)
+        c, c1, c2 = self.curve.spline.values(t)
         speed = np.linalg.norm(c1, axis=1)
         m = c1 / speed[:, None]
         n_rz = np.stack([m[:, 1], -m[:, 0]], axis=-1)

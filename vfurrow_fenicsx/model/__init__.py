@@ -24,8 +24,8 @@ Owns, one module each:
 - ``simulation``: ``Simulation``, a scene's forms and fields and one load step of it.
 
 Imports: ``config`` and ``solver`` of this package; never ``runs``, ``results``, ``study``,
-``post`` or the command line. This package's ``__init__`` imports nothing, and the geometry
-(scipy only where an outline is built), the sections and the furrow shape import no dolfinx,
-MPI or scipy, so the figures use them on results alone; every other module that imports
-dolfinx, PETSc or gmsh imports ``solver`` (the gate: ``dolfinx_solver`` first) before them.
+``post`` or the command line. This package's ``__init__`` imports nothing, and the geometry,
+the sections and the furrow shape import no dolfinx, MPI or scipy, so the figures use them on
+results alone; every other module that imports dolfinx, PETSc or gmsh imports ``solver`` (the
+gate: ``dolfinx_solver`` first) before them.
 """

@@ -117,3 +117,20 @@ def test_a_map_of_the_forces_plane_is_drawn_on_its_own_axes_and_tabulated(monkey
     assert ax.get_xlim()[1] == pytest.approx(1.05 * 36000) and ax.get_ylim()[1] == pytest.approx(1.05 * 6000)
     assert "the paper's alpha = 4 point" not in [t.get_text() for t in fig.legends[0].get_texts()]
     assert "schedule" not in caption
+
+
+def test_more_than_three_maps_wrap_into_rows(monkeypatch):
+    """Four models: two rows of panels (three, then one), each panel a model's, long titles wrapped."""
+    from dataclasses import replace
+
+    from vfurrow_fenicsx.post.report import closure_map
+
+    names = ["a", "b", "c", "d, a model whose name is longer than the panel it names is wide"]
+    found = [replace(_ray(alpha, 1.0, 1.2), model=name) for name in names for alpha in (1.0, 2.0, 4.0)]
+    monkeypatch.setattr(closure_map, "rays", lambda study: found)
+    fig, _ = closure_map.figure_closure_map(type("Study", (), {"title": "four"})())
+    panels = [ax for ax in fig.axes if ax.get_xlabel()]
+    assert len(panels) == 4
+    rows = sorted({round(ax.get_position().y0, 3) for ax in panels})
+    assert len(rows) == 2 and sum(round(ax.get_position().y0, 3) == rows[0] for ax in panels) == 1
+    assert panels[3].get_title() == "d, a model whose name is longer than the panel\nit names is wide"

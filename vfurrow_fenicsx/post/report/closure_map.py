@@ -21,6 +21,7 @@ The paper gives its magnitudes at alpha = 4 only (omega_ac = 1.14, omega_el = 0.
 from __future__ import annotations
 
 import math
+import textwrap
 from dataclasses import dataclass
 
 import numpy as np
@@ -255,6 +256,9 @@ MARKERS = {"closed": ("X", "k"), "open": ("o", "0.55"), "limit": ("^", "C3"), "f
            "failed": ("x", "C3")}
 
 
+PANELS_PER_ROW = 3
+
+
 def figure_closure_map(study: CaseSet) -> tuple[Figure, str]:
     """The closure map: one panel per model, 2D (solid) and 3D (dashed) on the same axes."""
     from matplotlib import colormaps
@@ -268,8 +272,14 @@ def figure_closure_map(study: CaseSet) -> tuple[Figure, str]:
     models = sorted({m for m, _ in found})
     plane = {m: next(g[0].plane for (mm, _), g in found.items() if mm == m) for m in models}
     one_plane = len({p.name for p in plane.values()}) == 1
-    fig = Figure(figsize=(max(9.0, 5.2 * len(models) + 1.2), 6.2), layout="constrained")
-    axes = np.atleast_1d(fig.subplots(1, len(models), sharex=one_plane, sharey=one_plane, squeeze=False)[0])
+    # at most three panels a row: six maps side by side leave each too small to read
+    ncols = min(PANELS_PER_ROW, len(models))
+    nrows = math.ceil(len(models) / ncols)
+    fig = Figure(figsize=(max(9.0, 5.2 * ncols + 1.2), 5.4 * nrows + 0.8), layout="constrained")
+    grid = fig.subplots(nrows, ncols, sharex=one_plane, sharey=one_plane, squeeze=False).ravel()
+    for ax in grid[len(models):]:
+        ax.remove()
+    axes = grid[: len(models)]
     norm, colours = Normalize(0.0, 1.0), colormaps["viridis"]
     for ax, model in zip(axes, models):
         p = plane[model]
@@ -288,7 +298,7 @@ def figure_closure_map(study: CaseSet) -> tuple[Figure, str]:
             _draw_schedules(ax, x_top)
             ax.plot(*PAPER_POINT, marker="*", ms=14, color="C1", mec="k", zorder=6, ls="")
             ax.set_aspect("equal")
-        ax.set_title(model, fontsize="medium")
+        ax.set_title(textwrap.fill(model, 48), fontsize="medium")
         ax.set_xlabel(p.x_label)
         ax.set_ylabel(p.y_label)
         ax.set_xlim(0, 1.05 * x_top)
@@ -302,7 +312,7 @@ def figure_closure_map(study: CaseSet) -> tuple[Figure, str]:
         handles.append(Line2D([], [], ls="", marker="*", ms=12, color="C1", mec="k", label="the paper's alpha = 4 point"))
     handles += [Line2D([], [], ls="", marker=m, color=c, label=ENDINGS[k]) for k, (m, c) in MARKERS.items()]
     fig.legend(handles=handles, loc="outside lower center", ncols=min(5, 2 + len(models)), fontsize="small", frameon=False)
-    fig.suptitle(f"{study.title}: the closure map")
+    fig.suptitle(textwrap.fill(f"{study.title}: the closure map", 60 * ncols))
     caption = ("A run at a fixed ratio of the plane's two loads is a ray through the origin (of the (omega_ac, "
                "omega_el) plane at fixed alpha; of the (apical tension, lateral stress) plane for the force-driven "
                "scenes); its points are the converged steps, coloured by h/g, with iso-lines of h/g (2D solid, 3D "

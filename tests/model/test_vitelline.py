@@ -80,6 +80,17 @@ def test_the_nearest_sample_is_the_nearest(exponent, depth):
         SampledCurve(samples[::-1])
 
 
+def test_the_nearest_sample_of_a_point_with_two_near_feet():
+    """A point near the centre of curvature of a squarish outline's shoulder has two local nearest
+    points on it; the nearest end of a run is near the farther one (found by a review): the nearest
+    sample is still the nearest. A point and its mirror image in the axis share it."""
+    samples = Outline(90.0, 250.0, 12.0).point(np.linspace(0.0, np.pi, 20001))
+    p = np.array([[38.96, 195.19], [-38.96, 195.19], [0.0, 0.0], [0.0, 240.0]])
+    found = SampledCurve(samples).nearest(p)
+    best = [int(np.argmin(np.linalg.norm(samples - np.abs(q), axis=1))) for q in p]
+    assert list(found) == best
+
+
 def test_derivatives_against_finite_differences(surface):
     rng = np.random.default_rng(3)
     t, th = rng.uniform(0.01, 0.99, 200), rng.uniform(-np.pi, np.pi, 200)

@@ -134,3 +134,6 @@ def test_more_than_three_maps_wrap_into_rows(monkeypatch):
     rows = sorted({round(ax.get_position().y0, 3) for ax in panels})
     assert len(rows) == 2 and sum(round(ax.get_position().y0, 3) == rows[0] for ax in panels) == 1
     assert panels[3].get_title() == "d, a model whose name is longer than the panel\nit names is wide"
+    fig.canvas.draw()  # the tick labels exist once drawn: every panel with no panel below it has its own
+    labelled = [any(t.get_visible() and t.get_text() for t in ax.get_xticklabels()) for ax in panels]
+    assert labelled == [False, True, True, True]

@@ -25,7 +25,7 @@ Owns, one module each:
 
 Imports: ``config`` and ``solver`` of this package; never ``runs``, ``results``, ``study``,
 ``post`` or the command line. This package's ``__init__`` imports nothing, and the geometry,
-the sections and the furrow shape import no dolfinx, MPI or scipy, so the figures use them on
-results alone; every other module that imports dolfinx, PETSc or gmsh imports ``solver`` (the
-gate: ``dolfinx_solver`` first) before them.
+the membrane's surfaces, the sections and the furrow shape import no dolfinx, MPI or scipy, so
+the figures use them on results alone; every other module that imports dolfinx, PETSc or gmsh
+imports ``solver`` (the gate: ``dolfinx_solver`` first) before them.
 """

@@ -58,61 +58,73 @@ class MeshGenerationError(RuntimeError):
     """The requested mesh cannot be built (for example an inverted element)."""
 
 
-# --------------------------------------------------------------------------- outline
+# --------------------------------------------------------------------------- sampled curve
 class SampledCurve:
     """Dense samples of a meridian curve (r, z) that every ray from the origin crosses once (the
     outline, the membrane's meridian), in order from the posterior to the anterior pole, and the
     nearest sample of each query point: the start of a closest-point Newton iteration. numpy
     only: scipy.spatial's k-d tree takes about 0.8 s to import, more than all of a run's queries
-    (bench/README.md section 15d).
+    (bench/README.md section 15d). Points are taken with r >= 0 (a point and its mirror image in
+    the axis have the same nearest sample).
 
-    The sample on a point's own ray is at some distance D from it, so the nearest sample is within
-    D too, and within asin(D / |p|) of the point's polar angle: where that range holds few samples
-    (a point near the curve: the apical nodes and the membrane) they are compared one by one, which
-    is exact. Elsewhere (a point deep in a thick shell, where the ray meets the curve far from the
-    point's foot) every ``stride``-th sample is compared, then the samples of the runs either side
-    of the nearest of them: exact where the distance along the curve has one minimum within a
-    run of that sample, as for a point nearer the curve than its radius of curvature (a k-d tree
-    gives the same there, tested).
+    Exact (tested against every sample), by two bounds. The sample on a point's own ray is at some
+    distance D from it, so the nearest sample is within D too, and within asin(D / |p|) of the
+    point's polar angle: where that range holds few samples (a point near the curve: the apical
+    nodes and the membrane) they are compared one by one. Elsewhere (a point deep in a thick shell,
+    where its ray meets the curve far from its foot, or near the origin) every ``stride``-th sample
+    (a run's end) is compared first: each sample is within half the longest run's path length of
+    an end, so the nearest sample lies in a run next to an end at most that much farther than the
+    nearest end, and the samples of those runs are compared one by one.
     """
 
-    def __init__(self, points: np.ndarray, stride: int = 64):
+    CHUNK = 1024  # points a pass: the padded comparisons of a deep point hold about 10 kB each
+    NARROW = 128  # samples in a range of polar angles compared one by one; wider: by the runs
+
+    def __init__(self, points: np.ndarray, stride: int = 32):
         self.points = np.asarray(points, dtype=float)
-        self._x, self._y = self.points[:, 0].copy(), self.points[:, 1].copy()
+        self._x, self._y = np.abs(self.points[:, 0]), self.points[:, 1].copy()
         self.angle = np.arctan2(self._x, -self._y)  # from the posterior pole, 0 .. pi
         if np.any(np.diff(self.angle) < 0):
             raise ValueError("a sampled meridian must turn one way about the origin")
         n = len(self.points)
         self.stride = stride
         self.ends = np.unique(np.append(np.arange(0, n, stride), n - 1))
+        path = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(self._x), np.diff(self._y)))])
+        self._half_run = 0.5 * float(np.max(np.diff(path[self.ends]), initial=0.0))
+        self._margin = 1e-9 * (1.0 + float(np.max(np.abs(self.points), initial=0.0)))
 
     def nearest(self, p: np.ndarray) -> np.ndarray:
         """Index of the nearest sample of each point p (N, 2) (the first of equally near ones)."""
         p = np.asarray(p, dtype=float).reshape(-1, 2)
+        out = np.empty(len(p), dtype=np.int64)
+        for start in range(0, len(p), self.CHUNK):
+            out[start:start + self.CHUNK] = self._nearest(p[start:start + self.CHUNK])
+        return out
+
+    def _nearest(self, p: np.ndarray) -> np.ndarray:
         n = len(self.points)
-        radius = np.hypot(p[:, 0], p[:, 1])
-        angle = np.arctan2(p[:, 0], -p[:, 1])
+        x, y = np.abs(p[:, 0]), p[:, 1]
+        radius, angle = np.hypot(x, y), np.arctan2(x, -y)
         on_ray = np.clip(np.searchsorted(self.angle, angle), 0, n - 1)
-        reach = np.hypot(self._x[on_ray] - p[:, 0], self._y[on_ray] - p[:, 1]) * (1 + 1e-12) + 1e-12
+        reach = np.hypot(self._x[on_ray] - x, self._y[on_ray] - y) * (1 + 1e-12) + 1e-12
         spread = np.arcsin(np.minimum(reach / np.maximum(radius, 1e-300), 1.0))
         lo = np.clip(np.searchsorted(self.angle, angle - spread, side="left") - 1, 0, n - 1)
         hi = np.clip(np.searchsorted(self.angle, angle + spread, side="right"), 0, n - 1)
-        wide = (reach >= radius) | (hi - lo >= 2 * self.stride)
+        wide = (reach >= radius) | (hi - lo >= self.NARROW)
         if np.any(wide):
-            # the runs either side of the nearest run end
-            q = p[wide]
-            ends = self.points[self.ends]
-            d2 = (ends[None, :, 0] - q[:, :1]) ** 2 + (ends[None, :, 1] - q[:, 1:2]) ** 2
-            near_end = self.ends[np.argmin(d2, axis=1)]
-            lo[wide] = np.maximum(near_end - self.stride, 0)
-            hi[wide] = np.minimum(near_end + self.stride, n - 1)
+            d = np.hypot(self._x[self.ends][None, :] - x[wide, None], self._y[self.ends][None, :] - y[wide, None])
+            near = d <= d.min(axis=1, keepdims=True) + self._half_run + self._margin
+            first = np.argmax(near, axis=1)
+            last = near.shape[1] - 1 - np.argmax(near[:, ::-1], axis=1)
+            lo[wide] = self.ends[np.maximum(first - 1, 0)]
+            hi[wide] = self.ends[np.minimum(last + 1, len(self.ends) - 1)]
         out = np.empty(len(p), dtype=np.int64)
         # points grouped by the power of two above their range's width: one padded array a group
         group = np.ceil(np.log2(hi - lo + 1)).astype(int)
         for b in np.unique(group):
             i = np.flatnonzero(group == b)
             idx = np.minimum(lo[i, None] + np.arange(2**b)[None, :], hi[i, None])
-            dist = (self._x[idx] - p[i, :1]) ** 2 + (self._y[idx] - p[i, 1:2]) ** 2
+            dist = (self._x[idx] - x[i, None]) ** 2 + (self._y[idx] - y[i, None]) ** 2
             out[i] = idx[np.arange(len(i)), np.argmin(dist, axis=1)]  # ascending: the first of equals
         return out
 

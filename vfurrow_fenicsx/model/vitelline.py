@@ -101,14 +101,14 @@ class ClampedCubic:
         self.h, self.slope = h, slope
 
     def _piece(self, t: np.ndarray):
-        t = np.asarray(t, dtype=float)
+        t = np.atleast_1d(np.asarray(t, dtype=float))
         k = np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, len(self.h) - 1)
         h = self.h[k][:, None]
         a, b = (self.t[k + 1] - t)[:, None], (t - self.t[k])[:, None]
         return k, h, a, b, self.M[k], self.M[k + 1]
 
     def __call__(self, t: np.ndarray, nu: int = 0) -> np.ndarray:
-        """The spline (nu = 0) or its nu-th derivative (1, 2) at t (N,): (N, d)."""
+        """The spline (nu = 0) or its nu-th derivative (1, 2) at t (N,): (N, d) (a number t: (1, d))."""
         return self.values(t)[nu]
 
     def values(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -280,6 +280,9 @@ def figure_closure_map(study: CaseSet) -> tuple[Figure, str]:
     for ax in grid[len(models):]:
         ax.remove()
     axes = grid[: len(models)]
+    for k, ax in enumerate(axes):
+        if k + ncols >= len(models):  # nothing below it: a shared x axis would leave it unlabelled
+            ax.tick_params(labelbottom=True)
     norm, colours = Normalize(0.0, 1.0), colormaps["viridis"]
     for ax, model in zip(axes, models):
         p = plane[model]

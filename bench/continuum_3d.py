@@ -4,13 +4,16 @@ The reference (bench/README.md, section 13b) is configs/alpha4.yaml (the quarter
 with the 2D continuum's basal cortex (material.basal_tension 960 Pa um = 0.03 E T), the
 exponential wedge and an 8 um border, on Q2 with 4 layers at the default preset's in-surface
 sizes (graded 2.25 to 8 um round the body, 16 um along it). Each level changes one resolution:
-through the thickness (Q2 with 1 to 4 layers; Q1 with 2, 4 and 8) and round the body (the
-circumferential and dorsal sizes together x1.5 and x2, the axial size kept). Each preset runs the
+through the thickness (Q2 with 1 to 4 layers; Q1 with 2, 4 and 8; Q2 with 2, 4 and 8 at x2 round
+the body, where 8 layers fit one rank) and round the body (the circumferential and dorsal sizes
+together x1.5 and x2, the axial size kept). Each preset runs the
 same mechanics with its own discretisation. Every case is a `run` to tau 1.9 in its own process,
 one rank, `nice -n 5`; the table is read from the folders' observables.csv and run.json: h, g,
 h/g at tau 1.9, the basal and apical crossings of every step, dofs, Newton iterations, wall time,
 peak memory. Richardson on each three-level family gives the observed order and the
-extrapolated value; the reference's error bar is its distance from them.
+extrapolated value; the reference's error bar is its distance from them. The continuum estimate
+(the last table) is the first of CONTINUUM's families whose h and g extrapolate; cases missing from
+the folders are listed and left out.
 
     .venv/bin/python bench/continuum_3d.py --run q2_l2 q2_l4_c2     # run those cases (skips finished ones)
     .venv/bin/python bench/continuum_3d.py --run all
@@ -56,15 +59,24 @@ CASES: dict[str, tuple[str, list[str]]] = {
        for n in (2, 4, 8)},
     "q2_l4_c15": ("Q2, 4 layers, x1.5 round the body", [*Q2, "mesh.layers=4", *sizes(1.5), *CORTEX]),
     "q2_l4_c2": ("Q2, 4 layers, x2 round the body", [*Q2, "mesh.layers=4", *sizes(2.0), *CORTEX]),
+    # Q2 x1 with 8 layers (~330k dofs) does not fit one rank here; at x2 round the body (within 0.15 %
+    # of x1 in g) the thickness family reaches 8 layers
+    **{f"q2_l{n}_c2": (f"Q2, {n} layers, x2 round the body", [*Q2, f"mesh.layers={n}", *sizes(2.0), *CORTEX])
+       for n in (2, 8)},
     **{name: (f"preset {name}", [f"preset={name}", *CORTEX]) for name in ("fast", "default", "accurate", "paper")},
 }
 #: three-level families for Richardson: (what is refined, [(case, its size h), ...] coarse to fine)
 FAMILIES = [("through the thickness (Q2, 1/layers)", [("q2_l1", 1.0), ("q2_l2", 0.5), ("reference", 0.25)]),
             ("through the thickness (Q2, 1/layers: 2, 3, 4)", [("q2_l2", 1 / 2), ("q2_l3", 1 / 3), ("reference", 1 / 4)]),
             ("through the thickness (Q1, 1/layers)", [("q1_l2", 1 / 2), ("q1_l4", 1 / 4), ("q1_l8", 1 / 8)]),
+            ("through the thickness (Q2 at x2, 1/layers: 2, 4, 8)",
+             [("q2_l2_c2", 1 / 2), ("q2_l4_c2", 1 / 4), ("q2_l8_c2", 1 / 8)]),
             ("round the body (Q2 4 layers, circumferential size)",
              [("q2_l4_c2", 2.0), ("q2_l4_c15", 1.5), ("reference", 1.0)])]
 QUANTITIES = ("h", "g", "h_over_g")
+#: the families whose extrapolated h and g are the continuum estimate, first found first: Q2 through
+#: the thickness at x2 round the body (to 8 layers), else at x1 (to 4)
+CONTINUUM = ("through the thickness (Q2 at x2, 1/layers: 2, 4, 8)", "through the thickness (Q2, 1/layers)")
 
 
 def run_case(name: str, out: Path) -> None:
@@ -130,12 +142,14 @@ def table(out: Path, reference: Path | None) -> None:
     for name, (label, _) in CASES.items():
         c = found[name]
         if c is None:
-            print(f"| {label} | not run | | | | | | | | | |")
             continue
         errs = ", ".join(f"{100 * (c[q] / ref[q] - 1):+.2f} %" for q in QUANTITIES) if ref and name != "reference" else ""
         print(f"| {label} | {c['status']}, {c['tau']:.3g} | {c['h']:.3f} | {c['g']:.3f} | {c['h_over_g']:.4f} | {errs} | "
               f"{c['crossings']} | {c['dofs']:,} | {c['iterations']} | {c['wall']:.0f}, {c['ranks']} | {c['memory']:.2f} |")
-    continuum = None
+    missing = [name for name in CASES if found[name] is None]
+    if missing:
+        print(f"\nnot in {out} (not run, or not finished): {', '.join(missing)}")
+    extrapolated: dict[str, dict[str, float]] = {}
     print("\nRichardson, each family coarse to fine (p: observed order; f_inf: extrapolated; "
           "the reference's error: reference / f_inf - 1)")
     print("| family | quantity | levels | p | f_inf | reference's error |")
@@ -155,17 +169,18 @@ def table(out: Path, reference: Path | None) -> None:
                       f"within {100 * spread:.2f} % of the coarser levels |")
                 continue
             f_inf = f[2] + (f[2] - f[1]) / ((hs[1] / hs[2]) ** p - 1)
-            if what == FAMILIES[0][0]:
-                continuum = {**(continuum or {}), q: f_inf}
+            extrapolated.setdefault(what, {})[q] = f_inf
             print(f"| {what} | {q} | {' / '.join(f'{x:.4f}' for x in f)} | {p:.2f} | {f_inf:.4f} | "
                   f"{100 * (f[2] / f_inf - 1):+.2f} % |")
-    if not continuum or not {"h", "g"} <= set(continuum):
+    # the continuum estimate: Q2 extrapolated through the thickness (round the body x1.5 is within
+    # 0.01 % of x1, x2 within 0.15 %), h/g as the ratio of the extrapolated h and g
+    source = next((what for what in CONTINUUM if {"h", "g"} <= set(extrapolated.get(what, {}))), None)
+    if source is None:
         return
-    # the continuum estimate: the reference's element extrapolated through the thickness (round the
-    # body it is converged to 0.01 %), h/g as the ratio of the extrapolated h and g
+    continuum = {"h": extrapolated[source]["h"], "g": extrapolated[source]["g"]}
     continuum["h_over_g"] = continuum["h"] / continuum["g"]
     print(f"\nagainst the continuum estimate h {continuum['h']:.3f}, g {continuum['g']:.3f}, "
-          f"h/g {continuum['h_over_g']:.4f}")
+          f"h/g {continuum['h_over_g']:.4f} ({source})")
     print("| case | h, g, h/g error |")
     print("|---|---|")
     for name, (label, _) in CASES.items():

@@ -157,7 +157,7 @@ def table(out: Path, reference: Path | None) -> None:
     for what, levels in FAMILIES:
         cases = [found[name] for name, _ in levels]
         if any(c is None or c["tau"] < 1.9 - 1e-9 for c in cases):
-            print(f"| {what} | | not every level reached tau 1.9 | | | |")
+            print(f"| {what} | | a level is missing or short of tau 1.9 | | | |")
             continue
         hs = [size for _, size in levels]
         for q in QUANTITIES:

@@ -79,6 +79,15 @@ QUANTITIES = ("h", "g", "h_over_g")
 CONTINUUM = ("through the thickness (Q2 at x2, 1/layers: 2, 4, 8)", "through the thickness (Q2, 1/layers)")
 
 
+#: figures a section recorded from a folder since gone, used (and marked) with --recorded when the folder
+#: is missing: bench/README.md 13c's table and round-the-body family (2026-12-24 04:50-06:40 UTC)
+RECORDED: dict[str, dict] = {
+    "q2_l4_c2": {"status": "completed", "tau": 1.9, "dofs": 79300, "ranks": 1, "iterations": 50, "wall": 2413.0,
+                 "memory": 1.10, "crossings": 0, "h": 29.9741, "g": 94.5144, "h_over_g": 29.9741 / 94.5144,  # printed 0.3171
+                 "recorded": "bench/README.md 13c"},
+}
+
+
 def run_case(name: str, out: Path) -> None:
     folder = out / name
     if (folder / "run.json").exists() and json.loads((folder / "run.json").read_text()).get("status"):
@@ -108,7 +117,8 @@ def read_case(folder: Path) -> dict | None:
     last = rows[-1]
     crossings = max(int(float(r.get("basal_crossings") or 0)) + int(float(r.get("apical_crossings") or 0))
                     for r in rows)
-    return {"status": info["status"], "tau": float(last["tau"]), "dofs": info["dofs"], "ranks": info["mpi_size"],
+    return {"rows": {round(float(r["tau"]), 6): {q: float(r[q]) for q in QUANTITIES} for r in rows},
+            "status": info["status"], "tau": float(last["tau"]), "dofs": info["dofs"], "ranks": info["mpi_size"],
             "iterations": sum(s["iterations"] for s in info["steps"]), "wall": info["wall_time"],
             "memory": info.get("peak_memory_total_mb", float("nan")) / 1024, "crossings": crossings,
             **{q: float(last[q]) for q in QUANTITIES}}
@@ -133,8 +143,10 @@ def observed_order(f: list[float], h: list[float]) -> float | None:
     return 0.5 * (lo + hi)
 
 
-def table(out: Path, reference: Path | None) -> None:
+def table(out: Path, reference: Path | None, recorded: bool = False) -> None:
     found = {name: read_case(reference if name == "reference" and reference else out / name) for name in CASES}
+    if recorded:
+        found.update({name: figures for name, figures in RECORDED.items() if found[name] is None})
     ref = found["reference"]
     print("| case | status, tau | h (um) | g (um) | h/g | vs reference: h, g, h/g | crossings | dofs | Newton | "
           "wall (s), ranks | memory (GB) |")
@@ -144,6 +156,8 @@ def table(out: Path, reference: Path | None) -> None:
         if c is None:
             continue
         errs = ", ".join(f"{100 * (c[q] / ref[q] - 1):+.2f} %" for q in QUANTITIES) if ref and name != "reference" else ""
+        if "recorded" in c:
+            label = f"{label} (recorded: {c['recorded']})"
         print(f"| {label} | {c['status']}, {c['tau']:.3g} | {c['h']:.3f} | {c['g']:.3f} | {c['h_over_g']:.4f} | {errs} | "
               f"{c['crossings']} | {c['dofs']:,} | {c['iterations']} | {c['wall']:.0f}, {c['ranks']} | {c['memory']:.2f} |")
     missing = [name for name in CASES if found[name] is None]
@@ -151,8 +165,8 @@ def table(out: Path, reference: Path | None) -> None:
         print(f"\nnot in {out} (not run, or not finished): {', '.join(missing)}")
     extrapolated: dict[str, dict[str, float]] = {}
     print("\nRichardson, each family coarse to fine (p: observed order; f_inf: extrapolated; "
-          "the reference's error: reference / f_inf - 1)")
-    print("| family | quantity | levels | p | f_inf | reference's error |")
+          "the finest level's error: finest / f_inf - 1, the reference's in the x1 families)")
+    print("| family | quantity | levels | p | f_inf | finest level's error |")
     print("|---|---|---|---|---|---|")
     for what, levels in FAMILIES:
         cases = [found[name] for name, _ in levels]
@@ -172,6 +186,21 @@ def table(out: Path, reference: Path | None) -> None:
             extrapolated.setdefault(what, {})[q] = f_inf
             print(f"| {what} | {q} | {' / '.join(f'{x:.4f}' for x in f)} | {p:.2f} | {f_inf:.4f} | "
                   f"{100 * (f[2] / f_inf - 1):+.2f} % |")
+    # a family with a level short of tau 1.9: its levels at the last tau they all wrote (not the
+    # continuum at tau 1.9, only how far a level moves the answer there)
+    # (the levels with folders: a recorded level has no steps)
+    for what, levels in FAMILIES:
+        named = [(name, found[name]) for name, _ in levels if found[name] is not None and "rows" in found[name]]
+        cases = [c for _, c in named]
+        if len(cases) >= 2 and any(c["tau"] < 1.9 - 1e-9 for c in cases):
+            tau = max(set.intersection(*(set(c["rows"]) for c in cases)))
+            print(f"\n{what}, short of tau 1.9: {', '.join(name for name, _ in named)} at tau {tau:g}, the last "
+                  f"they all wrote (the finer against the coarsest)")
+            print("| quantity | levels | finer / coarsest - 1 |\n|---|---|---|")
+            for q in QUANTITIES:
+                f = [c["rows"][tau][q] for c in cases]
+                print(f"| {q} | {' / '.join(f'{x:.4f}' for x in f)} | "
+                      f"{', '.join(f'{100 * (x / f[0] - 1):+.2f} %' for x in f[1:])} |")
     # the continuum estimate: Q2 extrapolated through the thickness (round the body x1.5 is within
     # 0.01 % of x1, x2 within 0.15 %), h/g as the ratio of the extrapolated h and g
     source = next((what for what in CONTINUUM if {"h", "g"} <= set(extrapolated.get(what, {}))), None)
@@ -194,6 +223,8 @@ def main() -> None:
     ap.add_argument("--run", nargs="*", default=[], help=f"cases to run first ({', '.join(CASES)}, or all)")
     ap.add_argument("--out", type=Path, default=ROOT / "results" / "continuum_3d_levels")
     ap.add_argument("--reference", type=Path, default=None, help="the reference's run folder, if run elsewhere")
+    ap.add_argument("--recorded", action="store_true",
+                    help=f"a missing folder of {', '.join(RECORDED)} taken from its recorded figures (marked)")
     args = ap.parse_args()
     print(header(__file__, "1 rank a case, nice -n 5"))
     names = list(CASES) if args.run == ["all"] else args.run
@@ -201,7 +232,7 @@ def main() -> None:
         if name not in CASES:
             raise SystemExit(f"unknown case {name!r}: choose from {', '.join(CASES)}")
         run_case(name, args.out)
-    table(args.out, args.reference)
+    table(args.out, args.reference, args.recorded)
 
 
 if __name__ == "__main__":

@@ -74,6 +74,8 @@ FAMILIES = [("through the thickness (Q2, 1/layers)", [("q2_l1", 1.0), ("q2_l2", 
             ("round the body (Q2 4 layers, circumferential size)",
              [("q2_l4_c2", 2.0), ("q2_l4_c15", 1.5), ("reference", 1.0)])]
 QUANTITIES = ("h", "g", "h_over_g")
+#: how sharp the basal hinge is and how near a node fold (observables.csv), compared at a shared tau
+HINGE = ("basal_kink", "min_det_F_nodes")
 #: the families whose extrapolated h and g are the continuum estimate, first found first: Q2 through
 #: the thickness at x2 round the body (to 8 layers), else at x1 (to 4)
 CONTINUUM = ("through the thickness (Q2 at x2, 1/layers: 2, 4, 8)", "through the thickness (Q2, 1/layers)")
@@ -117,7 +119,7 @@ def read_case(folder: Path) -> dict | None:
     last = rows[-1]
     crossings = max(int(float(r.get("basal_crossings") or 0)) + int(float(r.get("apical_crossings") or 0))
                     for r in rows)
-    return {"rows": {round(float(r["tau"]), 6): {q: float(r[q]) for q in QUANTITIES} for r in rows},
+    return {"rows": {round(float(r["tau"]), 6): {q: float(r[q]) for q in (*QUANTITIES, *HINGE) if r.get(q)} for r in rows},
             "status": info["status"], "tau": float(last["tau"]), "dofs": info["dofs"], "ranks": info["mpi_size"],
             "iterations": sum(s["iterations"] for s in info["steps"]), "wall": info["wall_time"],
             "memory": info.get("peak_memory_total_mb", float("nan")) / 1024, "crossings": crossings,
@@ -197,7 +199,7 @@ def table(out: Path, reference: Path | None, recorded: bool = False) -> None:
             print(f"\n{what}, short of tau 1.9: {', '.join(name for name, _ in named)} at tau {tau:g}, the last "
                   f"they all wrote (the finer against the coarsest)")
             print("| quantity | levels | finer / coarsest - 1 |\n|---|---|---|")
-            for q in QUANTITIES:
+            for q in (*QUANTITIES, *HINGE):
                 f = [c["rows"][tau][q] for c in cases]
                 print(f"| {q} | {' / '.join(f'{x:.4f}' for x in f)} | "
                       f"{', '.join(f'{100 * (x / f[0] - 1):+.2f} %' for x in f[1:])} |")

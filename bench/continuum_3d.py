@@ -157,7 +157,8 @@ def table(out: Path, reference: Path | None, recorded: bool = False) -> None:
         c = found[name]
         if c is None:
             continue
-        errs = ", ".join(f"{100 * (c[q] / ref[q] - 1):+.2f} %" for q in QUANTITIES) if ref and name != "reference" else ""
+        same_tau = ref is not None and name != "reference" and abs(c["tau"] - ref["tau"]) < 1e-9
+        errs = ", ".join(f"{100 * (c[q] / ref[q] - 1):+.2f} %" for q in QUANTITIES) if same_tau else ""
         if "recorded" in c:
             label = f"{label} (recorded: {c['recorded']})"
         print(f"| {label} | {c['status']}, {c['tau']:.3g} | {c['h']:.3f} | {c['g']:.3f} | {c['h_over_g']:.4f} | {errs} | "

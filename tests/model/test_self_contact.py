@@ -11,6 +11,7 @@ from vfurrow_fenicsx.config import load_scene
 from vfurrow_fenicsx.model.sections import segment_crossings
 from vfurrow_fenicsx.model.self_contact import SHARE_KEPT, closest_features, find_pairs, pair_terms, step_fraction
 from vfurrow_fenicsx.model.simulation import Simulation
+from vfurrow_fenicsx.model.smooth_surface import patch_terms
 from vfurrow_fenicsx.runs.runner import run
 
 # the paper's ring at size 6, alpha 2: its flanks meet at tau 1.668, before its located fold at 1.72
@@ -534,11 +535,18 @@ def test_a_3d_surface_folded_onto_itself_has_exact_terms_on_the_smooth_surface()
     assert len(found.slave) > 100
     _assert_exact_terms(surf, x, n, jacobian_rel=1e-5, energy_rel=1e-5)
     # a node's stencil reaches past its facet's corners (the rings the nodal normals are made of)
-    nodes = surf._terms(x, found)[0]
-    assert nodes.shape[1] > 4
+    stencil = patch_terms(x, found.slave, found.facet, surf.facets, surf.around, surf.sign)[0]
+    assert stencil.shape[1] > 4 and np.array_equal(stencil[:, 0], found.slave)
     sim.destroy()
 
 
 def test_the_smooth_surface_is_3d_only():
-    with pytest.raises(ValueError, match="smooth is 3D only"):
+    """A 2D ring refuses the smooth surface in one line that says why; a 3D body takes it, and a
+    ring keeps its faceted polyline by default."""
+    with pytest.raises(ValueError, match="smooth is 3D only") as refused:
         _scene("self_contact.shape=smooth")
+    assert "\n" not in str(refused.value) and "polyline" in str(refused.value)
+    assert _scene().self_contact.shape == "faceted"
+    body = load_scene("configs/alpha4.yaml", ["geometry.symmetry=full", "self_contact.surfaces=apical",
+                                               "self_contact.shape=smooth"])
+    assert body.self_contact.shape == "smooth"

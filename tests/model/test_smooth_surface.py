@@ -91,7 +91,7 @@ def test_over_a_pyramids_apex_the_smooth_gap_has_the_patches_curvature_not_one_o
         x[5] = [1 + dx, 1 - 1e-3, 0.31]
         faceted = pair_terms(x[5], x[facets[0]], 1.0)
         assert np.abs(faceted[3][:3, :3]).max() > 30  # the ball round the apex
-        found = find_pairs(x, facets, 1.0, 0.5, 0.1, smooth=True)
+        found = find_pairs(x, facets, 1.0, 0.5, 0.1, nodal_normals(x, facets, 1.0))
         p = np.flatnonzero(found.slave == 5)
         assert len(p) == 1 and found.gap[p[0]] == pytest.approx(0.01, abs=1e-4)
         _, g, _, G, H = patch_terms(x, found.slave[p], found.facet[p], facets, around, 1.0)

@@ -329,23 +329,23 @@ def _near(x: np.ndarray, facets: np.ndarray, reach: float) -> tuple[np.ndarray, 
 
 
 def find_pairs(x: np.ndarray, facets: np.ndarray, sign: float, depth: float, clearance: float,
-               smooth: bool = False) -> SurfacePairs:
+               normals: np.ndarray | None = None) -> SurfacePairs:
     """The active pairs of the surface through the nodes ``x`` (N, d) with ``facets`` (F, d), node
     indices in x: every node against the facing facets that are not its own, within ``depth``
     behind and ``clearance`` in front, per node the closest facet it is in front of, else the least
     penetrated (module docstring; numpy and scipy only: the
     search is one k-d tree query of the facets' centroids against the nodes, so it grows as
-    N log N). ``smooth`` (3D): the gap to each facet's curved patch through its nodal normals
-    (``model.smooth_surface``), where the node's closest point on it is on the facet, within
-    XI_MARGIN."""
+    N log N). With the surface's nodal ``normals`` (3D, the smooth surface): the gap to each
+    facet's curved patch through them (``model.smooth_surface``), where the node's closest point
+    on it is on the facet, within XI_MARGIN."""
     C = x[facets]
     d = x.shape[1]
     N = _normals(C, sign)
     n_facet = N / np.linalg.norm(N, axis=1)[:, None]
     centre = C.mean(axis=1)
     size = np.linalg.norm(C - centre[:, None], axis=2).max()
+    smooth = normals is not None
     if smooth:  # how far each facet's curved patch stands off its plane, at most
-        normals = nodal_normals(x, facets, sign)
         bulge = patch_bulge(C, normals[facets])
     else:
         bulge = np.zeros(len(facets))
@@ -547,9 +547,11 @@ class SurfaceSelfContact:
         (:meth:`hold`), the nodes the search finds in contact, each on the facet and feature it was
         first found with in this solve, those within the clearance there."""
         if self._last is None or not np.array_equal(self._last[0], x):
-            found = find_pairs(x, self.facets, self.sign, self.depth, self.clearance, self.smooth)
+            # the nodal normals of this state, once: the search, the kept and the held patches use them
+            normals = nodal_normals(x, self.facets, self.sign) if self.smooth else None
+            found = find_pairs(x, self.facets, self.sign, self.depth, self.clearance, normals)
             if self.smooth:
-                found = self._keep_patches(x, found)
+                found = self._keep_patches(x, found, normals)
             held = self._held
             if held is not None and len(found.slave):
                 new = ~np.isin(found.slave, held.slave)
@@ -561,8 +563,7 @@ class SurfaceSelfContact:
                 order = np.argsort(held.slave)
                 k = order[np.searchsorted(held.slave[order], found.slave)]
                 if self.smooth:
-                    g, w, ok = closest_points(x[found.slave], x[held.facet[k]],
-                                              nodal_normals(x, self.facets, self.sign)[held.facet[k]], self.sign)
+                    g, w, ok = closest_points(x[found.slave], x[held.facet[k]], normals[held.facet[k]], self.sign)
                     # a cubic patch far beyond its facet is no surface: there the node moves on to the
                     # patch it presses on now, and holds that one
                     off = ~ok | (w < -HELD_REACH).any(axis=1)
@@ -579,7 +580,7 @@ class SurfaceSelfContact:
                 self._kept = (found.slave, found.facet)
         return self._last[1]
 
-    def _keep_patches(self, x: np.ndarray, found: SurfacePairs) -> SurfacePairs:
+    def _keep_patches(self, x: np.ndarray, found: SurfacePairs, normals: np.ndarray) -> SurfacePairs:
         """``found`` with each node that pressed on a patch at the last state kept on it while its
         closest point is still on that patch's facet (within XI_MARGIN) and it is in the window:
         the patches meet along an edge at an angle (their surface is tangent-continuous only at
@@ -597,8 +598,7 @@ class SurfaceSelfContact:
         p, before = p[moved], before[moved]
         if not len(p):
             return found
-        g, w, ok = closest_points(x[found.slave[p]], x[before], nodal_normals(x, self.facets, self.sign)[before],
-                                  self.sign)
+        g, w, ok = closest_points(x[found.slave[p]], x[before], normals[before], self.sign)
         keep = ok & (g < self.clearance) & (g > -self.depth) & (w >= -XI_MARGIN).all(axis=1)
         p = p[keep]
         facet_, gap, w_ = found.facet.copy(), found.gap.copy(), found.w.copy()

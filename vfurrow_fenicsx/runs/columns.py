@@ -3,7 +3,8 @@ rule of closure_tau.
 
 Owns ``CLOSURE_TAU`` (the column's name), :func:`first_closure` (the rule: the tau of the
 first converged step with furrow_closed = 1, NaN if none), sensitivities.csv's columns
-(``SENSITIVITY_COLUMNS``) and the observables it has (``SENSITIVE_OBSERVABLES``), the names of the per-section
+(``SENSITIVITY_COLUMNS``), the methods its rows name with their steps and the observables it has
+(``SENSITIVE_OBSERVABLES``), the names of the per-section
 columns (``yolk_area_<s>``, ``section_z_<s>``, ``h_<s>``: s in um from the posterior pole)
 and :func:`yolk_section_labels`, which finds the sections among a row's columns. The
 observables (``observables``) write these columns during a run; ``results`` reads them back.
@@ -26,14 +27,23 @@ value, dJ/dp, (p/J) dJ/dp, how it was computed, whether it is differentiable the
 J itself."""
 
 
-DIRECT_METHOD = ("direct: dx/dp by one back-solve per key, J along (dx/dp, 1) by a central difference "
-                 "(p (1 +- 1e-06)); dR/dp: central difference of the residual at fixed u")
-"""sensitivities.csv's ``method`` of an observable without an assembled gradient in the state (the
-contact reaction: ``sensitivity.DIRECT_STEP``)."""
+DIRECT_STEP = 1e-6
+"""The relative step (absolute at 0) along a key's tangent (dx/dp, 1) of a direct observable
+(``sensitivity``), which ``DIRECT_METHOD`` says."""
 
-FULL_RUN_METHOD = ("central difference of full runs, p (1 +- 0.0001): the key moves the reference body "
+DIRECT_METHOD = (f"direct: dx/dp by one back-solve per key, J along (dx/dp, 1) by a central difference "
+                 f"(p (1 +- {DIRECT_STEP:g})); dR/dp: central difference of the residual at fixed u")
+"""sensitivities.csv's ``method`` of an observable without an assembled gradient in the state (the
+contact reaction)."""
+
+FULL_RUN_STEP = 1e-4
+"""The relative step (absolute at 0) of a geometric key's central difference of full runs
+(``sensitivity``): far above the runs' Newton tolerance, within the range where the mesh keeps its
+topology; ``FULL_RUN_METHOD`` says it."""
+
+FULL_RUN_METHOD = (f"central difference of full runs, p (1 +- {FULL_RUN_STEP:g}): the key moves the reference body "
                    "(no shape derivative here)")
-"""sensitivities.csv's ``method`` of a key that moves the reference body (``sensitivity.FULL_RUN_STEP``)."""
+"""sensitivities.csv's ``method`` of a key that moves the reference body."""
 
 
 ACTIVATION_TOTALS = ("omega_ac_total", "omega_el_total", "omega_sh_total")

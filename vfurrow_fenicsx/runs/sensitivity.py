@@ -61,7 +61,9 @@ from .columns import (
     ACTIVATION_TOTALS,
     CLOSURE_TAU,
     DIRECT_METHOD,
+    DIRECT_STEP,
     FULL_RUN_METHOD,
+    FULL_RUN_STEP,
     SENSITIVE_OBSERVABLES,
     SENSITIVITY_COLUMNS,
     furrow_depth_column,
@@ -92,20 +94,9 @@ cheap function of the gathered section; far below the membrane's detachment thre
 
 METHOD = "adjoint; dR/dp: central difference of the residual at fixed u"
 
-DIRECT_STEP = 1e-6
-"""The relative step (absolute at 0) along a key's tangent (dx/dp, 1) of a direct observable
-(``DIRECT_METHOD`` says it)."""
-
 GEOMETRIC = ("geometry.", "mesh.")
 """Key prefixes without an adjoint: the body's geometry (a shape derivative, not built: the
 difference of full runs instead, :func:`differences_of_full_runs`) and the discretisation (none)."""
-
-FULL_RUN_STEP = 1e-4
-"""The relative step (absolute at 0) of a geometric key's central difference of full runs: far
-above the runs' Newton tolerance, within the range where the mesh keeps its topology
-(``FULL_RUN_METHOD`` says it)."""
-# the method strings are the files' (columns, read without the solver); they say these steps
-assert f"(p (1 +- {DIRECT_STEP:g}))" in DIRECT_METHOD and f"p (1 +- {FULL_RUN_STEP:g})" in FULL_RUN_METHOD
 
 RUN_NOISE = 1e-7
 """The relative accuracy of an observable of a full run converged to the Newton tolerance: one-sided

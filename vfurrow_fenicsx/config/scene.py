@@ -198,13 +198,16 @@ class Scene(Section):
     def _smallest_body(self) -> tuple[str, str]:
         """The body geometry.symmetry: auto picks, and why. A scene is mirror-symmetric in x = 0
         (the regions and the fields depend on |theta| only) unless its mesoderm is off the ventral
-        midline (``geometry.mesoderm_center``, 2D: then the full ring); in
+        midline (``geometry.mesoderm_center``: then the full ring or body); in
         3D the mid-transverse plane z = 0 is a mirror unless an activation or force field's axial
         extent or onset is off-centre (the outline, the caps and the membrane are symmetric about it)."""
+        centre = self.geometry.mesoderm_center
+        if centre != 0:
+            # the body's only mirror left would be z = 0, which no body here is cut by alone
+            body = "ring" if self.geometry.dimension == 2 else "body"
+            return "full", (f"auto: the full {body} (geometry.mesoderm_center = {centre:g} deg: the scene is not "
+                            "mirror-symmetric about the ventral midline)")
         if self.geometry.dimension == 2:
-            if self.geometry.mesoderm_center != 0:
-                return "full", (f"auto: the full ring (geometry.mesoderm_center = {self.geometry.mesoderm_center:g} "
-                                "deg: the scene is not mirror-symmetric about the ventral midline)")
             return "half", "auto: the half ring (every scene is mirror-symmetric about the ventral midline)"
         skewed = self.varying_fields.z_skewed
         if skewed:

@@ -43,8 +43,8 @@ class Geometry(Section):
     symmetry: Literal["auto", "full", "half", "quarter"] = field(
         "auto", "-", "body simulated: full, half (left-right mirror x=0) or quarter (also the mid-transverse plane z=0; 3D "
         "only); auto = the smallest body the scene's symmetries allow (the quarter body in 3D unless an activation or "
-        "force field is not symmetric about the middle of the egg, then the half body; the half ring in 2D), recorded in "
-        "run.json")
+        "force field is not symmetric about the middle of the egg, then the half body; the half ring in 2D; the full ring "
+        "or body when geometry.mesoderm_center is not 0), recorded in run.json")
     length: float = field(500.0, "um", "anterior-posterior length of the embryo (apical surface)", gt=0)
     diameter: float = field(180.0, "um", "diameter of the widest cross-section (apical surface)", gt=0)
     thickness: float = field(32.0, "um", "thickness of the epithelium (apical to basal)", gt=0)
@@ -60,8 +60,8 @@ class Geometry(Section):
     mesoderm_center: float = field(
         0.0, "deg", "angle of the mesoderm's centre line from the ventral midline, towards +x: the regions, every "
         "activation profile, the graded mesh, the membrane's unilateral zone and the furrow's observables are centred "
-        "there, so a scene off the midline is the centred one turned about the body's axis (2D only; it runs on the "
-        "full ring)", gt=-180, le=180)
+        "there, so a scene off the midline is the centred one turned about the body's axis (it runs on the full ring "
+        "or body)", gt=-180, le=180)
     cap_length: float = field(
         75.0, "um", "axial length of each passive pole cap (anterior, posterior), measured from the pole", gt=0)
     border_width: float = field(
@@ -74,9 +74,6 @@ class Geometry(Section):
             raise ValueError(f"geometry.thickness: must be smaller than the radius {radius:g} um, got {self.thickness:g}")
         if self.dimension == 2 and self.symmetry == "quarter":
             raise ValueError("geometry.symmetry: quarter needs the AP axis; a 2D ring is full or half")
-        if self.mesoderm_center != 0 and self.dimension == 3:
-            raise ValueError("geometry.mesoderm_center: a mesoderm off the ventral midline is built for the 2D ring "
-                             "only (its full body closes by self-contact, which 3D has not)")
         if self.mesoderm_center != 0 and self.symmetry in ("half", "quarter"):
             raise ValueError(f"geometry.mesoderm_center: a mesoderm {self.mesoderm_center:g} deg off the ventral "
                              f"midline is not mirror-symmetric about it: use geometry.symmetry full or auto, not "

@@ -42,8 +42,9 @@ from .geometry import (
     SYMMETRY_Z,
     MeshGenerationError,
     Outline,
+    furrow_angle,
     outline_for,
-    ring_pin_angles,
+    pinned_angles,
     ventral_angle,
     wrapped,
 )
@@ -303,8 +304,13 @@ def _surface_blocks_3d(geo: GeometryConfig, msh: MeshConfig, outline: Outline, a
     deg = msh.degree
     a = geo.length / 2
     theta = circumferential_nodes(geo, msh, activation)
+    if geo.mesoderm_center != 0:
+        theta = node_lines_on_pins(geo, theta)
     n_theta = len(theta) - 1
     theta_r = _refine(theta, deg)
+    # the node lines are laid out about the mesoderm's centre line (theta = 0 here) and turned
+    # with it, the caps' charts too: the circumferential index 0 is that line
+    centre = np.radians(geo.mesoderm_center)
     phi_p = outline.phi_at_z(-a + geo.cap_length)
     phi_a = np.pi - phi_p
     s_p, s_a = outline.arclength(np.array([phi_p, phi_a]))
@@ -319,7 +325,7 @@ def _surface_blocks_3d(geo: GeometryConfig, msh: MeshConfig, outline: Outline, a
         return np.stack([r * np.sin(th), -r * np.cos(th), z], axis=-1)
 
     blocks = []
-    TH, PH = np.meshgrid(theta_r, phi_r, indexing="ij")
+    TH, PH = np.meshgrid(theta_r + centre, phi_r, indexing="ij")
     blocks.append(("trunk", to_xyz(PH, TH)))
 
     # pole caps: O-grid in a chart (X, Y) = s (sin theta, -cos theta), s = arclength from pole
@@ -334,11 +340,11 @@ def _surface_blocks_3d(geo: GeometryConfig, msh: MeshConfig, outline: Outline, a
 
     for name, chart in (("ring", ring), ("square", square)):
         s = np.linalg.norm(chart, axis=-1)
-        th = ventral_angle(chart[..., 0], chart[..., 1])
+        th = ventral_angle(chart[..., 0], chart[..., 1]) + centre
         phi = outline.phi_at_arclength(s)
         if name == "ring":
             phi[:, -1] = phi_p  # the ring's outer nodes are the trunk's first node line
-            th[:, -1] = theta_r
+            th[:, -1] = theta_r + centre
         for cap in ("posterior", "anterior"):
             ph = phi if cap == "posterior" else np.pi - phi
             blocks.append((cap, to_xyz(ph, th)))
@@ -518,7 +524,7 @@ def build_shell_3d(geo: GeometryConfig, msh: MeshConfig, activation: VaryingFiel
             circ = np.where(index[:, 0] > n_circ // 2, index[:, 0] - n_circ, index[:, 0])
             index = np.stack([circ, index[:, 1], index[:, 2]], axis=-1)
             centre = pts[I * 2 + 1, J * 2 + 1] if deg == 2 else 0.5 * (pts[I, J] + pts[I + 1, J + 1])
-            th = ventral_angle(centre[:, 0], centre[:, 1])
+            th = furrow_angle(geo, centre[:, 0], centre[:, 1])
             tags = np.where(np.abs(th) < h, MESODERM, ECTODERM)
         else:
             tags = np.full(len(cells), POSTERIOR if name == "posterior" else ANTERIOR)
@@ -585,8 +591,8 @@ PIN_WARP = 4
 
 def node_lines_on_pins(geo: GeometryConfig, theta: np.ndarray) -> np.ndarray:
     """The node angles (about the mesoderm's centre line, [0, 2 pi], the last the first's periodic
-    copy) with a node line moved onto each of the full ring's pin points
-    (``geometry.ring_pin_angles``): the nearest one by at most half an element, its PIN_WARP
+    copy) with a node line moved onto each of the full ring's or body's pin points
+    (``geometry.pinned_angles``): the nearest one by at most half an element, its PIN_WARP
     neighbours either side by linearly less (fewer next to the mesoderm's centre line or its
     borders, which stay where they are)."""
     n = len(theta) - 1
@@ -594,7 +600,7 @@ def node_lines_on_pins(geo: GeometryConfig, theta: np.ndarray) -> np.ndarray:
     c = np.radians(geo.mesoderm_center)
     h = np.radians(geo.mesoderm_half_angle)
     fixed = np.flatnonzero(np.isclose(np.abs(wrapped(t)), h, atol=1e-12) | np.isclose(t, 0.0))
-    for phi in ring_pin_angles(geo):
+    for phi in pinned_angles(geo):
         target = (phi - c) % (2 * np.pi)
         k = int(np.argmin(np.abs(wrapped(t - target))))
         shift = float(wrapped(target - t[k]))
@@ -694,7 +700,9 @@ def mesh_key(geo: GeometryConfig, msh: MeshConfig, activation: VaryingFields | N
     if g["mesoderm_center"] == 0:
         g.pop("mesoderm_center")  # a centred mesoderm's mesh has the key it had before the key existed
     else:
-        g["mesoderm_center"] = [g["mesoderm_center"], PIN_WARP]  # turned, its node lines moved onto the pins
+        # turned, its node lines moved onto the pinned points (a 3D body's: one, named by its angle)
+        pinned = [] if geo.dimension == 2 else [round(float(np.degrees(phi)), 6) for phi in pinned_angles(geo)]
+        g["mesoderm_center"] = [g["mesoderm_center"], PIN_WARP, *pinned]
     m = msh.model_dump()
     m.pop("quadrature_degree")
     m.pop("cache_dir", None)

@@ -26,7 +26,7 @@ from typing import Protocol
 
 import numpy as np
 
-from .geometry import SampledCurve, outline_for, ventral_angle
+from .geometry import SampledCurve, furrow_angle, outline_for, ventral_angle
 
 
 @dataclass
@@ -272,8 +272,10 @@ def membrane_for(scene, apical_nodes: np.ndarray):
         return SurfaceOfRevolution(MeridianCurve(apical_profile_points(outline)))
     # the profile nodes: apical nodes on one meridian, both mirror halves folded onto r >= 0
     rz = np.stack([np.hypot(apical_nodes[:, 0], apical_nodes[:, 1]), apical_nodes[:, 2]], axis=-1)
-    theta = ventral_angle(apical_nodes[:, 0], apical_nodes[:, 1])
-    meridian = rz[np.abs(np.abs(theta) - np.pi) < 1e-6]  # the dorsal node line (exists in every body)
+    # the node line opposite the mesoderm's centre line (the dorsal one when it is centred) is in
+    # every body, and on one meridian unless a full body's pin points moved it (``meshing``)
+    theta = furrow_angle(geo, apical_nodes[:, 0], apical_nodes[:, 1])
+    meridian = rz[np.abs(np.abs(theta) - np.pi) < 1e-6]
     meridian = np.vstack([meridian, meridian * np.array([1.0, -1.0])])  # a quarter body holds z >= 0 only
     meridian = np.unique(np.round(meridian, 9), axis=0)
     meridian = meridian[np.argsort(meridian[:, 1])]

@@ -201,22 +201,30 @@ def observed_section(sim, probe) -> Section:
     """The section of ``probe``'s surface at the observed cross-section, in the furrow's frame
     (collective): with a mesoderm off the ventral midline (``geometry.mesoderm_center``) turned
     so that its centre line is the midline, where h, g and the folds' angles are defined. The
-    current positions are turned by the current angle of the furrow's axis and shifted onto it,
-    for the full ring may move as a whole (its pin holds no more than the rigid motions, at
-    other points than the centred ring's); the reference positions by the centre's angle."""
+    body's pin holds no more than the rigid motions, at other points than the centred body's,
+    so the centred body's state comes rigidly moved: turned about the axis (by 10-13 deg on the
+    coarse 3D body at tau 0.76) and, in a 2D ring without the membrane, shifted too. Where the
+    body is held on its axis (the membrane, or a 3D body's poles) the current positions are
+    turned by the current angle of the centre line's point about it, which leaves every distance
+    to the membrane as it is; a free ring's by the angle of its current furrow axis and shifted
+    onto it. The reference positions are turned by the centre's angle."""
     geo = sim.scene.geometry
     section = probe.section(sim.scene.output.cross_section_z, geo.length / 2, geo.dimension)
     if geo.mesoderm_center == 0:
         return section
     apical = section if probe is sim.apical else sim.apical.section(sim.scene.output.cross_section_z,
                                                                       geo.length / 2, geo.dimension)
-    # the furrow's axis: from the dorsal point of the centre line to its ventral point (both on
-    # the axis of the scene's mirror symmetry about it), however the pin let the ring move
     centre = apical.x[np.argmin(np.abs(apical.circ))]
-    axis = centre - apical.x[np.argmax(apical.circ)]
-    angle = float(ventral_angle(axis[0], axis[1]))
-    x = turned(section.x, angle)
-    x[:, 0] -= turned(centre[None, :], angle)[0, 0]  # and shifted onto it (a ring without the membrane may move)
+    if sim.membrane is not None or geo.dimension == 3:
+        # a shift would move the points off the membrane's circle (an offset of 0.3 um took a coarse
+        # body's flank off it and g from 116 to 175 um)
+        x = turned(section.x, float(ventral_angle(centre[0], centre[1])))
+    else:
+        # the furrow's axis: from the dorsal point of the centre line to its ventral point (both on
+        # the axis of the scene's mirror symmetry about it), however the pin let the ring move
+        angle = float(ventral_angle(*(centre - apical.x[np.argmax(apical.circ)])[:2]))
+        x = turned(section.x, angle)
+        x[:, 0] -= turned(centre[None, :], angle)[0, 0]
     return Section(section.circ, x, turned(section.X, np.radians(geo.mesoderm_center)), section.mirrored)
 
 

@@ -34,8 +34,8 @@ MAY_IMPORT_HEAVY = {
     "package": {""},  # check_dolfinx: dolfinx_solver, then dolfinx, when the gate (solver/__init__) calls it
     "solver": {"solver.bordered", "solver.nullspace", "solver.reduction"},
     "model": {"model.activation", "model.active", "model.body", "model.contact", "model.export", "model.forces",
-              "model.material", "model.meshing", "model.pressure", "model.probes", "model.self_contact", "model.simulation",
-              "model.tension", "model.yolk"},
+              "model.material", "model.meshing", "model.pressure", "model.probes", "model.rotation_hold",
+              "model.self_contact", "model.simulation", "model.tension", "model.yolk"},
     "runs": {"runs.checkpoint", "runs.interrupts", "runs.lock", "runs.memory", "runs.observables", "runs.output",
              "runs.runner", "runs.sensitivity", "runs.series"},
     "study": {"study.runner"},

@@ -1,8 +1,8 @@
 """A mesoderm off the ventral midline (geometry.mesoderm_center): the scene runs on the full ring or
 body, its mesh, regions and profiles are turned with the mesoderm, its pin holds no more than the
 rigid motions, and on a body of revolution it is the centred scene turned: the same h, g and (2D)
-closure tau, closed by self-contact without a crossing (checked from the written fields); in 3D
-a mesoderm turned one way is the mirror image of one turned the other way."""
+closure tau, closed by self-contact without a crossing (checked from the written fields); a 3D
+body, its rotation held opposite the furrow, gives the centred body's answer at every centre."""
 
 import numpy as np
 import pytest
@@ -10,7 +10,15 @@ from mpi4py import MPI
 
 from conftest import written_crossings
 from vfurrow_fenicsx.config import ConfigError, load_scene
-from vfurrow_fenicsx.model.geometry import MESODERM, furrow_angle, rigid_pins, ring_pin_angles, ventral_angle
+from vfurrow_fenicsx.model.geometry import (
+    MESODERM,
+    furrow_angle,
+    rigid_pins,
+    ring_pin_angles,
+    rotation_hold_point,
+    turned,
+    ventral_angle,
+)
 from vfurrow_fenicsx.model.meshing import build_arrays
 from vfurrow_fenicsx.results import read_run
 from vfurrow_fenicsx.runs.runner import run
@@ -96,64 +104,79 @@ def _body(centre, *extra):
     return load_scene("configs/alpha4.yaml", [*BODY, f"geometry.mesoderm_center={centre}", *extra])
 
 
-@pytest.mark.parametrize("centre", [20, -70])
-def test_a_3d_body_is_turned_with_its_mesoderm_and_pinned_at_nodes(centre):
+@pytest.mark.parametrize("centre", [20, -70, 35])
+def test_a_3d_body_is_the_centred_one_turned_and_held_opposite_its_furrow(centre):
     sc = _body(centre)
     arrays = build_arrays(sc.geometry, sc.mesh, sc.varying_fields)
     centred = build_arrays(_body(0).geometry, sc.mesh, sc.varying_fields)
+    # every node is the centred body's turned by the centre angle (no node line moved for a pin)
+    assert np.array_equal(arrays.structure, centred.structure)
+    assert turned(arrays.nodes, np.radians(centre)) == pytest.approx(centred.nodes, abs=1e-9)
+    assert np.array_equal(arrays.cell_tags, centred.cell_tags)
     X, structure = arrays.nodes, arrays.structure
-    # the trunk's circumferential index 0 is the mesoderm's centre line
-    line = X[(structure[:, 0] == 0) & (np.hypot(X[:, 0], X[:, 1]) > 1.0)]
+    line = X[(structure[:, 0] == 0) & (np.hypot(X[:, 0], X[:, 1]) > 1.0)]  # the trunk's index 0
     assert np.degrees(ventral_angle(line[:, 0], line[:, 1])) == pytest.approx(np.full(len(line), centre))
-    # every mesoderm cell lies within its half angle of the centre line, and there are as many as centred
     corners = X[arrays.cells[:, :8]].mean(axis=1)
     meso = arrays.cell_tags == MESODERM
     assert np.all(np.degrees(np.abs(furrow_angle(sc.geometry, corners[meso, 0], corners[meso, 1])))
                   < sc.geometry.mesoderm_half_angle)
-    assert meso.sum() == (centred.cell_tags == MESODERM).sum() and len(arrays.cells) == len(centred.cells)
-    for pins in (rigid_pins(sc.geometry, None), rigid_pins(sc.geometry, "bspline")):
-        for point, _ in pins:
-            assert np.min(np.linalg.norm(X - np.array(point), axis=1)) < 1e-9
-    (post, held_p), (ant, held_a), (side, tangent) = rigid_pins(sc.geometry, None)
-    assert held_p == (0, 1, 2) and held_a == (0, 1) and side[2] == 0.0
-    assert tangent == ((0,) if abs(side[1]) > abs(side[0]) else (1,))  # the rotation about z alone
-    assert rigid_pins(sc.geometry, "bspline") == [(side, tangent)]
+    # the rotation is held opposite the furrow, along the tangent round the axis, at a node
+    point, tangent = rotation_hold_point(sc.geometry)
+    assert np.degrees(ventral_angle(point[0], point[1])) == pytest.approx(centre - 180 if centre > 0 else centre + 180)
+    assert point[2] == 0.0 and np.dot(point, tangent) == pytest.approx(0.0, abs=1e-12)
+    assert np.min(np.linalg.norm(X - np.array(point), axis=1)) < 1e-9
+    a = sc.geometry.length / 2
+    assert rigid_pins(sc.geometry, None) == [((0.0, 0.0, -a), (0, 1, 2)), ((0.0, 0.0, a), (0, 1))]
+    assert rigid_pins(sc.geometry, "bspline") == [] and rotation_hold_point(_body(0).geometry) is None
 
 
-def test_a_3d_body_turned_with_its_mesoderm_is_the_centred_body_turned(tmp_path):
-    """At 90 deg the pinned point (the end of the x axis opposite the furrow) is already on a node
-    line, so the mesh is the centred full body's turned and h and g agree to the solver's
-    tolerance; at 20 deg the node line nearest the dorsal point is moved onto it and the body comes
-    turned about its axis by the pin (the observables turn it back): within 0.05 % of the centred
-    body, and -20 deg is its mirror image in x = 0."""
+@pytest.mark.parametrize("membrane", [True, False])
+def test_a_3d_body_turned_with_its_mesoderm_gives_the_centred_furrow(tmp_path, membrane):
+    """The centred full body's state turned: h and g to the solver's tolerance at every centre,
+    with and without the membrane, and the hold carries no force. (A pin at a coordinate axis's
+    end, where the tissue slides, turned the body by 4-13 deg and cost 0.05 % to 2 % of g where it
+    moved node lines onto the pin.)"""
     rows = {}
-    for c in (0, 90, 20, -20):
-        res = run(_body(c, "load.tau_end=0.8", "load.steps=2"), tmp_path / f"c{c}", MPI.COMM_SELF)
+    for c in (0, 20, -20, 35):
+        keys = ["load.tau_end=0.8", "load.steps=2", f"vitelline.enabled={str(membrane).lower()}"]
+        res = run(_body(c, *keys), tmp_path / f"c{c}", MPI.COMM_SELF)
         assert res.ok, res.reason
         rows[c] = res.rows[-1]
-    for key in ("h", "g"):
-        assert rows[90][key] == pytest.approx(rows[0][key], rel=1e-7)
-        assert rows[20][key] == pytest.approx(rows[-20][key], rel=1e-9)
-        assert rows[20][key] == pytest.approx(rows[0][key], rel=5e-4)
-    for c in (90, 20):
+    for c in (20, -20, 35):
+        for key in ("h", "g"):
+            assert rows[c][key] == pytest.approx(rows[0][key], rel=1e-8)
         assert abs(rows[c]["pin_reaction"]) < 1e-6 and rows[c]["apical_crossings"] == 0
         assert rows[c]["furrow_closed"] == 0.0
 
 
 @pytest.mark.slow
-def test_a_3d_furrow_opposite_its_pin_closes_by_self_contact_as_the_centred_body(tmp_path):
-    """A mesoderm 90 deg off the midline, on the full body whose pinned point is then opposite the
-    furrow (no turn by the pin): its flanks close by self-contact (facets, the coarse body of
-    docs/model.md section 9) at the centred full body's tau, with its h, and no written crossing."""
+def test_a_3d_furrow_off_the_midline_closes_by_self_contact_as_the_centred_body(tmp_path):
+    """A mesoderm 20 deg off the midline on the full body: its flanks close by self-contact (facets,
+    the coarse body of docs/model.md section 9) at the centred full body's tau, with its h, and no
+    written crossing."""
     keys = ["mesh.size=20", "active.alpha=1", "active.wedge=exponential", "geometry.symmetry=full",
             "self_contact.surfaces=apical", "load.tau_end=1.3", "load.steps=4"]
     rows = {}
-    for c in (0, 90):
+    for c in (0, 20):
         res = run(load_scene("configs/alpha4.yaml", [*keys, f"geometry.mesoderm_center={c}"]), tmp_path / f"c{c}",
                   MPI.COMM_SELF)
         assert res.ok, res.reason
         rows[c] = res.rows[-1]
-    assert rows[90]["furrow_closed"] == 1.0 and rows[90]["self_contact_pairs"] > 0
-    assert rows[90]["closure_tau"] == pytest.approx(rows[0]["closure_tau"], abs=1e-9)
-    assert rows[90]["h"] == pytest.approx(rows[0]["h"], rel=1e-6)
-    assert set(written_crossings(tmp_path / "c90", "apical", False)) == {0}
+    assert rows[20]["furrow_closed"] == 1.0 and rows[20]["self_contact_pairs"] > 0
+    assert rows[20]["closure_tau"] == pytest.approx(rows[0]["closure_tau"], abs=1e-9)
+    assert rows[20]["h"] == pytest.approx(rows[0]["h"], rel=1e-6)
+    assert set(written_crossings(tmp_path / "c20", "apical", False)) == {0}
+
+
+@pytest.mark.mpi
+def test_the_3d_rotation_hold_gives_the_centred_furrow_on_any_number_of_ranks(shared_path):
+    """The hold's node is owned by one rank, which alone adds its spring (on 2 ranks too)."""
+    world = MPI.COMM_WORLD
+    rows = {}
+    for c in (0, 20):
+        res = run(_body(c, "load.tau_end=0.8", "load.steps=2"), shared_path / f"c{c}", world)
+        assert res.ok, res.reason
+        rows[c] = res.rows[-1]
+    for key in ("h", "g"):
+        assert rows[20][key] == pytest.approx(rows[0][key], rel=1e-8)
+    assert abs(rows[20]["pin_reaction"]) < 1e-6

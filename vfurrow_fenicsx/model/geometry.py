@@ -251,8 +251,8 @@ def rigid_pins(geo: GeometryConfig, membrane: str | None = None) -> list[tuple[t
     (x); 2D half: the line x = 0 holds x; dorsal point (y). With the membrane only the
     rotation about z is left: the dorsal point's x in a full body, nothing otherwise; the 2D
     faceted membrane (a polygon, not a circle) leaves no mode at all. A mesoderm off the
-    midline (the full ring or body) is held at the points of ``ring_pin_angles`` instead of the
-    dorsal and ventral ones (``_ring_pins``). ``membrane`` is the membrane's
+    midline (the full ring or body) is held at other points (``_ring_pins``) and, in 3D, by
+    ``rotation_hold_point``. ``membrane`` is the membrane's
     ``vitelline.surface`` (None without one).
     """
     R, a = geo.diameter / 2, geo.length / 2
@@ -288,39 +288,39 @@ def ring_pin_angles(geo: GeometryConfig) -> tuple[float, float]:
     return best if away(best[0]) >= away(best[1]) else (best[1], best[0])
 
 
-def pinned_angles(geo: GeometryConfig) -> tuple[float, ...]:
-    """The ventral angles (rad) of the pinned points of the full ring or body of a mesoderm off
-    the midline, which the mesh puts node lines on. 2D: both of ``ring_pin_angles`` (without the
-    membrane both are held). 3D: one, the end of a coordinate axis furthest from the mesoderm's
-    centre line (the poles hold the rest, ``_ring_pins``): the pin holds its point's tangent,
-    where the centred body's tissue slides towards the furrow, so the whole body comes turned
-    back by that slide (a rigid motion the observables undo); nearest the line opposite the
-    furrow, where nothing slides, that turn is least (12 deg on the coarse body with the point
-    110 deg from the furrow, and Newton's steps failing at the flanks' first contact)."""
-    if geo.dimension == 2:
-        return ring_pin_angles(geo)
-    c = np.radians(geo.mesoderm_center)
-    ends = (np.pi, np.pi / 2, -np.pi / 2, 0.0)  # the dorsal midline first: the centred body's
-    return (max(ends, key=lambda phi: abs(float(wrapped(phi - c))) - 1e-9 * ends.index(phi)),)
+def rotation_hold_point(geo: GeometryConfig) -> tuple[tuple[float, float, float], tuple[float, float, float]] | None:
+    """The apical point whose displacement along its tangent round the axis holds a full 3D body
+    of a mesoderm off the midline from turning (``model.rotation_hold``), and that tangent; None
+    for every other body. The point is on the widest section (z = 0), opposite the mesoderm's
+    centre line (a node line of every mesh), where the centred body's tissue does not slide: a
+    pin there holds the rotation alone, and the body's state is the centred one's turned by the
+    centre angle. Its tangent is a coordinate direction only at centres that are multiples of 90
+    deg, so no rigid pin (a held component) can take its place."""
+    if geo.dimension != 3 or geo.mesoderm_center == 0:
+        return None
+    R, c = geo.diameter / 2, np.radians(geo.mesoderm_center)
+    opposite = c + np.pi
+    return ((R * float(np.sin(opposite)), -R * float(np.cos(opposite)), 0.0),
+            (float(np.cos(opposite)), float(np.sin(opposite)), 0.0))
 
 
 def _ring_pins(geo: GeometryConfig, membrane: str | None):
     """The minimal pin (see ``rigid_pins``) of the full ring or body of a mesoderm off the
-    midline, at ``pinned_angles`` (in 3D on the widest section, z = 0). 2D without the
-    membrane: the first point in x and y and the second along its tangent; 3D without it: the
-    posterior pole in x, y and z, the anterior pole in x and y and the first point along its
-    tangent; with the membrane only the rotation about z, the first point along its tangent (the
-    membrane holds it radially)."""
-    R, a = geo.diameter / 2, geo.length / 2
+    midline. 2D, at ``ring_pin_angles``: without the membrane the first point in x and y and the
+    second along its tangent; with it only the rotation, the first point along its tangent (the
+    membrane holds it radially). 3D: the poles as in the centred full body without the membrane,
+    nothing with it; the rotation about the axis is ``rotation_hold_point``'s."""
+    if geo.dimension == 3:  # the rotation about the axis is held by ``rotation_hold_point``
+        a = geo.length / 2
+        return [] if membrane else [((0.0, 0.0, -a), (0, 1, 2)), ((0.0, 0.0, a), (0, 1))]
+    R = geo.diameter / 2
     # exactly on the axes: the mesh's node is placed there (sin and cos of multiples of pi/2)
-    first, *second = ((R * float(np.round(np.sin(phi))), -R * float(np.round(np.cos(phi))), 0.0)
-                      for phi in pinned_angles(geo))
+    first, second = ((R * float(np.round(np.sin(phi))), -R * float(np.round(np.cos(phi))), 0.0)
+                     for phi in ring_pin_angles(geo))
     tangent = lambda point: (0,) if abs(point[1]) > abs(point[0]) else (1,)  # noqa: E731
     if membrane:
-        return [] if membrane == "faceted" and geo.dimension == 2 else [(first, tangent(first))]
-    if geo.dimension == 3:
-        return [((0.0, 0.0, -a), (0, 1, 2)), ((0.0, 0.0, a), (0, 1)), (first, tangent(first))]
-    return [(first, (0, 1)), (second[0], tangent(second[0]))]
+        return [] if membrane == "faceted" else [(first, tangent(first))]
+    return [(first, (0, 1)), (second, tangent(second))]
 
 
 def smoothstep(s: np.ndarray, width: float) -> np.ndarray:

@@ -44,7 +44,7 @@ from .geometry import (
     Outline,
     furrow_angle,
     outline_for,
-    pinned_angles,
+    ring_pin_angles,
     ventral_angle,
     wrapped,
 )
@@ -304,12 +304,12 @@ def _surface_blocks_3d(geo: GeometryConfig, msh: MeshConfig, outline: Outline, a
     deg = msh.degree
     a = geo.length / 2
     theta = circumferential_nodes(geo, msh, activation)
-    if geo.mesoderm_center != 0:
-        theta = node_lines_on_pins(geo, theta)
     n_theta = len(theta) - 1
     theta_r = _refine(theta, deg)
     # the node lines are laid out about the mesoderm's centre line (theta = 0 here) and turned
-    # with it, the caps' charts too: the circumferential index 0 is that line
+    # with it, the caps' charts too: the circumferential index 0 is that line, and the body is the
+    # centred one turned (no node line is moved: its rotation is held opposite the furrow,
+    # ``geometry.rotation_hold_point``, on the line there)
     centre = np.radians(geo.mesoderm_center)
     phi_p = outline.phi_at_z(-a + geo.cap_length)
     phi_a = np.pi - phi_p
@@ -591,8 +591,8 @@ PIN_WARP = 4
 
 def node_lines_on_pins(geo: GeometryConfig, theta: np.ndarray) -> np.ndarray:
     """The node angles (about the mesoderm's centre line, [0, 2 pi], the last the first's periodic
-    copy) with a node line moved onto each of the full ring's or body's pin points
-    (``geometry.pinned_angles``): the nearest one by at most half an element, its PIN_WARP
+    copy) with a node line moved onto each of the full ring's pin points
+    (``geometry.ring_pin_angles``): the nearest one by at most half an element, its PIN_WARP
     neighbours either side by linearly less (fewer next to the mesoderm's centre line or its
     borders, which stay where they are)."""
     n = len(theta) - 1
@@ -600,7 +600,7 @@ def node_lines_on_pins(geo: GeometryConfig, theta: np.ndarray) -> np.ndarray:
     c = np.radians(geo.mesoderm_center)
     h = np.radians(geo.mesoderm_half_angle)
     fixed = np.flatnonzero(np.isclose(np.abs(wrapped(t)), h, atol=1e-12) | np.isclose(t, 0.0))
-    for phi in pinned_angles(geo):
+    for phi in ring_pin_angles(geo):
         target = (phi - c) % (2 * np.pi)
         k = int(np.argmin(np.abs(wrapped(t - target))))
         shift = float(wrapped(target - t[k]))
@@ -700,9 +700,8 @@ def mesh_key(geo: GeometryConfig, msh: MeshConfig, activation: VaryingFields | N
     if g["mesoderm_center"] == 0:
         g.pop("mesoderm_center")  # a centred mesoderm's mesh has the key it had before the key existed
     else:
-        # turned, its node lines moved onto the pinned points (a 3D body's: one, named by its angle)
-        pinned = [] if geo.dimension == 2 else [round(float(np.degrees(phi)), 6) for phi in pinned_angles(geo)]
-        g["mesoderm_center"] = [g["mesoderm_center"], PIN_WARP, *pinned]
+        # turned; a ring's node lines moved onto the pins, a 3D body's none
+        g["mesoderm_center"] = [g["mesoderm_center"], PIN_WARP] if geo.dimension == 2 else [g["mesoderm_center"]]
     m = msh.model_dump()
     m.pop("quadrature_degree")
     m.pop("cache_dir", None)

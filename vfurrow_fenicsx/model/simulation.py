@@ -38,10 +38,11 @@ from .active import ActiveStrain, ActiveStrainLimitError, Schedule, circumferent
 from .body import Body, load_body
 from .contact import ContactConstraints, PenaltyContact
 from .forces import ActiveForces
-from .geometry import APICAL, BASAL, SYMMETRY_X, SYMMETRY_Z, MeshGenerationError, furrow_angle, rigid_pins
+from .geometry import APICAL, BASAL, SYMMETRY_X, SYMMETRY_Z, MeshGenerationError, furrow_angle, rigid_pins, rotation_hold_point
 from .material import Gent, Material, NeoHookean, elastic_energy_parts, reduced_rule
 from .pressure import CarriedPressure
 from .probes import SurfaceProbe
+from .rotation_hold import RotationHold
 from .sections import NOT_TRUNK
 from .self_contact import SelfContact
 from .vitelline import MirrorPlane, membrane_for
@@ -128,10 +129,13 @@ class Simulation:
         self.self_contact = (SelfContact(self, bcs, surfaces, scene.self_contact.penalty, scene.self_contact.depth,
                                          scene.self_contact.clearance, scene.self_contact.shape)
                              if surfaces else None)
+        held = rotation_hold_point(geo)
+        self.rotation_hold = RotationHold(self.V, *held, geo.thickness, scene.mesh.size) if held else None
+        terms = [term for term in (self.self_contact, self.rotation_hold) if term]
         jacobians = [jacobian] if volumetric_jacobian is None else [jacobian, volumetric_jacobian]
         self.problem = EquilibriumProblem(self.u, residual, jacobians, bcs, constraints,
                                           scene.solver.petsc_options, reduction=self.contact,
-                                          terms=[self.self_contact] if self.self_contact else [],
+                                          terms=terms,
                                           states=[self.pressure] if self.pressure else [])
         self.problem.set_pins(pin_dofs)
         self.stiffness_scale, self.absolute_tolerance = self._absolute_tolerance()

@@ -154,7 +154,8 @@ def _pin_reaction(step):
     sim = step.sim
     r = sim.problem.pin_residual
     local = float(np.max(np.abs(r))) if r is not None and len(r) else 0.0
-    return sim.comm.allreduce(local, op=MPI.MAX) * sim.scene.material.E
+    held = sim.rotation_hold.reaction(sim.u) if sim.rotation_hold else 0.0
+    return max(sim.comm.allreduce(local, op=MPI.MAX), held) * sim.scene.material.E
 
 
 @observable("ap_length")

@@ -14,7 +14,6 @@ from vfurrow_fenicsx.model.geometry import (
     MESODERM,
     furrow_angle,
     rigid_pins,
-    ring_pin_angles,
     rotation_hold_point,
     turned,
     ventral_angle,
@@ -44,22 +43,34 @@ def test_an_off_midline_mesoderm_runs_on_the_full_ring_and_is_refused_elsewhere(
         load_scene("configs/alpha4.yaml", ["geometry.mesoderm_center=20", "geometry.symmetry=quarter"])
 
 
-@pytest.mark.parametrize("centre, axis", [(20, (-90, 90)), (-70, (180, 0)), (120, (0, 180)), (180, (-90, 90))])
-def test_the_pin_points_are_the_ends_of_the_axis_furthest_from_the_mesoderm(centre, axis):
-    geo = _scene(centre).geometry
-    assert np.degrees(ring_pin_angles(geo)) == pytest.approx(axis)
-    R = geo.diameter / 2
-    (first, held), (second, tangent) = rigid_pins(geo, None)  # no membrane: two points
-    assert held == (0, 1) and np.hypot(*second[:2]) == pytest.approx(R)
-    # the held component of the second point is its tangent: the rotation alone
-    assert tangent == ((0,) if abs(second[1]) == R else (1,))
-    assert rigid_pins(geo, "bspline") == [(first, (0,) if abs(first[1]) == R else (1,))]
+@pytest.mark.parametrize("centre", [20, -70, 120, 180])
+def test_a_ring_is_held_where_its_tissue_does_not_slide(centre):
+    """Without the membrane the point opposite the furrow in x and y and the furrow's centre along
+    its tangent; with it the point opposite the furrow along its tangent; the faceted polygon
+    needs no hold. Both points are nodes of the ring, which is the centred one turned."""
+    sc = _scene(centre, "geometry.symmetry=full")
+    geo, R = sc.geometry, sc.geometry.diameter / 2
+    c = np.radians(centre)
+    opposite = (R * np.sin(c + np.pi), -R * np.cos(c + np.pi), 0.0)
+    [(pinned, held)] = rigid_pins(geo, None)
+    assert pinned == pytest.approx(opposite) and held == (0, 1)
+    point, tangent = rotation_hold_point(geo, None)
+    assert point == pytest.approx((R * np.sin(c), -R * np.cos(c), 0.0))
+    assert tangent == pytest.approx((np.cos(c), np.sin(c), 0.0)) and np.dot(point, tangent) == pytest.approx(0.0, abs=1e-12)
+    assert rigid_pins(geo, "bspline") == [] and rotation_hold_point(geo, "bspline")[0] == pytest.approx(opposite)
+    assert rotation_hold_point(geo, "faceted") is None and rigid_pins(geo, "faceted") == []
+    arrays = build_arrays(geo, sc.mesh, sc.varying_fields)
+    centred = build_arrays(_scene(0, "geometry.symmetry=full").geometry, sc.mesh, sc.varying_fields)
+    assert turned(arrays.nodes, c) == pytest.approx(centred.nodes, abs=1e-9)
+    for p in (opposite, point):
+        assert np.min(np.linalg.norm(arrays.nodes - np.array(p), axis=1)) < 1e-9
 
 
 @pytest.mark.parametrize("centre", [35, -70])
 def test_without_the_membrane_an_off_midline_ring_is_the_centred_one_moved(tmp_path, centre):
-    """Its pin holds only the rigid motions however far the ring moves (an x held at a point off
-    the axes once carried 286 pN/um and moved h by 1.6 %)."""
+    """Its pin and its hold carry only the rigid motions however far the ring moves (an x held at
+    a point off the axes once carried 286 pN/um and moved h by 1.6 %; node lines moved onto pin
+    points at coordinate axes' ends changed h and g by 0.1 %)."""
     rows = {}
     for c in (0, centre):
         res = run(_scene(c, "geometry.symmetry=full", "vitelline.enabled=false", "load.tau_end=1.71",
@@ -67,16 +78,16 @@ def test_without_the_membrane_an_off_midline_ring_is_the_centred_one_moved(tmp_p
         assert res.ok, res.reason
         rows[c] = res.rows[-1]
     assert abs(rows[centre]["pin_reaction"]) < 1e-6
-    for key in ("h", "g"):  # the node lines moved onto the pin points change the mesh a little
-        assert rows[centre][key] == pytest.approx(rows[0][key], rel=2e-3)
+    for key in ("h", "g"):
+        assert rows[centre][key] == pytest.approx(rows[0][key], rel=1e-8)
 
 
 @pytest.mark.mpi
 @pytest.mark.slow
 def test_an_off_midline_furrow_closes_by_self_contact_at_the_centred_rings_tau(shared_path):
-    # the contact's onset on a mesh that is not mirror-symmetric about the furrow needs the softer
-    # penalty (docs/model.md section 9: at 1e4 Newton fails at the first contact)
-    keys = ["geometry.symmetry=full", "self_contact.penalty=1e2", "load.tau_end=1.68", "load.steps=9"]
+    # at the default penalty: the turned ring is the centred one turned, node for node (when node
+    # lines were moved onto pin points, Newton failed at the first contact at 1e4: docs/model.md 9)
+    keys = ["geometry.symmetry=full", "load.tau_end=1.68", "load.steps=9"]
     world = MPI.COMM_WORLD
     results = {}
     for c in (0, 20):
@@ -86,8 +97,8 @@ def test_an_off_midline_furrow_closes_by_self_contact_at_the_centred_rings_tau(s
         results[c] = (res.rows[-1], folder)
     centred, turned = results[0][0], results[20][0]
     assert turned["furrow_closed"] == 1.0 and turned["self_contact_pairs"] > 0
-    assert abs(turned["closure_tau"] - centred["closure_tau"]) <= 2 * _scene(0).load.closure_tolerance
-    assert turned["h"] == pytest.approx(centred["h"], rel=1e-3) and turned["g"] == pytest.approx(centred["g"], rel=1e-2)
+    assert turned["closure_tau"] == pytest.approx(centred["closure_tau"], abs=1e-9)
+    assert turned["h"] == pytest.approx(centred["h"], rel=1e-8) and turned["g"] == pytest.approx(centred["g"], rel=1e-8)
     assert abs(turned["pin_reaction"]) < 1e-6 and turned["apical_crossings"] == 0
     if world.rank == 0:
         written = read_run(results[20][1])

@@ -251,13 +251,12 @@ def rigid_pins(geo: GeometryConfig, membrane: str | None = None) -> list[tuple[t
     (x); 2D half: the line x = 0 holds x; dorsal point (y). With the membrane only the
     rotation about z is left: the dorsal point's x in a full body, nothing otherwise; the 2D
     faceted membrane (a polygon, not a circle) leaves no mode at all. A mesoderm off the
-    midline (the full ring or body) is held at other points (``_ring_pins``) and, in 3D, by
-    ``rotation_hold_point``. ``membrane`` is the membrane's
-    ``vitelline.surface`` (None without one).
+    midline (the full ring or body) is held by ``_turned_pins`` and ``rotation_hold_point``.
+    ``membrane`` is the membrane's ``vitelline.surface`` (None without one).
     """
     R, a = geo.diameter / 2, geo.length / 2
     if geo.mesoderm_center != 0:  # the full ring or body of a mesoderm off the midline
-        return _ring_pins(geo, membrane)
+        return _turned_pins(geo, membrane)
     if membrane:
         # a surface of revolution (or the 2D circle) leaves only the rotation about z; a
         # mirror plane removes it, a full body holds the dorsal midline point in x
@@ -275,52 +274,37 @@ def rigid_pins(geo: GeometryConfig, membrane: str | None = None) -> list[tuple[t
     return [(ant, (1,))]
 
 
-def ring_pin_angles(geo: GeometryConfig) -> tuple[float, float]:
-    """The ventral angles (rad) of the full ring's two pin points: the ends of the coordinate
-    axis through the centre (the y axis, ventral and dorsal midline, or the x axis) whose nearer
-    end is furthest from the mesoderm's centre line, the further end first. A pin point's
-    tangent is then a coordinate direction, so holding that component holds the rotation alone,
-    however far the point moves radially; the mesh has node lines there (``meshing``)."""
-    c = np.radians(geo.mesoderm_center)
-    away = lambda phi: abs(float(wrapped(phi - c)))  # noqa: E731
-    axes = [(np.pi, 0.0), (np.pi / 2, -np.pi / 2)]  # the y axis first: the centred mesoderm's
-    best = max(axes, key=lambda ends: min(away(ends[0]), away(ends[1])) + (1e-9 if ends[0] == np.pi else 0.0))
-    return best if away(best[0]) >= away(best[1]) else (best[1], best[0])
-
-
-def rotation_hold_point(geo: GeometryConfig) -> tuple[tuple[float, float, float], tuple[float, float, float]] | None:
-    """The apical point whose displacement along its tangent round the axis holds a full 3D body
-    of a mesoderm off the midline from turning (``model.rotation_hold``), and that tangent; None
-    for every other body. The point is on the widest section (z = 0), opposite the mesoderm's
-    centre line (a node line of every mesh), where the centred body's tissue does not slide: a
-    pin there holds the rotation alone, and the body's state is the centred one's turned by the
-    centre angle. Its tangent is a coordinate direction only at centres that are multiples of 90
-    deg, so no rigid pin (a held component) can take its place."""
-    if geo.dimension != 3 or geo.mesoderm_center == 0:
+def rotation_hold_point(geo: GeometryConfig, membrane: str | None = None
+                        ) -> tuple[tuple[float, float, float], tuple[float, float, float]] | None:
+    """The apical point whose displacement along its tangent round the axis holds the full ring
+    or body of a mesoderm off the midline from turning (``model.rotation_hold``), and that
+    tangent; None for every other body (and for the 2D faceted membrane, a polygon that holds
+    the rotation itself). The point is on the widest section (z = 0) and on a line where the
+    centred body's tissue does not slide (a node line of every mesh): opposite the mesoderm's
+    centre line, or, in a ring without the membrane (held in x and y there, ``rigid_pins``), on
+    that centre line. A hold there holds the rotation alone, and the body's state is the centred
+    one's turned by the centre angle. Its tangent is a coordinate direction only at centres that
+    are multiples of 90 deg, so no rigid pin (a held component) can take its place."""
+    if geo.mesoderm_center == 0 or (geo.dimension == 2 and membrane == "faceted"):
         return None
-    R, c = geo.diameter / 2, np.radians(geo.mesoderm_center)
-    opposite = c + np.pi
-    return ((R * float(np.sin(opposite)), -R * float(np.cos(opposite)), 0.0),
-            (float(np.cos(opposite)), float(np.sin(opposite)), 0.0))
-
-
-def _ring_pins(geo: GeometryConfig, membrane: str | None):
-    """The minimal pin (see ``rigid_pins``) of the full ring or body of a mesoderm off the
-    midline. 2D, at ``ring_pin_angles``: without the membrane the first point in x and y and the
-    second along its tangent; with it only the rotation, the first point along its tangent (the
-    membrane holds it radially). 3D: the poles as in the centred full body without the membrane,
-    nothing with it; the rotation about the axis is ``rotation_hold_point``'s."""
-    if geo.dimension == 3:  # the rotation about the axis is held by ``rotation_hold_point``
-        a = geo.length / 2
-        return [] if membrane else [((0.0, 0.0, -a), (0, 1, 2)), ((0.0, 0.0, a), (0, 1))]
+    c = np.radians(geo.mesoderm_center)
+    at = c if geo.dimension == 2 and not membrane else c + np.pi
     R = geo.diameter / 2
-    # exactly on the axes: the mesh's node is placed there (sin and cos of multiples of pi/2)
-    first, second = ((R * float(np.round(np.sin(phi))), -R * float(np.round(np.cos(phi))), 0.0)
-                     for phi in ring_pin_angles(geo))
-    tangent = lambda point: (0,) if abs(point[1]) > abs(point[0]) else (1,)  # noqa: E731
+    return ((R * float(np.sin(at)), -R * float(np.cos(at)), 0.0), (float(np.cos(at)), float(np.sin(at)), 0.0))
+
+
+def _turned_pins(geo: GeometryConfig, membrane: str | None):
+    """The rigid pins (see ``rigid_pins``) of the full ring or body of a mesoderm off the midline:
+    the centred body's but for the rotation about the axis (``rotation_hold_point``'s). With the
+    membrane none; without it a 3D body's poles as in the centred body, a ring's point opposite
+    the furrow in x and y (the centred ring's dorsal point)."""
     if membrane:
-        return [] if membrane == "faceted" else [(first, tangent(first))]
-    return [(first, (0, 1)), (second, tangent(second))]
+        return []
+    if geo.dimension == 3:
+        a = geo.length / 2
+        return [((0.0, 0.0, -a), (0, 1, 2)), ((0.0, 0.0, a), (0, 1))]
+    opposite, R = np.radians(geo.mesoderm_center) + np.pi, geo.diameter / 2
+    return [((R * float(np.sin(opposite)), -R * float(np.cos(opposite)), 0.0), (0, 1))]
 
 
 def smoothstep(s: np.ndarray, width: float) -> np.ndarray:

@@ -44,9 +44,7 @@ from .geometry import (
     Outline,
     furrow_angle,
     outline_for,
-    ring_pin_angles,
     ventral_angle,
-    wrapped,
 )
 from .sections import NOT_TRUNK
 
@@ -308,8 +306,7 @@ def _surface_blocks_3d(geo: GeometryConfig, msh: MeshConfig, outline: Outline, a
     theta_r = _refine(theta, deg)
     # the node lines are laid out about the mesoderm's centre line (theta = 0 here) and turned
     # with it, the caps' charts too: the circumferential index 0 is that line, and the body is the
-    # centred one turned (no node line is moved: its rotation is held opposite the furrow,
-    # ``geometry.rotation_hold_point``, on the line there)
+    # centred one turned (its rotation is held on a node line, ``geometry.rotation_hold_point``)
     centre = np.radians(geo.mesoderm_center)
     phi_p = outline.phi_at_z(-a + geo.cap_length)
     phi_a = np.pi - phi_p
@@ -553,8 +550,6 @@ def build_ring_2d(geo: GeometryConfig, msh: MeshConfig, activation: VaryingField
     deg, L = msh.degree, msh.layers
     R = geo.diameter / 2
     theta = circumferential_nodes(geo, msh, activation)
-    if geo.mesoderm_center != 0:
-        theta = node_lines_on_pins(geo, theta)
     n_theta = len(theta) - 1
     theta_r = _refine(theta, deg)
     radii = R - np.linspace(0.0, geo.thickness, L * deg + 1)
@@ -582,40 +577,6 @@ def build_ring_2d(geo: GeometryConfig, msh: MeshConfig, activation: VaryingField
     A, K_ = np.meshgrid(np.arange(n_circ + 1), np.arange(len(radii)), indexing="ij")
     structure = np.stack([np.where(A > n_circ // 2, A - n_circ, A), np.zeros_like(A), K_], axis=-1).reshape(-1, 3)
     return _finish(2, deg, xyz.reshape(-1, 3), structure, cells, cell_tags, msh.size, geo.symmetry, facet_specs)
-
-
-#: a node line moved onto a pin point takes up to this many neighbours either side along, linearly
-#: less each: the element sizes change by at most 1/(2 PIN_WARP) of their own
-PIN_WARP = 4
-
-
-def node_lines_on_pins(geo: GeometryConfig, theta: np.ndarray) -> np.ndarray:
-    """The node angles (about the mesoderm's centre line, [0, 2 pi], the last the first's periodic
-    copy) with a node line moved onto each of the full ring's pin points
-    (``geometry.ring_pin_angles``): the nearest one by at most half an element, its PIN_WARP
-    neighbours either side by linearly less (fewer next to the mesoderm's centre line or its
-    borders, which stay where they are)."""
-    n = len(theta) - 1
-    t = theta[:-1].copy()
-    c = np.radians(geo.mesoderm_center)
-    h = np.radians(geo.mesoderm_half_angle)
-    fixed = np.flatnonzero(np.isclose(np.abs(wrapped(t)), h, atol=1e-12) | np.isclose(t, 0.0))
-    for phi in ring_pin_angles(geo):
-        target = (phi - c) % (2 * np.pi)
-        k = int(np.argmin(np.abs(wrapped(t - target))))
-        shift = float(wrapped(target - t[k]))
-        # fewer neighbours where the centre line or a border is nearer than PIN_WARP lines
-        gap = int(np.min(np.minimum((fixed - k) % n, (k - fixed) % n))) if len(fixed) else PIN_WARP
-        warp = min(PIN_WARP, gap)
-        if warp < 2:
-            raise MeshGenerationError(
-                f"geometry.mesoderm_center: the pin point at {np.degrees(phi):g} deg from the ventral midline is "
-                "within an element of the mesoderm's centre or border; choose another centre or a finer mesh")
-        steps = np.arange(-warp + 1, warp)
-        t[(k + steps) % n] += shift * (1 - np.abs(steps) / warp)
-    if np.any(np.diff(np.concatenate([t, [t[0] + 2 * np.pi]])) <= 0):
-        raise MeshGenerationError("geometry.mesoderm_center: moving the node lines onto the pin points tangled them")
-    return np.concatenate([t, [t[0] + 2 * np.pi]])
 
 
 def build_arrays(geo: GeometryConfig, msh: MeshConfig, activation: VaryingFields | None = None) -> ShellArrays:
@@ -699,9 +660,6 @@ def mesh_key(geo: GeometryConfig, msh: MeshConfig, activation: VaryingFields | N
     g.pop("border_width")  # region weights, not the mesh
     if g["mesoderm_center"] == 0:
         g.pop("mesoderm_center")  # a centred mesoderm's mesh has the key it had before the key existed
-    else:
-        # turned; a ring's node lines moved onto the pins, a 3D body's none
-        g["mesoderm_center"] = [g["mesoderm_center"], PIN_WARP] if geo.dimension == 2 else [g["mesoderm_center"]]
     m = msh.model_dump()
     m.pop("quadrature_degree")
     m.pop("cache_dir", None)

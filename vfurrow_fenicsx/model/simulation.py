@@ -129,7 +129,7 @@ class Simulation:
         self.self_contact = (SelfContact(self, bcs, surfaces, scene.self_contact.penalty, scene.self_contact.depth,
                                          scene.self_contact.clearance, scene.self_contact.shape)
                              if surfaces else None)
-        held = rotation_hold_point(geo)
+        held = rotation_hold_point(geo, scene.vitelline.surface if scene.vitelline.enabled else None)
         self.rotation_hold = RotationHold(self.V, *held, geo.thickness, scene.mesh.size) if held else None
         terms = [term for term in (self.self_contact, self.rotation_hold) if term]
         jacobians = [jacobian] if volumetric_jacobian is None else [jacobian, volumetric_jacobian]

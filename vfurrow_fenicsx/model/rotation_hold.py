@@ -1,16 +1,16 @@
-"""The hold on a full 3D body's rotation about its axis when its mesoderm is off the midline: a
-spring on one apical node's displacement along its tangent round the axis, an energy term of the
-bordered problem (:class:`~vfurrow_fenicsx.solver.reduction.EnergyTerm`).
+"""The hold on the rotation about the axis of the full ring or body of a mesoderm off the
+midline: a spring on one apical node's displacement along its tangent round the axis, an energy
+term of the bordered problem (:class:`~vfurrow_fenicsx.solver.reduction.EnergyTerm`).
 
-The rigid pins (``geometry.rigid_pins``) hold coordinate components. The point where a pin holds
-the rotation alone is opposite the furrow (``geometry.rotation_hold_point``), where the centred body's
-tissue does not slide; elsewhere the tissue slides towards the furrow, and a pin there turns the
-whole body back by that slide (4 to 13 deg on the coarse body: a rigid motion that the
-self-contact's first contact did not survive, docs/model.md section 9). Opposite the furrow the
-tangent is a coordinate direction only at centres that are multiples of 90 deg, so the hold is
-the energy k (u . t)^2 / 2 of that node's displacement u along the tangent t: it vanishes on the
-centred body's state turned, so that state is the answer whatever k; k only makes the rotation's
-mode stiff, E T (the forms are per E: k = T), about an element's own stiffness.
+The rigid pins (``geometry.rigid_pins``) hold coordinate components. The rotation is held alone
+only where the centred body's tissue does not slide (``geometry.rotation_hold_point``: opposite
+the furrow, or at its centre); elsewhere the tissue slides towards the furrow, and a pin there
+turns the whole body back by that slide (4 to 13 deg on the coarse 3D body: a rigid motion that
+the self-contact's first contact did not survive, docs/model.md section 9). There the tangent is
+a coordinate direction only at centres that are multiples of 90 deg, so the hold is the energy
+k (u . t)^2 / 2 of that node's displacement u along the tangent t: it vanishes on the centred
+body's state turned, so that state is the answer whatever k; k only makes the rotation's mode
+stiff, E T (the forms are per E: k = T), about an element's own stiffness.
 """
 
 from __future__ import annotations

@@ -455,3 +455,20 @@ def test_two_ranks_give_the_serial_reaction_depths_and_geometric_keys(tmp_path_f
         # a geometric key differences two full runs each, converged to the Newton tolerance
         rel = 1e-5 if p["key"].startswith("geometry.") else 1e-7
         assert p["dJ_dp"] == pytest.approx(s["dJ_dp"], rel=rel, abs=1e-9), (p["observable"], p["key"])
+
+
+def test_a_mesoderm_off_the_midline_has_the_centred_rings_sensitivities(tmp_path):
+    """The furrow's frame of a turned ring on the membrane (its h and g read turned back) is
+    differentiated as the centred full ring's: the same ring turned, the same derivatives."""
+    rows = {}
+    for c in (0, 20):
+        folder = tmp_path / f"c{c}"
+        res = run(scene(COARSE_2D, *MEMBRANE, "geometry.symmetry=full", f"geometry.mesoderm_center={c}"), folder,
+                  MPI.COMM_SELF)
+        assert res.ok, res.reason
+        result = sens.sensitivity(folder, keys=["active.alpha", "material.nu"], observables=["h", "g"],
+                                  comm=MPI.COMM_SELF)
+        rows[c] = {(r["observable"], r["key"]): r["dJ_dp"] for r in result.rows}
+    assert rows[20].keys() == rows[0].keys() and len(rows[0]) == 4
+    for pair, value in rows[0].items():
+        assert rows[20][pair] == pytest.approx(value, rel=1e-6, abs=1e-9), pair

@@ -416,7 +416,7 @@ class _GivenSection:
 def _shape_of(sim: Simulation, section: Section) -> dict[str, float]:
     """h, g, h/g of a raw apical section (the material line, before the furrow's frame), on this rank alone."""
     probe = _GivenSection(section)
-    shim = SimpleNamespace(scene=sim.scene, apical=probe)
+    shim = SimpleNamespace(scene=sim.scene, apical=probe, membrane=sim.membrane)
     return furrow_shape(observed_section(shim, probe), sim.membrane, sim.scene.vitelline.tolerance)
 
 
@@ -891,7 +891,7 @@ def closure_bracket(record: dict[str, Any], rows: Sequence[dict[str, Any]]) -> C
 
 def _closure_gap(sim: Simulation, raw: Section) -> float:
     probe = _GivenSection(raw)
-    shim = SimpleNamespace(scene=sim.scene, apical=probe)
+    shim = SimpleNamespace(scene=sim.scene, apical=probe, membrane=sim.membrane)
     return closure_gap(observed_section(shim, probe), sim.membrane, sim.scene.vitelline.tolerance)[0]
 
 

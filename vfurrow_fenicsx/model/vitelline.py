@@ -272,8 +272,8 @@ def membrane_for(scene, apical_nodes: np.ndarray):
         return SurfaceOfRevolution(MeridianCurve(apical_profile_points(outline)))
     # the profile nodes: apical nodes on one meridian, both mirror halves folded onto r >= 0
     rz = np.stack([np.hypot(apical_nodes[:, 0], apical_nodes[:, 1]), apical_nodes[:, 2]], axis=-1)
-    # the node line opposite the mesoderm's centre line (the dorsal one when it is centred) is in
-    # every body, and on one meridian unless a full body's pin points moved it (``meshing``)
+    # the node line opposite the mesoderm's centre line (the dorsal one when it is centred): in
+    # every body, on one meridian
     theta = furrow_angle(geo, apical_nodes[:, 0], apical_nodes[:, 1])
     meridian = rz[np.abs(np.abs(theta) - np.pi) < 1e-6]
     meridian = np.vstack([meridian, meridian * np.array([1.0, -1.0])])  # a quarter body holds z >= 0 only

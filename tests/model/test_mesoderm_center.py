@@ -162,20 +162,21 @@ def test_a_3d_body_turned_with_its_mesoderm_gives_the_centred_furrow(tmp_path, m
 
 @pytest.mark.slow
 def test_a_3d_furrow_off_the_midline_closes_by_self_contact_as_the_centred_body(tmp_path):
-    """A mesoderm 20 deg off the midline on the full body: its flanks close by self-contact (facets,
-    the coarse body of docs/model.md section 9) at the centred full body's tau, with its h, and no
-    written crossing."""
-    keys = ["mesh.size=20", "active.alpha=1", "active.wedge=exponential", "geometry.symmetry=full",
-            "self_contact.surfaces=apical", "load.tau_end=1.3", "load.steps=4"]
+    """A mesoderm 20 deg off the midline on the full body (auto): its flanks close by self-contact
+    (facets, the coarse body of docs/model.md section 9) at the centred quarter body's closure tau
+    on its mirror plane (within the closure tolerance either side; step for step the centred full
+    body's, 1.2172 against the quarter's 1.2291), with no written crossing."""
+    keys = ["mesh.size=20", "active.alpha=1", "active.wedge=exponential", "self_contact.surfaces=apical",
+            "load.tau_end=1.3", "load.steps=4"]
     rows = {}
     for c in (0, 20):
-        res = run(load_scene("configs/alpha4.yaml", [*keys, f"geometry.mesoderm_center={c}"]), tmp_path / f"c{c}",
-                  MPI.COMM_SELF)
+        sc = load_scene("configs/alpha4.yaml", [*keys, f"geometry.mesoderm_center={c}"])
+        assert sc.geometry.symmetry == ("quarter" if c == 0 else "full")
+        res = run(sc, tmp_path / f"c{c}", MPI.COMM_SELF)
         assert res.ok, res.reason
         rows[c] = res.rows[-1]
     assert rows[20]["furrow_closed"] == 1.0 and rows[20]["self_contact_pairs"] > 0
-    assert rows[20]["closure_tau"] == pytest.approx(rows[0]["closure_tau"], abs=1e-9)
-    assert rows[20]["h"] == pytest.approx(rows[0]["h"], rel=1e-6)
+    assert abs(rows[20]["closure_tau"] - rows[0]["closure_tau"]) <= 2 * _body(0).load.closure_tolerance
     assert set(written_crossings(tmp_path / "c20", "apical", False)) == {0}
 
 

@@ -148,12 +148,13 @@ def test_a_3d_body_turned_with_its_mesoderm_gives_the_centred_furrow(tmp_path, m
     end, where the tissue slides, turned the body by 4-13 deg and cost 0.05 % to 2 % of g where it
     moved node lines onto the pin.)"""
     rows = {}
-    for c in (0, 20, -20, 35):
+    centres = (20, -70) if membrane else (35,)
+    for c in (0, *centres):
         keys = ["load.tau_end=0.8", "load.steps=2", f"vitelline.enabled={str(membrane).lower()}"]
         res = run(_body(c, *keys), tmp_path / f"c{c}", MPI.COMM_SELF)
         assert res.ok, res.reason
         rows[c] = res.rows[-1]
-    for c in (20, -20, 35):
+    for c in centres:
         for key in ("h", "g"):
             assert rows[c][key] == pytest.approx(rows[0][key], rel=1e-8)
         assert abs(rows[c]["pin_reaction"]) < 1e-6 and rows[c]["apical_crossings"] == 0

@@ -8,6 +8,7 @@ from mpi4py import MPI
 
 from conftest import jacobian_mismatch, written_crossings
 from vfurrow_fenicsx.config import load_scene
+from vfurrow_fenicsx.model import self_contact
 from vfurrow_fenicsx.model.sections import segment_crossings
 from vfurrow_fenicsx.model.self_contact import SHARE_KEPT, closest_features, find_pairs, pair_terms, step_fraction
 from vfurrow_fenicsx.model.simulation import Simulation
@@ -167,6 +168,62 @@ def test_a_step_through_a_facet_is_cut_where_the_node_keeps_its_share_of_the_gap
     deeper[4, 2] = -0.995
     t = step_fraction(pressed, deeper, facets, 1.0, depth, clearance)
     assert pressed[4, 2] - t * 1.0 == pytest.approx(0.5 * (0.005 - depth), abs=1e-4)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_a_far_step_is_searched_in_sub_moves_and_cut_as_by_one_search(monkeypatch, seed):
+    """Two wavy sheets of triangles, the upper one moved far down through the lower one (and a
+    random turn on every node): the step limit searched in sub-moves (a node moving 40 times the
+    facets' size) finds the fraction the single search finds, with far fewer candidates."""
+    rng = np.random.default_rng(seed)
+    n = 12
+    X, Y = np.meshgrid(np.arange(n, dtype=float), np.arange(n, dtype=float), indexing="ij")
+    sheet = np.stack([X.ravel(), Y.ravel(), 0.3 * np.sin(X.ravel()) * np.cos(Y.ravel())], axis=-1)
+    ids = np.arange(n * n).reshape(n, n)
+    quads = np.stack([ids[:-1, :-1].ravel(), ids[1:, :-1].ravel(), ids[1:, 1:].ravel(), ids[:-1, 1:].ravel()], axis=1)
+    tri = np.vstack([quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]])
+    upper = sheet + [0.0, 0.0, 2.0]
+    x0 = np.vstack([sheet, upper])
+    facets = np.vstack([tri, tri[:, ::-1] + n * n])  # the lower sheet faces up, the upper one down
+    dx = np.zeros_like(x0)
+    dx[n * n:, 2] = -40.0 + rng.normal(0.0, 1.0, n * n)  # the upper sheet far through the lower one
+    dx[n * n:, :2] = rng.normal(0.0, 0.3, (n * n, 2))
+    x1 = x0 + dx
+    t_sub = step_fraction(x0, x1, facets, 1.0, 1.0, 0.01)
+    monkeypatch.setattr(self_contact, "SUB_MOVES_FROM", 10 ** 9)  # one search of the whole move's reach
+    t_one = step_fraction(x0, x1, facets, 1.0, 1.0, 0.01)
+    assert 0.0 < t_sub < 0.06 and t_sub == t_one
+    monkeypatch.undo()
+    facing = self_contact._unit_normals(x0, facets, 1.0)
+    one = self_contact._near(x0, facets, 2.0 + 2 * 41.0, facing)[0].size
+    sub = self_contact._crossing_candidates(x0, dx, facets, 1.0, facing)[0].size
+    assert sub < one  # here the whole sheet sweeps through the other: 0.84 of them
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_the_search_for_facing_pairs_finds_every_one_the_plain_search_does(seed):
+    """Within the reach, every pair whose normals are further apart than 90 deg (the facing test)
+    is among the candidates of the search in positions and normals, and a smooth sheet's own
+    neighbours are not: a folded, wavy surface."""
+    rng = np.random.default_rng(seed)
+    n = 14
+    X, Y = np.meshgrid(np.arange(n, dtype=float), np.arange(n, dtype=float), indexing="ij")
+    sheet = np.stack([X.ravel(), Y.ravel(), 0.4 * np.sin(0.9 * X.ravel() + rng.uniform(0, 3))], axis=-1)
+    ids = np.arange(n * n).reshape(n, n)
+    quads = np.stack([ids[:-1, :-1].ravel(), ids[1:, :-1].ravel(), ids[1:, 1:].ravel(), ids[:-1, 1:].ravel()], axis=1)
+    tri = np.vstack([quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]])
+    x = np.vstack([sheet, sheet * [1, 1, -1] + [0.0, 0.0, 1.5] + rng.normal(0, 0.05, sheet.shape)])
+    facets = np.vstack([tri, tri[:, ::-1] + n * n])
+    n_node, n_facet = self_contact._unit_normals(x, facets, 1.0)
+    reach = 3.0
+    j, s = self_contact._near(x, facets, reach)
+    wanted = np.einsum("ij,ij->i", n_node[s], n_facet[j]) < self_contact.FACING
+    jf, sf = self_contact._near(x, facets, reach, (n_node, n_facet))
+    found = set(zip(jf.tolist(), sf.tolist()))
+    assert wanted.sum() > 100 and set(zip(j[wanted].tolist(), s[wanted].tolist())) <= found
+    # the sheets' own neighbours (normals alike) are left out: the most of the plain search's
+    alike = np.einsum("ij,ij->i", n_node[sf], n_facet[jf]) >= self_contact.FACING
+    assert alike.sum() < 0.2 * (~wanted).sum()
 
 
 def test_a_step_through_a_segment_is_cut_in_2d_as_in_3d():

@@ -317,15 +317,39 @@ class SurfacePairs:
     feature: np.ndarray
 
 
-def _near(x: np.ndarray, facets: np.ndarray, reach: float) -> tuple[np.ndarray, np.ndarray]:
+def _near(x: np.ndarray, facets: np.ndarray, reach: float, facing: tuple[np.ndarray, np.ndarray] | None = None
+          ) -> tuple[np.ndarray, np.ndarray]:
     """The facets j and nodes s (indices in x) whose centroid and node are within ``reach``: one
-    k-d tree query, so the candidates grow as N log N."""
+    k-d tree query, so the candidates grow as N log N. With ``facing`` (the nodes' and the facets'
+    unit normals, ``_unit_normals``) only those that may also face each other (n_s . n_j < FACING):
+    the query is in the space of the positions and the normals times the reach, the node's normal
+    against the facet's turned round, where a facing pair within the reach is within
+    sqrt(3 + 2 FACING) of it and a node's neighbours along a smooth surface (normals alike, the
+    most of the candidates otherwise) are further."""
     # here, not at the top: scipy.spatial takes about 0.15 s to import, and a scene without
     # self-contact never searches (bench/README.md section 12)
     from scipy.spatial import cKDTree
 
-    near = cKDTree(x[facets].mean(axis=1)).sparse_distance_matrix(cKDTree(x), float(reach), output_type="ndarray")
+    centroids, r = x[facets].mean(axis=1), float(reach)
+    if facing is not None:
+        n_node, n_facet = facing
+        centroids, x = np.hstack([centroids, -r * n_facet]), np.hstack([x, r * n_node])
+        r *= np.sqrt(3.0 + 2.0 * FACING)  # |n_s + n_j|^2 = 2 + 2 n_s . n_j < 2 + 2 FACING
+    near = cKDTree(centroids).sparse_distance_matrix(cKDTree(x), r, output_type="ndarray")
     return near["i"].astype(np.int64), near["j"].astype(np.int64)
+
+
+def _unit_normals(x: np.ndarray, facets: np.ndarray, sign: float) -> tuple[np.ndarray, np.ndarray]:
+    """The nodes' normals (the normalised sum of their facets', 0 where that sum is) and the
+    facets' unit normals, of the surface through x: what the facing test compares."""
+    N = _normals(x[facets], sign)
+    with np.errstate(invalid="ignore"):  # a facet of no area has no normal: 0, facing nothing
+        n_facet = np.nan_to_num(N / np.linalg.norm(N, axis=1)[:, None])
+    n_node = np.zeros_like(x)
+    np.add.at(n_node, facets.ravel(), np.repeat(n_facet, facets.shape[1], axis=0))
+    length = np.linalg.norm(n_node, axis=1)
+    n_node[length > 0] /= length[length > 0, None]
+    return n_node, n_facet
 
 
 def find_pairs(x: np.ndarray, facets: np.ndarray, sign: float, depth: float, clearance: float,
@@ -340,8 +364,10 @@ def find_pairs(x: np.ndarray, facets: np.ndarray, sign: float, depth: float, cle
     on it is on the facet, within XI_MARGIN."""
     C = x[facets]
     d = x.shape[1]
-    N = _normals(C, sign)
-    n_facet = N / np.linalg.norm(N, axis=1)[:, None]
+    # only a facet that faces the node: on a smooth surface the neighbours' normals are near
+    # its own (the node's normal: the sum of its facets'), across a fold or a closing furrow
+    # they are opposed (the V at the tip of a fold included); the search finds only such pairs
+    n_node, n_facet = _unit_normals(x, facets, sign)
     centre = C.mean(axis=1)
     size = np.linalg.norm(C - centre[:, None], axis=2).max()
     smooth = normals is not None
@@ -350,20 +376,14 @@ def find_pairs(x: np.ndarray, facets: np.ndarray, sign: float, depth: float, cle
     else:
         bulge = np.zeros(len(facets))
     reach = size + depth + bulge.max(initial=0.0) + 1e-9  # no node further is on a facet
-    j, s = _near(x, facets, reach)
-    # the cheap test first: most candidates are the facet's neighbours along a smooth surface,
-    # off the facet's plane a little and beyond its edges
+    j, s = _near(x, facets, reach, (n_node, n_facet))
+    facing = np.einsum("ij,ij->i", n_node[s], n_facet[j]) < FACING
+    j, s = j[facing], s[facing]
+    # the cheap test first: off the facet's plane a little and beyond its edges
     r = x[s] - C[j, 0]
     g = np.einsum("ij,ij->i", r, n_facet[j])
     on = (g < clearance + bulge[j]) & (g > -depth - bulge[j]) & ~(facets[j] == s[:, None]).any(axis=1)  # never own facets
     j, s = j[on], s[on]
-    # only a facet that faces the node: on a smooth surface the neighbours' normals are near
-    # its own (the node's normal: the sum of its facets'), across a fold or a closing furrow
-    # they are opposed (the V at the tip of a fold included)
-    n_node = np.zeros((len(x), d))
-    np.add.at(n_node, facets.ravel(), np.repeat(n_facet, facets.shape[1], axis=0))
-    facing = np.einsum("ij,ij->i", n_node[s], n_facet[j]) < FACING * np.linalg.norm(n_node[s], axis=1)
-    j, s = j[facing], s[facing]
     if smooth:  # the patch's gap, where the closest point on it is the facet's
         feature = np.full((len(s), 2), PLANE, np.int64)
         g, w, found = closest_points(x[s], C[j], normals[facets[j]], sign)
@@ -390,6 +410,40 @@ def _gaps(xs: np.ndarray, C: np.ndarray, sign: float) -> np.ndarray:
     return np.einsum("ij,ij->i", xs - C[:, 0], N) / np.linalg.norm(N, axis=1)
 
 
+#: the step limit's search is split into sub-moves once a Newton step moves a node further than
+#: this many times the single search's reach (facet radius plus depth) over two: below it one search
+#: of reach r + depth + 2 |dx|max finds fewer candidates than K searches of reach r + depth + 4 |dx|max / K
+SUB_MOVES_FROM = 8
+
+
+def _crossing_candidates(x0: np.ndarray, dx: np.ndarray, facets: np.ndarray, depth: float,
+                         facing: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """The facets j and nodes s that may meet during the move from x0 by dx: every pair whose node
+    comes within a facet's radius plus ``depth`` of its centroid at some share t of the move.
+
+    A node and a centroid each move at most m = max |dx|, a facet's radius changes by at most 2 m:
+    one search at the start with reach r + depth + 2 m finds them all, but its candidates grow with
+    m^2 (an early Newton iterate moves nodes tens of um: 6.8 GB on the default preset's 3D full
+    body, docs/model.md section 9). Far moves are cut into K sub-moves of at most (r + depth) / 2
+    each, searched at each sub-move's start with reach r_k + depth + 4 m / K (the relative move and
+    the radius's change within it), so that the candidates grow with m. Only pairs that may face
+    each other at x0 (``facing``, their normals there: ``_near``)."""
+    move = float(np.sqrt((dx ** 2).sum(axis=1).max(initial=0.0)))
+    radius = lambda x: float(np.linalg.norm(x[facets] - x[facets].mean(axis=1)[:, None], axis=2).max())  # noqa: E731
+    base = radius(x0) + depth
+    K = int(np.ceil(2 * move / base)) if base > 0 else 1
+    if K <= SUB_MOVES_FROM:
+        return _near(x0, facets, base + 2 * move + 1e-9, facing)
+    n = len(x0)
+    keys = []
+    for k in range(K):
+        xk = x0 + (k / K) * dx
+        j, s = _near(xk, facets, radius(xk) + depth + 4 * move / K + 1e-9, facing)
+        keys.append(j * n + s)
+    pairs = np.unique(np.concatenate(keys))
+    return pairs // n, pairs % n
+
+
 def step_fraction(x0: np.ndarray, x1: np.ndarray, facets: np.ndarray, sign: float, depth: float,
                   clearance: float) -> float:
     """The largest fraction t in (0, 1] of the move from positions x0 to x1 (N, d) along which no
@@ -397,28 +451,18 @@ def step_fraction(x0: np.ndarray, x1: np.ndarray, facets: np.ndarray, sign: floa
     clearance) keeps at least SHARE_KEPT of its gap, a node in contact goes at most half its way
     to the contact's depth. The share is where the chord of the gap between the move's ends meets
     that floor, and counts only where the node's foot is then on the facet (within STEP_MARGIN)."""
-    d = x0.shape[1]
     dx = x1 - x0
     C0 = x0[facets]
-    centre = C0.mean(axis=1)
-    # a node that crosses a facet within the depth is this near its centroid then, and a node
-    # and a centroid each move at most max |dx|: one search at the start finds every candidate
-    move = float(np.sqrt((dx ** 2).sum(axis=1).max(initial=0.0)))
-    j, s = _near(x0, facets, np.linalg.norm(C0 - centre[:, None], axis=2).max() + depth + 2 * move + 1e-9)
-    keep = ~(facets[j] == s[:, None]).any(axis=1)
+    # only a facet that faces the node at the start (as find_pairs)
+    n_node, n0 = _unit_normals(x0, facets, sign)
+    j, s = _crossing_candidates(x0, dx, facets, depth, (n_node, n0))
+    keep = ~(facets[j] == s[:, None]).any(axis=1) & (np.einsum("ij,ij->i", n_node[s], n0[j]) < FACING)
     j, s = j[keep], s[keep]
     g0 = _gaps(x0[s], C0[j], sign)
     g1 = _gaps(x1[s], x1[facets[j]], sign)
     floor = np.where(g0 > clearance, SHARE_KEPT * g0, 0.5 * (g0 - depth))
     cross = (g0 > -depth) & (g1 < floor)
     j, s, g0, g1, floor = j[cross], s[cross], g0[cross], g1[cross], floor[cross]
-    if len(s):  # only a facet that faces the node (as find_pairs)
-        N0 = _normals(C0, sign)
-        n0 = N0 / np.linalg.norm(N0, axis=1)[:, None]
-        n_node = np.zeros((len(x0), d))
-        np.add.at(n_node, facets.ravel(), np.repeat(n0, facets.shape[1], axis=0))
-        facing = np.einsum("ij,ij->i", n_node[s], n0[j]) < FACING * np.linalg.norm(n_node[s], axis=1)
-        j, s, g0, g1, floor = j[facing], s[facing], g0[facing], g1[facing], floor[facing]
     if not len(s):
         return 1.0
     # where the gap reaches its floor, between its ends: the gap along a straight move is a ratio

@@ -194,9 +194,9 @@ def test_a_far_step_is_searched_in_sub_moves_and_cut_as_by_one_search(monkeypatc
     t_one = step_fraction(x0, x1, facets, 1.0, 1.0, 0.01)
     assert 0.0 < t_sub < 0.06 and t_sub == t_one
     monkeypatch.undo()
-    facing = self_contact._unit_normals(x0, facets, 1.0)
-    one = self_contact._near(x0, facets, 2.0 + 2 * 41.0, facing)[0].size
-    sub = self_contact._crossing_candidates(x0, dx, facets, 1.0, facing)[0].size
+    facing = self_contact.unit_normals(x0, facets, 1.0)
+    one = self_contact.candidate_pairs(x0, facets, 2.0 + 2 * 41.0, facing)[0].size
+    sub = self_contact.crossing_candidates(x0, dx, facets, 1.0, facing)[0].size
     assert sub < one  # here the whole sheet sweeps through the other: 0.84 of them
 
 
@@ -214,11 +214,11 @@ def test_the_search_for_facing_pairs_finds_every_one_the_plain_search_does(seed)
     tri = np.vstack([quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]])
     x = np.vstack([sheet, sheet * [1, 1, -1] + [0.0, 0.0, 1.5] + rng.normal(0, 0.05, sheet.shape)])
     facets = np.vstack([tri, tri[:, ::-1] + n * n])
-    n_node, n_facet = self_contact._unit_normals(x, facets, 1.0)
+    n_node, n_facet = self_contact.unit_normals(x, facets, 1.0)
     reach = 3.0
-    j, s = self_contact._near(x, facets, reach)
+    j, s = self_contact.candidate_pairs(x, facets, reach)
     wanted = np.einsum("ij,ij->i", n_node[s], n_facet[j]) < self_contact.FACING
-    jf, sf = self_contact._near(x, facets, reach, (n_node, n_facet))
+    jf, sf = self_contact.candidate_pairs(x, facets, reach, (n_node, n_facet))
     found = set(zip(jf.tolist(), sf.tolist()))
     assert wanted.sum() > 100 and set(zip(j[wanted].tolist(), s[wanted].tolist())) <= found
     # the sheets' own neighbours (normals alike) are left out: the most of the plain search's

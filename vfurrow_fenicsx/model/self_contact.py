@@ -317,11 +317,11 @@ class SurfacePairs:
     feature: np.ndarray
 
 
-def _near(x: np.ndarray, facets: np.ndarray, reach: float, facing: tuple[np.ndarray, np.ndarray] | None = None
+def candidate_pairs(x: np.ndarray, facets: np.ndarray, reach: float, facing: tuple[np.ndarray, np.ndarray] | None = None
           ) -> tuple[np.ndarray, np.ndarray]:
     """The facets j and nodes s (indices in x) whose centroid and node are within ``reach``: one
     k-d tree query, so the candidates grow as N log N. With ``facing`` (the nodes' and the facets'
-    unit normals, ``_unit_normals``) only those that may also face each other (n_s . n_j < FACING):
+    unit normals, ``unit_normals``) only those that may also face each other (n_s . n_j < FACING):
     the query is in the space of the positions and the normals times the reach, the node's normal
     against the facet's turned round, where a facing pair within the reach is within
     sqrt(3 + 2 FACING) of it and a node's neighbours along a smooth surface (normals alike, the
@@ -339,7 +339,7 @@ def _near(x: np.ndarray, facets: np.ndarray, reach: float, facing: tuple[np.ndar
     return near["i"].astype(np.int64), near["j"].astype(np.int64)
 
 
-def _unit_normals(x: np.ndarray, facets: np.ndarray, sign: float) -> tuple[np.ndarray, np.ndarray]:
+def unit_normals(x: np.ndarray, facets: np.ndarray, sign: float) -> tuple[np.ndarray, np.ndarray]:
     """The nodes' normals (the normalised sum of their facets', 0 where that sum is) and the
     facets' unit normals, of the surface through x: what the facing test compares."""
     N = _normals(x[facets], sign)
@@ -367,7 +367,7 @@ def find_pairs(x: np.ndarray, facets: np.ndarray, sign: float, depth: float, cle
     # only a facet that faces the node: on a smooth surface the neighbours' normals are near
     # its own (the node's normal: the sum of its facets'), across a fold or a closing furrow
     # they are opposed (the V at the tip of a fold included); the search finds only such pairs
-    n_node, n_facet = _unit_normals(x, facets, sign)
+    n_node, n_facet = unit_normals(x, facets, sign)
     centre = C.mean(axis=1)
     size = np.linalg.norm(C - centre[:, None], axis=2).max()
     smooth = normals is not None
@@ -376,7 +376,7 @@ def find_pairs(x: np.ndarray, facets: np.ndarray, sign: float, depth: float, cle
     else:
         bulge = np.zeros(len(facets))
     reach = size + depth + bulge.max(initial=0.0) + 1e-9  # no node further is on a facet
-    j, s = _near(x, facets, reach, (n_node, n_facet))
+    j, s = candidate_pairs(x, facets, reach, (n_node, n_facet))
     facing = np.einsum("ij,ij->i", n_node[s], n_facet[j]) < FACING
     j, s = j[facing], s[facing]
     # the cheap test first: off the facet's plane a little and beyond its edges
@@ -416,7 +416,7 @@ def _gaps(xs: np.ndarray, C: np.ndarray, sign: float) -> np.ndarray:
 SUB_MOVES_FROM = 8
 
 
-def _crossing_candidates(x0: np.ndarray, dx: np.ndarray, facets: np.ndarray, depth: float,
+def crossing_candidates(x0: np.ndarray, dx: np.ndarray, facets: np.ndarray, depth: float,
                          facing: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     """The facets j and nodes s that may meet during the move from x0 by dx: every pair whose node
     comes within a facet's radius plus ``depth`` of its centroid at some share t of the move.
@@ -427,18 +427,18 @@ def _crossing_candidates(x0: np.ndarray, dx: np.ndarray, facets: np.ndarray, dep
     body, docs/model.md section 9). Far moves are cut into K sub-moves of at most (r + depth) / 2
     each, searched at each sub-move's start with reach r_k + depth + 4 m / K (the relative move and
     the radius's change within it), so that the candidates grow with m. Only pairs that may face
-    each other at x0 (``facing``, their normals there: ``_near``)."""
+    each other at x0 (``facing``, their normals there: ``candidate_pairs``)."""
     move = float(np.sqrt((dx ** 2).sum(axis=1).max(initial=0.0)))
     radius = lambda x: float(np.linalg.norm(x[facets] - x[facets].mean(axis=1)[:, None], axis=2).max())  # noqa: E731
     base = radius(x0) + depth
     K = int(np.ceil(2 * move / base)) if base > 0 else 1
     if K <= SUB_MOVES_FROM:
-        return _near(x0, facets, base + 2 * move + 1e-9, facing)
+        return candidate_pairs(x0, facets, base + 2 * move + 1e-9, facing)
     n = len(x0)
     keys = []
     for k in range(K):
         xk = x0 + (k / K) * dx
-        j, s = _near(xk, facets, radius(xk) + depth + 4 * move / K + 1e-9, facing)
+        j, s = candidate_pairs(xk, facets, radius(xk) + depth + 4 * move / K + 1e-9, facing)
         keys.append(j * n + s)
     pairs = np.unique(np.concatenate(keys))
     return pairs // n, pairs % n
@@ -454,8 +454,8 @@ def step_fraction(x0: np.ndarray, x1: np.ndarray, facets: np.ndarray, sign: floa
     dx = x1 - x0
     C0 = x0[facets]
     # only a facet that faces the node at the start (as find_pairs)
-    n_node, n0 = _unit_normals(x0, facets, sign)
-    j, s = _crossing_candidates(x0, dx, facets, depth, (n_node, n0))
+    n_node, n0 = unit_normals(x0, facets, sign)
+    j, s = crossing_candidates(x0, dx, facets, depth, (n_node, n0))
     keep = ~(facets[j] == s[:, None]).any(axis=1) & (np.einsum("ij,ij->i", n_node[s], n0[j]) < FACING)
     j, s = j[keep], s[keep]
     g0 = _gaps(x0[s], C0[j], sign)

@@ -8,6 +8,7 @@ from mpi4py import MPI
 
 from conftest import COARSE_2D, scene
 from vfurrow_fenicsx.config import load_scene
+from vfurrow_fenicsx.model.contact import SPRING_ONSET
 from vfurrow_fenicsx.model.simulation import Simulation
 from vfurrow_fenicsx.runs.runner import run
 
@@ -101,17 +102,18 @@ def test_the_corrected_step_solves_newtons_system_with_the_springs_it_leaves_on(
     gap, normal, on0 = contact._springs_at(sim.u)
     dofs = contact.nodes[:, None] * contact.bs + np.arange(contact.bs)
     root_k = np.sqrt(contact.stiffness)
+    pull = np.where(contact.bilateral, gap, gap - SPRING_ONSET)  # a one-sided spring's force starts at its onset
     misfit = {}
     for name, vec in (("plain", plain), ("corrected", step)):
         y = vec.getArray(readonly=True)[: p.n_owned]
-        on = (gap - np.einsum("ij,ij->i", normal, y[dofs]) > 1e-9) | (contact.bilateral & on0)
+        on = (gap - np.einsum("ij,ij->i", normal, y[dofs]) > SPRING_ONSET) | (contact.bilateral & on0)
         out = p.F.duplicate()
         p.J.mult(vec, out)  # J step, then the changed springs' terms
         a = out.getArray()
         for i in np.flatnonzero(on != on0):
             s = 1.0 if on[i] else -1.0
             u = root_k[i] * normal[i]
-            a[dofs[i]] += s * u * (u @ y[dofs[i]] - root_k[i] * gap[i])
+            a[dofs[i]] += s * u * (u @ y[dofs[i]] - root_k[i] * pull[i])
         out.axpy(-1.0, p.F)
         misfit[name] = (out.norm() / p.F.norm(), comm.allreduce(int(np.sum(on != on0))))
         out.destroy()

@@ -351,6 +351,14 @@ class ContactConstraints:
         self._C = self._Kp = None
 
 
+#: um: a node gets a one-sided spring once it is this far past a surface (past round-off, so that
+#: the count does not depend on the rank count), and the spring's force starts there: a node the
+#: spring holds rests past it and keeps its spring (a force starting at 0 let a node rest 4.8e-10 um
+#: past, where it had none, then 7.5e-7 um past without it: Newton cycled between the two at one
+#: load step, bench/README.md 13c addendum)
+SPRING_ONSET = 1e-9
+
+
 class PenaltyContact(ContactConstraints):
     """The penalty alternative: a contact pressure k_a g on the closest-point gap g, one-sided
     (only where a node has crossed) except on the bilateral membrane region. It acts on each
@@ -397,7 +405,7 @@ class PenaltyContact(ContactConstraints):
             if obstacle is None or not N:
                 continue
             p = obstacle.project(x)
-            here = (p.gap > 1e-9) | ((k == 0) & self.bilateral)
+            here = (p.gap > SPRING_ONSET) | ((k == 0) & self.bilateral)
             take = (here & ~on) | ((here == on) & (p.gap > gap))
             gap[take], normal[take], frame[take], curv[take] = p.gap[take], p.normal[take], p.frame[take], p.curvature[take]
             status[take] = np.where(here[take], k, self.FREE)
@@ -413,6 +421,7 @@ class PenaltyContact(ContactConstraints):
         off = ~on
         gap, normal, frame, curv = gap.copy(), normal.copy(), frame.copy(), curv.copy()
         gap[off], normal[off], frame[off], curv[off] = 0.0, 0.0, 0.0, 0.0
+        gap[on] = self._spring_gap(gap)[on]
         return gap, normal, frame, curv
 
     def _springs_at(self, u):
@@ -453,7 +462,7 @@ class PenaltyContact(ContactConstraints):
         for _ in range(self.MAX_ROUNDS):
             current = plain if best is None else best[0]
             linear_gap = gap - np.einsum("ij,ij->i", normal, current[dofs])
-            want = (linear_gap > 1e-9) | (self.bilateral & on0)
+            want = (linear_gap > SPRING_ONSET) | (self.bilateral & on0)
             if not comm.allreduce(bool(np.any(want != on)), op=MPI.LOR):
                 break
             changes = [(r, int(i)) for r, part in enumerate(comm.allgather(np.flatnonzero(want != on0))) for i in part]
@@ -468,7 +477,8 @@ class PenaltyContact(ContactConstraints):
                 more_u, more_l = problem.back_solve_columns(columns)
                 keys, zu, zl = keys + new, np.hstack([zu, more_u]), np.hstack([zl, more_l])
             on = want
-            best = self._woodbury(changes, keys, zu, zl, plain, plain_l, on0, gap, normal, root_k, dofs)
+            best = self._woodbury(changes, keys, zu, zl, plain, plain_l, on0, self._spring_gap(gap), normal, root_k,
+                                  dofs)
         if best is not None:
             a = step.getArray()
             a[:n] = best[0]
@@ -558,7 +568,12 @@ class PenaltyContact(ContactConstraints):
         """The sum of the springs' pushes k_i g_i at ``u``, the nodes that have a spring there
         (collective; ``residual`` unused: the penalty's reaction is its spring's)."""
         gap, _, on = self._springs_at(u)
-        return self.comm.allreduce(float(np.sum(self.stiffness[on] * gap[on])))
+        return self.comm.allreduce(float(np.sum(self.stiffness[on] * self._spring_gap(gap)[on])))
+
+    def _spring_gap(self, gap: np.ndarray) -> np.ndarray:
+        """The gap a node's spring pulls with: past SPRING_ONSET on a one-sided spring, the whole
+        gap on the bilateral membrane region."""
+        return np.where(self.bilateral, gap, gap - SPRING_ONSET)
 
     def update_active_set(self, u, residual) -> SweepReport:
         """The penalty's set follows the gaps inside Newton; count its changes over the step."""

@@ -361,7 +361,8 @@ SPRING_ONSET = 1e-9
 
 class PenaltyContact(ContactConstraints):
     """The penalty alternative: a contact pressure k_a g on the closest-point gap g, one-sided
-    (only where a node has crossed) except on the bilateral membrane region. It acts on each
+    (only where a node has crossed, past SPRING_ONSET, from which it pulls: k_a (g - SPRING_ONSET))
+    except on the bilateral membrane region. It acts on each
     apical node through the reference area that node carries (its lumped surface weight A_i,
     the integral of its shape function over the apical surface), so the node's spring is
     k_i = k_a A_i: a node on a mirror plane, which carries half the area, gets half the

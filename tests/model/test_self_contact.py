@@ -170,21 +170,25 @@ def test_a_step_through_a_facet_is_cut_where_the_node_keeps_its_share_of_the_gap
     assert pressed[4, 2] - t * 1.0 == pytest.approx(0.5 * (0.005 - depth), abs=1e-4)
 
 
-@pytest.mark.parametrize("seed", [0, 1, 2])
-def test_a_far_step_is_searched_in_sub_moves_and_cut_as_by_one_search(monkeypatch, seed):
-    """Two wavy sheets of triangles, the upper one moved far down through the lower one (and a
-    random turn on every node): the step limit searched in sub-moves (a node moving 40 times the
-    facets' size) finds the fraction the single search finds, with far fewer candidates."""
-    rng = np.random.default_rng(seed)
-    n = 12
-    X, Y = np.meshgrid(np.arange(n, dtype=float), np.arange(n, dtype=float), indexing="ij")
-    sheet = np.stack([X.ravel(), Y.ravel(), 0.3 * np.sin(X.ravel()) * np.cos(Y.ravel())], axis=-1)
-    ids = np.arange(n * n).reshape(n, n)
+def _two_sheets(nx: int, ny: int, wave: float = 0.3) -> tuple[np.ndarray, np.ndarray]:
+    """Two wavy sheets of nx x ny nodes (spacing 1 um) 2 um apart, triangulated, the lower one
+    facing up and the upper one down: nodes (2 nx ny, 3) and facets."""
+    X, Y = np.meshgrid(np.arange(nx, dtype=float), np.arange(ny, dtype=float), indexing="ij")
+    sheet = np.stack([X.ravel(), Y.ravel(), wave * np.sin(X.ravel()) * np.cos(Y.ravel())], axis=-1)
+    ids = np.arange(nx * ny).reshape(nx, ny)
     quads = np.stack([ids[:-1, :-1].ravel(), ids[1:, :-1].ravel(), ids[1:, 1:].ravel(), ids[:-1, 1:].ravel()], axis=1)
     tri = np.vstack([quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]])
-    upper = sheet + [0.0, 0.0, 2.0]
-    x0 = np.vstack([sheet, upper])
-    facets = np.vstack([tri, tri[:, ::-1] + n * n])  # the lower sheet faces up, the upper one down
+    return np.vstack([sheet, sheet + [0.0, 0.0, 2.0]]), np.vstack([tri, tri[:, ::-1] + nx * ny])
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_a_far_step_is_searched_in_sub_moves_and_cut_as_by_one_search(monkeypatch, seed):
+    """The upper of two sheets moved far down through the lower one (and a random turn on every
+    node): the step limit searched in sub-moves (a node moving 40 times the facets' size) finds
+    the fraction the single search finds."""
+    rng = np.random.default_rng(seed)
+    n = 12
+    x0, facets = _two_sheets(n, n)
     dx = np.zeros_like(x0)
     dx[n * n:, 2] = -40.0 + rng.normal(0.0, 1.0, n * n)  # the upper sheet far through the lower one
     dx[n * n:, :2] = rng.normal(0.0, 0.3, (n * n, 2))
@@ -193,27 +197,31 @@ def test_a_far_step_is_searched_in_sub_moves_and_cut_as_by_one_search(monkeypatc
     monkeypatch.setattr(self_contact, "SUB_MOVES_FROM", 10 ** 9)  # one search of the whole move's reach
     t_one = step_fraction(x0, x1, facets, 1.0, 1.0, 0.01)
     assert 0.0 < t_sub < 0.06 and t_sub == t_one
-    monkeypatch.undo()
+
+
+def test_a_far_step_of_a_body_moving_as_one_has_few_crossing_candidates():
+    """Two long strips carried 12 um along together: nothing crosses (the step is whole), and the
+    sub-moves' candidates are the facing pairs near each other all along the move, 0.24 of the
+    single search's, which takes every facing pair within the whole move's reach."""
+    x0, facets = _two_sheets(100, 3)
+    together = np.zeros_like(x0)
+    together[:, 0] = 12.0
     facing = self_contact.unit_normals(x0, facets, 1.0)
-    one = self_contact.candidate_pairs(x0, facets, 2.0 + 2 * 41.0, facing)[0].size
-    sub = self_contact.crossing_candidates(x0, dx, facets, 1.0, facing)[0].size
-    assert sub < one  # here the whole sheet sweeps through the other: 0.84 of them
+    assert step_fraction(x0, x0 + together, facets, 1.0, 1.0, 0.01) == 1.0
+    radius = np.linalg.norm(x0[facets] - x0[facets].mean(axis=1)[:, None], axis=2).max()
+    one = self_contact.candidate_pairs(x0, facets, radius + 1.0 + 2 * 12.0, facing)[0].size
+    sub = self_contact.crossing_candidates(x0, together, facets, 1.0, facing)[0].size
+    assert sub < 0.3 * one
 
 
 @pytest.mark.parametrize("seed", [0, 1])
 def test_the_search_for_facing_pairs_finds_every_one_the_plain_search_does(seed):
     """Within the reach, every pair whose normals are further apart than 90 deg (the facing test)
     is among the candidates of the search in positions and normals, and a smooth sheet's own
-    neighbours are not: a folded, wavy surface."""
+    neighbours are not: two wavy sheets facing each other, their nodes jittered."""
     rng = np.random.default_rng(seed)
-    n = 14
-    X, Y = np.meshgrid(np.arange(n, dtype=float), np.arange(n, dtype=float), indexing="ij")
-    sheet = np.stack([X.ravel(), Y.ravel(), 0.4 * np.sin(0.9 * X.ravel() + rng.uniform(0, 3))], axis=-1)
-    ids = np.arange(n * n).reshape(n, n)
-    quads = np.stack([ids[:-1, :-1].ravel(), ids[1:, :-1].ravel(), ids[1:, 1:].ravel(), ids[:-1, 1:].ravel()], axis=1)
-    tri = np.vstack([quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]])
-    x = np.vstack([sheet, sheet * [1, 1, -1] + [0.0, 0.0, 1.5] + rng.normal(0, 0.05, sheet.shape)])
-    facets = np.vstack([tri, tri[:, ::-1] + n * n])
+    x, facets = _two_sheets(14, 14, wave=0.4)
+    x += rng.normal(0.0, 0.05, x.shape)
     n_node, n_facet = self_contact.unit_normals(x, facets, 1.0)
     reach = 3.0
     j, s = self_contact.candidate_pairs(x, facets, reach)

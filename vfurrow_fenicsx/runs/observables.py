@@ -202,13 +202,13 @@ def observed_section(sim, probe) -> Section:
     """The section of ``probe``'s surface at the observed cross-section, in the furrow's frame
     (collective): with a mesoderm off the ventral midline (``geometry.mesoderm_center``) turned
     so that its centre line is the midline, where h, g and the folds' angles are defined. The
-    body's pin holds no more than the rigid motions, at other points than the centred body's,
-    so the centred body's state comes rigidly moved: turned about the axis (by 10-13 deg on the
-    coarse 3D body at tau 0.76) and, in a 2D ring without the membrane, shifted too. Where the
-    body is held on its axis (the membrane, or a 3D body's poles) the current positions are
-    turned by the current angle of the centre line's point about it, which leaves every distance
-    to the membrane as it is; a free ring's by the angle of its current furrow axis and shifted
-    onto it. The reference positions are turned by the centre's angle."""
+    body's pin and rotation hold (``geometry.rigid_pins``, ``geometry.rotation_hold_point``) take
+    the rigid motions alone, where the centred body's tissue does not slide, so its state is the
+    centred one's turned, and a ring without the membrane (held opposite the furrow) shifted too.
+    Where the body is held on its axis (the membrane, or a 3D body's poles) the current positions
+    are turned by the current angle of the centre line's point about it, which leaves every
+    distance to the membrane as it is; a free ring's by the angle of its current furrow axis and
+    shifted onto it. The reference positions are turned by the centre's angle."""
     geo = sim.scene.geometry
     section = probe.section(sim.scene.output.cross_section_z, geo.length / 2, geo.dimension)
     if geo.mesoderm_center == 0:

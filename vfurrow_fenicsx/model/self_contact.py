@@ -317,26 +317,53 @@ class SurfacePairs:
     feature: np.ndarray
 
 
-def candidate_pairs(x: np.ndarray, facets: np.ndarray, reach: float, facing: tuple[np.ndarray, np.ndarray] | None = None
-          ) -> tuple[np.ndarray, np.ndarray]:
-    """The facets j and nodes s (indices in x) whose centroid and node are within ``reach``: one
-    k-d tree query, so the candidates grow as N log N. With ``facing`` (the nodes' and the facets'
-    unit normals, ``unit_normals``) only those that may also face each other (n_s . n_j < FACING):
-    the query is in the space of the positions and the normals times the reach, the node's normal
-    against the facet's turned round, where a facing pair within the reach is within
-    sqrt(3 + 2 FACING) of it and a node's neighbours along a smooth surface (normals alike, the
-    most of the candidates otherwise) are further."""
+def candidate_pairs(x: np.ndarray, facets: np.ndarray, reach, facing: tuple[np.ndarray, np.ndarray] | None = None,
+                    node_reach=0.0) -> tuple[np.ndarray, np.ndarray]:
+    """The facets j and nodes s (indices in x) whose centroid and node are within reach_j +
+    node_reach_s: ``reach`` one for all facets or one per facet (F,), ``node_reach`` one for all
+    nodes or one per node (N,), so that a facet a far Newton iterate stretched, or a node it moved
+    far, widens its own search and not every one's (a stretched facet's radius once set the whole
+    surface's reach: 27 million candidates and 12.7 GB, ``bench/README.md`` section 13a). The facets
+    and the nodes are searched in classes of reach within a factor 2 of each other, each pair of
+    classes by one k-d tree query at their largest reach, so the candidates grow as N log N. With
+    ``facing`` (the nodes' and the facets' unit normals, ``unit_normals``) only those that may also
+    face each other (n_s . n_j < FACING): the query is in the space of the positions and the
+    normals times the class's reach, the node's normal against the facet's turned round, where a
+    facing pair within the reach is within sqrt(3 + 2 FACING) of it and a node's neighbours along a
+    smooth surface (normals alike, the most of the candidates otherwise) are further."""
     # here, not at the top: scipy.spatial takes about 0.15 s to import, and a scene without
     # self-contact never searches (bench/README.md section 12)
     from scipy.spatial import cKDTree
 
-    centroids, r = x[facets].mean(axis=1), float(reach)
-    if facing is not None:
-        n_node, n_facet = facing
-        centroids, x = np.hstack([centroids, -r * n_facet]), np.hstack([x, r * n_node])
-        r *= np.sqrt(3.0 + 2.0 * FACING)  # |n_s + n_j|^2 = 2 + 2 n_s . n_j < 2 + 2 FACING
-    near = cKDTree(centroids).sparse_distance_matrix(cKDTree(x), r, output_type="ndarray")
-    return near["i"].astype(np.int64), near["j"].astype(np.int64)
+    reach = np.broadcast_to(np.asarray(reach, float), (len(facets),))
+    node_reach = np.broadcast_to(np.asarray(node_reach, float), (len(x),))
+    if not len(facets) or not len(x):
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    centroids = x[facets].mean(axis=1)
+    unit = max(float(reach.min()), 1e-12)  # below it, a node's own reach changes little
+    facet_class = np.floor(np.log2(reach / unit)).astype(np.int64)
+    node_class = np.floor(np.log2(1.0 + node_reach / unit)).astype(np.int64)
+    found_j, found_s = [], []
+    for cf in np.unique(facet_class):
+        jj = np.flatnonzero(facet_class == cf)
+        for cn in np.unique(node_class):
+            ss = np.flatnonzero(node_class == cn)
+            r = float(reach[jj].max() + node_reach[ss].max())
+            c, xs = centroids[jj], x[ss]
+            if facing is not None:
+                n_node, n_facet = facing
+                c, xs = np.hstack([c, -r * n_facet[jj]]), np.hstack([xs, r * n_node[ss]])
+                r *= np.sqrt(3.0 + 2.0 * FACING)  # |n_s + n_j|^2 = 2 + 2 n_s . n_j < 2 + 2 FACING
+            near = cKDTree(c).sparse_distance_matrix(cKDTree(xs), r, output_type="ndarray")
+            found_j.append(jj[near["i"]])
+            found_s.append(ss[near["j"]])
+    return np.concatenate(found_j).astype(np.int64), np.concatenate(found_s).astype(np.int64)
+
+
+def _radii(x: np.ndarray, facets: np.ndarray) -> np.ndarray:
+    """(F,): each facet's radius, its corners' largest distance from its centroid."""
+    C = x[facets]
+    return np.linalg.norm(C - C.mean(axis=1)[:, None], axis=2).max(axis=1)
 
 
 def unit_normals(x: np.ndarray, facets: np.ndarray, sign: float) -> tuple[np.ndarray, np.ndarray]:
@@ -368,14 +395,12 @@ def find_pairs(x: np.ndarray, facets: np.ndarray, sign: float, depth: float, cle
     # its own (the node's normal: the sum of its facets'), across a fold or a closing furrow
     # they are opposed (the V at the tip of a fold included); the search finds only such pairs
     n_node, n_facet = unit_normals(x, facets, sign)
-    centre = C.mean(axis=1)
-    size = np.linalg.norm(C - centre[:, None], axis=2).max()
     smooth = normals is not None
     if smooth:  # how far each facet's curved patch stands off its plane, at most
         bulge = patch_bulge(C, normals[facets])
     else:
         bulge = np.zeros(len(facets))
-    reach = size + depth + bulge.max(initial=0.0) + 1e-9  # no node further is on a facet
+    reach = _radii(x, facets) + depth + bulge + 1e-9  # no node further is on its facet
     j, s = candidate_pairs(x, facets, reach, (n_node, n_facet))
     facing = np.einsum("ij,ij->i", n_node[s], n_facet[j]) < FACING
     j, s = j[facing], s[facing]
@@ -412,7 +437,7 @@ def _gaps(xs: np.ndarray, C: np.ndarray, sign: float) -> np.ndarray:
 
 #: the step limit's search is split into sub-moves once a Newton step moves a node further than
 #: this many times the single search's reach (facet radius plus depth) over two: below it one search
-#: of reach r + depth + 2 |dx|max finds fewer candidates than K searches of reach r + depth + 4 |dx|max / K
+#: of reach r + depth + 3 |dx| finds fewer candidates than K searches of reach r + depth + 3 |dx| / K
 SUB_MOVES_FROM = 8
 
 
@@ -421,27 +446,29 @@ def crossing_candidates(x0: np.ndarray, dx: np.ndarray, facets: np.ndarray, dept
     """The facets j and nodes s that may meet during the move from x0 by dx: every pair whose node
     comes within a facet's radius plus ``depth`` of its centroid at some share t of the move.
 
-    A node and a centroid each move at most m = max |dx|, a facet's radius changes by at most 2 m:
-    one search at the start with reach r + depth + 2 m finds them all, but its candidates grow with
-    m^2 (an early Newton iterate moves nodes tens of um: 6.8 GB on the default preset's 3D full
-    body, docs/model.md section 9). Far moves are cut into K sub-moves of at most (r + depth) / 2
-    each, searched at each sub-move's start with reach r_k + depth + 4 m / K (the relative move and
-    the radius's change within it), so that the candidates grow with m. Only pairs that may face
-    each other at x0 (``facing``, their normals there: ``candidate_pairs``)."""
-    move = float(np.sqrt((dx ** 2).sum(axis=1).max(initial=0.0)))
-    radius = lambda x: float(np.linalg.norm(x[facets] - x[facets].mean(axis=1)[:, None], axis=2).max())  # noqa: E731
-    base = radius(x0) + depth
+    A node s moves by m_s = |dx_s|; facet j's corners by at most m_j, so its centroid by at most m_j
+    and its radius changes by at most 2 m_j: one search at the start with facet reach r_j + depth +
+    3 m_j and node reach m_s (``candidate_pairs``) finds them all, but its candidates grow with m^2
+    (an early Newton iterate moves nodes tens of um: 6.8 GB on the default preset's 3D full body,
+    docs/model.md section 9). Far moves are cut into K sub-moves of at most (r + depth) / 2 each,
+    searched at each sub-move's start with the reaches of its own moves, m / K, so that the
+    candidates grow with m. Only pairs that may face each other at x0 (``facing``, their normals
+    there: ``candidate_pairs``)."""
+    node_move = np.sqrt((dx ** 2).sum(axis=1))
+    facet_move = node_move[facets].max(axis=1)
+    move = float(node_move.max(initial=0.0))
+    base = float(_radii(x0, facets).max(initial=0.0)) + depth
     K = int(np.ceil(2 * move / base)) if base > 0 else 1
     if K <= SUB_MOVES_FROM:
-        return candidate_pairs(x0, facets, base + 2 * move + 1e-9, facing)
+        return candidate_pairs(x0, facets, _radii(x0, facets) + depth + 3 * facet_move + 1e-9, facing, node_move)
     n = len(x0)
-    keys = []
-    for k in range(K):
+    keys = np.zeros(0, np.int64)
+    for k in range(K):  # the pairs met so far, once each: memory as the candidates', not K times it
         xk = x0 + (k / K) * dx
-        j, s = candidate_pairs(xk, facets, radius(xk) + depth + 4 * move / K + 1e-9, facing)
-        keys.append(j * n + s)
-    pairs = np.unique(np.concatenate(keys))
-    return pairs // n, pairs % n
+        j, s = candidate_pairs(xk, facets, _radii(xk, facets) + depth + 3 * facet_move / K + 1e-9, facing,
+                               node_move / K)
+        keys = np.union1d(keys, j * n + s)
+    return keys // n, keys % n
 
 
 def step_fraction(x0: np.ndarray, x1: np.ndarray, facets: np.ndarray, sign: float, depth: float,

@@ -22,7 +22,9 @@ Energy terms (:class:`~.reduction.EnergyTerm`, self-contact) add their gradient 
 the displacement block, shorten each Newton step before it is taken (SNES's line-search pre-check)
 and hold the choices they make from the state (a contact pair's feature) through a solve: one
 load step is then up to ``HELD_SOLVES`` SNES solves, each on the choices held from its start,
-until the choices made afresh at the converged state leave the residual converged too.
+until the choices made afresh at the converged state leave the residual converged too. A solve
+whose steps the limit shortens ``LIMITED_STALL`` times in a row without |R| halving fails
+(``LIMIT_STALLED``): a far iterate the limit keeps inside the body, not a path to a solution.
 
 The SNES callbacks are public (``snes_residual``, ``snes_jacobian``, ``snes_update``), as are
 the moves between the fields and a Newton vector (``write_fields``, ``read_fields``,
@@ -57,7 +59,8 @@ from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from .errors import ABORTED, CALLBACK_FAILED, INADMISSIBLE, STOPPED, UNHELD, CallbackError, SolverOptionsError
+from .errors import (ABORTED, CALLBACK_FAILED, INADMISSIBLE, LIMIT_STALLED, STOPPED, UNHELD, CallbackError,
+                     SolverOptionsError)
 from .nullspace import orthonormal_copies, rigid_body_modes
 from .reduction import Constraint, EnergyTerm, IdentityReduction, NewtonState, Reduction
 
@@ -92,6 +95,14 @@ HELD_SOLVES = 8
 """Newton solves of one step at most, each with the energy terms' choices held (``EnergyTerm.hold``)
 from its start: a solve that converges on them is taken when the choices made afresh at its end
 leave the residual converged too, else the next solve starts there on those."""
+
+LIMITED_STALL = 5
+"""Successive Newton steps the energy terms' limit shortened (``EnergyTerm.step_fraction``) over
+which |R| must fall by half: else the solve has stalled against the limit and fails
+(``LIMIT_STALLED``), so that the step is cut. Without the limit such a Newton step would leave the
+body: the default preset's 3D full body's step to tau 0.76 goes NaN (an inverted element) at its
+third iterate without self-contact, and with it crawled on at |R| 2.2e6, its steps shortened to
+0.0001-0.19, until snes_max_it (bench/README.md section 13a)."""
 
 READ_AT_SOLVE = re.compile(r"(^|_)view(_|$)")
 """Options PETSc reads only at the end of a solve (``ksp_view``, ``snes_view_pre``, ...): taken as read."""
@@ -311,6 +322,8 @@ class EquilibriumProblem:
         self.stop_requested: Callable[[], bool] | None = None
         self._stopped = False
         self._history: list[float] = []
+        # the Newton steps the terms' limit shortened in a row, and |R| where the first of them began
+        self._limited: tuple[int, float] = (0, 0.0)
         self.pin_residual: np.ndarray | None = None
         self._pin_dofs = np.zeros(0, dtype=np.int32)
         self.rigid_modes: list[PETSc.Vec] = []
@@ -368,11 +381,18 @@ class EquilibriumProblem:
     def _monitor(self, snes, it, norm) -> None:
         self._history.append(float(norm))
         logger.debug("      newton %2d  |R| %.3e", it, norm)
+        if it == 0:  # each of a step's held solves counts its own shortened steps
+            self._limited = (0, 0.0)
         # the monitor runs after SNES's own test and before it checks the reason, on every rank:
         # a reason set here ends the solve at once, with PETSc's state intact (a converged one stays)
         if self.stop_requested is not None and self.stop_requested() and snes.getConvergedReason() == 0:
             self._stopped = True
             snes.setConvergedReason(STOPPED)
+        shortened, since = self._limited
+        if shortened >= LIMITED_STALL and norm > 0.5 * since and snes.getConvergedReason() == 0:
+            logger.debug("      %d steps in a row shortened by the step limit, |R| from %.3e to %.3e: stalled",
+                         shortened, since, norm)
+            snes.setConvergedReason(LIMIT_STALLED)
 
     def set_pins(self, dofs: np.ndarray) -> None:
         """Displacement dofs (blocked, local) whose unconstrained residual is the pin reaction."""
@@ -473,6 +493,8 @@ class EquilibriumProblem:
         # unless t = 1, when they are already there
         self.write_fields(self._trial_x)
         t = min(term.step_fraction(start, self.u.x.array) for term in self.terms)
+        shortened, since = self._limited
+        self._limited = (shortened + 1, since if shortened else self._history[-1]) if t < 1.0 else (0, 0.0)
         if t < 1.0:
             logger.debug("      step shortened to %.3g of Newton's", t)
             y.scale(t)

@@ -4,7 +4,7 @@ Owns the solver's exceptions (the scene's PETSc options refused, a load step tha
 even at the smallest step, a bug inside a SNES callback), :class:`ModelLimit`, the base of
 every located limit of the model (a run that reaches one ends ``stopped``, not ``failed``), the
 reason codes of a step whose contact sweeps did not settle, of a solve stopped from outside and
-of one that converged to a state the model refuses, the exit status of a parallel job
+of one that converged to a state the model refuses or stalled against the self-contact's step limit, the exit status of a parallel job
 aborted at a bug inside a callback, and :func:`internal_error_reason`, the one
 formatter of
 where an exception was raised that the run and the study use for a run stopped by a bug.
@@ -32,6 +32,10 @@ UNHELD = -500
 (``EnergyTerm.hold``): every held solve converged, and the choices made afresh at its end left
 the residual unconverged, ``HELD_SOLVES`` times."""
 
+LIMIT_STALLED = -600
+"""``StepRecord.reason`` of a solve whose Newton steps the energy terms' limit shortened
+``LIMITED_STALL`` times in a row while |R| fell by less than half (``solver.bordered``)."""
+
 ABORTED = 70
 """The exit status of a parallel job aborted at a bug inside a SNES callback on one of its ranks
 (the others wait inside PETSc's solve for it and cannot be told)."""
@@ -48,6 +52,8 @@ REASONS = {
     STOPPED: "the solve was stopped from outside (a signal)",
     UNHELD: "the self-contact's pairs did not settle (each solve on its pairs' features converged, the features "
             "picked again at its end did not)",
+    LIMIT_STALLED: "Newton stalled against the self-contact's step limit (its steps shortened again and again, "
+                   "|R| not falling)",
     INADMISSIBLE: "it converged with a surface through itself (a node behind a facing part of its surface, past "
                   "self_contact.depth)",
 }

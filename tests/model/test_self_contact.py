@@ -615,3 +615,31 @@ def test_the_smooth_surface_is_3d_only():
     body = load_scene("configs/alpha4.yaml", ["geometry.symmetry=full", "self_contact.surfaces=apical",
                                                "self_contact.shape=smooth"])
     assert body.self_contact.shape == "smooth"
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_the_search_finds_every_pair_within_its_own_facets_and_nodes_reach(seed):
+    """With a reach per facet and per node (spread over two decades, as a far Newton iterate's
+    stretched facets and far-moved nodes make them), every centroid-node pair within reach_j +
+    node_reach_s is a candidate, with the facing normals as without, and the classes' search
+    finds far fewer than one search at the largest reach (its classes' reach is within a factor 2
+    of each member's: a superset, not the pairs exactly)."""
+    rng = np.random.default_rng(seed)
+    x, facets = _two_sheets(16, 16, wave=0.4)
+    x += rng.normal(0.0, 0.05, x.shape)
+    reach = 1.5 * 10 ** rng.uniform(0.0, 1.0, len(facets)) ** 4  # most near 1.5, a few to 15 um
+    node_reach = np.where(rng.random(len(x)) < 0.02, rng.uniform(0.0, 10.0, len(x)), 0.0)
+    centroids = x[facets].mean(axis=1)
+    distance = np.linalg.norm(centroids[:, None] - x[None], axis=2)
+    within = distance <= reach[:, None] + node_reach[None]
+    one = self_contact.candidate_pairs(x, facets, reach.max() + node_reach.max())[0].size
+    for facing in (None, self_contact.unit_normals(x, facets, 1.0)):
+        j, s = self_contact.candidate_pairs(x, facets, reach, facing, node_reach)
+        found = np.zeros_like(within)
+        found[j, s] = True
+        wanted = within.copy()
+        if facing is not None:
+            n_node, n_facet = facing
+            wanted &= (n_facet @ n_node.T) < self_contact.FACING
+        assert wanted.sum() > 100 and not (wanted & ~found).any()
+        assert len(j) < 0.5 * one

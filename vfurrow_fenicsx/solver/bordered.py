@@ -59,8 +59,7 @@ from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from .errors import (ABORTED, CALLBACK_FAILED, INADMISSIBLE, LIMIT_STALLED, STOPPED, UNHELD, CallbackError,
-                     SolverOptionsError)
+from .errors import ABORTED, CALLBACK_FAILED, INADMISSIBLE, LIMIT_STALLED, STOPPED, UNHELD, CallbackError, SolverOptionsError
 from .nullspace import orthonormal_copies, rigid_body_modes
 from .reduction import Constraint, EnergyTerm, IdentityReduction, NewtonState, Reduction
 

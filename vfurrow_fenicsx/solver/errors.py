@@ -6,7 +6,8 @@ every located limit of the model (a run that reaches one ends ``stopped``, not `
 reason codes of a step whose contact sweeps did not settle, of a solve stopped from outside and
 of one that converged to a state the model refuses or stalled against the self-contact's step
 limit, the exit status of a parallel job aborted at a bug inside a callback, and
-:func:`internal_error_reason`, the one formatter of where an exception was raised that the run and the study use for a run stopped by a bug.
+:func:`internal_error_reason`, the one formatter of where an exception was raised that the run
+and the study use for a run stopped by a bug.
 """
 
 from __future__ import annotations

@@ -321,6 +321,9 @@ class EquilibriumProblem:
         self.stop_requested: Callable[[], bool] | None = None
         self._stopped = False
         self._history: list[float] = []
+        # |R| whose rtol share the solves converge to while it is set (the load stepper's, for a
+        # step from a predicted start: its unpredicted start's); None: each solve's first |R|, as SNES's test
+        self.reference_norm: float | None = None
         # the Newton steps the terms' limit shortened in a row, and |R| where the first of them began
         self._limited: tuple[int, float] = (0, 0.0)
         self.pin_residual: np.ndarray | None = None
@@ -601,6 +604,12 @@ class EquilibriumProblem:
             step.destroy()
         self.write_fields(self.x)
 
+    def residual_norm(self) -> float:
+        """|R| at the current fields (the Newton vector read from them): where SNES would start."""
+        self.read_fields(self.x)
+        self.snes_residual(None, self.x, self.F)
+        return float(self.F.norm())
+
     def linearise(self) -> None:
         """Assemble and factorise the bordered matrix at the current fields, as a Newton iteration
         there would (the reduction rebased at them first). SNES's last factorisation is of the
@@ -700,6 +709,10 @@ class EquilibriumProblem:
         start = self.u.x.array.copy() if self.terms else None
         t0 = time.perf_counter()
         iterations = 0
+        rtol, atol, _, _ = self.snes.getTolerances()
+        reference = self.reference_norm
+        if reference is not None:  # SNES's test, |R| <= max(atol, rtol |R0|), with R0 the reference's
+            self.snes.setTolerances(rtol=0.0, atol=max(atol, rtol * reference))
         try:
             for held in range(HELD_SOLVES):
                 reason = self._held_solve(first=held == 0)
@@ -710,15 +723,16 @@ class EquilibriumProblem:
                 for term in self.terms:
                     term.hold(True)
                 self.snes_residual(None, self.x, self.F)
-                rtol, atol, _, _ = self.snes.getTolerances()
                 norm = self.F.norm()
                 logger.debug("      the choices made afresh at the converged state: |R| %.3e", norm)
-                if norm <= max(atol, rtol * self._history[0]):  # SNES's own test
+                first = self._history[0] if reference is None else reference
+                if norm <= max(atol, rtol * first):  # SNES's own test
                     break
                 reason = UNHELD
         finally:
             for term in self.terms:
                 term.hold(False)
+            self.snes.setTolerances(rtol=rtol, atol=atol)
         # a bug on any rank stops every rank (each then raises the same way)
         bug = self.callback_error
         if self.comm.allreduce(bug is not None, op=MPI.LOR):

@@ -158,12 +158,24 @@ class LoadStepper:
             model.check_active_limit(target)
             state = SolverState.save(model.problem, tau)
             model.apply_tau(target)
-            if self.predictor == "secant" and earlier is not None:
-                state.extrapolate(earlier, target, model.problem)
-            elif self.predictor == "tangent" and earlier is not None and cuts == 0:
-                # after a failed attempt the last factorisation is of its iterates, not of this state
-                model.problem.predict()
-            record = model.solve_step()
+            secant = self.predictor == "secant" and earlier is not None
+            # after a failed attempt the last factorisation is of its iterates, not of this state
+            tangent = self.predictor == "tangent" and earlier is not None and cuts == 0
+            if secant or tangent:
+                # the step converges to the tolerance of its unpredicted start (rtol times its |R|),
+                # not to SNES's rtol times the predicted start's: a prediction can raise |R| (the
+                # default preset's 3D full body at tau 0.76: 8.4e5 against 1.2e3) and be the better
+                # start all the same (the 3D reference: 28 iterations against 34)
+                unpredicted = model.problem.residual_norm()
+                if secant:
+                    state.extrapolate(earlier, target, model.problem)
+                else:
+                    model.problem.predict()
+                model.problem.reference_norm = unpredicted
+            try:
+                record = model.solve_step()
+            finally:
+                model.problem.reference_norm = None
             rejection = self.accept(target, record) if record.converged else None
             if not record.converged or rejection:
                 state.restore(model.problem)

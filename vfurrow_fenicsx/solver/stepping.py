@@ -165,7 +165,8 @@ class LoadStepper:
                 # the step converges to the tolerance of its unpredicted start (rtol times its |R|),
                 # not to SNES's rtol times the predicted start's: a prediction can raise |R| (the
                 # default preset's 3D full body at tau 0.76: 8.4e5 against 1.2e3) and be the better
-                # start all the same (the 3D reference: 28 iterations against 34)
+                # start all the same (the 3D reference's tangent: 31 iterations against 34 unpredicted,
+                # 34 again with every prediction that raised |R| dropped; bench/README.md 15e)
                 unpredicted = model.problem.residual_norm()
                 if secant:
                     state.extrapolate(earlier, target, model.problem)

@@ -199,19 +199,22 @@ def test_a_far_step_is_searched_in_sub_moves_and_cut_as_by_one_search(monkeypatc
     assert 0.0 < t_sub < 0.06 and t_sub == t_one
 
 
-def test_a_far_step_of_a_body_moving_as_one_has_few_crossing_candidates():
+def test_a_far_step_of_a_body_moving_as_one_has_few_crossing_candidates(monkeypatch):
     """Two long strips carried 12 um along together: nothing crosses (the step is whole), and the
-    sub-moves' candidates are the facing pairs near each other all along the move, 0.24 of the
-    single search's, which takes every facing pair within the whole move's reach."""
+    sub-moves' candidates are the facing pairs near each other all along the move, 0.17 of the
+    single search's (``crossing_candidates`` without sub-moves), which takes every facing pair
+    within the whole move's reach."""
     x0, facets = _two_sheets(100, 3)
     together = np.zeros_like(x0)
     together[:, 0] = 12.0
     facing = self_contact.unit_normals(x0, facets, 1.0)
     assert step_fraction(x0, x0 + together, facets, 1.0, 1.0, 0.01) == 1.0
-    radius = np.linalg.norm(x0[facets] - x0[facets].mean(axis=1)[:, None], axis=2).max()
-    one = self_contact.candidate_pairs(x0, facets, radius + 1.0 + 2 * 12.0, facing)[0].size
-    sub = self_contact.crossing_candidates(x0, together, facets, 1.0, facing)[0].size
-    assert sub < 0.3 * one
+    sub = self_contact.crossing_candidates(x0, together, facets, 1.0, facing)
+    monkeypatch.setattr(self_contact, "SUB_MOVES_FROM", 10 ** 9)  # the single search of the whole move
+    one = self_contact.crossing_candidates(x0, together, facets, 1.0, facing)
+    # the sub-moves' candidates are among the single search's, and far fewer
+    assert set(zip(*map(np.ndarray.tolist, sub))) <= set(zip(*map(np.ndarray.tolist, one)))
+    assert sub[0].size < 0.25 * one[0].size
 
 
 @pytest.mark.parametrize("seed", [0, 1])

@@ -41,10 +41,11 @@ def test_a_step_from_a_worse_prediction_converges_to_its_unpredicted_starts_tole
 
     def overshoot(self):
         start = self.x.copy()
-        predict(self)
+        unpredicted = predict(self)
         self.x.axpy(2.0, self.x - start)
         self.write_fields(self.x)
         start.destroy()
+        return unpredicted
 
     def watched(self):
         reference = self.reference_norm

@@ -457,10 +457,11 @@ def crossing_candidates(x0: np.ndarray, dx: np.ndarray, facets: np.ndarray, dept
     node_move = np.sqrt((dx ** 2).sum(axis=1))
     facet_move = node_move[facets].max(axis=1)
     move = float(node_move.max(initial=0.0))
-    base = float(_radii(x0, facets).max(initial=0.0)) + depth
+    radii = _radii(x0, facets)
+    base = float(radii.max(initial=0.0)) + depth
     K = int(np.ceil(2 * move / base)) if base > 0 else 1
     if K <= SUB_MOVES_FROM:
-        return candidate_pairs(x0, facets, _radii(x0, facets) + depth + 3 * facet_move + 1e-9, facing, node_move)
+        return candidate_pairs(x0, facets, radii + depth + 3 * facet_move + 1e-9, facing, node_move)
     n = len(x0)
     keys = np.zeros(0, np.int64)
     for k in range(K):  # the pairs met so far, once each: memory as the candidates', not K times it

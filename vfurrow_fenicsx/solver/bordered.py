@@ -581,7 +581,7 @@ class EquilibriumProblem:
         return float(self.snes.getTolerances()[1])
 
     # ------------------------------------------------------------------ one solve
-    def predict(self) -> None:
+    def predict(self) -> float:
         """Move the fields along the path's tangent to the load just set: from the converged state
         x of the last load, x - J^-1 F(x, new load), J the bordered matrix Newton factorised
         last (at its last iterate, next to x). As F(x, old load) = 0, F(x, new load) is the
@@ -590,11 +590,10 @@ class EquilibriumProblem:
         constraint's border already made, no assembly of J and no factorisation. The reduction corrects it
         as it does a Newton step (the penalty springs' contact set predicted with it) and
         self-contact's step limit shortens it. Nothing happens before a first
-        factorisation."""
+        factorisation. Returns |F(x, new load)|, the unpredicted start's |R|."""
+        unpredicted = self.residual_norm()
         if not self._factorised:
-            return
-        self.read_fields(self.x)
-        self.snes_residual(None, self.x, self.F)
+            return unpredicted
         step = self.F.duplicate()
         try:
             self.back_solve(self.F, step)
@@ -603,6 +602,7 @@ class EquilibriumProblem:
         finally:
             step.destroy()
         self.write_fields(self.x)
+        return unpredicted
 
     def residual_norm(self) -> float:
         """|R| at the current fields (the Newton vector read from them): where SNES would start."""

@@ -167,11 +167,11 @@ class LoadStepper:
                 # default preset's 3D full body at tau 0.76: 8.4e5 against 1.2e3) and be the better
                 # start all the same (the 3D reference's tangent: 31 iterations against 34 unpredicted,
                 # 34 again with every prediction that raised |R| dropped; bench/README.md 15e)
-                unpredicted = model.problem.residual_norm()
                 if secant:
+                    unpredicted = model.problem.residual_norm()
                     state.extrapolate(earlier, target, model.problem)
                 else:
-                    model.problem.predict()
+                    unpredicted = model.problem.predict()
                 model.problem.reference_norm = unpredicted
             try:
                 record = model.solve_step()

@@ -47,11 +47,12 @@ def _contact_terms(x, k, sign, depth, clearance):
     found = find_pairs(x, np.stack([seg, seg + 1], axis=1), sign, depth, clearance)
     grad, hess = np.zeros(2 * n), np.zeros((2 * n, 2 * n))
     if len(found.slave):
-        g, _, G, H = pair_terms(x[found.slave], x[found.facet], sign)
+        g, _, G, H = pair_terms(x[found.slave], x[found.facet], sign, found.feature)
         for p, nodes in enumerate(np.concatenate([found.slave[:, None], found.facet], axis=1)):
             dofs = np.concatenate([[2 * i, 2 * i + 1] for i in nodes])
-            grad[dofs] += k * (g[p] - clearance) * G[p]
-            hess[np.ix_(dofs, dofs)] += k * (np.outer(G[p], G[p]) + (g[p] - clearance) * H[p])
+            kw = k * found.coefficient[p]
+            grad[dofs] += kw * (g[p] - clearance) * G[p]
+            hess[np.ix_(dofs, dofs)] += kw * (np.outer(G[p], G[p]) + (g[p] - clearance) * H[p])
     return found, grad, hess
 
 
@@ -59,7 +60,38 @@ def _contact_energy(x, k, clearance):
     n = len(x)
     seg = np.arange(n - 1)
     found = find_pairs(x, np.stack([seg, seg + 1], axis=1), -1.0, 2.0, clearance)
-    return float(np.sum(k / 2 * (found.gap - clearance) ** 2))
+    return float(np.sum(k / 2 * found.coefficient * (found.gap - clearance) ** 2))
+
+
+def _node_energy(x, facets, node, clearance, depth=0.5):
+    """One node's self-contact energy over k_s, sum_c w_c (g_c - c)^2 / 2, its gradient in the
+    node's position (the pairs' terms) and its pairs."""
+    found = find_pairs(x, facets, 1.0, depth, clearance)
+    p = np.flatnonzero(found.slave == node)
+    d = x.shape[1]
+    energy, grad = 0.0, np.zeros(d)
+    if len(p):
+        g, _, G, _ = pair_terms(x[found.slave[p]], x[found.facet[p]], 1.0, found.feature[p])
+        energy = float(np.sum(found.coefficient[p] * (g - clearance) ** 2) / 2)
+        grad = np.einsum("p,p,pi->i", found.coefficient[p], g - clearance, G[:, :d])
+    return energy, grad, found.take(p)
+
+
+def _plane(nx=4, tilt=0.0):
+    """A triangulated square of nx x nx nodes, 1 um apart, its squares split along alternating
+    diagonals, at z = tilt |y - 1.5| (a valley along y = 1.5 for tilt > 0), outward normals up;
+    and a node above it whose own triangle faces down at it: the nodes, the facets, the node."""
+    X = [[i, 0.5 * j, tilt * abs(0.5 * j - 1.5)] for j in range(2 * nx - 1) for i in range(nx)]
+    rows = 2 * nx - 1
+    facets = []
+    for j in range(rows - 1):
+        for i in range(nx - 1):
+            a, b, c, e = j * nx + i, j * nx + i + 1, (j + 1) * nx + i + 1, (j + 1) * nx + i
+            facets += [[a, b, c], [a, c, e]] if (i + j) % 2 else [[a, b, e], [b, c, e]]
+    node = len(X)
+    X += [[1.5, 1.5, 0.5], [2.5, 3.5, 1.5], [3.5, 2.5, 1.5]]
+    facets.append([node, node + 1, node + 2])
+    return np.array(X, dtype=float), np.array(facets), node
 
 
 def test_a_v_pressed_shut_never_crosses_and_its_contact_balances_the_load():
@@ -217,6 +249,22 @@ def test_a_far_step_of_a_body_moving_as_one_has_few_crossing_candidates(monkeypa
     assert sub[0].size < 0.25 * one[0].size
 
 
+def test_a_step_far_beyond_the_sub_moves_is_shortened_to_them_first(monkeypatch):
+    """Two strips carried 1e5 um along together (a far iterate's Newton step): the step is first
+    shortened to SUB_MOVES_AT_MOST sub-moves' reach, searched in that many, and nothing crosses
+    within it, so the step limit returns that share."""
+    x0, facets = _two_sheets(100, 3)
+    far = np.zeros_like(x0)
+    far[:, 0] = 1e5
+    calls = []
+    search = self_contact.candidate_pairs
+    monkeypatch.setattr(self_contact, "candidate_pairs", lambda *a, **k: calls.append(1) or search(*a, **k))
+    share = step_fraction(x0, x0 + far, facets, 1.0, 1.0, 0.01)
+    base = self_contact._radii(x0, facets).max() + 1.0
+    assert share == pytest.approx(self_contact.SUB_MOVES_AT_MOST * base / 2 / 1e5, rel=1e-12)
+    assert len(calls) == self_contact.SUB_MOVES_AT_MOST
+
+
 @pytest.mark.parametrize("seed", [0, 1])
 def test_the_search_for_facing_pairs_finds_every_one_the_plain_search_does(seed):
     """Within the reach, every pair whose normals are further apart than 90 deg (the facing test)
@@ -276,10 +324,11 @@ def _pyramid():
 
 def test_a_node_over_edges_and_a_vertex_has_the_distance_to_the_closest_point_and_exact_terms():
     """A node pressing near the apex of a pyramid, where its foot leaves each facet (the full 3D
-    body's lip nodes switched facets there, so Newton cycled): its gap is its distance to the
-    surface, so no more than its move from point to point (1-Lipschitz: no jump between facets),
-    whether its closest point is on a facet's inside, an edge or the apex; the terms of each kind
-    are the derivatives of the gap (finite differences)."""
+    body's lip nodes switched facets there, so Newton cycled): its energy is that of its distance
+    to the surface, (d - c)^2 / 2 (a convex surface counted once), so that distance moves no more
+    than the node (1-Lipschitz: no jump between facets), whether its closest point is on a facet's
+    inside, an edge or the apex; the terms of each kind are the derivatives of the gap (finite
+    differences)."""
     x, facets = _pyramid()
     # the surface near the apex, sampled 1.5 nm apart: the nearest sample is the distance to it
     u = np.stack(np.meshgrid(*[np.linspace(0, 0.2, 141)] * 2), axis=-1).reshape(-1, 2)
@@ -289,14 +338,14 @@ def test_a_node_over_edges_and_a_vertex_has_the_distance_to_the_closest_point_an
     for i, px in enumerate(grid):
         for j, py in enumerate(grid):
             x[5] = [px, py, 0.33]
-            found = find_pairs(x, facets, 1.0, 0.5, 0.1)
-            p = np.flatnonzero(found.slave == 5)  # (the apex may press on the node's triangle too)
-            assert len(p) == 1
-            gaps[i, j] = g = found.gap[p[0]]
+            energy, _, pairs = _node_energy(x, facets, 5, 0.1)  # (the apex may press on the node's triangle too)
+            gaps[i, j] = g = 0.1 - np.sqrt(2 * energy)
             assert 0 <= np.linalg.norm(surface - x[5], axis=1).min() - g < 2e-3
-            kinds.add(int((found.w[p[0]] > 0).sum()))
-            if (i % 3, j % 3) == (1, 1):  # the terms of the pair, against finite differences
-                z = np.concatenate([x[5], x[found.facet[p[0]]].ravel()])
+            closest = np.argmin(pairs.gap)
+            assert pairs.gap[closest] == pytest.approx(g, abs=1e-12)
+            kinds.add(int((pairs.w[closest] > 0).sum()))
+            if (i % 3, j % 3) == (1, 1):  # the terms of the closest pair, against finite differences
+                z = np.concatenate([x[5], x[pairs.facet[closest]].ravel()])
                 f = lambda z: pair_terms(z[:3], z[3:].reshape(3, 3), 1.0)  # noqa: E731
                 h = 1e-6
                 dG = np.array([(f(z + h * e)[0] - f(z - h * e)[0]) / (2 * h) for e in np.eye(12)])
@@ -309,6 +358,131 @@ def test_a_node_over_edges_and_a_vertex_has_the_distance_to_the_closest_point_an
     step = grid[1] - grid[0]
     assert np.abs(np.diff(gaps, axis=0)).max() <= step and np.abs(np.diff(gaps, axis=1)).max() <= step
     assert gaps.min() == pytest.approx(0.03, abs=1e-12)  # over the apex: 0.03 um above it
+
+
+def test_a_node_sliding_over_a_flat_surface_counts_it_once_over_facets_edges_and_vertices():
+    """A node 5 nm over a flat triangulated surface, moved over a grid that passes through its
+    vertices (valence 4 and 8) and along its edges: wherever its foot is, its energy is that of
+    one plane, (g - c)^2 / 2, and its force the plane's normal, to round-off: the facets' closest
+    points near an edge or a vertex are counted once, not once per facet (the weights)."""
+    x, facets, node = _plane()
+    c, g = 0.01, 0.005
+    most = 0
+    for px in np.linspace(1, 2, 11):
+        for py in np.linspace(1, 2, 11):
+            x[node] = [px, py, g]
+            energy, grad, pairs = _node_energy(x, facets, node, c)
+            assert energy == pytest.approx((g - c) ** 2 / 2, rel=1e-12)
+            assert grad == pytest.approx([0, 0, g - c], abs=1e-14)
+            most = max(most, len(pairs.slave))
+    assert most >= 15  # over a valence-8 vertex: 8 facets, 8 edges and the vertex
+
+
+def test_a_node_in_a_valley_presses_on_both_walls_and_its_force_is_continuous():
+    """A node 8 nm over the crease of a valley (two walls 11.3 deg up from it) moved across the
+    valley's bisector: where its feet are on both walls it presses on both, its energy e(d_1) +
+    e(d_2) - e(d_crease) (the part of the surface within r of it is two pieces until r reaches
+    the crease), and its force is continuous across the bisector, where the single closest
+    wall's force turns from one wall's normal to the other's (the size-10 full 3D body's lip
+    nodes sat there, and the afresh residual never settled); the force is the energy's
+    derivative (finite differences)."""
+    a, h, c = 0.2, 0.008, 0.01
+    x, facets, node = _plane(tilt=a)
+    e = lambda d: (d - c) ** 2 / 2 if d < c else 0.0  # noqa: E731
+    normals = np.array([[0, a, 1], [0, -a, 1]]) / np.hypot(1, a)  # the walls y < 1.5 and y > 1.5
+    grads, singles = [], []
+    for delta in (-0.003, -1e-6, 1e-6, 0.003):
+        x[node] = [1.25, 1.5 + delta, h]
+        energy, grad, pairs = _node_energy(x, facets, node, c)
+        walls = [float((x[node] - [1.25, 1.5, 0]) @ n) for n in normals]
+        feet = [1.5 + delta - walls[k] * normals[k, 1] for k in range(2)]
+        inside = [feet[0] <= 1.5, feet[1] >= 1.5]
+        crease = np.hypot(delta, h)
+        closed = [walls[k] if inside[k] else crease for k in range(2)]
+        assert energy == pytest.approx(e(closed[0]) + e(closed[1]) - e(crease), rel=1e-10)
+        assert (sum(inside) == 2) == (abs(delta) < 1e-3)
+        grads.append(grad)
+        k = int(np.argmin(walls))
+        singles.append((walls[k] - c) * normals[k])
+        z, step = x.copy(), 1e-7
+        fd = []
+        for i in range(3):
+            z[node] = x[node] + step * np.eye(3)[i]
+            up = _node_energy(z, facets, node, c)[0]
+            z[node] = x[node] - step * np.eye(3)[i]
+            fd.append((up - _node_energy(z, facets, node, c)[0]) / (2 * step))
+        assert np.abs(grad - fd).max() < 1e-7 * np.abs(grad).max()
+    jump, single_jump = np.abs(grads[2] - grads[1]).max(), np.abs(singles[2] - singles[1]).max()
+    assert single_jump > 5e-4 and jump < 1e-2 * single_jump
+
+
+def test_a_node_pushed_into_a_valley_converges_where_the_closest_wall_alone_stalls():
+    """The valley's node, tethered, pushed down onto its crease by a load that leans 2 % along
+    y, solved by Newton with a backtracking line search on the energy and the pairs picked afresh
+    at every iterate (no holding): pressing on every wall it converges in a few iterations, resting
+    on both walls; pressing on the closest wall alone, each step jumps the bisector and turns the
+    force, and the line search stalls with the residual at a fifth of its start."""
+    x0, facets, node = _plane(tilt=0.2)
+    c, k, tether = 0.01, 1e4, 100.0
+    x0[node] = [1.25, 1.5, 0.009]
+    f = np.array([0.0, 0.01, -0.5])
+
+    def terms(x, single):
+        found = find_pairs(x, facets, 1.0, 0.5, c)
+        p = np.flatnonzero(found.slave == node)
+        if single and len(p):
+            p = p[[np.argmin(found.gap[p])]]
+            found.coefficient[p] = 1.0
+        energy = tether / 2 * np.sum((x[node] - x0[node]) ** 2) - f @ x[node]
+        grad, hess = tether * (x[node] - x0[node]) - f, tether * np.eye(3)
+        if len(p):
+            g, _, G, H = pair_terms(x[found.slave[p]], x[found.facet[p]], 1.0, found.feature[p])
+            for q in range(len(p)):
+                kw = k * found.coefficient[p[q]]
+                energy += kw * (g[q] - c) ** 2 / 2
+                grad = grad + kw * (g[q] - c) * G[q, :3]
+                hess = hess + kw * (np.outer(G[q, :3], G[q, :3]) + (g[q] - c) * H[q, :3, :3])
+        return energy, grad, hess, found.take(p)
+
+    def solve(single):
+        x = x0.copy()
+        first = None
+        for iteration in range(40):
+            energy, grad, hess, pairs = terms(x, single)
+            first = np.abs(grad).max() if first is None else first
+            if np.abs(grad).max() < 1e-10:
+                return iteration, x[node], pairs, 0.0
+            move = -np.linalg.solve(hess, grad)
+            t, y = 1.0, x.copy()
+            while True:
+                y[node] = x[node] + t * move
+                if terms(y, single)[0] <= energy + 1e-4 * t * (grad @ move) or t < 1e-10:
+                    break
+                t /= 2
+            x = y.copy()
+        return None, x[node], pairs, np.abs(grad).max() / first
+
+    iterations, rest, pairs, _ = solve(single=False)
+    assert iterations is not None and iterations <= 8
+    assert rest[1] > 1.5 and sorted(pairs.coefficient.tolist()) == [1.0, 1.0]  # leaning to +y, on both walls
+    assert (pairs.w > 0).all() and (pairs.gap > 0).all() and (pairs.gap < c).all()
+    iterations, _, _, left = solve(single=True)
+    assert iterations is None and left > 0.1
+
+
+def test_a_node_sliding_along_a_flat_polyline_counts_it_once():
+    """2D: a node 5 nm over a straight polyline, moved across its vertices: the energy of one
+    line and its normal, to round-off (the vertex two segments share, weight -1)."""
+    x = np.array([[i, 0.0] for i in range(5)] + [[1.5, 0.005], [3.0, 1.0]])
+    facets = np.array([[i + 1, i] for i in range(4)] + [[5, 6]])  # outward normals up; the node's down
+    c, g = 0.01, 0.005
+    for px in np.linspace(1, 2, 21):
+        x[5] = [px, g]
+        energy, grad, pairs = _node_energy(x, facets, 5, c)
+        assert energy == pytest.approx((g - c) ** 2 / 2, rel=1e-12)
+        assert grad == pytest.approx([0, g - c], abs=1e-14)
+        if px in (1.0, 2.0):
+            assert sorted(pairs.coefficient.tolist()) == [-1.0, 1.0, 1.0]
 
 
 def test_a_node_pressed_onto_the_apex_converges_without_crossing():
@@ -334,10 +508,12 @@ def test_a_node_pressed_onto_the_apex_converges_without_crossing():
             p = np.flatnonzero(found.slave == 5)
             grad, hess = tether * (xs - x0[5]) - f, tether * np.eye(3)
             if len(p):
-                g, _, G, H = pair_terms(xs, x[found.facet[p[0]]], 1.0)
-                kinds.add(int((found.w[p[0]] > 0).sum()))
-                grad = grad + spring[5] * (g - clearance) * G[:3]
-                hess = hess + spring[5] * (np.outer(G[:3], G[:3]) + (g - clearance) * H[:3, :3])
+                kinds.add(int((found.w[p[np.argmin(found.gap[p])]] > 0).sum()))
+                for q in p:  # the convex apex's facets, edges and vertex, each with its weight
+                    g, _, G, H = pair_terms(xs, x[found.facet[q]], 1.0, found.feature[q])
+                    kw = spring[5] * found.coefficient[q]
+                    grad = grad + kw * (g - clearance) * G[:3]
+                    hess = hess + kw * (np.outer(G[:3], G[:3]) + (g - clearance) * H[:3, :3])
             if np.abs(grad).max() < 1e-10:
                 break
             move = -np.linalg.solve(hess, grad)
@@ -345,8 +521,7 @@ def test_a_node_pressed_onto_the_apex_converges_without_crossing():
             def energy(y, f=f, x=x):
                 z = x.copy()
                 z[5] = y
-                q = find_pairs(z, facets, 1.0, 0.5, clearance)
-                e = 0.5 * np.sum(spring[q.slave[q.slave == 5]] * (q.gap[q.slave == 5] - clearance) ** 2)
+                e = spring[5] * _node_energy(z, facets, 5, clearance)[0]
                 return e + tether / 2 * np.sum((y - x0[5]) ** 2) - f @ y
 
             scale = 1.0
@@ -354,14 +529,17 @@ def test_a_node_pressed_onto_the_apex_converges_without_crossing():
                 scale /= 2
             xs = xs + scale * move
         assert np.abs(grad).max() < 1e-10, step
-    assert len(p) == 1 and 0 < g < clearance  # pressed, in front of the surface
-    contact = -spring[5] * (g - clearance) * G[:3]
+    closest = p[np.argmin(found.gap[p])]
+    assert 0 < found.gap[closest] < clearance  # pressed, in front of the surface
+    contact = -spring[5] * _node_energy(x, facets, 5, clearance)[1]
     assert contact[2] > 1.0  # the surface carries most of the load (2 down)
     assert 1 in kinds and 3 in kinds  # its closest point on the apex, then inside a facet
-    # resting inside a facet, the node is pushed along that facet's outward normal, from its corners
-    c = x[found.facet[p[0]]]
+    # resting inside a facet, 8 nm from the apex (whose facets, edges and apex are within the
+    # clearance too, their weights summing to none), the node is pushed along that facet's
+    # outward normal alone, from its corners
+    c = x[found.facet[closest]]
     normal = np.cross(c[1] - c[0], c[2] - c[0])
-    assert (found.w[p[0]] > 0).sum() == 3
+    assert (found.w[closest] > 0).sum() == 3 and len(p) > 1
     assert contact / np.linalg.norm(contact) == pytest.approx(normal / np.linalg.norm(normal), abs=1e-9)
 
 
@@ -559,6 +737,21 @@ class _Rows:
         self.rows += [int(r) for r in rows]
 
 
+def test_a_held_solve_has_settled_when_it_moves_no_value_by_a_hundredth_of_the_clearance():
+    """``SelfContact.settled``: the move between two held solves' ends against SETTLED times the
+    clearance (0.01 um: 1e-4 um), anywhere in u."""
+    sim = Simulation(_scene("geometry.symmetry=full"), MPI.COMM_SELF)
+    term = sim.self_contact
+    assert self_contact.SETTLED * term.clearance == pytest.approx(1e-4)
+    before = sim.u.x.array.copy()
+    after = before.copy()
+    after[len(after) // 2] += 0.9e-4
+    assert term.settled(before, after)
+    after[3] -= 1.1e-4
+    assert not term.settled(before, after)
+    sim.destroy()
+
+
 def test_a_rank_without_pairs_of_its_own_adds_nothing_and_does_not_raise():
     """The residual and matrix of pairs that touch no owned node: none, and no error (a rank-local
     error inside SNES leaves the other ranks waiting); the same pair on the rank that owns its
@@ -568,7 +761,7 @@ def test_a_rank_without_pairs_of_its_own_adds_nothing_and_does_not_raise():
     x = surf.X.copy()
     found = surf.pairs(x)
     pair = type(found)(np.array([0]), np.array([[2, 3]]), np.array([-0.1]), np.array([[0.5, 0.5]]),
-                       np.array([[-1, -1]]))
+                       np.array([[-1, -1]]), np.array([1.0]), np.array([[-1, -1]]))
     added = []
     for owned in (True, False):  # False: as on a rank that owns none of the pair's nodes
         surf.owned[:] = owned

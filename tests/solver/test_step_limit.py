@@ -35,6 +35,9 @@ class Throttle:
     def admissible(self, u, start):
         return True
 
+    def settled(self, before, after):
+        return True  # no choices
+
 
 def _solve(share: float):
     """A linear problem (|R| falls by 1 - share per shortened Newton step), solved with the throttle."""

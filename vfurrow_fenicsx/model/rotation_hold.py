@@ -76,6 +76,9 @@ class RotationHold:
     def admissible(self, u: fem.Function, start: np.ndarray) -> bool:
         return True
 
+    def settled(self, before: np.ndarray, after: np.ndarray) -> bool:
+        return True  # no choices: the energy is smooth
+
     def reaction(self, u: fem.Function) -> float:
         """|k (u . t)|, per E: the hold's force, 0 on the centred body's state turned (collective)."""
         return self.comm.allreduce(abs(self.stiffness * self._slide(u)), op=MPI.MAX)

@@ -25,12 +25,23 @@ vertex, gaps 0.0095 and 0.0076 um.) Behind the plane the gap stays the plane's, 
 XI_MARGIN of the facet (whether a node behind a plane and beyond its facet's edges is inside the
 body is for the neighbouring facets to say). The node presses on the facet where
 -depth < g < c (``self_contact.depth``: deeper is another part of the body, not a contact;
-c = ``self_contact.clearance``, 0.01 um). Of those facets a node takes the closest one it is in
-front of (the distance to the surface, continuous across the facets' edges: two facets that share
-the closest edge or vertex give it the same distance), or, if it is behind all of them, the least
-penetrated. Its energy is k_s (g - c)^2 / 2 with k_s = ``self_contact.penalty`` A_s / T, A_s
-the reference surface area (2D: length) the node carries (its lumped surface weight) and T the
-thickness, so the penalty is the same pressure law as the membrane's
+c = ``self_contact.clearance``, 0.01 um). A node in front of the surface presses on every such
+facet, and on the edges two of them share and their vertices, each at the distance to its closest
+point and with a weight (``_overlaps``): +1 a facet, -1 a shared edge, 1 - m + e a vertex of m of
+the node's facets and e of those edges. With them the node's energy, sum_c w_c k_s (g_c - c)^2 / 2,
+is the integral over r of the Euler characteristic of the part of the surface within r of the node
+(the nerve of its facets' pieces, which are convex): a flat surface or a convex ridge counts once,
+whatever facet, edge or vertex is closest, and the two walls of a valley twice, each by its own
+plane, until r reaches the valley's crease. Each term is C1 (a convex set's distance), so the
+energy is C1 where the closest feature changes; one pair per node, the closest facet (the rule
+this replaced), had a kink on a valley's bisector, where its force turned from one wall's normal
+to the other's: the default preset's full 3D body's lip nodes sat there, node over the other
+lip's valleys, and its held solves never settled (bench/README.md section 13a). A node behind a
+facet's plane (past the surface: a distance no longer says on which side) takes the closest facet
+it is in front of, else the least penetrated, alone. A pair's energy is its weight times
+k_s (g - c)^2 / 2, k_s = ``self_contact.penalty`` A_s / T, A_s the reference surface area (2D:
+length) the node carries (its lumped surface weight) and T the thickness, so the penalty is the
+same pressure law as the membrane's
 (``model.contact.PenaltyContact``): contact pressure = penalty E |g| / T. With r = x_s - c_0,
 on the facet's inside, with its in-plane part r_t = r - g n, D_r = dr/dz, J = dN/dz (z the
 pair's coordinates: the node's, then the corners') and P = I - n n^T,
@@ -56,9 +67,11 @@ a crossing of the surface (``apical_crossings``, ``basal_crossings``) means the 
 overcome. Both flanks are slaves in turn, so the forces are symmetric and the matrix a Hessian
 (the LDL^T factorisation stays valid). Dirichlet components take no force.
 
-The pairs are searched at every residual, but through one Newton solve each node keeps the facet
-and the feature (the facet's plane, an edge or a vertex) of its first pair (``hold``; a node that
-comes within the clearance later joins with its own): the distance to the closest point is C1 but
+The pairs are searched at every residual, but through one Newton solve a node in contact keeps
+every cell (facet, edge, vertex) it has met in the solve, each on the feature it was met with (the
+facet's plane, an edge's line or a vertex), and its weight then (``hold``; a node behind a plane
+keeps the facet of its only pair; a cell that comes within the clearance later joins with its
+own): the distance to the closest point is C1 but
 not C2 where a node's foot passes from a facet's inside to its edge or vertex (its Hessian jumps
 there by k_s (c - g) / g, the curvature of the distance to a line or a point), and a node resting
 there, as the mirror-symmetric lip nodes of a full body do, made Newton cycle between the two sides
@@ -67,10 +80,13 @@ negative pivots 14 and 15 in turn, docs/model.md section 9). Held, the energy of
 smooth function and these terms its exact gradient and Hessian; the solve ends when the pairs
 picked afresh at its converged state leave the residual converged too (where they changed only at
 such a tie they do: the gradient is continuous), else the next solve goes on from there
-(``EquilibriumProblem.solve``, at most ``HELD_SOLVES``). Where no state near the tie is in
+(``EquilibriumProblem.solve``, at most ``HELD_SOLVES``). Where the equilibrium sits on the line
+where the features change (the mirror-symmetric lips of a full body rest vertex on vertex) the
+solves move the state back and forth by nanometres while the afresh residual, the contact's
+stiffness times that, stays above the tolerance: a solve that moves no node by more than
+SETTLED of the clearance ends the step (``settled``). Where no state near the tie is in
 equilibrium (a node pushed round the other lip's convex edge: the size-10 full body from tau 1.35)
-the cycle moves between the solves and the attempt fails (reason -500): a smooth contact surface
-would be needed there.
+the cycle moves further between the solves and the attempt fails (reason -500).
 
 A penalty sees a node only once it is within the clearance, so Newton's step, made with a matrix
 that holds no pair for a node still in front of a facet, can take it through the facet in one
@@ -108,6 +124,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from dolfinx import fem
+from mpi4py import MPI
 from petsc4py import PETSc
 
 from .geometry import APICAL, BASAL
@@ -131,6 +148,8 @@ HELD_REACH = 0.5
 SHARE_KEPT = 0.2
 #: the foot's margin outside a facet within which a step's crossing of its plane counts
 STEP_MARGIN = 0.25
+#: a held solve that moves no node by more than this share of the clearance has settled (``SelfContact.settled``)
+SETTLED = 1e-2
 
 
 def _cross_matrix(v: np.ndarray) -> np.ndarray:
@@ -307,14 +326,41 @@ def pair_terms(xs: np.ndarray, corners: np.ndarray, sign: float, feature: np.nda
 @dataclass
 class SurfacePairs:
     """The active pairs of one surface at a state: slave node, its facet's corners (P, d), gap,
-    the foot point's barycentric coordinates (positions in the surface's order) and the facet's
-    feature the gap is measured to (P, 2; :func:`closest_features`' codes)."""
+    the foot point's barycentric coordinates (positions in the surface's order), the facet's
+    feature the gap is measured to (P, 2; :func:`closest_features`' codes), the pair's weight in
+    the node's energy (P,: +1 a facet, -1 an edge two of its facets share, 1 - m + e a vertex,
+    :func:`_overlaps`) and the cell of the surface it is (P, d: its nodes, sorted, padded with -1;
+    all -1 for a node's only pair, :data:`ONLY`)."""
 
     slave: np.ndarray
     facet: np.ndarray
     gap: np.ndarray
     w: np.ndarray
     feature: np.ndarray
+    coefficient: np.ndarray
+    cell: np.ndarray
+
+    def take(self, k) -> SurfacePairs:
+        return SurfacePairs(*(getattr(self, f)[k] for f in FIELDS))
+
+    @staticmethod
+    def join(a: SurfacePairs, b: SurfacePairs) -> SurfacePairs:
+        return SurfacePairs(*(np.concatenate([getattr(a, f), getattr(b, f)]) for f in FIELDS))
+
+    @staticmethod
+    def empty(d: int) -> SurfacePairs:
+        return SurfacePairs(np.zeros(0, np.int64), np.zeros((0, d), np.int64), np.zeros(0), np.zeros((0, d)),
+                            np.zeros((0, 2), np.int64), np.zeros(0), np.zeros((0, d), np.int64))
+
+    def keys(self) -> np.ndarray:
+        """(P, d + 1): the node and the cell, what a held pair is known by."""
+        return np.concatenate([self.slave[:, None], self.cell], axis=1)
+
+
+FIELDS = ("slave", "facet", "gap", "w", "feature", "coefficient", "cell")
+#: the cell of a node's only pair: held by the node, whichever facet it is (smooth surface, or a
+#: node behind a facet's plane)
+ONLY = -1
 
 
 def candidate_pairs(x: np.ndarray, facets: np.ndarray, reach, facing: tuple[np.ndarray, np.ndarray] | None = None,
@@ -420,13 +466,78 @@ def find_pairs(x: np.ndarray, facets: np.ndarray, sign: float, depth: float, cle
         g, w = pair_terms(x[s], C[j], sign, feature)[:2] if len(s) else (np.zeros(0), np.zeros((0, d)))
         on = (g < clearance) & (g > -depth) & ((g > 0) | (w >= -XI_MARGIN).all(axis=1))
     j, s, g, w, feature = j[on], s[on], g[on], w[on], feature[on]
-    if len(s):  # each slave's closest facet: the distance to the surface is continuous across its edges
-        # in front of the surface first (the closest facet), else the least penetrated
-        key = np.where(g > 0, g, clearance + np.abs(g))
-        k = np.lexsort((key, s))
-        k = k[np.r_[True, s[k][1:] != s[k][:-1]]]
-        j, s, g, w, feature = j[k], s[k], g[k], w[k], feature[k]
-    return SurfacePairs(s, facets[j], g, w, feature)
+    pairs = SurfacePairs(s, facets[j], g, w, feature, np.ones(len(s)), np.sort(facets[j], axis=1))
+    # one pair, its closest, for a node behind a facet's plane (where a distance is no longer
+    # the surface's side) and on the smooth surface; every other node presses on every facet
+    behind = np.zeros(len(x), bool)
+    behind[s[g <= 0]] = True
+    single = np.ones(len(s), bool) if smooth else behind[s]
+    only = pairs.take(np.flatnonzero(single))
+    if len(only.slave):  # in front of the surface first (the closest facet), else the least penetrated
+        key = np.where(only.gap > 0, only.gap, clearance + np.abs(only.gap))
+        k = np.lexsort((key, only.slave))
+        only = only.take(k[np.r_[True, only.slave[k][1:] != only.slave[k][:-1]]])
+        only.cell[:] = ONLY
+    return SurfacePairs.join(only, _overlaps(x, sign, clearance, pairs.take(np.flatnonzero(~single))))
+
+
+def _overlaps(x: np.ndarray, sign: float, clearance: float, faces: SurfacePairs) -> SurfacePairs:
+    """``faces`` (each node against every facet within the clearance in front of it, the distance
+    to each one's closest point) with the edges two of a node's facets share (weight -1) and their
+    vertices (weight 1 - m + e, m of the node's facets and e of those edges round the vertex),
+    each within the clearance, at the distance to its closest point: with these weights a node's
+    energy sum_c w_c k_s (g_c - c)^2 / 2 is the integral over r of the Euler characteristic of the
+    part of the surface within r of the node (the nerve of its facets' parts, module docstring),
+    so it counts a flat surface or a convex ridge once, whatever facet, edge or vertex is closest,
+    and the two walls of a valley twice, each as a plane: C1 where the closest facet changes, which
+    the single closest pair was not across a valley's bisector."""
+    P, d = faces.facet.shape
+    if not P:
+        return faces
+    n = np.int64(len(x))
+    s = faces.slave.astype(np.int64)
+    parts = [faces]
+    shared_ends = np.zeros(0, np.int64)  # (node, vertex) keys of the shared edges' ends
+    if d == 3:
+        local = np.array([(0, 1), (1, 2), (2, 0)])
+        ends = np.sort(faces.facet[:, local], axis=2).reshape(-1, 2)  # (3 P, 2): each facet's edges
+        keys = (np.repeat(s, 3) * n + ends[:, 0]) * n + ends[:, 1]
+        _, first, count = np.unique(keys, return_index=True, return_counts=True)
+        i = first[count == 2]  # one of the two facets of each shared edge
+        p, e = i // 3, i % 3
+        a, b = local[e, 0], local[e, 1]
+        corners = x[faces.facet[p]]
+        A, B = corners[np.arange(len(p)), a], corners[np.arange(len(p)), b]
+        t = np.einsum("ij,ij->i", x[s[p]] - A, B - A) / np.einsum("ij,ij->i", B - A, B - A)
+        feature = np.where((t <= 0)[:, None], np.stack([a, a], 1),
+                           np.where((t >= 1)[:, None], np.stack([b, b], 1), np.stack([a, b], 1)))
+        cell = np.concatenate([ends[i], np.full((len(i), 1), -1)], axis=1)
+        parts.append(_cells(x, sign, clearance, s[p], faces.facet[p], feature, -1.0, cell))
+        shared_ends = np.concatenate([s[p] * n + ends[i, 0], s[p] * n + ends[i, 1]])
+    keys = np.repeat(s, d) * n + faces.facet.ravel()
+    vertex, first, m = np.unique(keys, return_index=True, return_counts=True)
+    e = np.zeros(len(vertex))
+    np.add.at(e, np.searchsorted(vertex, shared_ends), 1.0)
+    weight = 1.0 - m + e
+    i = first[weight != 0]
+    p, k = i // d, i % d
+    cell = np.concatenate([faces.facet[p, k][:, None], np.full((len(i), d - 1), -1)], axis=1)
+    parts.append(_cells(x, sign, clearance, s[p], faces.facet[p], np.stack([k, k], 1), weight[weight != 0],
+                        cell))
+    out = parts[0]
+    for part in parts[1:]:
+        out = SurfacePairs.join(out, part)
+    return out
+
+
+def _cells(x, sign, clearance, slave, facet, feature, weight, cell) -> SurfacePairs:
+    """The pairs of nodes ``slave`` with a feature of their ``facet``, those within the clearance."""
+    if not len(slave):
+        return SurfacePairs.empty(x.shape[1])
+    g, w = pair_terms(x[slave], x[facet], sign, feature)[:2]
+    on = g < clearance
+    weight = np.broadcast_to(np.asarray(weight, float), (len(slave),))
+    return SurfacePairs(slave[on], facet[on], g[on], w[on], feature[on], weight[on].copy(), cell[on])
 
 
 def _gaps(xs: np.ndarray, C: np.ndarray, sign: float) -> np.ndarray:
@@ -439,6 +550,10 @@ def _gaps(xs: np.ndarray, C: np.ndarray, sign: float) -> np.ndarray:
 #: this many times the single search's reach (facet radius plus depth) over two: below it one search
 #: of reach r + depth + 3 |dx| finds fewer candidates than K searches of reach r + depth + 3 |dx| / K
 SUB_MOVES_FROM = 8
+#: a Newton step that moves a node further than this many sub-moves reach is first shortened to
+#: that (a far iterate's step, |R| 3e6: 2e4 sub-moves' searches kept the coarse full 3D body's step
+#: limit busy for minutes)
+SUB_MOVES_AT_MOST = 64
 
 
 def crossing_candidates(x0: np.ndarray, dx: np.ndarray, facets: np.ndarray, depth: float,
@@ -459,7 +574,7 @@ def crossing_candidates(x0: np.ndarray, dx: np.ndarray, facets: np.ndarray, dept
     move = float(node_move.max(initial=0.0))
     radii = _radii(x0, facets)
     base = float(radii.max(initial=0.0)) + depth
-    K = int(np.ceil(2 * move / base)) if base > 0 else 1
+    K = int(np.ceil(2 * move / base - 1e-9)) if base > 0 else 1  # (a capped move: exactly SUB_MOVES_AT_MOST)
     if K <= SUB_MOVES_FROM:
         return candidate_pairs(x0, facets, radii + depth + 3 * facet_move + 1e-9, facing, node_move)
     n = len(x0)
@@ -478,9 +593,22 @@ def step_fraction(x0: np.ndarray, x1: np.ndarray, facets: np.ndarray, sign: floa
     node of the surface crosses a facing facet of it: a node in front of a facet (gap above the
     clearance) keeps at least SHARE_KEPT of its gap, a node in contact goes at most half its way
     to the contact's depth. The share is where the chord of the gap between the move's ends meets
-    that floor, and counts only where the node's foot is then on the facet (within STEP_MARGIN)."""
+    that floor, and counts only where the node's foot is then on the facet (within STEP_MARGIN).
+    A move of a node further than SUB_MOVES_AT_MOST sub-moves (half the largest facet's radius plus
+    the depth each) is shortened to that first."""
     dx = x1 - x0
     C0 = x0[facets]
+    move = float(np.sqrt((dx ** 2).sum(axis=1)).max(initial=0.0))
+    reach = SUB_MOVES_AT_MOST * (float(_radii(x0, facets).max(initial=0.0)) + depth) / 2
+    cap = min(1.0, reach / move) if move > 0 else 1.0
+    if cap < 1.0:  # at most SUB_MOVES_AT_MOST sub-moves' searches
+        dx = cap * dx
+        x1 = x0 + dx
+    return cap * _step_share(x0, x1, dx, C0, facets, sign, depth, clearance)
+
+
+def _step_share(x0, x1, dx, C0, facets, sign, depth, clearance) -> float:
+    """:func:`step_fraction` of a move that needs at most SUB_MOVES_AT_MOST sub-moves."""
     # only a facet that faces the node at the start (as find_pairs)
     n_node, n0 = unit_normals(x0, facets, sign)
     j, s = crossing_candidates(x0, dx, facets, depth, (n_node, n0))
@@ -547,6 +675,17 @@ def surface_triangles(V, facet_tags, tag: int) -> np.ndarray:
     return glob(local_tris.ravel()).astype(np.int64).reshape(-1, 3)
 
 
+def _rows(rows: np.ndarray, table: np.ndarray) -> np.ndarray:
+    """The index in ``table`` of each of ``rows`` (both (P, L) integers), -1 where it is not there."""
+    if not len(table):
+        return np.full(len(rows), -1, np.int64)
+    _, inverse = np.unique(np.concatenate([table, rows]), axis=0, return_inverse=True)
+    inverse = inverse.ravel()
+    at = np.full(inverse.max() + 1, -1, np.int64)
+    at[inverse[:len(table)][::-1]] = np.arange(len(table))[::-1]  # the first of equal rows
+    return at[inverse[len(table):]]
+
+
 class SurfaceSelfContact:
     """One surface's self-contact: its nodes (in order round the section in 2D), its facets,
     the nodes' weights and their place in the displacement's dofs, on every rank."""
@@ -600,24 +739,23 @@ class SurfaceSelfContact:
         self._held: SurfacePairs | None = None  # while held: every pair met in this solve, on its feature
 
     def hold(self, on: bool) -> None:
-        """``on``: from now on a node that the search finds in contact keeps the facet and the
-        feature (the facet's plane, an edge or a vertex) of its first pair until ``hold`` is called
-        again; off: every state's pairs are its closest ones. The distance to the closest point
+        """``on``: from now on a node that the search finds in contact keeps every cell it meets, each
+        on the feature (the facet's plane, an edge's line or a vertex) it was met with, until
+        ``hold`` is called again (behind a plane, or on the smooth surface, the facet of its only
+        pair); off: every state's pairs are its own. The distance to the closest point
         is C1 but not C2 where a node's foot crosses from a facet's inside to its edge or vertex: its
         Hessian jumps there by k_s (c - g) / g, the negative curvature of the distance to a point or
         a line, which outweighs the tissue's (the matrix gains negative pivots), and Newton cycles
         between the two sides (docs/model.md section 9). Held, the energy of a solve is a smooth
         function, whose exact gradient and Hessian these are."""
-        self._held = SurfacePairs(*(np.zeros((0,) + s, dtype) for s, dtype in
-                                    (((), np.int64), ((self.bs,), np.int64), ((), float), ((self.bs,), float),
-                                     ((2,), np.int64)))) if on else None
+        self._held = SurfacePairs.empty(self.bs) if on else None
         self._last = None
 
     def pairs(self, x: np.ndarray) -> SurfacePairs:
         """The active pairs at positions x (the same on every rank); the last state's are kept, as
         the Newton matrix is asked for at the state of the residual before it. While held
-        (:meth:`hold`), the nodes the search finds in contact, each on the facet and feature it was
-        first found with in this solve, those within the clearance there."""
+        (:meth:`hold`), the nodes the search finds in contact, each with every cell it has met in
+        this solve on the feature it was met with, those within the clearance there."""
         if self._last is None or not np.array_equal(self._last[0], x):
             # the nodal normals of this state, once: the search, the kept and the held patches use them
             normals = nodal_normals(x, self.facets, self.sign) if self.smooth else None
@@ -626,27 +764,39 @@ class SurfaceSelfContact:
                 found = self._keep_patches(x, found, normals)
             held = self._held
             if held is not None and len(found.slave):
-                new = ~np.isin(found.slave, held.slave)
-                held = SurfacePairs(*(np.concatenate([a, b[new]]) for a, b in
-                                      zip((held.slave, held.facet, held.gap, held.w, held.feature),
-                                          (found.slave, found.facet, found.gap, found.w, found.feature))))
-                self._held = held
-                # the nodes the search finds in contact, each on its held facet and feature
-                order = np.argsort(held.slave)
-                k = order[np.searchsorted(held.slave[order], found.slave)]
-                if self.smooth:
-                    g, w, ok = closest_points(x[found.slave], x[held.facet[k]], normals[held.facet[k]], self.sign)
+                # a pair is known by its node and its cell (a facet, an edge, a vertex; a node's
+                # only pair by the node): those met first in this solve join the held ones
+                k = _rows(found.keys(), held.keys())
+                new = np.flatnonzero(k < 0)
+                k[new] = len(held.slave) + np.arange(len(new))
+                self._held = held = SurfacePairs.join(held, found.take(new))
+                if self.smooth:  # one patch per node: the one it first pressed on
+                    facet = held.facet[k]
+                    g, w, ok = closest_points(x[found.slave], x[facet], normals[facet], self.sign)
                     # a cubic patch far beyond its facet is no surface: there the node moves on to the
                     # patch it presses on now, and holds that one
                     off = ~ok | (w < -HELD_REACH).any(axis=1)
                     if off.any():
                         held.facet[k[off]], held.gap[k[off]], held.w[k[off]] = (found.facet[off], found.gap[off],
                                                                               found.w[off])
+                        facet = held.facet[k]
                         g[off], w[off] = found.gap[off], found.w[off]
+                    on = g < self.clearance
+                    found = SurfacePairs(found.slave[on], facet[on], g[on], w[on], held.feature[k][on],
+                                         found.coefficient[on], found.cell[on])
                 else:
-                    g, w = pair_terms(x[found.slave], x[held.facet[k]], self.sign, held.feature[k])[:2]
-                on = g < self.clearance
-                found = SurfacePairs(found.slave[on], held.facet[k][on], g[on], w[on], held.feature[k][on])
+                    # every cell a node the search finds in contact has met in this solve, on the
+                    # feature it was met with (a smooth energy: a node sliding from one facet onto the
+                    # next keeps the first one's plane, and the next one's closest vertex or edge, as
+                    # they were), those of its pairs' kind now (its only pair, if it is behind a plane)
+                    only = np.unique(found.slave[found.cell[:, 0] == ONLY])
+                    held_only = held.cell[:, 0] == ONLY
+                    pick = np.flatnonzero(np.isin(held.slave, found.slave) & (np.isin(held.slave, only) == held_only))
+                    terms = held.take(pick)
+                    g, w = pair_terms(x[terms.slave], x[terms.facet], self.sign, terms.feature)[:2]
+                    on = np.flatnonzero(g < self.clearance)
+                    found = terms.take(on)
+                    found.gap, found.w = g[on], w[on]
             self._last = (x.copy(), found)
             if self.smooth:
                 self._kept = (found.slave, found.facet)
@@ -675,32 +825,33 @@ class SurfaceSelfContact:
         p = p[keep]
         facet_, gap, w_ = found.facet.copy(), found.gap.copy(), found.w.copy()
         facet_[p], gap[p], w_[p] = before[keep], g[keep], w[keep]
-        return SurfacePairs(found.slave, facet_, gap, w_, found.feature)
+        return SurfacePairs(found.slave, facet_, gap, w_, found.feature, found.coefficient, found.cell)
 
     def _terms(self, x: np.ndarray, found: SurfacePairs):
         """The pairs that touch an owned node: the nodes each one's gap depends on (P, L: the node,
         its facet's corners and, on the smooth surface, the other nodes of the corners' facets),
-        gap, G and H."""
+        gap, G, H and the pair's stiffness (its node's k_s times its weight)."""
         if self.smooth:  # the residual's and the matrix's at the same state: the patches' terms once
             cached = self._patch_terms
             if cached is None or cached[1] is not found or not np.array_equal(cached[0], x):
                 st, g, _, G, H = patch_terms(x, found.slave, found.facet, self.facets, self.around, self.sign)
                 mine = self.owned[st].any(axis=1)
-                self._patch_terms = cached = (x.copy(), found, (st[mine], g[mine], G[mine], H[mine]))
+                self._patch_terms = cached = (x.copy(), found, (st[mine], g[mine], G[mine], H[mine],
+                                                                self.spring[st[mine, 0]]))
             return cached[2]
         nodes = np.concatenate([found.slave[:, None], found.facet], axis=1)
         mine = self.owned[nodes].any(axis=1)
         nodes = nodes[mine]
         g, _, G, H = pair_terms(x[nodes[:, 0]], x[nodes[:, 1:]], self.sign, found.feature[mine])
-        return nodes, g, G, H
+        return nodes, g, G, H, self.spring[nodes[:, 0]] * found.coefficient[mine]
 
     def add_residual(self, x: np.ndarray, b: np.ndarray) -> SurfacePairs:
         found = self.pairs(x)
         if not len(found.slave):
             return found
-        nodes, g, G, _ = self._terms(x, found)
+        nodes, g, G, _, k = self._terms(x, found)
         d = self.bs
-        force = (self.spring[nodes[:, 0]] * (g - self.clearance))[:, None, None] * G.reshape(len(g), nodes.shape[1], d)
+        force = (k * (g - self.clearance))[:, None, None] * G.reshape(len(g), nodes.shape[1], d)
         force *= self.free[nodes]
         owned = self.owned[nodes]
         np.add.at(b.reshape(-1, d), self.local_node[nodes[owned]], force[owned])
@@ -710,9 +861,9 @@ class SurfaceSelfContact:
         found = self.pairs(x)
         if not len(found.slave):
             return 0
-        nodes, g, G, H = self._terms(x, found)
+        nodes, g, G, H, k = self._terms(x, found)
         d = self.bs
-        blocks = self.spring[nodes[:, 0], None, None] * (G[:, :, None] * G[:, None, :]
+        blocks = k[:, None, None] * (G[:, :, None] * G[:, None, :]
                                                          + (g - self.clearance)[:, None, None] * H)
         mask = self.free[nodes].reshape(len(g), nodes.shape[1] * d).astype(float)
         blocks *= mask[:, :, None] * mask[:, None, :]
@@ -764,6 +915,8 @@ class SelfContact:
                                                     geo.thickness / (2 * sim.scene.mesh.layers), clearance,
                                                     shape == "smooth"))
         self.thickness = geo.thickness
+        self.clearance = clearance
+        self.comm = sim.comm
         self.pairs: dict[str, SurfacePairs] = {}
         self._allowed = False
 
@@ -805,6 +958,17 @@ class SelfContact:
                 return False
         return True
 
+    def settled(self, before: np.ndarray, after: np.ndarray) -> bool:
+        """Whether a held solve moved the displacement (u's local values ``before`` and ``after``) by
+        less than SETTLED of the clearance anywhere: the pairs' features picked afresh then changed
+        at a state within that of the one the solve found (the energy is C1 where they change, its
+        Hessian is not: a node resting where its closest feature changes, as the mirror-symmetric
+        lips of a full body do vertex on vertex, moves the choice and the state back and forth by
+        up to 1e-4 um, while its residual, the contact's stiffness times that, stays above the
+        tolerance; bench/README.md section 13a)."""
+        move = float(np.abs(after - before).max(initial=0.0))
+        return self.comm.allreduce(move, op=MPI.MAX) < SETTLED * self.clearance
+
     def step_fraction(self, start: np.ndarray, trial: np.ndarray) -> float:
         """The largest fraction of the move from the displacement ``start`` to ``trial`` (u's local
         values at a Newton step's two ends) along which no surface passes through itself."""
@@ -829,8 +993,8 @@ class SelfContact:
         return False
 
     def counts(self) -> int:
-        """Active pairs over the surfaces (the same on every rank)."""
-        return sum(len(p.slave) for p in self.pairs.values())
+        """The nodes pressed on their own surface, over the surfaces (the same on every rank)."""
+        return sum(len(np.unique(p.slave)) for p in self.pairs.values())
 
     def max_penetration(self) -> float:
         """um: how far the deepest active pair's node is past the surface it presses on (negative

@@ -22,7 +22,8 @@ Energy terms (:class:`~.reduction.EnergyTerm`, self-contact) add their gradient 
 the displacement block, shorten each Newton step before it is taken (SNES's line-search pre-check)
 and hold the choices they make from the state (a contact pair's feature) through a solve: one
 load step is then up to ``HELD_SOLVES`` SNES solves, each on the choices held from its start,
-until the choices made afresh at the converged state leave the residual converged too. A solve
+until the choices made afresh at the converged state leave the residual converged too, or a solve
+moves the state by less than every term resolves (``EnergyTerm.settled``). A solve
 whose steps the limit shortens ``LIMITED_STALL`` times in a row without |R| halving fails
 (``LIMIT_STALLED``): a far iterate the limit keeps inside the body, not a path to a solution.
 
@@ -93,7 +94,9 @@ matrix (e.g. fieldsplit's wrong state, 77), which says nothing of the options.""
 HELD_SOLVES = 8
 """Newton solves of one step at most, each with the energy terms' choices held (``EnergyTerm.hold``)
 from its start: a solve that converges on them is taken when the choices made afresh at its end
-leave the residual converged too, else the next solve starts there on those."""
+leave the residual converged too, or when it moved the state by less than every term resolves
+(``EnergyTerm.settled``: the choices then change where they meet, and the state no more than
+that), else the next solve starts there on those."""
 
 LIMITED_STALL = 5
 """Successive Newton steps the energy terms' limit shortened (``EnergyTerm.step_fraction``) over
@@ -714,6 +717,7 @@ class EquilibriumProblem:
         if reference is not None:  # SNES's test, |R| <= max(atol, rtol |R0|), with R0 the reference's
             self.snes.setTolerances(rtol=0.0, atol=max(atol, rtol * reference))
         try:
+            end = None
             for held in range(HELD_SOLVES):
                 reason = self._held_solve(first=held == 0)
                 iterations += int(self.snes.getIterationNumber())
@@ -727,6 +731,14 @@ class EquilibriumProblem:
                 logger.debug("      the choices made afresh at the converged state: |R| %.3e", norm)
                 first = self._history[0] if reference is None else reference
                 if norm <= max(atol, rtol * first):  # SNES's own test
+                    break
+                # a solve that started from the last one's end and moved the state by less than every
+                # term resolves: the choices change where they meet, and the state no more than that
+                # (where they did not change, SNES's own test ended the solve short: the next goes on)
+                changed = abs(norm - self.snes.getFunctionNorm()) > 1e-12 * norm
+                previous, end = end, self.u.x.array.copy()
+                if changed and previous is not None and all(term.settled(previous, end) for term in self.terms):
+                    logger.debug("      settled: the last solve moved the state by less than the terms resolve")
                     break
                 reason = UNHELD
         finally:

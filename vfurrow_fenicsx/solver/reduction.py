@@ -89,6 +89,13 @@ class EnergyTerm(Protocol):
         u's local values when the solve began); the same answer on every rank. A residual of zero
         does not prove that no surface passed through itself."""
 
+    def settled(self, before: np.ndarray, after: np.ndarray) -> bool:
+        """Whether a held solve that moved u's local values from ``before`` to ``after`` (two held
+        solves' ends) moved them by less than the term resolves, so that the choices made afresh
+        at the end, which changed, are changes of a C1 energy's Hessian at a state that the next
+        solve moves by less than that: the same answer on every rank. A term without choices
+        (smooth) is settled whenever it is asked."""
+
 
 class NewtonState(Protocol):
     """Fields that the Jacobian's forms read and that Newton updates itself: set at a solve's start

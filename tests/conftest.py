@@ -149,3 +149,25 @@ def written_crossings(folder, surface: str, mirror: bool) -> list[int]:
         closed = np.vstack([x, x[:1]])
         counts.append(segment_crossings(closed[:-1], closed[1:]))
     return counts
+
+
+def solve_with_term(term, options: dict):
+    """One ``EquilibriumProblem.solve`` of a linear problem on the unit square (Q1 vectors: the
+    energy |grad u|^2 / 2 + |u|^2 / 2 - f . u) with ``term`` as its one energy term: how the solver
+    treats a term's step limit and choices, apart from any model."""
+    import ufl
+    from dolfinx import fem
+    from dolfinx import mesh as dmesh
+
+    from vfurrow_fenicsx.solver.bordered import EquilibriumProblem
+
+    mesh = dmesh.create_unit_square(MPI.COMM_WORLD, 4, 4, dmesh.CellType.quadrilateral)
+    V = fem.functionspace(mesh, ("Lagrange", 1, (2,)))
+    u, v = fem.Function(V), ufl.TestFunction(V)
+    f = ufl.as_vector([1.0, -2.0])
+    energy = (0.5 * ufl.inner(ufl.grad(u), ufl.grad(u)) + 0.5 * ufl.inner(u, u) - ufl.inner(f, u)) * ufl.dx
+    R = ufl.derivative(energy, u, v)
+    problem = EquilibriumProblem(u, R, ufl.derivative(R, u, ufl.TrialFunction(V)), [], [], options, terms=[term])
+    record = problem.solve()
+    problem.destroy()
+    return record

@@ -4,12 +4,10 @@ move the state by less than the term resolves, and as unsettled (reason -500) wh
 
 import numpy as np
 import pytest
-import ufl
-from dolfinx import fem
-from dolfinx import mesh as dmesh
 from mpi4py import MPI
 
-from vfurrow_fenicsx.solver.bordered import HELD_SOLVES, EquilibriumProblem
+from conftest import solve_with_term
+from vfurrow_fenicsx.solver.bordered import HELD_SOLVES
 from vfurrow_fenicsx.solver.errors import UNHELD
 
 OPTIONS = {"snes_type": "newtonls", "snes_linesearch_type": "basic", "snes_rtol": 1e-10, "snes_atol": 1e-12,
@@ -48,16 +46,7 @@ class Flip:
 
 
 def _solve(term):
-    mesh = dmesh.create_unit_square(MPI.COMM_WORLD, 4, 4, dmesh.CellType.quadrilateral)
-    V = fem.functionspace(mesh, ("Lagrange", 1, (2,)))
-    u, v = fem.Function(V), ufl.TestFunction(V)
-    f = ufl.as_vector([1.0, -2.0])
-    energy = (0.5 * ufl.inner(ufl.grad(u), ufl.grad(u)) + 0.5 * ufl.inner(u, u) - ufl.inner(f, u)) * ufl.dx
-    R = ufl.derivative(energy, u, v)
-    problem = EquilibriumProblem(u, R, ufl.derivative(R, u, ufl.TrialFunction(V)), [], [], OPTIONS, terms=[term])
-    record = problem.solve()
-    problem.destroy()
-    return record
+    return solve_with_term(term, OPTIONS)
 
 
 @pytest.mark.mpi

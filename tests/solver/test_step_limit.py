@@ -2,12 +2,9 @@
 
 import numpy as np
 import pytest
-import ufl
-from dolfinx import fem
-from dolfinx import mesh as dmesh
-from mpi4py import MPI
 
-from vfurrow_fenicsx.solver.bordered import LIMITED_STALL, EquilibriumProblem
+from conftest import solve_with_term
+from vfurrow_fenicsx.solver.bordered import LIMITED_STALL
 from vfurrow_fenicsx.solver.errors import LIMIT_STALLED, reason_text
 
 OPTIONS = {"snes_type": "newtonls", "snes_linesearch_type": "basic", "snes_rtol": 1e-9, "snes_atol": 1e-14,
@@ -41,17 +38,7 @@ class Throttle:
 
 def _solve(share: float):
     """A linear problem (|R| falls by 1 - share per shortened Newton step), solved with the throttle."""
-    mesh = dmesh.create_unit_square(MPI.COMM_WORLD, 4, 4, dmesh.CellType.quadrilateral)
-    V = fem.functionspace(mesh, ("Lagrange", 1, (2,)))
-    u, v = fem.Function(V), ufl.TestFunction(V)
-    f = ufl.as_vector([1.0, -2.0])
-    energy = (0.5 * ufl.inner(ufl.grad(u), ufl.grad(u)) + 0.5 * ufl.inner(u, u) - ufl.inner(f, u)) * ufl.dx
-    R = ufl.derivative(energy, u, v)
-    problem = EquilibriumProblem(u, R, ufl.derivative(R, u, ufl.TrialFunction(V)), [], [], OPTIONS,
-                                 terms=[Throttle(share)])
-    record = problem.solve()
-    problem.destroy()
-    return record
+    return solve_with_term(Throttle(share), OPTIONS)
 
 
 @pytest.mark.mpi

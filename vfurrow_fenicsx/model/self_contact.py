@@ -429,8 +429,10 @@ def find_pairs(x: np.ndarray, facets: np.ndarray, sign: float, depth: float, cle
                normals: np.ndarray | None = None) -> SurfacePairs:
     """The active pairs of the surface through the nodes ``x`` (N, d) with ``facets`` (F, d), node
     indices in x: every node against the facing facets that are not its own, within ``depth``
-    behind and ``clearance`` in front, per node the closest facet it is in front of, else the least
-    penetrated (module docstring; numpy and scipy only: the
+    behind and ``clearance`` in front: a node in front of them all on every one, with the edges
+    and vertices they share, weighted (:func:`_overlaps`); a node behind one of their planes, and
+    every node on the smooth surface, on the closest facet it is in front of, else the least
+    penetrated, alone (module docstring; numpy and scipy only: the
     search is one k-d tree query of the facets' centroids against the nodes, so it grows as
     N log N). With the surface's nodal ``normals`` (3D, the smooth surface): the gap to each
     facet's curved patch through them (``model.smooth_surface``), where the node's closest point

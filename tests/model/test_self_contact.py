@@ -587,6 +587,21 @@ def test_a_held_feature_is_smooth_where_the_closest_one_changes_and_its_hessian_
 
 
 @pytest.mark.parametrize("d", [2, 3])
+def test_the_searchs_gaps_are_the_pair_terms_gaps(d):
+    """``gaps`` (the search's g and w, without the derivatives) equals ``pair_terms``' on every kind
+    of feature: the closest one, the plane, each edge and each vertex, in front and behind."""
+    rng = np.random.default_rng(11)
+    P = 200
+    xs, C = rng.standard_normal((P, d)) * 2, rng.standard_normal((P, d, d))
+    kinds = [closest_features(xs, C, 1.0), np.full((P, 2), -1)]
+    kinds += [np.tile([a, b], (P, 1)) for a in range(d) for b in range(a, d)]
+    for feature in kinds:
+        g, w = self_contact.gaps(xs, C, 1.0, feature)
+        g_terms, w_terms = pair_terms(xs, C, 1.0, feature)[:2]
+        assert np.abs(g - g_terms).max() < 1e-12 and np.abs(w - w_terms).max() < 1e-12
+
+
+@pytest.mark.parametrize("d", [2, 3])
 def test_beyond_a_facets_edges_the_terms_are_those_of_the_distance_to_its_edge_or_vertex(d):
     """Nodes in front of a segment's or triangle's plane, their foot off it: g is the distance to
     the facet's closest point (no less than to any point of it) and its gradient and Hessian are

@@ -323,6 +323,37 @@ def pair_terms(xs: np.ndarray, corners: np.ndarray, sign: float, feature: np.nda
     return g, w, G, H
 
 
+def gaps(xs: np.ndarray, C: np.ndarray, sign: float, feature: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """g (P,) and w (P, d) of :func:`pair_terms` for nodes xs (P, d) against facets of corners C
+    (P, d, d) on their ``feature`` (P, 2), without the gradient and the Hessian: what a search
+    needs (the Hessians cost ten times the gaps)."""
+    N = _normals(C, sign)
+    n = N / np.linalg.norm(N, axis=1)[:, None]
+    r = xs - C[:, 0]
+    g = np.einsum("ij,ij->i", r, n)
+    w = _barycentric(r - g[:, None] * n, C)
+    vertex = feature[:, 0] == feature[:, 1]
+    for pick, m in ((vertex & (feature[:, 0] != PLANE), 1), (~vertex, 2)):
+        p = np.flatnonzero(pick)
+        if not len(p):
+            continue
+        k = feature[p, :m]
+        A = np.take_along_axis(C[p], k[:, :, None], axis=1)
+        q = xs[p] - A[:, 0]
+        if m == 1:
+            beta = np.ones((len(p), 1))
+        else:
+            E = A[:, 1] - A[:, 0]
+            t = np.einsum("ij,ij->i", q, E) / np.einsum("ij,ij->i", E, E)
+            q = q - t[:, None] * E
+            beta = np.stack([1 - t, t], axis=1)
+        g[p] = np.linalg.norm(q, axis=1)
+        wp = np.zeros((len(p), C.shape[2]))
+        np.put_along_axis(wp, k, beta, axis=1)
+        w[p] = wp
+    return g, w
+
+
 @dataclass
 class SurfacePairs:
     """The active pairs of one surface at a state: slave node, its facet's corners (P, d), gap,
@@ -465,7 +496,7 @@ def find_pairs(x: np.ndarray, facets: np.ndarray, sign: float, depth: float, cle
         # the distance to each facet's closest point (its inside, an edge or a vertex), never less
         # than the plane's gap: so the window is tested again
         feature = closest_features(x[s], C[j], sign)
-        g, w = pair_terms(x[s], C[j], sign, feature)[:2] if len(s) else (np.zeros(0), np.zeros((0, d)))
+        g, w = gaps(x[s], C[j], sign, feature) if len(s) else (np.zeros(0), np.zeros((0, d)))
         on = (g < clearance) & (g > -depth) & ((g > 0) | (w >= -XI_MARGIN).all(axis=1))
     j, s, g, w, feature = j[on], s[on], g[on], w[on], feature[on]
     pairs = SurfacePairs(s, facets[j], g, w, feature, np.ones(len(s)), np.sort(facets[j], axis=1))
@@ -536,7 +567,7 @@ def _cells(x, sign, clearance, slave, facet, feature, weight, cell) -> SurfacePa
     """The pairs of nodes ``slave`` with a feature of their ``facet``, those within the clearance."""
     if not len(slave):
         return SurfacePairs.empty(x.shape[1])
-    g, w = pair_terms(x[slave], x[facet], sign, feature)[:2]
+    g, w = gaps(x[slave], x[facet], sign, feature)
     on = g < clearance
     weight = np.broadcast_to(np.asarray(weight, float), (len(slave),))
     return SurfacePairs(slave[on], facet[on], g[on], w[on], feature[on], weight[on].copy(), cell[on])
@@ -795,7 +826,7 @@ class SurfaceSelfContact:
                     held_only = held.cell[:, 0] == ONLY
                     pick = np.flatnonzero(np.isin(held.slave, found.slave) & (np.isin(held.slave, only) == held_only))
                     terms = held.take(pick)
-                    g, w = pair_terms(x[terms.slave], x[terms.facet], self.sign, terms.feature)[:2]
+                    g, w = gaps(x[terms.slave], x[terms.facet], self.sign, terms.feature)
                     on = np.flatnonzero(g < self.clearance)
                     found = terms.take(on)
                     found.gap, found.w = g[on], w[on]

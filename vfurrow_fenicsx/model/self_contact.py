@@ -297,17 +297,9 @@ def pair_terms(xs: np.ndarray, corners: np.ndarray, sign: float, feature: np.nda
     C = np.asarray(corners, dtype=float).reshape(len(xs), d, d)  # d corners: none is a size-0 array too
     feature = closest_features(xs, C, sign) if feature is None else np.atleast_2d(np.asarray(feature, np.int64))
     g, w, G, H = _plane_terms(xs, C, sign)
-    vertex = feature[:, 0] == feature[:, 1]
-    for pick, m in ((vertex & (feature[:, 0] != PLANE), 1), (~vertex, 2)):
-        p = np.flatnonzero(pick)
-        if not len(p):
-            continue
-        k = feature[p, :m]
+    for p, k, m in _feature_groups(feature):
         dist, beta, Gf, Hf = _feature_terms(xs[p], np.take_along_axis(C[p], k[:, :, None], axis=1))
-        g[p] = dist
-        wp = np.zeros((len(p), d))
-        np.put_along_axis(wp, k, beta, axis=1)
-        w[p] = wp
+        g[p], w[p] = dist, _on_corners(k, beta, d)
         # the feature's rows and columns in the pair's (x_s, c_0 .. c_d-1) layout
         cols = np.concatenate([np.broadcast_to(np.arange(d), (len(p), d))]
                               + [d * (1 + k[:, [c]]) + np.arange(d) for c in range(m)], axis=1)
@@ -332,12 +324,7 @@ def gaps(xs: np.ndarray, C: np.ndarray, sign: float, feature: np.ndarray) -> tup
     r = xs - C[:, 0]
     g = np.einsum("ij,ij->i", r, n)
     w = _barycentric(r - g[:, None] * n, C)
-    vertex = feature[:, 0] == feature[:, 1]
-    for pick, m in ((vertex & (feature[:, 0] != PLANE), 1), (~vertex, 2)):
-        p = np.flatnonzero(pick)
-        if not len(p):
-            continue
-        k = feature[p, :m]
+    for p, k, m in _feature_groups(feature):
         A = np.take_along_axis(C[p], k[:, :, None], axis=1)
         q = xs[p] - A[:, 0]
         if m == 1:
@@ -347,11 +334,26 @@ def gaps(xs: np.ndarray, C: np.ndarray, sign: float, feature: np.ndarray) -> tup
             t = np.einsum("ij,ij->i", q, E) / np.einsum("ij,ij->i", E, E)
             q = q - t[:, None] * E
             beta = np.stack([1 - t, t], axis=1)
-        g[p] = np.linalg.norm(q, axis=1)
-        wp = np.zeros((len(p), C.shape[2]))
-        np.put_along_axis(wp, k, beta, axis=1)
-        w[p] = wp
+        g[p], w[p] = np.linalg.norm(q, axis=1), _on_corners(k, beta, C.shape[2])
     return g, w
+
+
+def _feature_groups(feature: np.ndarray):
+    """(p, k, m) for the pairs p on a vertex (m = 1) and those on an edge (m = 2), k (P, m) the
+    feature's corners: the pairs whose gap is not their facet's plane's."""
+    vertex = feature[:, 0] == feature[:, 1]
+    for pick, m in ((vertex & (feature[:, 0] != PLANE), 1), (~vertex, 2)):
+        p = np.flatnonzero(pick)
+        if len(p):
+            yield p, feature[p, :m], m
+
+
+def _on_corners(k: np.ndarray, beta: np.ndarray, d: int) -> np.ndarray:
+    """(P, d): the foot's coordinates beta on a feature's corners k, as barycentric coordinates
+    on the facet's d corners (zero off the feature)."""
+    w = np.zeros((len(k), d))
+    np.put_along_axis(w, k, beta, axis=1)
+    return w
 
 
 @dataclass

@@ -400,7 +400,9 @@ def test_a_node_in_a_valley_presses_on_both_walls_and_its_force_is_continuous():
         crease = np.hypot(delta, h)
         closed = [walls[k] if inside[k] else crease for k in range(2)]
         assert energy == pytest.approx(e(closed[0]) + e(closed[1]) - e(crease), rel=1e-10)
-        assert (sum(inside) == 2) == (abs(delta) < 1e-3)
+        # on both walls by their planes (feet inside their facets) near the bisector, by one further off
+        walls_pressed = int(np.sum((pairs.coefficient == 1) & (pairs.feature[:, 0] == -1)))
+        assert walls_pressed == sum(inside) == (2 if abs(delta) < 1e-3 else 1)
         grads.append(grad)
         k = int(np.argmin(walls))
         singles.append((walls[k] - c) * normals[k])
@@ -757,13 +759,14 @@ def test_a_held_solve_has_settled_when_it_moves_no_value_by_a_hundredth_of_the_c
     clearance (0.01 um: 1e-4 um), anywhere in u."""
     sim = Simulation(_scene("geometry.symmetry=full"), MPI.COMM_SELF)
     term = sim.self_contact
-    assert self_contact.SETTLED * term.clearance == pytest.approx(1e-4)
+    limit = self_contact.SETTLED * sim.scene.self_contact.clearance
     before = sim.u.x.array.copy()
     after = before.copy()
-    after[len(after) // 2] += 0.9e-4
+    after[len(after) // 2] += 0.9 * limit
+    after[7] -= 0.9 * limit
     assert term.settled(before, after)
-    after[3] -= 1.1e-4
-    assert not term.settled(before, after)
+    after[3] -= 1.1 * limit  # one value, either way
+    assert not term.settled(before, after) and not term.settled(after, before)
     sim.destroy()
 
 

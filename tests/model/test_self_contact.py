@@ -10,7 +10,15 @@ from conftest import jacobian_mismatch, written_crossings
 from vfurrow_fenicsx.config import load_scene
 from vfurrow_fenicsx.model import self_contact
 from vfurrow_fenicsx.model.sections import segment_crossings
-from vfurrow_fenicsx.model.self_contact import SHARE_KEPT, closest_features, find_pairs, pair_terms, step_fraction
+from vfurrow_fenicsx.model.self_contact import (
+    ONSET,
+    SHARE_KEPT,
+    closest_features,
+    find_pairs,
+    pair_terms,
+    penalty_law,
+    step_fraction,
+)
 from vfurrow_fenicsx.model.simulation import Simulation
 from vfurrow_fenicsx.model.smooth_surface import patch_terms
 from vfurrow_fenicsx.runs.runner import run
@@ -92,6 +100,31 @@ def _plane(nx=4, tilt=0.0):
     X += [[1.5, 1.5, 0.5], [2.5, 3.5, 1.5], [3.5, 2.5, 1.5]]
     facets.append([node, node + 1, node + 2])
     return np.array(X, dtype=float), np.array(facets), node
+
+
+def test_the_penalty_law_is_the_quadratic_inside_its_onset_zero_beyond_it_and_c2_between():
+    """penalty_law: e = (c - g)^2 / 2 + const below (1 - ONSET) c, 0 above (1 + ONSET) c; its
+    slope and stiffness are e's derivatives (central differences), continuous at both ends of the
+    onset, where the plain quadratic's stiffness jumps from 0 to 1 at g = c."""
+    c = 0.01
+    eps = ONSET * c
+    g = np.linspace(-0.5 * c, 2 * c, 2001)
+    e, slope, stiffness = penalty_law(g, c)
+    deep, far = g <= c - eps, g > c + eps + 1e-12
+    assert np.allclose(e[deep] - (c - g[deep]) ** 2 / 2, eps ** 2 / 6, rtol=0, atol=1e-16)
+    assert np.allclose(slope[deep], g[deep] - c, rtol=0, atol=1e-15) and np.all(stiffness[deep] == 1.0)
+    assert np.all(e[far] == 0) and np.all(slope[far] == 0) and np.all(stiffness[far] == 0)
+    h = 1e-7
+    fd_slope = (penalty_law(g + h, c)[0] - penalty_law(g - h, c)[0]) / (2 * h)
+    fd_stiffness = (penalty_law(g + h, c)[1] - penalty_law(g - h, c)[1]) / (2 * h)
+    assert np.abs(fd_slope - slope).max() < 1e-9
+    assert np.abs(fd_stiffness - stiffness).max() < 1e-5
+    for edge in (c - eps, c + eps):  # C2: the stiffness meets its neighbours' at the onset's ends
+        below, above = penalty_law(np.array([edge - 1e-9, edge + 1e-9]), c)[2]
+        assert abs(below - above) < 1e-6
+    # within the onset the force is the plain law's smoothed: at least it, and at most eps / 4 above
+    excess = -slope - np.clip(c - g, 0, None)
+    assert excess.min() > -1e-15 and excess.max() == pytest.approx(eps / 4, rel=1e-3)
 
 
 def test_a_v_pressed_shut_never_crosses_and_its_contact_balances_the_load():
@@ -658,7 +691,7 @@ def test_a_3d_surface_folded_onto_itself_has_outward_triangles_and_exact_terms()
 
 def _assert_exact_terms(surf, x: np.ndarray, n: int, jacobian_rel: float, energy_rel: float) -> None:
     """The surface's Jacobian against central differences of its residual along a random direction,
-    and its residual against the differences of its energy k (g - c)^2 / 2 over the pairs."""
+    and its residual against the differences of its energy k w e(g) over the pairs (``penalty_law``)."""
     from petsc4py import PETSc
 
     def residual(y):
@@ -668,7 +701,7 @@ def _assert_exact_terms(surf, x: np.ndarray, n: int, jacobian_rel: float, energy
 
     def energy(y):
         p = surf.pairs(y)
-        return 0.5 * np.sum(surf.spring[p.slave] * (p.gap - surf.clearance) ** 2)
+        return np.sum(surf.spring[p.slave] * p.coefficient * penalty_law(p.gap, surf.clearance)[0])
 
     K = PETSc.Mat().createAIJ([n, n], bsize=3, comm=MPI.COMM_SELF)
     K.setUp()
@@ -754,9 +787,9 @@ class _Rows:
         self.rows += [int(r) for r in rows]
 
 
-def test_a_held_solve_has_settled_when_it_moves_no_value_by_a_hundredth_of_the_clearance():
+def test_a_held_solve_has_settled_when_it_moves_no_value_by_its_share_of_the_clearance():
     """``SelfContact.settled``: the move between two held solves' ends against SETTLED times the
-    clearance (0.01 um: 1e-4 um), anywhere in u."""
+    clearance (0.01 um: 3e-4 um), anywhere in u."""
     sim = Simulation(_scene("geometry.symmetry=full"), MPI.COMM_SELF)
     term = sim.self_contact
     limit = self_contact.SETTLED * sim.scene.self_contact.clearance

@@ -24,12 +24,13 @@ cycled: on the coarse full 3D body at tau 1.31, node 611 between two triangles s
 vertex, gaps 0.0095 and 0.0076 um.) Behind the plane the gap stays the plane's, within
 XI_MARGIN of the facet (whether a node behind a plane and beyond its facet's edges is inside the
 body is for the neighbouring facets to say). The node presses on the facet where
--depth < g < c (``self_contact.depth``: deeper is another part of the body, not a contact;
-c = ``self_contact.clearance``, 0.01 um). A node in front of the surface presses on every such
+-depth < g < (1 + ONSET) c (``self_contact.depth``: deeper is another part of the body, not a
+contact; c = ``self_contact.clearance``, 0.01 um; ONSET c the penalty's onset beyond it).
+A node in front of the surface presses on every such
 facet, and on the edges two of them share and their vertices, each at the distance to its closest
 point and with a weight (``_overlaps``): +1 a facet, -1 a shared edge, 1 - m + e a vertex of m of
-the node's facets and e of those edges. With them the node's energy, sum_c w_c k_s (g_c - c)^2 / 2,
-is the integral over r of the Euler characteristic of the part of the surface within r of the node
+the node's facets and e of those edges. With them the node's energy, sum_c w_c k_s e(g_c), is the
+integral over r of the Euler characteristic of the part of the surface within r of the node
 (the nerve of its facets' pieces, which are convex): a flat surface or a convex ridge counts once,
 whatever facet, edge or vertex is closest, and the two walls of a valley twice, each by its own
 plane, until r reaches the valley's crease. Each term is C1 (a convex set's distance), so the
@@ -39,7 +40,10 @@ to the other's: the default preset's full 3D body's lip nodes sat there, node ov
 lip's valleys, and its held solves never settled (bench/README.md section 13a). A node behind a
 facet's plane (past the surface: a distance no longer says on which side) takes the closest facet
 it is in front of, else the least penetrated, alone. A pair's energy is its weight times
-k_s (g - c)^2 / 2, k_s = ``self_contact.penalty`` A_s / T, A_s the reference surface area (2D:
+k_s e(g), e = (c - g)^2 / 2 (plus a constant) below (1 - ONSET) c, zero above (1 + ONSET) c, a
+cubic between them whose second derivative ramps from 0 to 1 (``penalty_law``: C2, where the plain
+quadratic's stiffness jumped from 0 to k_s at g = c, and Newton's matrix held no pair for a node
+resting just outside the clearance), k_s = ``self_contact.penalty`` A_s / T, A_s the reference surface area (2D:
 length) the node carries (its lumped surface weight) and T the thickness, so the penalty is the
 same pressure law as the membrane's
 (``model.contact.PenaltyContact``): contact pressure = penalty E |g| / T. With r = x_s - c_0,
@@ -58,11 +62,12 @@ edges E from a_0, U = M^T E and V = (dM/dw_1)^T e, the envelope theorem gives G 
 (e, -w_k e)) and, the foot moving with z, H = M^T P M / g - (U - g V) (E^T E)^-1 (U - g V)^T / g
 (a vertex: H = M^T P M / g); the rows of the facet's other corners are zero. (Across such a
 convex feature the energy's Hessian is -k_s (c - g) / g: the node rests on a ball of radius g,
-and the tissue's stiffness must outweigh that.) Then R += k_s (g -
-c) G and K += k_s (G G^T + (g - c) H): the gradient and Hessian of the energy (``pair_terms``,
+and the tissue's stiffness must outweigh that.) Then R += k_s e'(g) G and K += k_s (e''(g) G G^T
++ e'(g) H): the gradient and Hessian of the energy (``pair_terms``,
 tested against finite differences). The clearance is why a surface in contact does not cross
 itself: a penalty lets a node in by p T / (penalty E) (about 1e-3 um), so without it two flanks
-pressed together would overlap by that much; with it they stop c - p T / (penalty E) apart, and
+pressed together would overlap by that much; with it they stop c - p T / (penalty E) apart (a
+pressure below the onset's, ONSET c penalty E / T, leaves them a little further apart), and
 a crossing of the surface (``apical_crossings``, ``basal_crossings``) means the penalty was
 overcome. Both flanks are slaves in turn, so the forces are symmetric and the matrix a Hessian
 (the LDL^T factorisation stays valid). Dirichlet components take no force.
@@ -149,7 +154,29 @@ SHARE_KEPT = 0.2
 #: the foot's margin outside a facet within which a step's crossing of its plane counts
 STEP_MARGIN = 0.25
 #: a held solve that moves no node by more than this share of the clearance has settled (``SelfContact.settled``)
-SETTLED = 1e-2
+SETTLED = 3e-2
+#: the penalty's onset, as a share of the clearance: the energy's stiffness in the overlap c - g
+#: ramps from zero at a gap of (1 + ONSET) c to its full value at (1 - ONSET) c (``penalty_law``)
+ONSET = 0.5
+
+
+def penalty_law(g: np.ndarray, clearance: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A pair's energy per unit spring as a function of its gap g, with its first and second
+    derivatives in g: e = (c - g)^2 / 2 + eps^2 / 6 below (1 - ONSET) c, zero above (1 + ONSET) c,
+    and between them the cubic (c + eps - g)^3 / (12 eps) (eps = ONSET c) whose second derivative
+    ramps linearly, so that e is C2. A node then feels the surface gradually: with the plain
+    quadratic (its stiffness jumping from 0 to k_s at g = c) a node resting just outside the
+    clearance had no pair in Newton's matrix and its step pushed it microns through the other lip
+    (the default preset's full 3D body at tau 1.4614: gaps 1.005-1.08 c, steps then shortened to
+    0.003-0.06 of Newton's; docs/model.md section 9)."""
+    eps = ONSET * clearance
+    overlap = clearance - np.asarray(g, dtype=float)
+    ramp = np.clip(overlap + eps, 0.0, None)
+    deep = overlap >= eps
+    energy = np.where(deep, overlap ** 2 / 2 + eps ** 2 / 6, ramp ** 3 / (12 * eps))
+    slope = -np.where(deep, overlap, ramp ** 2 / (4 * eps))
+    stiffness = np.where(deep, 1.0, ramp / (2 * eps))
+    return energy, slope, stiffness
 
 
 def _cross_matrix(v: np.ndarray) -> np.ndarray:
@@ -747,7 +774,8 @@ class SurfaceSelfContact:
         self.local_node[self.owned] = np.concatenate(comm.allgather(local_nodes.astype(np.int64)))[order][self.owned]
         self.free = ~np.concatenate(comm.allgather(locked_local))[order]          # (N, d) components without a Dirichlet row
         self.spring = stiffness * np.concatenate(comm.allgather(weights_local))[order]  # k_s per node
-        self.sign, self.clearance = outward, clearance
+        # a pair is a node within the clearance's reach, where its penalty begins (penalty_law)
+        self.sign, self.clearance, self.reach = outward, clearance, (1 + ONSET) * clearance
         n = len(order)
         if dim == 2:
             seg = np.arange(n if closed else n - 1)
@@ -794,7 +822,7 @@ class SurfaceSelfContact:
         if self._last is None or not np.array_equal(self._last[0], x):
             # the nodal normals of this state, once: the search, the kept and the held patches use them
             normals = nodal_normals(x, self.facets, self.sign) if self.smooth else None
-            found = find_pairs(x, self.facets, self.sign, self.depth, self.clearance, normals)
+            found = find_pairs(x, self.facets, self.sign, self.depth, self.reach, normals)
             if self.smooth:
                 found = self._keep_patches(x, found, normals)
             held = self._held
@@ -816,7 +844,7 @@ class SurfaceSelfContact:
                                                                               found.w[off])
                         facet = held.facet[k]
                         g[off], w[off] = found.gap[off], found.w[off]
-                    on = g < self.clearance
+                    on = g < self.reach
                     found = SurfacePairs(found.slave[on], facet[on], g[on], w[on], held.feature[k][on],
                                          found.coefficient[on], found.cell[on])
                 else:
@@ -829,7 +857,7 @@ class SurfaceSelfContact:
                     pick = np.flatnonzero(np.isin(held.slave, found.slave) & (np.isin(held.slave, only) == held_only))
                     terms = held.take(pick)
                     g, w = gaps(x[terms.slave], x[terms.facet], self.sign, terms.feature)
-                    on = np.flatnonzero(g < self.clearance)
+                    on = np.flatnonzero(g < self.reach)
                     found = terms.take(on)
                     found.gap, found.w = g[on], w[on]
             self._last = (x.copy(), found)
@@ -856,7 +884,7 @@ class SurfaceSelfContact:
         if not len(p):
             return found
         g, w, ok = closest_points(x[found.slave[p]], x[before], normals[before], self.sign)
-        keep = ok & (g < self.clearance) & (g > -self.depth) & (w >= -XI_MARGIN).all(axis=1)
+        keep = ok & (g < self.reach) & (g > -self.depth) & (w >= -XI_MARGIN).all(axis=1)
         p = p[keep]
         facet_, gap, w_ = found.facet.copy(), found.gap.copy(), found.w.copy()
         facet_[p], gap[p], w_[p] = before[keep], g[keep], w[keep]
@@ -886,7 +914,7 @@ class SurfaceSelfContact:
             return found
         nodes, g, G, _, k = self._terms(x, found)
         d = self.bs
-        force = (k * (g - self.clearance))[:, None, None] * G.reshape(len(g), nodes.shape[1], d)
+        force = (k * penalty_law(g, self.clearance)[1])[:, None, None] * G.reshape(len(g), nodes.shape[1], d)
         force *= self.free[nodes]
         owned = self.owned[nodes]
         np.add.at(b.reshape(-1, d), self.local_node[nodes[owned]], force[owned])
@@ -898,8 +926,9 @@ class SurfaceSelfContact:
             return 0
         nodes, g, G, H, k = self._terms(x, found)
         d = self.bs
-        blocks = k[:, None, None] * (G[:, :, None] * G[:, None, :]
-                                                         + (g - self.clearance)[:, None, None] * H)
+        _, slope, stiffness = penalty_law(g, self.clearance)
+        blocks = k[:, None, None] * (stiffness[:, None, None] * G[:, :, None] * G[:, None, :]
+                                     + slope[:, None, None] * H)
         mask = self.free[nodes].reshape(len(g), nodes.shape[1] * d).astype(float)
         blocks *= mask[:, :, None] * mask[:, None, :]
         added = 0
@@ -999,8 +1028,9 @@ class SelfContact:
         at a state within that of the one the solve found (the energy is C1 where they change, its
         Hessian is not: a node resting where its closest feature changes, as the mirror-symmetric
         lips of a full body do vertex on vertex, moves the choice and the state back and forth by
-        up to 1e-4 um, while its residual, the contact's stiffness times that, stays above the
-        tolerance; bench/README.md section 13a)."""
+        up to 1.6e-4 um (1.8e-4 um with the penalty's onset at tau 1.4625 on the default mesh),
+        while its residual, the contact's stiffness times that, stays above the tolerance;
+        bench/README.md section 13a)."""
         move = float(np.abs(after - before).max(initial=0.0))
         return self.comm.allreduce(move, op=MPI.MAX) < SETTLED * self.clearance
 
@@ -1012,7 +1042,7 @@ class SelfContact:
             x0, x1 = (c.X + c.probe.displacement(v)[c.order, :c.bs] for v in (start, trial))
             # the facets' planes on the smooth surface too: the patches' gaps made each Newton
             # iterate's limit seconds and its steps no better (docs/model.md section 9)
-            t = min(t, step_fraction(x0, x1, c.facets, c.sign, c.depth, c.clearance))
+            t = min(t, step_fraction(x0, x1, c.facets, c.sign, c.depth, c.reach))
         return t
 
     def touching(self, surface: str, z: float | None = None) -> bool:

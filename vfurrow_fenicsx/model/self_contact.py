@@ -1042,7 +1042,7 @@ class SelfContact:
             x0, x1 = (c.X + c.probe.displacement(v)[c.order, :c.bs] for v in (start, trial))
             # the facets' planes on the smooth surface too: the patches' gaps made each Newton
             # iterate's limit seconds and its steps no better (docs/model.md section 9)
-            t = min(t, step_fraction(x0, x1, c.facets, c.sign, c.depth, c.reach))
+            t = min(t, step_fraction(x0, x1, c.facets, c.sign, c.depth, c.clearance))
         return t
 
     def touching(self, surface: str, z: float | None = None) -> bool:

@@ -127,6 +127,45 @@ def test_the_penalty_law_is_the_quadratic_inside_its_onset_zero_beyond_it_and_c2
     assert excess.min() > -1e-15 and excess.max() == pytest.approx(eps / 4, rel=1e-3)
 
 
+def test_a_node_resting_just_outside_the_clearance_is_held_by_newtons_first_step():
+    """A node 1.05 clearances above a triangulated plane, tethered there and pushed down by a load
+    that would move it 2 um unresisted: at 1.05 c it has a pair (the onset begins at (1 + ONSET) c)
+    and Newton's matrix its stiffness, so Newton stops it in front of the plane in a few
+    iterations; with the plain quadratic (no stiffness until g < c) the first step takes the node
+    2 um through the plane (the default mesh's full 3D body's stall, docs/model.md section 9)."""
+    X, facets, node = _plane()
+    c, k, tether, load = 0.01, 1e4, 1.0, 2.0
+    start = np.array([1.7, 1.3, 1.05 * c])
+    x = X.copy()
+    x[node] = start
+
+    def terms(x):
+        found = find_pairs(x, facets, 1.0, 0.5, (1 + ONSET) * c)
+        on = found.slave == node
+        grad = tether * (x[node] - start) + np.array([0.0, 0.0, load])
+        hess = tether * np.eye(3)
+        if on.any():
+            g, _, G, H = pair_terms(x[node][None].repeat(on.sum(), 0), x[found.facet[on]], 1.0, found.feature[on])
+            _, slope, stiffness = penalty_law(g, c)
+            w = found.coefficient[on]
+            grad = grad + np.einsum("p,p,pi->i", k * w, slope, G[:, :3])
+            hess = hess + np.einsum("p,pij->ij", k * w, stiffness[:, None, None] * G[:, :3, None] * G[:, None, :3]
+                                    + slope[:, None, None] * H[:, :3, :3])
+        return on.any(), grad, hess
+
+    pressed, grad, hess = terms(x)
+    assert pressed and hess[2, 2] > 0.4 * k  # the onset's stiffness at 1.05 c: (0.5 - 0.05) / (2 * 0.5) k
+    for iteration in range(1, 20):
+        x[node] -= np.linalg.solve(hess, grad)
+        assert x[node, 2] > 0  # never through the plane
+        pressed, grad, hess = terms(x)
+        if np.linalg.norm(grad) < 1e-10 * load:
+            break
+    assert iteration <= 6 and pressed
+    assert c < x[node, 2] < (1 + ONSET) * c  # held by the onset's weak part: the load is light
+    assert -grad[2] == pytest.approx(0.0, abs=1e-10) and x[node, :2] == pytest.approx(start[:2])
+
+
 def test_a_v_pressed_shut_never_crosses_and_its_contact_balances_the_load():
     """A V of two flanks 1 um apart at the top, its left flank pressed onto the right one by a
     load on each node against a tether, in 20 load steps solved by Newton with the contact's own

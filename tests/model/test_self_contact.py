@@ -155,13 +155,13 @@ def test_a_node_resting_just_outside_the_clearance_is_held_by_newtons_first_step
 
     pressed, grad, hess = terms(x)
     assert pressed and hess[2, 2] > 0.4 * k  # the onset's stiffness at 1.05 c: (0.5 - 0.05) / (2 * 0.5) k
-    for iteration in range(1, 20):
+    iterations = 0
+    while np.linalg.norm(grad) >= 1e-10 * load and iterations < 20:
         x[node] -= np.linalg.solve(hess, grad)
+        iterations += 1
         assert x[node, 2] > 0  # never through the plane
         pressed, grad, hess = terms(x)
-        if np.linalg.norm(grad) < 1e-10 * load:
-            break
-    assert iteration <= 6 and pressed
+    assert iterations <= 6 and pressed
     assert c < x[node, 2] < (1 + ONSET) * c  # held by the onset's weak part: the load is light
     assert -grad[2] == pytest.approx(0.0, abs=1e-10) and x[node, :2] == pytest.approx(start[:2])
 

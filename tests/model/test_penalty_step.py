@@ -136,3 +136,34 @@ def test_an_attempt_that_fails_with_the_linearised_springs_is_made_again_without
     res = run(sc, tmp_path / "g45", MPI.COMM_SELF)
     assert res.stopped, (res.status, res.reason)
     assert "min_det_F_nodes" in res.reason and res.rows[-1]["tau"] == pytest.approx(0.325, abs=2e-3)
+
+
+@pytest.mark.parametrize("corrected", [0, 2])
+def test_a_failed_attempt_is_made_again_without_the_springs_only_if_they_changed_a_step(monkeypatch, corrected):
+    """PenaltyContact.solve_step: an attempt that fails after the springs' set changed some of its
+    Newton steps is made once more without it (the two records joined); one whose steps it never
+    changed is not, since without it Newton would take the same iterates (each of the default
+    preset's full 3D body's attempts stalled against the self-contact's limit ran twice, to the same
+    residuals)."""
+    from vfurrow_fenicsx.model.contact import ContactConstraints, PenaltyContact
+    from vfurrow_fenicsx.solver.bordered import StepRecord
+
+    sim = Simulation(load_scene("configs/cross_section_2d.yaml", ["mesh.size=12", "output.xdmf=false"]), MPI.COMM_SELF)
+    contact = sim.contact
+    assert isinstance(contact, PenaltyContact) and contact.step_solves > 0
+    budgets = []
+
+    def attempt(self, problem):  # a failed attempt whose steps the springs' set changed `corrected` times
+        budgets.append(self.step_solves)
+        self.corrected += corrected if self.step_solves > 0 else 0
+        return StepRecord(False, -5, 3, [1.0, 2.0, 3.0], 3, 0.0)
+
+    monkeypatch.setattr(ContactConstraints, "solve_step", attempt)
+    rec = contact.solve_step(sim.problem)
+    assert not rec.converged and rec.reason == -5
+    if corrected:
+        assert budgets == [contact.step_solves, 0] and rec.iterations == 6  # made again without them
+    else:
+        assert budgets == [contact.step_solves] and rec.iterations == 3
+    assert contact.step_solves > 0  # the budget is back
+    sim.destroy()

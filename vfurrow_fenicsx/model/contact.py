@@ -379,6 +379,7 @@ class PenaltyContact(ContactConstraints):
         if self.stiffness.shape != (len(self.nodes),):
             raise ValueError(f"one penalty spring per apical node: {self.stiffness.shape} for {len(self.nodes)} nodes")
         self.step_solves = step_solves  # back-solves a Newton step may spend on its springs' set (correct_step)
+        self.corrected = 0  # the Newton steps of this load step's attempt that correct_step changed
         self._prev = self.status.copy()
         self._P = None
         self._closest_at = None  # (positions, _closest's answer) of the last u asked about
@@ -480,7 +481,8 @@ class PenaltyContact(ContactConstraints):
             on = want
             best = self._woodbury(changes, keys, zu, zl, plain, plain_l, on0, self._spring_gap(gap), normal, root_k,
                                   dofs)
-        if best is not None:
+        if best is not None:  # decided alike on every rank (the rounds' test is collective)
+            self.corrected += 1
             a = step.getArray()
             a[:n] = best[0]
             if comm.rank == 0:
@@ -492,12 +494,17 @@ class PenaltyContact(ContactConstraints):
         """One load step; an attempt that fails with the linearised springs' steps is made again
         without them before the stepper cuts it: near a fold their steps can carry a Newton
         iterate through an element that the plain ones keep (a force-driven ring at its node fold:
-        NaN at the step where the plain iterates converge to the fold the check then locates)."""
+        NaN at the step where the plain iterates converge to the fold the check then locates).
+        An attempt none of whose Newton steps the springs' set changed is not made again: without
+        them it would take the same iterates (the default preset's full 3D body: each of its
+        attempts that stalled against the self-contact's step limit ran twice, to the same
+        residuals)."""
         if self.step_solves <= 0:
             return super().solve_step(problem)
         start = SolverState.save(problem, math.nan)
+        self.corrected = 0
         rec = super().solve_step(problem)
-        if rec.converged or rec.reason == STOPPED:
+        if rec.converged or rec.reason == STOPPED or not self.corrected:
             return rec
         start.restore(problem)
         budget, self.step_solves = self.step_solves, 0

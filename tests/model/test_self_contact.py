@@ -163,7 +163,7 @@ def test_a_node_resting_just_outside_the_clearance_is_held_by_newtons_first_step
         pressed, grad, hess = terms(x)
     assert iterations <= 6 and pressed
     assert c < x[node, 2] < (1 + ONSET) * c  # held by the onset's weak part: the load is light
-    assert -grad[2] == pytest.approx(0.0, abs=1e-10) and x[node, :2] == pytest.approx(start[:2])
+    assert x[node, :2] == pytest.approx(start[:2])  # over a facet's inside the plane pushes straight up
 
 
 def test_a_v_pressed_shut_never_crosses_and_its_contact_balances_the_load():

@@ -774,8 +774,7 @@ class SurfaceSelfContact:
         self.local_node[self.owned] = np.concatenate(comm.allgather(local_nodes.astype(np.int64)))[order][self.owned]
         self.free = ~np.concatenate(comm.allgather(locked_local))[order]          # (N, d) components without a Dirichlet row
         self.spring = stiffness * np.concatenate(comm.allgather(weights_local))[order]  # k_s per node
-        # a pair is a node within the clearance's reach, where its penalty begins (penalty_law)
-        self.sign, self.clearance, self.reach = outward, clearance, (1 + ONSET) * clearance
+        self.sign, self.clearance = outward, clearance
         n = len(order)
         if dim == 2:
             seg = np.arange(n if closed else n - 1)
@@ -800,6 +799,11 @@ class SurfaceSelfContact:
         self._kept: tuple[np.ndarray, np.ndarray] | None = None  # the last state's pairs (slave, facet), smooth
         self._last: tuple[np.ndarray, SurfacePairs] | None = None
         self._held: SurfacePairs | None = None  # while held: every pair met in this solve, on its feature
+
+    @property
+    def reach(self) -> float:
+        """um: the gap below which a node presses on a facet, where its penalty begins (``penalty_law``)."""
+        return (1 + ONSET) * self.clearance
 
     def hold(self, on: bool) -> None:
         """``on``: from now on a node that the search finds in contact keeps every cell it meets, each

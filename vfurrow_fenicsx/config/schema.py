@@ -594,6 +594,10 @@ def default_petsc_options() -> dict[str, Any]:
         "pc_type": "cholesky",
         "pc_factor_mat_solver_type": "mumps",
         "mat_mumps_icntl_20": 0,
+        # the root node factorised on one rank (not ScaLAPACK's grid), so that the factorisation counts
+        # every negative pivot on any number of ranks (the step's negative_directions, its stability):
+        # 1.01 and 1.04 of the time on 2 ranks (the 3D reference; the converged preset), bench/README.md 13a
+        "mat_mumps_icntl_13": 1,
     }
 
 

@@ -2,7 +2,8 @@
 rule of closure_tau.
 
 Owns ``CLOSURE_TAU`` (the column's name), :func:`first_closure` (the rule: the tau of the
-first converged step with furrow_closed = 1, NaN if none), sensitivities.csv's columns
+first converged step with furrow_closed = 1, NaN if none), ``NEGATIVE_DIRECTIONS`` and
+:func:`first_unstable` (the first step whose equilibrium is a saddle), sensitivities.csv's columns
 (``SENSITIVITY_COLUMNS``), the methods its rows name with their steps and the observables it has
 (``SENSITIVE_OBSERVABLES``), the names of the per-section
 columns (``yolk_area_<s>``, ``section_z_<s>``, ``h_<s>``: s in um from the posterior pole)
@@ -19,6 +20,12 @@ import re
 from collections.abc import Iterable
 
 CLOSURE_TAU = "closure_tau"
+
+NEGATIVE_DIRECTIONS = "negative_directions"
+"""The column of the directions of negative energy curvature at a step's last Newton matrix, within the
+constraints (``solver.bordered.EquilibriumProblem.negative_directions``; NaN where the linear solver does
+not count them): 0 at a stable equilibrium, more at a saddle the load path has gone on past (a
+bifurcation), the rule of :func:`first_unstable`."""
 
 SENSITIVITY_COLUMNS = ("step", "tau", "observable", "key", "value", "dJ_dp", "normalised", "method", "differentiable",
                        "observable_value", "note")
@@ -62,6 +69,12 @@ too, which are the scene's)."""
 def first_closure(taus: Iterable[float], closed: Iterable[float]) -> float:
     """The rule of closure_tau: the tau of the first step with furrow_closed = 1, NaN if none."""
     return next((float(t) for t, c in zip(taus, closed) if c == 1.0), math.nan)
+
+
+def first_unstable(taus: Iterable[float], counts: Iterable[float]) -> tuple[float, int]:
+    """The tau of the first step whose state is unstable (negative_directions > 0) and its count;
+    (NaN, 0) if none (NaN counts, not known, are not unstable)."""
+    return next(((float(t), int(n)) for t, n in zip(taus, counts) if n > 0), (math.nan, 0))
 
 
 def yolk_area_column(s: float) -> str:

@@ -32,7 +32,7 @@ from ..model.geometry import turned, ventral_angle
 from ..model.sections import Folds, Section, closed_order, enclosed_area, folds, segment_crossings
 from ..model.simulation import Simulation
 from ..solver.bordered import StepRecord
-from .columns import CLOSURE_TAU, first_closure, furrow_depth_column, section_z_column, yolk_area_column
+from .columns import CLOSURE_TAU, NEGATIVE_DIRECTIONS, first_closure, furrow_depth_column, section_z_column, yolk_area_column
 from .columns import yolk_section_labels as yolk_section_labels  # re-exported: its home before ``columns``
 
 
@@ -132,6 +132,12 @@ def _iterations(step):
 @observable("residual")
 def _residual(step):
     return step.record.residuals[-1] if step.record.residuals else float("nan")
+
+
+@observable(NEGATIVE_DIRECTIONS)
+def _negative_directions(step):
+    count = step.record.negative_directions
+    return float("nan") if count is None else float(count)
 
 
 @observable("min_det_F")

@@ -49,6 +49,7 @@ from . import checkpoint as ckpt
 from . import checks, interrupts, lock
 from .closure import ClosureLocator
 from .collective import read_on_rank0
+from .columns import NEGATIVE_DIRECTIONS
 from .files import SOLUTION, RecordError, read_record, structure_name
 from .memory import reset_peak_memory
 from .observables import StepObservables
@@ -193,7 +194,7 @@ class Runner:
             self.stepper.earlier_failures = resume_from.checkpoint.failed_attempts
         self.observers: list[StepObserver] = [
             self.observables, ClosureLocator(self.sim, self.observables, self.record, self.tau0),
-            checks.StepChecks(scene), _StopAtClosure(scene), self.writer,
+            _Stability(self.record), checks.StepChecks(scene), _StopAtClosure(scene), self.writer,
             ckpt.Checkpointer(self.folder, self.sim, self.stepper, self.writer, self.observables, self.elapsed),
             _Progress(self),
         ]
@@ -254,6 +255,8 @@ class Runner:
                       failed_attempts=record.get("failed_attempts", [])[: point.failed_attempts])
         for key in ("traceback", "wall_time", "converged_steps", "tau_reached", "signal", "limit", "ended_before_tau_end"):
             record.pop(key, None)
+        if record.get("unstable_from", {}).get("tau", 0.0) > point.tau:  # a step the resumed run makes again
+            record.pop("unstable_from")
         entry = {"when": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
                  "from_step": point.step, "from_tau": point.tau, "set": list(resume.overrides),
                  "earlier_status": resume.record.get("status"), "earlier_reason": resume.record.get("reason", ""),
@@ -347,10 +350,10 @@ class Runner:
                 if isinstance(err, SolverDivergedError):  # after a creasing step: the crease, then how Newton met it
                     err = checks.crease_limit(self.scene, rows[-1] if rows else None, err) or err
                 if isinstance(err, ModelLimit):  # by its type, never by its text
-                    status, reason = STOPPED, f"{err} {_closure_said(rows)}"
+                    status, reason = STOPPED, f"{err} {_closure_said(rows)}{_stability_said(rows)}"
                     record["limit"] = err.what
-                else:
-                    status, reason = FAILED, str(err)  # the command line says it as its error line
+                else:  # the command line says it as its error line
+                    status, reason = FAILED, f"{err}{_stability_said(rows)}"
                 writer.write_unwritten()
                 logger.info("run %s: %s", "stopped at the model's limit" if status == STOPPED else FAILED, reason)
             except Exception as err:  # a bug: stop at once, say where, keep the traceback
@@ -377,6 +380,33 @@ def _closure_said(rows: list[dict[str, float]]) -> str:
     if math.isfinite(closed):
         return f"The run stopped after the flanks closed (closure_tau {closed:.4g})."
     return "The run stopped before the flanks closed."
+
+
+def _stability_said(rows: list[dict[str, float]]) -> str:
+    """'' or, where the last converged state was a saddle, a sentence saying so (after a space): the
+    path Newton followed had gone on past a bifurcation, so what stopped it is not the stable body's."""
+    count = rows[-1].get(NEGATIVE_DIRECTIONS, math.nan) if rows else math.nan
+    if not count > 0:
+        return ""
+    return (f" The last converged state (tau {rows[-1]['tau']:.4g}) was unstable: {count:.0f} direction(s) of "
+            f"negative energy curvature ({NEGATIVE_DIRECTIONS}).")
+
+
+class _Stability:
+    """The step observer that says where the equilibrium first loses its stability: a warning and
+    run.json's ``unstable_from`` (tau, negative_directions) at the first step with a direction of
+    negative energy curvature. Newton converges to saddles as well as minima: past a bifurcation
+    the symmetric path it follows is one the body would leave (docs/model.md section 9)."""
+
+    def __init__(self, record: dict[str, Any]):
+        self.record = record
+
+    def on_step(self, step: ConvergedStep) -> None:
+        count = step.row.get(NEGATIVE_DIRECTIONS, math.nan)
+        if count > 0 and "unstable_from" not in self.record:
+            self.record["unstable_from"] = {"tau": step.tau, NEGATIVE_DIRECTIONS: int(count)}
+            logger.warning("  the equilibrium at tau %.4f is unstable: %d direction(s) of negative energy curvature "
+                           "(a saddle: the load path has passed a bifurcation)", step.tau, count)
 
 
 class _StopAtClosure:

@@ -207,16 +207,22 @@ class StepRecord:
     residuals: list[float]
     linear_solves: int
     wall: float
+    # the energy's directions of negative curvature at the solve's last factorisation
+    # (EquilibriumProblem.negative_directions); None where the linear solver does not tell
+    negative_directions: int | None = None
 
     def then(self, later: StepRecord) -> StepRecord:
-        """This solve followed by ``later`` (an active-set sweep's): the later outcome, the sums."""
+        """This solve followed by ``later`` (an active-set sweep's): the later outcome, the sums, the
+        later factorisation's negative directions (this one's if the later made none)."""
+        negative = self.negative_directions if later.negative_directions is None else later.negative_directions
         return StepRecord(later.converged, later.reason, self.iterations + later.iterations,
                           self.residuals + later.residuals, self.linear_solves + later.linear_solves,
-                          self.wall + later.wall)
+                          self.wall + later.wall, negative)
 
     def unsettled(self, reason: int) -> StepRecord:
         """This record, failed with ``reason`` (its active set did not settle)."""
-        return StepRecord(False, reason, self.iterations, self.residuals, self.linear_solves, self.wall)
+        return StepRecord(False, reason, self.iterations, self.residuals, self.linear_solves, self.wall,
+                          self.negative_directions)
 
 
 class BorderedOperator:
@@ -696,6 +702,31 @@ class EquilibriumProblem:
         dl = np.linalg.solve(self._schur, -self.comm.allreduce(border.T @ zu))
         return zu - kinv_b @ dl, dl
 
+    def negative_directions(self) -> int | None:
+        """How many independent directions the energy curves down in at the point of the last
+        factorisation, within the constraints (collective): the negative eigenvalues of the Newton
+        matrix on the tangent space of c(u) = 0, 0 at a stable equilibrium. By Haynsworth's inertia
+        theorem inertia(J) = inertia(K) + inertia(S), S = D - B^T K^-1 B, and the m constraints
+        (each D_i <= 0: exact or a penalty) add m negative eigenvalues to J's, so the count is
+        neg(K) + neg(S) - m: K's from the LDL^T factorisation's negative pivots (MUMPS's INFOG(12)),
+        S's from its m x m matrix. None where the factorisation does not count them: a linear solver
+        other than MUMPS's Cholesky, a failed factorisation, or several ranks without
+        ``mat_mumps_icntl_13: 1`` (MUMPS's parallel root node, ScaLAPACK's, keeps its pivots' signs
+        to itself: PETSc's MatGetInertia refuses it too)."""
+        if not self._factorised:
+            return None
+        pc = self.ksp.getPC()
+        if pc.getType() != "cholesky" or pc.getFactorSolverType() != "mumps":
+            return None
+        factor = pc.getFactorMatrix()
+        if factor.getMumpsInfog(1) < 0 or (self.comm.size > 1 and factor.getMumpsIcntl(13) != 1):
+            return None
+        negative = int(factor.getMumpsInfog(12))
+        if self.n_extra:
+            self.prepare_schur()
+            negative += int(np.sum(np.linalg.eigvalsh(0.5 * (self._schur + self._schur.T)) < 0)) - self.n_extra
+        return negative
+
     def _ensure_factorised(self) -> None:
         if not self._factorised:
             raise RuntimeError("back_solve before any factorisation (linearise first)")
@@ -755,7 +786,8 @@ class EquilibriumProblem:
             reason = STOPPED
         elif reason > 0 and not all(term.admissible(self.u, start) for term in self.terms):
             reason = INADMISSIBLE  # the step is cut as a failed one is
-        return StepRecord(reason > 0, int(reason), iterations, list(self._history), self.linear_solves, wall)
+        return StepRecord(reason > 0, int(reason), iterations, list(self._history), self.linear_solves, wall,
+                          self.negative_directions() if iterations else None)
 
     def _held_solve(self, first: bool) -> int:
         """One SNES solve from x, the energy terms' choices held from its start (made afresh there

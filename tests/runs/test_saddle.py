@@ -1,0 +1,53 @@
+"""A run says where its equilibrium stops being stable: the full 3D body's symmetric furrow is a
+saddle (an antisymmetric mode its half body's mirror plane excludes) where the half body is stable,
+with the same state; on 1 and 2 ranks."""
+
+import json
+import math
+
+import pytest
+from mpi4py import MPI
+
+from vfurrow_fenicsx.config import load_scene
+from vfurrow_fenicsx.runs.columns import NEGATIVE_DIRECTIONS, first_unstable
+from vfurrow_fenicsx.runs.runner import run
+
+# the coarse full body of docs/model.md section 9 (alpha 1, exponential wedge), two load steps to tau 1.2
+COARSE = ["mesh.size=20", "active.alpha=1", "active.wedge=exponential", "self_contact.surfaces=apical",
+          "load.tau_end=1.2", "load.steps=2", "output.xdmf=false"]
+
+
+@pytest.mark.mpi
+@pytest.mark.slow
+def test_the_full_body_is_a_saddle_where_its_half_body_is_stable(shared_path):
+    tmp_path = shared_path
+    full = run(load_scene("configs/alpha4.yaml", [*COARSE, "geometry.symmetry=full"]), tmp_path / "full", MPI.COMM_WORLD)
+    half = run(load_scene("configs/alpha4.yaml", [*COARSE, "geometry.symmetry=half"]), tmp_path / "half", MPI.COMM_WORLD)
+    assert full.status == half.status == "completed"
+    taus = [r["tau"] for r in full.rows]
+    assert [r["tau"] for r in half.rows] == taus
+    # the same (mirror-symmetric) state in both: the full body's extra negative direction is antisymmetric
+    assert abs(full.rows[-1]["h"] - half.rows[-1]["h"]) <= 1e-8 * half.rows[-1]["h"]
+    assert [r[NEGATIVE_DIRECTIONS] for r in half.rows] == [0.0] * len(taus)
+    assert [r[NEGATIVE_DIRECTIONS] for r in full.rows] == [0.0] * (len(taus) - 1) + [1.0]
+    assert first_unstable(taus, [r[NEGATIVE_DIRECTIONS] for r in full.rows]) == (1.2, 1)
+    record = json.loads((tmp_path / "full" / "run.json").read_text())
+    assert record["unstable_from"] == {"tau": 1.2, NEGATIVE_DIRECTIONS: 1}
+    assert "unstable_from" not in json.loads((tmp_path / "half" / "run.json").read_text())
+    assert "unstable: 1 direction(s) of negative energy curvature" in (tmp_path / "full" / "run.log").read_text()
+
+
+def test_the_rule_of_the_first_unstable_step():
+    assert first_unstable([0.5, 1.0, 1.5], [0.0, 2.0, 1.0]) == (1.0, 2)
+    nan_tau, none = first_unstable([0.5, 1.0], [0.0, math.nan])  # not known is not unstable
+    assert math.isnan(nan_tau) and none == 0
+
+
+def test_a_run_that_stops_after_a_saddle_says_so():
+    from vfurrow_fenicsx.runs.runner import _stability_said
+
+    assert _stability_said([{"tau": 0.5, NEGATIVE_DIRECTIONS: 0.0}]) == ""
+    assert _stability_said([{"tau": 0.5, NEGATIVE_DIRECTIONS: math.nan}]) == ""
+    said = _stability_said([{"tau": 1.25, NEGATIVE_DIRECTIONS: 2.0}])
+    assert said == (" The last converged state (tau 1.25) was unstable: 2 direction(s) of negative energy "
+                    "curvature (negative_directions).")

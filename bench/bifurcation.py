@@ -1,7 +1,7 @@
 """Benchmark: where the full body's symmetric furrow becomes a saddle, on several meshes.
 
-    .venv/bin/python -P bench/bifurcation.py                       # sizes 20 10 7 and the default mesh
-    .venv/bin/python -P bench/bifurcation.py --size 10 --tau-end 1.2 --steps 24
+    .venv/bin/python bench/bifurcation.py                       # sizes 20 10 7 and the default mesh
+    .venv/bin/python bench/bifurcation.py --size 10 --tau-end 1.2 --steps 24
 
 Runs the 3D scene (by default ``configs/alpha4.yaml`` at alpha 1 with the exponential wedge, the
 scene of docs/model.md section 9's full body; apical self-contact) on one rank as the full body

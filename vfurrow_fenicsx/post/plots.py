@@ -88,7 +88,8 @@ PANELS = [
      [("yolk_volume_error", "volume error (V - V0)/V0", "o-")], "relative volume error (-)",
      [("yolk_pressure", "yolk pressure", "s--")], "yolk pressure (Pa)"),
     ("Solver",
-     [("newton_iterations", "Newton iterations", "o-")], "Newton iterations per step",
+     [("newton_iterations", "Newton iterations", "o-"),
+      ("negative_directions", "negative directions (0: stable)", "v-")], "per step",
      [("active_set_changes", "active-set changes", "s--")], "active-set changes per step"),
     ("Element quality",
      [("min_det_F", "min det F", "o-"), ("min_det_Fe", "min det Fe", "s-")], "determinant (-)",
@@ -98,7 +99,7 @@ PANELS = [
      [], ""),
 ]
 CONTACT_COLUMNS = {"active_set_changes", "contact_held", "contact_free"}
-COUNTS = {"newton_iterations", *CONTACT_COLUMNS}  # integer axes
+COUNTS = {"newton_iterations", "negative_directions", *CONTACT_COLUMNS}  # integer axes
 
 
 def _present(obs: dict[str, np.ndarray], series: list) -> list:

@@ -396,7 +396,8 @@ class _Stability:
     """The step observer that says where the equilibrium first loses its stability: a warning and
     run.json's ``unstable_from`` (tau, negative_directions) at the first step with a direction of
     negative energy curvature. Newton converges to saddles as well as minima: past a bifurcation
-    the symmetric path it follows is one the body would leave (docs/model.md section 9)."""
+    (a full body's symmetric furrow at alpha 1) or where faceted flanks rest vertex on vertex, the
+    path it follows is one the body would leave (docs/model.md section 9)."""
 
     def __init__(self, record: dict[str, Any]):
         self.record = record
@@ -406,7 +407,8 @@ class _Stability:
         if count > 0 and "unstable_from" not in self.record:
             self.record["unstable_from"] = {"tau": step.tau, NEGATIVE_DIRECTIONS: int(count)}
             logger.warning("  the equilibrium at tau %.4f is unstable: %d direction(s) of negative energy curvature "
-                           "(a saddle: the load path has passed a bifurcation)", step.tau, count)
+                           "(a saddle, which Newton converges to as to a minimum: docs/model.md section 9)",
+                           step.tau, count)
 
 
 class _StopAtClosure:

@@ -5,7 +5,7 @@ observables as arrays (``observables.csv``), the record (``run.json``), the writ
 (``solution.xdmf`` + ``.h5`` through h5py, with ``solution_structure.npy``) and the material
 sections built from it exactly as the observables build theirs (``model.sections``). It also
 owns, once, how the figures and the studies read a number from these files (:func:`number`),
-a run's closure tau (:func:`closure_tau`), its yolk section columns and its sensitivities
+a run's closure tau (:func:`closure_tau`) and where it first became a saddle (:func:`unstable_tau`), its yolk section columns and its sensitivities
 (``sensitivities.csv``, :func:`read_sensitivities`). ``post`` (figures,
 report) and ``study`` read runs through this module only.
 
@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from .model.sections import Section, SectionError, material_section
-from .runs.columns import CLOSURE_TAU, SENSITIVITY_COLUMNS, first_closure, yolk_section_labels
+from .runs.columns import CLOSURE_TAU, NEGATIVE_DIRECTIONS, SENSITIVITY_COLUMNS, first_closure, first_unstable, yolk_section_labels
 from .runs.files import OBSERVABLES_CSV, SENSITIVITIES_CSV, SOLUTION, SOLUTION_STRUCTURE, RecordError
 from .runs.files import read_record as read_run_record
 from .runs.statuses import MISSING
@@ -130,17 +130,31 @@ def closure_tau(observables: dict[str, Any] | list[dict[str, Any]]) -> float:
     Taken from the rows' own ``closure_tau`` column, the run's record of it; a folder written
     before that column existed gets the same rule (``runs.columns.first_closure``) applied to
     its ``furrow_closed`` column. Takes the arrays of :func:`read_observables` or rows of text."""
-    if isinstance(observables, list):
-        if not observables:
-            return math.nan
-        columns = {k: np.array([number(r.get(k)) for r in observables]) for k in observables[0]}
-    else:
-        columns = observables
+    columns = _columns(observables)
     if CLOSURE_TAU in columns and len(columns[CLOSURE_TAU]):
         return float(columns[CLOSURE_TAU][-1])
     if "furrow_closed" in columns and "tau" in columns:
         return first_closure(columns["tau"], columns["furrow_closed"])
     return math.nan
+
+
+def unstable_tau(observables: dict[str, Any] | list[dict[str, Any]]) -> float:
+    """The tau of the run's first step whose equilibrium is a saddle (``negative_directions`` > 0,
+    the rule of ``runs.columns.first_unstable``); NaN if none, or if the run did not count them.
+    Takes the arrays of :func:`read_observables` or rows of text."""
+    columns = _columns(observables)
+    if NEGATIVE_DIRECTIONS not in columns or "tau" not in columns:
+        return math.nan
+    return first_unstable(columns["tau"], columns[NEGATIVE_DIRECTIONS])[0]
+
+
+def _columns(observables: dict[str, Any] | list[dict[str, Any]]) -> dict[str, Any]:
+    """The arrays of :func:`read_observables` as they are, or columns of rows of text."""
+    if not isinstance(observables, list):
+        return observables
+    if not observables:
+        return {}
+    return {k: np.array([number(r.get(k)) for r in observables]) for k in observables[0]}
 
 
 def yolk_sections(observables: dict[str, np.ndarray]) -> list[str]:
@@ -266,6 +280,11 @@ class RunFolder:
     @property
     def closure_tau(self) -> float:
         return closure_tau(self.observables)
+
+    @property
+    def unstable_tau(self) -> float:
+        """Where the run's equilibrium first became a saddle (:func:`unstable_tau`)."""
+        return unstable_tau(self.observables)
 
     @cached_property
     def solution(self) -> Solution:

@@ -9,6 +9,7 @@ import pytest
 from mpi4py import MPI
 
 from vfurrow_fenicsx.config import load_scene
+from vfurrow_fenicsx.results import RunFolder
 from vfurrow_fenicsx.runs.columns import NEGATIVE_DIRECTIONS, first_unstable
 from vfurrow_fenicsx.runs.runner import run
 
@@ -34,6 +35,8 @@ def test_the_full_body_is_a_saddle_where_its_half_body_is_stable(shared_path):
     record = json.loads((tmp_path / "full" / "run.json").read_text())
     assert record["unstable_from"] == {"tau": 1.2, NEGATIVE_DIRECTIONS: 1}
     assert "unstable_from" not in json.loads((tmp_path / "half" / "run.json").read_text())
+    # read back without the solver
+    assert RunFolder(tmp_path / "full").unstable_tau == 1.2 and math.isnan(RunFolder(tmp_path / "half").unstable_tau)
     assert "unstable: 1 direction(s) of negative energy curvature" in (tmp_path / "full" / "run.log").read_text()
 
 

@@ -231,9 +231,9 @@ def test_summary_columns_and_closure_tau(tmp_path):
     """The summary from hand-made case folders: a closing, a failed, a missing and a running case."""
     path = _tiny_study(tmp_path, [{"cases": [{"active.alpha": 2}, FAIL]}, {"active.alpha": [3, 4]}])
     study, out = load_study(path), tmp_path / "out"
-    columns = "step,tau,h,newton_iterations,furrow_closed\n"
-    for case, status, rows in ((study.cases[0], "completed", "1,0.1,3,4,0\n2,0.2,5,3,1\n3,0.3,6,2,1\n"),
-                               (study.cases[1], "failed", ""), (study.cases[3], "running", "1,0.1,2,5,0\n")):
+    columns = "step,tau,h,newton_iterations,furrow_closed,negative_directions\n"
+    for case, status, rows in ((study.cases[0], "completed", "1,0.1,3,4,0,0\n2,0.2,5,3,1,nan\n3,0.3,6,2,1,2\n"),
+                               (study.cases[1], "failed", ""), (study.cases[3], "running", "1,0.1,2,5,0,0\n")):
         folder = study_folder.case_folder(out, case)
         folder.mkdir(parents=True)
         steps = [{"iterations": int(r.split(",")[3])} for r in rows.split()]
@@ -245,17 +245,19 @@ def test_summary_columns_and_closure_tau(tmp_path):
             (folder / "observables.csv").write_text(columns + rows)
     names, rows = summary_rows(study, out)
     assert names == ["case", "folder", "active.alpha", "solver.petsc_options.snes_max_it", "load.max_cuts", "status",
-                     "reason", "wall_time", "newton_iterations", "closure_tau", "tau_reached", "dofs", "mpi_size",
-                     "peak_memory_mb", "peak_memory_total_mb", "tau", "h", "furrow_closed"]
+                     "reason", "wall_time", "newton_iterations", "closure_tau", "unstable_tau", "tau_reached", "dofs",
+                     "mpi_size", "peak_memory_mb", "peak_memory_total_mb", "tau", "h", "furrow_closed", "negative_directions"]
     first, failed, missing, running = rows
     assert first["folder"] == f"cases/{study.cases[0].id}" and first["active.alpha"] == "2" and "load.max_cuts" not in first
     assert (first["status"], first["wall_time"], first["newton_iterations"]) == ("completed", "1.5", "9")
     assert (first["closure_tau"], first["tau_reached"], first["tau"], first["h"], first["furrow_closed"]) == \
         ("0.2", "0.3", "0.3", "6", "1")
+    assert first["unstable_tau"] == "0.3"  # the first step with a negative direction (nan: not counted)
     assert (failed["status"], failed["reason"], failed["load.max_cuts"]) == ("failed", "Newton failed at tau = 0.1", "0")
     assert failed["closure_tau"] == "" and failed["tau_reached"] == "0" and "h" not in failed
     assert missing["status"] == "missing" and missing["case"] == study.cases[2].id
-    assert (running["status"], running["tau_reached"], running["closure_tau"]) == ("running", "0.1", "")
+    assert (running["status"], running["tau_reached"], running["closure_tau"], running["unstable_tau"]) == \
+        ("running", "0.1", "", "")
     assert study_folder.write_summary(study, out) == ["completed", "failed", "missing", "running"]
     assert [r["case"] for r in _summary(out)] == [c.id for c in study.cases]
 

@@ -27,7 +27,7 @@ from typing import Any
 import yaml
 
 from ..config import ConfigError, Scene
-from ..results import closure_tau, read_record, read_rows
+from ..results import closure_tau, read_record, read_rows, unstable_tau
 from ..runs.statuses import COMPLETED, FAILED, INTERRUPTED, MISSING, RUNNING, STOPPED
 from .file import LEGACY_ID, Case, Study, expand_sweep, format_value, load_study
 
@@ -37,7 +37,8 @@ SUMMARY = "summary.csv"
 SCENE_COPY = "scene.yaml"
 SUMMARY_HEAD = ("case", "folder")
 RECORD_COLUMNS = ("dofs", "mpi_size", "peak_memory_mb", "peak_memory_total_mb")  # copied from run.json as they are
-SUMMARY_RUN = ("status", "reason", "wall_time", "newton_iterations", "closure_tau", "tau_reached", *RECORD_COLUMNS)
+SUMMARY_RUN = ("status", "reason", "wall_time", "newton_iterations", "closure_tau", "unstable_tau", "tau_reached",
+               *RECORD_COLUMNS)
 
 
 def case_folder(out: Path, case: Case) -> Path:
@@ -129,6 +130,8 @@ def summary_rows(study: Study, out: Path) -> tuple[list[str], list[dict[str, str
             row.update({k: _number(record.get(k)) for k in RECORD_COLUMNS})
         closed = closure_tau(observed)
         row["closure_tau"] = f"{closed:.12g}" if closed == closed else ""  # as observables.csv writes tau
+        unstable = unstable_tau(observed)
+        row["unstable_tau"] = f"{unstable:.12g}" if unstable == unstable else ""
         if record is not None and record.get("tau_reached") is not None:
             row["tau_reached"] = _number(record["tau_reached"])
         elif observed:

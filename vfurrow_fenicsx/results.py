@@ -5,7 +5,8 @@ observables as arrays (``observables.csv``), the record (``run.json``), the writ
 (``solution.xdmf`` + ``.h5`` through h5py, with ``solution_structure.npy``) and the material
 sections built from it exactly as the observables build theirs (``model.sections``). It also
 owns, once, how the figures and the studies read a number from these files (:func:`number`),
-a run's closure tau (:func:`closure_tau`) and where it first became a saddle (:func:`unstable_tau`), its yolk section columns and its sensitivities
+a run's closure tau (:func:`closure_tau`) and where it first became a saddle
+(:func:`unstable_tau`), its yolk section columns and its sensitivities
 (``sensitivities.csv``, :func:`read_sensitivities`). ``post`` (figures,
 report) and ``study`` read runs through this module only.
 
@@ -28,7 +29,14 @@ from typing import Any
 import numpy as np
 
 from .model.sections import Section, SectionError, material_section
-from .runs.columns import CLOSURE_TAU, NEGATIVE_DIRECTIONS, SENSITIVITY_COLUMNS, first_closure, first_unstable, yolk_section_labels
+from .runs.columns import (
+    CLOSURE_TAU,
+    NEGATIVE_DIRECTIONS,
+    SENSITIVITY_COLUMNS,
+    first_closure,
+    first_unstable,
+    yolk_section_labels,
+)
 from .runs.files import OBSERVABLES_CSV, SENSITIVITIES_CSV, SOLUTION, SOLUTION_STRUCTURE, RecordError
 from .runs.files import read_record as read_run_record
 from .runs.statuses import MISSING

@@ -150,6 +150,10 @@ def test_merged_run_folders_are_told_apart_by_the_key_that_differs(study, tmp_pa
     table = summary_table(cases, tmp_path)
     assert "| case | yolk.volume_fraction | status |" in table
     assert "| 0.025 | completed |" in table
+    # where each case's equilibrium first became a saddle: these 2D half rings stay stable
+    head, _, *body = table.splitlines()
+    at = [c.strip() for c in head.split("|")].index("unstable from (tau)")
+    assert [[c.strip() for c in line.split("|")][at] for line in body[:2]] == ["-", "-"]
 
 
 @pytest.mark.slow

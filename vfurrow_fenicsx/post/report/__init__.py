@@ -85,9 +85,10 @@ def _cell(v: float, fmt: str) -> str:
 
 
 def summary_table(study: CaseSet, out: Path) -> str:
-    """The markdown table: case, swept keys, status, h, g, h/g, closed, closure tau, yolk pressure, wall time."""
-    head = ["case", *study.keys, "status", "h (um)", "g (um)", "h/g", "closed", "closure tau", "yolk pressure (Pa)",
-            "wall time (s)"]
+    """The markdown table: case, swept keys, status, h, g, h/g, closed, closure tau, the first unstable tau
+    (a saddle), yolk pressure, wall time."""
+    head = ["case", *study.keys, "status", "h (um)", "g (um)", "h/g", "closed", "closure tau", "unstable from (tau)",
+            "yolk pressure (Pa)", "wall time (s)"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for c in study.cases:
         link = os.path.relpath(c.folder, out) if c.folder.exists() else None
@@ -97,7 +98,7 @@ def summary_table(study: CaseSet, out: Path) -> str:
             name, *[c.value(k) for k in study.keys], c.status_text,
             _cell(c.final("h"), ".1f"), _cell(c.final("g"), ".1f"), _cell(c.final("h_over_g"), ".3f"),
             ("yes" if closed > 0 else "no") if math.isfinite(closed) else "-",
-            _cell(c.closure_tau, ".3g"), _cell(c.final("yolk_pressure"), ".1f"),
+            _cell(c.closure_tau, ".3g"), _cell(c.unstable_tau, ".3g"), _cell(c.final("yolk_pressure"), ".1f"),
             _cell(number(c.row.get("wall_time")), ".1f")]) + " |")
     stopped = [c for c in study.cases if c.status == STOPPED and c.row.get("reason")]
     if stopped:

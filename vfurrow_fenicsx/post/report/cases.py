@@ -24,6 +24,7 @@ import yaml
 from ...config import ConfigError, flatten, get_key, unit_of
 from ...results import MissingData, ResultsError, Solution, number, read_observables, read_record, read_solution
 from ...results import closure_tau as run_closure_tau
+from ...results import unstable_tau as run_unstable_tau
 from ...runs.statuses import COMPLETED, MISSING, STOPPED
 
 logger = logging.getLogger(__name__)
@@ -142,6 +143,15 @@ class Case:
         t = number(self.row.get("closure_tau"))
         if math.isnan(t) and self.obs is not None:
             t = run_closure_tau(self.obs)
+        return t
+
+    @property
+    def unstable_tau(self) -> float:
+        """The summary's unstable_tau, else the run's own (``results.unstable_tau``): where its
+        equilibrium first became a saddle (NaN: never, or not counted)."""
+        t = number(self.row.get("unstable_tau"))
+        if math.isnan(t) and self.obs is not None:
+            t = run_unstable_tau(self.obs)
         return t
 
 

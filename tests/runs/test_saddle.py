@@ -54,3 +54,21 @@ def test_a_run_that_stops_after_a_saddle_says_so():
     said = _stability_said([{"tau": 1.25, NEGATIVE_DIRECTIONS: 2.0}])
     assert said == (" The last converged state (tau 1.25) was unstable: 2 direction(s) of negative energy "
                     "curvature (negative_directions).")
+
+
+@pytest.mark.mpi
+@pytest.mark.slow
+def test_the_stable_branch_leaves_the_saddle_for_the_tilted_furrow(shared_path):
+    """load.branch: stable pushes the saddle along its unstable mode (30 um: the push that reaches it on
+    this mesh, bench/README.md 13a, fifth addendum) to a stable equilibrium: the furrow tilted to one
+    side, shallower at the ventral midline than the symmetric saddle's at the same tau."""
+    tilted = [*COARSE, "geometry.symmetry=full", "load.tau_end=1.1"]
+    found = run(load_scene("configs/alpha4.yaml", tilted), shared_path / "found", MPI.COMM_WORLD)
+    stable = run(load_scene("configs/alpha4.yaml", [*tilted, "load.branch=stable", "load.branch_pushes=[30]"]),
+                 shared_path / "stable", MPI.COMM_WORLD)
+    assert found.status == stable.status == "completed"
+    assert found.rows[-1]["tau"] == stable.rows[-1]["tau"] == 1.1
+    assert found.rows[-1][NEGATIVE_DIRECTIONS] == 1.0 and stable.rows[-1][NEGATIVE_DIRECTIONS] == 0.0
+    assert stable.rows[-1]["h"] < 0.95 * found.rows[-1]["h"]  # 59.7 against 64.7 um
+    assert all(r[NEGATIVE_DIRECTIONS] == 0.0 for r in stable.rows)
+    assert "left the saddle: pushed" in (shared_path / "stable" / "run.log").read_text()

@@ -570,6 +570,27 @@ class Load(Section):
         "contact's active set as it is); tangent = the last converged state moved along the path's tangent, "
         "u - K^-1 R(u, tau_new), one back-solve with the factorisation Newton made last (no new one)")
 
+    branch: Literal["found", "stable"] = field(
+        "found", "-", "which equilibrium a step keeps: found = the one Newton converges to, stable or a saddle "
+        "(observables.csv's negative_directions says which); stable = where a step reaches a saddle from a stable "
+        "state (a full body's symmetric furrow past its symmetry-breaking bifurcation, docs/model.md section 9), the "
+        "state Newton reaches from it pushed along its unstable mode by each of load.branch_pushes in turn, one way "
+        "then the other, the first with fewer negative directions; needs a linear solver that counts them "
+        "(MUMPS's Cholesky)")
+    branch_pushes: list[float] = field(
+        [1.0, 2.0, 3.0, 5.0, 10.0, 20.0, 30.0], "um",
+        "load.branch: stable: the pushes along the unstable mode (its largest nodal move), tried in turn (the 3D "
+        "full body's tilted furrow is reached by 1-3 um at tau 0.9, by 5-20 um at 1.0, by 30 um on mesh.size 20 at "
+        "1.1: bench/README.md 13a, fifth addendum)")
+
+    @field_validator("branch_pushes")
+    @classmethod
+    def _positive_pushes(cls, v: list[float]) -> list[float]:
+        bad = [p for p in v if not (math.isfinite(p) and p > 0)]
+        if bad or not v:
+            raise ValueError(f"a push is a length > 0 (um), got {bad[0] if bad else 'none'}")
+        return v
+
     @field_validator("stops")
     @classmethod
     def _positive_stops(cls, v: list[float]) -> list[float]:

@@ -277,7 +277,8 @@ class Simulation:
         """The scene's load stepping of this model (``load.*``), calling back per step."""
         load = self.scene.load
         return LoadStepper(self, load.tau_end, load.steps, load.min_step, load.max_cuts, on_step, on_attempt,
-                           predictor=load.predictor, stops=tuple(load.stops))
+                           predictor=load.predictor, stops=tuple(load.stops), branch=load.branch,
+                           pushes=tuple(load.branch_pushes))
 
     def destroy(self) -> None:
         """Free the PETSc objects of the problem and the contact."""

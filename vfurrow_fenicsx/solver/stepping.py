@@ -8,6 +8,7 @@ successive cuts) that a checkpoint keeps.
 
 from __future__ import annotations
 
+import logging
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -16,7 +17,10 @@ from typing import Any, Protocol
 import numpy as np
 
 from .bordered import EquilibriumProblem, StepRecord
+from .branching import leave_saddle
 from .errors import ACTIVE_SET_UNSETTLED, ModelLimit, SolverDivergedError, reason_text
+
+logger = logging.getLogger(__name__)
 
 
 class StopStepping(Exception):
@@ -122,11 +126,16 @@ class LoadStepper:
     # "secant": from the extrapolation of the last two converged states; "tangent": EquilibriumProblem.predict
     predictor: str = "none"
     stops: tuple[float, ...] = ()  # taus a step ends at besides the grid (load.stops): never stepped over
+    # "found": the equilibrium Newton converges to, stable or not; "stable": from a saddle that the path
+    # reaches from a stable state, the stable equilibrium beside it (branching.leave_saddle, these pushes)
+    branch: str = "found"
+    pushes: tuple[float, ...] = ()
     failures: list[tuple[float, StepRecord]] = field(default_factory=list)
     earlier_failures: int = 0
     tau: float = 0.0
     dtau: float = math.nan
     cuts: int = 0
+    _was_stable: bool = True  # the last kept step's state had no negative direction (or none was counted)
 
     @property
     def nominal(self) -> float:
@@ -178,6 +187,8 @@ class LoadStepper:
             finally:
                 model.problem.reference_norm = None
             rejection = self.accept(target, record) if record.converged else None
+            if record.converged and not rejection:
+                record = self._stable_branch(target, record)
             if not record.converged or rejection:
                 state.restore(model.problem)
                 model.apply_tau(tau)
@@ -212,6 +223,29 @@ class LoadStepper:
                     f"run); the next step {dtau:.3g} would be below load.min_step = {self.min_step:g} or beyond "
                     f"load.max_cuts = {self.max_cuts}. Results up to tau = {tau:.6g} are kept.")
         return tau
+
+    def _stable_branch(self, tau: float, record: StepRecord) -> StepRecord:
+        """With ``branch`` "stable", a converged step whose state is a saddle reached from a stable
+        one: the stable state beside it (``branching.leave_saddle``), its record after the step's;
+        else the step's. A saddle no push leaves is kept (as "found" would), and no other is tried
+        until the path is stable again: past the crease or the closure the contact's own negative
+        directions would make every step try every push."""
+        negative = record.negative_directions
+        if self.branch != "stable" or not negative or not self._was_stable:
+            self._was_stable = not negative
+            return record
+        saddle = SolverState.save(self.model.problem, tau)
+        switched = leave_saddle(self.model.problem, self.model.solve_step, record, saddle, self.pushes,
+                                lambda rec: self.accept(tau, rec) is None)
+        if switched is not None and not switched.converged:  # the saddle itself lost: the step fails
+            return record.then(switched)
+        if switched is None:
+            self._was_stable = False
+            logger.warning("  the saddle at tau %.4f (%d negative directions) could not be left by the pushes "
+                           "load.branch_pushes: the path goes on from it", tau, negative)
+            return record
+        self._was_stable = not switched.negative_directions
+        return record.then(switched)
 
     def _unless_interrupted(self, tau: float) -> None:
         cause = self.interrupted()

@@ -104,3 +104,31 @@ def test_the_count_is_the_same_on_every_rank_and_unknown_where_the_solver_cannot
         problem, _ = _problem(25.0, True, {k: v for k, v in DIRECT.items() if k != "mat_mumps_icntl_13"})
         assert problem.negative_directions() is None
         problem.destroy()
+
+
+@pytest.mark.mpi
+def test_the_unstable_mode_is_the_negative_direction_the_constraint_leaves():
+    """With u_x's mean held, the one direction that curves down at c = 25 is u_y's first mode: the mode
+    found (SLEPc on the constrained inverse) is that, with its curvature; none at c = 10."""
+    from vfurrow_fenicsx.solver.branching import unstable_mode
+
+    problem, cons = _problem(25.0, True, DIRECT)
+    curvature, mode = unstable_mode(problem)
+    v = mode.getArray(readonly=True).reshape(-1, 2)
+    x_part = MPI.COMM_WORLD.allreduce(float(np.sum(v[:, 0] ** 2)))
+    y_part = MPI.COMM_WORLD.allreduce(float(np.sum(v[:, 1] ** 2)))
+    assert curvature < 0 and x_part <= 1e-12 * y_part
+    assert np.all(v[:, 1] * np.sign(v[np.argmax(np.abs(v[:, 1])), 1]) >= -1e-12)  # one sign: the first mode
+    if MPI.COMM_WORLD.size == 1:  # the curvature is the constrained Hessian's negative eigenvalue
+        from scipy.linalg import null_space
+
+        K = problem.Kr.convert("dense").getDenseArray()
+        free = np.flatnonzero(~np.isclose(K - np.eye(len(K)), 0).all(axis=1))
+        b = problem.borders_r[0].getArray(readonly=True)[free]
+        Z = null_space(b[None, :])
+        assert curvature == pytest.approx(np.linalg.eigvalsh(Z.T @ K[np.ix_(free, free)] @ Z)[0], rel=1e-6)
+    mode.destroy()
+    problem.destroy()
+    problem, _ = _problem(10.0, True, DIRECT)
+    assert unstable_mode(problem) is None
+    problem.destroy()

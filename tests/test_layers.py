@@ -24,15 +24,15 @@ PACKAGE = Path(vfurrow_fenicsx.__file__).resolve().parent
 ROOT = PACKAGE.parent
 
 # the solver's world: none of it is in the reading set (numpy, h5py, matplotlib, pyyaml, pydantic)
-HEAVY = {"dolfinx", "dolfinx_solver", "petsc4py", "mpi4py", "gmsh", "scipy", "ufl", "basix", "ffcx", "meshio"}
+HEAVY = {"dolfinx", "dolfinx_solver", "petsc4py", "slepc4py", "mpi4py", "gmsh", "scipy", "ufl", "basix", "ffcx", "meshio"}
 # what needs dolfinx_solver imported first (compiled against its MPI and PETSc): the gate, ``solver``
-GATED = {"dolfinx", "petsc4py", "basix", "ffcx", "gmsh"}
+GATED = {"dolfinx", "petsc4py", "slepc4py", "basix", "ffcx", "gmsh"}
 
 # the modules that may import HEAVY packages (anywhere in the module), by layer; every other
 # module of the package reads and draws with the reading set alone
 MAY_IMPORT_HEAVY = {
     "package": {""},  # check_dolfinx: dolfinx_solver, then dolfinx, when the gate (solver/__init__) calls it
-    "solver": {"solver.bordered", "solver.nullspace", "solver.reduction"},
+    "solver": {"solver.bordered", "solver.branching", "solver.nullspace", "solver.reduction"},
     "model": {"model.activation", "model.active", "model.body", "model.contact", "model.export", "model.forces",
               "model.material", "model.meshing", "model.pressure", "model.probes", "model.rotation_hold",
               "model.self_contact", "model.simulation", "model.tension", "model.yolk"},

@@ -99,7 +99,7 @@ def test_an_unread_petsc_option_warns_before_the_first_step_and_fails_under_stri
     assert main(["run", "configs/smoke.yaml", *misspelt, *SHORT, "--output", str(tmp_path / "w")]) == 0
     out, err = capsys.readouterr()
     assert err.splitlines()[:2] == [f"warning: {warning}", "warning: solver.petsc_options.mat_mumps_icntll_14: PETSc "
-                                    "does not read this option, it has no effect; did you mean mat_mumps_icntl_20?"]
+                                    "does not read this option, it has no effect; did you mean mat_mumps_icntl_13?"]
     assert "step   1" in out  # the warnings came first, then the run
     assert json.loads((tmp_path / "w" / "run.json").read_text())["warnings"][0] == warning
     assert main(["run", "configs/smoke.yaml", *misspelt, *SHORT, "--strict", "--output", str(tmp_path / "s")]) == 2

@@ -384,7 +384,8 @@ def _closure_said(rows: list[dict[str, float]]) -> str:
 
 def _stability_said(rows: list[dict[str, float]]) -> str:
     """'' or, where the last converged state was a saddle, a sentence saying so (after a space): the
-    path Newton followed had gone on past a bifurcation, so what stopped it is not the stable body's."""
+    state the run stopped from is not one the body would keep (past a bifurcation, or faceted
+    flanks resting vertex on vertex), so its limit may not be the stable body's."""
     count = rows[-1].get(NEGATIVE_DIRECTIONS, math.nan) if rows else math.nan
     if not count > 0:
         return ""

@@ -72,3 +72,7 @@ def test_the_stable_branch_leaves_the_saddle_for_the_tilted_furrow(shared_path):
     assert stable.rows[-1]["h"] < 0.95 * found.rows[-1]["h"]  # 59.7 against 64.7 um
     assert all(r[NEGATIVE_DIRECTIONS] == 0.0 for r in stable.rows)
     assert "left the saddle: pushed" in (shared_path / "stable" / "run.log").read_text()
+    switches = json.loads((shared_path / "stable" / "run.json").read_text())["branch_switches"]
+    assert len(switches) == 1 and switches[0]["tau"] == 1.1 and abs(switches[0]["push"]) == 30.0
+    assert switches[0]["curvature"] < 0 and switches[0]["negative_directions"] == [1, 0]
+    assert "branch_switches" not in json.loads((shared_path / "found" / "run.json").read_text())

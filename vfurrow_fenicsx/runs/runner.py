@@ -257,6 +257,9 @@ class Runner:
             record.pop(key, None)
         if record.get("unstable_from", {}).get("tau", 0.0) > point.tau:  # a step the resumed run makes again
             record.pop("unstable_from")
+        record["branch_switches"] = [b for b in record.get("branch_switches", []) if b["tau"] <= point.tau]
+        if not record["branch_switches"]:
+            record.pop("branch_switches")
         entry = {"when": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
                  "from_step": point.step, "from_tau": point.tau, "set": list(resume.overrides),
                  "earlier_status": resume.record.get("status"), "earlier_reason": resume.record.get("reason", ""),
@@ -367,6 +370,8 @@ class Runner:
             finally:
                 record.update(status=status, reason=reason, wall_time=self.elapsed(),
                               converged_steps=len(rows), tau_reached=rows[-1]["tau"] if rows else 0.0)
+                if self.stepper.switches:  # load.branch: stable: where the path left a saddle, and how
+                    record["branch_switches"] = [*record.get("branch_switches", []), *self.stepper.switches]
                 writer.write_record()
                 writer.close()
                 self.sim.destroy()

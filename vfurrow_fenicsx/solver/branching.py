@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from typing import Protocol
 
 from petsc4py import PETSc
@@ -89,12 +90,28 @@ def unstable_mode(problem: EquilibriumProblem) -> tuple[float, PETSc.Vec] | None
         context.release()
 
 
+@dataclass
+class Switch:
+    """A saddle left: the solve that converged to the stable state, the push (um, signed) and the
+    unstable mode's curvature."""
+
+    record: StepRecord
+    push: float
+    curvature: float
+
+    def summary(self, tau: float, before: int) -> dict:
+        """What run.json keeps of it (``branch_switches``)."""
+        return {"tau": tau, "push": self.push, "curvature": self.curvature,
+                "negative_directions": [before, self.record.negative_directions]}
+
+
 def leave_saddle(problem: EquilibriumProblem, solve_step: Callable[[], StepRecord], found: StepRecord,
-                 saddle: Restorable, pushes: Sequence[float], accept: Callable[[StepRecord], bool]) -> StepRecord | None:
+                 saddle: Restorable, pushes: Sequence[float], accept: Callable[[StepRecord], bool]
+                 ) -> Switch | StepRecord | None:
     """From the converged saddle ``found`` (its ``negative_directions`` > 0), the first of the
     states Newton reaches from it pushed along :func:`unstable_mode` by each of ``pushes`` (um,
     the push's largest nodal move), one way and then the other, that converges with fewer negative
-    directions and that ``accept`` keeps: its record, the fields left there. None where there is no
+    directions and that ``accept`` keeps: a :class:`Switch`, the fields left there. None where there is no
     mode or no push lands on such a state: the fields back at the saddle (``saddle`` restored and
     solved from again, so that what a solve keeps beside them is the saddle's too); the record of
     that solve if it does not converge there (the caller's step then fails)."""
@@ -121,7 +138,7 @@ def leave_saddle(problem: EquilibriumProblem, solve_step: Callable[[], StepRecor
                     logger.warning("  left the saddle: pushed %+g um along its unstable mode (curvature %.3e), "
                                    "%d -> %d negative directions", sign * push, curvature, found.negative_directions,
                                    record.negative_directions)
-                    return record
+                    return Switch(record, sign * push, curvature)
         # back at the saddle, and every state a solve keeps beside the fields (the penalty membrane's
         # springs, self-contact's pairs) made there again by a solve from it
         saddle.restore(problem)

@@ -136,6 +136,7 @@ class LoadStepper:
     dtau: float = math.nan
     cuts: int = 0
     _was_stable: bool = True  # the last kept step's state had no negative direction (or none was counted)
+    switches: list[dict] = field(default_factory=list)  # the saddles left (Switch.summary), for run.json
 
     @property
     def nominal(self) -> float:
@@ -237,15 +238,16 @@ class LoadStepper:
         saddle = SolverState.save(self.model.problem, tau)
         switched = leave_saddle(self.model.problem, self.model.solve_step, record, saddle, self.pushes,
                                 lambda rec: self.accept(tau, rec) is None)
-        if switched is not None and not switched.converged:  # the saddle itself lost: the step fails
+        if isinstance(switched, StepRecord):  # the saddle itself lost: the step fails
             return record.then(switched)
         if switched is None:
             self._was_stable = False
             logger.warning("  the saddle at tau %.4f (%d negative directions) could not be left by the pushes "
                            "load.branch_pushes: the path goes on from it", tau, negative)
             return record
-        self._was_stable = not switched.negative_directions
-        return record.then(switched)
+        self.switches.append(switched.summary(tau, negative))
+        self._was_stable = not switched.record.negative_directions
+        return record.then(switched.record)
 
     def _unless_interrupted(self, tau: float) -> None:
         cause = self.interrupted()

@@ -11,7 +11,7 @@ from mpi4py import MPI
 from vfurrow_fenicsx.config import load_scene
 from vfurrow_fenicsx.results import RunFolder
 from vfurrow_fenicsx.runs.columns import NEGATIVE_DIRECTIONS, first_unstable
-from vfurrow_fenicsx.runs.runner import run
+from vfurrow_fenicsx.runs.runner import resume, run
 
 # the coarse full body of docs/model.md section 9 (alpha 1, exponential wedge), two load steps to tau 1.2
 COARSE = ["mesh.size=20", "active.alpha=1", "active.wedge=exponential", "self_contact.surfaces=apical",
@@ -76,3 +76,7 @@ def test_the_stable_branch_leaves_the_saddle_for_the_tilted_furrow(shared_path):
     assert len(switches) == 1 and switches[0]["tau"] == 1.1 and abs(switches[0]["push"]) == 30.0
     assert switches[0]["curvature"] < 0 and switches[0]["negative_directions"] == [1, 0]
     assert "branch_switches" not in json.loads((shared_path / "found" / "run.json").read_text())
+    # a resumed run keeps the switches made before its checkpoint and goes on from the tilted furrow
+    longer = resume(shared_path / "stable", ["load.tau_end=1.2"], MPI.COMM_WORLD)
+    assert longer.ok and longer.rows[-1]["tau"] == pytest.approx(1.2) and longer.rows[-1][NEGATIVE_DIRECTIONS] == 0.0
+    assert json.loads((shared_path / "stable" / "run.json").read_text())["branch_switches"] == switches

@@ -809,11 +809,16 @@ def test_a_full_ring_closes_by_self_contact_at_the_half_rings_tau(shared_path):
 
 def test_no_pairs_give_empty_terms_in_2d_and_3d():
     """A rank whose owned nodes touch no pair asks for the terms of none (it must not raise while
-    the other ranks assemble theirs: a rank-local error inside SNES stops the ranks apart)."""
-    for d in (2, 3):
-        g, w, G, H = pair_terms(np.zeros((0, d)), np.zeros((0, d, d)), 1.0)
-        assert g.shape == (0,) and w.shape == (0, d) and G.shape == (0, (d + 1) * d) and H.shape == (0, (d + 1) * d,
-                                                                                                    (d + 1) * d)
+    the other ranks assemble theirs: a rank-local error inside SNES stops the ranks apart): they
+    are the terms of a real pair's kind with no rows, so that every rank's can be put together."""
+    facets = {2: np.array([[[0.0, 0.0], [1.0, 0.0]]]), 3: np.array([[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]])}
+    for d, corners in facets.items():
+        node = np.full((1, d), 0.25)
+        node[0, -1] = 0.1  # 0.1 above the facet, its foot inside it
+        one = pair_terms(node, corners, 1.0)
+        none = pair_terms(node[:0], corners[:0], 1.0)
+        assert abs(one[0][0]) == pytest.approx(0.1, abs=1e-14) and one[1][0] == pytest.approx(one[1][0].clip(0, 1))
+        assert [t.shape for t in none] == [(0, *t.shape[1:]) for t in one]
 
 
 class _Rows:

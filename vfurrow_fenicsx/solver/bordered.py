@@ -43,6 +43,7 @@ options PETSc does not read; :func:`rejected` is PETSc's refusal of options in o
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import functools
 import itertools
 import logging
@@ -221,8 +222,7 @@ class StepRecord:
 
     def unsettled(self, reason: int) -> StepRecord:
         """This record, failed with ``reason`` (its active set did not settle)."""
-        return StepRecord(False, reason, self.iterations, self.residuals, self.linear_solves, self.wall,
-                          self.negative_directions)
+        return dataclasses.replace(self, converged=False, reason=reason)
 
 
 class BorderedOperator:

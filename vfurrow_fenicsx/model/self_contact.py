@@ -68,7 +68,9 @@ tested against finite differences). The clearance is why a surface in contact do
 itself: a penalty lets a node in by p T / (penalty E) (about 1e-3 um), so without it two flanks
 pressed together would overlap by that much; with it they stop c - p T / (penalty E) apart (a
 pressure below the onset's, ONSET c penalty E / T, leaves them a little further apart), and
-a crossing of the surface (``apical_crossings``, ``basal_crossings``) means the penalty was
+a crossing of the surface (``apical_crossings``, ``basal_crossings``; in 3D ``model.crossings``,
+deeper than the penalty's bound: two convex lips pressed edge across edge, each node outside the
+other, pass through each other by about c, which these pairs do not see) means the penalty was
 overcome. Both flanks are slaves in turn, so the forces are symmetric and the matrix a Hessian
 (the LDL^T factorisation stays valid). Dirichlet components take no force.
 
@@ -132,7 +134,6 @@ from dolfinx import fem
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from .geometry import APICAL, BASAL
 from .smooth_surface import closest_points, nodal_normals, node_triangles, patch_bulge, patch_terms
 
 #: a node is tested against a facet only where their normals are further apart than 90 deg:
@@ -696,47 +697,6 @@ def _step_share(x0, x1, dx, C0, facets, sign, depth, clearance) -> float:
     return float(t[on].min()) if on.any() else 1.0
 
 
-def surface_triangles(V, facet_tags, tag: int) -> np.ndarray:
-    """The triangles (F, 3) of the owned facets tagged ``tag`` of a 3D mesh, as global node
-    (block) indices of V, each turned so that (c_1 - c_0) x (c_2 - c_0) points out of its cell:
-    a Q1 quadrilateral is split into two, a Q2 one (nine nodes) fanned from its centre into eight.
-    The corners are ordered round the facet by angle, not by the element's node numbering."""
-    mesh = V.mesh
-    mesh.topology.create_connectivity(2, 3)
-    mesh.topology.create_connectivity(3, 2)
-    f2c, c2f = mesh.topology.connectivity(2, 3), mesh.topology.connectivity(3, 2)
-    facets = facet_tags.find(tag)
-    facets = facets[facets < mesh.topology.index_map(2).size_local]
-    layout = V.dofmap.dof_layout
-    X = V.tabulate_dof_coordinates()
-    glob = V.dofmap.index_map.local_to_global
-    triangles = []
-    for f in facets:
-        c = f2c.links(f)[0]
-        local = int(np.flatnonzero(c2f.links(c) == f)[0])
-        cell = V.dofmap.cell_dofs(c)
-        dofs = cell[np.asarray(layout.entity_closure_dofs(2, local))]
-        pts = X[dofs]
-        out = pts.mean(axis=0) - X[cell].mean(axis=0)
-        t1 = pts[0] - pts.mean(axis=0)
-        t1 -= (t1 @ out) / (out @ out) * out
-        t2 = np.cross(out, t1)
-        if len(dofs) == 9:  # the centre node, then the ring round it
-            centre = int(np.argmin(np.linalg.norm(pts - pts.mean(axis=0), axis=1)))
-            ring = np.delete(np.arange(9), centre)
-        else:
-            centre, ring = None, np.arange(len(dofs))
-        rel = pts[ring] - pts.mean(axis=0)
-        ring = ring[np.argsort(np.arctan2(rel @ t2, rel @ t1))]  # counterclockwise seen from outside
-        if centre is None:
-            tris = [(ring[0], ring[k], ring[k + 1]) for k in range(1, len(ring) - 1)]
-        else:
-            tris = [(centre, ring[k], ring[(k + 1) % len(ring)]) for k in range(len(ring))]
-        triangles.extend(dofs[list(t)] for t in tris)
-    local_tris = np.asarray(triangles, dtype=np.int32).reshape(-1, 3)
-    return glob(local_tris.ravel()).astype(np.int64).reshape(-1, 3)
-
-
 def _rows(rows: np.ndarray, table: np.ndarray) -> np.ndarray:
     """The index in ``table`` of each of ``rows`` (both (P, L) integers), -1 where it is not there."""
     if not len(table):
@@ -779,9 +739,8 @@ class SurfaceSelfContact:
         if dim == 2:
             seg = np.arange(n if closed else n - 1)
             self.facets = np.stack([seg, (seg + 1) % n], axis=1)
-        else:  # the triangles' global nodes as positions in the surface
-            by_global = np.argsort(self.global_node)
-            self.facets = by_global[np.searchsorted(self.global_node[by_global], triangles)]
+        else:  # the probe's triangles, as positions in the surface (its order in 3D)
+            self.facets = triangles
         # the reference axial span of each node's facets: a 3D section's flanks touch where a
         # pair's node spans the section's z
         z = probe.X[order][:, 2]
@@ -975,9 +934,7 @@ class SelfContact:
                 # apically, into the tissue's inside (the yolk) basally
                 triangles, outward = None, 1.0 if name == "apical" else -1.0
             else:  # each triangle turned out of its cell: out of the tissue on both surfaces
-                tag = APICAL if name == "apical" else BASAL
-                triangles = np.concatenate(sim.comm.allgather(surface_triangles(V, sim.body.facet_tags, tag)))
-                outward = 1.0
+                triangles, outward = probe.triangles, 1.0
             self.surfaces.append(SurfaceSelfContact(sim.u, probe, weights, locked[probe.nodes], triangles, full,
                                                     outward, stiffness, depth,
                                                     geo.thickness / (2 * sim.scene.mesh.layers), clearance,

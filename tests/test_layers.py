@@ -33,7 +33,8 @@ GATED = {"dolfinx", "petsc4py", "slepc4py", "basix", "ffcx", "gmsh"}
 MAY_IMPORT_HEAVY = {
     "package": {""},  # check_dolfinx: dolfinx_solver, then dolfinx, when the gate (solver/__init__) calls it
     "solver": {"solver.bordered", "solver.branching", "solver.nullspace", "solver.reduction"},
-    "model": {"model.activation", "model.active", "model.body", "model.contact", "model.export", "model.forces",
+    "model": {"model.activation", "model.active", "model.body", "model.contact", "model.crossings", "model.export",
+              "model.forces",
               "model.material", "model.meshing", "model.pressure", "model.probes", "model.rotation_hold",
               "model.self_contact", "model.simulation", "model.tension", "model.yolk"},
     "runs": {"runs.checkpoint", "runs.interrupts", "runs.lock", "runs.memory", "runs.observables", "runs.output",

@@ -4,7 +4,8 @@ Owns :class:`SurfaceProbe`: the owned apical (or basal) displacement nodes of a 
 reference coordinates and structured indices gathered on all ranks, the current
 displacement there, the material section at a reference distance from the posterior
 pole (``sections.material_section``) and, in 3D, the surface's triangles
-(:func:`surface_triangles`: what the self-contact presses on).
+(:func:`surface_triangles`: what the self-contact presses on) and their crossing test
+(``model.crossings``).
 Every rank holds the same arrays, so whatever is computed from them (the observables, the
 contact set-up) is the same on every rank.
 """
@@ -21,6 +22,7 @@ import numpy as np
 from dolfinx import fem
 from mpi4py import MPI
 
+from .crossings import SurfaceCrossings
 from .geometry import FACET_REGIONS
 from .sections import Section, material_section, trunk_span
 
@@ -57,6 +59,12 @@ class SurfaceProbe:
                                                                          FACET_REGIONS[self.surface])))
         by_global = np.argsort(global_node)
         return by_global[np.searchsorted(global_node[by_global], triangles)]
+
+    @cached_property
+    def crossings(self) -> SurfaceCrossings:
+        """3D: the test of where the surface passes through itself (``model.crossings``), on its
+        triangles. Collective the first time it is asked for."""
+        return SurfaceCrossings(self.triangles, len(self.X))
 
     def displacement(self, values: np.ndarray | None = None) -> np.ndarray:
         """The surface's displacement (N, 3), gathered: of u, or of ``values`` (a copy of u's

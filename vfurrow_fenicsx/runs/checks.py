@@ -30,8 +30,9 @@ and nothing else would stop it. The checks, on the step's observables row (``obs
     factor, however weak; what makes the answer wrong is the error itself. 1e-3 is 1/25 of the
     smallest volume change the model is used to study (f = +-0.025) and holds the final h of
     the 2D reference within 0.2 % (docs/stability.md); the default factor 1e3 gives ~8e-5.
-- ``basal_crossings`` = 0: the basal section at the observed cross-section does not pass
-  through itself. With more than one element layer the basal surface creases at the lateral
+- ``basal_crossings`` = 0: the basal surface does not pass through itself (2D: its section; 3D:
+  the whole surface, no edge through a triangle of it deeper than :func:`self_penetration_bound`,
+  ``model.crossings``; ``apical_crossings`` likewise). With more than one element layer the basal surface creases at the lateral
   hinge of the furrow (on the ectoderm side of the mesoderm-ectoderm border) and, with no
   self-contact in the model, Newton then fails on the fold's inverted tip or, where it
   converges, gives a basal surface that crosses itself while det F stays positive at every
@@ -141,6 +142,13 @@ def penetration_bound(scene) -> tuple[float, str]:
     return v.tolerance, "vitelline.tolerance: a free node that crosses more is caught"
 
 
+def self_penetration_bound(scene) -> float:
+    """um: how far a surface may be let into itself by its self-contact (a pressed node past the
+    surface, ``self_penetration``; an edge through a 3D surface's triangle, the crossings'
+    depth, ``model.crossings``): the penalty's bound, PENALTY_PENETRATION_FACTOR x vitelline.tolerance."""
+    return PENALTY_PENETRATION_FACTOR * scene.vitelline.tolerance
+
+
 #: omega_ac from which a node inversion is put down to the paper's wedge (its apical det Fa =
 #: 1 - omega_ac; the one-layer corners fold from about 1.2, docs/stability.md)
 WEDGE_FOLD_OMEGA = 0.9
@@ -203,7 +211,7 @@ def evaluate(scene, row: dict[str, Any]) -> list[Check]:
         bound, why = penetration_bound(scene)
         checks.append(Check("max_penetration", float(row.get("max_penetration", math.nan)), bound, why=why))
     if scene.self_contact_surfaces:
-        bound = PENALTY_PENETRATION_FACTOR * scene.vitelline.tolerance
+        bound = self_penetration_bound(scene)
         pressed = float(row.get("self_penetration", math.nan))  # NaN: no node pressed on its surface
         checks.append(Check("self_penetration", pressed if pressed > 0 else 0.0, bound,
                             why=f"{PENALTY_PENETRATION_FACTOR:g} x vitelline.tolerance; raise self_contact.penalty "

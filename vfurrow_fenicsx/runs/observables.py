@@ -32,6 +32,7 @@ from ..model.geometry import turned, ventral_angle
 from ..model.sections import Folds, Section, closed_order, enclosed_area, folds, segment_crossings
 from ..model.simulation import Simulation
 from ..solver.bordered import StepRecord
+from .checks import self_penetration_bound
 from .columns import CLOSURE_TAU, NEGATIVE_DIRECTIONS, first_closure, furrow_depth_column, section_z_column, yolk_area_column
 from .columns import yolk_section_labels as yolk_section_labels  # re-exported: its home before ``columns``
 
@@ -284,19 +285,32 @@ def _basal_kink_theta(step):
     return step.cached("basal_folds", _basal_folds).theta
 
 
+def _surface_crossings(sim, probe) -> int:
+    """3D: pairs of an edge and a triangle of the probe's surface that cross deeper than the
+    self-contact's penetration bound (``model.crossings``: the whole surface, not a section)."""
+    return probe.crossings.count(probe.X + probe.displacement(), self_penetration_bound(sim.scene), sim.comm)
+
+
 @observable("basal_crossings")
 def _basal_crossings(step):
-    """Pairs of segments of the basal section that cross: the basal surface passing through itself."""
+    """The basal surface passing through itself: 2D, pairs of segments of its section that cross;
+    3D, pairs of an edge and a triangle of it that cross (deeper than the penetration bound)."""
+    if step.sim.scene.geometry.dimension == 3:
+        return _surface_crossings(step.sim, step.sim.basal)
     return step.cached("basal_folds", _basal_folds).crossings
 
 
 @observable("apical_crossings")
 def _apical_crossings(step):
-    """Pairs of segments of the apical section that cross: the apical surface passing through itself
-    (a full body's flanks through each other). A half body's own side only: with the penalty its
+    """The apical surface passing through itself (a full body's flanks through each other): 2D,
+    pairs of segments of its section that cross; 3D, pairs of an edge and a triangle of it that
+    cross (deeper than the penetration bound: a 3D section's flanks touching obliquely are at
+    different z, ``model.crossings``). A half body's own side only: with the penalty its
     flanks reach a little past the mirror plane, so its mirror image would cross it."""
     sim = step.sim
     geo = sim.scene.geometry
+    if geo.dimension == 3:
+        return _surface_crossings(sim, sim.apical)
     section = closed_order(sim.apical.section(sim.scene.output.cross_section_z, geo.length / 2, geo.dimension), False)
     x = section.x[:, :2]
     if geo.symmetry == "full":

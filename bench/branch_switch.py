@@ -16,11 +16,19 @@ symmetric path's at the same tau (continued from the saddle without the push): t
 directions (0: a stable equilibrium), the antisymmetric share of the displacement, h and g
 (docs/model.md section 10: at the ventral midline), and the furrow's tip at the observed
 cross-section (the apical node there nearest the body's axis: its sideways offset x and its
-distance from the axis). Results are recorded in bench/README.md (section 13a, fifth addendum).
+distance from the axis), and the energy W: the elastic and active forces' energy the solve
+minimises at the yolk's constant volume (``Simulation.energy`` times E, in pJ = Pa um^3 x 1e-6;
+the contact's penalties and the rotation hold's spring aside, which are zero or nearly so at these
+states), so that the tilted and the symmetric furrow at one tau compare by it. Results are
+recorded in bench/README.md (section 13a, fifth and sixth addenda).
 """
 
 from __future__ import annotations
 
+# first, as bench/newton_iteration.py says why: it orders MPI ahead of the dolfinx bindings
+import dolfinx_solver  # noqa: F401
+
+# isort: split
 import argparse
 import dataclasses
 import time
@@ -29,6 +37,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 from common import CONFIGS, header
+from dolfinx import fem
 from mpi4py import MPI
 from scipy.spatial import cKDTree
 
@@ -93,13 +102,24 @@ def tip(sim: Simulation, mirror: Mirror) -> tuple[float, float]:
     return float(x[i, 0]), float(r.min())
 
 
+_ENERGY: dict[int, fem.Form] = {}
+
+
+def energy(sim) -> float:
+    """pJ: the elastic and active forces' energy of the current state (Simulation.energy is per E,
+    in um^3; times E in Pa, 1e-6 to pJ), summed over the ranks."""
+    form = _ENERGY.setdefault(id(sim), fem.form(sim.energy))
+    local = fem.assemble_scalar(form)
+    return sim.comm.allreduce(local) * sim.scene.material.E * 1e-6
+
+
 def state(sim, mirror, tau, rec) -> str:
     step = ObservedStep(sim, tau, rec)
     h, g = OBSERVABLES["h"](step), OBSERVABLES["g"](step)
     off, axis = tip(sim, mirror)
     share = mirror.antisymmetric_share(sim.u.x.array)
     return (f"{rec.negative_directions:4d} {share:9.3f} {h:8.3f} {g:8.3f} {off:+8.2f} {axis:7.2f} "
-            f"{rec.iterations:3d}")
+            f"{rec.iterations:3d} {energy(sim):12.6f}")
 
 
 def path(sim, mirror, tau0: float, tau_end: float, dtau: float) -> dict[float, str]:
@@ -136,7 +156,7 @@ def main() -> None:
     t0 = time.perf_counter()
     sim = Simulation(load_scene(args.config, overrides), MPI.COMM_SELF)
     mirror = Mirror(sim)
-    head = "  tau    | neg  antisym        h        g    tip x  tip r  its"
+    head = "  tau    | neg  antisym        h        g    tip x  tip r  its       W (pJ)"
     print(f"{sim.dofs} dofs\n\nthe symmetric path\n{head}")
     before = path(sim, mirror, 0.0, args.tau_switch, args.dtau)
     if "end" in before:
@@ -164,12 +184,12 @@ def main() -> None:
     rec = sim.solve_step()
     print(f"\npushed {args.push} um along the {w[unstable[0]]:+.3e} mode and converged at the same tau "
           f"({'converged' if rec.converged else 'FAILED'}); then on, beside the symmetric path")
-    print(f"{head}   | the symmetric path: neg antisym h g tip x tip r its")
+    print(f"{head}   | the symmetric path: neg antisym h g tip x tip r its W")
     print(f"  {args.tau_switch:.4f} | {state(sim, mirror, args.tau_switch, rec)}")
     if rec.converged:
         switched = path(sim, mirror, args.tau_switch, args.tau_end, args.dtau)
         for tau in sorted({*switched, *symmetric} - {"end"}):
-            print(f"  {tau:.4f} | {switched.get(tau, '-'):48s}   | {symmetric.get(tau, '-')}")
+            print(f"  {tau:.4f} | {switched.get(tau, '-'):61s}   | {symmetric.get(tau, '-')}")
         print(f"  switched: {switched.get('end', 'reached tau_end')}; symmetric: {symmetric.get('end', 'reached tau_end')}")
     print(f"\nwall {time.perf_counter() - t0:.0f} s")
     sim.destroy()

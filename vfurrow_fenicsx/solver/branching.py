@@ -105,21 +105,32 @@ class Switch:
                 "negative_directions": [before, self.record.negative_directions]}
 
 
+@dataclass
+class Left:
+    """What :func:`leave_saddle` did: every solve it made, joined in order (``StepRecord.then``: its
+    outcome is the last solve's), and the saddle left (None: the fields back at the saddle, the
+    last solve made from it; its record not converged if the saddle was lost)."""
+
+    spent: StepRecord
+    switch: Switch | None
+
+
 def leave_saddle(problem: EquilibriumProblem, solve_step: Callable[[], StepRecord], found: StepRecord,
                  saddle: Restorable, pushes: Sequence[float], accept: Callable[[StepRecord], bool]
-                 ) -> Switch | StepRecord | None:
+                 ) -> Left | None:
     """From the converged saddle ``found`` (its ``negative_directions`` > 0), the first of the
     states Newton reaches from it pushed along :func:`unstable_mode` by each of ``pushes`` (um,
     the push's largest nodal move), one way and then the other, that converges with fewer negative
-    directions and that ``accept`` keeps: a :class:`Switch`, the fields left there. None where there is no
-    mode or no push lands on such a state: the fields back at the saddle (``saddle`` restored and
-    solved from again, so that what a solve keeps beside them is the saddle's too); the record of
-    that solve if it does not converge there (the caller's step then fails)."""
+    directions and that ``accept`` keeps: a :class:`Switch`, the fields left there. Where no push
+    lands on such a state the fields go back to the saddle (``saddle`` restored and solved from
+    again, so that what a solve keeps beside them is the saddle's too). None where there is no
+    mode (no solve made)."""
     found_mode = unstable_mode(problem)
     if found_mode is None:
         return None
     curvature, mode = found_mode
     step = problem.x.duplicate()
+    spent: StepRecord | None = None
     try:
         problem.join(mode.getArray(readonly=True), [0.0] * problem.n_extra, step)
         for push in pushes:
@@ -129,6 +140,7 @@ def leave_saddle(problem: EquilibriumProblem, solve_step: Callable[[], StepRecor
                 problem.x.axpy(sign * push, step)
                 problem.write_fields(problem.x)
                 record = solve_step()
+                spent = record if spent is None else spent.then(record)
                 fewer = record.negative_directions is not None and record.negative_directions < found.negative_directions
                 logger.debug("    pushed %+g um along the mode of curvature %.3e: %s, %s negative directions",
                              sign * push, curvature, "converged" if record.converged else "failed",
@@ -138,13 +150,13 @@ def leave_saddle(problem: EquilibriumProblem, solve_step: Callable[[], StepRecor
                     logger.warning("  left the saddle: pushed %+g um along its unstable mode (curvature %.3e), "
                                    "%d -> %d negative directions", sign * push, curvature, found.negative_directions,
                                    record.negative_directions)
-                    return Switch(record, sign * push, curvature)
+                    return Left(spent, Switch(record, sign * push, curvature))
         # back at the saddle, and every state a solve keeps beside the fields (the penalty membrane's
         # springs, self-contact's pairs) made there again by a solve from it
         saddle.restore(problem)
         problem.read_fields(problem.x)
         back = solve_step()
-        return None if back.converged else back
+        return Left(back if spent is None else spent.then(back), None)
     finally:
         step.destroy()
         mode.destroy()

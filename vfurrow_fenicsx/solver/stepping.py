@@ -227,27 +227,27 @@ class LoadStepper:
 
     def _stable_branch(self, tau: float, record: StepRecord) -> StepRecord:
         """With ``branch`` "stable", a converged step whose state is a saddle reached from a stable
-        one: the stable state beside it (``branching.leave_saddle``), its record after the step's;
-        else the step's. A saddle no push leaves is kept (as "found" would), and no other is tried
-        until the path is stable again: past the crease or the closure the contact's own negative
-        directions would make every step try every push."""
+        one: the stable state beside it (``branching.leave_saddle``), the record of every solve made
+        for it after the step's; else the step's. A saddle no push leaves is kept (as "found" would),
+        and no other is tried until the path is stable again: past the crease or the closure the
+        contact's own negative directions would make every step try every push."""
         negative = record.negative_directions
         if self.branch != "stable" or not negative or not self._was_stable:
             self._was_stable = not negative
             return record
         saddle = SolverState.save(self.model.problem, tau)
-        switched = leave_saddle(self.model.problem, self.model.solve_step, record, saddle, self.pushes,
-                                lambda rec: self.accept(tau, rec) is None)
-        if isinstance(switched, StepRecord):  # the saddle itself lost: the step fails
-            return record.then(switched)
-        if switched is None:
+        left = leave_saddle(self.model.problem, self.model.solve_step, record, saddle, self.pushes,
+                            lambda rec: self.accept(tau, rec) is None)
+        if left is not None and left.switch is not None:
+            self.switches.append(left.switch.summary(tau, negative))
+            self._was_stable = not left.switch.record.negative_directions
+        elif left is None or left.spent.converged:
             self._was_stable = False
             logger.warning("  the saddle at tau %.4f (%d negative directions) could not be left by the pushes "
                            "load.branch_pushes: the path goes on from it", tau, negative)
-            return record
-        self.switches.append(switched.summary(tau, negative))
-        self._was_stable = not switched.record.negative_directions
-        return record.then(switched.record)
+        # the step's record counts every solve the pushes made (its outcome the last one's: a lost
+        # saddle fails the step)
+        return record if left is None else record.then(left.spent)
 
     def _unless_interrupted(self, tau: float) -> None:
         cause = self.interrupted()

@@ -32,8 +32,8 @@ and nothing else would stop it. The checks, on the step's observables row (``obs
     the 2D reference within 0.2 % (docs/stability.md); the default factor 1e3 gives ~8e-5.
 - ``basal_crossings`` = 0: the basal surface does not pass through itself (2D: its section; 3D:
   the whole surface, no edge through a triangle of it deeper than :func:`self_penetration_bound`,
-  ``model.crossings``; ``apical_crossings`` likewise). With more than one element layer the basal surface creases at the lateral
-  hinge of the furrow (on the ectoderm side of the mesoderm-ectoderm border) and, with no
+  ``model.crossings``; ``apical_crossings`` likewise). With more than one element layer the
+  basal surface creases at the lateral hinge of the furrow (on the ectoderm side of the mesoderm-ectoderm border) and, with no
   self-contact in the model, Newton then fails on the fold's inverted tip or, where it
   converges, gives a basal surface that crosses itself while det F stays positive at every
   quadrature point (bench/thickness/README.md). ``basal_kink`` (the sharpest turn of that
@@ -198,7 +198,8 @@ def evaluate(scene, row: dict[str, Any]) -> list[Check]:
                         why=f"the basal surface passes through itself{at}: " + crease,
                         limit="" if "basal" in scene.self_contact_surfaces else BASAL_THROUGH_ITSELF))
     if "apical" in scene.self_contact_surfaces:
-        apical = "the self-contact let a node through (a larger self_contact.penalty or smaller load steps)"
+        apical = ("the self-contact let it through (a larger self_contact.penalty or smaller load steps; in 3D two "
+                  "lips crossing edge across edge, which its node-to-facet pairs do not hold: docs/model.md section 9)")
     elif scene.geometry.symmetry == "full":
         apical = ("its flanks met where nothing keeps them apart (a full body without apical self-contact: "
                   "self_contact.surfaces)")

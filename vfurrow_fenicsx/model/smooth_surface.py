@@ -11,7 +11,7 @@ depends on the edge's two nodes only), and its curvature is that of the nodal no
 an edge, some um, not 1/g of a faceted surface's edge (docs/model.md section 9). The nodal
 normal is the area-weighted mean of the node's facets' normals, S / |S|, S the sum of their
 unnormalised normals. Everything is a polynomial of the positions but the normalisations, so a
-second-order forward derivative (``_Jet``) carries the value, the gradient and the Hessian.
+second-order forward derivative (``model.jets``) carries the value, the gradient and the Hessian.
 
 The gap of a node x_s to a patch x(u) (u = (u_1, u_2), u_0 = 1 - u_1 - u_2 its barycentric
 coordinates, extended beyond the triangle as the same polynomial) is g = (x_s - x(u*)) . nu(u*),
@@ -24,102 +24,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from .jets import Jet, cross, dot, unit
+
 #: the closest point's Newton iterations at most, and its step (in u) at most per iteration
 CLOSEST_ITERATIONS = 30
 CLOSEST_STEP = 0.5
-
-
-class _Jet:
-    """P values of m components with their first and second derivatives in n variables:
-    v (P, m), d (P, m, n), h (P, m, n, n) (None: zero, a linear quantity)."""
-
-    __slots__ = ("v", "d", "h")
-
-    def __init__(self, v, d, h=None):
-        self.v, self.d, self.h = v, d, h
-
-    @staticmethod
-    def constant(v, n: int) -> _Jet:
-        v = np.asarray(v, float)
-        return _Jet(v, np.zeros(v.shape + (n,)))
-
-    def __add__(self, o):
-        if not isinstance(o, _Jet):
-            return _Jet(self.v + o, self.d, self.h)
-        return _Jet(self.v + o.v, self.d + o.d, _add(self.h, o.h))
-
-    __radd__ = __add__
-
-    def __neg__(self):
-        return _Jet(-self.v, -self.d, None if self.h is None else -self.h)
-
-    def __sub__(self, o):
-        return self + (-o)
-
-    def __rsub__(self, o):
-        return (-self) + o
-
-    def __mul__(self, o):
-        if not isinstance(o, _Jet):  # a number, or one per value (P, m)
-            o = np.asarray(o, float)
-            return _Jet(self.v * o, self.d * o[..., None], None if self.h is None else self.h * o[..., None, None])
-        v = self.v * o.v
-        d = self.d * o.v[..., None] + self.v[..., None] * o.d
-        outer = self.d[..., :, None] * o.d[..., None, :]
-        h = outer + np.swapaxes(outer, -1, -2)
-        if self.h is not None:
-            h = h + self.h * o.v[..., None, None]
-        if o.h is not None:
-            h = h + self.v[..., None, None] * o.h
-        return _Jet(v, d, h)
-
-    __rmul__ = __mul__
-
-    def comp(self, i: int) -> _Jet:
-        s = slice(i, i + 1)
-        return _Jet(self.v[:, s], self.d[:, s], None if self.h is None else self.h[:, s])
-
-    def total(self) -> _Jet:
-        """The sum of the components (m = 1)."""
-        return _Jet(self.v.sum(1, keepdims=True), self.d.sum(1, keepdims=True),
-                    None if self.h is None else self.h.sum(1, keepdims=True))
-
-    def apply(self, f, f1, f2) -> _Jet:
-        """f of each component, with its derivatives f1 and f2 at the values."""
-        a, b, c = f(self.v), f1(self.v), f2(self.v)
-        h = c[..., None, None] * self.d[..., :, None] * self.d[..., None, :]
-        if self.h is not None:
-            h = h + b[..., None, None] * self.h
-        return _Jet(a, b[..., None] * self.d, h)
-
-
-def _add(a, b):
-    return b if a is None else a if b is None else a + b
-
-
-def _stack(jets: list[_Jet]) -> _Jet:
-    h = [j.h for j in jets]
-    if all(x is None for x in h):
-        hh = None
-    else:
-        z = next(x for x in h if x is not None)
-        hh = np.concatenate([np.zeros_like(z[:, :1]) if x is None else x for x in h], axis=1)
-    return _Jet(np.concatenate([j.v for j in jets], 1), np.concatenate([j.d for j in jets], 1), hh)
-
-
-def _dot(a: _Jet, b: _Jet) -> _Jet:
-    return (a * b).total()
-
-
-def _cross(a: _Jet, b: _Jet) -> _Jet:
-    a0, a1, a2 = (a.comp(i) for i in range(3))
-    b0, b1, b2 = (b.comp(i) for i in range(3))
-    return _stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
-
-
-def _unit(a: _Jet) -> _Jet:
-    inv = _dot(a, a).apply(lambda s: s ** -0.5, lambda s: -0.5 * s ** -1.5, lambda s: 0.75 * s ** -2.5)
-    return a * inv
 
 
 #: the cubic patch's control points by their exponents of (u_0, u_1, u_2), and the multinomial weights
@@ -133,7 +42,7 @@ def _factorial_weight(a) -> float:
     return f[sum(a)] / (f[a[0]] * f[a[1]] * f[a[2]])
 
 
-def _control_points(P: list[_Jet], N: list[_Jet]) -> dict:
+def _control_points(P: list[Jet], N: list[Jet]) -> dict:
     """The PN triangle's ten control points from its corners P and unit nodal normals N."""
     b = {(3, 0, 0): P[0], (0, 3, 0): P[1], (0, 0, 3): P[2]}
     for i in range(3):
@@ -141,13 +50,13 @@ def _control_points(P: list[_Jet], N: list[_Jet]) -> dict:
             if i != j:
                 e = [0, 0, 0]
                 e[i], e[j] = 2, 1
-                b[tuple(e)] = (P[i] * 2.0 + P[j] - _dot(P[j] - P[i], N[i]) * N[i]) * (1 / 3)
+                b[tuple(e)] = (P[i] * 2.0 + P[j] - dot(P[j] - P[i], N[i]) * N[i]) * (1 / 3)
     E = sum((b[e] for e in _CUBIC[3:9]), start=b[_CUBIC[3]] * 0.0) * (1 / 6)
     b[(1, 1, 1)] = E * 1.5 - (P[0] + P[1] + P[2]) * (0.5 / 3)
     return b
 
 
-def _monomial(u: list[_Jet], a) -> _Jet | float:
+def _monomial(u: list[Jet], a) -> Jet | float:
     out = 1.0
     for k in range(3):
         for _ in range(a[k]):
@@ -155,7 +64,7 @@ def _monomial(u: list[_Jet], a) -> _Jet | float:
     return out
 
 
-def _patch(b: dict, u1: _Jet, u2: _Jet):
+def _patch(b: dict, u1: Jet, u2: Jet):
     """x(u) and its tangents dx/du_1, dx/du_2 (u_0 = 1 - u_1 - u_2)."""
     u = [1.0 - u1 - u2, u1, u2]
     x = sum(b[a] * (_monomial(u, a) * _factorial_weight(a)) for a in _CUBIC)
@@ -198,19 +107,19 @@ def closest_points(xs: np.ndarray, C: np.ndarray, Nc: np.ndarray, sign: float):
     P = len(xs)
     if not P:
         return np.zeros(0), np.zeros((0, 3)), np.zeros(0, bool)
-    b = _control_points([_Jet.constant(C[:, k], 2) for k in range(3)], [_Jet.constant(Nc[:, k], 2) for k in range(3)])
+    b = _control_points([Jet.constant(C[:, k], 2) for k in range(3)], [Jet.constant(Nc[:, k], 2) for k in range(3)])
     # from the foot on the flat triangle
     E = np.swapaxes(C[:, 1:] - C[:, :1], 1, 2)
     beta = np.linalg.solve(np.swapaxes(E, 1, 2) @ E, np.einsum("pdi,pd->pi", E, xs - C[:, 0])[..., None])[..., 0]
     found = np.zeros(P, bool)
     seeds = np.broadcast_to(np.eye(2), (P, 1, 2, 2))
-    s = _Jet.constant(xs, 2)
+    s = Jet.constant(xs, 2)
     live = np.arange(P)
     for _ in range(CLOSEST_ITERATIONS):
-        bl = {a: _Jet(c.v[live], c.d[live]) for a, c in b.items()}
-        u1, u2 = _Jet(beta[live, :1], seeds[live, :, 0]), _Jet(beta[live, 1:], seeds[live, :, 1])
-        q = _Jet(s.v[live], s.d[live]) - _patch(bl, u1, u2)[0]
-        f = _dot(q, q) * 0.5
+        bl = {a: Jet(c.v[live], c.d[live]) for a, c in b.items()}
+        u1, u2 = Jet(beta[live, :1], seeds[live, :, 0]), Jet(beta[live, 1:], seeds[live, :, 1])
+        q = Jet(s.v[live], s.d[live]) - _patch(bl, u1, u2)[0]
+        f = dot(q, q) * 0.5
         F, K = f.d[:, 0], f.h[:, 0]
         det = K[:, 0, 0] * K[:, 1, 1] - K[:, 0, 1] * K[:, 1, 0]
         ok = (det > 0) & (K[:, 0, 0] > 0)
@@ -225,9 +134,9 @@ def closest_points(xs: np.ndarray, C: np.ndarray, Nc: np.ndarray, sign: float):
         live = live[~done]
         if not len(live):
             break
-    u1, u2 = _Jet(beta[:, :1], seeds[:, :, 0]), _Jet(beta[:, 1:], seeds[:, :, 1])
+    u1, u2 = Jet(beta[:, :1], seeds[:, :, 0]), Jet(beta[:, 1:], seeds[:, :, 1])
     x, t1, t2 = _patch(b, u1, u2)
-    g = _dot(s - x, _unit(_cross(t1, t2)) * sign).v[:, 0]
+    g = dot(s - x, unit(cross(t1, t2)) * sign).v[:, 0]
     u = np.concatenate([1 - beta.sum(axis=1, keepdims=True), beta], axis=1)
     return g, u, found
 
@@ -274,12 +183,12 @@ def patch_terms(x: np.ndarray, slave: np.ndarray, corners: np.ndarray, facets: n
     _, u, _ = closest_points(x[slave], x[corners], normals[corners], sign)
     rows = np.arange(P)
 
-    def position(node: np.ndarray) -> _Jet:
+    def position(node: np.ndarray) -> Jet:
         slot = np.argmax(st == node[:, None], axis=1)
         d = np.zeros((P, 3, n))
         for c in range(3):
             d[rows, c, 3 * slot + c] = 1.0
-        return _Jet(x[node], d)
+        return Jet(x[node], d)
 
     P3 = [position(corners[:, k]) for k in range(3)]
     N3 = []
@@ -290,16 +199,16 @@ def patch_terms(x: np.ndarray, slave: np.ndarray, corners: np.ndarray, facets: n
             live = tris[:, t] >= 0
             tri = facets[np.where(live, tris[:, t], 0)]
             a, bb, c = (position(np.where(live, tri[:, i], corners[:, k])) for i in range(3))
-            term = _cross(bb - a, c - a) * (sign * live[:, None].astype(float))
+            term = cross(bb - a, c - a) * (sign * live[:, None].astype(float))
             S = term if S is None else S + term
-        N3.append(_unit(S))
+        N3.append(unit(S))
     e = np.zeros((P, 1, n))
     e1, e2 = e.copy(), e.copy()
     e1[:, 0, n - 2], e2[:, 0, n - 1] = 1.0, 1.0
-    xp, t1, t2 = _patch(_control_points(P3, N3), _Jet(u[:, 1:2], e1), _Jet(u[:, 2:3], e2))
+    xp, t1, t2 = _patch(_control_points(P3, N3), Jet(u[:, 1:2], e1), Jet(u[:, 2:3], e2))
     q = position(slave) - xp
-    g = _dot(q, _unit(_cross(t1, t2)) * sign)
-    f = _dot(q, q) * 0.5
+    g = dot(q, unit(cross(t1, t2)) * sign)
+    f = dot(q, q) * 0.5
     m = 3 * L
     gz, gzz, gzu = g.d[:, 0, :m], g.h[:, 0, :m, :m], g.h[:, 0, :m, m:]
     uz = -np.linalg.solve(f.h[:, 0, m:, m:], f.h[:, 0, m:, :m])

@@ -934,3 +934,27 @@ def test_the_search_finds_every_pair_within_its_own_facets_and_nodes_reach(seed)
             wanted &= (n_facet @ n_node.T) < self_contact.FACING
         assert wanted.sum() > 100 and not (wanted & ~found).any()
         assert len(j) < 0.5 * one
+
+
+@pytest.mark.parametrize("beside", [True, False])
+def test_a_node_round_a_convex_edge_is_not_behind_the_plane_it_passed(beside):
+    """A roof: facet A flat (z = 0, x from -1 to 0), facet B falling steeply from the ridge at x = 0.
+    A node of another sheet facing them, 0.2 um below A's plane with its foot 4.5 % of A beyond the
+    ridge (within XI_MARGIN), is in front of B by 0.025 um (beyond the reach), its foot on B: outside
+    the roof, round its edge, and no pair. The same node moved under A's inside is behind the roof:
+    its one pair, at A's plane's depth (``beside`` False)."""
+    x = np.array([[-1, -1, 0.0], [0, -1, 0], [0, 1, 0], [-1, 1, 0],    # A: two triangles
+                  [0.1, -1, -1], [0.1, 1, -1],                          # B: down from the ridge
+                  [0.045, 0, -0.2], [0.045, 0.4, -0.2], [0.345, 0, -0.5]])  # the node and its own triangle
+    if not beside:
+        x[6:] += [-0.345, 0.0, 0.0]
+    # the node's triangle faces the roof: its normal (-1, 0, -1) / sqrt 2
+    facets = np.array([[0, 1, 2], [0, 2, 3], [1, 4, 5], [1, 5, 2], [6, 7, 8]])
+    C = x[facets[:4]]
+    assert (np.cross(C[:, 1] - C[:, 0], C[:, 2] - C[:, 0])[:, 2] > 0).all()  # the roof's facets face up and out
+    found = find_pairs(x, facets, 1.0, 0.5, 0.015)
+    node = found.slave == 6
+    if beside:
+        assert not node.any()
+    else:
+        assert node.sum() == 1 and found.gap[node][0] == pytest.approx(-0.2)

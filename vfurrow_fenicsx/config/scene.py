@@ -176,6 +176,9 @@ class Scene(Section):
                                      "onset_speed are 3D keys")
             if self.self_contact.shape == "smooth":  # the patches are triangles'
                 raise ValueError("self_contact.shape: smooth is 3D only (a 2D ring's contact surface is its polyline)")
+        if self.self_contact.edges and (self.geometry.dimension == 2 or self.self_contact.shape == "smooth"):
+            raise ValueError("self_contact.edges: edges press on edges on a 3D faceted surface only (a 2D ring's "
+                             "segments are its facets; the smooth patches have no edges of their own)")
         basal = self.forces.basal_tension
         least = self.material.basal_tension + min(basal.magnitude * basal.largest_factor, 0.0)
         if least < 0:

@@ -541,6 +541,11 @@ class SelfContact(Section):
         "faceted", "-", "the contact surface a node presses on: faceted = the surface's triangles (2D: segments) "
         "themselves; smooth (3D only) = a curved patch over each triangle through its corners' nodal normals (the "
         "area-weighted mean of their facets' normals), tangent-continuous at the nodes (docs/model.md section 9)")
+    edges: bool = field(
+        False, "-", "3D, faceted: two edges of the surface that cross each other's path also press on each other "
+        "(a penalty on their distance where their closest points are inside both, faded out towards their ends, where "
+        "the nodes' own pairs hold): two convex lips meeting ridge across ridge have every node outside the other and "
+        "pass through each other edge first without it (docs/model.md section 9)")
 
 
 class Load(Section):

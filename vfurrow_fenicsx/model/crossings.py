@@ -48,7 +48,7 @@ def surface_edges(triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.column_stack([key // base, key % base]), inverse.reshape(3, -1).T
 
 
-def _segment_distances(p1, p2, q1, q2) -> np.ndarray:
+def segment_distances(p1: np.ndarray, p2: np.ndarray, q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
     """The distances between segments p1 p2 and q1 q2 (rows)."""
     d1, d2, r = p2 - p1, q2 - q1, p1 - q1
     a, e = np.einsum("ij,ij->i", d1, d1), np.einsum("ij,ij->i", d2, d2)
@@ -81,10 +81,11 @@ class SurfaceCrossings:
             self._node = self._mesh.geometry.input_global_indices  # its geometry's rows, as surface nodes
             self._triangle = np.asarray(self._mesh.topology.original_cell_index, dtype=np.int64)
 
-    def _boxes_meet(self, x: np.ndarray) -> np.ndarray:
-        """The pairs (i < j) of triangles whose bounding boxes meet at positions x."""
+    def _boxes_meet(self, x: np.ndarray, padding: float = 0.0) -> np.ndarray:
+        """The pairs (i < j) of triangles whose bounding boxes, each grown by ``padding``, meet at
+        positions x."""
         self._mesh.geometry.x[:] = x[self._node]
-        tree = geometry.bb_tree(self._mesh, 2)
+        tree = geometry.bb_tree(self._mesh, 2, padding=padding)
         pairs = self._triangle[geometry.compute_collisions_trees(tree, tree)]
         return pairs[pairs[:, 0] < pairs[:, 1]]
 
@@ -104,6 +105,21 @@ class SurfaceCrossings:
             e.append(self.triangle_edges[mine][free])
             t.append(np.broadcast_to(other[:, None], free.shape)[free])
         return self._through(x, np.concatenate(e), np.concatenate(t))
+
+    def near_edges(self, x: np.ndarray, reach: float) -> tuple[np.ndarray, np.ndarray]:
+        """The pairs of edges (rows of ``edges``) that share no node and may come within ``reach``
+        of each other at positions x (their triangles' boxes, grown by reach / 2, meet), each pair
+        once: each edge from one of its triangles, the first."""
+        if self._mesh is None:
+            return np.zeros(0, np.int64), np.zeros(0, np.int64)
+        first, second = self._boxes_meet(x, reach / 2).T
+        e = np.broadcast_to(self.triangle_edges[first][:, :, None], (len(first), 3, 3))
+        f = np.broadcast_to(self.triangle_edges[second][:, None, :], (len(first), 3, 3))
+        tested = self._tests_edge[first][:, :, None] & self._tests_edge[second][:, None, :]
+        e, f = e[tested], f[tested]
+        ends_e, ends_f = self.edges[e], self.edges[f]
+        apart = ((ends_e[:, :1] != ends_f) & (ends_e[:, 1:] != ends_f)).all(axis=1)
+        return e[apart], f[apart]
 
     def _through(self, x: np.ndarray, e: np.ndarray, t: np.ndarray) -> np.ndarray:
         """The depths of the pairs (edge e, triangle t) where the edge passes through the triangle."""
@@ -132,7 +148,7 @@ class SurfaceCrossings:
             return np.zeros(0)
         a, b, A, B, C = a[hit], b[hit], A[hit], B[hit], C[hit]
         across = np.minimum(np.abs(side_a[hit]), np.abs(side_b[hit]))
-        off = np.min([_segment_distances(a, b, P, Q) for P, Q in ((A, B), (B, C), (C, A))], axis=0)
+        off = np.min([segment_distances(a, b, P, Q) for P, Q in ((A, B), (B, C), (C, A))], axis=0)
         return np.minimum(across, off)
 
     def count(self, x: np.ndarray, depth: float, comm=None) -> int:

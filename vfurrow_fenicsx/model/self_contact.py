@@ -39,7 +39,9 @@ this replaced), had a kink on a valley's bisector, where its force turned from o
 to the other's: the default preset's full 3D body's lip nodes sat there, node over the other
 lip's valleys, and its held solves never settled (bench/README.md section 13a). A node behind a
 facet's plane (past the surface: a distance no longer says on which side) takes the closest facet
-it is in front of, else the least penetrated, alone. A pair's energy is its weight times
+it is in front of, else the least penetrated, alone; not a node behind a plane only beyond the
+facet's edges and in front of a neighbouring facet with its foot on it, which is round a convex
+edge, outside (``_round_an_edge``). A pair's energy is its weight times
 k_s e(g), e = (c - g)^2 / 2 (plus a constant) below (1 - ONSET) c, zero above (1 + ONSET) c, a
 cubic between them whose second derivative ramps from 0 to 1 (``penalty_law``: C2, where the plain
 quadratic's stiffness jumped from 0 to k_s at g = c, and Newton's matrix held no pair for a node
@@ -134,6 +136,8 @@ from dolfinx import fem
 from mpi4py import MPI
 from petsc4py import PETSc
 
+from .crossings import segment_distances
+from .jets import Jet, cross, dot, unit
 from .smooth_surface import closest_points, nodal_normals, node_triangles, patch_bulge, patch_terms
 
 #: a node is tested against a facet only where their normals are further apart than 90 deg:
@@ -178,6 +182,77 @@ def penalty_law(g: np.ndarray, clearance: float) -> tuple[np.ndarray, np.ndarray
     slope = -np.where(deep, overlap, ramp ** 2 / (4 * eps))
     stiffness = np.where(deep, 1.0, ramp / (2 * eps))
     return energy, slope, stiffness
+
+
+#: the share of an edge at each of its ends over which an edge-edge term fades out: there the
+#: node-to-facet terms of its end node hold it (``edge_energy``)
+EDGE_END = 0.2
+#: sin^2 of the angle between two edges from which an edge-edge term fades in, and by which it is
+#: whole: near-parallel edges have no single closest pair of points (their nodes' terms hold them)
+EDGE_PARALLEL = (0.01, 0.04)
+
+
+def _step(u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The C2 quintic step, 0 below 0 and 1 above 1, with its first and second derivatives."""
+    u = np.clip(u, 0.0, 1.0)
+    return u ** 3 * (10 - 15 * u + 6 * u ** 2), 30 * u ** 2 * (1 - u) ** 2, 60 * u * (1 - u) * (1 - 2 * u)
+
+
+def _fade(j: Jet, start: float, width: float) -> Jet:
+    """The step of (j - start) / width, as a jet."""
+    return j.apply(lambda v: _step((v - start) / width)[0], lambda v: _step((v - start) / width)[1] / width,
+                   lambda v: _step((v - start) / width)[2] / width ** 2)
+
+
+def edge_energy(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray, outward: np.ndarray,
+                clearance: float) -> tuple[np.ndarray, Jet]:
+    """The edge-edge term of edges ab and cd (rows (P, 3) each) per unit spring, over their twelve
+    coordinates (a, b, c, d): g, the distance between their lines, positive where ab is on the side
+    of ``outward`` (cd's surface's outward normal, held constant) and w penalty_law(g) as a jet,
+    where w = f(s) f(1 - s) f(t) f(1 - t) p(sin^2), f the step over EDGE_END of an edge's length
+    from its end and p over EDGE_PARALLEL: s and t the closest points' places along the edges
+    (the lines' distance is the segments' where both are inside), so the term is C2 in the
+    positions and vanishes before either closest point reaches an end, where the end node's own
+    pairs hold, and for near-parallel edges (whose rows are zero: their closest points are not
+    unique). Returns g (P,) and the jet."""
+    a, b, c, d = (np.asarray(v, float) for v in (a, b, c, d))
+    d1, d2 = b - a, d - c
+    cross_12 = np.cross(d1, d2)
+    sine2 = np.einsum("ij,ij->i", cross_12, cross_12) / (np.einsum("ij,ij->i", d1, d1) * np.einsum("ij,ij->i", d2, d2))
+    angled = np.flatnonzero(sine2 > EDGE_PARALLEL[0])
+    g_all = np.full(len(a), np.inf)
+    out = Jet(np.zeros((len(a), 1)), np.zeros((len(a), 1, 12)), np.zeros((len(a), 1, 12, 12)))
+    if len(angled):
+        g, jet = _edge_energy(a[angled], b[angled], c[angled], d[angled], np.asarray(outward)[angled], clearance)
+        g_all[angled] = g
+        out.v[angled], out.d[angled], out.h[angled] = jet.v, jet.d, jet.h
+    return g_all, out
+
+
+def _edge_energy(a, b, c, d, outward, clearance) -> tuple[np.ndarray, Jet]:
+    """``edge_energy`` of edges that are not parallel."""
+    n = len(a)
+    seeds = []
+    for k, x in enumerate((a, b, c, d)):
+        dx = np.zeros((n, 3, 12))
+        dx[:, [0, 1, 2], [3 * k, 3 * k + 1, 3 * k + 2]] = 1.0
+        seeds.append(Jet(np.asarray(x, float), dx))
+    A, B, C, D = seeds
+    d1, d2, r = B - A, D - C, A - C
+    aa, bb, cc, ad, bd = dot(d1, d1), dot(d1, d2), dot(d2, d2), dot(d1, r), dot(d2, r)
+    den = aa * cc - bb * bb
+    inverse = den.apply(lambda v: 1 / v, lambda v: -1 / v ** 2, lambda v: 2 / v ** 3)
+    s = (bb * bd - cc * ad) * inverse
+    t = (aa * bd - bb * ad) * inverse
+    sine2 = den * (aa * cc).apply(lambda v: 1 / v, lambda v: -1 / v ** 2, lambda v: 2 / v ** 3)
+    normal = unit(cross(d1, d2))
+    side = np.sign(np.einsum("ij,ij->i", normal.v, outward))[:, None]
+    g = dot(r, normal) * side
+    weight = (_fade(s, 0.0, EDGE_END) * _fade(-s, -1.0, EDGE_END) * _fade(t, 0.0, EDGE_END)
+              * _fade(-t, -1.0, EDGE_END) * _fade(sine2, EDGE_PARALLEL[0], EDGE_PARALLEL[1] - EDGE_PARALLEL[0]))
+    law = g.apply(lambda v: penalty_law(v, clearance)[0], lambda v: penalty_law(v, clearance)[1],
+                  lambda v: penalty_law(v, clearance)[2])
+    return g.v[:, 0], weight * law
 
 
 def _cross_matrix(v: np.ndarray) -> np.ndarray:
@@ -516,7 +591,9 @@ def find_pairs(x: np.ndarray, facets: np.ndarray, sign: float, depth: float, cle
     # the cheap test first: off the facet's plane a little and beyond its edges
     r = x[s] - C[j, 0]
     g = np.einsum("ij,ij->i", r, n_facet[j])
-    on = (g < clearance + bulge[j]) & (g > -depth - bulge[j]) & ~(facets[j] == s[:, None]).any(axis=1)  # never own facets
+    own = (facets[j] == s[:, None]).any(axis=1)  # never own facets
+    in_front = (j[~own & (g > 0)], s[~own & (g > 0)])  # every facet a node is in front of, for the test below
+    on = (g < clearance + bulge[j]) & (g > -depth - bulge[j]) & ~own
     j, s = j[on], s[on]
     if smooth:  # the patch's gap, where the closest point on it is the facet's
         feature = np.full((len(s), 2), PLANE, np.int64)
@@ -528,6 +605,7 @@ def find_pairs(x: np.ndarray, facets: np.ndarray, sign: float, depth: float, cle
         feature = closest_features(x[s], C[j], sign)
         g, w = gaps(x[s], C[j], sign, feature) if len(s) else (np.zeros(0), np.zeros((0, d)))
         on = (g < clearance) & (g > -depth) & ((g > 0) | (w >= -XI_MARGIN).all(axis=1))
+        on[on] = ~_round_an_edge(x, facets, j[on], s[on], g[on], w[on], in_front)
     j, s, g, w, feature = j[on], s[on], g[on], w[on], feature[on]
     pairs = SurfacePairs(s, facets[j], g, w, feature, np.ones(len(s)), np.sort(facets[j], axis=1))
     # one pair, its closest, for a node behind a facet's plane (where a distance is no longer
@@ -542,6 +620,31 @@ def find_pairs(x: np.ndarray, facets: np.ndarray, sign: float, depth: float, cle
         only = only.take(k[np.r_[True, only.slave[k][1:] != only.slave[k][:-1]]])
         only.cell[:] = ONLY
     return SurfacePairs.join(only, _overlaps(x, sign, clearance, pairs.take(np.flatnonzero(~single))))
+
+
+def _round_an_edge(x, facets, j, s, g, w, in_front) -> np.ndarray:
+    """Which of the pairs (facet j, node s, gap g, foot w) put a node behind a facet's plane that
+    is outside the surface: its foot beyond that facet's edges (within XI_MARGIN) and the node in
+    front of a neighbouring facet (one sharing a corner with it) with its foot on that one. Round a
+    convex edge or vertex the plane of a facet on one side passes under the other side's: on the
+    size-10 full 3D body's tilted branch at tau 1.33 a lip node 0.67-0.83 um in front of the other
+    lip's ridge facets was 0.66 um behind its flank facet's plane, and its pair pushed it out with
+    66 times the clearance's force (docs/model.md section 9)."""
+    suspect = np.flatnonzero((g <= 0) & (w < 0).any(axis=1))
+    if not len(suspect) or not len(in_front[0]):
+        return np.zeros(len(j), bool)
+    fj, fs = in_front
+    mine = np.isin(fs, s[suspect])
+    fj, fs = fj[mine], fs[mine]
+    C = x[facets[fj]]
+    on_facet = (_barycentric(x[fs] - C[:, 0], C) >= 0).all(axis=1)
+    fj, fs = fj[on_facet], fs[on_facet]
+    out = np.zeros(len(j), bool)
+    for p in suspect:  # few: nodes beside a convex edge of the other surface
+        near = fj[fs == s[p]]
+        if len(near) and np.isin(facets[near], facets[j[p]]).any():
+            out[p] = True
+    return out
 
 
 def _overlaps(x: np.ndarray, sign: float, clearance: float, faces: SurfacePairs) -> SurfacePairs:
@@ -714,7 +817,7 @@ class SurfaceSelfContact:
 
     def __init__(self, u: fem.Function, probe, weights_local: np.ndarray, locked_local: np.ndarray,
                  triangles: np.ndarray | None, closed: bool, outward: float, stiffness: float, depth: float | None,
-                 half_layer: float, clearance: float, smooth: bool = False):
+                 half_layer: float, clearance: float, smooth: bool = False, edge_pairs: bool = False):
         V = u.function_space
         comm = V.mesh.comm
         imap = V.dofmap.index_map
@@ -758,6 +861,8 @@ class SurfaceSelfContact:
         self._kept: tuple[np.ndarray, np.ndarray] | None = None  # the last state's pairs (slave, facet), smooth
         self._last: tuple[np.ndarray, SurfacePairs] | None = None
         self._held: SurfacePairs | None = None  # while held: every pair met in this solve, on its feature
+        self.edge_pairs = edge_pairs  # 3D faceted: edges press on edges too (``edge_energy``)
+        self._edge_terms: tuple | None = None  # the last state's edge-edge terms (x, terms)
 
     @property
     def reach(self) -> float:
@@ -871,29 +976,73 @@ class SurfaceSelfContact:
         g, _, G, H = pair_terms(x[nodes[:, 0]], x[nodes[:, 1:]], self.sign, found.feature[mine])
         return nodes, g, G, H, self.spring[nodes[:, 0]] * found.coefficient[mine]
 
+    def edge_terms(self, x: np.ndarray):
+        """The edge-edge terms at positions x that touch an owned node (``self_contact.edges``):
+        their nodes (P, 4: the ends of the two edges), gaps, and the energy (P,), its gradient
+        (P, 12) and Hessian (P, 12, 12), each the pair's spring (the mean of its four nodes' k_s) times
+        ``edge_energy``'s. Two edges are tested where they face each other (their normals, the
+        sums of their triangles', further apart than 90 deg), share no node and come within the
+        reach; the same at the residual and the matrix of a state."""
+        cached = self._edge_terms
+        if cached is not None and np.array_equal(cached[0], x):
+            return cached[1]
+        crossings = self.probe.crossings
+        e, f = crossings.near_edges(x, self.reach)
+        _, n_facet = unit_normals(x, self.facets, self.sign)
+        n_edge = np.zeros((len(crossings.edges), 3))
+        np.add.at(n_edge, crossings.triangle_edges.ravel(), np.repeat(n_facet, 3, axis=0))
+        n_edge /= np.maximum(np.linalg.norm(n_edge, axis=1), 1e-300)[:, None]
+        nodes = np.concatenate([crossings.edges[e], crossings.edges[f]], axis=1)
+        keep = np.einsum("ij,ij->i", n_edge[e], n_edge[f]) < FACING
+        keep &= segment_distances(*(x[nodes[:, k]] for k in range(4))) < self.reach
+        keep &= self.owned[nodes].any(axis=1)
+        nodes, f = nodes[keep], f[keep]
+        g, jet = edge_energy(*(x[nodes[:, k]] for k in range(4)), n_edge[f], self.clearance)
+        on = np.flatnonzero(jet.v[:, 0] != 0.0)
+        k = self.spring[nodes[on]].mean(axis=1)
+        terms = (nodes[on], g[on], k * jet.v[on, 0], k[:, None] * jet.d[on, 0], k[:, None, None] * jet.h[on, 0])
+        self._edge_terms = (x.copy(), terms)
+        return terms
+
     def add_residual(self, x: np.ndarray, b: np.ndarray) -> SurfacePairs:
         found = self.pairs(x)
-        if not len(found.slave):
-            return found
-        nodes, g, G, _, k = self._terms(x, found)
         d = self.bs
-        force = (k * penalty_law(g, self.clearance)[1])[:, None, None] * G.reshape(len(g), nodes.shape[1], d)
-        force *= self.free[nodes]
-        owned = self.owned[nodes]
-        np.add.at(b.reshape(-1, d), self.local_node[nodes[owned]], force[owned])
+        if len(found.slave):
+            nodes, g, G, _, k = self._terms(x, found)
+            force = (k * penalty_law(g, self.clearance)[1])[:, None, None] * G.reshape(len(g), nodes.shape[1], d)
+            self._add_forces(b, nodes, force)
+        if self.edge_pairs:
+            nodes, _, _, gradient, _ = self.edge_terms(x)
+            self._add_forces(b, nodes, gradient.reshape(len(nodes), 4, d))
         return found
+
+    def _add_forces(self, b: np.ndarray, nodes: np.ndarray, force: np.ndarray) -> None:
+        """Add the forces (P, L, d) at the terms' nodes (P, L) to the owned rows of b (not to a
+        Dirichlet component)."""
+        force = force * self.free[nodes]
+        owned = self.owned[nodes]
+        np.add.at(b.reshape(-1, self.bs), self.local_node[nodes[owned]], force[owned])
 
     def add_jacobian(self, x: np.ndarray, K) -> int:
         found = self.pairs(x)
-        if not len(found.slave):
-            return 0
-        nodes, g, G, H, k = self._terms(x, found)
+        added = 0
+        if len(found.slave):
+            nodes, g, G, H, k = self._terms(x, found)
+            _, slope, stiffness = penalty_law(g, self.clearance)
+            blocks = k[:, None, None] * (stiffness[:, None, None] * G[:, :, None] * G[:, None, :]
+                                         + slope[:, None, None] * H)
+            added += self._add_blocks(K, nodes, blocks)
+        if self.edge_pairs:
+            nodes, _, _, _, hessian = self.edge_terms(x)
+            added += self._add_blocks(K, nodes, hessian)
+        return added
+
+    def _add_blocks(self, K, nodes: np.ndarray, blocks: np.ndarray) -> int:
+        """Add the terms' Hessians (P, L d, L d) over their nodes (P, L) to the owned rows of K
+        (not at a Dirichlet component): the number of block rows added."""
         d = self.bs
-        _, slope, stiffness = penalty_law(g, self.clearance)
-        blocks = k[:, None, None] * (stiffness[:, None, None] * G[:, :, None] * G[:, None, :]
-                                     + slope[:, None, None] * H)
-        mask = self.free[nodes].reshape(len(g), nodes.shape[1] * d).astype(float)
-        blocks *= mask[:, :, None] * mask[:, None, :]
+        mask = self.free[nodes].reshape(len(nodes), nodes.shape[1] * d).astype(float)
+        blocks = blocks * (mask[:, :, None] * mask[:, None, :])
         added = 0
         add = PETSc.InsertMode.ADD_VALUES
         for nodes_p, block in zip(nodes, blocks):
@@ -914,7 +1063,7 @@ class SelfContact:
     problem: :class:`~vfurrow_fenicsx.solver.reduction.EnergyTerm`)."""
 
     def __init__(self, sim, bcs, surfaces: list[str], penalty: float, depth: float | None, clearance: float,
-                 shape: str = "faceted"):
+                 shape: str = "faceted", edges: bool = False):
         V = sim.V
         geo = sim.scene.geometry
         full = geo.symmetry == "full"
@@ -938,7 +1087,7 @@ class SelfContact:
             self.surfaces.append(SurfaceSelfContact(sim.u, probe, weights, locked[probe.nodes], triangles, full,
                                                     outward, stiffness, depth,
                                                     geo.thickness / (2 * sim.scene.mesh.layers), clearance,
-                                                    shape == "smooth"))
+                                                    shape == "smooth", edges and geo.dimension == 3))
         self.thickness = geo.thickness
         self.clearance = clearance
         self.comm = sim.comm

@@ -127,7 +127,8 @@ class Simulation:
         self.contact = self._contact(bcs)
         surfaces = scene.self_contact_surfaces
         self.self_contact = (SelfContact(self, bcs, surfaces, scene.self_contact.penalty, scene.self_contact.depth,
-                                         scene.self_contact.clearance, scene.self_contact.shape)
+                                         scene.self_contact.clearance, scene.self_contact.shape,
+                                         scene.self_contact.edges)
                              if surfaces else None)
         held = rotation_hold_point(geo, scene.vitelline.surface if scene.vitelline.enabled else None)
         self.rotation_hold = RotationHold(self.V, *held, geo.thickness, scene.mesh.size) if held else None

@@ -545,7 +545,8 @@ class SelfContact(Section):
         False, "-", "3D, faceted: two edges of the surface that cross each other's path also press on each other "
         "(a penalty on their distance where their closest points are inside both, faded out towards their ends, where "
         "the nodes' own pairs hold): two convex lips meeting ridge across ridge have every node outside the other and "
-        "pass through each other edge first without it (docs/model.md section 9)")
+        "pass through each other edge first without it; experimental: the size-10 symmetric full body fails with it at "
+        "tau 1.41, where without it it runs to 1.9 (docs/model.md section 9)")
 
 
 class Load(Section):

@@ -13,7 +13,8 @@ spheres round each edge's and each facet's centre (a k-d tree) met in 177,000 pa
 preset's half body (3,036 triangles, 16 um along the body and 2-8 um round it), the boxes in 23,000
 pairs of triangles, and each edge is tested from one of its triangles only: the two checks take
 0.046 of that body's run (0.15 with the spheres; bench/crossings.py, bench/README.md section 13a,
-sixth addendum).
+sixth addendum). The same boxes, grown by half a reach, give the self-contact's edge-edge
+candidates (:meth:`SurfaceCrossings.near_edges`, ``self_contact.edges``).
 
 Why not the section: a 3D body's apical section is a material curve, and where its two flanks
 touch obliquely (a tilted furrow) their points at the same reference z are at different deformed
@@ -64,7 +65,7 @@ def segment_distances(p1: np.ndarray, p2: np.ndarray, q1: np.ndarray, q2: np.nda
 
 
 class SurfaceCrossings:
-    """The crossing test of one triangulated surface (its triangles as rows of node positions)."""
+    """The crossing test of one triangulated surface (its triangles as rows of node indices)."""
 
     def __init__(self, triangles: np.ndarray, nodes: int):
         self.triangles = np.asarray(triangles, dtype=np.int64)

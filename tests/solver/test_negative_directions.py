@@ -132,3 +132,21 @@ def test_the_unstable_mode_is_the_negative_direction_the_constraint_leaves():
     problem, _ = _problem(10.0, True, DIRECT)
     assert unstable_mode(problem) is None
     problem.destroy()
+
+
+def test_the_unstable_modes_eigensolver_takes_the_scenes_branch_options(capfd):
+    """``solver.petsc_options`` ``branch_eps_*`` reach SLEPc's eigensolver of the unstable mode (under
+    the problem's prefix), are not taken for misspelt options, and a misspelt one is."""
+    from vfurrow_fenicsx.solver.bordered import unread_options
+    from vfurrow_fenicsx.solver.branching import unstable_mode
+
+    assert unread_options({**DIRECT, "branch_eps_tol": 1e-9, "branch_eps_max_it": 500}, MPI.COMM_WORLD) == []
+    assert unread_options({"branch_eps_tolx": 1e-9}, MPI.COMM_WORLD) == ["branch_eps_tolx"]
+    problem, _ = _problem(25.0, True, {**DIRECT, "branch_eps_tol": 1e-9, "branch_eps_view": True})
+    capfd.readouterr()
+    curvature, mode = unstable_mode(problem)
+    shown = capfd.readouterr().out
+    assert f"({problem.prefix}branch_)" in shown and "tolerance: 1e-09" in shown
+    assert curvature < 0
+    mode.destroy()
+    problem.destroy()

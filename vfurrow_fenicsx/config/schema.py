@@ -633,8 +633,9 @@ class Solver(Section):
 
     petsc_options: dict[str, Any] = Field(
         default_factory=default_petsc_options, validate_default=True, json_schema_extra={"unit": "-"},
-        description="PETSc options for SNES (snes_*) and for the displacement block's KSP/PC (ksp_*, pc_*, mat_*); "
-                    "merged over the defaults")
+        description="PETSc options for SNES (snes_*), for the displacement block's KSP/PC (ksp_*, pc_*, mat_*) and "
+                    "for SLEPc's eigensolver of a saddle's unstable mode (branch_eps_*, load.branch: stable); merged over "
+                    "the defaults")
 
     atol_displacement: float = field(
         2.5e-11, "um", "SNES's absolute tolerance on |R| is the residual of this displacement of the stiffest dof at "

@@ -107,6 +107,11 @@ body: the default preset's 3D full body's step to tau 0.76 goes NaN (an inverted
 third iterate without self-contact, and with it crawled on at |R| 2.2e6, its steps shortened to
 0.0001-0.19, until snes_max_it (bench/README.md section 13a)."""
 
+BRANCH_PREFIX = "branch_"
+"""The options prefix, within a problem's, of the eigensolver that finds a saddle's unstable mode
+(``solver.branching``, ``load.branch: stable``): ``solver.petsc_options`` keys ``branch_eps_*``
+(SLEPc's EPS options: ``branch_eps_tol``, ``branch_eps_max_it``, ``branch_eps_view``)."""
+
 READ_AT_SOLVE = re.compile(r"(^|_)view(_|$)")
 """Options PETSc reads only at the end of a solve (``ksp_view``, ``snes_view_pre``, ...): taken as read."""
 
@@ -135,6 +140,17 @@ def unread_options(petsc_options: dict[str, Any], comm: MPI.Comm) -> list[str]:
                     set_from_options()
                 except PETSc.Error as err:
                     raise SolverOptionsError(rejected(what, err, petsc_options)) from None
+            if any(k.startswith(BRANCH_PREFIX) for k in petsc_options):  # SLEPc only where it is asked for
+                from slepc4py import SLEPc
+
+                eps = SLEPc.EPS().create(comm)
+                try:
+                    eps.setOptionsPrefix(prefix + BRANCH_PREFIX)
+                    eps.setFromOptions()
+                except PETSc.Error as err:
+                    raise SolverOptionsError(rejected("unstable mode's eigensolver", err, petsc_options)) from None
+                finally:
+                    eps.destroy()
             try:
                 ksp.setUp()
             except PETSc.Error as err:

@@ -24,12 +24,13 @@ from typing import Protocol
 from petsc4py import PETSc
 from slepc4py import SLEPc
 
-from .bordered import EquilibriumProblem, StepRecord
+from .bordered import BRANCH_PREFIX, EquilibriumProblem, StepRecord
 
 logger = logging.getLogger(__name__)
 
 MODE_TOLERANCE = 1e-6
-"""SLEPc's relative tolerance on the mode (its eigenvalue); the push needs a direction, not digits."""
+"""SLEPc's relative tolerance on the mode (its eigenvalue) unless ``solver.petsc_options`` sets
+``branch_eps_tol``; the push needs a direction, not digits."""
 
 
 class Restorable(Protocol):
@@ -74,7 +75,10 @@ def unstable_mode(problem: EquilibriumProblem) -> tuple[float, PETSc.Vec] | None
         eps.setWhichEigenpairs(SLEPc.EPS.Which.SMALLEST_REAL)
         eps.setDimensions(nev=1)
         eps.setTolerances(MODE_TOLERANCE, 300)
-        eps.solve()
+        eps.setOptionsPrefix(problem.prefix + BRANCH_PREFIX)  # the scene's branch_eps_* options
+        with problem.options():  # the solve too: PETSc reads its viewers (branch_eps_view) at its end
+            eps.setFromOptions()
+            eps.solve()
         if eps.getConverged() < 1:
             return None
         mode = problem.b_u.duplicate()

@@ -13,6 +13,7 @@ from vfurrow_fenicsx.model.sections import segment_crossings
 from vfurrow_fenicsx.model.self_contact import (
     ONSET,
     SHARE_KEPT,
+    XI_MARGIN,
     closest_features,
     find_pairs,
     pair_terms,
@@ -936,25 +937,32 @@ def test_the_search_finds_every_pair_within_its_own_facets_and_nodes_reach(seed)
         assert len(j) < 0.5 * one
 
 
-@pytest.mark.parametrize("beside", [True, False])
-def test_a_node_round_a_convex_edge_is_not_behind_the_plane_it_passed(beside):
+def test_a_node_round_a_convex_edge_is_not_behind_the_plane_it_passed():
     """A roof: facet A flat (z = 0, x from -1 to 0), facet B falling steeply from the ridge at x = 0.
     A node of another sheet facing them, 0.2 um below A's plane with its foot 4.5 % of A beyond the
-    ridge (within XI_MARGIN), is in front of B by 0.025 um (beyond the reach), its foot on B: outside
-    the roof, round its edge, and no pair. The same node moved under A's inside is behind the roof:
-    its one pair, at A's plane's depth (``beside`` False)."""
-    x = np.array([[-1, -1, 0.0], [0, -1, 0], [0, 1, 0], [-1, 1, 0],    # A: two triangles
-                  [0.1, -1, -1], [0.1, 1, -1],                          # B: down from the ridge
-                  [0.045, 0, -0.2], [0.045, 0.4, -0.2], [0.345, 0, -0.5]])  # the node and its own triangle
-    if not beside:
-        x[6:] += [-0.345, 0.0, 0.0]
-    # the node's triangle faces the roof: its normal (-1, 0, -1) / sqrt 2
+    ridge (within XI_MARGIN), is in front of B by 0.025 um (beyond the reach) with its foot on B:
+    outside the roof, round its edge, and no pair (the rule before gave it A's, 0.2 um deep). Moved
+    0.015 um nearer B it presses on B; moved under A's inside it is behind the roof: its one pair,
+    at A's plane's depth."""
+    roof = np.array([[-1, -1, 0.0], [0, -1, 0], [0, 1, 0], [-1, 1, 0],  # A: two triangles
+                     [0.1, -1, -1], [0.1, 1, -1]])                      # B: down from the ridge
+    # the node and its own triangle, facing the roof (its normal (-1, 0, -1) / sqrt 2)
+    sheet = np.array([[0.045, 0, -0.2], [0.045, 0.4, -0.2], [0.345, 0, -0.5]])
     facets = np.array([[0, 1, 2], [0, 2, 3], [1, 4, 5], [1, 5, 2], [6, 7, 8]])
-    C = x[facets[:4]]
-    assert (np.cross(C[:, 1] - C[:, 0], C[:, 2] - C[:, 0])[:, 2] > 0).all()  # the roof's facets face up and out
-    found = find_pairs(x, facets, 1.0, 0.5, 0.015)
-    node = found.slave == 6
-    if beside:
-        assert not node.any()
-    else:
-        assert node.sum() == 1 and found.gap[node][0] == pytest.approx(-0.2)
+    b_normal = np.array([1.0, 0.0, 0.1]) / np.hypot(1.0, 0.1)
+
+    def pairs_of_the_node(shift):
+        found = find_pairs(np.vstack([roof, sheet + shift]), facets, 1.0, 0.5, 0.015)
+        return found.take(np.flatnonzero(found.slave == 6))
+
+    x = np.vstack([roof, sheet])
+    g_a, w_a, _, _ = pair_terms(x[6:7], x[facets[0]][None], 1.0)
+    g_b, w_b, _, _ = pair_terms(x[6:7], x[facets[3]][None], 1.0)
+    assert g_a[0] == pytest.approx(-0.2) and -XI_MARGIN < w_a.min() < 0  # behind A's plane, just beyond its edge
+    assert g_b[0] == pytest.approx(0.025, abs=1e-3) and w_b.min() > 0  # in front of B, its foot on B
+    assert not len(pairs_of_the_node(0.0).slave)
+    nearer = pairs_of_the_node(-0.015 * b_normal)
+    assert len(nearer.slave) and (nearer.gap > 0).all() and (nearer.gap < 0.015).all()
+    assert {tuple(f) for f in np.sort(nearer.facet, axis=1)} <= {(1, 4, 5), (1, 2, 5)}  # B's triangles only
+    under = pairs_of_the_node(np.array([-0.345, 0.0, 0.0]))
+    assert len(under.slave) == 1 and under.gap[0] == pytest.approx(-0.2)

@@ -48,17 +48,21 @@ class SurfaceProbe:
         self.structure = np.concatenate(comm.allgather(structure[self.nodes]))
 
     @cached_property
+    def global_node(self) -> np.ndarray:
+        """The nodes' global (block) indices in V, gathered (N,). Collective the first time."""
+        glob = self.u.function_space.dofmap.index_map.local_to_global(self.nodes).astype(np.int64)
+        return np.concatenate(self.comm.allgather(glob))
+
+    @cached_property
     def triangles(self) -> np.ndarray:
         """3D: the surface's triangles (F, 3) as positions in the gathered arrays (X, displacement),
         each turned out of its cell (:func:`surface_triangles`), the same on every rank. Collective
         the first time it is asked for."""
         V = self.u.function_space
-        glob = V.dofmap.index_map.local_to_global(self.nodes).astype(np.int64)
-        global_node = np.concatenate(self.comm.allgather(glob))
         triangles = np.concatenate(self.comm.allgather(surface_triangles(V, self._facet_tags,
                                                                          FACET_REGIONS[self.surface])))
-        by_global = np.argsort(global_node)
-        return by_global[np.searchsorted(global_node[by_global], triangles)]
+        by_global = np.argsort(self.global_node)
+        return by_global[np.searchsorted(self.global_node[by_global], triangles)]
 
     @cached_property
     def crossings(self) -> SurfaceCrossings:

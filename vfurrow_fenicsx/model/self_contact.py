@@ -200,8 +200,8 @@ def _step(u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def _fade(j: Jet, start: float, width: float) -> Jet:
     """The step of (j - start) / width, as a jet."""
-    return j.apply(lambda v: _step((v - start) / width)[0], lambda v: _step((v - start) / width)[1] / width,
-                   lambda v: _step((v - start) / width)[2] / width ** 2)
+    f, f1, f2 = _step((j.v - start) / width)
+    return j.apply(lambda v: f, lambda v: f1 / width, lambda v: f2 / width ** 2)
 
 
 def edge_energy(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray, outward: np.ndarray,
@@ -250,8 +250,8 @@ def _edge_energy(a, b, c, d, outward, clearance) -> tuple[np.ndarray, Jet]:
     g = dot(r, normal) * side
     weight = (_fade(s, 0.0, EDGE_END) * _fade(-s, -1.0, EDGE_END) * _fade(t, 0.0, EDGE_END)
               * _fade(-t, -1.0, EDGE_END) * _fade(sine2, EDGE_PARALLEL[0], EDGE_PARALLEL[1] - EDGE_PARALLEL[0]))
-    law = g.apply(lambda v: penalty_law(v, clearance)[0], lambda v: penalty_law(v, clearance)[1],
-                  lambda v: penalty_law(v, clearance)[2])
+    e, e1, e2 = penalty_law(g.v, clearance)
+    law = g.apply(lambda v: e, lambda v: e1, lambda v: e2)
     return g.v[:, 0], weight * law
 
 
@@ -592,7 +592,7 @@ def find_pairs(x: np.ndarray, facets: np.ndarray, sign: float, depth: float, cle
     r = x[s] - C[j, 0]
     g = np.einsum("ij,ij->i", r, n_facet[j])
     own = (facets[j] == s[:, None]).any(axis=1)  # never own facets
-    in_front = (j[~own & (g > 0)], s[~own & (g > 0)])  # every facet a node is in front of, for the test below
+    candidates = (j, s, g, own)  # every facing facet, for the round-an-edge test below
     on = (g < clearance + bulge[j]) & (g > -depth - bulge[j]) & ~own
     j, s = j[on], s[on]
     if smooth:  # the patch's gap, where the closest point on it is the facet's
@@ -605,7 +605,7 @@ def find_pairs(x: np.ndarray, facets: np.ndarray, sign: float, depth: float, cle
         feature = closest_features(x[s], C[j], sign)
         g, w = gaps(x[s], C[j], sign, feature) if len(s) else (np.zeros(0), np.zeros((0, d)))
         on = (g < clearance) & (g > -depth) & ((g > 0) | (w >= -XI_MARGIN).all(axis=1))
-        on[on] = ~_round_an_edge(x, facets, j[on], s[on], g[on], w[on], in_front)
+        on[on] = ~_round_an_edge(x, facets, j[on], s[on], g[on], w[on], candidates)
     j, s, g, w, feature = j[on], s[on], g[on], w[on], feature[on]
     pairs = SurfacePairs(s, facets[j], g, w, feature, np.ones(len(s)), np.sort(facets[j], axis=1))
     # one pair, its closest, for a node behind a facet's plane (where a distance is no longer
@@ -622,20 +622,22 @@ def find_pairs(x: np.ndarray, facets: np.ndarray, sign: float, depth: float, cle
     return SurfacePairs.join(only, _overlaps(x, sign, clearance, pairs.take(np.flatnonzero(~single))))
 
 
-def _round_an_edge(x, facets, j, s, g, w, in_front) -> np.ndarray:
+def _round_an_edge(x, facets, j, s, g, w, candidates) -> np.ndarray:
     """Which of the pairs (facet j, node s, gap g, foot w) put a node behind a facet's plane that
     is outside the surface: its foot beyond that facet's edges (within XI_MARGIN) and the node in
     front of a neighbouring facet (one sharing a corner with it) with its foot on that one. Round a
     convex edge or vertex the plane of a facet on one side passes under the other side's: on the
     size-10 full 3D body's tilted branch at tau 1.33 a lip node 0.67-0.83 um in front of the other
     lip's ridge facets was 0.66 um behind its flank facet's plane, and its pair pushed it out with
-    66 times the clearance's force (docs/model.md section 9)."""
+    66 times the clearance's force (docs/model.md section 9). ``candidates``: every facing (facet,
+    node) pair the search found, with its plane gap and whether it is the node's own facet; searched
+    only for the few suspects (this is on every residual's path)."""
     suspect = np.flatnonzero((g <= 0) & (w < 0).any(axis=1))
-    if not len(suspect) or not len(in_front[0]):
+    if not len(suspect):
         return np.zeros(len(j), bool)
-    fj, fs = in_front
-    mine = np.isin(fs, s[suspect])
-    fj, fs = fj[mine], fs[mine]
+    cj, cs, cg, own = candidates
+    mine = (cg > 0) & ~own & np.isin(cs, s[suspect])
+    fj, fs = cj[mine], cs[mine]
     C = x[facets[fj]]
     on_facet = (_barycentric(x[fs] - C[:, 0], C) >= 0).all(axis=1)
     fj, fs = fj[on_facet], fs[on_facet]
@@ -820,18 +822,16 @@ class SurfaceSelfContact:
                  half_layer: float, clearance: float, smooth: bool = False, edge_pairs: bool = False):
         V = u.function_space
         comm = V.mesh.comm
-        imap = V.dofmap.index_map
         self.bs = dim = V.dofmap.index_map_bs
         self.probe = probe
         self.surface = probe.surface
         local_nodes = probe.nodes
-        glob = imap.local_to_global(local_nodes.astype(np.int32)).astype(np.int64)
         ranks = np.concatenate(comm.allgather(np.full(len(local_nodes), comm.rank, dtype=np.int32)))
         # 2D: round the section, by circumferential index (the segments join neighbours)
         order = np.argsort(probe.structure[:, 0], kind="stable") if dim == 2 else np.arange(len(ranks))
         self.order = order
         self.X = probe.X[order][:, :dim]
-        self.global_node = np.concatenate(comm.allgather(glob))[order]
+        self.global_node = probe.global_node[order]
         self.owned = (ranks == comm.rank)[order]
         self.local_node = np.full(len(order), -1, dtype=np.int64)
         self.local_node[self.owned] = np.concatenate(comm.allgather(local_nodes.astype(np.int64)))[order][self.owned]

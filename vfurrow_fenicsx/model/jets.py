@@ -1,11 +1,11 @@
 """Second-order forward derivatives: a value with its gradient and Hessian, carried through
 arithmetic, so that a contact gap written as a formula of the positions has its exact derivatives.
 
-Owns :class:`Jet` and the vector operations on jets (:func:`stack`, :func:`dot`, :func:`cross`,
-:func:`unit`). Used where a gap depends on many positions through normalisations and closest
-points, whose derivatives by hand would be long and easy to get wrong: the curved patches of
-``model.smooth_surface`` and the edge-edge gaps of ``model.self_contact``. Tested against finite
-differences where they are used.
+Owns :class:`Jet`, the vector operations on jets (:func:`stack`, :func:`dot`, :func:`cross`,
+:func:`unit`) and the C2 step that fades a term in (:func:`fade`). Used where a gap depends on many
+positions through normalisations and closest points, whose derivatives by hand would be long and
+easy to get wrong: the curved patches of ``model.smooth_surface`` and the edge-edge gaps of
+``model.self_contact``. Tested against finite differences where they are used.
 """
 
 from __future__ import annotations
@@ -104,3 +104,15 @@ def cross(a: Jet, b: Jet) -> Jet:
 def unit(a: Jet) -> Jet:
     inv = dot(a, a).apply(lambda s: s ** -0.5, lambda s: -0.5 * s ** -1.5, lambda s: 0.75 * s ** -2.5)
     return a * inv
+
+
+def quintic_step(u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The C2 quintic step, 0 below 0 and 1 above 1, with its first and second derivatives."""
+    u = np.clip(u, 0.0, 1.0)
+    return u ** 3 * (10 - 15 * u + 6 * u ** 2), 30 * u ** 2 * (1 - u) ** 2, 60 * u * (1 - u) * (1 - 2 * u)
+
+
+def fade(j: Jet, start: float, width: float) -> Jet:
+    """The quintic step of (j - start) / width, as a jet: 0 below start, 1 from start + width, C2."""
+    f, f1, f2 = quintic_step((j.v - start) / width)
+    return j.apply(lambda v: f, lambda v: f1 / width, lambda v: f2 / width ** 2)

@@ -137,7 +137,7 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from .crossings import segment_distances
-from .jets import Jet, cross, dot, unit
+from .jets import Jet, cross, dot, fade, unit
 from .smooth_surface import closest_points, nodal_normals, node_triangles, patch_bulge, patch_terms
 
 #: a node is tested against a facet only where their normals are further apart than 90 deg:
@@ -192,18 +192,6 @@ EDGE_END = 0.2
 EDGE_PARALLEL = (0.01, 0.04)
 
 
-def _step(u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The C2 quintic step, 0 below 0 and 1 above 1, with its first and second derivatives."""
-    u = np.clip(u, 0.0, 1.0)
-    return u ** 3 * (10 - 15 * u + 6 * u ** 2), 30 * u ** 2 * (1 - u) ** 2, 60 * u * (1 - u) * (1 - 2 * u)
-
-
-def _fade(j: Jet, start: float, width: float) -> Jet:
-    """The step of (j - start) / width, as a jet."""
-    f, f1, f2 = _step((j.v - start) / width)
-    return j.apply(lambda v: f, lambda v: f1 / width, lambda v: f2 / width ** 2)
-
-
 def edge_energy(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray, outward: np.ndarray,
                 clearance: float) -> tuple[np.ndarray, Jet]:
     """The edge-edge term of edges ab and cd (rows (P, 3) each) per unit spring, over their twelve
@@ -248,8 +236,8 @@ def _edge_energy(a, b, c, d, outward, clearance) -> tuple[np.ndarray, Jet]:
     normal = unit(cross(d1, d2))
     side = np.sign(np.einsum("ij,ij->i", normal.v, outward))[:, None]
     g = dot(r, normal) * side
-    weight = (_fade(s, 0.0, EDGE_END) * _fade(-s, -1.0, EDGE_END) * _fade(t, 0.0, EDGE_END)
-              * _fade(-t, -1.0, EDGE_END) * _fade(sine2, EDGE_PARALLEL[0], EDGE_PARALLEL[1] - EDGE_PARALLEL[0]))
+    weight = (fade(s, 0.0, EDGE_END) * fade(-s, -1.0, EDGE_END) * fade(t, 0.0, EDGE_END)
+              * fade(-t, -1.0, EDGE_END) * fade(sine2, EDGE_PARALLEL[0], EDGE_PARALLEL[1] - EDGE_PARALLEL[0]))
     e, e1, e2 = penalty_law(g.v, clearance)
     law = g.apply(lambda v: e, lambda v: e1, lambda v: e2)
     return g.v[:, 0], weight * law

@@ -117,7 +117,8 @@ class Scene(Section):
         """The keys of :meth:`unused_keys` by why nothing reads them: the membrane's shape and
         unilateral zone without the membrane, the contact's keys without any contact (a half
         body's closure on the mirror plane reads method, penalty, tolerance and max_sweeps; the
-        self-contact's check reads tolerance), the penalty's keys with the null-space method."""
+        self-contact's check reads tolerance), the penalty's keys with the null-space method, and
+        the self-contact's keys where no surface has it (a 3D body that names none)."""
         vit = self.vitelline
         reasons: dict[str, set[str]] = {}
         if not self.has_contact:
@@ -129,12 +130,20 @@ class Scene(Section):
                 reasons["no membrane (vitelline.enabled: false)"] = {"surface", "unilateral_half_angle", "unilateral_caps"}
             if vit.method != "penalty":
                 reasons["the null-space contact (vitelline.method: nullspace)"] = {"penalty", "penalty_step_solves"}
-        preset = flatten(PRESETS.get(self.preset, {}).get(self.geometry.dimension, {}))
-        # a key at its default (a base scene's spelt-out default) changes nothing either way
-        out = {reason: [f"vitelline.{k}" for k, f in Vitelline.model_fields.items()
-                        if k in keys and k in vit.model_fields_set and f"vitelline.{k}" not in preset
-                        and getattr(vit, k) != f.default] for reason, keys in reasons.items()}
+        out = {reason: self._set_keys("vitelline", vit, keys) for reason, keys in reasons.items()}
+        if not self.self_contact_surfaces:
+            out["no self-contact (self_contact.surfaces resolves to none)"] = self._set_keys(
+                "self_contact", self.self_contact, set(SelfContact.model_fields) - {"surfaces"})
         return {reason: keys for reason, keys in out.items() if keys}
+
+    def _set_keys(self, name: str, section: Section, keys: set[str]) -> list[str]:
+        """Those of ``keys`` of ``section`` (``name``.key) that the scene sets itself, not its
+        preset, to other than their defaults: a key at its default (a base scene's spelt-out
+        default) changes nothing either way."""
+        preset = flatten(PRESETS.get(self.preset, {}).get(self.geometry.dimension, {}))
+        return [f"{name}.{k}" for k, f in type(section).model_fields.items()
+                if k in keys and k in section.model_fields_set and f"{name}.{k}" not in preset
+                and getattr(section, k) != f.default]
 
     @model_validator(mode="after")
     def _check(self) -> Scene:

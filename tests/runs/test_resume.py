@@ -19,7 +19,7 @@ from conftest import COARSE_2D, COARSE_3D, scene
 from vfurrow_fenicsx.cli import main
 from vfurrow_fenicsx.config import load_scene
 from vfurrow_fenicsx.model.simulation import Simulation
-from vfurrow_fenicsx.results import read_solution
+from vfurrow_fenicsx.results import read_observables, read_solution
 from vfurrow_fenicsx.runs import checkpoint
 from vfurrow_fenicsx.runs.runner import resume, run
 from vfurrow_fenicsx.study.file import load_study
@@ -128,6 +128,31 @@ def test_a_failed_run_resumes_with_a_smaller_min_step(tmp_path):
     (entry,) = record["resumed"]
     assert entry["set"] == ["load.min_step=0.05"] and entry["load_before"]["min_step"] == 0.1
     assert entry["earlier_status"] == "failed" and "min_step" in entry["earlier_reason"]
+
+
+def test_a_folder_written_before_an_observable_existed_resumes_with_it(tmp_path):
+    """A run folder an older version wrote (its checkpoint's rows and observables.csv without a
+    column this version adds, here negative_directions) resumes: the file is written anew with
+    the column, empty in the older rows (NaN to the readers), the new rows' values in it."""
+    import h5py
+
+    failed = run(scene(COARSE_2D, *SMALLER_STEP, "load.min_step=0.1"), tmp_path / "failed", MPI.COMM_WORLD)
+    folder, gone = failed.folder, "negative_directions"
+    with h5py.File(folder / "checkpoint.h5", "r+") as f:
+        rows = json.loads(f["rows"].asstr()[()])
+        del f["rows"]
+        f["rows"] = json.dumps([{k: v for k, v in r.items() if k != gone} for r in rows])
+    older = [{k: v for k, v in r.items() if k != gone} for r in _rows(folder)]
+    with open(folder / "observables.csv", "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(older[0]))
+        writer.writeheader()
+        writer.writerows(older)
+    assert main(["run", "--resume", str(folder), "--set", "load.min_step=0.05", "-q"]) == 0
+    got = _rows(folder)
+    assert len(got) > len(older) and all(gone in r for r in got)
+    assert [r[gone] for r in got[:len(older)]] == [""] * len(older)
+    assert all(r[gone] != "" for r in got[len(older):])
+    assert math.isnan(read_observables(folder)[gone][0])
 
 
 @pytest.mark.slow

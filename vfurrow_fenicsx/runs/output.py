@@ -184,20 +184,29 @@ class RunWriter:
         """``observables.csv`` anew with these rows (a resumed run's, up to its checkpoint;
         rank 0 writes, atomically), kept open for the rows to come; they are the run's rows."""
         self.rows = [dict(r) for r in rows]
-        if self.comm.rank != 0 or not rows:
-            return
+        if self.comm.rank == 0 and rows:
+            self._write_all(list(rows[0]))
+
+    def _write_all(self, columns: list[str]) -> None:
+        """observables.csv anew with the run's rows under ``columns`` (a row without a column
+        leaves it empty: NaN to the readers), atomically, kept open for the rows to come."""
+        if self._csv is not None:
+            self._csv.close()
         path = self.folder / OBSERVABLES_CSV
         tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
         with open(tmp, "w", newline="") as f:
-            writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+            writer = csv.DictWriter(f, fieldnames=columns)
             writer.writeheader()
-            writer.writerows(_formatted(r) for r in rows)
+            writer.writerows(_formatted(r) for r in self.rows)
         tmp.replace(path)
-        self._columns = list(rows[0])
+        self._columns = columns
         self._csv = open(path, "a", newline="")
         self._writer = csv.DictWriter(self._csv, fieldnames=self._columns)
 
     def write_row(self, row: dict[str, float]) -> None:
+        """The step's row (the last of the run's rows), at the file's end. A row with columns the
+        file has not (a folder an older version wrote, resumed by this one: the observables it
+        adds) writes the file anew under them all, the older rows empty there."""
         if self.comm.rank != 0:
             return
         if self._csv is None:
@@ -205,6 +214,10 @@ class RunWriter:
             self._csv = open(self.folder / OBSERVABLES_CSV, "w", newline="")
             self._writer = csv.DictWriter(self._csv, fieldnames=self._columns)
             self._writer.writeheader()
+        elif not set(row) <= set(self._columns):
+            self._write_all(list(row) + [c for c in self._columns if c not in row])
+            self._csv.flush()
+            return
         self._writer.writerow(_formatted(row))
         self._csv.flush()
 

@@ -546,7 +546,7 @@ class SelfContact(Section):
         "(a penalty on their distance where their closest points are inside both, faded out towards their ends, where "
         "the nodes' own pairs hold): two convex lips meeting ridge across ridge have every node outside the other and "
         "pass through each other edge first without it; experimental: the size-10 symmetric full body fails with it at "
-        "tau 1.41, where without it it runs to 1.9 (docs/model.md section 9)")
+        "tau 1.41 (at snes_max_it 100: 1.52), where without it it runs to 1.9 (docs/model.md section 9)")
 
 
 class Load(Section):

@@ -175,6 +175,11 @@ def test_membrane_keys_set_without_the_membrane_are_warned_of(capsys):
     none = load_scene("configs/alpha4.yaml", ["vitelline.enabled=false", "vitelline.closure=false",
                                               "vitelline.penalty=1e3", "geometry.symmetry=full"])
     assert none.unused_keys() == ["vitelline.penalty"]  # alpha4.yaml's own surface: bspline is the default
+    # a 3D body's crossing checks read the tolerance (their depth) with no contact at all; a 2D ring's do not
+    assert load_scene("configs/alpha4.yaml", ["vitelline.enabled=false", "vitelline.closure=false",
+                                              "vitelline.tolerance=0.02", "geometry.symmetry=full"]).unused_keys() == []
+    assert load_scene("configs/cross_section_2d.yaml", ["vitelline.enabled=false", "vitelline.closure=false",
+                                                        "vitelline.tolerance=0.02"]).unused_keys() == ["vitelline.tolerance"]
     assert load_scene("configs/alpha4_no_vitelline.yaml").unused_keys() == []
     # the penalty's own keys with the null-space membrane (the paper's preset), named for it
     nullspace = load_scene("configs/cross_section_2d.yaml", ["preset=paper", "vitelline.penalty_step_solves=8"])

@@ -116,15 +116,17 @@ class Scene(Section):
     def unused_by_reason(self) -> dict[str, list[str]]:
         """The keys of :meth:`unused_keys` by why nothing reads them: the membrane's shape and
         unilateral zone without the membrane, the contact's keys without any contact (a half
-        body's closure on the mirror plane reads method, penalty, tolerance and max_sweeps; the
-        self-contact's check reads tolerance), the penalty's keys with the null-space method, and
-        the self-contact's keys where no surface has it (a 3D body that names none)."""
+        body's closure on the mirror plane reads method, penalty, tolerance and max_sweeps;
+        tolerance also sets the self-contact's penetration check and, in 3D, the depth of every
+        surface crossing the checks count: ``runs.checks.self_penetration_bound``), the penalty's
+        keys with the null-space method, and the self-contact's keys where no surface has it (a
+        3D body that names none)."""
         vit = self.vitelline
         reasons: dict[str, set[str]] = {}
         if not self.has_contact:
             reasons["no contact (vitelline.enabled false and no closure on a mirror plane)"] = {
                 "surface", "unilateral_half_angle", "unilateral_caps", "method", "penalty", "penalty_step_solves",
-                "max_sweeps"} | (set() if self.self_contact_surfaces else {"tolerance"})
+                "max_sweeps"} | (set() if self.self_contact_surfaces or self.geometry.dimension == 3 else {"tolerance"})
         else:
             if not vit.enabled:
                 reasons["no membrane (vitelline.enabled: false)"] = {"surface", "unilateral_half_angle", "unilateral_caps"}

@@ -514,7 +514,9 @@ class Vitelline(Section):
         True, "-", "furrow closure: in half and quarter bodies the apical surface may touch but not cross the mirror plane")
     tolerance: float = field(
         0.01, "um", "penetration that catches a free node, and the most a converged step may have (nullspace; 10 times "
-        "this with the penalty) before the run stops", gt=0)
+        "this with the penalty) before the run stops; 10 times this is also how far a surface may pass into itself "
+        "(self_penetration; in 3D the depth from which an edge through a triangle counts in apical_crossings and "
+        "basal_crossings, with or without contact)", gt=0)
     max_sweeps: int = field(12, "-", "most active-set sweeps (solve, release, catch) per load step", ge=1)
 
 

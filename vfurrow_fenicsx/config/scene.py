@@ -97,7 +97,7 @@ class Scene(Section):
         """The surfaces in contact with themselves (``self_contact.surfaces``, auto resolved)."""
         asked = self.self_contact.surfaces
         if asked == "auto":
-            if self.geometry.dimension != 2:  # 3D: asked for by name (its onset, docs/model.md section 9)
+            if self.geometry.dimension != 2:  # 3D: asked for by name (the default mesh stops at 1.46: docs/model.md 9)
                 return []
             return ((["apical"] if self.geometry.symmetry == "full" and self.vitelline.closure else [])
                     + (["basal"] if self.mesh.layers > 1 else []))

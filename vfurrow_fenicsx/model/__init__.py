@@ -8,6 +8,8 @@ Owns, one module each:
 - ``meshing``: the structured shell and ring with every node's node-line indices, the cache;
 - ``body``: ``Body`` and ``load_body``, the dolfinx mesh with xi, e_n and the region weights;
 - ``active``: the local frame, the wedge, Fa per region, the tau schedule;
+- ``activation``: an activation field on the reference body (its profile, axial extent and onset)
+  and the local magnitudes it gives;
 - ``material``: the Neo-Hookean and Gent energies and stresses, the ``Material`` Protocol, the
   elastic energy on the full or the reduced volumetric rule;
 - ``pressure``: the reduced rule's pressure that Newton carries (a ``solver`` NewtonState);
@@ -18,6 +20,14 @@ Owns, one module each:
 - ``vitelline``: the rigid obstacles behind the ``Obstacle`` Protocol;
 - ``contact``: the apical contact state and the null-space reduction (a ``solver`` Reduction);
 - ``self_contact``: a surface touching another part of itself (2D, and 3D by name; an energy term of the problem);
+- ``smooth_surface``: the curved (PN) patch over each surface triangle, the 3D self-contact's
+  ``shape: smooth``;
+- ``jets``: values with exact gradients and Hessians through arithmetic (the edge-edge gaps), the
+  C2 fade (numpy only);
+- ``crossings``: where a 3D triangulated surface passes through itself (the crossing checks'
+  state test; the edge-edge term's candidates);
+- ``rotation_hold``: the spring on the rotation about the axis of a full body off the midline (an
+  energy term of the problem);
 - ``probes``: a surface's nodes gathered on every rank, and its sections;
 - ``furrow``: h, g, closure and the cavity of a section (numpy only);
 - ``export``: the tagged mesh for other tools (XDMF, VTU, Gmsh, Abaqus);

@@ -48,7 +48,7 @@ quadratic's stiffness jumped from 0 to k_s at g = c, and Newton's matrix held no
 resting just outside the clearance), k_s = ``self_contact.penalty`` A_s / T, A_s the reference surface area (2D:
 length) the node carries (its lumped surface weight) and T the thickness, so the penalty is the
 same pressure law as the membrane's
-(``model.contact.PenaltyContact``): contact pressure = penalty E |g| / T. With r = x_s - c_0,
+(``model.contact.PenaltyContact``): contact pressure = penalty E |g - c| / T. With r = x_s - c_0,
 on the facet's inside, with its in-plane part r_t = r - g n, D_r = dr/dz, J = dN/dz (z the
 pair's coordinates: the node's, then the corners') and P = I - n n^T,
 
@@ -72,8 +72,8 @@ pressed together would overlap by that much; with it they stop c - p T / (penalt
 pressure below the onset's, ONSET c penalty E / T, leaves them a little further apart), and
 a crossing of the surface (``apical_crossings``, ``basal_crossings``; in 3D ``model.crossings``,
 deeper than the penalty's bound: two convex lips pressed edge across edge, each node outside the
-other, pass through each other by about c, which these pairs do not see) means the penalty was
-overcome. Both flanks are slaves in turn, so the forces are symmetric and the matrix a Hessian
+other, pass through each other by about c, which these pairs do not see; the edge-edge terms
+below do) means the penalty was overcome. Both flanks are slaves in turn, so the forces are symmetric and the matrix a Hessian
 (the LDL^T factorisation stays valid). Dirichlet components take no force.
 
 The pairs are searched at every residual, but through one Newton solve a node in contact keeps
@@ -94,8 +94,8 @@ where the features change (the mirror-symmetric lips of a full body rest vertex 
 solves move the state back and forth by nanometres while the afresh residual, the contact's
 stiffness times that, stays above the tolerance: a solve that moves no node by more than
 SETTLED of the clearance ends the step (``settled``). Where no state near the tie is in
-equilibrium (a node pushed round the other lip's convex edge: the size-10 full body from tau 1.35)
-the cycle moves further between the solves and the attempt fails (reason -500).
+equilibrium the cycle moves further between the solves and the attempt fails (reason -500: the
+size-10 full body from tau 1.35 with one pair per node, before the weighted pairs above).
 
 A penalty sees a node only once it is within the clearance, so Newton's step, made with a matrix
 that holds no pair for a node still in front of a facet, can take it through the facet in one
@@ -109,6 +109,12 @@ the chord of the gap between the move's ends meets that floor, counted where the
 then on the facet, within STEP_MARGIN). A node then meets the surface inside the clearance, on
 the facet in front of it, as continuous collision detection in barrier methods has it (IPC),
 without the barrier.
+
+``self_contact.edges`` (3D, faceted; an experiment, off by default): two edges of the surface that
+cross each other's path press on each other too (``edge_energy``, ``SurfaceSelfContact.edge_terms``),
+with the same law in the signed distance between their lines, faded out over EDGE_END of each edge
+at its ends (there the end node's node-to-facet pairs hold it) and for near-parallel edges
+(EDGE_PARALLEL, where the closest points are not unique): C2, exact terms through ``model.jets``.
 
 ``self_contact.shape: smooth`` (3D): the facets a node presses on are the curved patches of
 ``model.smooth_surface`` through the nodal normals, not the flat triangles: the search, the held
@@ -642,7 +648,7 @@ def _overlaps(x: np.ndarray, sign: float, clearance: float, faces: SurfacePairs)
     to each one's closest point) with the edges two of a node's facets share (weight -1) and their
     vertices (weight 1 - m + e, m of the node's facets and e of those edges round the vertex),
     each within the clearance, at the distance to its closest point: with these weights a node's
-    energy sum_c w_c k_s (g_c - c)^2 / 2 is the integral over r of the Euler characteristic of the
+    energy sum_c w_c k_s e(g_c) (``penalty_law``) is the integral over r of the Euler characteristic of the
     part of the surface within r of the node (the nerve of its facets' parts, module docstring),
     so it counts a flat surface or a convex ridge once, whatever facet, edge or vertex is closest,
     and the two walls of a valley twice, each as a plane: C1 where the closest facet changes, which
@@ -874,7 +880,8 @@ class SurfaceSelfContact:
         """The active pairs at positions x (the same on every rank); the last state's are kept, as
         the Newton matrix is asked for at the state of the residual before it. While held
         (:meth:`hold`), the nodes the search finds in contact, each with every cell it has met in
-        this solve on the feature it was met with, those within the clearance there."""
+        this solve on the feature it was met with, those within the penalty's reach (:attr:`reach`,
+        1.5 c) there."""
         if self._last is None or not np.array_equal(self._last[0], x):
             # the nodal normals of this state, once: the search, the kept and the held patches use them
             normals = nodal_normals(x, self.facets, self.sign) if self.smooth else None

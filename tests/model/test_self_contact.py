@@ -50,39 +50,44 @@ def test_the_pair_terms_are_the_derivatives_of_the_gap(sign):
 
 
 def _contact_terms(x, k, sign, depth, clearance):
-    """The self-contact energy's gradient and Hessian of the polyline x (open), from its pairs."""
+    """The self-contact energy's gradient and Hessian of the polyline x (open), from its pairs
+    within the penalty's reach and the model's law (``penalty_law``)."""
     n = len(x)
     seg = np.arange(n - 1)
-    found = find_pairs(x, np.stack([seg, seg + 1], axis=1), sign, depth, clearance)
+    found = find_pairs(x, np.stack([seg, seg + 1], axis=1), sign, depth, (1 + ONSET) * clearance)
     grad, hess = np.zeros(2 * n), np.zeros((2 * n, 2 * n))
     if len(found.slave):
         g, _, G, H = pair_terms(x[found.slave], x[found.facet], sign, found.feature)
+        _, slope, stiffness = penalty_law(g, clearance)
         for p, nodes in enumerate(np.concatenate([found.slave[:, None], found.facet], axis=1)):
             dofs = np.concatenate([[2 * i, 2 * i + 1] for i in nodes])
             kw = k * found.coefficient[p]
-            grad[dofs] += kw * (g[p] - clearance) * G[p]
-            hess[np.ix_(dofs, dofs)] += kw * (np.outer(G[p], G[p]) + (g[p] - clearance) * H[p])
+            grad[dofs] += kw * slope[p] * G[p]
+            hess[np.ix_(dofs, dofs)] += kw * (stiffness[p] * np.outer(G[p], G[p]) + slope[p] * H[p])
     return found, grad, hess
 
 
 def _contact_energy(x, k, clearance):
     n = len(x)
     seg = np.arange(n - 1)
-    found = find_pairs(x, np.stack([seg, seg + 1], axis=1), -1.0, 2.0, clearance)
-    return float(np.sum(k / 2 * found.coefficient * (found.gap - clearance) ** 2))
+    found = find_pairs(x, np.stack([seg, seg + 1], axis=1), -1.0, 2.0, (1 + ONSET) * clearance)
+    return float(np.sum(k * found.coefficient * penalty_law(found.gap, clearance)[0]))
 
 
-def _node_energy(x, facets, node, clearance, depth=0.5):
-    """One node's self-contact energy over k_s, sum_c w_c (g_c - c)^2 / 2, its gradient in the
-    node's position (the pairs' terms) and its pairs."""
-    found = find_pairs(x, facets, 1.0, depth, clearance)
+def _node_energy(x, facets, node, clearance, depth=0.5, model_law=False):
+    """One node's self-contact energy over k_s, sum_c w_c e(g_c), its gradient in the node's
+    position (the pairs' terms) and its pairs: e the plain quadratic (g - c)^2 / 2 within c (the
+    tests of the pairs' geometry: their weights count the surface once whatever e is), or with
+    ``model_law`` the model's ``penalty_law`` within its reach, (1 + ONSET) c."""
+    found = find_pairs(x, facets, 1.0, depth, (1 + ONSET) * clearance if model_law else clearance)
     p = np.flatnonzero(found.slave == node)
     d = x.shape[1]
     energy, grad = 0.0, np.zeros(d)
     if len(p):
         g, _, G, _ = pair_terms(x[found.slave[p]], x[found.facet[p]], 1.0, found.feature[p])
-        energy = float(np.sum(found.coefficient[p] * (g - clearance) ** 2) / 2)
-        grad = np.einsum("p,p,pi->i", found.coefficient[p], g - clearance, G[:, :d])
+        e, slope, _ = penalty_law(g, clearance) if model_law else ((g - clearance) ** 2 / 2, g - clearance, None)
+        energy = float(np.sum(found.coefficient[p] * e))
+        grad = np.einsum("p,p,pi->i", found.coefficient[p], slope, G[:, :d])
     return energy, grad, found.take(p)
 
 
@@ -171,7 +176,8 @@ def test_a_v_pressed_shut_never_crosses_and_its_contact_balances_the_load():
     """A V of two flanks 1 um apart at the top, its left flank pressed onto the right one by a
     load on each node against a tether, in 20 load steps solved by Newton with the contact's own
     gradient and Hessian: no converged step crosses, each pair's forces sum to zero, the contact
-    carries the load less the tethers' share, the pressed nodes stop inside the clearance."""
+    carries the load less the tethers' share, the pressed nodes stop in front of the other flank
+    within the penalty's reach (the model's law, ``penalty_law``)."""
     depth_y = np.linspace(10.0, 0.0, 11)
     # down the left flank, its nodes between the right flank's (a vertex pressed on a vertex
     # has two segments of equal gap, where the energy has a kink)
@@ -210,12 +216,13 @@ def test_a_v_pressed_shut_never_crosses_and_its_contact_balances_the_load():
     g, _, G, _ = pair_terms(x[found.slave], x[found.facet], -1.0)
     assert np.abs(G.reshape(-1, 3, 2).sum(axis=1)).max() < 1e-12
     assert np.abs(grad.reshape(-1, 2).sum(axis=0)).max() < 1e-9
-    # the contact carries the load less the tethers' share, and presses the nodes to c - p / k
+    # the contact carries the load less the tethers' share
     carried = -grad.reshape(-1, 2)[free].sum(axis=0)
     assert carried[0] == pytest.approx(-(load * len(free) - tether * (x - X)[free, 0].sum()), rel=1e-8)
     assert -carried[0] > 0.5 * load * len(free)  # most of it
     gaps = g[np.isin(found.slave, free)]
-    assert np.all(gaps > 0) and np.all(gaps < clearance)
+    # under these loads the nodes rest in the onset (c to 1.5 c), where the plain spring pressed them inside c
+    assert np.all(gaps > 0) and np.all(gaps < (1 + ONSET) * clearance) and np.any(gaps > clearance)
     # the Hessian is the gradient's derivative (the pairs fixed by a small move)
     rng = np.random.default_rng(1)
     d = rng.normal(size=2 * n)
@@ -233,7 +240,7 @@ def test_the_auto_surfaces_follow_the_body():
     assert _scene("geometry.symmetry=half", *layered).self_contact_surfaces == ["basal"]
     assert _scene("geometry.symmetry=full", *layered).self_contact_surfaces == ["apical", "basal"]
     assert _scene("geometry.symmetry=full", "self_contact.surfaces=none").self_contact_surfaces == []
-    # 3D: only by name (its onset on a full body fails at the default penalty: docs/model.md section 9)
+    # 3D: only by name (the default mesh's full body stops at tau 1.46: docs/model.md section 9)
     assert load_scene("configs/alpha4.yaml", ["geometry.symmetry=full"]).self_contact_surfaces == []
     assert load_scene("configs/alpha4.yaml", ["self_contact.surfaces=apical"]).self_contact_surfaces == ["apical"]
 
@@ -579,16 +586,17 @@ def test_a_node_pressed_onto_the_apex_converges_without_crossing():
         for _ in range(30):
             x = x0.copy()
             x[5] = xs
-            found = find_pairs(x, facets, 1.0, 0.5, clearance)
+            found = find_pairs(x, facets, 1.0, 0.5, (1 + ONSET) * clearance)
             p = np.flatnonzero(found.slave == 5)
             grad, hess = tether * (xs - x0[5]) - f, tether * np.eye(3)
             if len(p):
                 kinds.add(int((found.w[p[np.argmin(found.gap[p])]] > 0).sum()))
                 for q in p:  # the convex apex's facets, edges and vertex, each with its weight
                     g, _, G, H = pair_terms(xs, x[found.facet[q]], 1.0, found.feature[q])
+                    _, slope, stiffness = penalty_law(g, clearance)  # the model's law
                     kw = spring[5] * found.coefficient[q]
-                    grad = grad + kw * (g - clearance) * G[:3]
-                    hess = hess + kw * (np.outer(G[:3], G[:3]) + (g - clearance) * H[:3, :3])
+                    grad = grad + kw * slope * G[:3]
+                    hess = hess + kw * (stiffness * np.outer(G[:3], G[:3]) + slope * H[:3, :3])
             if np.abs(grad).max() < 1e-10:
                 break
             move = -np.linalg.solve(hess, grad)
@@ -596,7 +604,7 @@ def test_a_node_pressed_onto_the_apex_converges_without_crossing():
             def energy(y, f=f, x=x):
                 z = x.copy()
                 z[5] = y
-                e = spring[5] * _node_energy(z, facets, 5, clearance)[0]
+                e = spring[5] * _node_energy(z, facets, 5, clearance, model_law=True)[0]
                 return e + tether / 2 * np.sum((y - x0[5]) ** 2) - f @ y
 
             scale = 1.0
@@ -606,7 +614,7 @@ def test_a_node_pressed_onto_the_apex_converges_without_crossing():
         assert np.abs(grad).max() < 1e-10, step
     closest = p[np.argmin(found.gap[p])]
     assert 0 < found.gap[closest] < clearance  # pressed, in front of the surface
-    contact = -spring[5] * _node_energy(x, facets, 5, clearance)[1]
+    contact = -spring[5] * _node_energy(x, facets, 5, clearance, model_law=True)[1]
     assert contact[2] > 1.0  # the surface carries most of the load (2 down)
     assert 1 in kinds and 3 in kinds  # its closest point on the apex, then inside a facet
     # resting inside a facet, 8 nm from the apex (whose facets, edges and apex are within the
@@ -708,7 +716,7 @@ def test_beyond_a_facets_edges_the_terms_are_those_of_the_distance_to_its_edge_o
 def test_a_3d_surface_folded_onto_itself_has_outward_triangles_and_exact_terms():
     """The full 3D body's apical triangles point out of the tissue; with its -x half folded onto
     its +x half a little inside it, every pair's residual and matrix are the derivatives of the
-    energy sum k_s (g - c)^2 / 2 (finite differences)."""
+    energy sum k_s e(g) (``penalty_law``; finite differences)."""
     sim = Simulation(load_scene("configs/alpha4.yaml", ["geometry.symmetry=full", "mesh.size=20",
                                                          "self_contact.surfaces=apical"]), MPI.COMM_SELF)
     surf = sim.self_contact.surfaces[0]
@@ -876,7 +884,7 @@ def test_a_3d_surface_folded_onto_itself_has_exact_terms_on_the_smooth_surface()
     """``self_contact.shape: smooth``: with a band of the full 3D body's -x half folded onto its +x
     half a little inside it, the residual and the matrix (whose pairs now couple each node with
     its facet's corners' rings too, the nodal normals') are the derivatives of the energy sum
-    k_s (g - c)^2 / 2 (finite differences)."""
+    k_s e(g) (``penalty_law``; finite differences)."""
     sim = Simulation(load_scene("configs/alpha4.yaml", ["geometry.symmetry=full", "mesh.size=20",
                                                          "self_contact.surfaces=apical", "self_contact.shape=smooth"]),
                      MPI.COMM_SELF)

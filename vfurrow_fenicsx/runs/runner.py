@@ -450,8 +450,13 @@ KNOWN_TO_FAIL = [
     (lambda scene: scene.vitelline.enabled and scene.vitelline.surface == "faceted",
      "vitelline.surface: faceted fails at the first step in 2D and 3D (held nodes chatter on the kinks of the "
      "polyline: bench/README.md, section 2 (a); the README's Limitations); use vitelline.surface: bspline"),
+    (lambda scene: bool(scene.self_contact_surfaces) and scene.solver.petsc_options.get("snes_type") != "newtonls",
+     "solver.petsc_options.snes_type: only newtonls calls the line search's pre-check, where the self-contact's step "
+     "limit keeps every Newton iterate from taking a surface through itself (docs/model.md section 9): with another "
+     "type a crossing is caught only at convergence, and the step cut"),
 ]
-"""Combinations a scene may ask for that are known to fail: (the test, the warning naming where it is measured)."""
+"""Combinations a scene may ask for that are known to fail, or to lose a guarantee: (the test, the warning
+naming where it is measured or why)."""
 
 
 def petsc_option_warnings(scene: Scene, comm: MPI.Comm) -> list[str]:

@@ -258,6 +258,10 @@ class BorderedOperator:
             yl[i] = b.dot(p._xu) + p.diagonals[i] * p._xl[i]
         p.join(p._yu.getArray(readonly=True), yl, y)
 
+    # the bordered matrix is symmetric (K is a Hessian, its border B with B^T: tests/solver/test_symmetry.py),
+    # and PETSc's trust region (snes_type: newtontr) takes its Cauchy point along J^T F
+    multTranspose = mult
+
 
 class BorderedSchurPC:
     """PCPYTHON context: exact block elimination of the bordered system."""

@@ -1,6 +1,7 @@
 """Newton's SNES types other than the default line search: PETSc's trust region runs on the bordered
 problem (its Cauchy point needs J^T, the bordered matrix's own product: it is symmetric), and a
-scene whose self-contact relies on the line search's pre-check is told when it has none."""
+scene whose self-contact relies on the line search's pre-check is told when it has none; a type
+that never asks for the matrix fails as a solver does."""
 
 import pytest
 from mpi4py import MPI
@@ -31,3 +32,12 @@ def test_a_self_contact_without_the_line_search_pre_check_is_warned_of():
     assert check_scene(load_scene("configs/cross_section_2d.yaml", ring), MPI.COMM_WORLD) == []
     # no self-contact, nothing to lose
     assert check_scene(load_scene("configs/smoke.yaml", [TRUST_REGION]), MPI.COMM_WORLD) == []
+
+
+@pytest.mark.parametrize("snes_type", ["nrichardson", "ncg"])
+def test_a_type_that_never_asks_for_the_matrix_fails_as_a_solver_does(snes_type, tmp_path):
+    """The membrane's penalty corrects each Newton step with the factorisation of its iterate; a
+    matrix-free SNES type has none, and its run ends as a solver failure, not as a bug."""
+    res = run(load_scene("configs/smoke.yaml", [f"solver.petsc_options.snes_type={snes_type}"]), tmp_path,
+              MPI.COMM_WORLD)
+    assert res.status == "failed" and res.reason.startswith("Newton failed (SNES reason"), res.reason

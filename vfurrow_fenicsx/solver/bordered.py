@@ -515,7 +515,8 @@ class EquilibriumProblem:
         ``Reduction.correct_step``), then y shortened to the share of it along which every energy
         term allows the state (no surface through itself)."""
         self.write_fields(x)  # where SNES is (a repeat: no work)
-        self.reduction.correct_step(self, y)
+        if self._factorised:  # (SNES types that never ask for the matrix, e.g. nrichardson, have none to correct with)
+            self.reduction.correct_step(self, y)
         if not self.terms:
             return
         start = self.u.x.array.copy()

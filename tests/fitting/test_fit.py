@@ -280,7 +280,7 @@ def test_a_tables_single_factor_is_a_fit_parameter_recovered_from_30_percent_awa
 def test_a_geometric_key_is_fitted_by_differences_of_full_runs(tmp_path):
     """geometry.thickness has no adjoint (no shape derivative): beside an adjoint key its column of the
     Jacobian is two full runs of each iterate (to both target taus), or scipy's differences
-    (jacobian 2-point); both recover 30 um and rate_ac 0.6 from 32 um and 0.5."""
+    (the fit file's jacobian: 2-point); both recover 30 um and rate_ac 0.6 from 32 um and 0.5."""
     truth = run(scene(COARSE_2D, *MEMBRANE, "geometry.thickness=30", "load.stops=[0.3]"), tmp_path / "truth",
                 MPI.COMM_SELF)
     rows = {round(r["tau"], 12): r for r in truth.rows}
@@ -291,7 +291,7 @@ def test_a_geometric_key_is_fitted_by_differences_of_full_runs(tmp_path):
             "max_runs": 30}
     runs = {}
     for jacobian in ("adjoint", "2-point"):
-        result = fit(data, tmp_path / jacobian, MPI.COMM_SELF, jacobian=jacobian)
+        result = fit({**data, "jacobian": jacobian}, tmp_path / jacobian, MPI.COMM_SELF)  # the fit file's key
         assert result.ok and result.fitted["geometry.thickness"] == pytest.approx(30.0, rel=1e-5), jacobian
         assert result.fitted["active.rate_ac"] == pytest.approx(0.6, rel=1e-5), jacobian
         runs[jacobian] = result.forward_runs

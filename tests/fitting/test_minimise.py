@@ -156,6 +156,11 @@ def test_the_objectives_tau_is_a_step_of_every_forward_run():
     assert load.tau_end == pytest.approx(0.5) and load.stops == [0.3]
     with pytest.raises(ConfigError, match="minimise takes its gradients from the adjoint"):
         fit(data, jacobian="2-point")
+    # the fit file's own key, refused as it is read
+    with pytest.raises(ConfigError, match="fit: jacobian: minimise takes its gradients from the adjoint"):
+        load_fit({**data, "jacobian": "2-point"})
+    with pytest.raises(ConfigError, match=r"fit: jacobian: 'central': one of adjoint, 2-point"):
+        load_fit({**data, "jacobian": "central"})
 
 
 @pytest.mark.mpi

@@ -1,7 +1,8 @@
 """Fit files: a scene, the parameters to fit with their bounds, and a target, read and validated.
 
 Owns the fit file (``FIT.yaml``: ``name``, the scene as a study names it, ``base: FILE`` or
-``scene: {...}`` with ``set:`` overrides, ``parameters``, ``target``, ``minimise``, ``max_runs``), its
+``scene: {...}`` with ``set:`` overrides, ``parameters``, ``target``, ``minimise``, ``max_runs``,
+``jacobian``), its
 validation (every error one line naming the file and the key), the targets (h, g, h/g, the
 yolk pressure at given taus; the closure tau, a row without tau), the objective (``minimise``: an
 observable at a tau, the least of it that meets the targets exactly), the target's residuals (relative
@@ -31,8 +32,11 @@ from ..config.overrides import apply_override
 from ..runs.columns import CLOSURE_TAU, SENSITIVE_OBSERVABLES
 from ..study.file import base_and_set, case_id
 
-FIT_KEYS = ("name", "base", "scene", "set", "parameters", "target", "minimise", "max_runs")
+FIT_KEYS = ("name", "base", "scene", "set", "parameters", "target", "minimise", "max_runs", "jacobian")
 DEFAULT_MAX_RUNS = 20
+#: how a fit's Jacobian is made: the sensitivities of each forward run (no extra run), or scipy's
+#: forward differences of full runs (n more runs per Jacobian)
+JACOBIANS = ("adjoint", "2-point")
 RESERVED = ("load.stops",)  # set by the fit for every forward run (beside the study's name and output.dir)
 FIT_CSV = "fit.csv"  # a row per forward run: the parameters, the residuals, the misfit
 FIT_JSON = "fit.json"  # the fitted values, their confidence, the misfit and how the fit ended
@@ -104,6 +108,7 @@ class Fit:
     length: float = 1.0  # um: an outline distance's scale in the misfit (the scene's shell thickness)
     # (tau, observables) of ``minimise``: the least of their sum subject to the targets met exactly; None: least squares
     objective: tuple[float, tuple[str, ...]] | None = None
+    jacobian: str = "adjoint"  # one of JACOBIANS
 
     @property
     def keys(self) -> list[str]:
@@ -412,11 +417,16 @@ def load_fit(path: str | Path | Mapping[str, Any]) -> Fit:
     if isinstance(max_runs, bool) or not isinstance(max_runs, int) or max_runs < 1:
         raise ConfigError(f"{p}: max_runs: a whole number of forward runs, at least 1, got {max_runs!r}")
     objective = _objective(p, data.get("minimise"), targets)
+    jacobian = data.get("jacobian", "adjoint")
+    if jacobian not in JACOBIANS:
+        raise ConfigError(f"{p}: jacobian: {jacobian!r}: one of {', '.join(JACOBIANS)}")
+    if objective and jacobian != "adjoint":
+        raise ConfigError(f"{p}: jacobian: minimise takes its gradients from the adjoint (jacobian: adjoint)")
     if scene.geometry.dimension == 2:
         i = next((i for i, t in enumerate(targets) if t.outline_z is not None), None)
         if i is not None:
             raise ConfigError(f"{p}: target[{i}].z: a 3D body's section; a 2D ring has one section (no z)")
-    fit = Fit(name, p, scene_data, parameters, targets, max_runs, float(scene.geometry.thickness), objective)
+    fit = Fit(name, p, scene_data, parameters, targets, max_runs, float(scene.geometry.thickness), objective, jacobian)
     try:
         fit.scene_at({q.key: q.start for q in parameters})
         for q in parameters:  # each bound a scene the schema takes (a rate > 0, nu < 0.5, ...)

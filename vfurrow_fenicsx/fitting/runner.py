@@ -68,11 +68,10 @@ from ..runs.sensitivity import (
 from ..runs.statuses import COMPLETED
 from ..solver.stepping import SolverState
 from .figure import draw_outlines
-from .file import FIT_CSV, FIT_JSON, FIT_RUN, OUTLINE, RUNS, Fit, MeasuredOutline, entry_label, load_fit, outline_entry
+from .file import FIT_CSV, FIT_JSON, FIT_RUN, JACOBIANS, OUTLINE, RUNS, Fit, MeasuredOutline, entry_label, load_fit, outline_entry
 
 logger = logging.getLogger(__name__)
 
-JACOBIANS = ("adjoint", "2-point")
 FD_STEP = 1e-6  # the relative step of jacobian="2-point"
 OBJECTIVE_TOLERANCE = 1e-9  # SLSQP's ftol on the objective over its start value (minimise)
 KKT_TOLERANCE = 1e-3  # the largest KKT residual (kkt_residual) of a minimise that converged
@@ -386,17 +385,19 @@ def confidence(jac: np.ndarray, residuals: np.ndarray) -> tuple[np.ndarray, floa
 
 
 def fit(source: str | Path | Mapping[str, Any] | Fit, output: str | Path | None = None, comm: MPI.Comm = MPI.COMM_WORLD,
-        resume: bool = False, jacobian: str = "adjoint") -> FitResult:
+        resume: bool = False, jacobian: str | None = None) -> FitResult:
     """Fit the parameters of a fit file (or a mapping of its keys, or a loaded :class:`Fit`) to its target, into ``output``
     (default ``results/<fit name>``; collective): every forward run in ``runs/<id>``, one row each in
     ``fit.csv``, the result in ``fit.json``. ``resume``: a finished run of the same parameter
     values there is read back, not run again (a fit run again with its start retraces its iterates).
     ``jacobian``: ``adjoint`` (the sensitivities, no extra run) or ``2-point`` (scipy's forward
-    differences of full runs). Raises :class:`ConfigError` (bad input, :class:`FitError` for a
-    parameter that cannot be differentiated or a start whose run fails)."""
-    if jacobian not in JACOBIANS:
+    differences of full runs); default the fit file's ``jacobian`` (``adjoint`` unless it says).
+    Raises :class:`ConfigError` (bad input, :class:`FitError` for a parameter that cannot be
+    differentiated or a start whose run fails)."""
+    if jacobian is not None and jacobian not in JACOBIANS:
         raise ConfigError(f"jacobian: {jacobian!r}: one of {', '.join(JACOBIANS)}")
     fit_ = source if isinstance(source, Fit) else load_fit(source)
+    jacobian = fit_.jacobian if jacobian is None else jacobian
     if fit_.objective and jacobian != "adjoint":
         raise ConfigError(f"{fit_.path}: minimise takes its gradients from the adjoint (jacobian: adjoint)")
     folder = Path(output or f"results/{fit_.name}")

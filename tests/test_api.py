@@ -25,6 +25,9 @@ def test_the_package_gives_the_library_functions():
         vf.no_such_name  # noqa: B018
     # dir() lists the library though its calls are loaded on first use
     assert set(vf.API) <= set(dir(vf)) and "annotations" not in dir(vf)
+    # every name of the api module is the package's too (docs/api.md: `vf.<name>`), errors included
+    assert set(vf.API) == set(vf.api.__all__)
+    assert all(getattr(vf, name) is getattr(vf.api, name) for name in vf.api.__all__)
 
 
 def test_load_scene_from_a_file_a_mapping_and_a_preset():

@@ -29,7 +29,7 @@ MIN_DOLFINX = (0, 11)
 
 API = ("load_scene", "run", "resume", "read_run", "load_study", "run_study", "sensitivity", "load_fit", "fit",
        "log_to_console", "RunResult", "RunFolder", "StudyResult", "SensitivityResult", "FitResult", "Scene", "Study", "Fit",
-       "ConfigError")
+       "ConfigError", "INPUT_ERRORS", "ResumeError", "SensitivityError", "FitError", "ResultsError")
 
 
 class DolfinxVersionError(ImportError):
@@ -94,7 +94,7 @@ def reading_versions() -> dict[str, str]:
 
 
 def __getattr__(name: str):
-    if name in ("read_run", "RunFolder"):  # api's own, from its source: reading a run imports no config (pydantic)
+    if name in ("read_run", "RunFolder", "ResultsError"):  # api's own, from its source: reading imports no config (pydantic)
         from . import results
 
         return getattr(results, name)

@@ -104,8 +104,8 @@ def load_scene(source: str | Path | dict[str, Any] | None = None, overrides: lis
                preset: str | None = None) -> Scene:
     """A validated scene from a YAML file (its ``base:`` scenes merged), a mapping of sections,
     or the defaults (None), with ``--set``-style overrides and a preset (``fast``, ``default``,
-    ``accurate``; keys the scene sets itself win over the preset's). :class:`ConfigError`
-    names the offending key."""
+    ``accurate``, ``converged``, ``paper``: ``config.presets.PRESETS``; keys the scene sets itself
+    win over the preset's). :class:`ConfigError` names the offending key."""
     if source is None:
         data: dict[str, Any] = {}
     elif isinstance(source, dict):

@@ -1,5 +1,6 @@
 # The paper's alpha sweep in 2D (figure 9): the plane-strain half ring (cross_section_2d.yaml:
-# mesh size 6, exact yolk, the vitelline circle, tau to 1.9) at alpha = 0, 1, ..., 12 and inf.
+# exact yolk, the vitelline circle, tau to 1.9) at the paper's discretisation (preset paper, mesh
+# size 6) at alpha = 0, 1, ..., 12 and inf.
 # alpha = omega_ac / omega_el with rate_ac = 0.6 throughout; alpha = 0 has no apical
 # constriction, so its elongation rate cannot be derived from alpha and is given explicitly:
 # rate_el = 0.15, the reference's (0.6 / 4). alpha = inf has no elongation (rate_el = 0).

@@ -42,7 +42,8 @@ PRESETS: dict[str, dict[int, dict[str, Any]]] = {
     # at 2.6 times the default's run time; one Q1 layer (every other preset) is 7-11 % off there.
     # 3D (2026-12-24, bench/continuum_3d.py): graded 4.5 to 16 um, 16 along the body, within 0.21 %
     # of the 3D reference (the same element at the default's 2.25 to 8 um) at 0.46 of its dofs;
-    # the reference's 4 layers leave +0.5 % in h and +1.0 to +2.7 % in g (two extrapolations).
+    # against the continuum (Q2 at x2 with 2, 4, 8 layers, to tau 1.9) +0.54 % in h, +0.10 % in g
+    # and +0.44 % in h/g (docs/accuracy.md section 4c, 2026-12-24 afternoon).
     # Layers need geometry.border_width > 0, and without a basal cortex (material.basal_tension)
     # the layered basal surface creases and the run stops
     "converged": {3: {"mesh": {"degree": 2, "layers": 4, "size_circumferential": 4.5, "size_axial": 16.0,

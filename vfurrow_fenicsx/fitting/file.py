@@ -383,6 +383,16 @@ def _objective(p: Path, data: Any, targets: list[Target]) -> tuple[float, tuple[
     return tau, tuple(str(n) for n in names)
 
 
+def checked_jacobian(p: Path, jacobian: Any, objective: tuple | None) -> str:
+    """``jacobian`` if a fit (of file ``p``, with its ``minimise`` objective or None) can take it,
+    else a :class:`ConfigError`: one of JACOBIANS, and the adjoint's alone with an objective."""
+    if jacobian not in JACOBIANS:
+        raise ConfigError(f"{p}: jacobian: {jacobian!r}: one of {', '.join(JACOBIANS)}")
+    if objective and jacobian != "adjoint":
+        raise ConfigError(f"{p}: jacobian: minimise takes its gradients from the adjoint (jacobian: adjoint)")
+    return jacobian
+
+
 def load_fit(path: str | Path | Mapping[str, Any]) -> Fit:
     """Read a fit file, or take a mapping of its keys (a ``base`` then relative to the working
     folder, its messages naming ``fit``), and validate it (the scene at the start values too);
@@ -417,11 +427,7 @@ def load_fit(path: str | Path | Mapping[str, Any]) -> Fit:
     if isinstance(max_runs, bool) or not isinstance(max_runs, int) or max_runs < 1:
         raise ConfigError(f"{p}: max_runs: a whole number of forward runs, at least 1, got {max_runs!r}")
     objective = _objective(p, data.get("minimise"), targets)
-    jacobian = data.get("jacobian", "adjoint")
-    if jacobian not in JACOBIANS:
-        raise ConfigError(f"{p}: jacobian: {jacobian!r}: one of {', '.join(JACOBIANS)}")
-    if objective and jacobian != "adjoint":
-        raise ConfigError(f"{p}: jacobian: minimise takes its gradients from the adjoint (jacobian: adjoint)")
+    jacobian = checked_jacobian(p, data.get("jacobian", "adjoint"), objective)
     if scene.geometry.dimension == 2:
         i = next((i for i, t in enumerate(targets) if t.outline_z is not None), None)
         if i is not None:

@@ -68,7 +68,20 @@ from ..runs.sensitivity import (
 from ..runs.statuses import COMPLETED
 from ..solver.stepping import SolverState
 from .figure import draw_outlines
-from .file import FIT_CSV, FIT_JSON, FIT_RUN, JACOBIANS, OUTLINE, RUNS, Fit, MeasuredOutline, entry_label, load_fit, outline_entry
+from .file import (
+    FIT_CSV,
+    FIT_JSON,
+    FIT_RUN,
+    JACOBIANS,
+    OUTLINE,
+    RUNS,
+    Fit,
+    MeasuredOutline,
+    checked_jacobian,
+    entry_label,
+    load_fit,
+    outline_entry,
+)
 
 logger = logging.getLogger(__name__)
 
@@ -394,12 +407,10 @@ def fit(source: str | Path | Mapping[str, Any] | Fit, output: str | Path | None 
     differences of full runs); default the fit file's ``jacobian`` (``adjoint`` unless it says).
     Raises :class:`ConfigError` (bad input, :class:`FitError` for a parameter that cannot be
     differentiated or a start whose run fails)."""
-    if jacobian is not None and jacobian not in JACOBIANS:
+    if jacobian is not None and jacobian not in JACOBIANS:  # before the file is read: the argument's own error
         raise ConfigError(f"jacobian: {jacobian!r}: one of {', '.join(JACOBIANS)}")
     fit_ = source if isinstance(source, Fit) else load_fit(source)
-    jacobian = fit_.jacobian if jacobian is None else jacobian
-    if fit_.objective and jacobian != "adjoint":
-        raise ConfigError(f"{fit_.path}: minimise takes its gradients from the adjoint (jacobian: adjoint)")
+    jacobian = fit_.jacobian if jacobian is None else checked_jacobian(fit_.path, jacobian, fit_.objective)
     folder = Path(output or f"results/{fit_.name}")
     keys = fit_.keys
     adjoint = jacobian == "adjoint"

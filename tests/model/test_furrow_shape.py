@@ -179,6 +179,46 @@ def test_the_closure_gap_is_the_flanks_least_distance_from_the_plane(full):
         assert furrow_shape(section)["furrow_closed"] == float(gap <= TOUCH)
 
 
+def test_a_full_bodys_flanks_close_by_their_own_distance_within_the_reach():
+    """A full body's closure is its two flanks' meeting, not the mirror plane's: a furrow shifted
+    0.3 um off x = 0 (its flanks meeting at x = 0.3, not 0) is closed; flanks 0.012 um apart close
+    within a reach of 0.015 um (the apical self-contact's 1.5 c) and not within 0.01; closure_gap
+    is half their distance, and its point is a flank point where they are closest."""
+    flank = closed_flank(16)
+    section = _flank_section(flank, True)
+    for shift in (0.3, -0.3):
+        moved = Section(section.circ, section.x + [shift, 0.0, 0.0], section.X)
+        assert closure_gap(moved)[0] == pytest.approx(0.0, abs=1e-12)
+        assert furrow_shape(moved)["furrow_closed"] == 1.0
+    apart = section.x.copy()
+    apart[section.circ > 0, 0] += 0.012  # the right flank 0.012 um off the left one
+    apart = Section(section.circ, apart, section.X)
+    gap, where = closure_gap(apart)
+    assert gap == pytest.approx(0.006, abs=1e-12) and section.circ[where] != 0
+    assert abs(apart.x[where, 0]) == pytest.approx(0.012 if section.circ[where] > 0 else 0.0, abs=1e-12)
+    assert furrow_shape(apart, reach=0.015)["furrow_closed"] == 1.0
+    assert furrow_shape(apart, reach=0.01)["furrow_closed"] == 0.0
+    assert furrow_shape(apart)["furrow_closed"] == 0.0
+    # the cavity between the flanks held apart: the half disc's and the 0.012 um strip beside it
+    # down to the zipped stretch's end (the cavity of a full body with self-contact was 0: no
+    # flank point is on x = 0)
+    disc = A**2 * 16 * math.sin(math.pi / 16)
+    assert furrow_shape(apart, reach=0.015)["cavity_area"] == pytest.approx(disc + 0.012 * (2 * A + 4), rel=1e-3)
+    assert furrow_shape(apart, reach=0.01)["cavity_area"] == 0.0
+
+
+def test_a_3d_full_bodys_flanks_meet_in_space_not_in_their_plane():
+    """The flanks of a 3D section whose points at one reference z lie at different deformed z (a
+    tilted furrow, model.crossings) meet only where they do in space: 1 um apart in z, touching in
+    x-y, they are open; the same flanks at one z are closed."""
+    section = _flank_section(closed_flank(16), True)
+    tilted = section.x.copy()
+    tilted[section.circ > 0, 2] += 1.0
+    assert closure_gap(Section(section.circ, tilted, section.X))[0] == pytest.approx(0.5, abs=1e-12)
+    assert furrow_shape(Section(section.circ, tilted, section.X), reach=0.015)["furrow_closed"] == 0.0
+    assert furrow_shape(section, reach=0.015)["furrow_closed"] == 1.0
+
+
 def test_cavity_with_the_membrane():
     """The flanks are the section before the first point on the membrane (the circle R here)."""
     n = 16

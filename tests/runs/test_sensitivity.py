@@ -12,6 +12,7 @@ from mpi4py import MPI
 
 from conftest import COARSE_2D, COARSE_3D, scene
 from vfurrow_fenicsx.cli import main
+from vfurrow_fenicsx.config import load_scene
 from vfurrow_fenicsx.model.simulation import Simulation
 from vfurrow_fenicsx.runs import sensitivity as sens
 from vfurrow_fenicsx.runs.columns import SENSITIVITY_COLUMNS
@@ -344,6 +345,34 @@ def test_the_closure_tau_matches_full_runs_to_the_locators_tolerance(tmp_path):
     # exactly at the state's tau
     assert by["active.rate_ac"]["dJ_dp"] == pytest.approx(-lo / 1.0, rel=1e-8)
     assert by["active.alpha"]["dJ_dp"] > 0 > by["material.nu"]["dJ_dp"]
+
+
+@pytest.mark.slow
+def test_a_full_rings_closure_by_self_contact_matches_full_runs(tmp_path):
+    """A full ring's flanks close by apical self-contact within its reach (1.5 c) of each other:
+    the closure gap is half their distance less half the reach, a smooth function at the bracket's
+    open end, differentiated as on the mirror plane and against full runs as there (the ring of
+    tests/model/test_self_contact.py, its membrane and yolk; its half ring closes 0.001 later)."""
+    def ring(*extra):
+        return load_scene("configs/cross_section_2d.yaml",
+                          ["preset=paper", "mesh.size=6", "active.alpha=2", "load.tau_end=1.71", "load.steps=9",
+                           f"load.closure_tolerance={CLOSURE_TOL}", "load.stop_at_closure=true", "output.xdmf=false",
+                           "geometry.symmetry=full", *extra])
+    res = run(ring(), tmp_path / "run", MPI.COMM_SELF)
+    assert res.ok and res.rows[-1]["furrow_closed"] == 1.0 and res.rows[-1]["self_contact_pairs"] > 0
+    result = sens.sensitivity(tmp_path / "run", ["active.alpha", "material.nu"], comm=MPI.COMM_SELF,
+                              observables=["closure_tau"])
+    rel = 1e-3
+    for r in result.rows:
+        assert r["observable"] == "closure_tau" and r["differentiable"], r
+        p = r["value"]
+        ends = []
+        for v in (p * (1 + rel), p * (1 - rel)):
+            folder = tmp_path / "fd"
+            shutil.rmtree(folder, ignore_errors=True)
+            ends.append(run(ring(f"{r['key']}={v!r}"), folder, MPI.COMM_SELF).rows[-1]["closure_tau"])
+        fd = (ends[0] - ends[1]) / (2 * rel * p)
+        assert r["dJ_dp"] == pytest.approx(fd, abs=CLOSURE_TOL / (rel * p) + 1e-4 * abs(fd)), r["key"]
 
 
 @pytest.mark.slow

@@ -39,6 +39,8 @@ from dolfinx import geometry
 from dolfinx import mesh as dmesh
 from mpi4py import MPI
 
+from .sections import segment_distances
+
 
 def surface_edges(triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The edges (E, 2) of a triangulation, each once, its nodes in increasing order (sorted),
@@ -47,21 +49,6 @@ def surface_edges(triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     base = int(edges.max(initial=0)) + 1
     key, inverse = np.unique(edges[:, 0].astype(np.int64) * base + edges[:, 1], return_inverse=True)
     return np.column_stack([key // base, key % base]), inverse.reshape(3, -1).T
-
-
-def segment_distances(p1: np.ndarray, p2: np.ndarray, q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
-    """The distances between segments p1 p2 and q1 q2 (rows)."""
-    d1, d2, r = p2 - p1, q2 - q1, p1 - q1
-    a, e = np.einsum("ij,ij->i", d1, d1), np.einsum("ij,ij->i", d2, d2)
-    b, c, f = np.einsum("ij,ij->i", d1, d2), np.einsum("ij,ij->i", d1, r), np.einsum("ij,ij->i", d2, r)
-    den = a * e - b * b
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s = np.where(den > 1e-12 * a * e, np.clip((b * f - c * e) / den, 0.0, 1.0), 0.0)
-        t = (b * s + f) / e
-        t_clipped = np.clip(t, 0.0, 1.0)
-        s = np.where(t == t_clipped, s, np.clip((b * t_clipped - c) / a, 0.0, 1.0))
-    gap = p1 + s[:, None] * d1 - (q1 + t_clipped[:, None] * d2)
-    return np.linalg.norm(gap, axis=1)
 
 
 class SurfaceCrossings:

@@ -9,13 +9,16 @@ lips come from the continuous section, not from its nodes.
 - Without it: the lips are the lowest points of the curve either side of the midline (the
   vertex of a parabola through the lowest point and its neighbours), h = y(midline) -
   y(lips). g is the distance between the two lips.
-- furrow_closed: the two apical flanks meet, i.e. a flank point reaches the mirror plane, or,
-  in a full body with apical self-contact, that contact presses one flank on the other
-  (``touching``: the contact's own test, at its clearance, as the mirror plane's is the plane;
-  it alone decides there, for a body turned by its pin is off x = 0 by round-off);
-  cavity_area: the area the closed flanks enclose with the mirror plane.
-- closure_gap: the flanks' least distance from the mirror plane, whose zero furrow_closed tests
-  (the function a closure sensitivity differentiates).
+- furrow_closed: the two apical flanks of the section meet: in a half body a flank point
+  reaches the mirror plane; in a full body the two flanks' curves come within ``reach`` of each
+  other (a full body's apical self-contact keeps them its clearance apart, and presses within
+  its reach; without it they meet where they cross). One test of the section itself, whatever
+  the body: a full 3D body's contact pairs elsewhere along the body do not close this section.
+- cavity_area: the area the closed flanks enclose: a half body's with the mirror plane, a
+  full body's between its two flanks, up to their outermost meeting.
+- closure_gap: the flanks' least distance from the plane midway between them (a half body's
+  mirror plane; half a full body's flanks' distance), whose zero furrow_closed tests (less half
+  the reach): the function a closure sensitivity differentiates.
 
 The membrane is any :class:`~.vitelline.Obstacle` (its ``project`` gives the gaps).
 """
@@ -26,34 +29,27 @@ import math
 
 import numpy as np
 
-from .sections import Section
+from .sections import Section, segment_closest, segment_distances
 
 
-def furrow_shape(section: Section, membrane=None, tolerance: float = 0.0, touching: bool | None = None) -> dict[str, float]:
+def furrow_shape(section: Section, membrane=None, tolerance: float = 0.0, reach: float = 0.0) -> dict[str, float]:
     """h, g, h/g, closure and the cavity area of an apical section (docs/model.md, section 10);
-    ``touching``: whether the flanks of a full body with apical self-contact press on each other
-    (``model.self_contact``), which then alone says whether the furrow is closed (None: a flank
-    point at the mirror plane x = 0 does, held there in a half body, crossed it in a full one).
+    ``reach``: um, the distance at which a full body's flanks count as closed (its apical
+    self-contact's reach, ``SelfContact.reach``; 0: where they meet). A half body's closure is its
+    flank on the mirror plane.
 
     Without a membrane h is measured from the lips, the lowest points of the continuous
     curve either side of the midline; with one, h is the midline's distance below the
     membrane and g spans the two points where the continuous section leaves it.
     """
     sides = _sides(section)
-    shape = _shape_of(section, sides, membrane, tolerance)
-    if touching is not None:  # the contact keeps the flanks off each other, and off x = 0 it is no test
-        shape["furrow_closed"] = float(touching)
-    return shape
-
-
-def _shape_of(section: Section, sides, membrane, tolerance: float) -> dict[str, float]:
     if membrane is not None:
-        return _furrow_on_membrane(section, sides, membrane, tolerance)
+        return _furrow_on_membrane(section, sides, membrane, tolerance, reach)
     x = section.x
     y_mid = x[sides[0][0], 1]
     nodes = [_lowest_node(x, side) for side in sides]
-    closed = _closed(x, sides, [n + 1 for n in nodes])
-    cavity = _cavity_area(x, sides, [n + 1 for n in nodes])
+    closed = _closed(x, sides, [n + 1 for n in nodes], reach)
+    cavity = _cavity_area(x, sides, [n + 1 for n in nodes], reach)
     if y_mid - min(x[side[n], 1] for side, n in zip(sides, nodes)) <= 0:  # no furrow: the midline is lowest
         return _shape(0.0, 0.0, closed, cavity)
     lips = [_lowest_point(section, side, n) for side, n in zip(sides, nodes)]
@@ -90,11 +86,6 @@ def _span(points: list[np.ndarray]) -> float:
     p_r = points[0][:2]
     p_l = points[1][:2] if len(points) > 1 else p_r * np.array([-1.0, 1.0])
     return float(np.linalg.norm(p_r - p_l))
-
-
-def _mirror(x: np.ndarray, k: int) -> np.ndarray:
-    """x-y positions with the k-th side (0 right, 1 left) folded onto x >= 0."""
-    return x[:, :2] * (np.array([1.0, 1.0]) if k == 0 else np.array([-1.0, 1.0]))
 
 
 # ----------------------------------------------------------------- without the membrane
@@ -136,7 +127,7 @@ DETACHED = 10.0
 """A section point is on the membrane while its gap > -DETACHED * ``vitelline.tolerance``."""
 
 
-def _furrow_on_membrane(section: Section, sides, membrane, tolerance) -> dict[str, float]:
+def _furrow_on_membrane(section: Section, sides, membrane, tolerance, reach: float) -> dict[str, float]:
     x = section.x
     gap = membrane.project(x[:, :membrane.dim]).gap
     threshold = -DETACHED * max(tolerance, 1e-9)
@@ -147,7 +138,7 @@ def _furrow_on_membrane(section: Section, sides, membrane, tolerance) -> dict[st
     sides = [side for side, j in zip(sides, firsts) if j is not None]  # a left side never on: mirror the right
     firsts = [j for j in firsts if j is not None]
     lips = [_detachment(section, side, gap[side], j, threshold) for side, j in zip(sides, firsts)]
-    return _shape(h, _span(lips), _closed(x, sides, firsts), _cavity_area(x, sides, firsts))
+    return _shape(h, _span(lips), _closed(x, sides, firsts, reach), _cavity_area(x, sides, firsts, reach))
 
 
 def _first_on(gap: np.ndarray, threshold: float) -> int | None:
@@ -192,31 +183,74 @@ def _root_in_unit_interval(u_k: float, f_k: float, f_0: float, f_1: float) -> fl
 
 # ----------------------------------------------------------------- closure and the cavity
 TOUCH = 1e-9
-"""um: a flank point at x <= TOUCH (mirrored for a left flank) has reached the mirror plane."""
+"""um: a flank point at x <= TOUCH has reached the mirror plane (flanks this close have met)."""
 
 
-def _closed(x: np.ndarray, sides, ends) -> bool:
-    """A flank point (side positions 1 .. end - 1) reached the plane x = 0."""
-    return _gap(x, sides, ends)[0] <= TOUCH
+def closed_below(reach: float) -> float:
+    """um: the closure_gap at or below which the flanks have closed, for flanks that count as
+    closed within ``reach`` of each other (0: where they meet)."""
+    return max(TOUCH, 0.5 * reach)
+
+
+def _closed(x: np.ndarray, sides, ends, reach: float) -> bool:
+    """The flanks (side positions 1 .. end - 1, and their segments from M) have met: a half
+    body's flank reached the plane x = 0, a full body's two came within ``reach``."""
+    return _gap(x, sides, ends)[0] <= closed_below(reach)
 
 
 def _gap(x: np.ndarray, sides, ends) -> tuple[float, int]:
-    """The flank points' least x (mirrored for a left flank) and the section point that has it
-    (inf, -1 where the flanks have no point)."""
-    best, where = math.inf, -1
-    for k, (side, end) in enumerate(zip(sides, ends)):
-        flank = side[1:end]
-        if len(flank):
-            i = int(np.argmin(_mirror(x, k)[flank, 0]))
-            if _mirror(x, k)[flank[i], 0] < best:
-                best, where = float(_mirror(x, k)[flank[i], 0]), int(flank[i])
-    return best, where
+    """The flanks' least distance from the plane midway between them and the section point
+    nearest where they have it (inf, -1 where a flank has no point): a half body's flank points'
+    least x (its mirror image is twice that away); half the least distance between a full body's
+    two flank curves, each from M to the point before its end, but for their two first segments,
+    which meet at M. A full body's flanks need not be mirror images (a mesoderm off the midline, a
+    body turned by its pin), nor keep off x = 0: its closure is their own meeting. In 3D the
+    distance is the curves' own, not their projection on the section's plane: the material curve
+    of a tilted furrow's flanks has its two points at a reference z at different deformed z
+    (``model.crossings``), where the projection would meet and the flanks do not."""
+    if len(sides) == 1:
+        flank = sides[0][1:ends[0]]
+        if not len(flank):
+            return math.inf, -1
+        i = int(np.argmin(x[flank, 0]))
+        return float(x[flank[i], 0]), int(flank[i])
+    pairs = _flank_segments(x, sides, ends)
+    if pairs is None:
+        return math.inf, -1
+    right, left, i, j, d = pairs
+    k = int(np.argmin(d))
+    # where: of the closest segments' end points (not M), the one nearest the other segment
+    mine, theirs = (x[right[i[k]]], x[right[i[k] + 1]]), (x[left[j[k]]], x[left[j[k] + 1]])
+    near = [(_point_to_segment(x[n], *other), int(n))
+            for n, other in ((right[i[k]], theirs), (right[i[k] + 1], theirs), (left[j[k]], mine),
+                             (left[j[k] + 1], mine)) if n != sides[0][0]]
+    return 0.5 * float(d[k]), min(near)[1]
+
+
+def _flank_segments(x: np.ndarray, sides, ends):
+    """A full body's two flanks (node indices from M, right then left), and every pair of their
+    segments (i, j) but their two first, with their distances; None where a flank has no segment."""
+    right, left = (side[:end] for side, end in zip(sides, ends))
+    if len(right) < 2 or len(left) < 2:
+        return None
+    i, j = (a.ravel() for a in np.meshgrid(np.arange(len(right) - 1), np.arange(len(left) - 1), indexing="ij"))
+    keep = (i > 0) | (j > 0)
+    if not keep.any():
+        return None
+    i, j = i[keep], j[keep]
+    return right, left, i, j, segment_distances(x[right[i]], x[right[i + 1]], x[left[j]], x[left[j + 1]])
+
+
+def _point_to_segment(point: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    t = float(np.clip(np.dot(point - a, b - a) / max(float(np.dot(b - a, b - a)), 1e-300), 0.0, 1.0))
+    return float(np.linalg.norm(point - a - t * (b - a)))
 
 
 def closure_gap(section: Section, membrane=None, tolerance: float = 0.0) -> tuple[float, int]:
-    """um: the flanks' least distance from the mirror plane, the function whose zero is the closure
-    (``furrow_closed`` is closure_gap <= TOUCH, :func:`furrow_shape`'s flanks without ``touching``),
-    and the section point that has it; (inf, -1) where the furrow has no flanks (on the membrane:
+    """um: the flanks' least distance from the plane midway between them (a half body's mirror
+    plane; half a full body's flanks' distance), the function whose zero is the closure
+    (``furrow_closed`` is closure_gap <= ``closed_below(reach)``, :func:`furrow_shape`), and the
+    section point nearest where it is; (inf, -1) where the furrow has no flanks (on the membrane:
     no furrow). A closure sensitivity differentiates it (``runs.sensitivity``)."""
     sides = _sides(section)
     x = section.x
@@ -231,30 +265,57 @@ def closure_gap(section: Section, membrane=None, tolerance: float = 0.0) -> tupl
     return _gap(x, [s for s, _ in kept], [j for _, j in kept])
 
 
-def _cavity_area(x: np.ndarray, sides, ends) -> float:
-    """um^2: the area enclosed between the closed flanks and the mirror plane (0 while open).
+def _cavity_area(x: np.ndarray, sides, ends, reach: float) -> float:
+    """um^2: the area the closed flanks enclose (0 while open): a half body's with its mirror
+    plane, doubled; a full body's between its two flanks (:func:`_cavity_between_flanks`).
 
-    Each flank (side positions 0 .. end - 1, from M) is clipped to x >= 0: where a segment
-    crosses the plane the crossing point is inserted, and points beyond it are put on it
-    (flanks that pass through each other, as in a full body). The clipped flank's points on
-    the plane (x <= TOUCH; M is one) cut it into lobes; the lobes up to the outermost point on
-    the plane are closed off from the outside, each is closed along x = 0 and measured by the
-    shoelace formula. A zipped stretch (points held on the plane) adds nothing. A half body's
-    area is doubled; a full body adds both flanks' lobes, which for a mirror-symmetric furrow
-    is the area the two flanks enclose between M and their outermost meeting point.
+    A half body's flank (side positions 0 .. end - 1, from M) is clipped to x >= 0: where a
+    segment crosses the plane the crossing point is inserted, and points beyond it are put on it
+    (a penalty's flank a little past the plane). The clipped flank's points on the plane
+    (x <= TOUCH; M is one) cut it into lobes; the lobes up to the outermost point on the plane
+    are closed off from the outside, each is closed along x = 0 and measured by the shoelace
+    formula. A zipped stretch (points held on the plane) adds nothing.
     """
+    if len(sides) == 2:
+        return _cavity_between_flanks(x, sides, ends, reach)
+    p = x[sides[0][:ends[0]], :2]
+    clipped = [np.array([0.0, p[0, 1]])]
+    for a, b in zip(p[:-1], p[1:]):
+        if (a[0] > TOUCH and b[0] < -TOUCH) or (a[0] < -TOUCH and b[0] > TOUCH):
+            clipped.append(a + a[0] / (a[0] - b[0]) * (b - a))
+        clipped.append(np.array([max(b[0], 0.0), b[1]]))
+    c = np.array(clipped)
+    on = np.flatnonzero(c[:, 0] <= TOUCH)
     area = 0.0
-    for k, (side, end) in enumerate(zip(sides, ends)):
-        p = _mirror(x, k)[side[:end]]
-        clipped = [np.array([0.0, p[0, 1]])]
-        for a, b in zip(p[:-1], p[1:]):
-            if (a[0] > TOUCH and b[0] < -TOUCH) or (a[0] < -TOUCH and b[0] > TOUCH):
-                clipped.append(a + a[0] / (a[0] - b[0]) * (b - a))
-            clipped.append(np.array([max(b[0], 0.0), b[1]]))
-        c = np.array(clipped)
-        on = np.flatnonzero(c[:, 0] <= TOUCH)
-        for i0, i1 in zip(on[:-1], on[1:]):
-            if i1 > i0 + 1:
-                lobe = c[i0:i1 + 1]
-                area += 0.5 * abs(np.dot(lobe[:, 0], np.roll(lobe[:, 1], -1)) - np.dot(lobe[:, 1], np.roll(lobe[:, 0], -1)))
-    return 2 * area if len(sides) == 1 else area
+    for i0, i1 in zip(on[:-1], on[1:]):
+        if i1 > i0 + 1:
+            area += _shoelace(c[i0:i1 + 1])
+    return 2 * area
+
+
+def _cavity_between_flanks(x: np.ndarray, sides, ends, reach: float) -> float:
+    """um^2: the area a full body's two flanks enclose between M and their outermost meeting: the
+    right flank's outermost segment within the closure distance (``reach``, or touching) of a left
+    one, the two joined across at their closest points. Flanks held the contact's clearance apart
+    (its reach is 1.5 c) along a zipped stretch add that strip, about c times its length; flanks
+    that pass through each other (no self-contact) meet where they cross. For a mirror-symmetric
+    furrow it is the half body's area, whose flanks meet on the plane."""
+    pairs = _flank_segments(x, sides, ends)
+    if pairs is None:
+        return 0.0
+    right, left, i, j, d = pairs
+    met = np.flatnonzero(d <= 2 * closed_below(reach))
+    if not len(met):
+        return 0.0
+    outer = met[np.lexsort((d[met], -i[met]))[0]]  # the outermost right segment, its nearest left one
+    a, b = i[outer], j[outer]
+    s, t = segment_closest(*(np.atleast_2d(x[n, :2]) for n in (right[a], right[a + 1], left[b], left[b + 1])))
+    on_right = x[right[a], :2] + s[0] * (x[right[a + 1], :2] - x[right[a], :2])
+    on_left = x[left[b], :2] + t[0] * (x[left[b + 1], :2] - x[left[b], :2])
+    return _shoelace(np.vstack([x[right[:a + 1], :2], on_right, on_left, x[left[b::-1], :2]]))
+
+
+def _shoelace(polygon: np.ndarray) -> float:
+    """The area of a closed polygon (its points in order, the last joined to the first)."""
+    return 0.5 * abs(float(np.dot(polygon[:, 0], np.roll(polygon[:, 1], -1))
+                           - np.dot(polygon[:, 1], np.roll(polygon[:, 0], -1))))

@@ -246,3 +246,24 @@ def segment_crossings(a: np.ndarray, b: np.ndarray) -> int:
         hit = pairs & (np.abs(denom) > 1e-14) & (t > 0) & (t < 1) & (u > 0) & (u < 1)
         count += int(hit.sum())
     return count
+
+
+def segment_closest(p1: np.ndarray, p2: np.ndarray, q1: np.ndarray, q2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The parameters s, t in [0, 1] of the closest points p1 + s (p2 - p1), q1 + t (q2 - q1) of
+    segments p1 p2 and q1 q2 (rows; a segment of no length is its point)."""
+    d1, d2, r = p2 - p1, q2 - q1, p1 - q1
+    a, e = np.einsum("ij,ij->i", d1, d1), np.einsum("ij,ij->i", d2, d2)
+    b, c, f = np.einsum("ij,ij->i", d1, d2), np.einsum("ij,ij->i", d1, r), np.einsum("ij,ij->i", d2, r)
+    den = a * e - b * b
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.where(den > 1e-12 * a * e, np.clip((b * f - c * e) / den, 0.0, 1.0), 0.0)
+        t = np.where(e > 0, (b * s + f) / e, 0.0)
+        t_clipped = np.clip(t, 0.0, 1.0)
+        s = np.where((t == t_clipped) | (a <= 0), s, np.clip((b * t_clipped - c) / a, 0.0, 1.0))
+    return s, t_clipped
+
+
+def segment_distances(p1: np.ndarray, p2: np.ndarray, q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
+    """The distances between segments p1 p2 and q1 q2 (rows)."""
+    s, t = segment_closest(p1, p2, q1, q2)
+    return np.linalg.norm(p1 + s[:, None] * (p2 - p1) - (q1 + t[:, None] * (q2 - q1)), axis=1)

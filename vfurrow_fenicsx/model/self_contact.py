@@ -142,8 +142,8 @@ from dolfinx import fem
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from .crossings import segment_distances
 from .jets import Jet, cross, dot, fade, unit
+from .sections import segment_distances
 from .smooth_surface import closest_points, nodal_normals, node_triangles, patch_bulge, patch_terms
 
 #: a node is tested against a facet only where their normals are further apart than 90 deg:
@@ -838,12 +838,6 @@ class SurfaceSelfContact:
             self.facets = np.stack([seg, (seg + 1) % n], axis=1)
         else:  # the probe's triangles, as positions in the surface (its order in 3D)
             self.facets = triangles
-        # the reference axial span of each node's facets: a 3D section's flanks touch where a
-        # pair's node spans the section's z
-        z = probe.X[order][:, 2]
-        self.z_span = np.full((n, 2), [np.inf, -np.inf])
-        np.minimum.at(self.z_span[:, 0], self.facets.ravel(), np.repeat(z[self.facets].min(axis=1), dim))
-        np.maximum.at(self.z_span[:, 1], self.facets.ravel(), np.repeat(z[self.facets].max(axis=1), dim))
         if depth is None:  # half an element layer, at most DEPTH_SEGMENTS of the surface's facet edges
             edges = np.linalg.norm(self.X[self.facets[:, 1]] - self.X[self.facets[:, 0]], axis=1)
             depth = min(half_layer, DEPTH_SEGMENTS * float(np.median(edges)))
@@ -1150,17 +1144,11 @@ class SelfContact:
             t = min(t, step_fraction(x0, x1, c.facets, c.sign, c.depth, c.clearance))
         return t
 
-    def touching(self, surface: str, z: float | None = None) -> bool:
-        """Whether a node of ``surface`` presses on another part of it at the current fields (3D:
-        at the reference axial position ``z``, a node whose facets span it)."""
-        for c in self.surfaces:
-            if c.surface == surface:
-                slave = c.pairs(self._positions(c)).slave
-                if z is None and len(slave):
-                    return True
-                if z is not None and np.any((c.z_span[slave, 0] <= z) & (z <= c.z_span[slave, 1])):
-                    return True
-        return False
+    @property
+    def reach(self) -> float:
+        """um: the gap below which a node presses on its surface (:attr:`SurfaceSelfContact.reach`,
+        one clearance for all): a full body's flanks this close have closed (``model.furrow``)."""
+        return (1 + ONSET) * self.clearance
 
     def counts(self) -> int:
         """The nodes pressed on their own surface, over the surfaces (the same on every rank)."""

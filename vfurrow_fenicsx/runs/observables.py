@@ -14,7 +14,7 @@ definitions of h, g, closure and the cavity are ``model.furrow``'s; the sections
 ``model.sections``' (built from the mesh's structured node indices, the one definition the
 figures use too). ``closure_tau`` is the tau of the first converged step with
 ``furrow_closed`` = 1 (NaN before), which ``closure.ClosureLocator`` then locates inside that
-step; ``cavity_area`` the area the closed flanks enclose with the mirror plane.
+step; ``cavity_area`` the area the closed flanks enclose (with the mirror plane in a half body).
 """
 
 from __future__ import annotations
@@ -238,13 +238,17 @@ def observed_section(sim, probe) -> Section:
 
 def furrow_at_section(sim) -> dict[str, float]:
     """h, g, h/g, closure and the cavity at the observed cross-section, for the current fields (collective)."""
-    geo = sim.scene.geometry
     section = observed_section(sim, sim.apical)
+    return furrow_shape(section, sim.membrane, sim.scene.vitelline.tolerance, closure_reach(sim))
+
+
+def closure_reach(sim) -> float:
+    """um: how close a full body's flanks count as closed: its apical self-contact's reach (the
+    contact keeps them its clearance apart and presses within the reach); 0 (where they meet)
+    without it, and on a mirror plane."""
+    geo = sim.scene.geometry
     apical = geo.symmetry == "full" and "apical" in sim.scene.self_contact_surfaces
-    # 3D: the flanks touch at the section where a pressing node's facets span its reference z
-    z = float(np.mean(section.X[:, 2])) if geo.dimension == 3 else None
-    touching = sim.self_contact.touching("apical", z) if apical else None
-    return furrow_shape(section, sim.membrane, sim.scene.vitelline.tolerance, touching)
+    return sim.self_contact.reach if apical else 0.0
 
 
 def _furrow(step) -> dict[str, float]:

@@ -50,7 +50,7 @@ from mpi4py import MPI
 from ..config import ConfigError, Scene, get_key, pair_key, parse_scene, schema_section, set_key
 from ..model.active import Schedule
 from ..model.contact import PenaltyContact
-from ..model.furrow import TOUCH, closure_gap, furrow_shape
+from ..model.furrow import closed_below, closure_gap, furrow_shape
 from ..model.material import NeoHookean
 from ..model.sections import NOT_TRUNK, Section, material_section
 from ..model.simulation import Simulation
@@ -69,7 +69,7 @@ from .columns import (
     furrow_depth_column,
 )
 from .files import SENSITIVITIES_CSV, RecordError, read_record
-from .observables import observed_section, section_depth
+from .observables import closure_reach, observed_section, section_depth
 from .statuses import STOPPED
 
 logger = logging.getLogger(__name__)
@@ -617,9 +617,6 @@ def resolve_observables(sim: Simulation, names: Sequence[str] | None) -> list[st
         return [n for n, o in SENSITIVE.items() if o.default and o.applies(sim) is None]
     for name in names:
         if name == CLOSURE_TAU:
-            why = _closure_refused(sim)
-            if why is not None:
-                raise SensitivityError(f"observable {name}: {why}")
             continue
         if sensitive(sim, name) is None:
             depths = ([furrow_depth_column(s) for s in sim.scene.output.yolk_sections]
@@ -890,16 +887,12 @@ def closure_bracket(record: dict[str, Any], rows: Sequence[dict[str, Any]]) -> C
 
 
 def _closure_gap(sim: Simulation, raw: Section) -> float:
+    """um: the closure gap less the gap at which the flanks count as closed (``closed_below``):
+    the function whose zero is the closure, on a mirror plane as between a full body's flanks."""
     probe = _GivenSection(raw)
     shim = SimpleNamespace(scene=sim.scene, apical=probe, membrane=sim.membrane)
-    return closure_gap(observed_section(shim, probe), sim.membrane, sim.scene.vitelline.tolerance)[0]
-
-
-def _closure_refused(sim: Simulation) -> str | None:
-    geo = sim.scene.geometry
-    if geo.symmetry == "full" and "apical" in sim.scene.self_contact_surfaces:
-        return "the flanks of a full body meet by apical self-contact, whose test is no smooth gap (not differentiated)"
-    return None
+    gap = closure_gap(observed_section(shim, probe), sim.membrane, sim.scene.vitelline.tolerance)[0]
+    return gap - closed_below(closure_reach(sim))
 
 
 def _residual_tau_derivative(sim: Simulation) -> np.ndarray:
@@ -944,8 +937,8 @@ def closure_sensitivities(sim: Simulation, keys: Sequence[str], bracket: Closure
     _residual_at(sim)
     raw = _raw_section(sim)
     c = _closure_gap(sim, raw)
-    why = [w for w in (_closure_refused(sim),) if w]
-    if not math.isfinite(c) or c <= TOUCH:
+    why = []
+    if not math.isfinite(c) or c <= 0:
         why.append(f"the state at tau = {bracket.open:.6g} has no open flanks (gap {c:.3g} um)")
     derivatives, dc_dtau = {key: math.nan for key in keys}, math.nan
     if not why:
@@ -1223,8 +1216,7 @@ def sensitivity(folder: str | Path, keys: Sequence[str] | None = None, step: int
         rest = [k for k in keys or () if k not in geometric]
         keys = resolve_keys(sim, rest) if rest or not keys else []
         closed = closure_bracket(record, point.rows) is not None  # by default closure_tau where the run closed
-        names = resolve_observables(sim, observables) + ([CLOSURE_TAU] if not observables and closed and
-                                                         _closure_refused(sim) is None else [])
+        names = resolve_observables(sim, observables) + ([CLOSURE_TAU] if not observables and closed else [])
         on_step = [n for n in names if n != CLOSURE_TAU]
         rows, timings, newton, iterations, tau = [], Timings(), 0.0, 0, point.tau
         if on_step:

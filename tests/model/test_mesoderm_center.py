@@ -165,8 +165,9 @@ def test_a_3d_body_turned_with_its_mesoderm_gives_the_centred_furrow(tmp_path, m
 def test_a_3d_furrow_off_the_midline_closes_by_self_contact_as_the_centred_body(tmp_path):
     """A mesoderm 20 deg off the midline on the full body (auto): its flanks close by self-contact
     (facets, the coarse body of docs/model.md section 9) at the centred quarter body's closure tau
-    on its mirror plane (within the closure tolerance either side; step for step the centred full
-    body's, 1.2172 against the quarter's 1.2291), with no written crossing."""
+    on its mirror plane (within the closure tolerance either side: 1.2365, the middle of its short
+    closure step, against the quarter's bisected 1.2340; located to 0.001 the centred full body
+    meets at 1.2299 and the quarter at 1.2308), with no written crossing."""
     keys = ["mesh.size=20", "active.alpha=1", "active.wedge=exponential", "self_contact.surfaces=apical",
             "load.tau_end=1.3", "load.steps=4"]
     rows = {}

@@ -26,14 +26,21 @@ def _closure(steps: int, folder, tolerance: float = 0.01):
 
 @pytest.mark.slow
 def test_the_located_closure_agrees_with_ten_times_finer_load_steps(tmp_path):
-    coarse, fine = _closure(8, tmp_path / "coarse"), _closure(80, tmp_path / "fine")
+    # the fine grid's steps (0.02) within twice its tolerance: its closure step is its own bracket
+    coarse, fine = _closure(8, tmp_path / "coarse"), _closure(80, tmp_path / "fine", tolerance=0.0101)
     grid = _closure(80, tmp_path / "grid", tolerance=0.0)  # the fine grid's own first closed step
     located = coarse.rows[-1]["closure_tau"]
-    assert abs(located - fine.rows[-1]["closure_tau"]) <= 0.01
+    assert abs(located - fine.rows[-1]["closure_tau"]) <= 0.01 + 0.0101  # each within its tolerance
     first_closed = grid.rows[-1]["closure_tau"]
     assert first_closed - 0.02 - 0.01 <= located <= first_closed + 0.01  # the fine grid brackets it within 0.02
     lo, hi = coarse.record["closure_bisection"]["bracket"]
     assert hi - lo <= 0.02 and lo < located < hi
+    # the fine grid's closure step, as short as a bracket: its middle, no solve (not its closed
+    # end, which is up to twice the tolerance past the meeting)
+    short = fine.record["closure_bisection"]
+    assert short["solves"] == 0 and short["bracket"][1] == pytest.approx(first_closed)
+    assert short["bracket"][1] - short["bracket"][0] == pytest.approx(0.02)
+    assert fine.rows[-1]["closure_tau"] == pytest.approx(first_closed - 0.01)
     # the run goes on from the step's own state: the bisection changes nothing else
     plain = _closure(8, tmp_path / "plain", tolerance=0.0)
     assert plain.rows[-1]["closure_tau"] == pytest.approx(1.4)

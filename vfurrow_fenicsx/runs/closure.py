@@ -4,7 +4,8 @@ Owns :class:`ClosureLocator`, the step observer that, at the first converged ste
 flanks meet (``furrow_closed`` = 1), bisects that step: from the state of the step before it
 (kept after every converged step) it solves the model at the middle tau, asks whether the
 flanks meet there, and halves the bracket until it is at most twice ``load.closure_tolerance``
-wide. The step's ``closure_tau`` (and the run state the observables keep, so every later row
+wide (a step already that short, cut by failed attempts, is its own bracket: no solve). The
+step's ``closure_tau`` (and the run state the observables keep, so every later row
 and a resumed run have it too) becomes the bracket's middle, within +- the tolerance of where
 the flanks first meet; the model is then put back exactly into the step's own state, so the
 run goes on as if nothing had been solved. The bisection's solves are in run.json
@@ -42,8 +43,11 @@ class ClosureLocator:
         closed = step.row.get("furrow_closed") == 1.0
         if not self.done and closed:
             self.open_side = self.before
-            if self.tolerance > 0 and step.tau - self.before.tau > 2 * self.tolerance:
-                located, self.open_side = self._bisect(step.tau)
+            if self.tolerance > 0:
+                if step.tau - self.before.tau > 2 * self.tolerance:
+                    located, self.open_side = self._bisect(step.tau)
+                else:  # a step as short as the bracket already (cut by failed attempts): its middle
+                    located = self._bracketed(self.before.tau, step.tau, 0, 0, "")
                 self.observables.state[CLOSURE_TAU] = located
                 step.row[CLOSURE_TAU] = located
         self.done = self.done or closed
@@ -73,9 +77,13 @@ class ClosureLocator:
         finally:  # the step's own state, exactly
             after.restore(sim.problem)
             sim.apply_tau(tau)
+        return self._bracketed(lo, hi, solves, iterations, ended_early), base
+
+    def _bracketed(self, lo: float, hi: float, solves: int, iterations: int, ended_early: str) -> float:
+        """The bracket's middle, within half its width of the flanks' meeting, recorded in run.json."""
         located = 0.5 * (lo + hi)
         self.record["closure_bisection"] = {"bracket": [lo, hi], "closure_tau": located, "solves": solves,
                                             "iterations": iterations, "ended_early": ended_early or None}
         logger.info("  closure located at tau %.4f (between %.4f and %.4f, %d solves%s)", located, lo, hi, solves,
                     f"; {ended_early}" if ended_early else "")
-        return located, base
+        return located

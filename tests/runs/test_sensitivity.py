@@ -375,6 +375,17 @@ def test_a_full_rings_closure_by_self_contact_matches_full_runs(tmp_path):
         assert r["dJ_dp"] == pytest.approx(fd, abs=CLOSURE_TOL / (rel * p) + 1e-4 * abs(fd)), r["key"]
 
 
+def test_a_full_3d_bodys_closure_is_refused_with_its_reason():
+    """A full 3D body's flanks close on each other's surface, off the section's curve, which the
+    section's gradient does not follow: closure_tau is refused in one line that says so."""
+    sim = Simulation(load_scene("configs/alpha4.yaml", ["geometry.symmetry=full", "mesh.size=20"]), MPI.COMM_SELF)
+    try:
+        with pytest.raises(sens.SensitivityError, match="full 3D body's flanks close on each other's surface"):
+            sens.resolve_observables(sim, ["closure_tau"])
+    finally:
+        sim.destroy()
+
+
 @pytest.mark.slow
 def test_closure_tau_of_a_run_that_did_not_close(tmp_path):
     res = run(scene(COARSE_2D, "output.xdmf=false", "load.steps=2"), tmp_path, MPI.COMM_SELF)

@@ -26,17 +26,31 @@ The membrane is any :class:`~.vitelline.Obstacle` (its ``project`` gives the gap
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
-from .sections import Section, segment_closest, segment_distances
+from .sections import NOT_TRUNK, Section, point_triangle_distances, segment_closest, segment_distances
 
 
-def furrow_shape(section: Section, membrane=None, tolerance: float = 0.0, reach: float = 0.0) -> dict[str, float]:
+@dataclass(frozen=True)
+class FlankSurface:
+    """A 3D full body's apical surface in the section's frame: its nodes' current positions
+    (N, 3), its triangles (F, 3) and each node's structured (circumferential, axial) indices
+    (N, 2), the section's own."""
+
+    x: np.ndarray
+    triangles: np.ndarray
+    structure: np.ndarray
+
+
+def furrow_shape(section: Section, membrane=None, tolerance: float = 0.0, reach: float = 0.0,
+                 surface: FlankSurface | None = None) -> dict[str, float]:
     """h, g, h/g, closure and the cavity area of an apical section (docs/model.md, section 10);
     ``reach``: um, the distance at which a full body's flanks count as closed (its apical
-    self-contact's reach, ``SelfContact.reach``; 0: where they meet). A half body's closure is its
-    flank on the mirror plane.
+    self-contact's reach, ``SelfContact.reach``; 0: where they meet); ``surface``: a 3D full
+    body's apical surface, whose other flank a section point may meet off the section's curve (a
+    tilted furrow). A half body's closure is its flank on the mirror plane.
 
     Without a membrane h is measured from the lips, the lowest points of the continuous
     curve either side of the midline; with one, h is the midline's distance below the
@@ -44,12 +58,13 @@ def furrow_shape(section: Section, membrane=None, tolerance: float = 0.0, reach:
     """
     sides = _sides(section)
     if membrane is not None:
-        return _furrow_on_membrane(section, sides, membrane, tolerance, reach)
+        return _furrow_on_membrane(section, sides, membrane, tolerance, reach, surface)
     x = section.x
     y_mid = x[sides[0][0], 1]
     nodes = [_lowest_node(x, side) for side in sides]
-    closed = _closed(x, sides, [n + 1 for n in nodes], reach)
-    cavity = _cavity_area(x, sides, [n + 1 for n in nodes], reach)
+    flanks = _Flanks(section, sides, [n + 1 for n in nodes], surface)
+    closed = flanks.gap()[0] <= closed_below(reach)
+    cavity = flanks.cavity(reach)
     if y_mid - min(x[side[n], 1] for side, n in zip(sides, nodes)) <= 0:  # no furrow: the midline is lowest
         return _shape(0.0, 0.0, closed, cavity)
     lips = [_lowest_point(section, side, n) for side, n in zip(sides, nodes)]
@@ -127,7 +142,7 @@ DETACHED = 10.0
 """A section point is on the membrane while its gap > -DETACHED * ``vitelline.tolerance``."""
 
 
-def _furrow_on_membrane(section: Section, sides, membrane, tolerance, reach: float) -> dict[str, float]:
+def _furrow_on_membrane(section: Section, sides, membrane, tolerance, reach: float, surface) -> dict[str, float]:
     x = section.x
     gap = membrane.project(x[:, :membrane.dim]).gap
     threshold = -DETACHED * max(tolerance, 1e-9)
@@ -138,7 +153,8 @@ def _furrow_on_membrane(section: Section, sides, membrane, tolerance, reach: flo
     sides = [side for side, j in zip(sides, firsts) if j is not None]  # a left side never on: mirror the right
     firsts = [j for j in firsts if j is not None]
     lips = [_detachment(section, side, gap[side], j, threshold) for side, j in zip(sides, firsts)]
-    return _shape(h, _span(lips), _closed(x, sides, firsts, reach), _cavity_area(x, sides, firsts, reach))
+    flanks = _Flanks(section, sides, firsts, surface)
+    return _shape(h, _span(lips), flanks.gap()[0] <= closed_below(reach), flanks.cavity(reach))
 
 
 def _first_on(gap: np.ndarray, threshold: float) -> int | None:
@@ -192,53 +208,174 @@ def closed_below(reach: float) -> float:
     return max(TOUCH, 0.5 * reach)
 
 
-def _closed(x: np.ndarray, sides, ends, reach: float) -> bool:
-    """The flanks (side positions 1 .. end - 1, and their segments from M) have met: a half
-    body's flank reached the plane x = 0, a full body's two came within ``reach``."""
-    return _gap(x, sides, ends)[0] <= closed_below(reach)
+class _Flanks:
+    """The flanks of a section: each side's points from M (position 0) to the point before
+    ``end`` (the lip's, or the first on the membrane), and their meeting.
 
+    Half body: a flank point's least x is its distance from the mirror plane (its mirror image is
+    twice that away). Full body: the two flanks' least distance, halved, so that it is the
+    distance from the plane midway between them: between the two flank curves, but for their two
+    first segments, which meet at M, and with ``surface`` (3D) also from each flank's points to
+    the other flank's triangles. A full body's flanks need not be mirror images (a mesoderm off
+    the midline, a body turned by its pin), nor keep off x = 0: its closure is their own meeting.
+    In 3D the distances are in space, not projected on the section's plane: a tilted furrow's
+    material section has its two flanks' points at one reference z at different deformed z
+    (``model.crossings``), where the projection would meet and the flanks need not; its flanks
+    touch where a point of one is on the other's surface, at another material z."""
 
-def _gap(x: np.ndarray, sides, ends) -> tuple[float, int]:
-    """The flanks' least distance from the plane midway between them and the section point
-    nearest where they have it (inf, -1 where a flank has no point): a half body's flank points'
-    least x (its mirror image is twice that away); half the least distance between a full body's
-    two flank curves, each from M to the point before its end, but for their two first segments,
-    which meet at M. A full body's flanks need not be mirror images (a mesoderm off the midline, a
-    body turned by its pin), nor keep off x = 0: its closure is their own meeting. In 3D the
-    distance is the curves' own, not their projection on the section's plane: the material curve
-    of a tilted furrow's flanks has its two points at a reference z at different deformed z
-    (``model.crossings``), where the projection would meet and the flanks do not."""
-    if len(sides) == 1:
-        flank = sides[0][1:ends[0]]
-        if not len(flank):
-            return math.inf, -1
-        i = int(np.argmin(x[flank, 0]))
-        return float(x[flank[i], 0]), int(flank[i])
-    pairs = _flank_segments(x, sides, ends)
-    if pairs is None:
-        return math.inf, -1
-    right, left, i, j, d = pairs
-    k = int(np.argmin(d))
-    # where: of the closest segments' end points (not M), the one nearest the other segment
-    mine, theirs = (x[right[i[k]]], x[right[i[k] + 1]]), (x[left[j[k]]], x[left[j[k] + 1]])
-    near = [(_point_to_segment(x[n], *other), int(n))
-            for n, other in ((right[i[k]], theirs), (right[i[k] + 1], theirs), (left[j[k]], mine),
-                             (left[j[k] + 1], mine)) if n != sides[0][0]]
-    return 0.5 * float(d[k]), min(near)[1]
+    def __init__(self, section: Section, sides, ends, surface: FlankSurface | None = None):
+        self.section, self.x, self.sides, self.ends = section, section.x, sides, list(ends)
+        self.surface = surface if len(sides) == 2 else None
 
+    def gap(self) -> tuple[float, int]:
+        """um: the flanks' least distance from the plane midway between them, and the section
+        point nearest where they have it (inf, -1 where a flank has no point)."""
+        x = self.x
+        if len(self.sides) == 1:
+            flank = self.sides[0][1:self.ends[0]]
+            if not len(flank):
+                return math.inf, -1
+            i = int(np.argmin(x[flank, 0]))
+            return float(x[flank[i], 0]), int(flank[i])
+        best = (math.inf, -1)
+        pairs = self._segment_pairs()
+        if pairs is not None:
+            right, left, i, j, d = pairs
+            k = int(np.argmin(d))
+            # where: of the closest segments' end points (not M), the one nearest the other segment
+            mine, theirs = (x[right[i[k]]], x[right[i[k] + 1]]), (x[left[j[k]]], x[left[j[k] + 1]])
+            near = [(_point_to_segment(x[n], *other), int(n))
+                    for n, other in ((right[i[k]], theirs), (right[i[k] + 1], theirs), (left[j[k]], mine),
+                                     (left[j[k] + 1], mine)) if n != self.sides[0][0]]
+            best = (0.5 * float(d[k]), min(near)[1])
+        for points, d in self._surface_distances():
+            if len(d) and 0.5 * float(d.min()) < best[0]:
+                best = (0.5 * float(d.min()), int(points[int(np.argmin(d))]))
+        return best
 
-def _flank_segments(x: np.ndarray, sides, ends):
-    """A full body's two flanks (node indices from M, right then left), and every pair of their
-    segments (i, j) but their two first, with their distances; None where a flank has no segment."""
-    right, left = (side[:end] for side, end in zip(sides, ends))
-    if len(right) < 2 or len(left) < 2:
-        return None
-    i, j = (a.ravel() for a in np.meshgrid(np.arange(len(right) - 1), np.arange(len(left) - 1), indexing="ij"))
-    keep = (i > 0) | (j > 0)
-    if not keep.any():
-        return None
-    i, j = i[keep], j[keep]
-    return right, left, i, j, segment_distances(x[right[i]], x[right[i + 1]], x[left[j]], x[left[j + 1]])
+    def cavity(self, reach: float) -> float:
+        """um^2: the area the closed flanks enclose (0 while open): a half body's with its mirror
+        plane, doubled; a full body's between its two flanks (:meth:`_between`).
+
+        A half body's flank (from M) is clipped to x >= 0: where a segment crosses the plane the
+        crossing point is inserted, and points beyond it are put on it (a penalty's flank a little
+        past the plane). The clipped flank's points on the plane (x <= TOUCH; M is one) cut it
+        into lobes; the lobes up to the outermost point on the plane are closed off from the
+        outside, each is closed along x = 0 and measured by the shoelace formula. A zipped
+        stretch (points held on the plane) adds nothing.
+        """
+        if len(self.sides) == 2:
+            return self._between(reach)
+        p = self.x[self.sides[0][:self.ends[0]], :2]
+        clipped = [np.array([0.0, p[0, 1]])]
+        for a, b in zip(p[:-1], p[1:]):
+            if (a[0] > TOUCH and b[0] < -TOUCH) or (a[0] < -TOUCH and b[0] > TOUCH):
+                clipped.append(a + a[0] / (a[0] - b[0]) * (b - a))
+            clipped.append(np.array([max(b[0], 0.0), b[1]]))
+        c = np.array(clipped)
+        on = np.flatnonzero(c[:, 0] <= TOUCH)
+        area = 0.0
+        for i0, i1 in zip(on[:-1], on[1:]):
+            if i1 > i0 + 1:
+                area += _shoelace(c[i0:i1 + 1])
+        return 2 * area
+
+    def _between(self, reach: float) -> float:
+        """um^2: the area a full body's two flanks enclose between M and their outermost meeting:
+        the right flank's outermost point within the closure distance (``reach``, or touching) of
+        the left flank (a segment's closest point to a left segment, or a point near the left
+        flank's surface), joined across to the nearest point of the left curve. Flanks held the
+        contact's clearance apart (its reach is 1.5 c) along a zipped stretch add that strip, about
+        c times its length; flanks that pass through each other (no self-contact) meet where they
+        cross. For a mirror-symmetric furrow it is the half body's area, whose flanks meet on the
+        plane."""
+        x, within = self.x, 2 * closed_below(reach)
+        right, left = (side[:end] for side, end in zip(self.sides, self.ends))
+        meetings = []  # (the right curve's segment, the share along it) of each meeting
+        pairs = self._segment_pairs()
+        if pairs is not None:
+            _, _, i, j, d = pairs
+            for k in np.flatnonzero(d <= within):
+                s, _ = segment_closest(*(np.atleast_2d(x[n]) for n in (right[i[k]], right[i[k] + 1],
+                                                                      left[j[k]], left[j[k] + 1])))
+                meetings.append((int(i[k]), float(s[0])))
+        near = self._surface_distances()  # each flank's points near the other's surface
+        if near:
+            for p in near[0][0][near[0][1] <= within]:
+                meetings.append((int(np.flatnonzero(right == p)[0]) - 1, 1.0))
+            for p in near[1][0][near[1][1] <= within]:  # a left point: the right curve's nearest
+                b = int(np.flatnonzero(left == p)[0])
+                meetings.append(self._joined(left, right, b - 1, 1.0))
+        if not meetings or len(left) < 2:
+            return 0.0
+        area, last = 0.0, (0, 0.0, 0, 0.0)  # the lobes from M, each between two meetings
+        for a, s in sorted(set(meetings)):
+            b, t = self._joined(right, left, a, s)
+            lobe = np.vstack([self._along(right, *last[:2], a, s), self._along(left, *last[2:], b, t)[::-1]])
+            # a lobe of the flanks' own side (their wall round the cavity, clockwise from M's right:
+            # negative by the shoelace) encloses; one where they passed through each other, none
+            area += max(0.0, -_signed_area(lobe))
+            last = (a, s, b, t)
+        return area
+
+    def _joined(self, mine, other, a: int, s: float) -> tuple[int, float]:
+        """The other flank curve's segment and share nearest (x-y) to this one's point at (a, s)."""
+        x = self.x
+        p = x[mine[a], :2] + s * (x[mine[a + 1], :2] - x[mine[a], :2])
+        js = np.arange(1 if a == 0 else 0, len(other) - 1)  # the two first segments meet at M
+        if not len(js):
+            return 0, 0.0
+        P = np.repeat(np.r_[p, 0.0][None], len(js), axis=0)
+        q1, q2 = np.c_[x[other[js], :2], np.zeros(len(js))], np.c_[x[other[js + 1], :2], np.zeros(len(js))]
+        _, t = segment_closest(P, P, q1, q2)
+        k = int(np.argmin(np.linalg.norm(P - (q1 + t[:, None] * (q2 - q1)), axis=1)))
+        return int(js[k]), float(t[k])
+
+    def _along(self, curve, a0: int, s0: float, a1: int, s1: float) -> np.ndarray:
+        """The x-y points of a flank curve from (segment a0, share s0) to (a1, s1), both ends on it."""
+        x = self.x[curve, :2]
+        start, end = x[a0] + s0 * (x[a0 + 1] - x[a0]), x[a1] + s1 * (x[a1 + 1] - x[a1])
+        return np.vstack([start, x[a0 + 1:a1 + 1], end])
+
+    def _segment_pairs(self):
+        """A full body's two flanks (point indices from M, right then left), and every pair of
+        their segments (i, j) but their two first, with their distances; None where a flank has
+        no segment."""
+        x = self.x
+        right, left = (side[:end] for side, end in zip(self.sides, self.ends))
+        if len(right) < 2 or len(left) < 2:
+            return None
+        i, j = (a.ravel() for a in np.meshgrid(np.arange(len(right) - 1), np.arange(len(left) - 1), indexing="ij"))
+        keep = (i > 0) | (j > 0)
+        if not keep.any():
+            return None
+        i, j = i[keep], j[keep]
+        return right, left, i, j, segment_distances(x[right[i]], x[right[i + 1]], x[left[j]], x[left[j + 1]])
+
+    def _surface_distances(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        """With ``surface``: for each flank (right, then left) its points (but M) and their
+        distances from the other flank's triangles (its nodes' circumferential indices between
+        M's and its lip's, on the trunk); [] without it."""
+        surface = self.surface
+        if surface is None:
+            return []
+        circ = self.section.circ
+        sides = [side[:end] for side, end in zip(self.sides, self.ends)]
+        tri_circ = surface.structure[surface.triangles, 0]
+        trunk = (surface.structure[surface.triangles, 1] != NOT_TRUNK).all(axis=1)
+        out = []
+        for mine, other in ((sides[0], sides[1]), (sides[1], sides[0])):
+            points = mine[1:]
+            lo, hi = sorted((0, int(circ[other[-1]])))
+            facing = surface.triangles[trunk & (tri_circ >= lo).all(axis=1) & (tri_circ <= hi).all(axis=1)]
+            if not len(points) or not len(facing) or len(other) < 2:
+                out.append((points[:0], np.zeros(0)))
+                continue
+            P = np.repeat(self.x[points], len(facing), axis=0)
+            T = np.tile(facing, (len(points), 1))
+            d = point_triangle_distances(P, *(surface.x[T[:, k]] for k in range(3))).reshape(len(points), -1)
+            out.append((points, d.min(axis=1)))
+        return out
 
 
 def _point_to_segment(point: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
@@ -246,76 +383,33 @@ def _point_to_segment(point: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
     return float(np.linalg.norm(point - a - t * (b - a)))
 
 
-def closure_gap(section: Section, membrane=None, tolerance: float = 0.0) -> tuple[float, int]:
+def closure_gap(section: Section, membrane=None, tolerance: float = 0.0,
+                surface: FlankSurface | None = None) -> tuple[float, int]:
     """um: the flanks' least distance from the plane midway between them (a half body's mirror
-    plane; half a full body's flanks' distance), the function whose zero is the closure
-    (``furrow_closed`` is closure_gap <= ``closed_below(reach)``, :func:`furrow_shape`), and the
-    section point nearest where it is; (inf, -1) where the furrow has no flanks (on the membrane:
-    no furrow). A closure sensitivity differentiates it (``runs.sensitivity``)."""
+    plane; half a full body's flanks' distance: :class:`_Flanks`), the function whose zero is the
+    closure (``furrow_closed`` is closure_gap <= ``closed_below(reach)``, :func:`furrow_shape`),
+    and the section point nearest where it is; (inf, -1) where the furrow has no flanks (on the
+    membrane: no furrow). A closure sensitivity differentiates it (``runs.sensitivity``)."""
     sides = _sides(section)
     x = section.x
     if membrane is None:
-        return _gap(x, sides, [_lowest_node(x, side) + 1 for side in sides])
+        return _Flanks(section, sides, [_lowest_node(x, side) + 1 for side in sides], surface).gap()
     gap = membrane.project(x[:, :membrane.dim]).gap
     threshold = -DETACHED * max(tolerance, 1e-9)
     firsts = [_first_on(gap[side], threshold) for side in sides]
     if max(0.0, -gap[sides[0][0]]) <= DETACHED * tolerance or firsts[0] is None:
         return math.inf, -1
     kept = [(side, j) for side, j in zip(sides, firsts) if j is not None]
-    return _gap(x, [s for s, _ in kept], [j for _, j in kept])
+    return _Flanks(section, [s for s, _ in kept], [j for _, j in kept], surface).gap()
 
 
-def _cavity_area(x: np.ndarray, sides, ends, reach: float) -> float:
-    """um^2: the area the closed flanks enclose (0 while open): a half body's with its mirror
-    plane, doubled; a full body's between its two flanks (:func:`_cavity_between_flanks`).
-
-    A half body's flank (side positions 0 .. end - 1, from M) is clipped to x >= 0: where a
-    segment crosses the plane the crossing point is inserted, and points beyond it are put on it
-    (a penalty's flank a little past the plane). The clipped flank's points on the plane
-    (x <= TOUCH; M is one) cut it into lobes; the lobes up to the outermost point on the plane
-    are closed off from the outside, each is closed along x = 0 and measured by the shoelace
-    formula. A zipped stretch (points held on the plane) adds nothing.
-    """
-    if len(sides) == 2:
-        return _cavity_between_flanks(x, sides, ends, reach)
-    p = x[sides[0][:ends[0]], :2]
-    clipped = [np.array([0.0, p[0, 1]])]
-    for a, b in zip(p[:-1], p[1:]):
-        if (a[0] > TOUCH and b[0] < -TOUCH) or (a[0] < -TOUCH and b[0] > TOUCH):
-            clipped.append(a + a[0] / (a[0] - b[0]) * (b - a))
-        clipped.append(np.array([max(b[0], 0.0), b[1]]))
-    c = np.array(clipped)
-    on = np.flatnonzero(c[:, 0] <= TOUCH)
-    area = 0.0
-    for i0, i1 in zip(on[:-1], on[1:]):
-        if i1 > i0 + 1:
-            area += _shoelace(c[i0:i1 + 1])
-    return 2 * area
-
-
-def _cavity_between_flanks(x: np.ndarray, sides, ends, reach: float) -> float:
-    """um^2: the area a full body's two flanks enclose between M and their outermost meeting: the
-    right flank's outermost segment within the closure distance (``reach``, or touching) of a left
-    one, the two joined across at their closest points. Flanks held the contact's clearance apart
-    (its reach is 1.5 c) along a zipped stretch add that strip, about c times its length; flanks
-    that pass through each other (no self-contact) meet where they cross. For a mirror-symmetric
-    furrow it is the half body's area, whose flanks meet on the plane."""
-    pairs = _flank_segments(x, sides, ends)
-    if pairs is None:
-        return 0.0
-    right, left, i, j, d = pairs
-    met = np.flatnonzero(d <= 2 * closed_below(reach))
-    if not len(met):
-        return 0.0
-    outer = met[np.lexsort((d[met], -i[met]))[0]]  # the outermost right segment, its nearest left one
-    a, b = i[outer], j[outer]
-    s, t = segment_closest(*(np.atleast_2d(x[n, :2]) for n in (right[a], right[a + 1], left[b], left[b + 1])))
-    on_right = x[right[a], :2] + s[0] * (x[right[a + 1], :2] - x[right[a], :2])
-    on_left = x[left[b], :2] + t[0] * (x[left[b + 1], :2] - x[left[b], :2])
-    return _shoelace(np.vstack([x[right[:a + 1], :2], on_right, on_left, x[left[b::-1], :2]]))
+def _signed_area(polygon: np.ndarray) -> float:
+    """The signed area of a closed polygon (its points in order, the last joined to the first;
+    positive counterclockwise)."""
+    return 0.5 * float(np.dot(polygon[:, 0], np.roll(polygon[:, 1], -1))
+                       - np.dot(polygon[:, 1], np.roll(polygon[:, 0], -1)))
 
 
 def _shoelace(polygon: np.ndarray) -> float:
     """The area of a closed polygon (its points in order, the last joined to the first)."""
-    return 0.5 * abs(float(np.dot(polygon[:, 0], np.roll(polygon[:, 1], -1))
-                           - np.dot(polygon[:, 1], np.roll(polygon[:, 0], -1))))
+    return abs(_signed_area(polygon))

@@ -267,3 +267,18 @@ def segment_distances(p1: np.ndarray, p2: np.ndarray, q1: np.ndarray, q2: np.nda
     """The distances between segments p1 p2 and q1 q2 (rows)."""
     s, t = segment_closest(p1, p2, q1, q2)
     return np.linalg.norm(p1 + s[:, None] * (p2 - p1) - (q1 + t[:, None] * (q2 - q1)), axis=1)
+
+
+def point_triangle_distances(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """The distances of points p from triangles a b c (rows, 3D): to the plane where the point's
+    foot is inside the triangle, else to the nearest of its three edges (a triangle of no area
+    is its edges)."""
+    n = np.cross(b - a, c - a)
+    nn = np.einsum("ij,ij->i", n, n)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inside = np.ones(len(p), bool)
+        for q, r in ((a, b), (b, c), (c, a)):  # the foot on the inner side of every edge
+            inside &= np.einsum("ij,ij->i", np.cross(r - q, p - q), n) >= 0
+        plane = np.abs(np.einsum("ij,ij->i", p - a, n)) / np.sqrt(nn)
+    edges = np.min([segment_distances(p, p, q, r) for q, r in ((a, b), (b, c), (c, a))], axis=0)
+    return np.where(inside & (nn > 0), plane, edges)

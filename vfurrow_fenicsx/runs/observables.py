@@ -27,7 +27,7 @@ from typing import Any, Protocol
 import numpy as np
 from mpi4py import MPI
 
-from ..model.furrow import furrow_shape
+from ..model.furrow import FlankSurface, furrow_shape
 from ..model.geometry import turned, ventral_angle
 from ..model.sections import Folds, Section, closed_order, enclosed_area, folds, segment_crossings
 from ..model.simulation import Simulation
@@ -222,24 +222,50 @@ def observed_section(sim, probe) -> Section:
         return section
     apical = section if probe is sim.apical else sim.apical.section(sim.scene.output.cross_section_z,
                                                                       geo.length / 2, geo.dimension)
+    to_frame = furrow_frame(sim, apical)
+    return Section(section.circ, to_frame(section.x), turned(section.X, np.radians(geo.mesoderm_center)),
+                   section.mirrored)
+
+
+def furrow_frame(sim, apical: Section) -> Callable[[np.ndarray], np.ndarray]:
+    """The map of current positions (N, 3) into the furrow's frame of :func:`observed_section`,
+    from the apical section (the identity for a mesoderm on the midline)."""
+    if sim.scene.geometry.mesoderm_center == 0:
+        return lambda x: x
     centre = apical.x[np.argmin(np.abs(apical.circ))]
-    if sim.membrane is not None or geo.dimension == 3:
+    if sim.membrane is not None or sim.scene.geometry.dimension == 3:
         # a shift would move the points off the membrane's circle (an offset of 0.3 um took a coarse
         # body's flank off it and g from 116 to 175 um)
-        x = turned(section.x, float(ventral_angle(centre[0], centre[1])))
-    else:
-        # the furrow's axis: from the dorsal point of the centre line to its ventral point (both on
-        # the axis of the scene's mirror symmetry about it), however the pin let the ring move
-        angle = float(ventral_angle(*(centre - apical.x[np.argmax(apical.circ)])[:2]))
-        x = turned(section.x, angle)
-        x[:, 0] -= turned(centre[None, :], angle)[0, 0]
-    return Section(section.circ, x, turned(section.X, np.radians(geo.mesoderm_center)), section.mirrored)
+        angle = float(ventral_angle(centre[0], centre[1]))
+        return lambda x: turned(x, angle)
+    # the furrow's axis: from the dorsal point of the centre line to its ventral point (both on
+    # the axis of the scene's mirror symmetry about it), however the pin let the ring move
+    angle = float(ventral_angle(*(centre - apical.x[np.argmax(apical.circ)])[:2]))
+    shift = turned(centre[None, :], angle)[0, 0]
+
+    def to_frame(x: np.ndarray) -> np.ndarray:
+        out = turned(x, angle)
+        out[:, 0] -= shift
+        return out
+    return to_frame
+
+
+def flank_surface(sim) -> FlankSurface | None:
+    """A 3D full body's apical surface in the furrow's frame, whose other flank a section's point
+    may meet off the section's curve (a tilted furrow: ``model.furrow``); None otherwise
+    (collective)."""
+    geo = sim.scene.geometry
+    if geo.dimension != 3 or geo.symmetry != "full":
+        return None
+    probe = sim.apical
+    to_frame = furrow_frame(sim, probe.section(sim.scene.output.cross_section_z, geo.length / 2, geo.dimension))
+    return FlankSurface(to_frame(probe.X + probe.displacement()), probe.triangles, probe.structure[:, :2])
 
 
 def furrow_at_section(sim) -> dict[str, float]:
     """h, g, h/g, closure and the cavity at the observed cross-section, for the current fields (collective)."""
     section = observed_section(sim, sim.apical)
-    return furrow_shape(section, sim.membrane, sim.scene.vitelline.tolerance, closure_reach(sim))
+    return furrow_shape(section, sim.membrane, sim.scene.vitelline.tolerance, closure_reach(sim), flank_surface(sim))
 
 
 def closure_reach(sim) -> float:

@@ -617,6 +617,9 @@ def resolve_observables(sim: Simulation, names: Sequence[str] | None) -> list[st
         return [n for n, o in SENSITIVE.items() if o.default and o.applies(sim) is None]
     for name in names:
         if name == CLOSURE_TAU:
+            why = _closure_refused(sim)
+            if why is not None:
+                raise SensitivityError(f"observable {name}: {why}")
             continue
         if sensitive(sim, name) is None:
             depths = ([furrow_depth_column(s) for s in sim.scene.output.yolk_sections]
@@ -895,6 +898,14 @@ def _closure_gap(sim: Simulation, raw: Section) -> float:
     return gap - closed_below(closure_reach(sim))
 
 
+def _closure_refused(sim: Simulation) -> str | None:
+    geo = sim.scene.geometry
+    if geo.dimension == 3 and geo.symmetry == "full":
+        return ("a full 3D body's flanks close on each other's surface (model.furrow), whose nodes the "
+                "section's gradient does not follow (not differentiated)")
+    return None
+
+
 def _residual_tau_derivative(sim: Simulation) -> np.ndarray:
     """dF/dtau at the problem's x: a central difference of the assembled residual in the load."""
     tau = sim.tau
@@ -937,7 +948,7 @@ def closure_sensitivities(sim: Simulation, keys: Sequence[str], bracket: Closure
     _residual_at(sim)
     raw = _raw_section(sim)
     c = _closure_gap(sim, raw)
-    why = []
+    why = [w for w in (_closure_refused(sim),) if w]
     if not math.isfinite(c) or c <= 0:
         why.append(f"the state at tau = {bracket.open:.6g} has no open flanks (gap {c:.3g} um)")
     derivatives, dc_dtau = {key: math.nan for key in keys}, math.nan
@@ -1216,7 +1227,8 @@ def sensitivity(folder: str | Path, keys: Sequence[str] | None = None, step: int
         rest = [k for k in keys or () if k not in geometric]
         keys = resolve_keys(sim, rest) if rest or not keys else []
         closed = closure_bracket(record, point.rows) is not None  # by default closure_tau where the run closed
-        names = resolve_observables(sim, observables) + ([CLOSURE_TAU] if not observables and closed else [])
+        names = resolve_observables(sim, observables) + ([CLOSURE_TAU] if not observables and closed and
+                                                         _closure_refused(sim) is None else [])
         on_step = [n for n in names if n != CLOSURE_TAU]
         rows, timings, newton, iterations, tau = [], Timings(), 0.0, 0, point.tau
         if on_step:

@@ -9,9 +9,14 @@ of basal tension (a crease held by the contact), and the full ring at the defaul
 alpha 2, whose flanks close by apical self-contact. Part 2 times ``find_pairs`` alone on a
 synthetic closed curve of N nodes (a basal surface with a closed crease: two flanks 100 um long,
 0.008 um apart), N = 1e3 to 3e5, with the depth four node spacings, and prints the time per node.
+Part 3 times the step limit (``step_fraction``) of a far Newton iterate's move on two triangulated
+sheets of 2 x 60 x 60 nodes 2 um apart, the upper one moved 40 to 640 um down through the lower
+(64 sub-moves at the most), against ``crossing_candidates``, the search of every sub-move, which
+the limit made whole before it stopped at the sub-move where the sheets meet (2026-12-25).
 
     .venv/bin/python bench/self_contact.py                 # about 3 min on 1 core
     .venv/bin/python bench/self_contact.py --only search
+    .venv/bin/python bench/self_contact.py --only far
 """
 
 from __future__ import annotations
@@ -125,9 +130,43 @@ def search(sizes: list[int], repeats: int) -> list[str]:
     return rows
 
 
+def sheets(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Two flat sheets of n x n nodes (spacing 1 um) 2 um apart, the lower facing up and the upper
+    down, triangulated: nodes (2 n^2, 3) and facets."""
+    X, Y = np.meshgrid(np.arange(n, dtype=float), np.arange(n, dtype=float), indexing="ij")
+    sheet = np.stack([X.ravel(), Y.ravel(), np.zeros(n * n)], axis=-1)
+    ids = np.arange(n * n).reshape(n, n)
+    quads = np.stack([ids[:-1, :-1].ravel(), ids[1:, :-1].ravel(), ids[1:, 1:].ravel(), ids[:-1, 1:].ravel()], axis=1)
+    tri = np.vstack([quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]])
+    return np.vstack([sheet, sheet + [0.0, 0.0, 2.0]]), np.vstack([tri, tri[:, ::-1] + n * n])
+
+
+def far(drops: list[float], repeats: int, n: int = 60) -> list[str]:
+    x0, facets = sheets(n)
+    facing = self_contact.unit_normals(x0, facets, 1.0)
+    corners = x0[facets]
+    radius = float(np.linalg.norm(corners - corners.mean(axis=1, keepdims=True), axis=2).max())
+    reach = self_contact.SUB_MOVES_AT_MOST * (radius + 1.0) / 2  # the limit's first cut of a far move
+    rows = []
+    for drop in drops:
+        dx = np.zeros_like(x0)
+        dx[n * n:, 2] = -drop
+        times = {"limit": [], "search": []}
+        for _ in range(repeats):
+            t = time.perf_counter()
+            share = self_contact.step_fraction(x0, x0 + dx, facets, 1.0, 1.0, 0.01)
+            times["limit"].append(time.perf_counter() - t)
+            t = time.perf_counter()
+            self_contact.crossing_candidates(x0, min(1.0, reach / drop) * dx, facets, 1.0, facing)
+            times["search"].append(time.perf_counter() - t)
+        limit, every = (statistics.median(times[k]) for k in ("limit", "search"))
+        rows.append(f"| {drop:g} | {share:.4g} | {limit * 1e3:.0f} | {every * 1e3:.0f} | {limit / every:.3f} |")
+    return rows
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--only", choices=["share", "search"], default=None)
+    ap.add_argument("--only", choices=["share", "search", "far"], default=None)
     ap.add_argument("--repeats", type=int, default=5)
     args = ap.parse_args()
     print(header("bench/self_contact.py", "1 rank"))
@@ -140,6 +179,10 @@ def main() -> None:
         print("| surface nodes | spacing (um) | pairs | find_pairs (ms, median) | per node (us) |")
         print("|---|---|---|---|---|")
         print("\n".join(search([1_000, 3_000, 10_000, 30_000, 100_000, 300_000], args.repeats)), flush=True)
+    if args.only in (None, "far"):
+        print("| drop (um) | step share | step limit (ms, median) | every sub-move's search (ms) | ratio |")
+        print("|---|---|---|---|---|")
+        print("\n".join(far([40.0, 160.0, 640.0], args.repeats)), flush=True)
 
 
 if __name__ == "__main__":

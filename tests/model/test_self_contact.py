@@ -297,7 +297,9 @@ def _two_sheets(nx: int, ny: int, wave: float = 0.3) -> tuple[np.ndarray, np.nda
 def test_a_far_step_is_searched_in_sub_moves_and_cut_as_by_one_search(monkeypatch, seed):
     """The upper of two sheets moved far down through the lower one (and a random turn on every
     node): the step limit searched in sub-moves (a node moving 40 times the facets' size) finds
-    the fraction the single search finds."""
+    the fraction the single search finds, and stops searching at the sub-move where the sheets
+    meet (the later ones' searches, each of the whole surface, are not made: a far Newton
+    iterate's step limit took about 100 s an iteration with all 64)."""
     rng = np.random.default_rng(seed)
     n = 12
     x0, facets = _two_sheets(n, n)
@@ -305,7 +307,13 @@ def test_a_far_step_is_searched_in_sub_moves_and_cut_as_by_one_search(monkeypatc
     dx[n * n:, 2] = -40.0 + rng.normal(0.0, 1.0, n * n)  # the upper sheet far through the lower one
     dx[n * n:, :2] = rng.normal(0.0, 0.3, (n * n, 2))
     x1 = x0 + dx
+    calls = []
+    search = self_contact.candidate_pairs
+    monkeypatch.setattr(self_contact, "candidate_pairs", lambda *a, **k: calls.append(1) or search(*a, **k))
     t_sub = step_fraction(x0, x1, facets, 1.0, 1.0, 0.01)
+    base = self_contact._radii(x0, facets).max() + 1.0
+    sub_moves = int(np.ceil(2 * np.linalg.norm(dx, axis=1).max() / base))
+    assert sub_moves > self_contact.SUB_MOVES_FROM and len(calls) <= np.ceil(t_sub * sub_moves) + 1
     monkeypatch.setattr(self_contact, "SUB_MOVES_FROM", 10 ** 9)  # one search of the whole move's reach
     t_one = step_fraction(x0, x1, facets, 1.0, 1.0, 0.01)
     assert 0.0 < t_sub < 0.06 and t_sub == t_one

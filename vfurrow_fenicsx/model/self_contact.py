@@ -135,6 +135,7 @@ from .. import solver  # noqa: F401 - first: dolfinx_solver ahead of dolfinx, it
 
 # isort: split
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -731,6 +732,16 @@ def crossing_candidates(x0: np.ndarray, dx: np.ndarray, facets: np.ndarray, dept
     searched at each sub-move's start with the reaches of its own moves, m / K, so that the
     candidates grow with m. Only pairs that may face each other at x0 (``facing``, their normals
     there: ``candidate_pairs``)."""
+    pairs = [np.asarray(j, np.int64) * len(x0) + s for _, j, s in _sub_move_candidates(x0, dx, facets, depth, facing)]
+    keys = np.concatenate(pairs) if pairs else np.zeros(0, np.int64)
+    return keys // len(x0), keys % len(x0)
+
+
+def _sub_move_candidates(x0: np.ndarray, dx: np.ndarray, facets: np.ndarray, depth: float,
+                         facing: tuple[np.ndarray, np.ndarray]):
+    """:func:`crossing_candidates` sub-move by sub-move, in order along the move: for each, the
+    share of the move at its end and the pairs (j, s) first met in it. A pair first met in a later
+    sub-move is not within reach before that sub-move starts, so it cannot meet before then."""
     node_move = np.sqrt((dx ** 2).sum(axis=1))
     facet_move = node_move[facets].max(axis=1)
     move = float(node_move.max(initial=0.0))
@@ -738,15 +749,19 @@ def crossing_candidates(x0: np.ndarray, dx: np.ndarray, facets: np.ndarray, dept
     base = float(radii.max(initial=0.0)) + depth
     K = int(np.ceil(2 * move / base - 1e-9)) if base > 0 else 1  # (a capped move: exactly SUB_MOVES_AT_MOST)
     if K <= SUB_MOVES_FROM:
-        return candidate_pairs(x0, facets, radii + depth + 3 * facet_move + 1e-9, facing, node_move)
+        j, s = candidate_pairs(x0, facets, radii + depth + 3 * facet_move + 1e-9, facing, node_move)
+        yield 1.0, j, s
+        return
     n = len(x0)
-    keys = np.zeros(0, np.int64)
-    for k in range(K):  # the pairs met so far, once each: memory as the candidates', not K times it
+    seen = np.zeros(0, np.int64)
+    for k in range(K):  # each pair once, where it is first met: memory as the candidates', not K times it
         xk = x0 + (k / K) * dx
         j, s = candidate_pairs(xk, facets, _radii(xk, facets) + depth + 3 * facet_move / K + 1e-9, facing,
                                node_move / K)
-        keys = np.union1d(keys, j * n + s)
-    return keys // n, keys % n
+        keys = np.unique(j.astype(np.int64) * n + s)
+        keys = keys[~np.isin(keys, seen, assume_unique=True)]
+        seen = np.union1d(seen, keys)
+        yield (k + 1) / K, keys // n, keys % n
 
 
 def step_fraction(x0: np.ndarray, x1: np.ndarray, facets: np.ndarray, sign: float, depth: float,
@@ -770,10 +785,22 @@ def step_fraction(x0: np.ndarray, x1: np.ndarray, facets: np.ndarray, sign: floa
 
 
 def _step_share(x0, x1, dx, C0, facets, sign, depth, clearance) -> float:
-    """:func:`step_fraction` of a move that needs at most SUB_MOVES_AT_MOST sub-moves."""
+    """:func:`step_fraction` of a move that needs at most SUB_MOVES_AT_MOST sub-moves: the sub-moves'
+    pairs in order along the move, until a pair meets its floor before the next sub-move begins (a
+    far Newton iterate's move meets one in its first few: the later sub-moves' searches, each of
+    the whole surface, are not made)."""
     # only a facet that faces the node at the start (as find_pairs)
     n_node, n0 = unit_normals(x0, facets, sign)
-    j, s = crossing_candidates(x0, dx, facets, depth, (n_node, n0))
+    share = math.inf
+    for end, j, s in _sub_move_candidates(x0, dx, facets, depth, (n_node, n0)):
+        share = min(share, _met_share(x0, x1, dx, C0, facets, sign, depth, clearance, n_node, n0, j, s))
+        if share <= end:
+            break
+    return min(share, 1.0)
+
+
+def _met_share(x0, x1, dx, C0, facets, sign, depth, clearance, n_node, n0, j, s) -> float:
+    """The least share of the move at which a candidate pair (j, s) meets its floor (inf: none)."""
     keep = ~(facets[j] == s[:, None]).any(axis=1) & (np.einsum("ij,ij->i", n_node[s], n0[j]) < FACING)
     j, s = j[keep], s[keep]
     g0 = _gaps(x0[s], C0[j], sign)
@@ -782,7 +809,7 @@ def _step_share(x0, x1, dx, C0, facets, sign, depth, clearance) -> float:
     cross = (g0 > -depth) & (g1 < floor)
     j, s, g0, g1, floor = j[cross], s[cross], g0[cross], g1[cross], floor[cross]
     if not len(s):
-        return 1.0
+        return math.inf
     # where the gap reaches its floor, between its ends: the gap along a straight move is a ratio
     # of polynomials in t, and a Newton step near contact is short against the facets, so the
     # chord serves (a step ended below the floor is shortened again at the next iteration)
@@ -793,7 +820,7 @@ def _step_share(x0, x1, dx, C0, facets, sign, depth, clearance) -> float:
     r = xs - C[:, 0]
     w = _barycentric(r - np.einsum("ij,ij->i", r, n)[:, None] * n, C)
     on = (w >= -STEP_MARGIN).all(axis=1)
-    return float(t[on].min()) if on.any() else 1.0
+    return float(t[on].min()) if on.any() else math.inf
 
 
 def _rows(rows: np.ndarray, table: np.ndarray) -> np.ndarray:

@@ -10,9 +10,11 @@ alpha 2, whose flanks close by apical self-contact. Part 2 times ``find_pairs`` 
 synthetic closed curve of N nodes (a basal surface with a closed crease: two flanks 100 um long,
 0.008 um apart), N = 1e3 to 3e5, with the depth four node spacings, and prints the time per node.
 Part 3 times the step limit (``step_fraction``) of a far Newton iterate's move on two triangulated
-sheets of 2 x 60 x 60 nodes 2 um apart, the upper one moved 40 to 640 um down through the lower
-(64 sub-moves at the most), against ``crossing_candidates``, the search of every sub-move, which
-the limit made whole before it stopped at the sub-move where the sheets meet (2026-12-25).
+sheets of 2 x 40 x 40 nodes 2 um apart (the depth 1 um: every node near many facets), the upper
+one moved 40 and 160 um down through the lower, and both 1e5 um along together (64 sub-moves,
+the most, and no pair meets), against ``crossing_candidates``, every sub-move's search and their
+union, which the limit made whole before it stopped at the sub-move where a pair meets and
+tested each sub-move's pairs alone (2026-12-25).
 
     .venv/bin/python bench/self_contact.py                 # about 3 min on 1 core
     .venv/bin/python bench/self_contact.py --only search
@@ -141,27 +143,38 @@ def sheets(n: int) -> tuple[np.ndarray, np.ndarray]:
     return np.vstack([sheet, sheet + [0.0, 0.0, 2.0]]), np.vstack([tri, tri[:, ::-1] + n * n])
 
 
-def far(drops: list[float], repeats: int, n: int = 60) -> list[str]:
+def far(repeats: int, n: int = 40) -> list[str]:
     x0, facets = sheets(n)
     facing = self_contact.unit_normals(x0, facets, 1.0)
-    corners = x0[facets]
-    radius = float(np.linalg.norm(corners - corners.mean(axis=1, keepdims=True), axis=2).max())
-    reach = self_contact.SUB_MOVES_AT_MOST * (radius + 1.0) / 2  # the limit's first cut of a far move
-    rows = []
-    for drop in drops:
+    moves = {}
+    for drop in (40.0, 160.0):  # the upper sheet down through the lower one
         dx = np.zeros_like(x0)
         dx[n * n:, 2] = -drop
+        moves[f"upper sheet {drop:g} um through the lower"] = dx
+    dx = np.zeros_like(x0)
+    dx[:, 0] = 1e5
+    moves["both 1e5 um along together (no pair meets)"] = dx
+    rows = []
+    for label, dx in moves.items():
         times = {"limit": [], "search": []}
         for _ in range(repeats):
             t = time.perf_counter()
             share = self_contact.step_fraction(x0, x0 + dx, facets, 1.0, 1.0, 0.01)
             times["limit"].append(time.perf_counter() - t)
             t = time.perf_counter()
-            self_contact.crossing_candidates(x0, min(1.0, reach / drop) * dx, facets, 1.0, facing)
+            # every sub-move's search and their union, as the limit made them before it stopped early
+            cap = min(1.0, self_contact.SUB_MOVES_AT_MOST * reach_of(x0, facets) / float(np.abs(dx).max()))
+            self_contact.crossing_candidates(x0, cap * dx, facets, 1.0, facing)
             times["search"].append(time.perf_counter() - t)
         limit, every = (statistics.median(times[k]) for k in ("limit", "search"))
-        rows.append(f"| {drop:g} | {share:.4g} | {limit * 1e3:.0f} | {every * 1e3:.0f} | {limit / every:.3f} |")
+        rows.append(f"| {label} | {share:.4g} | {limit:.2f} | {every:.2f} | {limit / every:.3f} |")
     return rows
+
+
+def reach_of(x0: np.ndarray, facets: np.ndarray, depth: float = 1.0) -> float:
+    """um: one sub-move's reach, half the largest facet's radius plus the depth."""
+    corners = x0[facets]
+    return (float(np.linalg.norm(corners - corners.mean(axis=1, keepdims=True), axis=2).max()) + depth) / 2
 
 
 def main() -> None:
@@ -180,9 +193,9 @@ def main() -> None:
         print("|---|---|---|---|---|")
         print("\n".join(search([1_000, 3_000, 10_000, 30_000, 100_000, 300_000], args.repeats)), flush=True)
     if args.only in (None, "far"):
-        print("| drop (um) | step share | step limit (ms, median) | every sub-move's search (ms) | ratio |")
+        print("| move | step share | step limit (s, median) | every sub-move's search and union (s) | ratio |")
         print("|---|---|---|---|---|")
-        print("\n".join(far([40.0, 160.0, 640.0], args.repeats)), flush=True)
+        print("\n".join(far(args.repeats)), flush=True)
 
 
 if __name__ == "__main__":

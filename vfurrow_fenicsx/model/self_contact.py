@@ -732,16 +732,19 @@ def crossing_candidates(x0: np.ndarray, dx: np.ndarray, facets: np.ndarray, dept
     searched at each sub-move's start with the reaches of its own moves, m / K, so that the
     candidates grow with m. Only pairs that may face each other at x0 (``facing``, their normals
     there: ``candidate_pairs``)."""
-    pairs = [np.asarray(j, np.int64) * len(x0) + s for _, j, s in _sub_move_candidates(x0, dx, facets, depth, facing)]
-    keys = np.concatenate(pairs) if pairs else np.zeros(0, np.int64)
-    return keys // len(x0), keys % len(x0)
+    n = len(x0)
+    keys = np.zeros(0, np.int64)
+    for _, j, s in _sub_move_candidates(x0, dx, facets, depth, facing):
+        keys = np.union1d(keys, j.astype(np.int64) * n + s)  # each pair once: memory as the candidates'
+    return keys // n, keys % n
 
 
 def _sub_move_candidates(x0: np.ndarray, dx: np.ndarray, facets: np.ndarray, depth: float,
                          facing: tuple[np.ndarray, np.ndarray]):
     """:func:`crossing_candidates` sub-move by sub-move, in order along the move: for each, the
-    share of the move at its end and the pairs (j, s) first met in it. A pair first met in a later
-    sub-move is not within reach before that sub-move starts, so it cannot meet before then."""
+    share of the move at its end and the pairs (j, s) within reach in it (a pair may be within
+    reach in several). A pair not met in a sub-move or before is not within reach before the next
+    begins, so it cannot meet before then."""
     node_move = np.sqrt((dx ** 2).sum(axis=1))
     facet_move = node_move[facets].max(axis=1)
     move = float(node_move.max(initial=0.0))
@@ -752,16 +755,11 @@ def _sub_move_candidates(x0: np.ndarray, dx: np.ndarray, facets: np.ndarray, dep
         j, s = candidate_pairs(x0, facets, radii + depth + 3 * facet_move + 1e-9, facing, node_move)
         yield 1.0, j, s
         return
-    n = len(x0)
-    seen = np.zeros(0, np.int64)
-    for k in range(K):  # each pair once, where it is first met: memory as the candidates', not K times it
+    for k in range(K):
         xk = x0 + (k / K) * dx
         j, s = candidate_pairs(xk, facets, _radii(xk, facets) + depth + 3 * facet_move / K + 1e-9, facing,
                                node_move / K)
-        keys = np.unique(j.astype(np.int64) * n + s)
-        keys = keys[~np.isin(keys, seen, assume_unique=True)]
-        seen = np.union1d(seen, keys)
-        yield (k + 1) / K, keys // n, keys % n
+        yield (k + 1) / K, j, s
 
 
 def step_fraction(x0: np.ndarray, x1: np.ndarray, facets: np.ndarray, sign: float, depth: float,
@@ -785,10 +783,12 @@ def step_fraction(x0: np.ndarray, x1: np.ndarray, facets: np.ndarray, sign: floa
 
 
 def _step_share(x0, x1, dx, C0, facets, sign, depth, clearance) -> float:
-    """:func:`step_fraction` of a move that needs at most SUB_MOVES_AT_MOST sub-moves: the sub-moves'
-    pairs in order along the move, until a pair meets its floor before the next sub-move begins (a
-    far Newton iterate's move meets one in its first few: the later sub-moves' searches, each of
-    the whole surface, are not made)."""
+    """:func:`step_fraction` of a move that needs at most SUB_MOVES_AT_MOST sub-moves: each
+    sub-move's pairs in order along the move, until a pair meets its floor before the next
+    sub-move begins (a far Newton iterate's move meets one in its first few: the later sub-moves'
+    searches, each of the whole surface, are not made). A pair within reach in several sub-moves
+    is tested in each, which costs less than keeping their union (sorting the pairs met so far
+    again at every sub-move took most of a far move's limit)."""
     # only a facet that faces the node at the start (as find_pairs)
     n_node, n0 = unit_normals(x0, facets, sign)
     share = math.inf

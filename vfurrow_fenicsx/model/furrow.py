@@ -12,8 +12,10 @@ lips come from the continuous section, not from its nodes.
 - furrow_closed: the two apical flanks of the section meet: in a half body a flank point
   reaches the mirror plane; in a full body the two flanks' curves come within ``reach`` of each
   other (a full body's apical self-contact keeps them its clearance apart, and presses within
-  its reach; without it they meet where they cross). One test of the section itself, whatever
-  the body: a full 3D body's contact pairs elsewhere along the body do not close this section.
+  its reach; without it they meet where they cross), or, in 3D, a flank point comes that near
+  the other flank's surface (:class:`FlankSurface`: a tilted furrow). One test of the section
+  itself, whatever the body: a full 3D body's contact pairs elsewhere along the body do not
+  close this section.
 - cavity_area: the area the closed flanks enclose: a half body's with the mirror plane, a
   full body's between its two flanks, up to their outermost meeting.
 - closure_gap: the flanks' least distance from the plane midway between them (a half body's

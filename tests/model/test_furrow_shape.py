@@ -207,6 +207,23 @@ def test_a_full_bodys_flanks_close_by_their_own_distance_within_the_reach():
     assert furrow_shape(apart, reach=0.01)["cavity_area"] == 0.0
 
 
+def test_an_apical_surface_squeezed_along_itself_at_the_midline_is_not_closed():
+    """At M the apical surface of a strongly constricted furrow is squeezed along itself (section
+    points 0.006 um apart on the default 2D ring at alpha 2, tau 1.64): its first points either
+    side are within the contact's reach of each other, but the flanks run apart there (walked out
+    from M, one goes +x, the other -x), so they do not face each other and the furrow is open,
+    as the contact, which pairs only facing facets, has no pair there either."""
+    right = np.array([[0.0, 0.0], [0.006, -1e-4], [0.012, -2e-4], [0.018, -3e-4], [3.0, -5.0], [6.0, -20.0],
+                      [20.0, -15.0]])
+    left = right[:0:-1] * [-1.0, 1.0]
+    pts = np.vstack([left, right])
+    k = np.arange(len(pts)) - (len(right) - 1)
+    section = Section(k, _pad(pts), _pad(pts))
+    gap, _ = closure_gap(section)
+    assert gap == pytest.approx(0.018, rel=1e-2)  # the first facing segments, from r3 and l3
+    assert furrow_shape(section, reach=0.015)["furrow_closed"] == 0.0
+
+
 def test_a_3d_full_bodys_flanks_meet_in_space_not_in_their_plane():
     """The flanks of a 3D section whose points at one reference z lie at different deformed z (a
     tilted furrow, model.crossings) meet only where they do in space: 1 um apart in z, touching in

@@ -216,8 +216,8 @@ class _Flanks:
 
     Half body: a flank point's least x is its distance from the mirror plane (its mirror image is
     twice that away). Full body: the two flanks' least distance, halved, so that it is the
-    distance from the plane midway between them: between the two flank curves, but for their two
-    first segments, which meet at M, and with ``surface`` (3D) also from each flank's points to
+    distance from the plane midway between them: between the two flank curves, but for their
+    segments from M (:meth:`_segment_pairs`), and with ``surface`` (3D) also from each flank's points to
     the other flank's triangles. A full body's flanks need not be mirror images (a mesoderm off
     the midline, a body turned by its pin), nor keep off x = 0: its closure is their own meeting.
     In 3D the distances are in space, not projected on the section's plane: a tilted furrow's
@@ -341,23 +341,34 @@ class _Flanks:
 
     def _segment_pairs(self):
         """A full body's two flanks (point indices from M, right then left), and every pair of
-        their segments (i, j) but their two first, with their distances; None where a flank has
-        no segment."""
+        their segments (i, j) that face each other, with their distances; None where there is
+        none. Two segments face each other where the flanks, each walked out from M, run the same
+        way there (a closing furrow's walls both rise to their lips), or where they cross; the
+        contact's own candidates face each other too (``model.self_contact``). Without this the
+        apical surface at M, squeezed along itself to near nothing (its section's points 0.006 um
+        apart on the default 2D ring at alpha 2, tau 1.64), had its two first points within the
+        reach of each other with the flanks open, and the full ring closed 0.025 before its half
+        ring. The two first segments, which meet at M, are left out."""
         x = self.x
         right, left = (side[:end] for side, end in zip(self.sides, self.ends))
         if len(right) < 2 or len(left) < 2:
             return None
         i, j = (a.ravel() for a in np.meshgrid(np.arange(len(right) - 1), np.arange(len(left) - 1), indexing="ij"))
         keep = (i > 0) | (j > 0)
+        i, j = i[keep], j[keep]
+        d = segment_distances(x[right[i]], x[right[i + 1]], x[left[j]], x[left[j + 1]])
+        ahead = np.einsum("ij,ij->i", x[right[i + 1]] - x[right[i]], x[left[j + 1]] - x[left[j]])
+        keep = (ahead > 0) | (d <= TOUCH)
         if not keep.any():
             return None
-        i, j = i[keep], j[keep]
-        return right, left, i, j, segment_distances(x[right[i]], x[right[i + 1]], x[left[j]], x[left[j + 1]])
+        return right, left, i[keep], j[keep], d[keep]
 
     def _surface_distances(self) -> list[tuple[np.ndarray, np.ndarray]]:
         """With ``surface``: for each flank (right, then left) its points (but M) and their
-        distances from the other flank's triangles (its nodes' circumferential indices between
-        M's and its lip's, on the trunk); [] without it."""
+        distances from the other flank's triangles that face them (its nodes' circumferential
+        indices between M's and its lip's, on the trunk; facing as :meth:`_segment_pairs`: the
+        point's way out along its flank and the triangle's, from its line nearer M to the other,
+        agree); [] without it."""
         surface = self.surface
         if surface is None:
             return []
@@ -369,13 +380,22 @@ class _Flanks:
         for mine, other in ((sides[0], sides[1]), (sides[1], sides[0])):
             points = mine[1:]
             lo, hi = sorted((0, int(circ[other[-1]])))
-            facing = surface.triangles[trunk & (tri_circ >= lo).all(axis=1) & (tri_circ <= hi).all(axis=1)]
-            if not len(points) or not len(facing) or len(other) < 2:
+            facets = surface.triangles[trunk & (tri_circ >= lo).all(axis=1) & (tri_circ <= hi).all(axis=1)]
+            if not len(points) or not len(facets) or len(other) < 2:
                 out.append((points[:0], np.zeros(0)))
                 continue
-            P = np.repeat(self.x[points], len(facing), axis=0)
-            T = np.tile(facing, (len(points), 1))
+            ahead = self.x[mine[np.minimum(np.arange(2, len(mine) + 1), len(mine) - 1)]] - self.x[mine[:-1]]
+            c = np.abs(surface.structure[facets, 0])
+            outer = (c == c.max(axis=1, keepdims=True)).astype(float)[..., None]
+            corners = surface.x[facets]
+            with np.errstate(invalid="ignore"):
+                away = ((corners * outer).sum(axis=1) / outer.sum(axis=1)
+                        - (corners * (1 - outer)).sum(axis=1) / (1 - outer).sum(axis=1))
+            away = np.nan_to_num(away)
+            P = np.repeat(self.x[points], len(facets), axis=0)
+            T = np.tile(facets, (len(points), 1))
             d = point_triangle_distances(P, *(surface.x[T[:, k]] for k in range(3))).reshape(len(points), -1)
+            d[ahead @ away.T <= 0] = np.inf
             out.append((points, d.min(axis=1)))
         return out
 

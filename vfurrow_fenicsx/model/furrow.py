@@ -216,9 +216,9 @@ class _Flanks:
 
     Half body: a flank point's least x is its distance from the mirror plane (its mirror image is
     twice that away). Full body: the two flanks' least distance, halved, so that it is the
-    distance from the plane midway between them: between the two flank curves, but for their
-    segments from M (:meth:`_segment_pairs`), and with ``surface`` (3D) also from each flank's points to
-    the other flank's triangles. A full body's flanks need not be mirror images (a mesoderm off
+    distance from the plane midway between them: between the two flank curves' segments that face
+    each other (:meth:`_segment_pairs`), and with ``surface`` (3D) also from each flank's points
+    to the other flank's triangles that face them. A full body's flanks need not be mirror images (a mesoderm off
     the midline, a body turned by its pin), nor keep off x = 0: its closure is their own meeting.
     In 3D the distances are in space, not projected on the section's plane: a tilted furrow's
     material section has its two flanks' points at one reference z at different deformed z

@@ -7,7 +7,9 @@ solution_structure.npy only, the apical section at output.cross_section_z (h, g,
 closure; with the membrane of the scene in run.json) and the basal sections of
 output.yolk_sections (yolk area, axial position), with the same ``sections`` definition the
 run used, and prints the largest relative difference to observables.csv per column. A
-difference above 1e-9 exits with status 1. Results: bench/README.md, section 3.
+difference above 1e-9 exits with status 1. Results: bench/README.md, section 3. For half and
+quarter bodies: a full body's closure and cavity need its apical self-contact's reach and, in 3D,
+its apical surface's triangles (``runs.observables.flank_surface``), which this does not rebuild.
 """
 
 # Imported explicitly (not through vfurrow_fenicsx/__init__): run as a script from bench/.

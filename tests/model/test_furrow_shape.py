@@ -236,31 +236,46 @@ def test_a_3d_full_bodys_flanks_meet_in_space_not_in_their_plane():
     assert furrow_shape(section, reach=0.015)["furrow_closed"] == 1.0
 
 
+def _swept_surface(section: Section, x: np.ndarray, levels: np.ndarray) -> FlankSurface:
+    """The section's curve swept along z by ``levels`` about each point's own z: the apical surface
+    of both flanks (circumferential lines the section's, axial lines the levels), triangulated."""
+    order = np.argsort(section.circ)
+    n, rows = len(order), []
+    nodes = np.vstack([x[order] + [0.0, 0.0, dz] for dz in levels])
+    structure = np.vstack([np.c_[section.circ[order], np.full(n, k)] for k in range(len(levels))])
+    for k in range(len(levels) - 1):
+        for i in range(n - 1):
+            a, b, c, d = k * n + i, k * n + i + 1, (k + 1) * n + i + 1, (k + 1) * n + i
+            rows += [(a, b, c), (a, c, d)]
+    return FlankSurface(nodes, np.array(rows), structure)
+
+
 def test_a_tilted_3d_furrows_flank_meets_the_other_flanks_surface():
     """A tilted furrow's section points at one reference z touch the other flank at another material
     z (model.crossings): the right flank 1 um up in z from the left one is open by the two curves,
-    and closed where the left flank's surface, here the left curve swept from z = -2 to 2 um, holds
-    the right flank's points (their zipped stretch on x = 0): the gap is theirs to it, 0."""
+    and closed where the left flank's surface (both flanks' curves swept from -2 to 2 um about their
+    own z) holds the right flank's points (their zipped stretch on x = 0): the gap is theirs to it, 0,
+    a point's own flank's triangles left out. The same flanks 1 um apart in x too are open with the
+    surface: the gap is half of that 1 um."""
     section = _flank_section(closed_flank(16), True)
     tilted = section.x.copy()
     tilted[section.circ > 0, 2] += 1.0
     tilted = Section(section.circ, tilted, section.X)
-    left = np.flatnonzero(section.circ <= 0)
-    left = left[np.argsort(-section.circ[left])]  # from M outwards
-    levels = np.array([-2.0, 0.0, 2.0])
-    x = np.vstack([np.c_[section.x[left, :2], np.full(len(left), z)] for z in levels])
-    structure = np.vstack([np.c_[section.circ[left], np.full(len(left), k)] for k in range(len(levels))])
-    n = len(left)
-    quads = [(k * n + i, k * n + i + 1, (k + 1) * n + i + 1, (k + 1) * n + i) for k in range(2) for i in range(n - 1)]
-    triangles = np.array([t for a, b, c, d in quads for t in ((a, b, c), (a, c, d))])
-    surface = FlankSurface(x, triangles, structure)
+    surface = _swept_surface(tilted, tilted.x, np.array([-2.0, 0.0, 2.0]))
     assert furrow_shape(tilted, reach=0.015)["furrow_closed"] == 0.0
     gap, where = closure_gap(tilted, surface=surface)
-    assert gap == pytest.approx(0.0, abs=1e-12) and section.circ[where] > 0
+    assert gap == pytest.approx(0.0, abs=1e-12) and section.circ[where] != 0
     shape = furrow_shape(tilted, reach=0.015, surface=surface)
     assert shape["furrow_closed"] == 1.0
-    # the cavity up to the outermost right point on the left surface: the half disc's
+    # the cavity up to the outermost meeting: the half disc's
     assert shape["cavity_area"] == pytest.approx(A**2 * 16 * math.sin(math.pi / 16), rel=1e-12)
+    apart = tilted.x.copy()
+    apart[section.circ > 0, 0] += 1.0
+    apart = Section(section.circ, apart, section.X)
+    surface = _swept_surface(apart, apart.x, np.array([-2.0, 0.0, 2.0]))
+    gap, _ = closure_gap(apart, surface=surface)
+    assert gap == pytest.approx(0.5, abs=1e-9)
+    assert furrow_shape(apart, reach=0.015, surface=surface)["furrow_closed"] == 0.0
 
 
 def test_cavity_with_the_membrane():

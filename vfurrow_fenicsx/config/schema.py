@@ -538,7 +538,7 @@ class SelfContact(Section):
     clearance: float = field(
         0.01, "um", "gap from which the penalty pushes as the full spring (its onset starts it, softly, at 1.5 times "
         "this), so that surfaces pressed together stop this much less the penalty's penetration (about 1e-3 um) apart "
-        "and never cross; a full ring's flanks are closed once a node is within 1.5 times this of the other flank", gt=0)
+        "and never cross; a full body's section is closed once its flanks are within 1.5 times this of each other", gt=0)
     shape: Literal["faceted", "smooth"] = field(
         "faceted", "-", "the contact surface a node presses on: faceted = the surface's triangles (2D: segments) "
         "themselves; smooth (3D only) = a curved patch over each triangle through its corners' nodal normals (the "

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -201,7 +202,8 @@ def _root_in_unit_interval(u_k: float, f_k: float, f_0: float, f_1: float) -> fl
 
 # ----------------------------------------------------------------- closure and the cavity
 TOUCH = 1e-9
-"""um: a flank point at x <= TOUCH has reached the mirror plane (flanks this close have met)."""
+"""um: a flank point at x <= TOUCH has reached the mirror plane; a full body's flanks without
+self-contact have met within 2 TOUCH of each other (:func:`closed_below`)."""
 
 
 def closed_below(reach: float) -> float:
@@ -226,6 +228,7 @@ class _Flanks:
     touch where a point of one is on the other's surface, at another material z."""
 
     def __init__(self, section: Section, sides, ends, surface: FlankSurface | None = None):
+        # the pairs and the surface's distances are computed once for the gap and the cavity
         self.section, self.x, self.sides, self.ends = section, section.x, sides, list(ends)
         self.surface = surface if len(sides) == 2 else None
 
@@ -240,7 +243,7 @@ class _Flanks:
             i = int(np.argmin(x[flank, 0]))
             return float(x[flank[i], 0]), int(flank[i])
         best = (math.inf, -1)
-        pairs = self._segment_pairs()
+        pairs = self._segment_pairs
         if pairs is not None:
             right, left, i, j, d = pairs
             k = int(np.argmin(d))
@@ -250,7 +253,7 @@ class _Flanks:
                     for n, other in ((right[i[k]], theirs), (right[i[k] + 1], theirs), (left[j[k]], mine),
                                      (left[j[k] + 1], mine)) if n != self.sides[0][0]]
             best = (0.5 * float(d[k]), min(near)[1])
-        for points, d in self._surface_distances():
+        for points, d in self._surface_distances:
             if len(d) and 0.5 * float(d.min()) < best[0]:
                 best = (0.5 * float(d.min()), int(points[int(np.argmin(d))]))
         return best
@@ -284,9 +287,13 @@ class _Flanks:
 
     def _between(self, reach: float) -> float:
         """um^2: the area a full body's two flanks enclose between M and their outermost meeting:
-        the right flank's outermost point within the closure distance (``reach``, or touching) of
-        the left flank (a segment's closest point to a left segment, or a point near the left
-        flank's surface), joined across to the nearest point of the left curve. Flanks held the
+        the meetings are the right curve's points within the closure distance (``reach``, or
+        touching) of the left flank (a segment's closest point to a facing left segment, a right
+        point near the left flank's surface, a left point near the right's, each put on the right
+        curve), each joined across to the nearest x-y point of the left curve; the area is the sum
+        of the lobes between consecutive meetings, from M, each counted where it runs clockwise
+        from M's right (the flanks' own walls round the cavity) and not where the flanks passed
+        through each other. Flanks held the
         contact's clearance apart (its reach is 1.5 c) along a zipped stretch add that strip, about
         c times its length; flanks that pass through each other (no self-contact) meet where they
         cross. For a mirror-symmetric furrow it is the half body's area, whose flanks meet on the
@@ -294,14 +301,14 @@ class _Flanks:
         x, within = self.x, 2 * closed_below(reach)
         right, left = (side[:end] for side, end in zip(self.sides, self.ends))
         meetings = []  # (the right curve's segment, the share along it) of each meeting
-        pairs = self._segment_pairs()
+        pairs = self._segment_pairs
         if pairs is not None:
             _, _, i, j, d = pairs
             for k in np.flatnonzero(d <= within):
                 s, _ = segment_closest(*(np.atleast_2d(x[n]) for n in (right[i[k]], right[i[k] + 1],
                                                                       left[j[k]], left[j[k] + 1])))
                 meetings.append((int(i[k]), float(s[0])))
-        near = self._surface_distances()  # each flank's points near the other's surface
+        near = self._surface_distances  # each flank's points near the other's surface
         if near:
             for p in near[0][0][near[0][1] <= within]:
                 meetings.append((int(np.flatnonzero(right == p)[0]) - 1, 1.0))
@@ -339,6 +346,7 @@ class _Flanks:
         start, end = x[a0] + s0 * (x[a0 + 1] - x[a0]), x[a1] + s1 * (x[a1 + 1] - x[a1])
         return np.vstack([start, x[a0 + 1:a1 + 1], end])
 
+    @cached_property
     def _segment_pairs(self):
         """A full body's two flanks (point indices from M, right then left), and every pair of
         their segments (i, j) that face each other, with their distances; None where there is
@@ -363,6 +371,7 @@ class _Flanks:
             return None
         return right, left, i[keep], j[keep], d[keep]
 
+    @cached_property
     def _surface_distances(self) -> list[tuple[np.ndarray, np.ndarray]]:
         """With ``surface``: for each flank (right, then left) its points (but M) and their
         distances from the other flank's triangles that face them (its nodes' circumferential

@@ -15,6 +15,11 @@ axial, level). A section of a surface is
 
 Nodes are grouped and ordered by their integer indices only: no coordinate is rounded or
 matched, so the section has the same points on every platform and rank count.
+
+Also the geometry of sections and surfaces that needs no mesh: a curve's folds and crossings,
+the area it encloses, and the distances of segments and of points from triangles
+(``segment_closest``, ``segment_distances``, ``point_triangle_distances``: the closure test's,
+``model.furrow``, and the contact's, ``model.self_contact``, ``model.crossings``).
 """
 
 from __future__ import annotations

@@ -788,7 +788,10 @@ def _step_share(x0, x1, dx, C0, facets, sign, depth, clearance) -> float:
     sub-move begins (a far Newton iterate's move meets one in its first few: the later sub-moves'
     searches, each of the whole surface, are not made). A pair within reach in several sub-moves
     is tested in each, which costs less than keeping their union (sorting the pairs met so far
-    again at every sub-move took most of a far move's limit)."""
+    again at every sub-move took most of a far move's limit). A pair's share is its gap's chord
+    over the whole move, as before; a pair first found in a later sub-move whose chord would put
+    its meeting earlier than that sub-move (the chord is not the gap along the move) is no longer
+    taken: it was not within reach there."""
     # only a facet that faces the node at the start (as find_pairs)
     n_node, n0 = unit_normals(x0, facets, sign)
     share = math.inf
@@ -1175,7 +1178,7 @@ class SelfContact:
     def reach(self) -> float:
         """um: the gap below which a node presses on its surface (:attr:`SurfaceSelfContact.reach`,
         one clearance for all): a full body's flanks this close have closed (``model.furrow``)."""
-        return (1 + ONSET) * self.clearance
+        return self.surfaces[0].reach if self.surfaces else (1 + ONSET) * self.clearance
 
     def counts(self) -> int:
         """The nodes pressed on their own surface, over the surfaces (the same on every rank)."""

@@ -15,6 +15,10 @@ definitions of h, g, closure and the cavity are ``model.furrow``'s; the sections
 figures use too). ``closure_tau`` is the tau of the first converged step with
 ``furrow_closed`` = 1 (NaN before), which ``closure.ClosureLocator`` then locates inside that
 step; ``cavity_area`` the area the closed flanks enclose (with the mirror plane in a half body).
+What this module gives ``model.furrow`` from the model: the observed section in the furrow's frame
+(:func:`observed_section`, :func:`furrow_frame`), how close a full body's flanks count as closed
+(:func:`closure_reach`, the apical self-contact's reach) and a 3D full body's apical surface in
+that frame (:func:`flank_surface`).
 """
 
 from __future__ import annotations

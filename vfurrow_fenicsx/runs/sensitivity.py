@@ -848,7 +848,8 @@ def _check_key(sim: Simulation, key: str, dF: np.ndarray, names: Sequence[str],
 
 
 # ----------------------------------------------------------------------- the closure tau
-CLOSURE_METHOD = ("adjoint of the closure gap c (the flanks' least distance from the mirror plane) at the open end "
+CLOSURE_METHOD = ("adjoint of the closure gap c (the flanks' least distance from the plane midway between them, "
+                  "less where they count as closed) at the open end "
                   "of the closure bracket, dtau*/dp = -(dc/dp) / (dc/dtau); dR/dp, dR/dtau: central differences of "
                   "the residual at fixed u")
 """The ``method`` of a closure_tau row; its ``note`` says where the state is (:func:`closure_sensitivities`)."""
@@ -934,7 +935,8 @@ def closure_sensitivities(sim: Simulation, keys: Sequence[str], bracket: Closure
     where the gap's linearisation there meets 0 (NaN without one): a smooth estimate of the
     meeting, where the located closure_tau moves in steps of the locator's resolution.
 
-    The closure tau solves c(x(tau, p), p) = 0, c the flanks' least distance from the mirror plane
+    The closure tau solves c(x(tau, p), p) = 0, c the flanks' least distance from the plane midway
+    between them (a half body's mirror plane) less where they count as closed
     (``model.furrow.closure_gap``), so dtau*/dp = -(dc/dp) / (dc/dtau), each the total derivative
     at fixed tau: dc/dp = -a . dF/dp and dc/dtau = -a . dF/dtau with K a = dc/dx (c has no explicit
     p or tau), one back-solve for every key. Evaluated a bracket's width at most below the located

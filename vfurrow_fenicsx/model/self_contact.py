@@ -1178,7 +1178,7 @@ class SelfContact:
     def reach(self) -> float:
         """um: the gap below which a node presses on its surface (:attr:`SurfaceSelfContact.reach`,
         one clearance for all): a full body's flanks this close have closed (``model.furrow``)."""
-        return self.surfaces[0].reach if self.surfaces else (1 + ONSET) * self.clearance
+        return self.surfaces[0].reach
 
     def counts(self) -> int:
         """The nodes pressed on their own surface, over the surfaces (the same on every rank)."""

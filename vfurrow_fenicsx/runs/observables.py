@@ -226,8 +226,14 @@ def observed_section(sim, probe) -> Section:
         return section
     apical = section if probe is sim.apical else sim.apical.section(sim.scene.output.cross_section_z,
                                                                       geo.length / 2, geo.dimension)
-    to_frame = furrow_frame(sim, apical)
-    return Section(section.circ, to_frame(section.x), turned(section.X, np.radians(geo.mesoderm_center)),
+    return in_frame(sim, section, furrow_frame(sim, apical))
+
+
+def in_frame(sim, section: Section, to_frame: Callable[[np.ndarray], np.ndarray]) -> Section:
+    """A raw section in the furrow's frame (:func:`furrow_frame`); its reference positions turned
+    by the mesoderm centre's angle."""
+    angle = np.radians(sim.scene.geometry.mesoderm_center)
+    return Section(section.circ, to_frame(section.x), turned(section.X, angle) if angle else section.X,
                    section.mirrored)
 
 
@@ -254,22 +260,24 @@ def furrow_frame(sim, apical: Section) -> Callable[[np.ndarray], np.ndarray]:
     return to_frame
 
 
-def flank_surface(sim) -> FlankSurface | None:
-    """A 3D full body's apical surface in the furrow's frame, whose other flank a section's point
-    may meet off the section's curve (a tilted furrow: ``model.furrow``); None otherwise
-    (collective)."""
+def flank_surface(sim, to_frame: Callable[[np.ndarray], np.ndarray]) -> FlankSurface | None:
+    """A 3D full body's apical surface in the furrow's frame (``to_frame``, :func:`furrow_frame`),
+    whose other flank a section's point may meet off the section's curve (a tilted furrow:
+    ``model.furrow``); None otherwise (collective)."""
     geo = sim.scene.geometry
     if geo.dimension != 3 or geo.symmetry != "full":
         return None
     probe = sim.apical
-    to_frame = furrow_frame(sim, probe.section(sim.scene.output.cross_section_z, geo.length / 2, geo.dimension))
     return FlankSurface(to_frame(probe.X + probe.displacement()), probe.triangles, probe.structure[:, :2])
 
 
 def furrow_at_section(sim) -> dict[str, float]:
     """h, g, h/g, closure and the cavity at the observed cross-section, for the current fields (collective)."""
-    section = observed_section(sim, sim.apical)
-    return furrow_shape(section, sim.membrane, sim.scene.vitelline.tolerance, closure_reach(sim), flank_surface(sim))
+    geo = sim.scene.geometry
+    raw = sim.apical.section(sim.scene.output.cross_section_z, geo.length / 2, geo.dimension)
+    to_frame = furrow_frame(sim, raw)  # the section and the surface turned alike, from one section
+    return furrow_shape(in_frame(sim, raw, to_frame), sim.membrane, sim.scene.vitelline.tolerance,
+                        closure_reach(sim), flank_surface(sim, to_frame))
 
 
 def closure_reach(sim) -> float:

@@ -100,6 +100,8 @@ def test_log_to_console_shows_a_runs_progress(tmp_path, capsys):
         out = capsys.readouterr().out
         if MPI.COMM_WORLD.rank == 0:
             assert "step   3  tau  0.6000" in out and "completed in" in out
+            # why the body is the one it is (a full 3D body: its preset's keys too, tests/model/test_self_contact.py)
+            assert "  body: auto: the half ring (every scene is mirror-symmetric" in out
     finally:  # the other tests keep the logging they had
         for handler in package.handlers:
             if handler not in handlers:

@@ -186,7 +186,7 @@ def test_membrane_keys_set_without_the_membrane_are_warned_of(capsys):
     assert nullspace.vitelline.method == "nullspace"
     assert nullspace.unused_by_reason() == {
         "the null-space contact (vitelline.method: nullspace)": ["vitelline.penalty_step_solves"]}
-    # the self-contact's keys where no surface has it: a 3D body names its surfaces (auto gives none)
+    # the self-contact's keys where no surface has it: a 3D half or quarter body (auto gives none)
     no_self = load_scene("configs/alpha4.yaml", ["self_contact.edges=true", "self_contact.clearance=0.02"])
     assert no_self.unused_by_reason() == {
         "no self-contact (self_contact.surfaces resolves to none)": ["self_contact.clearance", "self_contact.edges"]}

@@ -240,8 +240,24 @@ def test_the_auto_surfaces_follow_the_body():
     assert _scene("geometry.symmetry=half", *layered).self_contact_surfaces == ["basal"]
     assert _scene("geometry.symmetry=full", *layered).self_contact_surfaces == ["apical", "basal"]
     assert _scene("geometry.symmetry=full", "self_contact.surfaces=none").self_contact_surfaces == []
-    # 3D: only by name (the default mesh's full body stops at tau 1.46: docs/model.md section 9)
-    assert load_scene("configs/alpha4.yaml", ["geometry.symmetry=full"]).self_contact_surfaces == []
+    # 3D: the full body's flanks as in 2D, on the full body's own mesh of the preset (3 um lips: the
+    # default's 2.25 um ones stop at tau 1.46, docs/model.md section 9); the basal surface by name only
+    full = load_scene("configs/alpha4.yaml", ["geometry.symmetry=full"])
+    assert full.self_contact_surfaces == ["apical"]
+    assert (full.mesh.circumferential, full.mesh.size_dorsal, full.mesh.axial) == (3.0, 8.0, 16.0)
+    assert "on the default preset's mesh for a full 3D body (mesh.size_circumferential=3" in full.body_reason
+    turned = load_scene("configs/alpha4.yaml", ["geometry.mesoderm_center=20"])  # auto: the full body
+    assert turned.geometry.symmetry == "full" and turned.self_contact_surfaces == ["apical"]
+    assert turned.mesh.circumferential == 3.0
+    assert load_scene("configs/alpha4.yaml").mesh.circumferential == 2.25  # the quarter body keeps the default's
+    # a size the scene sets itself wins, and so does its own uniform mesh
+    own = load_scene("configs/alpha4.yaml", ["geometry.symmetry=full", "mesh.size_circumferential=2.25"])
+    assert own.mesh.circumferential == 2.25 and "preset's mesh" not in own.body_reason
+    assert load_scene("configs/alpha4.yaml", ["geometry.symmetry=full", "mesh.size=10"]).mesh.circumferential == 10
+    assert load_scene("configs/alpha4.yaml", ["geometry.symmetry=full", "vitelline.closure=false"]
+                      ).self_contact_surfaces == []
+    assert load_scene("configs/alpha4.yaml", ["geometry.symmetry=half", "mesh.layers=2", "geometry.border_width=8"]
+                      ).self_contact_surfaces == []
     assert load_scene("configs/alpha4.yaml", ["self_contact.surfaces=apical"]).self_contact_surfaces == ["apical"]
 
 

@@ -11,7 +11,8 @@ One module a concept, each importing only those above it in this list:
 
 - ``mappings``: nested scene mappings merged and flattened (the standard library only);
 - ``schema``: the sections (``Geometry`` ... ``Output``), their units and checks, ``ConfigError``;
-- ``presets``: ``PRESETS``, ``DEFAULT_PRESET``, ``SIZE_KEYS`` and a scene's preset put under it;
+- ``presets``: ``PRESETS``, ``FULL_BODY_3D``, ``DEFAULT_PRESET``, ``SIZE_KEYS``, the keys a preset
+  sets on a body and a scene's preset put under it;
 - ``scene``: ``Scene`` and validating a mapping into one, every error naming its key;
 - ``overrides``: ``--set KEY=VALUE``, typed by the schema;
 - ``files``: YAML scene files with their ``base:`` scenes;
@@ -24,7 +25,7 @@ from .docs import schema_markdown
 from .files import load_scene, read_scene_data, read_yaml, resolve_base
 from .mappings import flatten, merge
 from .overrides import apply_override, get_key, pair_key, parse_overridden, set_key
-from .presets import DEFAULT_PRESET, PRESETS, SIZE_KEYS, with_preset
+from .presets import DEFAULT_PRESET, FULL_BODY_3D, PRESETS, SIZE_KEYS, preset_keys, with_preset
 from .scene import STUDY_FILE_KEYS, Scene, parse_scene, schema_section, unit_of, unknown_key
 from .schema import (
     MAX_CELLS,
@@ -52,11 +53,12 @@ from .schema import (
 )
 
 __all__ = [
-    "DEFAULT_PRESET", "MAX_CELLS", "MAX_MESH_SIZE", "PRESETS", "SIZE_KEYS", "STUDY_FILE_KEYS",
+    "DEFAULT_PRESET", "FULL_BODY_3D", "MAX_CELLS", "MAX_MESH_SIZE", "PRESETS", "SIZE_KEYS", "STUDY_FILE_KEYS",
     "Active", "Activation", "ActivationField", "ConfigError", "FieldSet", "ForceField", "Forces", "Geometry", "Load",
     "Material", "Mesh",
     "Output", "Scene", "SceneFields", "Section", "SelfContact", "Solver", "Vitelline", "Yolk",
     "apply_override", "default_petsc_options", "field", "flatten", "get_key", "load_scene", "merge", "pair_key",
-    "parse_overridden", "parse_scene", "read_scene_data", "read_yaml", "resolve_base", "schema_markdown", "schema_section",
+    "parse_overridden", "parse_scene", "preset_keys", "read_scene_data", "read_yaml", "resolve_base",
+    "schema_markdown", "schema_section",
     "set_key", "unit_of", "unknown_key", "with_preset",
 ]

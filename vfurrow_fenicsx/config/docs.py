@@ -6,7 +6,7 @@ from __future__ import annotations
 from pydantic import BaseModel
 
 from .mappings import flatten
-from .presets import DEFAULT_PRESET, PRESETS, SIZE_KEYS
+from .presets import DEFAULT_PRESET, FULL_BODY_3D, PRESETS, SIZE_KEYS
 from .scene import Scene
 
 
@@ -21,12 +21,18 @@ def schema_markdown() -> str:
     for name, by_dimension in PRESETS.items():
         shown = [", ".join(f"`{k}={v}`" for k, v in flatten(by_dimension.get(d, {})).items()) or "none" for d in (3, 2)]
         lines.append(f"| `{name}` | {shown[0]} | {shown[1]} |")
+    full = "; ".join(f"`{name}`: " + ", ".join(f"`{k}={v}`" for k, v in flatten(keys).items())
+                     for name, keys in FULL_BODY_3D.items())
     lines += ["", f"A scene without `preset` gets `{DEFAULT_PRESET}`; `paper` keeps the paper's discretisation "
               "(the schema's own keys below) for like-with-like comparisons. The presets were chosen on the "
               "reference scenes (tau to 1.9); `load.steps` is a count, so a scene that goes much further in tau may "
               "need more. A scene that sets `mesh.size` takes none of the preset's mesh sizes "
               f"({', '.join(f'`mesh.{k}`' for k in SIZE_KEYS)}): its mesh is uniform at that size unless it sets "
-              "them itself.", ""]
+              "them itself.",
+              "", f"A full 3D body (`geometry.symmetry` resolved to `full`) takes these keys over its preset's 3D "
+              f"ones: {full}. Its flanks close on each other by apical self-contact, and the default's lips, "
+              "2.25 um round the body under 16 um facets along it, stop such a run at tau 1.46 "
+              "(docs/model.md section 9).", ""]
     for name, field in Scene.model_fields.items():
         ann = field.annotation
         if not (isinstance(ann, type) and issubclass(ann, BaseModel)):

@@ -1,6 +1,7 @@
-"""The named presets: measured discretisation choices (``PRESETS``, ``DEFAULT_PRESET``), the mesh
-sizes a scene's own ``mesh.size`` replaces (``SIZE_KEYS``), and putting a scene's preset under
-its own keys (:func:`with_preset`)."""
+"""The named presets: measured discretisation choices (``PRESETS``, ``DEFAULT_PRESET``), the keys
+a full 3D body takes instead (``FULL_BODY_3D``), the mesh sizes a scene's own ``mesh.size``
+replaces (``SIZE_KEYS``), the keys a preset sets on a body (:func:`preset_keys`), and putting a
+scene's preset under its own keys (:func:`with_preset`)."""
 
 from __future__ import annotations
 
@@ -51,16 +52,38 @@ PRESETS: dict[str, dict[int, dict[str, Any]]] = {
                   2: {"mesh": {"degree": 2, "layers": 4, "size_circumferential": 1.5, "size_dorsal": 6.0},
                       "load": {"steps": 5}, "vitelline": {"method": "penalty"}}},
 }
+# preset name -> the keys its full 3D body (geometry.symmetry resolved to full) takes over its 3D
+# ones. There the flanks close on each other by apical self-contact (model/self_contact.py), and
+# lips whose facets are long and thin (2.25 um round the body by 16 um along it, the default's)
+# rest vertex on vertex, their solves diverge on an indefinite matrix and the alpha 1 furrow stops
+# at tau 1.46 after closing (docs/model.md section 9). With 3 um over the furrow it closes at its
+# half body's tau and runs to 1.894 (centred and turned 20 deg alike), h and g at 1.52 its half
+# body's to 0.002 % and 0.08 %; its quarter body's h/g is 0.6 % above the converged one-layer
+# reference (docs/accuracy.md section 6; the default's 0.03 %). 3.5 um reaches 1.9 centred but
+# 1.733 turned; the fast preset's 4 um under 24 um facets stops at 1.518 (2026-12-25).
+FULL_BODY_3D: dict[str, dict[str, Any]] = {
+    "default": {"mesh": {"size_circumferential": 3.0}},
+}
 DEFAULT_PRESET = "default"  # a scene that names no preset gets it: h, g, h/g within about 0.5 % (docs/accuracy.md)
 #: the preset keys that a scene's own ``mesh.size`` replaces: it sizes the mesh uniformly
 SIZE_KEYS = ("size_circumferential", "size_axial", "size_dorsal")
 
 
-def with_preset(data: dict[str, Any]) -> dict[str, Any]:
-    """The scene mapping with its ``preset``'s keys under it: a key the scene sets (itself, in a
-    base scene or by --set) wins over the preset's, and a scene that sets ``mesh.size`` takes no
-    mesh size from the preset (its mesh is uniform at that size unless it grades it itself).
-    A scene without ``preset`` gets ``DEFAULT_PRESET``."""
+def preset_keys(name: str, dimension: int, full_body: bool = False) -> dict[str, Any]:
+    """The keys (nested) preset ``name`` sets on a body of ``dimension``; a full 3D body's are
+    its ``FULL_BODY_3D`` keys over its 3D ones."""
+    keys = copy.deepcopy(PRESETS[name].get(dimension, {}))
+    if full_body and dimension == 3:
+        keys = merge(keys, FULL_BODY_3D.get(name, {}))
+    return keys
+
+
+def with_preset(data: dict[str, Any], full_body: bool = False) -> dict[str, Any]:
+    """The scene mapping with its ``preset``'s keys under it (:func:`preset_keys`; ``full_body``:
+    the scene's body resolves to the full one): a key the scene sets (itself, in a base scene or
+    by --set) wins over the preset's, and a scene that sets ``mesh.size`` takes no mesh size from
+    the preset (its mesh is uniform at that size unless it grades it itself). A scene without
+    ``preset`` gets ``DEFAULT_PRESET``."""
     name = data.get("preset", DEFAULT_PRESET)
     if name is None:
         raise ConfigError(f"preset: null is not a preset; choose from {', '.join(PRESETS)} (paper: the paper's "
@@ -74,7 +97,7 @@ def with_preset(data: dict[str, Any]) -> dict[str, Any]:
     if dimension in (2, 3) and dimension not in PRESETS[name]:
         raise ConfigError(f"preset: {name} is measured for {' and '.join(f'{d}D' for d in PRESETS[name])} only, "
                           f"not for a {dimension}D scene (docs/accuracy.md)")
-    keys = copy.deepcopy(PRESETS[name].get(dimension, {})) if dimension in (2, 3) else {}
+    keys = preset_keys(name, dimension, full_body) if dimension in (2, 3) else {}
     if isinstance(data.get("mesh"), dict) and "size" in data["mesh"] and "mesh" in keys:
         keys["mesh"] = {k: v for k, v in keys["mesh"].items() if k not in SIZE_KEYS}
     return {**merge(keys, data), "preset": name}

@@ -10,7 +10,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, Field, PrivateAttr, ValidationError, model_validator
 
 from .mappings import flatten
-from .presets import DEFAULT_PRESET, PRESETS, with_preset
+from .presets import DEFAULT_PRESET, FULL_BODY_3D, preset_keys, with_preset
 from .schema import (
     MAX_CELLS,
     Activation,
@@ -97,10 +97,9 @@ class Scene(Section):
         """The surfaces in contact with themselves (``self_contact.surfaces``, auto resolved)."""
         asked = self.self_contact.surfaces
         if asked == "auto":
-            if self.geometry.dimension != 2:  # 3D: asked for by name (the default mesh stops at 1.46: docs/model.md 9)
-                return []
+            # 3D basal self-contact is asked for by name: measured in 2D only (docs/model.md 9)
             return ((["apical"] if self.geometry.symmetry == "full" and self.vitelline.closure else [])
-                    + (["basal"] if self.mesh.layers > 1 else []))
+                    + (["basal"] if self.mesh.layers > 1 and self.geometry.dimension == 2 else []))
         return {"none": [], "both": ["apical", "basal"]}.get(asked, [asked])
 
     @property
@@ -142,7 +141,7 @@ class Scene(Section):
         """Those of ``keys`` of ``section`` (``name``.key) that the scene sets itself, not its
         preset, to other than their defaults: a key at its default (a base scene's spelt-out
         default) changes nothing either way."""
-        preset = flatten(PRESETS.get(self.preset, {}).get(self.geometry.dimension, {}))
+        preset = flatten(preset_keys(self.preset, self.geometry.dimension, self.geometry.symmetry == "full"))
         return [f"{name}.{k}" for k, f in type(section).model_fields.items()
                 if k in keys and k in section.model_fields_set and f"{name}.{k}" not in preset
                 and getattr(section, k) != f.default]
@@ -232,8 +231,16 @@ class Scene(Section):
 
     @property
     def body_reason(self) -> str:
-        """Why the simulated body is the one it is (run.json's ``body``)."""
-        return self._body_reason or f"given by the scene: geometry.symmetry = {self.geometry.symmetry}"
+        """Why the simulated body is the one it is (run.json's ``body``), and the preset's keys for a
+        full 3D body where they hold (``presets.FULL_BODY_3D``)."""
+        reason = self._body_reason or f"given by the scene: geometry.symmetry = {self.geometry.symmetry}"
+        full = flatten(FULL_BODY_3D.get(self.preset, {})) if (
+            self.geometry.dimension == 3 and self.geometry.symmetry == "full") else {}
+        held = [f"{k}={v:g}" for k, v in full.items() if _dotted(self, k) == v]
+        if held:
+            reason += (f"; on the {self.preset} preset's mesh for a full 3D body ({', '.join(held)}: its lips "
+                       "carry the flanks' self-contact, docs/model.md section 9)")
+        return reason
 
     def to_dict(self) -> dict[str, Any]:
         d = self.model_dump(mode="json")
@@ -280,6 +287,14 @@ def _format_error(e: dict[str, Any]) -> str:
     return f"{loc}: {msg} (got {e.get('input')!r})" if "input" in e and not isinstance(e["input"], dict) else f"{loc}: {msg}"
 
 
+def _dotted(scene: Scene, dotted: str) -> Any:
+    """The value of a dotted key of a resolved scene."""
+    obj: Any = scene
+    for part in dotted.split("."):
+        obj = getattr(obj, part)
+    return obj
+
+
 def parse_scene(data: dict[str, Any]) -> Scene:
     """Validate a nested mapping into a :class:`Scene` (its preset applied); raise :class:`ConfigError`."""
     if not isinstance(data, dict):
@@ -287,9 +302,13 @@ def parse_scene(data: dict[str, Any]) -> Scene:
     # an empty section (`load:` with nothing under it) keeps its defaults, as in a base's merge
     sections = {k for k, f in Scene.model_fields.items() if isinstance(f.annotation, type) and issubclass(f.annotation, Section)}
     data = {k: v for k, v in data.items() if not (v is None and k in sections)}
-    data = with_preset(data)
     try:
-        return Scene.model_validate(data)
+        scene = Scene.model_validate(with_preset(data))
+        # the body is the scene's to resolve (geometry.symmetry: auto), and a full 3D body has its own
+        # mesh keys in some presets (presets.FULL_BODY_3D): the scene again with those under it
+        if scene.geometry.dimension == 3 and scene.geometry.symmetry == "full" and scene.preset in FULL_BODY_3D:
+            scene = Scene.model_validate(with_preset(data, full_body=True))
+        return scene
     except ValidationError as err:
         raise ConfigError(_format_errors(err)) from None
 

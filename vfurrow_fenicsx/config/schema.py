@@ -525,9 +525,9 @@ class SelfContact(Section):
     surface at a crease (model/self_contact.py)."""
 
     surfaces: Literal["auto", "none", "apical", "basal", "both"] = field(
-        "auto", "-", "the surfaces that may touch themselves; auto: the apical surface of a full ring with "
-        "vitelline.closure (its flanks meet where a half ring has its mirror plane) and the basal surface with "
-        "mesh.layers > 1 (where it creases), in 2D; none in 3D, where a surface is named to have it")
+        "auto", "-", "the surfaces that may touch themselves; auto: the apical surface of a full ring or body with "
+        "vitelline.closure (its flanks meet where a half body has its mirror plane) and, in 2D, the basal surface "
+        "with mesh.layers > 1 (where it creases; in 3D it is named to have it)")
     penalty: float = field(
         1.0e4, "-", "penalty factor: contact pressure = penalty * E * penetration / thickness on the reference surface "
         "length each node carries, as vitelline.penalty", gt=0)

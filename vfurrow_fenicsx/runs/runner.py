@@ -227,6 +227,7 @@ class Runner:
         logger.info("%s: %dD %s body, Q%d, %d dofs on %d rank(s); yolk %s; tau 0 -> %g in %d steps -> %s",
                     scene.name, scene.geometry.dimension, scene.geometry.symmetry, scene.mesh.degree, sim.dofs, comm.size,
                     "off" if not sim.yolk else scene.yolk.method, scene.load.tau_end, scene.load.steps, self.folder)
+        logger.info("  body: %s", scene.body_reason)  # why this body, and a full 3D body's own preset keys
         return writer
 
     def _resumed_writer(self, resume: ResumePoint) -> RunWriter:

@@ -840,6 +840,29 @@ def test_a_full_ring_closes_by_self_contact_at_the_half_rings_tau(shared_path):
         assert written_crossings(results["full"][1], "apical", False) == [0] * len(results["full"][0].rows)
 
 
+@pytest.mark.mpi
+@pytest.mark.slow
+def test_a_full_3d_body_closes_by_self_contact_alike_on_one_rank_and_many(shared_path):
+    """The coarse full body of docs/model.md section 9 (its apical self-contact from auto): the
+    surface is gathered on every rank, each rank adds its owned nodes' pairs, and the step limit and
+    the held pairs are chosen alike everywhere, so the run on all ranks is the run on one."""
+    world = MPI.COMM_WORLD
+    if world.size == 1:  # one rank closes it alone: tests/model/test_mesoderm_center.py
+        pytest.skip("a comparison of ranks (make test runs it on 2)")
+    scene = load_scene("configs/alpha4.yaml", ["geometry.symmetry=full", "mesh.size=20", "active.alpha=1",
+                                               "active.wedge=exponential", "load.tau_end=1.3", "load.steps=4"])
+    assert scene.self_contact_surfaces == ["apical"]
+    alone = run(scene, shared_path / f"alone{world.rank}", MPI.COMM_SELF)
+    together = run(scene, shared_path / "together", world)
+    assert alone.ok and together.ok, (alone.reason, together.reason)
+    one, many = alone.rows[-1], together.rows[-1]
+    assert many["furrow_closed"] == 1.0 and many["self_contact_pairs"] > 0 and many["apical_crossings"] == 0
+    assert many["closure_tau"] == pytest.approx(one["closure_tau"], abs=1e-9)
+    assert many["self_contact_pairs"] == one["self_contact_pairs"]
+    for key in ("h", "g", "cavity_area"):
+        assert many[key] == pytest.approx(one[key], rel=1e-7), key
+
+
 def test_no_pairs_give_empty_terms_in_2d_and_3d():
     """A rank whose owned nodes touch no pair asks for the terms of none (it must not raise while
     the other ranks assemble theirs: a rank-local error inside SNES stops the ranks apart): they

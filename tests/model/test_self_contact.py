@@ -250,6 +250,9 @@ def test_the_auto_surfaces_follow_the_body():
     assert turned.geometry.symmetry == "full" and turned.self_contact_surfaces == ["apical"]
     assert turned.mesh.circumferential == 3.0
     assert load_scene("configs/alpha4.yaml").mesh.circumferential == 2.25  # the quarter body keeps the default's
+    fast = load_scene("configs/alpha4.yaml", ["geometry.symmetry=full", "preset=fast"])  # 16 um facets, not 24
+    assert (fast.mesh.circumferential, fast.mesh.size_dorsal, fast.mesh.axial) == (4.0, 12.0, 16.0)
+    assert load_scene("configs/alpha4.yaml", ["geometry.symmetry=full", "preset=accurate"]).mesh.circumferential == 2.25
     # a size the scene sets itself wins, and so does its own uniform mesh
     own = load_scene("configs/alpha4.yaml", ["geometry.symmetry=full", "mesh.size_circumferential=2.25"])
     assert own.mesh.circumferential == 2.25 and "preset's mesh" not in own.body_reason

@@ -6,7 +6,9 @@
 Runs the 3D scene (by default ``configs/alpha4.yaml`` at alpha 1 with the exponential wedge, the
 scene of docs/model.md section 9's full body; apical self-contact) on one rank as the full body
 and as the half body, each to ``--tau-end`` in ``--steps`` load steps, on each mesh (``--size``:
-mesh.size in um, uniform; ``default``: the default preset's graded mesh), and prints the column
+mesh.size in um, uniform; ``default``: the default preset's graded mesh for a full 3D body,
+``presets.FULL_BODY_3D``, the half body on the same; before 2026-12-25 it was the half body's own, 2.25
+um over the furrow, which bench/README.md's figures used), and prints the column
 ``negative_directions`` (the directions of negative energy curvature within the constraints at
 each step's last Newton matrix: docs/guide/outputs.md) of every step of both.
 
@@ -34,7 +36,7 @@ from vfurrow_fenicsx.config import load_scene
 from vfurrow_fenicsx.runs.columns import NEGATIVE_DIRECTIONS, first_unstable
 from vfurrow_fenicsx.runs.runner import run
 
-SCENE = ["active.alpha=1", "active.wedge=exponential", "self_contact.surfaces=apical"]
+SCENE = ["active.alpha=1", "active.wedge=exponential", "self_contact.surfaces=apical"]  # 3D: auto gives it too
 
 
 def _counts(config: Path, overrides: list[str], folder: Path):
@@ -61,8 +63,11 @@ def main() -> None:
         for size in sizes:
             mesh = [] if size == "default" else [f"mesh.size={size}"]
             common = SCENE + mesh + [f"load.tau_end={args.tau_end}", f"load.steps={args.steps}", *args.overrides]
-            full = _counts(args.config, common + ["geometry.symmetry=full"], Path(scratch) / f"full_{size}")
-            half = _counts(args.config, common + ["geometry.symmetry=half"], Path(scratch) / f"half_{size}")
+            full_keys = common + ["geometry.symmetry=full"]
+            full = _counts(args.config, full_keys, Path(scratch) / f"full_{size}")
+            # on the full body's mesh, which its preset may size otherwise (presets.FULL_BODY_3D)
+            same_mesh = load_scene(args.config, full_keys).mesh_keys()
+            half = _counts(args.config, common + same_mesh + ["geometry.symmetry=half"], Path(scratch) / f"half_{size}")
             print(f"\nmesh {size}: full body {full[0].record['dofs']} dofs, {full[0].status} at tau {full[1][-1]:.4f} "
                   f"in {full[3]:.0f} s; half body {half[0].record['dofs']} dofs, {half[0].status} in {half[3]:.0f} s")
             print("  tau      full  half  antisymmetric")

@@ -6,8 +6,8 @@
 
 Runs the scene (by default the coarse 3D body of docs/model.md section 9: `configs/alpha4.yaml`,
 mesh.size 20, 5 load steps, alpha 1, the exponential wedge) three times on one rank: the full
-body with apical self-contact (`geometry.symmetry=full`, `self_contact.surfaces=apical`), the
-half body as far as it goes, and the half body again to the tau where the full one ended, so
+body with apical self-contact (`geometry.symmetry=full`; `self_contact.surfaces: auto` gives it),
+the half body on the full body's mesh as far as it goes, and the half body again to the tau where the full one ended, so
 that the two are compared at the same tau at the end (h and g change fast once the flanks have
 closed: interpolating between the half body's steps would measure the steps, not the contact).
 Prints how each run ended (tau, status, Newton iterations, wall time) and h, g and h/g of the
@@ -54,12 +54,13 @@ def main() -> None:
     overrides = COARSE_3D if args.overrides is None else args.overrides
     with tempfile.TemporaryDirectory() as scratch:
         out = args.output or Path(scratch)
-        full, t_full = _run(args.config, [*overrides, "geometry.symmetry=full", "self_contact.surfaces=apical"],
-                            out / "full")
+        full_keys = [*overrides, "geometry.symmetry=full"]  # its apical self-contact: auto
+        full, t_full = _run(args.config, full_keys, out / "full")
         end = float(full.rows[-1]["tau"])
-        half, t_half = _run(args.config, [*overrides, "geometry.symmetry=half"], out / "half")
-        same, t_same = _run(args.config, [*overrides, "geometry.symmetry=half", f"load.tau_end={end!r}"],
-                            out / "half_to_full_end")
+        # the half body on the full body's mesh, which its preset may size otherwise (presets.FULL_BODY_3D)
+        half_keys = [*overrides, *load_scene(args.config, full_keys).mesh_keys(), "geometry.symmetry=half"]
+        half, t_half = _run(args.config, half_keys, out / "half")
+        same, t_same = _run(args.config, [*half_keys, f"load.tau_end={end!r}"], out / "half_to_full_end")
     print("| run | ends at tau | status | Newton its (kept steps) | wall (s) | closure_tau |")
     print("|---|---|---|---|---|---|")
     print(_ended("full body, self-contact", full, t_full))

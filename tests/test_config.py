@@ -204,6 +204,37 @@ def test_a_scene_without_a_preset_gets_the_default_one_and_paper_keeps_the_schem
     assert not paper.mesh.graded
     # the resolved scene names its preset and reloads to itself
     assert all(parse_scene(sc.to_dict()).to_dict() == sc.to_dict() for sc in (plain, paper))
+    if dimension == 3:  # and so does a full 3D body on its preset's own mesh (presets.FULL_BODY_3D)
+        for keys in (["geometry.mesoderm_center=20"], ["geometry.symmetry=full", "preset=fast"]):
+            full = load_scene(None, ["geometry.dimension=3", *keys])
+            assert "preset's mesh" in full.body_reason and parse_scene(full.to_dict()).to_dict() == full.to_dict()
+
+
+def test_a_full_3d_body_takes_its_presets_own_keys_under_the_scenes(tmp_path):
+    from vfurrow_fenicsx.config import FULL_BODY_3D, flatten
+
+    assert flatten(FULL_BODY_3D["default"]) == {"mesh.size_circumferential": 3.0}
+    # a key of a base scene wins over the full body's preset keys, and is not said to be the preset's
+    base = tmp_path / "base.yaml"
+    base.write_text("mesh:\n  size_circumferential: 2.5\n")
+    child = tmp_path / "child.yaml"
+    child.write_text("base: base.yaml\ngeometry:\n  symmetry: full\n")
+    sc = load_scene(child)
+    assert sc.mesh.circumferential == 2.5 and "preset's mesh" not in sc.body_reason
+    # a key the scene sets to the preset's own value is the scene's, not the preset's
+    own = load_scene(None, ["geometry.symmetry=full", "mesh.size_circumferential=3"])
+    assert own.mesh.circumferential == 3.0 and "preset's mesh" not in own.body_reason
+    taken = load_scene(None, ["geometry.symmetry=full"])
+    assert taken.body_reason.endswith("on the default preset's mesh for a full 3D body (mesh.size_circumferential=3: "
+                                      "its lips carry the flanks' self-contact, docs/model.md section 9)")
+    # a full body valid on its own mesh only is not refused for the mesh it does not use
+    long = {"geometry": {"dimension": 3, "length": 700000.0}}
+    with pytest.raises(ConfigError, match="mesh.size_circumferential: the mesh would have about 1.1e"):
+        parse_scene({**long, "geometry": {**long["geometry"], "symmetry": "half"}})
+    assert parse_scene({**long, "geometry": {**long["geometry"], "symmetry": "full"}}).mesh.circumferential == 3.0
+    # another body of the same mesh (a half body compared with the full one)
+    half = load_scene(None, ["geometry.symmetry=half", *taken.mesh_keys()])
+    assert (half.mesh.circumferential, half.mesh.axial, half.mesh.size_dorsal) == (3.0, 16.0, 8.0)
 
 
 def test_rate_norm_makes_tau_the_distance_along_a_ray():

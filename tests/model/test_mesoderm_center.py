@@ -168,12 +168,12 @@ def test_a_3d_furrow_off_the_midline_closes_by_self_contact_as_the_centred_body(
     on its mirror plane (within the closure tolerance either side: 1.2365, the middle of its short
     closure step, against the quarter's bisected 1.2340; located to 0.001 the centred full body
     meets at 1.2299 and the quarter at 1.2308), with no written crossing."""
-    keys = ["mesh.size=20", "active.alpha=1", "active.wedge=exponential", "self_contact.surfaces=apical",
-            "load.tau_end=1.3", "load.steps=4"]
+    keys = ["mesh.size=20", "active.alpha=1", "active.wedge=exponential", "load.tau_end=1.3", "load.steps=4"]
     rows = {}
     for c in (0, 20):
         sc = load_scene("configs/alpha4.yaml", [*keys, f"geometry.mesoderm_center={c}"])
         assert sc.geometry.symmetry == ("quarter" if c == 0 else "full")
+        assert sc.self_contact_surfaces == ([] if c == 0 else ["apical"])  # auto: the full body's flanks
         res = run(sc, tmp_path / f"c{c}", MPI.COMM_SELF)
         assert res.ok, res.reason
         rows[c] = res.rows[-1]

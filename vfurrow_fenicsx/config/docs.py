@@ -31,7 +31,7 @@ def schema_markdown() -> str:
               "them itself.",
               "", f"A full 3D body (`geometry.symmetry` resolved to `full`) takes these keys over its preset's 3D "
               f"ones: {full}. Its flanks close on each other by apical self-contact, and the default's lips, "
-              "2.25 um round the body under 16 um facets along it, stop such a run at tau 1.46 "
+              "2.25 um round the body under 16 um facets along it, stop the closed alpha 1 furrow at tau 1.46 "
               "(docs/model.md section 9).", ""]
     for name, field in Scene.model_fields.items():
         ann = field.annotation

@@ -10,7 +10,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, Field, PrivateAttr, ValidationError, model_validator
 
 from .mappings import flatten
-from .presets import DEFAULT_PRESET, FULL_BODY_3D, preset_keys, with_preset
+from .presets import DEFAULT_PRESET, FULL_BODY_3D, SIZE_KEYS, preset_keys, with_preset
 from .schema import (
     MAX_CELLS,
     Activation,
@@ -53,6 +53,7 @@ class Scene(Section):
     solver: Solver = Field(default_factory=Solver)
     output: Output = Field(default_factory=Output)
     _body_reason: str | None = PrivateAttr(None)  # set when geometry.symmetry: auto is resolved
+    _full_body_keys: dict[str, Any] = PrivateAttr(default_factory=dict)  # set by parse_scene: FULL_BODY_3D's, held
 
     @property
     def has_closure(self) -> bool:
@@ -232,15 +233,18 @@ class Scene(Section):
     @property
     def body_reason(self) -> str:
         """Why the simulated body is the one it is (run.json's ``body``), and the preset's keys for a
-        full 3D body where they hold (``presets.FULL_BODY_3D``)."""
+        full 3D body that it took (``presets.FULL_BODY_3D``: those the scene did not set itself)."""
         reason = self._body_reason or f"given by the scene: geometry.symmetry = {self.geometry.symmetry}"
-        full = flatten(FULL_BODY_3D.get(self.preset, {})) if (
-            self.geometry.dimension == 3 and self.geometry.symmetry == "full") else {}
-        held = [f"{k}={v:g}" for k, v in full.items() if _dotted(self, k) == v]
-        if held:
-            reason += (f"; on the {self.preset} preset's mesh for a full 3D body ({', '.join(held)}: its lips "
-                       "carry the flanks' self-contact, docs/model.md section 9)")
+        if self._full_body_keys:
+            held = ", ".join(f"{k}={v:g}" for k, v in self._full_body_keys.items())
+            reason += (f"; on the {self.preset} preset's mesh for a full 3D body ({held}: its lips carry the "
+                       "flanks' self-contact, docs/model.md section 9)")
         return reason
+
+    def mesh_keys(self) -> list[str]:
+        """``--set`` keys that give another scene this one's mesh sizes: a half body compared with a
+        full body, which its preset may mesh otherwise (``presets.FULL_BODY_3D``)."""
+        return [f"mesh.{k}={getattr(self.mesh, k)!r}" for k in ("size", *SIZE_KEYS) if getattr(self.mesh, k) is not None]
 
     def to_dict(self) -> dict[str, Any]:
         d = self.model_dump(mode="json")
@@ -287,14 +291,6 @@ def _format_error(e: dict[str, Any]) -> str:
     return f"{loc}: {msg} (got {e.get('input')!r})" if "input" in e and not isinstance(e["input"], dict) else f"{loc}: {msg}"
 
 
-def _dotted(scene: Scene, dotted: str) -> Any:
-    """The value of a dotted key of a resolved scene."""
-    obj: Any = scene
-    for part in dotted.split("."):
-        obj = getattr(obj, part)
-    return obj
-
-
 def parse_scene(data: dict[str, Any]) -> Scene:
     """Validate a nested mapping into a :class:`Scene` (its preset applied); raise :class:`ConfigError`."""
     if not isinstance(data, dict):
@@ -304,13 +300,25 @@ def parse_scene(data: dict[str, Any]) -> Scene:
     data = {k: v for k, v in data.items() if not (v is None and k in sections)}
     try:
         scene = Scene.model_validate(with_preset(data))
-        # the body is the scene's to resolve (geometry.symmetry: auto), and a full 3D body has its own
-        # mesh keys in some presets (presets.FULL_BODY_3D): the scene again with those under it
-        if scene.geometry.dimension == 3 and scene.geometry.symmetry == "full" and scene.preset in FULL_BODY_3D:
-            scene = Scene.model_validate(with_preset(data, full_body=True))
-        return scene
     except ValidationError as err:
-        raise ConfigError(_format_errors(err)) from None
+        scene, error = None, err
+    # the body is the scene's to resolve (geometry.symmetry: auto), and a full 3D body has its own
+    # mesh keys in some presets (presets.FULL_BODY_3D): the scene again with those under it, also
+    # where the first pass failed (on the mesh the full body does not use)
+    if scene is None or (scene.geometry.dimension == 3 and scene.geometry.symmetry == "full"
+                         and scene.preset in FULL_BODY_3D):
+        full_data = with_preset(data, full_body=True)
+        try:
+            full = Scene.model_validate(full_data)
+        except ValidationError as err:
+            raise ConfigError(_format_errors(err if scene is not None else error)) from None
+        if full.geometry.dimension == 3 and full.geometry.symmetry == "full":
+            plain = flatten(with_preset(data))
+            full._full_body_keys = {k: v for k, v in flatten(full_data).items() if plain.get(k) != v}
+            return full
+    if scene is None:
+        raise ConfigError(_format_errors(error)) from None
+    return scene
 
 
 def schema_section(path: list[str]) -> type[BaseModel] | None:

@@ -19,7 +19,8 @@ Owns, one module each:
 - ``yolk``: the yolk volume and its penalty or exact constraint (a ``solver`` Constraint);
 - ``vitelline``: the rigid obstacles behind the ``Obstacle`` Protocol;
 - ``contact``: the apical contact state and the null-space reduction (a ``solver`` Reduction);
-- ``self_contact``: a surface touching another part of itself (2D, and 3D by name; an energy term of the problem);
+- ``self_contact``: a surface touching another part of itself (a full ring's or body's flanks, a layered
+  ring's basal surface; an energy term of the problem);
 - ``smooth_surface``: the curved (PN) patch over each surface triangle, the 3D self-contact's
   ``shape: smooth``;
 - ``jets``: values with exact gradients and Hessians through arithmetic (the edge-edge gaps), the

@@ -496,7 +496,7 @@ class PenaltyContact(ContactConstraints):
         iterate through an element that the plain ones keep (a force-driven ring at its node fold:
         NaN at the step where the plain iterates converge to the fold the check then locates).
         An attempt none of whose Newton steps the springs' set changed is not made again: without
-        them it would take the same iterates (the default preset's full 3D body: each of its
+        them it would take the same iterates (the 2.25 um graded full 3D body: each of its
         attempts that stalled against the self-contact's step limit ran twice, to the same
         residuals)."""
         if self.step_solves <= 0:

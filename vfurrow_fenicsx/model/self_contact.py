@@ -36,7 +36,7 @@ whatever facet, edge or vertex is closest, and the two walls of a valley twice, 
 plane, until r reaches the valley's crease. Each term is C1 (a convex set's distance), so the
 energy is C1 where the closest feature changes; one pair per node, the closest facet (the rule
 this replaced), had a kink on a valley's bisector, where its force turned from one wall's normal
-to the other's: the default preset's full 3D body's lip nodes sat there, node over the other
+to the other's: the 2.25 um graded full 3D body's lip nodes sat there, node over the other
 lip's valleys, and its held solves never settled (bench/README.md section 13a). A node behind a
 facet's plane (past the surface: a distance no longer says on which side) takes the closest facet
 it is in front of, else the least penetrated, alone; not a node behind a plane only beyond the
@@ -179,7 +179,7 @@ def penalty_law(g: np.ndarray, clearance: float) -> tuple[np.ndarray, np.ndarray
     ramps linearly, so that e is C2. A node then feels the surface gradually: with the plain
     quadratic (its stiffness jumping from 0 to k_s at g = c) a node resting just outside the
     clearance had no pair in Newton's matrix and its step pushed it microns through the other lip
-    (the default preset's full 3D body at tau 1.4614: gaps 1.005-1.08 c, steps then shortened to
+    (the 2.25 um graded full 3D body at tau 1.4614: gaps 1.005-1.08 c, steps then shortened to
     0.003-0.06 of Newton's; docs/model.md section 9)."""
     eps = ONSET * clearance
     overlap = clearance - np.asarray(g, dtype=float)
@@ -727,7 +727,7 @@ def crossing_candidates(x0: np.ndarray, dx: np.ndarray, facets: np.ndarray, dept
     A node s moves by m_s = |dx_s|; facet j's corners by at most m_j, so its centroid by at most m_j
     and its radius changes by at most 2 m_j: one search at the start with facet reach r_j + depth +
     3 m_j and node reach m_s (``candidate_pairs``) finds them all, but its candidates grow with m^2
-    (an early Newton iterate moves nodes tens of um: 6.8 GB on the default preset's 3D full body,
+    (an early Newton iterate moves nodes tens of um: 6.8 GB on the 2.25 um graded full 3D body,
     docs/model.md section 9). Far moves are cut into K sub-moves of at most (r + depth) / 2 each,
     searched at each sub-move's start with the reaches of its own moves, m / K, so that the
     candidates grow with m. Only pairs that may face each other at x0 (``facing``, their normals

@@ -103,7 +103,7 @@ LIMITED_STALL = 5
 """Successive Newton steps the energy terms' limit shortened (``EnergyTerm.step_fraction``) over
 which |R| must fall by half: else the solve has stalled against the limit and fails
 (``LIMIT_STALLED``), so that the step is cut. Without the limit such a Newton step would leave the
-body: the default preset's 3D full body's step to tau 0.76 goes NaN (an inverted element) at its
+body: the 2.25 um graded full 3D body's step to tau 0.76 goes NaN (an inverted element) at its
 third iterate without self-contact, and with it crawled on at |R| 2.2e6, its steps shortened to
 0.0001-0.19, until snes_max_it (bench/README.md section 13a)."""
 

@@ -174,7 +174,7 @@ class LoadStepper:
             if secant or tangent:
                 # the step converges to the tolerance of its unpredicted start (rtol times its |R|),
                 # not to SNES's rtol times the predicted start's: a prediction can raise |R| (the
-                # default preset's 3D full body at tau 0.76: 8.4e5 against 1.2e3) and be the better
+                # 2.25 um graded full 3D body at tau 0.76: 8.4e5 against 1.2e3) and be the better
                 # start all the same (the 3D reference's tangent: 31 iterations against 34 unpredicted,
                 # 34 again with every prediction that raised |R| dropped; bench/README.md 15e)
                 if secant:

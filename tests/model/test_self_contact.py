@@ -246,6 +246,9 @@ def test_the_auto_surfaces_follow_the_body():
     assert full.self_contact_surfaces == ["apical"]
     assert (full.mesh.circumferential, full.mesh.size_dorsal, full.mesh.axial) == (3.0, 8.0, 16.0)
     assert "on the default preset's mesh for a full 3D body (mesh.size_circumferential=3" in full.body_reason
+    # resolved as the body is, so that run.json says what ran and a folder resumes with it
+    assert full.self_contact.surfaces == "apical" and full.to_dict()["self_contact"]["surfaces"] == "apical"
+    assert load_scene("configs/alpha4.yaml").self_contact.surfaces == "none"
     turned = load_scene("configs/alpha4.yaml", ["geometry.mesoderm_center=20"])  # auto: the full body
     assert turned.geometry.symmetry == "full" and turned.self_contact_surfaces == ["apical"]
     assert turned.mesh.circumferential == 3.0

@@ -205,6 +205,9 @@ class Scene(Section):
         if self.geometry.symmetry == "auto":
             symmetry, self._body_reason = self._smallest_body()
             self.geometry.symmetry = symmetry
+        if self.self_contact.surfaces == "auto":  # resolved as the body is: run.json says what ran
+            self.self_contact.surfaces = {(): "none", ("apical",): "apical", ("basal",): "basal",
+                                          ("apical", "basal"): "both"}[tuple(self.self_contact_surfaces)]
         if self.load.min_step > self.load.tau_end / self.load.steps:
             raise ValueError("load.min_step: must not exceed the nominal step tau_end / steps")
         return self

@@ -527,7 +527,7 @@ class SelfContact(Section):
     surfaces: Literal["auto", "none", "apical", "basal", "both"] = field(
         "auto", "-", "the surfaces that may touch themselves; auto: the apical surface of a full ring or body with "
         "vitelline.closure (its flanks meet where a half body has its mirror plane) and, in 2D, the basal surface "
-        "with mesh.layers > 1 (where it creases; in 3D it is named to have it)")
+        "with mesh.layers > 1 (where it creases; in 3D it is named to have it); resolved in the scene (run.json)")
     penalty: float = field(
         1.0e4, "-", "penalty factor: contact pressure = penalty * E * penetration / thickness on the reference surface "
         "length each node carries, as vitelline.penalty", gt=0)

@@ -59,9 +59,10 @@ PRESETS: dict[str, dict[int, dict[str, Any]]] = {
 # at tau 1.46 after closing (docs/model.md section 9). With 3 um over the furrow it closes at its
 # half body's tau and runs to 1.894 (centred and turned 20 deg alike), h and g at 1.52 its half
 # body's to 0.002 % and 0.08 %; its quarter body's h/g is 0.6 % above the converged one-layer
-# reference (docs/accuracy.md section 1; the default's 0.03 %; the graded meshes: section 6). 3.5 um reaches 1.9 centred but
-# 1.733 turned. The fast preset's 4 um lips under 24 um facets stop at 1.518, under 16 um ones at
-# 1.804 (its quarter body's h/g +0.77 % against +0.59 % at 24 um, 1.33 times its dofs; 2026-12-25).
+# reference (docs/accuracy.md section 1; the default's 0.03 %; the graded meshes: section 6).
+# 3.5 um reaches 1.9 centred but 1.733 turned. The fast preset's 4 um lips under 24 um facets
+# stop at 1.518, under 16 um ones at 1.804 (its quarter body's h/g +0.77 % against +0.59 % at
+# 24 um, 1.33 times its dofs; 2026-12-25).
 FULL_BODY_3D: dict[str, dict[str, Any]] = {
     "fast": {"mesh": {"size_axial": 16.0}},
     "default": {"mesh": {"size_circumferential": 3.0}},

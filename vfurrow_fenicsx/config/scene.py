@@ -98,10 +98,16 @@ class Scene(Section):
         """The surfaces in contact with themselves (``self_contact.surfaces``, auto resolved)."""
         asked = self.self_contact.surfaces
         if asked == "auto":
-            # 3D basal self-contact is asked for by name: measured in 2D only (docs/model.md 9)
-            return ((["apical"] if self.geometry.symmetry == "full" and self.vitelline.closure else [])
-                    + (["basal"] if self.mesh.layers > 1 and self.geometry.dimension == 2 else []))
+            asked = self._auto_surfaces()
         return {"none": [], "both": ["apical", "basal"]}.get(asked, [asked])
+
+    def _auto_surfaces(self) -> str:
+        """What ``self_contact.surfaces: auto`` is for this body: the apical surface of a full body
+        with closure, the basal one of a layered 2D ring (3D basal self-contact is asked for by
+        name: measured in 2D only, docs/model.md 9)."""
+        apical = self.geometry.symmetry == "full" and self.vitelline.closure
+        basal = self.mesh.layers > 1 and self.geometry.dimension == 2
+        return "both" if apical and basal else "apical" if apical else "basal" if basal else "none"
 
     @property
     def has_contact(self) -> bool:
@@ -206,8 +212,7 @@ class Scene(Section):
             symmetry, self._body_reason = self._smallest_body()
             self.geometry.symmetry = symmetry
         if self.self_contact.surfaces == "auto":  # resolved as the body is: run.json says what ran
-            self.self_contact.surfaces = {(): "none", ("apical",): "apical", ("basal",): "basal",
-                                          ("apical", "basal"): "both"}[tuple(self.self_contact_surfaces)]
+            self.self_contact.surfaces = self._auto_surfaces()
         if self.load.min_step > self.load.tau_end / self.load.steps:
             raise ValueError("load.min_step: must not exceed the nominal step tau_end / steps")
         return self
